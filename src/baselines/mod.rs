@@ -1,0 +1,1 @@
+//! Stage `baselines`: see ARCHITECTURE.md. (Being built.)

@@ -1,0 +1,1 @@
+//! Stage `check`: see ARCHITECTURE.md. (Being built.)

@@ -1,0 +1,12 @@
+//! `hpdc graph` (shared/design/cli.md).
+
+/// Arguments of `hpdc graph`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Input files.
+    pub files: Vec<std::path::PathBuf>,
+}
+
+pub fn run(_args: Args) -> u8 {
+    super::usage_error("`hpdc graph` is not built yet")
+}

@@ -1,0 +1,1 @@
+//! Stage `compare`: see ARCHITECTURE.md. (Being built.)

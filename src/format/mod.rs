@@ -1,0 +1,1 @@
+//! Stage `format`: see ARCHITECTURE.md. (Being built.)

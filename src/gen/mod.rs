@@ -1,0 +1,1 @@
+//! Stage `gen`: see ARCHITECTURE.md. (Being built.)

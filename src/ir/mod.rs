@@ -1,0 +1,460 @@
+//! The compact intermediate representation every later stage runs on.
+//!
+//! What it is for: a checked domain with names resolved to dense indices.
+//! States are [`Bits`] over variable indices; a [`Cube`] is a conjunction of
+//! literals (mask + values); a [`Condition`] is a disjunction of cubes (one
+//! cube per `|` alternative, after lowering to DNF); an [`Effect`] is a set
+//! mask and a clear mask. The simulator, planner, learners and baselines
+//! only ever see this module's types.
+//!
+//! What it must never do: refer back to source text or spans (diagnostics
+//! belong to `check`), or hold mutable learning state (that lives in
+//! `library` and `learn`). A `Domain` is immutable once lowered.
+
+pub mod bits;
+
+pub use bits::Bits;
+use serde::Serialize;
+
+/// A whole state of the world: bit `i` is variable `i`.
+pub type State = Bits;
+
+/// Index of a variable in [`Domain::vars`].
+pub type VarId = usize;
+
+/// Index of a skill in [`Domain::skills`].
+pub type SkillId = usize;
+
+/// A conjunction of literals: variable `i` must equal `values[i]` wherever
+/// `mask[i]` is set. `values` is zero outside `mask`. The empty cube (no
+/// literals) always holds; it is the `none` condition and the empty goal.
+#[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
+pub struct Cube {
+    pub mask: Bits,
+    pub values: Bits,
+}
+
+impl Cube {
+    /// The always-true cube over `n` variables.
+    pub fn empty(n: usize) -> Cube {
+        Cube {
+            mask: Bits::zeros(n),
+            values: Bits::zeros(n),
+        }
+    }
+
+    /// From `(variable, value)` pairs; a later pair for the same variable
+    /// overrides an earlier one.
+    pub fn from_literals(n: usize, lits: impl IntoIterator<Item = (VarId, bool)>) -> Cube {
+        let mut c = Cube::empty(n);
+        for (v, val) in lits {
+            c.mask.set(v, true);
+            c.values.set(v, val);
+        }
+        c
+    }
+
+    pub fn num_vars(&self) -> usize {
+        self.mask.len()
+    }
+
+    /// Number of literals.
+    pub fn len(&self) -> usize {
+        self.mask.count()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.mask.none()
+    }
+
+    /// The literals, by ascending variable index.
+    pub fn literals(&self) -> impl Iterator<Item = (VarId, bool)> + '_ {
+        self.mask.ones_iter().map(|v| (v, self.values.get(v)))
+    }
+
+    pub fn value_of(&self, v: VarId) -> Option<bool> {
+        self.mask.get(v).then(|| self.values.get(v))
+    }
+
+    /// Whether every literal holds in `s`.
+    #[inline]
+    pub fn holds(&self, s: &State) -> bool {
+        s.eq_masked(&self.values, &self.mask)
+    }
+
+    /// The paper's distance of a condition from a state: how many literals
+    /// `s` does not satisfy.
+    #[inline]
+    pub fn distance(&self, s: &State) -> usize {
+        s.diff_count_masked(&self.values, &self.mask)
+    }
+
+    /// The literals of `self` that `s` does not satisfy, as a cube.
+    pub fn unsatisfied_in(&self, s: &State) -> Cube {
+        let mut mask = s.xor(&self.values);
+        mask.and_assign(&self.mask);
+        let values = self.values.and(&mask);
+        Cube { mask, values }
+    }
+
+    /// Whether two cubes demand opposite values of some variable.
+    pub fn conflicts_with(&self, other: &Cube) -> bool {
+        let both = self.mask.and(&other.mask);
+        !self.values.eq_masked(&other.values, &both)
+    }
+
+    /// Union of the literals; on a conflict `self`'s value wins (as the
+    /// reference's `SparseState.union` does).
+    pub fn union(&self, other: &Cube) -> Cube {
+        let only_other = other.mask.and_not(&self.mask);
+        let mut values = self.values.clone();
+        values.or_assign(&other.values.and(&only_other));
+        Cube {
+            mask: self.mask.or(&other.mask),
+            values,
+        }
+    }
+
+    /// Remove the literals that `other` also has with the same value (the
+    /// reference's `SparseState.remove`).
+    pub fn remove_matching(&mut self, other: &Cube) {
+        let mut same = self.values.xor(&other.values);
+        // `same` is now "differs"; positions in both masks that do not differ
+        // are the ones to drop.
+        let mut both = self.mask.and(&other.mask);
+        both.and_not_assign(&same);
+        same = both;
+        self.mask.and_not_assign(&same);
+        self.values.and_not_assign(&same);
+    }
+
+    /// Apply this cube to a state, as if it were an effect.
+    pub fn apply_to(&self, s: &mut State) {
+        s.and_not_assign(&self.mask);
+        s.or_assign(&self.values);
+    }
+}
+
+/// A precondition in disjunctive normal form: it holds where any cube holds.
+/// `cubes` empty means never; a single empty cube means always (`none`).
+#[derive(Debug, Clone, PartialEq, Eq, Hash, Serialize)]
+pub struct Condition {
+    pub cubes: Vec<Cube>,
+}
+
+impl Condition {
+    pub fn always(n: usize) -> Condition {
+        Condition {
+            cubes: vec![Cube::empty(n)],
+        }
+    }
+
+    pub fn from_cube(c: Cube) -> Condition {
+        Condition { cubes: vec![c] }
+    }
+
+    pub fn holds(&self, s: &State) -> bool {
+        self.cubes.iter().any(|c| c.holds(s))
+    }
+
+    pub fn is_always(&self) -> bool {
+        self.cubes.iter().any(Cube::is_empty)
+    }
+
+    /// Whether this is a single conjunction (no `|`).
+    pub fn is_conjunction(&self) -> bool {
+        self.cubes.len() == 1
+    }
+
+    /// The cube closest to `s` (fewest unsatisfied literals; ties to the
+    /// first written). This is the goal a disjunctive condition becomes.
+    pub fn closest_cube(&self, s: &State) -> Option<&Cube> {
+        self.cubes.iter().min_by_key(|c| c.distance(s))
+    }
+
+    /// Distance of the closest cube.
+    pub fn distance(&self, s: &State) -> usize {
+        self.closest_cube(s).map_or(usize::MAX, |c| c.distance(s))
+    }
+}
+
+/// What a skill's success does: variables in `set` become true, in `clear`
+/// false. The two masks are disjoint (the checker rejects contradictions).
+#[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
+pub struct Effect {
+    pub set: Bits,
+    pub clear: Bits,
+}
+
+impl Effect {
+    pub fn empty(n: usize) -> Effect {
+        Effect {
+            set: Bits::zeros(n),
+            clear: Bits::zeros(n),
+        }
+    }
+
+    pub fn from_literals(n: usize, lits: impl IntoIterator<Item = (VarId, bool)>) -> Effect {
+        let mut e = Effect::empty(n);
+        for (v, val) in lits {
+            e.set.set(v, val);
+            e.clear.set(v, !val);
+        }
+        e
+    }
+
+    /// The variables the effect touches.
+    pub fn mask(&self) -> Bits {
+        self.set.or(&self.clear)
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.set.none() && self.clear.none()
+    }
+
+    /// The effect as a cube (variable → value it ends at).
+    pub fn as_cube(&self) -> Cube {
+        Cube {
+            mask: self.mask(),
+            values: self.set.clone(),
+        }
+    }
+
+    pub fn literals(&self) -> impl Iterator<Item = (VarId, bool)> + '_ {
+        let mask = self.mask();
+        let set = self.set.clone();
+        mask.ones_iter()
+            .map(move |v| (v, set.get(v)))
+            .collect::<Vec<_>>()
+            .into_iter()
+    }
+
+    #[inline]
+    pub fn apply(&self, s: &mut State) {
+        s.or_assign(&self.set);
+        s.and_not_assign(&self.clear);
+    }
+
+    /// Whether the effect already holds in `s` (applying it changes nothing).
+    #[inline]
+    pub fn holds_in(&self, s: &State) -> bool {
+        self.set.is_subset(s) && !self.clear.intersects(s)
+    }
+
+    /// Sequential composition: `self` then `then` (later writes win).
+    pub fn then(&self, then: &Effect) -> Effect {
+        let mut set = self.set.and_not(&then.clear);
+        set.or_assign(&then.set);
+        let mut clear = self.clear.and_not(&then.set);
+        clear.or_assign(&then.clear);
+        Effect { set, clear }
+    }
+}
+
+/// What a primitive skill's agent-side knowledge of its precondition is.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub enum Precondition {
+    /// Written in the file: the simulator's truth, known to the agent unless
+    /// the run learns conditions.
+    Known(Condition),
+    /// `pre ?`: no truth for the simulator either.
+    Unknown,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Primitive {
+    pub pre: Precondition,
+    pub effect: Effect,
+    /// Probability that the skill fails even where its precondition holds.
+    pub fail: f64,
+}
+
+/// A composite skill written in a file (domain or library): a plan over
+/// other skills, with what composing that plan derives.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Composite {
+    pub plan: Vec<SkillId>,
+    /// The `pre` the author stated, if any.
+    pub stated_pre: Option<Condition>,
+    /// The `effect` the author stated, if any: the skill's intended effect.
+    pub stated_effect: Option<Effect>,
+    /// Derived by walking the plan backwards: the conditions of later steps
+    /// not achieved by earlier ones, plus the earlier steps' conditions.
+    pub derived_pre: Cube,
+    /// The composition of the plan's effects.
+    pub derived_effect: Effect,
+    /// `derived_effect` minus the intended effect.
+    pub side_effects: Effect,
+}
+
+impl Composite {
+    /// The intended effect: the stated one, else what the plan derives.
+    pub fn effect(&self) -> &Effect {
+        self.stated_effect.as_ref().unwrap_or(&self.derived_effect)
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub enum SkillKind {
+    Primitive(Primitive),
+    Composite(Composite),
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Skill {
+    pub name: String,
+    pub kind: SkillKind,
+}
+
+impl Skill {
+    pub fn as_primitive(&self) -> Option<&Primitive> {
+        match &self.kind {
+            SkillKind::Primitive(p) => Some(p),
+            SkillKind::Composite(_) => None,
+        }
+    }
+    pub fn as_composite(&self) -> Option<&Composite> {
+        match &self.kind {
+            SkillKind::Composite(c) => Some(c),
+            SkillKind::Primitive(_) => None,
+        }
+    }
+    pub fn is_primitive(&self) -> bool {
+        matches!(self.kind, SkillKind::Primitive(_))
+    }
+    /// The skill's (intended) effect.
+    pub fn effect(&self) -> &Effect {
+        match &self.kind {
+            SkillKind::Primitive(p) => &p.effect,
+            SkillKind::Composite(c) => c.effect(),
+        }
+    }
+}
+
+/// A checked, lowered domain: the domain file plus every `use`d library,
+/// names resolved. Skills keep source order, files in `use` order; a
+/// composite only refers to skills with smaller ids.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Domain {
+    pub name: String,
+    pub vars: Vec<String>,
+    pub skills: Vec<Skill>,
+    /// Probability of the paper's noise `g` after every executed step.
+    pub noise: f64,
+    pub start: State,
+    pub curriculum: Vec<Cube>,
+    pub goal: Option<Cube>,
+}
+
+impl Domain {
+    pub fn num_vars(&self) -> usize {
+        self.vars.len()
+    }
+
+    pub fn var_id(&self, name: &str) -> Option<VarId> {
+        self.vars.iter().position(|v| v == name)
+    }
+
+    pub fn skill_id(&self, name: &str) -> Option<SkillId> {
+        self.skills.iter().position(|s| s.name == name)
+    }
+
+    /// Ids of the primitive skills, ascending.
+    pub fn primitives(&self) -> impl Iterator<Item = SkillId> + '_ {
+        self.skills
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| s.is_primitive())
+            .map(|(i, _)| i)
+    }
+
+    /// A cube written as `.hpd` source: `a & !b`, or `none` when empty.
+    pub fn cube_to_string(&self, c: &Cube) -> String {
+        if c.is_empty() {
+            return "none".to_string();
+        }
+        c.literals()
+            .map(|(v, val)| {
+                if val {
+                    self.vars[v].clone()
+                } else {
+                    format!("!{}", self.vars[v])
+                }
+            })
+            .collect::<Vec<_>>()
+            .join(" & ")
+    }
+
+    /// A condition written as `.hpd` source; cubes joined by ` | `.
+    pub fn condition_to_string(&self, c: &Condition) -> String {
+        if c.cubes.is_empty() {
+            // Unsatisfiable; the language has no literal for it, and the
+            // checker never produces it from source.
+            return "!none".to_string();
+        }
+        if c.is_always() {
+            return "none".to_string();
+        }
+        let parts: Vec<String> = c.cubes.iter().map(|k| self.cube_to_string(k)).collect();
+        if parts.len() == 1 {
+            parts.into_iter().next().unwrap_or_default()
+        } else {
+            parts
+                .iter()
+                .map(|p| {
+                    if p.contains('&') {
+                        format!("({p})")
+                    } else {
+                        p.clone()
+                    }
+                })
+                .collect::<Vec<_>>()
+                .join(" | ")
+        }
+    }
+
+    /// An effect written as `.hpd` effect literals: `stick, !drawer_open`.
+    pub fn effect_to_string(&self, e: &Effect) -> String {
+        e.literals()
+            .map(|(v, val)| {
+                if val {
+                    self.vars[v].clone()
+                } else {
+                    format!("!{}", self.vars[v])
+                }
+            })
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cube_distance_and_union() {
+        let c = Cube::from_literals(4, [(0, true), (2, false)]);
+        let s = Bits::from_indices(4, [2]);
+        assert_eq!(c.distance(&s), 2);
+        assert!(!c.holds(&s));
+        assert!(c.holds(&Bits::from_indices(4, [0, 1])));
+        let d = Cube::from_literals(4, [(0, false), (3, true)]);
+        let u = c.union(&d);
+        assert_eq!(u.literals().collect::<Vec<_>>(), vec![(0, true), (2, false), (3, true)]);
+        let mut r = u.clone();
+        r.remove_matching(&Cube::from_literals(4, [(0, true), (3, false)]));
+        assert_eq!(r.literals().collect::<Vec<_>>(), vec![(2, false), (3, true)]);
+    }
+
+    #[test]
+    fn effect_composition_later_wins() {
+        let a = Effect::from_literals(3, [(0, true), (1, true)]);
+        let b = Effect::from_literals(3, [(1, false)]);
+        let ab = a.then(&b);
+        assert_eq!(ab.literals().collect::<Vec<_>>(), vec![(0, true), (1, false)]);
+        let mut s = Bits::zeros(3);
+        ab.apply(&mut s);
+        assert!(ab.holds_in(&s));
+    }
+}

@@ -1,0 +1,1 @@
+//! Condition learners (being built).

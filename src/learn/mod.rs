@@ -1,0 +1,2 @@
+//! Stage `learn`: see ARCHITECTURE.md. (Being built.)
+pub mod conditions;

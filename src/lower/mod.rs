@@ -1,0 +1,1 @@
+//! Stage `lower`: see ARCHITECTURE.md. (Being built.)

@@ -1,0 +1,267 @@
+//! The environment the agent acts in: the paper's transition `T = g ∘ f`.
+//!
+//! What it is for: executing primitive skills. `f` applies the skill's
+//! effect where its true precondition holds (and the skill's `fail` draw
+//! does not fire), and leaves the state unchanged otherwise; `g` then flips,
+//! with the domain's `noise` probability, one uniformly random variable that
+//! is not part of the executed skill's effect.
+//!
+//! What it must never do: tell the agent anything but the new state (the
+//! agent judges success by comparing states, as in the paper), draw from
+//! any randomness but its own seeded generator, or execute a composite.
+
+use crate::ir::{Domain, SkillId, SkillKind, State};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::fmt;
+
+/// The portable, seeded generator every random choice in hpdc uses.
+pub type Rng64 = ChaCha8Rng;
+
+/// A generator for `seed` and a named stream, so that independent consumers
+/// (simulator, planner, learner) do not perturb each other's draws.
+pub fn rng_for(seed: u64, stream: u64) -> Rng64 {
+    let mut r = ChaCha8Rng::seed_from_u64(seed);
+    r.set_stream(stream);
+    r
+}
+
+/// Streams of [`rng_for`], one per consumer.
+pub mod stream {
+    pub const SIMULATOR: u64 = 1;
+    pub const AGENT: u64 = 2;
+    pub const LEARNER: u64 = 3;
+    pub const BASELINE: u64 = 4;
+}
+
+/// Why a step could not be simulated at all.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum SimError {
+    /// The skill's precondition is `?`: nothing knows when it succeeds.
+    UnknownPrecondition { skill: String },
+    /// Only primitive skills can be executed.
+    NotPrimitive { skill: String },
+    NoSuchSkill { id: SkillId },
+}
+
+impl fmt::Display for SimError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SimError::UnknownPrecondition { skill } => write!(
+                f,
+                "skill `{skill}` has `pre ?`: the simulator has no truth for when it succeeds; \
+                 write its precondition (or `pre none`) to simulate it"
+            ),
+            SimError::NotPrimitive { skill } => {
+                write!(f, "skill `{skill}` is composite and cannot be executed directly")
+            }
+            SimError::NoSuchSkill { id } => write!(f, "no skill with id {id}"),
+        }
+    }
+}
+
+impl std::error::Error for SimError {}
+
+/// Something the agent can act in. The simulator is one; a robot bridge or
+/// a recorded log could be others.
+pub trait Environment {
+    fn num_vars(&self) -> usize;
+    /// Start a new episode; returns the start state.
+    fn reset(&mut self) -> State;
+    /// Execute primitive skill `skill`; returns the observed new state.
+    fn step(&mut self, skill: SkillId) -> Result<State, SimError>;
+    /// The current state.
+    fn state(&self) -> &State;
+}
+
+/// The domain's own simulator.
+pub struct Simulator<'d> {
+    domain: &'d Domain,
+    state: State,
+    rng: Rng64,
+}
+
+impl<'d> Simulator<'d> {
+    pub fn new(domain: &'d Domain, seed: u64) -> Simulator<'d> {
+        Simulator {
+            domain,
+            state: domain.start.clone(),
+            rng: rng_for(seed, stream::SIMULATOR),
+        }
+    }
+
+    /// Check up front that every primitive can be simulated, so a run fails
+    /// before its first episode rather than in the middle of one.
+    pub fn validate(domain: &Domain) -> Result<(), SimError> {
+        for s in &domain.skills {
+            if let SkillKind::Primitive(p) = &s.kind {
+                if matches!(p.pre, crate::ir::Precondition::Unknown) {
+                    return Err(SimError::UnknownPrecondition {
+                        skill: s.name.clone(),
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    pub fn domain(&self) -> &'d Domain {
+        self.domain
+    }
+}
+
+impl Environment for Simulator<'_> {
+    fn num_vars(&self) -> usize {
+        self.domain.num_vars()
+    }
+
+    fn reset(&mut self) -> State {
+        self.state = self.domain.start.clone();
+        self.state.clone()
+    }
+
+    fn step(&mut self, skill: SkillId) -> Result<State, SimError> {
+        let s = self
+            .domain
+            .skills
+            .get(skill)
+            .ok_or(SimError::NoSuchSkill { id: skill })?;
+        let p = match &s.kind {
+            SkillKind::Primitive(p) => p,
+            SkillKind::Composite(_) => {
+                return Err(SimError::NotPrimitive {
+                    skill: s.name.clone(),
+                })
+            }
+        };
+        let holds = match &p.pre {
+            crate::ir::Precondition::Known(c) => c.holds(&self.state),
+            crate::ir::Precondition::Unknown => {
+                return Err(SimError::UnknownPrecondition {
+                    skill: s.name.clone(),
+                })
+            }
+        };
+        // f: the effect applies where the condition holds, unless the
+        // skill's own failure draw fires. Draw only when `fail > 0` so a
+        // domain without `fail` uses the same random stream as the reference.
+        let failed = p.fail > 0.0 && self.rng.gen::<f64>() < p.fail;
+        if holds && !failed {
+            p.effect.apply(&mut self.state);
+        }
+        // g: one uniformly random variable outside the effect flips.
+        let noise = self.domain.noise;
+        if noise > 0.0 && self.rng.gen::<f64>() < noise {
+            let n = self.domain.num_vars();
+            let touched = p.effect.mask();
+            let candidates = n - touched.count();
+            if candidates > 0 {
+                let k = self.rng.gen_range(0..candidates);
+                // The k-th variable not in the effect; effects are tiny, so
+                // skipping over them is cheaper than building a list.
+                let mut idx = k;
+                for t in touched.ones_iter() {
+                    if t <= idx {
+                        idx += 1;
+                    } else {
+                        break;
+                    }
+                }
+                self.state.toggle(idx);
+            }
+        }
+        Ok(self.state.clone())
+    }
+
+    fn state(&self) -> &State {
+        &self.state
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ir::{Bits, Condition, Cube, Effect, Precondition, Primitive, Skill};
+
+    fn two_var_domain(noise: f64, fail: f64) -> Domain {
+        let n = 3;
+        Domain {
+            name: "t".into(),
+            vars: vec!["a".into(), "b".into(), "c".into()],
+            skills: vec![
+                Skill {
+                    name: "make_a".into(),
+                    kind: SkillKind::Primitive(Primitive {
+                        pre: Precondition::Known(Condition::always(n)),
+                        effect: Effect::from_literals(n, [(0, true)]),
+                        fail,
+                    }),
+                },
+                Skill {
+                    name: "make_b".into(),
+                    kind: SkillKind::Primitive(Primitive {
+                        pre: Precondition::Known(Condition::from_cube(Cube::from_literals(
+                            n,
+                            [(0, true)],
+                        ))),
+                        effect: Effect::from_literals(n, [(1, true)]),
+                        fail: 0.0,
+                    }),
+                },
+            ],
+            noise,
+            start: Bits::zeros(n),
+            curriculum: vec![],
+            goal: None,
+        }
+    }
+
+    #[test]
+    fn effect_applies_only_where_condition_holds() {
+        let d = two_var_domain(0.0, 0.0);
+        let mut sim = Simulator::new(&d, 0);
+        sim.reset();
+        let s = sim.step(1).unwrap();
+        assert!(!s.get(1), "make_b must fail without a");
+        let s = sim.step(0).unwrap();
+        assert!(s.get(0));
+        let s = sim.step(1).unwrap();
+        assert!(s.get(1));
+    }
+
+    #[test]
+    fn noise_never_flips_the_executed_effect_and_has_its_frequency() {
+        let d = two_var_domain(0.5, 0.0);
+        let mut sim = Simulator::new(&d, 7);
+        let mut flips = 0;
+        let trials = 20_000;
+        for _ in 0..trials {
+            sim.reset();
+            let s = sim.step(0).unwrap();
+            assert!(s.get(0), "the executed skill's own variable never flips");
+            if s.get(1) || s.get(2) {
+                flips += 1;
+            }
+        }
+        let rate = flips as f64 / trials as f64;
+        assert!((rate - 0.5).abs() < 0.02, "noise rate {rate}");
+    }
+
+    #[test]
+    fn fail_probability_is_respected_and_runs_are_deterministic() {
+        let d = two_var_domain(0.0, 0.3);
+        let run = |seed| {
+            let mut sim = Simulator::new(&d, seed);
+            (0..10_000)
+                .filter(|_| {
+                    sim.reset();
+                    !sim.step(0).unwrap().get(0)
+                })
+                .count()
+        };
+        let fails = run(3);
+        assert_eq!(fails, run(3));
+        let rate = fails as f64 / 10_000.0;
+        assert!((rate - 0.3).abs() < 0.02, "fail rate {rate}");
+    }
+}

@@ -1,0 +1,212 @@
+//! The abstract syntax tree of one `.hpd` file.
+//!
+//! What it is for: the parser's output and the printer's input. Every node
+//! carries the byte span it came from, so diagnostics can point at it and the
+//! printer can put comments back where they were.
+//!
+//! What it must never do: resolve names, compute anything about the domain,
+//! or drop source text a user wrote (comments live in [`File::comments`]).
+//! Equality on the AST ignores nothing; use [`File::strip_spans`] before
+//! comparing trees that came from different sources.
+
+use serde::Serialize;
+
+/// A half-open byte range `start..end` into the file's source text.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Default, Serialize)]
+pub struct Span {
+    pub start: usize,
+    pub end: usize,
+}
+
+impl Span {
+    pub const DUMMY: Span = Span { start: 0, end: 0 };
+
+    pub fn new(start: usize, end: usize) -> Span {
+        Span { start, end }
+    }
+
+    pub fn len(&self) -> usize {
+        self.end - self.start
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.start == self.end
+    }
+
+    /// The smallest span covering both.
+    pub fn join(self, other: Span) -> Span {
+        Span {
+            start: self.start.min(other.start),
+            end: self.end.max(other.end),
+        }
+    }
+}
+
+impl From<Span> for miette::SourceSpan {
+    fn from(s: Span) -> Self {
+        (s.start, s.end - s.start).into()
+    }
+}
+
+/// A name as written: a variable, a skill or the domain.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct Ident {
+    pub name: String,
+    pub span: Span,
+}
+
+/// A `//` comment, text without the leading `//` and without the newline.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct Comment {
+    pub text: String,
+    pub span: Span,
+}
+
+/// One parsed file: its items in source order, and every comment.
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
+pub struct File {
+    pub items: Vec<Item>,
+    /// Every comment of the file, in source order. The printer re-attaches
+    /// them to the nearest node by position.
+    pub comments: Vec<Comment>,
+    pub span: Span,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Item {
+    pub kind: ItemKind,
+    pub span: Span,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub enum ItemKind {
+    /// `domain NAME`
+    Domain(Ident),
+    /// `use "PATH"`; the path as written, without quotes.
+    Use(UsePath),
+    /// `state { v, w, ... }`
+    State(Vec<Ident>),
+    /// `skill NAME { CLAUSES }`
+    Skill(SkillDecl),
+    /// `noise flip P`
+    Noise(Probability),
+    /// `start { LITERALS }`
+    Start(Vec<Literal>),
+    /// `curriculum { GOAL, GOAL, ... }`
+    Curriculum(Vec<Goal>),
+    /// `goal GOAL`
+    Goal(Goal),
+}
+
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct UsePath {
+    pub path: String,
+    pub span: Span,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SkillDecl {
+    pub name: Ident,
+    pub clauses: Vec<Clause>,
+    /// Span of the whole `skill NAME { ... }`.
+    pub span: Span,
+}
+
+impl SkillDecl {
+    pub fn pre(&self) -> Option<&Pre> {
+        self.clauses.iter().find_map(|c| match &c.kind {
+            ClauseKind::Pre(p) => Some(p),
+            _ => None,
+        })
+    }
+    pub fn effect(&self) -> Option<&[Literal]> {
+        self.clauses.iter().find_map(|c| match &c.kind {
+            ClauseKind::Effect(e) => Some(e.as_slice()),
+            _ => None,
+        })
+    }
+    pub fn fail(&self) -> Option<&Probability> {
+        self.clauses.iter().find_map(|c| match &c.kind {
+            ClauseKind::Fail(p) => Some(p),
+            _ => None,
+        })
+    }
+    pub fn plan(&self) -> Option<&[Ident]> {
+        self.clauses.iter().find_map(|c| match &c.kind {
+            ClauseKind::Plan(p) => Some(p.as_slice()),
+            _ => None,
+        })
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Clause {
+    pub kind: ClauseKind,
+    /// Span from the clause keyword to the end of its last token.
+    pub span: Span,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub enum ClauseKind {
+    /// `pre COND` or `pre ?`
+    Pre(Pre),
+    /// `effect LITERALS`
+    Effect(Vec<Literal>),
+    /// `fail P`
+    Fail(Probability),
+    /// `plan S1, S2, ...`
+    Plan(Vec<Ident>),
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub enum Pre {
+    /// `pre ?`: only interaction can tell.
+    Unknown(Span),
+    Known(Cond),
+}
+
+/// A boolean formula over variables. `&` binds tighter than `|`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub enum Cond {
+    /// `none`: always true.
+    None(Span),
+    Lit(Literal),
+    /// Two or more operands joined by `&`.
+    And(Vec<Cond>, Span),
+    /// Two or more operands joined by `|`.
+    Or(Vec<Cond>, Span),
+    /// `( COND )`, kept so the printer can reproduce a user's grouping.
+    Paren(Box<Cond>, Span),
+}
+
+impl Cond {
+    pub fn span(&self) -> Span {
+        match self {
+            Cond::None(s) | Cond::And(_, s) | Cond::Or(_, s) | Cond::Paren(_, s) => *s,
+            Cond::Lit(l) => l.span,
+        }
+    }
+}
+
+/// `v` or `!v`.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct Literal {
+    pub var: Ident,
+    pub positive: bool,
+    pub span: Span,
+}
+
+/// A conjunction of literals: `necklace`, `iron & !furnace_lit`.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct Goal {
+    pub literals: Vec<Literal>,
+    pub span: Span,
+}
+
+/// A probability literal as written (`0.2`), and its value.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Probability {
+    pub value: f64,
+    pub text: String,
+    pub span: Span,
+}

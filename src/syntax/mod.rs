@@ -1,0 +1,2 @@
+//! Stage `syntax`: see ARCHITECTURE.md. (Being built.)
+pub mod ast;
