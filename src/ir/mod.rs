@@ -267,6 +267,10 @@ pub struct Primitive {
     pub effect: Effect,
     /// Probability that the skill fails even where its precondition holds.
     pub fail: f64,
+    /// What the agent believes the precondition is, when a library said so
+    /// (`use "d.hpd" { pre skill: COND }`, written by export of learned
+    /// conditions). The agent plans with it; the simulator keeps `pre`.
+    pub belief: Option<Condition>,
 }
 
 /// A composite skill written in a file (domain or library): a plan over

@@ -1,2 +1,9 @@
-//! Stage `learn`: see ARCHITECTURE.md. (Being built.)
+//! Learning: skills from a curriculum, their refinement, and conditions.
+//!
+//! What it is for: the paper's learning loop on top of the planner.
+//!
+//! What it must never do: consult the simulator's truth except through
+//! executing steps, or keep anything learned between independent runs.
+
 pub mod conditions;
+pub mod refine;

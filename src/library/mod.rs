@@ -12,7 +12,7 @@
 //! being learned (only a `ConditionModel` answers condition questions), or
 //! iterate in hash order (the index is a `BTreeMap` keyed by variable).
 
-use crate::ir::{Cube, Domain, SkillId, State, VarId};
+use crate::ir::{Condition, Cube, Domain, SkillId, State, VarId};
 use crate::sim::Rng64;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -112,29 +112,49 @@ pub trait ConditionModel {
     fn is_ready(&self, skill: SkillId) -> bool;
     /// Record one executed step (start state, success).
     fn observe(&mut self, skill: SkillId, s: &State, success: bool);
+    /// For reports and export: what it believes about `skill` now.
+    fn summary(&self, skill: SkillId) -> ConditionSummary;
 }
 
-/// The file's preconditions, known to the agent.
+/// What a condition model has to say about one primitive, for reports and
+/// export.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ConditionSummary {
+    /// The condition it would plan with now; `None` when it knows nothing.
+    pub condition: Option<Condition>,
+    /// Distinct (state, outcome) samples seen.
+    pub samples: usize,
+    /// How many of them were successes.
+    pub successes: usize,
+    pub ready: bool,
+}
+
+/// The file's preconditions, known to the agent (or what a library's `use`
+/// block says the agent believes).
 pub struct KnownConditions<'d> {
     pub domain: &'d Domain,
 }
 
+impl KnownConditions<'_> {
+    fn believed(&self, skill: SkillId) -> Option<&Condition> {
+        let p = self.domain.skills[skill].as_primitive()?;
+        match (&p.belief, &p.pre) {
+            (Some(b), _) => Some(b),
+            (None, crate::ir::Precondition::Known(c)) => Some(c),
+            (None, crate::ir::Precondition::Unknown) => None,
+        }
+    }
+}
+
 impl ConditionModel for KnownConditions<'_> {
     fn condition(&self, skill: SkillId, s: &State, _rng: &mut Rng64) -> Cube {
-        match self.domain.skills[skill].as_primitive().map(|p| &p.pre) {
-            Some(crate::ir::Precondition::Known(c)) => c
-                .closest_cube(s)
-                .cloned()
-                .unwrap_or_else(|| Cube::empty(self.domain.num_vars())),
-            _ => Cube::empty(self.domain.num_vars()),
-        }
+        self.believed(skill)
+            .and_then(|c| c.closest_cube(s).cloned())
+            .unwrap_or_else(|| Cube::empty(self.domain.num_vars()))
     }
 
     fn fails_in(&self, skill: SkillId, s: &State) -> bool {
-        match self.domain.skills[skill].as_primitive().map(|p| &p.pre) {
-            Some(crate::ir::Precondition::Known(c)) => !c.holds(s),
-            _ => false,
-        }
+        self.believed(skill).is_some_and(|c| !c.holds(s))
     }
 
     fn is_ready(&self, _skill: SkillId) -> bool {
@@ -142,4 +162,13 @@ impl ConditionModel for KnownConditions<'_> {
     }
 
     fn observe(&mut self, _skill: SkillId, _s: &State, _success: bool) {}
+
+    fn summary(&self, skill: SkillId) -> ConditionSummary {
+        ConditionSummary {
+            condition: self.believed(skill).cloned(),
+            samples: 0,
+            successes: 0,
+            ready: true,
+        }
+    }
 }

@@ -195,6 +195,7 @@ mod tests {
                         pre: Precondition::Known(Condition::always(n)),
                         effect: Effect::from_literals(n, [(0, true)]),
                         fail,
+                        belief: None,
                     }),
                 },
                 Skill {
@@ -206,6 +207,7 @@ mod tests {
                         ))),
                         effect: Effect::from_literals(n, [(1, true)]),
                         fail: 0.0,
+                        belief: None,
                     }),
                 },
             ],

@@ -98,9 +98,24 @@ pub enum ItemKind {
     Goal(Goal),
 }
 
-#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct UsePath {
     pub path: String,
+    /// Span of the quoted path.
+    pub span: Span,
+    /// `use "PATH" { pre SKILL: COND ... }`: what the agent should believe
+    /// about the used file's primitive skills (learned conditions, written
+    /// by export). Empty for a plain `use "PATH"`.
+    pub beliefs: Vec<Belief>,
+}
+
+/// `pre SKILL: COND` inside a `use` block: the agent's belief about a
+/// primitive's precondition. The simulator keeps using the skill's own
+/// `pre` as the truth.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Belief {
+    pub skill: Ident,
+    pub pre: Cond,
     pub span: Span,
 }
 
