@@ -225,3 +225,142 @@ pub struct Probability {
     pub text: String,
     pub span: Span,
 }
+
+// ------------------------------------------------------------ strip_spans
+//
+// Trees from different sources (a file and its formatted form, or an AST
+// built by export) differ only in spans; these copies set every span to
+// `Span::DUMMY` so such trees compare equal. Comments are kept (their text
+// and order matter), with dummy spans.
+
+impl File {
+    /// A copy with every span set to [`Span::DUMMY`].
+    pub fn strip_spans(&self) -> File {
+        File {
+            items: self.items.iter().map(Item::strip_spans).collect(),
+            comments: self
+                .comments
+                .iter()
+                .map(|c| Comment {
+                    text: c.text.clone(),
+                    span: Span::DUMMY,
+                })
+                .collect(),
+            span: Span::DUMMY,
+        }
+    }
+}
+
+impl Ident {
+    pub fn strip_spans(&self) -> Ident {
+        Ident {
+            name: self.name.clone(),
+            span: Span::DUMMY,
+        }
+    }
+}
+
+impl Item {
+    pub fn strip_spans(&self) -> Item {
+        let kind = match &self.kind {
+            ItemKind::Domain(i) => ItemKind::Domain(i.strip_spans()),
+            ItemKind::Use(u) => ItemKind::Use(UsePath {
+                path: u.path.clone(),
+                span: Span::DUMMY,
+                beliefs: u
+                    .beliefs
+                    .iter()
+                    .map(|b| Belief {
+                        skill: b.skill.strip_spans(),
+                        pre: b.pre.strip_spans(),
+                        span: Span::DUMMY,
+                    })
+                    .collect(),
+            }),
+            ItemKind::State(vs) => ItemKind::State(vs.iter().map(Ident::strip_spans).collect()),
+            ItemKind::Skill(s) => ItemKind::Skill(s.strip_spans()),
+            ItemKind::Noise(p) => ItemKind::Noise(p.strip_spans()),
+            ItemKind::Start(ls) => ItemKind::Start(ls.iter().map(Literal::strip_spans).collect()),
+            ItemKind::Curriculum(gs) => {
+                ItemKind::Curriculum(gs.iter().map(Goal::strip_spans).collect())
+            }
+            ItemKind::Goal(g) => ItemKind::Goal(g.strip_spans()),
+        };
+        Item {
+            kind,
+            span: Span::DUMMY,
+        }
+    }
+}
+
+impl SkillDecl {
+    pub fn strip_spans(&self) -> SkillDecl {
+        SkillDecl {
+            name: self.name.strip_spans(),
+            clauses: self
+                .clauses
+                .iter()
+                .map(|c| Clause {
+                    kind: match &c.kind {
+                        ClauseKind::Pre(Pre::Unknown(_)) => {
+                            ClauseKind::Pre(Pre::Unknown(Span::DUMMY))
+                        }
+                        ClauseKind::Pre(Pre::Known(c)) => {
+                            ClauseKind::Pre(Pre::Known(c.strip_spans()))
+                        }
+                        ClauseKind::Effect(ls) => {
+                            ClauseKind::Effect(ls.iter().map(Literal::strip_spans).collect())
+                        }
+                        ClauseKind::Fail(p) => ClauseKind::Fail(p.strip_spans()),
+                        ClauseKind::Plan(ss) => {
+                            ClauseKind::Plan(ss.iter().map(Ident::strip_spans).collect())
+                        }
+                    },
+                    span: Span::DUMMY,
+                })
+                .collect(),
+            span: Span::DUMMY,
+        }
+    }
+}
+
+impl Cond {
+    pub fn strip_spans(&self) -> Cond {
+        match self {
+            Cond::None(_) => Cond::None(Span::DUMMY),
+            Cond::Lit(l) => Cond::Lit(l.strip_spans()),
+            Cond::And(cs, _) => Cond::And(cs.iter().map(Cond::strip_spans).collect(), Span::DUMMY),
+            Cond::Or(cs, _) => Cond::Or(cs.iter().map(Cond::strip_spans).collect(), Span::DUMMY),
+            Cond::Paren(c, _) => Cond::Paren(Box::new(c.strip_spans()), Span::DUMMY),
+        }
+    }
+}
+
+impl Literal {
+    pub fn strip_spans(&self) -> Literal {
+        Literal {
+            var: self.var.strip_spans(),
+            positive: self.positive,
+            span: Span::DUMMY,
+        }
+    }
+}
+
+impl Goal {
+    pub fn strip_spans(&self) -> Goal {
+        Goal {
+            literals: self.literals.iter().map(Literal::strip_spans).collect(),
+            span: Span::DUMMY,
+        }
+    }
+}
+
+impl Probability {
+    pub fn strip_spans(&self) -> Probability {
+        Probability {
+            value: self.value,
+            text: self.text.clone(),
+            span: Span::DUMMY,
+        }
+    }
+}
