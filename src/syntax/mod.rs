@@ -13,4 +13,4 @@ mod error;
 mod parse;
 
 pub use error::{SyntaxCode, SyntaxError};
-pub use parse::{debug_tree, parse, Parsed, KEYWORDS, NESTING_LIMIT};
+pub use parse::{debug_tree, parse, raw_parse_count, Parsed, KEYWORDS, NESTING_LIMIT};

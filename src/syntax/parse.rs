@@ -982,3 +982,11 @@ pub fn debug_tree(source: &str) -> String {
         Err(e) => format!("{e}"),
     }
 }
+
+#[doc(hidden)]
+pub fn raw_parse_count(source: &str) -> usize {
+    match HpdParser::parse(Rule::file, source) {
+        Ok(pairs) => pairs.flatten().count(),
+        Err(_) => 0,
+    }
+}
