@@ -10,7 +10,9 @@
 
 pub mod ast;
 mod error;
+mod fast;
 mod parse;
 
 pub use error::{SyntaxCode, SyntaxError};
-pub use parse::{debug_tree, parse, raw_parse_count, Parsed, KEYWORDS, NESTING_LIMIT};
+pub use fast::parse_fast;
+pub use parse::{parse, parse_with_pest, Parsed, KEYWORDS, NESTING_LIMIT};

@@ -55,7 +55,23 @@ impl Parsed {
 }
 
 /// Parse a whole file. Never fails: see [`Parsed`].
+///
+/// Error-free files take the fast path (src/syntax/fast.rs); anything
+/// else, and every diagnostic, comes from the pest grammar of record.
 pub fn parse(source: &str) -> Parsed {
+    if let Some(file) = super::fast::parse_fast(source) {
+        return Parsed {
+            file,
+            errors: Vec::new(),
+        };
+    }
+    parse_with_pest(source)
+}
+
+/// Parse with the pest grammar only (no fast path). Same result as
+/// [`parse`]; public so tests can check that the two paths agree.
+#[doc(hidden)]
+pub fn parse_with_pest(source: &str) -> Parsed {
     let mut errors = Vec::new();
     let text = limit_nesting(source, &mut errors);
     let text: &str = &text;
@@ -151,9 +167,23 @@ fn limit_nesting<'a>(source: &'a str, errors: &mut Vec<SyntaxError>) -> std::bor
     std::borrow::Cow::Owned(String::from_utf8(out).unwrap_or_else(|_| source.to_owned()))
 }
 
+/// The span of a pair without the whitespace and comments pest's implicit
+/// skip may leave at its end (before an optional part that was absent):
+/// from its start to the end of its last real token.
 fn span_of(p: &Pair<'_, Rule>) -> Span {
-    let s = p.as_span();
-    Span::new(s.start(), s.end())
+    let start = p.as_span().start();
+    let mut cur = p.clone();
+    loop {
+        let last = cur
+            .clone()
+            .into_inner()
+            .filter(|q| !matches!(q.as_rule(), Rule::COMMENT | Rule::unclosed))
+            .last();
+        match last {
+            Some(q) => cur = q,
+            None => return Span::new(start, cur.as_span().end().max(start)),
+        }
+    }
 }
 
 fn error_pos(e: &pest::error::Error<Rule>) -> usize {
@@ -971,22 +1001,5 @@ fn help_for(ctx: Ctx, expected: &[String], code: SyntaxCode) -> String {
                            `plan S1, S2`, and ends with `}`"
             .into(),
         Ctx::UseBlock => "a `use` block holds beliefs `pre SKILL: COND` and ends with `}`".into(),
-    }
-}
-
-/// The raw pest tree, for debugging the grammar.
-#[doc(hidden)]
-pub fn debug_tree(source: &str) -> String {
-    match HpdParser::parse(Rule::file, source) {
-        Ok(pairs) => format!("{pairs:#?}"),
-        Err(e) => format!("{e}"),
-    }
-}
-
-#[doc(hidden)]
-pub fn raw_parse_count(source: &str) -> usize {
-    match HpdParser::parse(Rule::file, source) {
-        Ok(pairs) => pairs.flatten().count(),
-        Err(_) => 0,
     }
 }
