@@ -62,7 +62,10 @@ fn stdin(check: bool) -> Result<(), ()> {
         return Ok(());
     }
     let mut stdout = std::io::stdout().lock();
-    if let Err(e) = stdout.write_all(out.as_bytes()).and_then(|_| stdout.flush()) {
+    if let Err(e) = stdout
+        .write_all(out.as_bytes())
+        .and_then(|_| stdout.flush())
+    {
         eprintln!("error: cannot write stdout: {e}");
         return Err(());
     }

@@ -328,6 +328,11 @@ fn expected_list(positives: &[Rule]) -> Vec<String> {
     };
     fold(&mut out, ITEM_WORDS, "an item");
     fold(&mut out, CLAUSE_WORDS, "a clause");
+    // An operand of `&`/`|`: a name, `!`, `none` or `(` is a condition.
+    if out.iter().any(|o| o == "`(`") && out.iter().any(|o| o == "a name") {
+        let at = out.iter().position(|o| o == "a name").unwrap_or(0);
+        out.insert(at, "a condition".to_string());
+    }
     // "a name" and "a condition" overlap: a condition starts with a name.
     if out.iter().any(|o| o == "a condition") {
         out.retain(|o| o != "a name" && o != "`(`" && o != "`none`" && o != "`!`");
@@ -470,7 +475,13 @@ impl<'a> Cx<'a> {
             .strip_prefix("keyword `")
             .and_then(|w| w.strip_suffix('`'))
         {
-            if wants_name && word != "none" {
+            // A keyword that can start what comes next here is most likely
+            // the next clause or item after something left unfinished,
+            // not a misused name.
+            let quoted = format!("`{word}`");
+            let starts_next = ITEM_WORDS.contains(&quoted.as_str())
+                || ctx != Ctx::Top && CLAUSE_WORDS.contains(&quoted.as_str());
+            if wants_name && word != "none" && !starts_next {
                 self.keyword_as_name(word, span);
                 return;
             }
@@ -633,7 +644,7 @@ impl<'a> Cx<'a> {
                     prev_was_junk = false;
                 }
                 Rule::block_line_junk => {
-                    if !prev_was_junk {
+                    if !prev_was_junk || starts_with_clause_keyword(p.as_str()) {
                         self.junk_error(Ctx::UseBlock, prev_clean, span_of(&p));
                     }
                     prev_was_junk = true;
@@ -804,7 +815,7 @@ impl<'a> Cx<'a> {
                     prev_was_junk = false;
                 }
                 Rule::block_line_junk => {
-                    if !prev_was_junk {
+                    if !prev_was_junk || starts_with_clause_keyword(p.as_str()) {
                         self.junk_error(Ctx::SkillBody, prev_clean, span_of(&p));
                     }
                     prev_was_junk = true;
@@ -938,6 +949,11 @@ fn starts_with_item_keyword(text: &str) -> bool {
         word,
         "domain" | "use" | "state" | "skill" | "noise" | "start" | "curriculum" | "goal"
     )
+}
+
+fn starts_with_clause_keyword(text: &str) -> bool {
+    let word = text.split(|c: char| !is_ident_char(c)).next().unwrap_or("");
+    matches!(word, "pre" | "effect" | "fail" | "plan")
 }
 
 fn trim_span(src: &str, s: Span) -> Span {

@@ -1,0 +1,214 @@
+//! The canonical printer as data: `tests/fixtures/fmt/*.hpd` → snapshot,
+//! then the gofmt checks: formatting the output again changes nothing,
+//! the tree survives printing (modulo spans and the canonical clause
+//! order), comments survive in order, and the shipped examples are
+//! already canonical (rustfmt's check on its own sources).
+
+use hpdc::format;
+use hpdc::syntax::{self, ast};
+
+/// The tree as the printer means it: spans gone, clauses in canonical
+/// order, comment text without trailing blanks.
+fn canonical_tree(file: &ast::File) -> ast::File {
+    let mut f = file.strip_spans();
+    for item in &mut f.items {
+        if let ast::ItemKind::Skill(s) = &mut item.kind {
+            s.clauses.sort_by_key(|c| match c.kind {
+                ast::ClauseKind::Pre(_) => 0,
+                ast::ClauseKind::Effect(_) => 1,
+                ast::ClauseKind::Fail(_) => 2,
+                ast::ClauseKind::Plan(_) => 3,
+            });
+        }
+    }
+    for c in &mut f.comments {
+        c.text = c.text.trim_end().to_string();
+    }
+    f
+}
+
+fn check_round_trip(name: &str, src: &str) -> String {
+    let parsed = syntax::parse(src);
+    assert!(parsed.errors.is_empty(), "{name}: {:?}", parsed.errors);
+    let out = format::format_source(src).expect("no syntax errors");
+    assert!(
+        out.is_empty() || out.ends_with('\n') && !out.ends_with("\n\n"),
+        "{name}: one trailing newline"
+    );
+    assert_eq!(
+        format::format_source(&out).as_deref(),
+        Ok(out.as_str()),
+        "{name}: not idempotent"
+    );
+    let again = syntax::parse(&out);
+    assert!(
+        again.errors.is_empty(),
+        "{name}: output does not parse: {:?}",
+        again.errors
+    );
+    assert_eq!(
+        canonical_tree(&again.file),
+        canonical_tree(&parsed.file),
+        "{name}: tree changed"
+    );
+    // print() without the source also keeps the tree and is stable.
+    let plain = format::print(&parsed.file);
+    assert_eq!(
+        canonical_tree(&syntax::parse(&plain).file),
+        canonical_tree(&parsed.file),
+        "{name}: print()"
+    );
+    assert_eq!(
+        format::print(&syntax::parse(&plain).file),
+        plain,
+        "{name}: print() not idempotent"
+    );
+    for line in out.lines() {
+        assert!(!line.ends_with(' '), "{name}: trailing blank in {line:?}");
+    }
+    out
+}
+
+#[test]
+fn fmt_snapshots() {
+    insta::glob!("fixtures/fmt/*.hpd", |path| {
+        let src = std::fs::read_to_string(path).expect("fixture is readable");
+        let name = path.display().to_string();
+        let out = check_round_trip(&name, &src);
+        insta::assert_snapshot!(out);
+    });
+}
+
+#[test]
+fn examples_are_canonical_and_round_trip() {
+    let mut n = 0;
+    for entry in std::fs::read_dir("examples").unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_none_or(|x| x != "hpd") {
+            continue;
+        }
+        let src = std::fs::read_to_string(&path).unwrap();
+        let out = check_round_trip(&path.display().to_string(), &src);
+        assert_eq!(
+            out,
+            src,
+            "{} is not in canonical form: run hpdc fmt",
+            path.display()
+        );
+        n += 1;
+    }
+    assert!(n >= 7);
+}
+
+#[test]
+fn files_with_syntax_errors_are_refused() {
+    let errors = format::format_source("domain d\nskill { effect }\n").unwrap_err();
+    assert!(!errors.is_empty());
+}
+
+fn ident(name: &str) -> ast::Ident {
+    ast::Ident {
+        name: name.into(),
+        span: ast::Span::DUMMY,
+    }
+}
+
+fn lit(name: &str, positive: bool) -> ast::Literal {
+    ast::Literal {
+        var: ident(name),
+        positive,
+        span: ast::Span::DUMMY,
+    }
+}
+
+fn item(kind: ast::ItemKind) -> ast::Item {
+    ast::Item {
+        kind,
+        span: ast::Span::DUMMY,
+    }
+}
+
+fn clause(kind: ast::ClauseKind) -> ast::Clause {
+    ast::Clause {
+        kind,
+        span: ast::Span::DUMMY,
+    }
+}
+
+/// What export does: a tree with dummy spans and no comments.
+#[test]
+fn prints_a_built_tree_with_dummy_spans() {
+    use ast::{ClauseKind, Cond, ItemKind, Pre};
+    let or = Cond::Or(
+        vec![Cond::Lit(lit("a", true)), Cond::Lit(lit("b", false))],
+        ast::Span::DUMMY,
+    );
+    let file = ast::File {
+        items: vec![
+            item(ItemKind::Domain(ident("crafting"))),
+            item(ItemKind::Use(ast::UsePath {
+                path: "crafting.hpd".into(),
+                span: ast::Span::DUMMY,
+                beliefs: vec![ast::Belief {
+                    skill: ident("make_stick"),
+                    pre: Cond::Lit(lit("wood", true)),
+                    span: ast::Span::DUMMY,
+                }],
+            })),
+            item(ItemKind::Skill(ast::SkillDecl {
+                name: ident("learned_1"),
+                clauses: vec![
+                    clause(ClauseKind::Plan(vec![
+                        ident("get_wood"),
+                        ident("make_stick"),
+                    ])),
+                    clause(ClauseKind::Effect(vec![
+                        lit("wood", true),
+                        lit("stick", true),
+                    ])),
+                    // An `|` under an `&` must come back parenthesised.
+                    clause(ClauseKind::Pre(Pre::Known(Cond::And(
+                        vec![or, Cond::Lit(lit("c", true))],
+                        ast::Span::DUMMY,
+                    )))),
+                ],
+                span: ast::Span::DUMMY,
+            })),
+            item(ItemKind::Skill(ast::SkillDecl {
+                name: ident("learned_2"),
+                clauses: vec![clause(ClauseKind::Plan(vec![ident("learned_1")]))],
+                span: ast::Span::DUMMY,
+            })),
+        ],
+        comments: vec![],
+        span: ast::Span::DUMMY,
+    };
+    let out = format::print(&file);
+    insta::assert_snapshot!(out);
+    let back = syntax::parse(&out);
+    assert!(back.errors.is_empty(), "{:?}", back.errors);
+    assert_eq!(format::print(&back.file), out);
+    assert_eq!(back.file.items.len(), 4);
+}
+
+#[test]
+fn comments_survive_in_order() {
+    for entry in std::fs::read_dir("tests/fixtures/fmt").unwrap() {
+        let path = entry.unwrap().path();
+        let src = std::fs::read_to_string(&path).unwrap();
+        let before: Vec<String> = syntax::parse(&src)
+            .file
+            .comments
+            .iter()
+            .map(|c| c.text.trim_end().to_string())
+            .collect();
+        let out = format::format_source(&src).unwrap();
+        let after: Vec<String> = syntax::parse(&out)
+            .file
+            .comments
+            .iter()
+            .map(|c| c.text.trim_end().to_string())
+            .collect();
+        assert_eq!(before, after, "{}", path.display());
+    }
+}
