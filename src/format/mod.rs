@@ -491,13 +491,26 @@ impl<'a> Printer<'a> {
         self.out.push_str(&head);
         self.trailing_comment_after_open(s.span.start);
         self.out.push('\n');
-        for c in order {
+        // Render each clause with its comments in source order (so every
+        // comment goes with the clause it was written at), then emit the
+        // blocks in canonical order.
+        let mut blocks: Vec<(u8, String)> = Vec::with_capacity(s.clauses.len());
+        for c in &s.clauses {
+            let saved = std::mem::take(&mut self.out);
             self.leading_comments(c.span.start, INDENT, true);
             self.out.push_str(INDENT);
             let text = self.clause_text(c, pad);
             self.out.push_str(&text);
             self.trailing_comment(c.span.end);
             self.out.push('\n');
+            // Comments inside the clause (in a condition or list) follow it.
+            self.leading_comments(c.span.end, INDENT, true);
+            let block = std::mem::replace(&mut self.out, saved);
+            blocks.push((clause_rank(&c.kind), block));
+        }
+        blocks.sort_by_key(|b| b.0); // stable: duplicates keep their order
+        for (_, block) in blocks {
+            self.out.push_str(&block);
         }
         self.leading_comments(s.span.end, INDENT, true);
         self.out.push('}');
