@@ -15,7 +15,10 @@ fuzz_target!(|data: &[u8]| {
         assert_eq!(fast, pest.file);
     }
     if let Ok(out) = hpdc::format::format_source(src) {
-        assert_eq!(hpdc::format::format_source(&out).as_deref(), Ok(out.as_str()));
+        assert_eq!(
+            hpdc::format::format_source(&out).as_deref(),
+            Ok(out.as_str())
+        );
     }
     let _ = hpdc::format::print(&parsed.file);
 });

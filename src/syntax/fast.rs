@@ -217,9 +217,9 @@ impl<'a> Reader<'a> {
     }
 
     fn cond(&mut self) -> Option<Cond> {
-        let first = self.conj()?;
-        let start = first.span().start;
-        let mut parts = vec![first];
+        let mut first = Some(self.conj()?);
+        // Most conditions have one operand: allocate a list only for two.
+        let mut parts: Vec<Cond> = Vec::new();
         loop {
             let save = self.mark();
             self.ws();
@@ -228,19 +228,25 @@ impl<'a> Reader<'a> {
                 break;
             }
             self.ws();
-            parts.push(self.conj()?);
+            let next = self.conj()?;
+            if let Some(f) = first.take() {
+                parts.reserve(4);
+                parts.push(f);
+            }
+            parts.push(next);
         }
-        if parts.len() == 1 {
-            return parts.pop();
+        if let Some(f) = first {
+            return Some(f);
         }
+        let start = parts.first().map(|c| c.span().start).unwrap_or(0);
         let end = parts.last().map(|c| c.span().end).unwrap_or(start);
         Some(Cond::Or(parts, Span::new(start, end)))
     }
 
     fn conj(&mut self) -> Option<Cond> {
-        let first = self.atom()?;
-        let start = first.span().start;
-        let mut parts = vec![first];
+        let mut first = Some(self.atom()?);
+        // Most conditions have one operand: allocate a list only for two.
+        let mut parts: Vec<Cond> = Vec::new();
         loop {
             let save = self.mark();
             self.ws();
@@ -249,11 +255,17 @@ impl<'a> Reader<'a> {
                 break;
             }
             self.ws();
-            parts.push(self.atom()?);
+            let next = self.atom()?;
+            if let Some(f) = first.take() {
+                parts.reserve(4);
+                parts.push(f);
+            }
+            parts.push(next);
         }
-        if parts.len() == 1 {
-            return parts.pop();
+        if let Some(f) = first {
+            return Some(f);
         }
+        let start = parts.first().map(|c| c.span().start).unwrap_or(0);
         let end = parts.last().map(|c| c.span().end).unwrap_or(start);
         Some(Cond::And(parts, Span::new(start, end)))
     }
