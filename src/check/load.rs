@@ -281,6 +281,10 @@ impl Loader {
 
 fn not_utf8(id: FileId, sources: &SourceMap, offset: usize, e: &ReadError) -> Diagnostic {
     let f = sources.get(id);
+    let byte = match e {
+        ReadError::NotUtf8 { byte, .. } => *byte,
+        _ => 0,
+    };
     // The lossy text equals the file up to the first bad byte, where it
     // holds the three-byte U+FFFD.
     let end = (offset + 3).min(f.text.len());
@@ -288,7 +292,7 @@ fn not_utf8(id: FileId, sources: &SourceMap, offset: usize, e: &ReadError) -> Di
         codes::NOT_UTF8,
         id,
         Span::new(offset, end),
-        format!("`{}` is not UTF-8: {e}", f.name),
+        format!("`{}` is not UTF-8: byte 0x{byte:02X} at offset {offset}", f.name),
     )
     .with_label("not UTF-8")
     .with_help("save the file as UTF-8")

@@ -169,7 +169,10 @@ pub fn render_plain(diagnostics: &[Diagnostic], sources: &SourceMap) -> String {
     let handler =
         GraphicalReportHandler::new_themed(GraphicalTheme::unicode_nocolor()).with_width(80);
     let mut out = String::new();
-    for d in diagnostics {
+    for (i, d) in diagnostics.iter().enumerate() {
+        if i > 0 {
+            out.push('\n');
+        }
         out.push_str(&render_with(&handler, d, sources));
     }
     out
@@ -246,7 +249,10 @@ pub fn emit(diagnostics: &[Diagnostic], sources: &SourceMap, format: MessageForm
                 .unwrap_or(100);
             let handler = GraphicalReportHandler::new_themed(theme).with_width(width);
             let mut text = String::new();
-            for d in diagnostics {
+            for (i, d) in diagnostics.iter().enumerate() {
+                if i > 0 {
+                    text.push('\n');
+                }
                 text.push_str(&render_with(&handler, d, sources));
             }
             let errors = diagnostics.iter().filter(|d| d.is_error()).count();

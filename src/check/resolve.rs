@@ -118,6 +118,18 @@ impl<'a> Resolver<'a> {
         }
     }
 
+    /// A span without the whitespace (and comments' newlines) the parser
+    /// may include at its end, so labels underline only the text.
+    fn trim(&self, f: FileId, span: Span) -> Span {
+        let text = &self.input.loader.sources.get(f).text;
+        let end = span.end.min(text.len());
+        let start = span.start.min(end);
+        match text.get(start..end) {
+            Some(t) => Span::new(start, start + t.trim_end().len()),
+            None => span,
+        }
+    }
+
     fn file_name(&self, f: FileId) -> &'a str {
         &self.input.loader.sources.get(f).name
     }
@@ -193,13 +205,14 @@ impl<'a> Resolver<'a> {
         let broken = info.is_broken();
         let mut first: HashMap<&'static str, Span> = HashMap::new();
         for it in items {
+            let span = self.trim(f, it.span);
             if let Some(kind) = once_kind(&it.kind) {
                 if let Some(&prev) = first.get(kind) {
                     self.diags.push(
                         Diagnostic::error(
                             codes::DUPLICATE_ITEM,
                             f,
-                            it.span,
+                            span,
                             format!("`{kind}` appears twice in this file"),
                         )
                         .with_label("second `".to_string() + kind + "`")
@@ -209,14 +222,14 @@ impl<'a> Resolver<'a> {
                         )),
                     );
                 } else {
-                    first.insert(kind, it.span);
+                    first.insert(kind, span);
                 }
                 if self.input.skills_library[f.0 as usize] && kind != "domain" {
                     self.diags.push(
                         Diagnostic::error(
                             codes::LIBRARY_ITEM,
                             f,
-                            it.span,
+                            span,
                             format!("a `--skills` library cannot have `{kind}`"),
                         )
                         .with_label("not allowed in a skill library")
@@ -251,11 +264,11 @@ impl<'a> Resolver<'a> {
                     Diagnostic::error(
                         codes::DOMAIN_NOT_FIRST,
                         f,
-                        items[i].span,
+                        self.trim(f, items[i].span),
                         "`domain` must be the first item",
                     )
                     .with_label("declared here")
-                    .with_secondary(f, items[0].span, "this comes before it")
+                    .with_secondary(f, self.trim(f, items[0].span), "this comes before it")
                     .with_help("move `domain NAME` to the top of the file (comments may come before it)"),
                 );
             }
@@ -502,7 +515,7 @@ impl<'a> Resolver<'a> {
                             codes::CONTRADICTORY_LITERAL,
                             f,
                             l.span,
-                            format!("`{}` is both true and false in one {what}", l.var.name),
+                            format!("`{}` is both true and false in {what}", l.var.name),
                         )
                         .with_label(if l.positive { "true here" } else { "false here" })
                         .with_secondary(f, prev, if val { "true here" } else { "false here" })
@@ -597,12 +610,13 @@ impl<'a> Resolver<'a> {
         let mut first: HashMap<&'static str, Span> = HashMap::new();
         for c in &s.clauses {
             let k = clause_name(&c.kind);
+            let cspan = self.trim(f, c.span);
             if let Some(&prev) = first.get(k) {
                 self.diags.push(
                     Diagnostic::error(
                         codes::DUPLICATE_CLAUSE,
                         f,
-                        c.span,
+                        cspan,
                         format!("skill `{name}` has two `{k}` clauses"),
                     )
                     .with_label("second `".to_string() + k + "`")
@@ -610,16 +624,17 @@ impl<'a> Resolver<'a> {
                     .with_help(format!("a skill has at most one `{k}`; merge them into one")),
                 );
             } else {
-                first.insert(k, c.span);
+                first.insert(k, cspan);
             }
         }
         let whose = format!("`{name}`");
         let fail = s.fail().map(|p| self.probability(f, p, "fail"));
-        let effect = s.effect().map(|e| self.literals(f, e, "effect"));
-        let pre_clause_span = s.clauses.iter().find_map(|c| match c.kind {
-            ClauseKind::Pre(_) => Some(c.span),
-            _ => None,
-        });
+        let effect = s.effect().map(|e| self.literals(f, e, "one effect"));
+        let pre_clause_span = match s.pre() {
+            Some(Pre::Known(c)) => Some(c.span()),
+            Some(Pre::Unknown(sp)) => Some(*sp),
+            None => None,
+        };
         let pre = match s.pre() {
             None => Some(Precondition::Known(Dnf::always())),
             Some(Pre::Unknown(_)) => Some(Precondition::Unknown),
@@ -653,7 +668,7 @@ impl<'a> Resolver<'a> {
             let plan_span = s
                 .clauses
                 .iter()
-                .find_map(|c| matches!(c.kind, ClauseKind::Plan(_)).then_some(c.span))
+                .find_map(|c| matches!(c.kind, ClauseKind::Plan(_)).then_some(self.trim(f, c.span)))
                 .unwrap_or(s.name.span);
             if plan.is_empty() && !broken {
                 self.diags.push(
@@ -748,6 +763,7 @@ impl<'a> Resolver<'a> {
             };
             let Some(t) = e.target else { continue };
             for b in &u.beliefs {
+                let bspan = self.trim(f, b.span);
                 let Some(id) = self.skill_ref(f, &b.skill, t, "not a skill of the used file") else {
                     continue;
                 };
@@ -774,7 +790,7 @@ impl<'a> Resolver<'a> {
                         Diagnostic::error(
                             codes::DUPLICATE_BELIEF,
                             f,
-                            b.span,
+                            bspan,
                             format!("two beliefs about `{}`", b.skill.name),
                         )
                         .with_label("second belief")
@@ -783,7 +799,7 @@ impl<'a> Resolver<'a> {
                     );
                     continue;
                 }
-                seen.insert(id, b.span);
+                seen.insert(id, bspan);
                 if let (Some(d), Body::Primitive(p)) = (dnf, &mut self.model.skills[id].body) {
                     p.belief = Some(d);
                 }
@@ -814,7 +830,7 @@ impl<'a> Resolver<'a> {
             self.model.noise = self.probability(f, p, "noise flip");
         }
         if let Some((f, l)) = start {
-            self.model.start = self.literals(f, l, "start").0;
+            self.model.start = self.literals(f, l, "`start`").0;
         }
         if let Some((f, c)) = curriculum {
             for g in c {
@@ -828,7 +844,7 @@ impl<'a> Resolver<'a> {
     }
 
     fn goal(&mut self, f: FileId, g: &ast::Goal) -> GoalDef {
-        let (lits, spans) = self.literals(f, &g.literals, "goal");
+        let (lits, spans) = self.literals(f, &g.literals, "one goal");
         GoalDef {
             lits,
             file: f,
@@ -1055,11 +1071,12 @@ impl<'a> Resolver<'a> {
                 g.file,
                 span,
                 format!(
-                    "{what} `{}` cannot be reached from the start state{more}",
-                    m.cube_text(&g.lits)
+                    "{what} `{}` cannot be reached from the start state{more}: {}",
+                    m.cube_text(&g.lits),
+                    parts.join("; ")
                 ),
             )
-            .with_label(parts.join("; "))
+            .with_label("unreachable")
             .with_help(help);
             for s in &ex.steps {
                 let sk = &m.skills[s.skill];
