@@ -1,26 +1,540 @@
-//! Skill refinement (the paper's Algorithm 2). Being built (issue 4).
+//! Skill refinement (the paper's Algorithm 2).
 //!
 //! What it is for: rewriting a learned skill's plan to reuse other learned
-//! skills, from a DAG of its shortest trajectory.
+//! skills. The skill's shortest trajectory is replayed (noise-free) from its
+//! start state into a DAG with one node per step and an edge from an earlier
+//! node to a later one when the earlier effect satisfies part of the later
+//! condition. Groups of nodes whose effects a refined learned skill covers,
+//! and whose outside conditions it accepts, are replaced by one node for
+//! that skill; the refined plan is the ancestors of the node(s) carrying
+//! the skill's intended effect, in topological order.
 //!
-//! What it must never do: make a plan longer, build a cyclic graph, or
-//! panic on a trajectory whose desired effect is missing from the graph.
+//! What it must never do: make a plan longer (in flattened primitive
+//! steps), build a cyclic graph (edges are added from earlier to later
+//! nodes only, and every replacement is checked with petgraph before it is
+//! kept), loop without bound, or panic on a trajectory whose desired effect
+//! is missing from the graph (that is [`RefineOutcome::Unchanged`]).
+//!
+//! The reference crashes or recurses forever on the last two; where it is
+//! silent or specific to its all-false start state, the choices are written
+//! beside the code (search for "reference:").
 
-use crate::ir::Domain;
-use crate::library::{CompositeId, ConditionModel, SkillLibrary};
+use crate::ir::{Cube, Domain, Effect, SkillId, SkillKind, State, VarId};
+use crate::library::{CompositeId, ConditionModel, Origin, SkillLibrary, SkillRef};
 use crate::sim::Rng64;
+use petgraph::algo::is_cyclic_directed;
+use petgraph::stable_graph::{NodeIndex, StableDiGraph};
+use petgraph::Direction;
+use std::collections::{BTreeMap, BTreeSet};
 
 /// What refining one skill did.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 pub enum RefineOutcome {
     /// Some step's condition is not ready yet: nothing was tried.
     NotReady,
-    /// No shorter-or-equal reuse found; plan unchanged.
+    /// No refined plan was kept: the skill plans with its shortest
+    /// trajectory (the refinement would be longer, the desired effect is
+    /// missing from the graph, or the skill is not a learned one).
     Unchanged,
-    /// The refined plan was kept.
+    /// A refined plan (no longer than the trajectory, possibly equal to
+    /// it) was kept; the skill may now be reused by other refinements.
     Refined,
     /// The skill refined to a single skill and was removed from the index.
     Removed,
+}
+
+/// Upper bound on the skill expansions one fact computation may do, so a
+/// hand-written library whose plans nest exponentially (`a = b, b`,
+/// `b = c, c`, …) is refused instead of hanging.
+const WORK_BUDGET: usize = 1_000_000;
+
+/// Why facts about a skill could not be computed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FactsError {
+    /// A plan refers to itself through other composites.
+    Cycle(CompositeId),
+    /// Expanding the plans would take more than [`WORK_BUDGET`] steps.
+    TooLarge,
+    /// A skill reference outside the domain or library.
+    Dangling,
+}
+
+/// Derived facts about skills of a library: flattened lengths, composed
+/// effects, conditions, readiness. Memoised per call site; conditions are
+/// asked from an oracle so refinement can sample a learner while export
+/// uses its deterministic summary.
+pub struct SkillFacts<'a> {
+    library: &'a SkillLibrary,
+    domain: &'a Domain,
+    flat_len: BTreeMap<CompositeId, usize>,
+    effect: BTreeMap<CompositeId, Effect>,
+    in_progress: BTreeSet<CompositeId>,
+    work: usize,
+}
+
+impl<'a> SkillFacts<'a> {
+    pub fn new(library: &'a SkillLibrary, domain: &'a Domain) -> SkillFacts<'a> {
+        SkillFacts {
+            library,
+            domain,
+            flat_len: BTreeMap::new(),
+            effect: BTreeMap::new(),
+            in_progress: BTreeSet::new(),
+            work: 0,
+        }
+    }
+
+    fn tick(&mut self) -> Result<(), FactsError> {
+        self.work += 1;
+        if self.work > WORK_BUDGET {
+            Err(FactsError::TooLarge)
+        } else {
+            Ok(())
+        }
+    }
+
+    fn plan_of(&self, c: CompositeId) -> Result<&'a [SkillRef], FactsError> {
+        self.library
+            .composites
+            .get(c)
+            .map(|k| k.plan())
+            .ok_or(FactsError::Dangling)
+    }
+
+    fn primitive_effect(&self, k: SkillId) -> Result<&'a Effect, FactsError> {
+        match self.domain.skills.get(k).map(|s| &s.kind) {
+            Some(SkillKind::Primitive(p)) => Ok(&p.effect),
+            _ => Err(FactsError::Dangling),
+        }
+    }
+
+    fn enter(&mut self, c: CompositeId) -> Result<(), FactsError> {
+        if !self.in_progress.insert(c) {
+            return Err(FactsError::Cycle(c));
+        }
+        Ok(())
+    }
+
+    /// Number of primitive steps `r` expands to (saturating).
+    pub fn flat_len(&mut self, r: SkillRef) -> Result<usize, FactsError> {
+        let c = match r {
+            SkillRef::Primitive(k) => {
+                self.primitive_effect(k)?;
+                return Ok(1);
+            }
+            SkillRef::Composite(c) => c,
+        };
+        if let Some(&n) = self.flat_len.get(&c) {
+            return Ok(n);
+        }
+        self.enter(c)?;
+        let mut n = 0usize;
+        let mut result = Ok(());
+        for &step in self.plan_of(c)? {
+            match self.tick().and_then(|_| self.flat_len(step)) {
+                Ok(k) => n = n.saturating_add(k),
+                Err(e) => {
+                    result = Err(e);
+                    break;
+                }
+            }
+        }
+        self.in_progress.remove(&c);
+        result?;
+        self.flat_len.insert(c, n);
+        Ok(n)
+    }
+
+    /// Flattened length of a sequence of skills.
+    pub fn seq_len(&mut self, seq: &[SkillRef]) -> Result<usize, FactsError> {
+        let mut n = 0usize;
+        for &r in seq {
+            n = n.saturating_add(self.flat_len(r)?);
+        }
+        Ok(n)
+    }
+
+    /// What executing `r` noise-free does: a primitive's effect, or the
+    /// composition of a composite's plan (later steps win).
+    pub fn effect(&mut self, r: SkillRef) -> Result<Effect, FactsError> {
+        let c = match r {
+            SkillRef::Primitive(k) => return self.primitive_effect(k).cloned(),
+            SkillRef::Composite(c) => c,
+        };
+        if let Some(e) = self.effect.get(&c) {
+            return Ok(e.clone());
+        }
+        self.enter(c)?;
+        let mut e = Effect::empty(self.domain.num_vars());
+        let mut result = Ok(());
+        for &step in self.plan_of(c)? {
+            match self.tick().and_then(|_| self.effect(step)) {
+                Ok(s) => e = e.then(&s),
+                Err(err) => {
+                    result = Err(err);
+                    break;
+                }
+            }
+        }
+        self.in_progress.remove(&c);
+        result?;
+        self.effect.insert(c, e.clone());
+        Ok(e)
+    }
+
+    /// The primitives `r` expands to, in order.
+    pub fn flatten(&mut self, r: SkillRef) -> Result<Vec<SkillId>, FactsError> {
+        let mut out = Vec::new();
+        self.flatten_into(r, &mut out)?;
+        Ok(out)
+    }
+
+    fn flatten_into(&mut self, r: SkillRef, out: &mut Vec<SkillId>) -> Result<(), FactsError> {
+        self.tick()?;
+        match r {
+            SkillRef::Primitive(k) => {
+                self.primitive_effect(k)?;
+                out.push(k);
+                Ok(())
+            }
+            SkillRef::Composite(c) => {
+                self.enter(c)?;
+                let mut result = Ok(());
+                for &step in self.plan_of(c)? {
+                    result = self.flatten_into(step, out);
+                    if result.is_err() {
+                        break;
+                    }
+                }
+                self.in_progress.remove(&c);
+                result
+            }
+        }
+    }
+
+    /// Whether composite `target` occurs anywhere in `r`'s expansion.
+    pub fn uses(&mut self, r: SkillRef, target: CompositeId) -> Result<bool, FactsError> {
+        let c = match r {
+            SkillRef::Primitive(_) => return Ok(false),
+            SkillRef::Composite(c) => c,
+        };
+        if c == target {
+            return Ok(true);
+        }
+        self.enter(c)?;
+        let mut result = Ok(false);
+        for &step in self.plan_of(c)? {
+            result = self.tick().and_then(|_| self.uses(step, target));
+            if !matches!(result, Ok(false)) {
+                break;
+            }
+        }
+        self.in_progress.remove(&c);
+        result
+    }
+
+    /// The condition of `r` started in `s`. A primitive's comes from
+    /// `oracle`; a composite's is derived from its plan as the reference
+    /// does: start from the last step's condition and walk backwards,
+    /// removing what each earlier step achieves and adding its condition
+    /// (where both name a variable, the later requirement is kept). Steps
+    /// are asked in the state the noise-free replay of the plan reaches.
+    pub fn condition(
+        &mut self,
+        r: SkillRef,
+        s: &State,
+        oracle: &mut dyn FnMut(SkillId, &State) -> Cube,
+    ) -> Result<Cube, FactsError> {
+        let c = match r {
+            SkillRef::Primitive(k) => {
+                self.primitive_effect(k)?;
+                return Ok(oracle(k, s));
+            }
+            SkillRef::Composite(c) => c,
+        };
+        let plan = self.plan_of(c)?;
+        // States before each step.
+        let mut states = Vec::with_capacity(plan.len());
+        let mut cur = s.clone();
+        for &step in plan {
+            states.push(cur.clone());
+            let e = self.effect(step)?;
+            e.apply(&mut cur);
+        }
+        self.enter(c)?;
+        let result = (|| {
+            let mut cond = Cube::empty(self.domain.num_vars());
+            for (i, &step) in plan.iter().enumerate().rev() {
+                self.tick()?;
+                let step_cond = self.condition(step, &states[i], oracle)?;
+                if i + 1 == plan.len() {
+                    cond = step_cond;
+                } else {
+                    let e = self.effect(step)?;
+                    cond.remove_matching(&e.as_cube());
+                    cond = cond.union(&step_cond);
+                }
+            }
+            Ok(cond)
+        })();
+        self.in_progress.remove(&c);
+        result
+    }
+
+    /// Whether every primitive `r` expands to has a ready condition.
+    pub fn ready(
+        &mut self,
+        r: SkillRef,
+        conditions: &dyn ConditionModel,
+    ) -> Result<bool, FactsError> {
+        Ok(self.flatten(r)?.into_iter().all(|k| conditions.is_ready(k)))
+    }
+}
+
+/// One node of a [`TrajectoryGraph`]: a step of the trajectory, or a
+/// learned skill that replaced a group of steps.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepNode {
+    pub skill: SkillRef,
+    /// What the step achieves, as the target values of the variables it
+    /// writes.
+    pub effect: Cube,
+    /// The step's condition, as the condition model gave it.
+    pub condition: Cube,
+    /// Index of the first trajectory step it stands for: the tie-break of
+    /// the topological order, so plans keep the trajectory's order.
+    pub position: usize,
+    /// Built from a trajectory step (not by a replacement). Only these are
+    /// tried as replacement seeds, and every replacement removes its seed,
+    /// which bounds the number of replacements by the trajectory length.
+    pub original: bool,
+}
+
+/// The trajectory DAG of Algorithm 2.
+#[derive(Debug, Clone)]
+pub struct TrajectoryGraph {
+    pub graph: StableDiGraph<StepNode, ()>,
+    /// The state the trajectory started from.
+    pub start: State,
+}
+
+/// Whether `effect` and `condition` share a literal (same variable, same
+/// value): the effect satisfies part of the condition.
+fn satisfies_part(effect: &Cube, condition: &Cube) -> bool {
+    let mut both = effect.mask.and(&condition.mask);
+    both.and_not_assign(&effect.values.xor(&condition.values));
+    both.any()
+}
+
+/// Whether every literal of `inner` is in `outer` with the same value.
+fn contains(outer: &Cube, inner: &Cube) -> bool {
+    inner.mask.is_subset(&outer.mask) && outer.values.eq_masked(&inner.values, &inner.mask)
+}
+
+impl TrajectoryGraph {
+    /// Replay `steps` noise-free from `start`. A step whose effect already
+    /// holds changes nothing and gets no node (reference: only steps whose
+    /// effect shows in the observed change are added).
+    pub fn build(
+        steps: &[SkillRef],
+        start: &State,
+        facts: &mut SkillFacts<'_>,
+        oracle: &mut dyn FnMut(SkillId, &State) -> Cube,
+    ) -> Result<TrajectoryGraph, FactsError> {
+        let mut graph: StableDiGraph<StepNode, ()> = StableDiGraph::new();
+        let mut s = start.clone();
+        for (position, &step) in steps.iter().enumerate() {
+            let effect = facts.effect(step)?;
+            if effect.holds_in(&s) {
+                continue;
+            }
+            let condition = facts.condition(step, &s, oracle)?;
+            let effect_cube = effect.as_cube();
+            let earlier: Vec<NodeIndex> = graph
+                .node_indices()
+                .filter(|&m| satisfies_part(&graph[m].effect, &condition))
+                .collect();
+            let n = graph.add_node(StepNode {
+                skill: step,
+                effect: effect_cube,
+                condition,
+                position,
+                original: true,
+            });
+            // Edges only from nodes added before: acyclic by construction.
+            for m in earlier {
+                graph.add_edge(m, n, ());
+            }
+            effect.apply(&mut s);
+        }
+        Ok(TrajectoryGraph {
+            graph,
+            start: start.clone(),
+        })
+    }
+
+    /// Every node in topological order; among nodes ready at the same time,
+    /// the one with the smaller position (trajectory order) first.
+    pub fn topological(&self) -> Vec<NodeIndex> {
+        let g = &self.graph;
+        let mut indegree: BTreeMap<NodeIndex, usize> = g
+            .node_indices()
+            .map(|n| (n, g.neighbors_directed(n, Direction::Incoming).count()))
+            .collect();
+        let mut ready: BTreeSet<(usize, NodeIndex)> = indegree
+            .iter()
+            .filter(|(_, &d)| d == 0)
+            .map(|(&n, _)| (g[n].position, n))
+            .collect();
+        let mut order = Vec::with_capacity(indegree.len());
+        while let Some(first) = ready.iter().next().copied() {
+            ready.remove(&first);
+            let n = first.1;
+            order.push(n);
+            let mut children: Vec<NodeIndex> =
+                g.neighbors_directed(n, Direction::Outgoing).collect();
+            children.sort();
+            children.dedup();
+            for c in children {
+                if let Some(d) = indegree.get_mut(&c) {
+                    *d = d.saturating_sub(g.edges_connecting(n, c).count());
+                    if *d == 0 {
+                        ready.insert((g[c].position, c));
+                    }
+                }
+            }
+        }
+        order
+    }
+
+    /// `n` and all of its ancestors.
+    pub fn ancestors(&self, n: NodeIndex) -> BTreeSet<NodeIndex> {
+        let mut seen = BTreeSet::new();
+        let mut todo = vec![n];
+        while let Some(m) = todo.pop() {
+            if seen.insert(m) {
+                todo.extend(self.graph.neighbors_directed(m, Direction::Incoming));
+            }
+        }
+        seen
+    }
+
+    /// For every node, the condition of the sub-graph ending in it: its own
+    /// condition plus, for each parent, the parent's sub-graph condition,
+    /// minus what the parent achieves (reference: `get_parent_conditions`,
+    /// memoised here instead of re-walking every path).
+    pub fn ancestor_conditions(&self) -> BTreeMap<NodeIndex, Cube> {
+        let mut out: BTreeMap<NodeIndex, Cube> = BTreeMap::new();
+        for n in self.topological() {
+            let mut cond = self.graph[n].condition.clone();
+            let mut parents: Vec<NodeIndex> = self
+                .graph
+                .neighbors_directed(n, Direction::Incoming)
+                .collect();
+            parents.sort_by_key(|&p| (self.graph[p].position, p));
+            parents.dedup();
+            for p in parents {
+                if let Some(pc) = out.get(&p) {
+                    cond = cond.union(pc);
+                }
+                cond.remove_matching(&self.graph[p].effect);
+            }
+            out.insert(n, cond);
+        }
+        out
+    }
+
+    /// The last node (in topological order) whose effect sets `v` to `val`.
+    fn last_carrier(&self, order: &[NodeIndex], v: VarId, val: bool) -> Option<NodeIndex> {
+        order
+            .iter()
+            .rev()
+            .copied()
+            .find(|&n| self.graph[n].effect.value_of(v) == Some(val))
+    }
+
+    /// The plan achieving `desired`: the ancestors (inclusive) of the last
+    /// node carrying each of its literals, in topological order. `None`
+    /// when some literal is carried by no node (the reference raises).
+    pub fn plan_for(&self, desired: &Cube) -> Option<Vec<NodeIndex>> {
+        let order = self.topological();
+        let mut keep = BTreeSet::new();
+        for (v, val) in desired.literals() {
+            let carrier = self.last_carrier(&order, v, val)?;
+            keep.extend(self.ancestors(carrier));
+        }
+        Some(order.into_iter().filter(|n| keep.contains(n)).collect())
+    }
+
+    /// Replace `covered` by one node for `skill`; `None` if that would make
+    /// the graph cyclic. Parents of covered nodes stay parents of the new
+    /// node when their effect satisfies part of its condition; children of
+    /// covered nodes become its children.
+    pub fn replace(
+        &self,
+        covered: &BTreeSet<NodeIndex>,
+        skill: SkillRef,
+        effect: Cube,
+        condition: Cube,
+    ) -> Option<TrajectoryGraph> {
+        let mut next = self.clone();
+        let position = covered.iter().map(|&n| self.graph[n].position).min()?;
+        let mut parents = BTreeSet::new();
+        let mut children = BTreeSet::new();
+        for &n in covered {
+            for p in self.graph.neighbors_directed(n, Direction::Incoming) {
+                if !covered.contains(&p) && satisfies_part(&self.graph[p].effect, &condition) {
+                    parents.insert(p);
+                }
+            }
+            for c in self.graph.neighbors_directed(n, Direction::Outgoing) {
+                if !covered.contains(&c) {
+                    children.insert(c);
+                }
+            }
+        }
+        for &n in covered {
+            next.graph.remove_node(n);
+        }
+        let new = next.graph.add_node(StepNode {
+            skill,
+            effect,
+            condition,
+            position,
+            original: false,
+        });
+        for p in parents {
+            next.graph.add_edge(p, new, ());
+        }
+        for c in children {
+            next.graph.add_edge(new, c, ());
+        }
+        if is_cyclic_directed(&next.graph) {
+            return None;
+        }
+        Some(next)
+    }
+}
+
+/// Whether a learned skill's condition accepts what the sub-graph ending
+/// in a node needs from outside: each of its literals is required there
+/// with the same value, or, where the sub-graph says nothing about the
+/// variable, holds in the trajectory's start state (reference: an absent
+/// variable counts as false, which is its all-false start state).
+fn condition_matches(skill_cond: &Cube, subgraph_cond: &Cube, start: &State) -> bool {
+    skill_cond
+        .literals()
+        .all(|(v, val)| match subgraph_cond.value_of(v) {
+            Some(w) => w == val,
+            None => start.get(v) == val,
+        })
+}
+
+struct Candidate {
+    id: CompositeId,
+    len: usize,
+    effect: Cube,
+    condition: Cube,
 }
 
 /// Refine composite `id` of `library` against the other learned skills.
@@ -31,6 +545,207 @@ pub fn refine(
     conditions: &dyn ConditionModel,
     rng: &mut Rng64,
 ) -> RefineOutcome {
-    let _ = (library, id, domain, conditions, rng);
-    RefineOutcome::Unchanged
+    match refined_plan(library, id, domain, conditions, rng) {
+        Ok(Decision::NotReady) => RefineOutcome::NotReady,
+        Ok(Decision::Keep) | Err(_) => RefineOutcome::Unchanged,
+        Ok(Decision::Drop { remove_from }) => {
+            remove_from_index(library, id, &remove_from);
+            if let Some(c) = library.composites.get_mut(id) {
+                c.refined = None;
+            }
+            RefineOutcome::Unchanged
+        }
+        Ok(Decision::Useless) => {
+            remove_from_index(library, id, &all_keys_of(library, id));
+            RefineOutcome::Removed
+        }
+        Ok(Decision::Refine { plan, remove_from }) => {
+            remove_from_index(library, id, &remove_from);
+            if let Some(c) = library.composites.get_mut(id) {
+                c.refined = Some(plan);
+            }
+            RefineOutcome::Refined
+        }
+    }
+}
+
+enum Decision {
+    NotReady,
+    /// Leave the skill exactly as it was.
+    Keep,
+    /// The refinement is longer: plan with the trajectory again (the
+    /// reference resets its refined plan before trying).
+    Drop {
+        remove_from: Vec<(VarId, bool)>,
+    },
+    Useless,
+    Refine {
+        plan: Vec<SkillRef>,
+        remove_from: Vec<(VarId, bool)>,
+    },
+}
+
+fn all_keys_of(library: &SkillLibrary, id: CompositeId) -> Vec<(VarId, bool)> {
+    library
+        .index
+        .iter()
+        .filter(|(_, v)| v.contains(&SkillRef::Composite(id)))
+        .map(|(&k, _)| k)
+        .collect()
+}
+
+fn remove_from_index(library: &mut SkillLibrary, id: CompositeId, keys: &[(VarId, bool)]) {
+    for k in keys {
+        if let Some(v) = library.index.get_mut(k) {
+            v.retain(|&r| r != SkillRef::Composite(id));
+        }
+    }
+}
+
+/// The whole of Algorithm 2 for one skill, without touching the library.
+fn refined_plan(
+    library: &SkillLibrary,
+    id: CompositeId,
+    domain: &Domain,
+    conditions: &dyn ConditionModel,
+    rng: &mut Rng64,
+) -> Result<Decision, FactsError> {
+    let Some(skill) = library.composites.get(id) else {
+        return Ok(Decision::Keep);
+    };
+    // Hand-written plans are the author's; only learned ones are refined.
+    if skill.origin != Origin::Learned {
+        return Ok(Decision::Keep);
+    }
+    let Some(trajectory) = skill.shortest_trajectory() else {
+        return Ok(Decision::Keep);
+    };
+    let desired = skill.effect.clone();
+    if desired.is_empty() {
+        return Ok(Decision::Keep);
+    }
+    let mut facts = SkillFacts::new(library, domain);
+    for &step in &trajectory.steps {
+        if !facts.ready(step, conditions)? {
+            return Ok(Decision::NotReady);
+        }
+    }
+    let mut oracle = |k: SkillId, s: &State| conditions.condition(k, s, rng);
+    let mut g = TrajectoryGraph::build(
+        &trajectory.steps,
+        &trajectory.start,
+        &mut facts,
+        &mut oracle,
+    )?;
+
+    // Skills that may replace groups of nodes: learned (or hand-written)
+    // composites other than this one, still in the index, already refined
+    // (reference: `refined_seq is not None`), never expanding to this one.
+    let mut indexed: BTreeMap<(VarId, bool), Vec<CompositeId>> = BTreeMap::new();
+    for (&key, refs) in &library.index {
+        for r in refs {
+            if let SkillRef::Composite(c) = *r {
+                let Some(k) = library.composites.get(c) else {
+                    continue;
+                };
+                let settled = k.refined.is_some() || matches!(k.origin, Origin::Written(_));
+                if c != id && settled && !facts.uses(*r, id)? {
+                    indexed.entry(key).or_default().push(c);
+                }
+            }
+        }
+    }
+
+    // Each accepted replacement removes its seed, an original node; the
+    // bound is a second guard.
+    let max_rounds = g.graph.node_count() + 1;
+    for _ in 0..max_rounds {
+        let sub_conditions = g.ancestor_conditions();
+        let mut replacement = None;
+        'seeds: for n in g.topological() {
+            let node = &g.graph[n];
+            if !node.original {
+                continue;
+            }
+            let mut ids: Vec<CompositeId> = node
+                .effect
+                .literals()
+                .filter_map(|key| indexed.get(&key))
+                .flatten()
+                .copied()
+                .collect();
+            ids.sort_unstable();
+            ids.dedup();
+            let Some(sub) = sub_conditions.get(&n) else {
+                continue;
+            };
+            let mut candidates = Vec::new();
+            for c in ids {
+                let r = SkillRef::Composite(c);
+                let effect = facts.effect(r)?.as_cube();
+                if !contains(&effect, &node.effect) {
+                    continue;
+                }
+                let condition = facts.condition(r, &g.start, &mut oracle)?;
+                if !condition_matches(&condition, sub, &g.start) {
+                    continue;
+                }
+                candidates.push(Candidate {
+                    id: c,
+                    len: facts.flat_len(r)?,
+                    effect,
+                    condition,
+                });
+            }
+            // Shortest first; ties to the earliest learned.
+            candidates.sort_by_key(|c| (c.len, c.id));
+            for cand in candidates {
+                let covered: BTreeSet<NodeIndex> = g
+                    .graph
+                    .node_indices()
+                    .filter(|&m| contains(&cand.effect, &g.graph[m].effect))
+                    .collect();
+                if let Some(next) = g.replace(
+                    &covered,
+                    SkillRef::Composite(cand.id),
+                    cand.effect,
+                    cand.condition,
+                ) {
+                    replacement = Some(next);
+                    break 'seeds;
+                }
+            }
+        }
+        match replacement {
+            Some(next) => g = next,
+            None => break,
+        }
+    }
+
+    let Some(plan_nodes) = g.plan_for(&desired) else {
+        return Ok(Decision::Keep);
+    };
+    if plan_nodes.len() == 1 {
+        return Ok(Decision::Useless);
+    }
+    // Index entries for variables the skill only achieves on the way
+    // (reference: each index entry is refined for its own variable, and an
+    // entry whose plan is one skill is removed; e.g. a `stick` skill under
+    // `wood`, whose plan for wood is `get_wood`).
+    let mut remove_from = Vec::new();
+    for key in all_keys_of(library, id) {
+        if desired.value_of(key.0) == Some(key.1) {
+            continue;
+        }
+        let side = Cube::from_literals(domain.num_vars(), [key]);
+        if g.plan_for(&side).is_some_and(|p| p.len() == 1) {
+            remove_from.push(key);
+        }
+    }
+    let plan: Vec<SkillRef> = plan_nodes.iter().map(|&n| g.graph[n].skill).collect();
+    if facts.seq_len(&plan)? <= facts.seq_len(&trajectory.steps)? {
+        Ok(Decision::Refine { plan, remove_from })
+    } else {
+        Ok(Decision::Drop { remove_from })
+    }
 }
