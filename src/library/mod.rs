@@ -62,6 +62,12 @@ pub struct CompositeSkill {
     /// The refined plan, if refinement kept one.
     pub refined: Option<Vec<SkillRef>>,
     pub origin: Origin,
+    /// The index entry this copy lives under. The reference stores a
+    /// separate copy of a composite under each of its unit effects, and
+    /// refines each copy towards that unit effect (its desired effect);
+    /// `None` for a written skill's master copy, which plans refer to and
+    /// which is never in the index.
+    pub key: Option<(VarId, bool)>,
 }
 
 impl CompositeSkill {
@@ -94,6 +100,20 @@ pub struct SkillLibrary {
     /// `(variable, target value)` → skills with that unit effect, in
     /// insertion order. Primitives are inserted first, at construction.
     pub index: BTreeMap<(VarId, bool), Vec<SkillRef>>,
+    /// The index keys in the order they were first inserted: the
+    /// reference's dict order, which decides ties in the closest-skill
+    /// choice and what the random skill draw indexes.
+    pub keys: Vec<(VarId, bool)>,
+    /// Position of each key in `keys`, at `2 * var + value` (`usize::MAX`
+    /// when absent): a lookup without hashing on the planner's hot path.
+    key_pos: Vec<usize>,
+    /// Each domain skill's effect as a cube (primitives; empty for
+    /// composites), so the planner never rebuilds one.
+    primitive_effects: Vec<Cube>,
+    /// The composite copy that the domain's written composite `SkillId`
+    /// maps to in plans (its master copy).
+    written: BTreeMap<SkillId, CompositeId>,
+    num_vars: usize,
 }
 
 /// What the agent believes about primitive skills' success conditions.
@@ -114,6 +134,11 @@ pub trait ConditionModel {
     fn observe(&mut self, skill: SkillId, s: &State, success: bool);
     /// For reports and export: what it believes about `skill` now.
     fn summary(&self, skill: SkillId) -> ConditionSummary;
+    /// Distance of the condition it would pursue from `s` (the planner's
+    /// tie-break). Overridden where the cube need not be built.
+    fn distance(&self, skill: SkillId, s: &State, rng: &mut Rng64) -> usize {
+        self.condition(skill, s, rng).distance(s)
+    }
 }
 
 /// What a condition model has to say about one primitive, for reports and
@@ -163,12 +188,496 @@ impl ConditionModel for KnownConditions<'_> {
 
     fn observe(&mut self, _skill: SkillId, _s: &State, _success: bool) {}
 
+    fn distance(&self, skill: SkillId, s: &State, _rng: &mut Rng64) -> usize {
+        // The closest cube's distance, without cloning it: this runs for
+        // every candidate of every planning call.
+        self.believed(skill)
+            .and_then(|c| c.cubes.iter().map(|k| k.distance(s)).min())
+            .unwrap_or(0)
+    }
+
     fn summary(&self, skill: SkillId) -> ConditionSummary {
         ConditionSummary {
             condition: self.believed(skill).cloned(),
             samples: 0,
             successes: 0,
             ready: true,
+        }
+    }
+}
+
+/// Composite nesting deeper than this is treated as a cycle (which only a
+/// bug elsewhere could create): condition and flatten stop there instead of
+/// overflowing the stack.
+pub const MAX_DEPTH: usize = 64;
+
+/// What learning from one successful trajectory did to the library.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub enum LearnOutcome {
+    /// The trajectory was empty, or only primitive skills already achieve
+    /// the goal from its start state: nothing to learn.
+    Nothing,
+    /// A new learned skill, stored as one copy per index key it was added
+    /// under (none when every key already has a shorter learned skill).
+    NewSkill(Vec<CompositeId>),
+    /// The trajectory was added to these existing skills as another way.
+    AddedTo(Vec<CompositeId>),
+}
+
+impl SkillLibrary {
+    /// The library of a domain: its primitive skills first, in skill order,
+    /// each under every unit effect it has; then its written composites,
+    /// each with its plan as a trajectory from the start state, added under
+    /// its intended effect's unit effects with the learned-skill rule (see
+    /// [`SkillLibrary::add_composite`]), as the reference adds given skills.
+    pub fn from_domain(domain: &Domain) -> SkillLibrary {
+        let n = domain.num_vars();
+        let mut lib = SkillLibrary {
+            composites: Vec::new(),
+            index: BTreeMap::new(),
+            keys: Vec::new(),
+            key_pos: vec![usize::MAX; 2 * n],
+            primitive_effects: domain
+                .skills
+                .iter()
+                .map(|s| match s.as_primitive() {
+                    Some(p) => p.effect.as_cube(),
+                    None => Cube::empty(n),
+                })
+                .collect(),
+            written: BTreeMap::new(),
+            num_vars: n,
+        };
+        for id in domain.primitives() {
+            let lits: Vec<(VarId, bool)> = lib.primitive_effects[id].literals().collect();
+            for k in lits {
+                lib.push_key(k, SkillRef::Primitive(id));
+            }
+        }
+        for (id, skill) in domain.skills.iter().enumerate() {
+            let Some(c) = skill.as_composite() else {
+                continue;
+            };
+            let steps = c.plan.iter().map(|&p| lib.ref_of(p)).collect();
+            let master = CompositeSkill {
+                name: Some(skill.name.clone()),
+                effect: c.effect().as_cube(),
+                trajectories: vec![Trajectory {
+                    steps,
+                    start: domain.start.clone(),
+                }],
+                refined: None,
+                origin: Origin::Written(id),
+                key: None,
+            };
+            lib.written.insert(id, lib.composites.len());
+            lib.composites.push(master.clone());
+            lib.add_composite(master);
+        }
+        lib
+    }
+
+    pub fn num_vars(&self) -> usize {
+        self.num_vars
+    }
+
+    /// How a domain skill appears in plans: a primitive, or the master copy
+    /// of a written composite.
+    pub fn ref_of(&self, id: SkillId) -> SkillRef {
+        match self.written.get(&id) {
+            Some(&c) => SkillRef::Composite(c),
+            None => SkillRef::Primitive(id),
+        }
+    }
+
+    fn push_key(&mut self, k: (VarId, bool), r: SkillRef) {
+        let slot = 2 * k.0 + usize::from(k.1);
+        if self.key_pos[slot] == usize::MAX {
+            self.key_pos[slot] = self.keys.len();
+            self.keys.push(k);
+        }
+        self.index.entry(k).or_default().push(r);
+    }
+
+    /// Add a composite under each unit effect of its effect, as a separate
+    /// copy per key (the reference's `SkillBase.add_skill`). It is not added
+    /// under a key where a composite whose plan has fewer elements already
+    /// is (the reference compares the new skill's shortest trajectory with
+    /// the existing skills' current top-level plans, refined or not; equal
+    /// lengths are added). Returns the copies made.
+    pub fn add_composite(&mut self, skill: CompositeSkill) -> Vec<CompositeId> {
+        let len = skill.shortest_trajectory().map_or(0, |t| t.steps.len());
+        let lits: Vec<(VarId, bool)> = skill.effect.literals().collect();
+        let mut made = Vec::new();
+        for k in lits {
+            let shortest = self
+                .skills_under(k)
+                .iter()
+                .filter_map(|r| match r {
+                    SkillRef::Composite(c) => Some(self.composites[*c].plan().len()),
+                    SkillRef::Primitive(_) => None,
+                })
+                .min();
+            if shortest.is_some_and(|m| len > m) {
+                continue;
+            }
+            let mut copy = skill.clone();
+            copy.key = Some(k);
+            let id = self.composites.len();
+            self.composites.push(copy);
+            self.push_key(k, SkillRef::Composite(id));
+            made.push(id);
+        }
+        made
+    }
+
+    /// The skills under one index key, in insertion order.
+    pub fn skills_under(&self, k: (VarId, bool)) -> &[SkillRef] {
+        self.index.get(&k).map_or(&[], Vec::as_slice)
+    }
+
+    /// Remove `r` from key `k` (the key itself stays, as in the reference).
+    pub fn remove(&mut self, k: (VarId, bool), r: SkillRef) -> bool {
+        match self.index.get_mut(&k) {
+            Some(list) => match list.iter().position(|x| *x == r) {
+                Some(i) => {
+                    list.remove(i);
+                    true
+                }
+                None => false,
+            },
+            None => false,
+        }
+    }
+
+    /// The effect of a skill as the target values of what it changes.
+    pub fn effect(&self, r: SkillRef) -> &Cube {
+        match r {
+            SkillRef::Primitive(id) => &self.primitive_effects[id],
+            SkillRef::Composite(c) => &self.composites[c].effect,
+        }
+    }
+
+    /// The plan a skill expands to (a primitive expands to nothing).
+    pub fn plan_of(&self, r: SkillRef) -> &[SkillRef] {
+        match r {
+            SkillRef::Primitive(_) => &[],
+            SkillRef::Composite(c) => self.composites[c].plan(),
+        }
+    }
+
+    /// The condition the agent believes `r` needs in `s`. A composite's is
+    /// computed from its plan as the reference's `Skill.get_condition`:
+    /// start from the last step's condition and walk backwards, removing
+    /// what each earlier step achieves and adding its condition (later
+    /// steps' literals win a conflict).
+    pub fn condition(
+        &self,
+        r: SkillRef,
+        s: &State,
+        model: &dyn ConditionModel,
+        rng: &mut Rng64,
+    ) -> Cube {
+        self.condition_at(r, s, model, rng, 0)
+    }
+
+    fn condition_at(
+        &self,
+        r: SkillRef,
+        s: &State,
+        model: &dyn ConditionModel,
+        rng: &mut Rng64,
+        depth: usize,
+    ) -> Cube {
+        match r {
+            SkillRef::Primitive(id) => model.condition(id, s, rng),
+            SkillRef::Composite(c) => {
+                let plan = self.composites[c].plan();
+                let Some((&last, earlier)) = plan.split_last() else {
+                    return Cube::empty(self.num_vars);
+                };
+                if depth >= MAX_DEPTH {
+                    return Cube::empty(self.num_vars);
+                }
+                let mut cond = self.condition_at(last, s, model, rng, depth + 1);
+                for &step in earlier.iter().rev() {
+                    cond.remove_matching(self.effect(step));
+                    let sub = self.condition_at(step, s, model, rng, depth + 1);
+                    cond = cond.union(&sub);
+                }
+                cond
+            }
+        }
+    }
+
+    /// Whether the agent believes `r` fails in `s`: a primitive asks the
+    /// condition model; a composite, whether its computed condition fails.
+    pub fn fails_in(
+        &self,
+        r: SkillRef,
+        s: &State,
+        model: &dyn ConditionModel,
+        rng: &mut Rng64,
+    ) -> bool {
+        match r {
+            SkillRef::Primitive(id) => model.fails_in(id, s),
+            SkillRef::Composite(_) => !self.condition(r, s, model, rng).holds(s),
+        }
+    }
+
+    /// Distance of `r`'s condition from `s` (the closest-skill tie-break).
+    pub fn condition_distance(
+        &self,
+        r: SkillRef,
+        s: &State,
+        model: &dyn ConditionModel,
+        rng: &mut Rng64,
+    ) -> usize {
+        match r {
+            SkillRef::Primitive(id) => model.distance(id, s, rng),
+            SkillRef::Composite(_) => self.condition(r, s, model, rng).distance(s),
+        }
+    }
+
+    /// The primitive skills `r` finally runs, in order.
+    pub fn flatten(&self, r: SkillRef) -> Vec<SkillId> {
+        let mut out = Vec::new();
+        self.flatten_into(r, &mut out, 0);
+        out
+    }
+
+    fn flatten_into(&self, r: SkillRef, out: &mut Vec<SkillId>, depth: usize) {
+        match r {
+            SkillRef::Primitive(id) => out.push(id),
+            SkillRef::Composite(c) => {
+                if depth >= MAX_DEPTH {
+                    return;
+                }
+                for &step in self.composites[c].plan() {
+                    self.flatten_into(step, out, depth + 1);
+                }
+            }
+        }
+    }
+
+    /// The reference's `find_closest_skill`: the index keys most similar to
+    /// the intended effect "from `s` to `g`" (similarity = shared variables
+    /// with the same target value; for unit keys that is 1 for each literal
+    /// of `g` that `s` does not satisfy, so the best keys are exactly those
+    /// literals' keys, or every key when none exists); their skills
+    /// concatenated in key insertion order and reversed (prefer the most
+    /// recently added), then the first of minimal condition distance from
+    /// `s`. `None` only for an empty library.
+    pub fn closest_skill(
+        &self,
+        s: &State,
+        g: &Cube,
+        model: &dyn ConditionModel,
+        rng: &mut Rng64,
+    ) -> Option<SkillRef> {
+        let mut positions: Vec<usize> = Vec::new();
+        for (wi, ((&m, &gv), &sv)) in g
+            .mask
+            .words()
+            .iter()
+            .zip(g.values.words())
+            .zip(s.words())
+            .enumerate()
+        {
+            let mut diff = (gv ^ sv) & m;
+            while diff != 0 {
+                let t = diff.trailing_zeros() as usize;
+                diff &= diff - 1;
+                let v = wi * 64 + t;
+                let val = (gv >> t) & 1 == 1;
+                let p = self.key_pos[2 * v + usize::from(val)];
+                if p != usize::MAX && !self.skills_under(self.keys[p]).is_empty() {
+                    positions.push(p);
+                }
+            }
+        }
+        let mut best: Option<(usize, SkillRef)> = None;
+        let mut consider = |r: SkillRef, rng: &mut Rng64| -> bool {
+            let d = self.condition_distance(r, s, model, rng);
+            if best.is_none_or(|(bd, _)| d < bd) {
+                best = Some((d, r));
+            }
+            d == 0
+        };
+        if positions.is_empty() {
+            // No key shares anything with the intended effect: every skill
+            // is equally (un)similar.
+            'all: for k in self.keys.iter().rev() {
+                for &r in self.skills_under(*k).iter().rev() {
+                    if consider(r, rng) {
+                        break 'all;
+                    }
+                }
+            }
+        } else {
+            positions.sort_unstable();
+            'best: for &p in positions.iter().rev() {
+                for &r in self.skills_under(self.keys[p]).iter().rev() {
+                    // The first minimum of the reversed list: a zero
+                    // distance cannot be beaten, so stop there.
+                    if consider(r, rng) {
+                        break 'best;
+                    }
+                }
+            }
+        }
+        best.map(|(_, r)| r)
+    }
+
+    /// The reference's `random_skill`: a uniformly random index key, then a
+    /// uniformly random skill under it. A key emptied by refinement is
+    /// skipped by drawing among every skill instead. `None` for an empty
+    /// library.
+    pub fn random_skill(&self, rng: &mut Rng64) -> Option<SkillRef> {
+        use rand::Rng;
+        if self.keys.is_empty() {
+            return None;
+        }
+        let k = self.keys[rng.gen_range(0..self.keys.len())];
+        let list = self.skills_under(k);
+        if !list.is_empty() {
+            return Some(list[rng.gen_range(0..list.len())]);
+        }
+        let all: Vec<SkillRef> = self
+            .keys
+            .iter()
+            .flat_map(|k| self.skills_under(*k).iter().copied())
+            .collect();
+        if all.is_empty() {
+            None
+        } else {
+            Some(all[rng.gen_range(0..all.len())])
+        }
+    }
+
+    /// Learn from a successful episode (the reference's
+    /// `learn_demonstration`): `steps` are its successful primitive steps
+    /// from `start`, which reached `goal`.
+    ///
+    /// The skills "with the same effect" are those under the index key of
+    /// the intended effect from `start` to `goal` — which exists only when
+    /// that effect is a single literal, as the reference looks its whole
+    /// effect up among unit keys. Those not known to fail in `start` are
+    /// the candidates: with none, a new learned skill is made whose effect
+    /// is the union of its steps' effects (first step wins a conflict) and
+    /// whose plan is `steps`; otherwise the trajectory is added to every
+    /// composite candidate as another way (replacing its ways when its
+    /// effect is smaller), and nothing is learned when all candidates are
+    /// primitive.
+    pub fn learn_trajectory(
+        &mut self,
+        start: &State,
+        goal: &Cube,
+        steps: &[SkillId],
+        model: &dyn ConditionModel,
+        rng: &mut Rng64,
+    ) -> LearnOutcome {
+        if steps.is_empty() {
+            return LearnOutcome::Nothing;
+        }
+        let intended = goal.unsatisfied_in(start);
+        let mut candidates: Vec<SkillRef> = Vec::new();
+        if intended.len() == 1 {
+            if let Some(k) = intended.literals().next() {
+                for &r in self.skills_under(k) {
+                    if !self.fails_in(r, start, model, rng) {
+                        candidates.push(r);
+                    }
+                }
+            }
+        }
+        let refs: Vec<SkillRef> = steps.iter().map(|&id| SkillRef::Primitive(id)).collect();
+        let mut effect = Cube::empty(self.num_vars);
+        for &id in steps {
+            effect = effect.union(&self.primitive_effects[id]);
+        }
+        if candidates.is_empty() {
+            let skill = CompositeSkill {
+                name: None,
+                effect,
+                trajectories: vec![Trajectory {
+                    steps: refs,
+                    start: start.clone(),
+                }],
+                refined: None,
+                origin: Origin::Learned,
+                key: None,
+            };
+            return LearnOutcome::NewSkill(self.add_composite(skill));
+        }
+        let mut added = Vec::new();
+        for r in candidates {
+            let SkillRef::Composite(c) = r else {
+                continue;
+            };
+            let skill = &mut self.composites[c];
+            if effect.len() < skill.effect.len() {
+                skill.effect = effect.clone();
+                skill.trajectories = vec![Trajectory {
+                    steps: refs.clone(),
+                    start: start.clone(),
+                }];
+            } else if !skill.trajectories.iter().any(|t| t.steps == refs) {
+                skill.trajectories.push(Trajectory {
+                    steps: refs.clone(),
+                    start: start.clone(),
+                });
+            }
+            added.push(c);
+        }
+        if added.is_empty() {
+            LearnOutcome::Nothing
+        } else {
+            LearnOutcome::AddedTo(added)
+        }
+    }
+
+    /// The composites currently in the index, each once, in key insertion
+    /// order then list order.
+    pub fn indexed_composites(&self) -> Vec<CompositeId> {
+        let mut out = Vec::new();
+        for k in &self.keys {
+            for r in self.skills_under(*k) {
+                if let SkillRef::Composite(c) = r {
+                    if !out.contains(c) {
+                        out.push(*c);
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// The learned composites currently in the index.
+    pub fn learned(&self) -> Vec<CompositeId> {
+        self.indexed_composites()
+            .into_iter()
+            .filter(|&c| self.composites[c].origin == Origin::Learned)
+            .collect()
+    }
+
+    /// A short readable name for a skill in reports: a primitive's or
+    /// written composite's name; a learned skill as the paper's Table I
+    /// writes it, `skill(v)` after the variable it is indexed under.
+    pub fn display_name(&self, domain: &Domain, r: SkillRef) -> String {
+        match r {
+            SkillRef::Primitive(id) => domain.skills[id].name.clone(),
+            SkillRef::Composite(c) => {
+                let skill = &self.composites[c];
+                if let Some(n) = &skill.name {
+                    return n.clone();
+                }
+                match skill.key {
+                    Some((v, true)) => format!("skill({})", domain.vars[v]),
+                    Some((v, false)) => format!("skill(!{})", domain.vars[v]),
+                    None => format!("skill#{c}"),
+                }
+            }
         }
     }
 }

@@ -57,7 +57,9 @@ pub fn new_learner<'d>(
     // Being built (issue 5): a learner that has seen nothing believes every
     // skill always succeeds.
     let _ = (kind, params);
-    Box::new(NothingLearned { n: domain.num_vars() })
+    Box::new(NothingLearned {
+        n: domain.num_vars(),
+    })
 }
 
 struct NothingLearned {
