@@ -6,4 +6,6 @@
 //! executing steps, or keep anything learned between independent runs.
 
 pub mod conditions;
+pub mod curriculum;
 pub mod refine;
+pub mod report;

@@ -231,6 +231,16 @@ impl SkillLibrary {
     /// its intended effect's unit effects with the learned-skill rule (see
     /// [`SkillLibrary::add_composite`]), as the reference adds given skills.
     pub fn from_domain(domain: &Domain) -> SkillLibrary {
+        SkillLibrary::build(domain, true)
+    }
+
+    /// The primitive skills of a domain only (the flat baseline's library,
+    /// and `--no-learn-skills` without written composites).
+    pub fn primitives_only(domain: &Domain) -> SkillLibrary {
+        SkillLibrary::build(domain, false)
+    }
+
+    fn build(domain: &Domain, with_composites: bool) -> SkillLibrary {
         let n = domain.num_vars();
         let mut lib = SkillLibrary {
             composites: Vec::new(),
@@ -255,6 +265,9 @@ impl SkillLibrary {
             }
         }
         for (id, skill) in domain.skills.iter().enumerate() {
+            if !with_composites {
+                break;
+            }
             let Some(c) = skill.as_composite() else {
                 continue;
             };

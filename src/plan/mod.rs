@@ -1,1 +1,124 @@
-//! Stage `plan`: see ARCHITECTURE.md. (Being built.)
+//! Algorithm 1: hierarchical goal regression over a [`SkillLibrary`], with
+//! lazy plans, and the executor that runs one episode with it.
+//!
+//! What it is for: choosing, from state `s`, the skills that lead to goal
+//! `g` exactly as the paper's reference planner does (see
+//! shared/design/reference-behaviour.md, "Planner"): the skill whose effect
+//! is most similar to "from `s` to `g`", preferring the most recently added
+//! (higher-level) ones, then the one whose condition is closest to `s`; when
+//! the agent believes it fails in `s`, plan for its condition first, up to
+//! `rec_max` levels. A plan is a list of [`SkillRef`]s whose composite
+//! elements are expanded only when they reach the front ([`executor`]).
+//!
+//! What it must never do: look at the simulator's truth (only the
+//! [`ConditionModel`] answers condition questions), draw randomness from
+//! anything but the caller's seeded generator, or flatten a plan it does
+//! not have to (laziness is what makes plans adapt to noise).
+
+pub mod executor;
+pub mod validate;
+
+pub use executor::{
+    goal_regression_episode, run_episode, step_succeeded, Agent, EpisodeResult, PlanEvent,
+    SuccessRule,
+};
+pub use validate::{validate_plan, Validation};
+
+use crate::ir::{Cube, State};
+use crate::library::{ConditionModel, SkillLibrary, SkillRef};
+use crate::sim::Rng64;
+
+/// The hierarchical planner's recursion limit (the paper's `rec_max`).
+pub const REC_MAX: usize = 3;
+
+/// The flat goal-regression baseline's recursion limit (the paper's).
+pub const FLAT_REC_MAX: usize = 100;
+
+/// Planning gave up: the recursion limit was reached (the goal is "too
+/// complicated" for the skills at hand), or the library is empty. The
+/// executor then takes a random skill, as the reference does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PlanFailed;
+
+/// Algorithm 1 from `s` to `g`: a lazy plan, head first, whose last element
+/// is the skill chosen for `g` and whose earlier elements are the plan for
+/// that skill's condition (recursively).
+///
+/// As in the reference: at recursion `rec >= rec_max` planning fails; an
+/// empty goal, or one that already holds, gets a random skill; a skill the
+/// agent does not believe fails in `s` ends the recursion.
+pub fn plan(
+    library: &SkillLibrary,
+    model: &dyn ConditionModel,
+    s: &State,
+    g: &Cube,
+    rec_max: usize,
+    rng: &mut Rng64,
+) -> Result<Vec<SkillRef>, PlanFailed> {
+    let mut reversed = Vec::new();
+    let mut goal = std::borrow::Cow::Borrowed(g);
+    let mut rec = 0;
+    // The recursion of Algorithm 1 is a tail call on the condition of the
+    // chosen skill, so it runs as a loop (rec_max 100 must not cost stack).
+    loop {
+        if rec >= rec_max {
+            return Err(PlanFailed);
+        }
+        let chosen = if goal.is_empty() || goal.holds(s) {
+            library.random_skill(rng)
+        } else {
+            library.closest_skill(s, &goal, model, rng)
+        }
+        .ok_or(PlanFailed)?;
+        reversed.push(chosen);
+        let next = match chosen {
+            SkillRef::Primitive(id) => {
+                if !model.fails_in(id, s) {
+                    break;
+                }
+                model.condition(id, s, rng)
+            }
+            SkillRef::Composite(_) => {
+                // A composite fails where its computed condition does not
+                // hold; compute it once and reuse it as the next goal.
+                let c = library.condition(chosen, s, model, rng);
+                if c.holds(s) {
+                    break;
+                }
+                c
+            }
+        };
+        goal = std::borrow::Cow::Owned(next);
+        rec += 1;
+    }
+    reversed.reverse();
+    Ok(reversed)
+}
+
+/// The tree of a lazy plan, expanded recursively for display only (the
+/// executor never does this).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct PlanTree {
+    pub skill: SkillRef,
+    pub children: Vec<PlanTree>,
+}
+
+/// Expand `plan` recursively into trees (composites down to primitives).
+pub fn plan_tree(library: &SkillLibrary, plan: &[SkillRef]) -> Vec<PlanTree> {
+    fn expand(library: &SkillLibrary, r: SkillRef, depth: usize) -> PlanTree {
+        let children = if depth >= crate::library::MAX_DEPTH {
+            Vec::new()
+        } else {
+            library
+                .plan_of(r)
+                .iter()
+                .map(|&c| expand(library, c, depth + 1))
+                .collect()
+        };
+        PlanTree { skill: r, children }
+    }
+    plan.iter().map(|&r| expand(library, r, 0)).collect()
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,276 @@
+//! The curriculum trainer and skill learning (the paper's "Learning from
+//! curriculum" and "Skill learning"), as the reference's
+//! `train_with_curriculum` + `Runner.run` do them.
+//!
+//! What it is for: walking the curriculum goals in order, running training
+//! episodes on each until it passes (a number of successes) or its episode
+//! limit is spent; learning a skill (or another way of achieving one) from
+//! each successful episode; refining every learned skill at the end of
+//! every episode; then the test episode on the test goal.
+//!
+//! What it must never do: keep anything learned from one run to the next
+//! (every [`run`] starts from the library it is given and a fresh agent),
+//! read the simulator's truth except by executing steps, or draw randomness
+//! other than the seeded generators derived from the run's seed.
+
+use crate::ir::{Cube, Domain};
+use crate::learn::refine::{refine, RefineOutcome};
+use crate::library::{ConditionModel, LearnOutcome, Origin, SkillLibrary, SkillRef};
+use crate::plan::{run_episode, Agent, EpisodeResult, SuccessRule, REC_MAX};
+use crate::sim::{rng_for, stream, Environment, Rng64, SimError, Simulator};
+
+/// Everything a run of the paper's loop can be told. Build one with
+/// [`TrainConfig::known_conditions`] or [`TrainConfig::learning_conditions`]
+/// and change fields.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct TrainConfig {
+    /// Every random choice derives from it.
+    pub seed: u64,
+    /// Planner recursion limit (paper: 3).
+    pub rec_max: usize,
+    /// Train on the curriculum (false: `--no-learn-skills`, test only).
+    pub learn_skills: bool,
+    /// Step limit of a training episode. The reference uses per-domain
+    /// limits (crafting 20, baking 40, drawer 10, random 100) that a `.hpd`
+    /// file does not carry; see [`DEFAULT_TRAIN_STEPS`].
+    pub train_steps: usize,
+    /// Step limit of the test episode (paper: 100).
+    pub test_steps: usize,
+    /// Successes after which a curriculum goal is passed (paper: 1 with
+    /// known conditions, 5 when learning them).
+    pub successes_to_pass: usize,
+    /// Episodes after which a curriculum goal is given up (reference: 20
+    /// with known conditions, 50 when learning them).
+    pub max_episodes_per_goal: usize,
+    /// Probability of dropping one random element of a learned skill's plan
+    /// when expanding it (reference: dead code, so 0).
+    pub explore_drop: f64,
+    /// When a step counts as a success.
+    pub success_rule: SuccessRule,
+    /// Keep the agent's current plan from one episode to the next, as the
+    /// reference does (its agent object lives through training and test).
+    pub keep_plan_between_episodes: bool,
+    /// Call refinement at the end of every episode (the reference does).
+    pub refine: bool,
+}
+
+/// Default training step limit: the paper's test-episode limit. With the
+/// reference's shorter per-domain limits an episode that wanders is cut and
+/// retried (more training episodes, cleaner trajectories); with 100 it is
+/// more often completed at the first try.
+pub const DEFAULT_TRAIN_STEPS: usize = 100;
+
+impl TrainConfig {
+    /// The paper's setting with known conditions.
+    pub fn known_conditions(seed: u64) -> TrainConfig {
+        TrainConfig {
+            seed,
+            rec_max: REC_MAX,
+            learn_skills: true,
+            train_steps: DEFAULT_TRAIN_STEPS,
+            test_steps: 100,
+            successes_to_pass: 1,
+            max_episodes_per_goal: 20,
+            explore_drop: 0.0,
+            success_rule: SuccessRule::Contains,
+            keep_plan_between_episodes: true,
+            refine: true,
+        }
+    }
+
+    /// The paper's setting when learning conditions too.
+    pub fn learning_conditions(seed: u64) -> TrainConfig {
+        TrainConfig {
+            successes_to_pass: 5,
+            max_episodes_per_goal: 50,
+            ..TrainConfig::known_conditions(seed)
+        }
+    }
+}
+
+/// How one curriculum goal went.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct GoalReport {
+    pub goal: Cube,
+    pub episodes: usize,
+    pub successes: usize,
+    pub passed: bool,
+}
+
+/// What training did.
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize)]
+pub struct Training {
+    /// n_train: every training episode.
+    pub episodes: usize,
+    pub goals: Vec<GoalReport>,
+    /// Refinement calls by outcome: not ready, unchanged, refined, removed.
+    pub refine_counts: [usize; 4],
+}
+
+/// Progress of a run, for the command line's progress display.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Progress {
+    /// Curriculum goal index (== number of goals for the test episode).
+    pub goal: usize,
+    pub goals: usize,
+    /// Training episodes so far.
+    pub episodes: usize,
+}
+
+/// Train on `domain.curriculum` (skill learning from each success, refine
+/// after every episode).
+#[allow(clippy::too_many_arguments)]
+pub fn train(
+    domain: &Domain,
+    library: &mut SkillLibrary,
+    model: &mut dyn ConditionModel,
+    agent: &mut Agent,
+    env: &mut dyn Environment,
+    cfg: &TrainConfig,
+    rng: &mut Rng64,
+    progress: &mut dyn FnMut(Progress),
+) -> Result<Training, SimError> {
+    let mut training = Training::default();
+    let goals = domain.curriculum.len();
+    for (gi, goal) in domain.curriculum.iter().enumerate() {
+        let mut report = GoalReport {
+            goal: goal.clone(),
+            episodes: 0,
+            successes: 0,
+            passed: false,
+        };
+        while report.episodes < cfg.max_episodes_per_goal {
+            progress(Progress {
+                goal: gi,
+                goals,
+                episodes: training.episodes,
+            });
+            if !cfg.keep_plan_between_episodes {
+                agent.forget_plan();
+            }
+            let ep = run_episode(env, library, model, agent, goal, cfg.train_steps, rng)?;
+            training.episodes += 1;
+            report.episodes += 1;
+            if ep.reached {
+                report.successes += 1;
+                learn_from_episode(library, &*model, &ep, goal, rng);
+            }
+            if cfg.refine {
+                refine_all(domain, library, &*model, rng, &mut training.refine_counts);
+            }
+            if report.successes >= cfg.successes_to_pass {
+                report.passed = true;
+                break;
+            }
+        }
+        training.goals.push(report);
+    }
+    progress(Progress {
+        goal: goals,
+        goals,
+        episodes: training.episodes,
+    });
+    Ok(training)
+}
+
+/// Skill learning from one successful episode: its successful primitive
+/// steps from its start state become a learned skill, or another way of
+/// achieving an existing one ([`SkillLibrary::learn_trajectory`]).
+pub fn learn_from_episode(
+    library: &mut SkillLibrary,
+    model: &dyn ConditionModel,
+    episode: &EpisodeResult,
+    goal: &Cube,
+    rng: &mut Rng64,
+) -> LearnOutcome {
+    library.learn_trajectory(&episode.start, goal, &episode.trajectory, model, rng)
+}
+
+/// The reference's end-of-episode update: every learned skill in the index,
+/// key by key in insertion order, is refined towards its key. As in the
+/// reference (which removes from the list it is iterating), the skill after
+/// one that refinement removed is not visited this time.
+pub fn refine_all(
+    domain: &Domain,
+    library: &mut SkillLibrary,
+    model: &dyn ConditionModel,
+    rng: &mut Rng64,
+    counts: &mut [usize; 4],
+) {
+    for ki in 0..library.keys.len() {
+        let key = library.keys[ki];
+        let mut i = 0;
+        while i < library.skills_under(key).len() {
+            if let SkillRef::Composite(c) = library.skills_under(key)[i] {
+                if library.composites[c].origin == Origin::Learned {
+                    let outcome = refine(library, c, domain, model, rng);
+                    counts[match outcome {
+                        RefineOutcome::NotReady => 0,
+                        RefineOutcome::Unchanged => 1,
+                        RefineOutcome::Refined => 2,
+                        RefineOutcome::Removed => 3,
+                    }] += 1;
+                }
+            }
+            i += 1;
+        }
+    }
+}
+
+/// One whole run: training (unless `cfg.learn_skills` is off), then the
+/// test episode on `goal`. `library` is the starting library (primitives,
+/// written composites); `model` what the agent believes about conditions.
+pub struct RunOutcome {
+    pub training: Training,
+    pub test: EpisodeResult,
+    pub library: SkillLibrary,
+}
+
+/// Run the paper's loop once in the domain's simulator.
+pub fn run(
+    domain: &Domain,
+    library: SkillLibrary,
+    model: &mut dyn ConditionModel,
+    cfg: &TrainConfig,
+    goal: &Cube,
+    progress: &mut dyn FnMut(Progress),
+) -> Result<RunOutcome, SimError> {
+    Simulator::validate(domain)?;
+    let mut library = library;
+    let mut env = Simulator::new(domain, cfg.seed);
+    let mut rng = rng_for(cfg.seed, stream::AGENT);
+    let mut agent = Agent::new(cfg.rec_max);
+    agent.explore_drop = cfg.explore_drop;
+    agent.success_rule = cfg.success_rule;
+    let training = if cfg.learn_skills {
+        train(
+            domain,
+            &mut library,
+            model,
+            &mut agent,
+            &mut env,
+            cfg,
+            &mut rng,
+            progress,
+        )?
+    } else {
+        Training::default()
+    };
+    if !cfg.keep_plan_between_episodes {
+        agent.forget_plan();
+    }
+    let test = run_episode(
+        &mut env,
+        &library,
+        model,
+        &mut agent,
+        goal,
+        cfg.test_steps,
+        &mut rng,
+    )?;
+    Ok(RunOutcome {
+        training,
+        test,
+        library,
+    })
+}

@@ -1,0 +1,387 @@
+//! The executor: one episode of planning and acting, as the reference's
+//! `IntentLearner` + `Runner` do it.
+//!
+//! What it is for: turning lazy plans into executed primitive steps. Each
+//! step: make a plan if there is none (a failed plan becomes one random
+//! skill); drop leading elements whose primitive effect already holds;
+//! expand the head until it is a primitive; execute it; judge success from
+//! the observed change; feed (state, skill, success) to the condition model;
+//! on success pop the head, on failure the next plan is one uniformly random
+//! skill, after which the agent plans afresh. The episode ends when the goal
+//! holds or the step limit is reached.
+//!
+//! What it must never do: read the environment's truth (it sees states
+//! only), expand more of a plan than the head, or time anything but the
+//! planning calls as planning time.
+
+use super::{plan, PlanFailed};
+use crate::ir::{Cube, Domain, SkillId, State};
+use crate::library::{ConditionModel, KnownConditions, SkillLibrary, SkillRef};
+use crate::sim::{rng_for, stream, Environment, Rng64, SimError, Simulator};
+use rand::Rng;
+use std::time::{Duration, Instant};
+
+/// When a step counts as successful.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum, serde::Serialize)]
+pub enum SuccessRule {
+    /// The observed change contains the skill's effect: every effect
+    /// literal holds afterwards and at least one of them changed (the
+    /// contract in reference-behaviour.md; the reference's trajectory rule).
+    #[default]
+    Contains,
+    /// Additionally, no variable outside the effect became true: the
+    /// reference's `IntentLearner.update` compares the observed effect
+    /// (the variables that became true) with the skill's effect for
+    /// equality, so a noise flip to true in the same step is a failure.
+    Exact,
+}
+
+/// Whether executing a skill with effect `effect` in `before` and
+/// observing `after` was a success under `rule`.
+pub fn step_succeeded(effect: &Cube, before: &State, after: &State, rule: SuccessRule) -> bool {
+    if !effect.holds(after) || effect.holds(before) {
+        return false;
+    }
+    match rule {
+        SuccessRule::Contains => true,
+        SuccessRule::Exact => {
+            // Variables that went false → true, outside the effect.
+            let became_true = after
+                .words()
+                .iter()
+                .zip(before.words())
+                .zip(effect.mask.words())
+                .any(|((a, b), m)| a & !b & !m != 0);
+            !became_true
+        }
+    }
+}
+
+/// One planner call the agent made, for display (`hpdc plan`).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum PlanEvent {
+    /// Algorithm 1 returned this lazy plan before step `step`.
+    Planned { step: usize, plan: Vec<SkillRef> },
+    /// Algorithm 1 failed (recursion limit) before step `step`; the agent
+    /// took this random skill.
+    Failed { step: usize, random: SkillRef },
+    /// Step `step` failed; the agent takes this random skill next.
+    AfterFailure { step: usize, random: SkillRef },
+}
+
+/// The agent: its current lazy plan and how it plans. It lives as long as a
+/// run (the reference keeps its current plan from one episode to the next;
+/// [`Agent::forget_plan`] is the option not to).
+#[derive(Debug, Clone)]
+pub struct Agent {
+    /// The current lazy plan as a stack: the head is the last element.
+    stack: Vec<SkillRef>,
+    /// Whether there is a current plan (the reference's `current_plan is
+    /// not None`); an empty active stack is replanned.
+    active: bool,
+    pub rec_max: usize,
+    /// Probability of dropping one random element of a learned skill's plan
+    /// when expanding it (0: the reference's effective behaviour).
+    pub explore_drop: f64,
+    pub success_rule: SuccessRule,
+    /// Time spent in planner calls since the last [`Agent::take_stats`].
+    pub plan_time: Duration,
+    pub plan_calls: usize,
+    /// When `Some`, every planner call is recorded here.
+    pub record: Option<Vec<PlanEvent>>,
+    steps_taken: usize,
+}
+
+/// A plan whose head keeps expanding into nothing (or into itself) is given
+/// up after this many attempts at finding a step; then a random primitive
+/// runs. Only a degenerate library can get here.
+const MAX_ATTEMPTS: usize = 1000;
+
+impl Agent {
+    pub fn new(rec_max: usize) -> Agent {
+        Agent {
+            stack: Vec::new(),
+            active: false,
+            rec_max,
+            explore_drop: 0.0,
+            success_rule: SuccessRule::default(),
+            plan_time: Duration::ZERO,
+            plan_calls: 0,
+            record: None,
+            steps_taken: 0,
+        }
+    }
+
+    /// Drop the current plan: the next step plans afresh.
+    pub fn forget_plan(&mut self) {
+        self.stack.clear();
+        self.active = false;
+    }
+
+    /// The current lazy plan, head first.
+    pub fn current_plan(&self) -> Option<Vec<SkillRef>> {
+        self.active
+            .then(|| self.stack.iter().rev().copied().collect())
+    }
+
+    /// Planning time and calls since the last call, and reset them.
+    pub fn take_stats(&mut self) -> (Duration, usize) {
+        let r = (self.plan_time, self.plan_calls);
+        self.plan_time = Duration::ZERO;
+        self.plan_calls = 0;
+        r
+    }
+
+    fn push_plan(&mut self, plan: &[SkillRef]) {
+        self.stack.clear();
+        self.stack.extend(plan.iter().rev());
+        self.active = true;
+    }
+
+    /// Expand the head until it is a primitive; `None` when the plan runs
+    /// out.
+    fn expand_head(&mut self, library: &SkillLibrary, rng: &mut Rng64) -> Option<SkillId> {
+        let mut expansions = 0usize;
+        while let Some(&top) = self.stack.last() {
+            match top {
+                SkillRef::Primitive(id) => return Some(id),
+                SkillRef::Composite(_) => {
+                    self.stack.pop();
+                    expansions += 1;
+                    if expansions > 100_000 {
+                        // Only a cyclic library could expand this much.
+                        self.stack.clear();
+                        return None;
+                    }
+                    let sub = library.plan_of(top);
+                    let drop = if self.explore_drop > 0.0
+                        && !sub.is_empty()
+                        && rng.gen::<f64>() < self.explore_drop
+                    {
+                        Some(rng.gen_range(0..sub.len()))
+                    } else {
+                        None
+                    };
+                    for (i, &r) in sub.iter().enumerate().rev() {
+                        if Some(i) != drop {
+                            self.stack.push(r);
+                        }
+                    }
+                }
+            }
+        }
+        None
+    }
+
+    fn make_plan(
+        &mut self,
+        library: &SkillLibrary,
+        model: &dyn ConditionModel,
+        s: &State,
+        goal: &Cube,
+        rng: &mut Rng64,
+    ) -> Result<(), PlanFailed> {
+        let t = Instant::now();
+        let r = plan(library, model, s, goal, self.rec_max, rng);
+        self.plan_time += t.elapsed();
+        self.plan_calls += 1;
+        match r {
+            Ok(p) => {
+                if let Some(rec) = &mut self.record {
+                    rec.push(PlanEvent::Planned {
+                        step: self.steps_taken,
+                        plan: p.clone(),
+                    });
+                }
+                self.push_plan(&p);
+                Ok(())
+            }
+            Err(e) => Err(e),
+        }
+    }
+
+    /// The primitive to execute next from `s` towards `goal`. `None` only
+    /// for an empty library.
+    pub fn next_step(
+        &mut self,
+        library: &SkillLibrary,
+        model: &dyn ConditionModel,
+        s: &State,
+        goal: &Cube,
+        rng: &mut Rng64,
+    ) -> Option<SkillId> {
+        for _ in 0..MAX_ATTEMPTS {
+            if !self.active {
+                if self.make_plan(library, model, s, goal, rng).is_err() {
+                    // The reference takes one random skill and executes its
+                    // head as is, without dropping satisfied elements.
+                    let random = library.random_skill(rng)?;
+                    if let Some(rec) = &mut self.record {
+                        rec.push(PlanEvent::Failed {
+                            step: self.steps_taken,
+                            random,
+                        });
+                    }
+                    self.push_plan(&[random]);
+                    if let Some(id) = self.expand_head(library, rng) {
+                        return Some(id);
+                    }
+                    self.active = false;
+                    continue;
+                }
+            }
+            // Drop leading elements whose effect already holds.
+            while let Some(id) = self.expand_head(library, rng) {
+                if !library.effect(SkillRef::Primitive(id)).holds(s) {
+                    return Some(id);
+                }
+                self.stack.pop();
+            }
+            self.active = false;
+        }
+        let random = library.random_skill(rng)?;
+        self.push_plan(&[random]);
+        self.expand_head(library, rng)
+    }
+
+    /// Record the outcome of executing `skill` in `before` (observing
+    /// `after`): judge success, feed the condition model, and advance or
+    /// abandon the plan. Returns whether the step succeeded.
+    #[allow(clippy::too_many_arguments)]
+    pub fn update(
+        &mut self,
+        library: &SkillLibrary,
+        model: &mut dyn ConditionModel,
+        before: &State,
+        skill: SkillId,
+        after: &State,
+        rng: &mut Rng64,
+    ) -> bool {
+        let ok = step_succeeded(
+            library.effect(SkillRef::Primitive(skill)),
+            before,
+            after,
+            self.success_rule,
+        );
+        model.observe(skill, before, ok);
+        self.steps_taken += 1;
+        if ok {
+            if self.stack.last() == Some(&SkillRef::Primitive(skill)) {
+                self.stack.pop();
+            }
+            if self.stack.is_empty() {
+                self.active = false;
+            }
+        } else {
+            match library.random_skill(rng) {
+                Some(random) => {
+                    if let Some(rec) = &mut self.record {
+                        rec.push(PlanEvent::AfterFailure {
+                            step: self.steps_taken,
+                            random,
+                        });
+                    }
+                    self.push_plan(&[random]);
+                }
+                None => self.forget_plan(),
+            }
+        }
+        ok
+    }
+}
+
+/// What one episode did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EpisodeResult {
+    pub reached: bool,
+    /// The state the episode started from.
+    pub start: State,
+    /// Every executed primitive, in order (the paper's plan `|π|` counts
+    /// these).
+    pub executed: Vec<SkillId>,
+    /// Whether each executed step succeeded (by the agent's rule).
+    pub succeeded: Vec<bool>,
+    /// The successful primitive steps (the reference's trajectory rule:
+    /// the observed change contains the effect): what skill learning uses.
+    pub trajectory: Vec<SkillId>,
+    /// Time spent in planner calls.
+    pub plan_time: Duration,
+    pub plan_calls: usize,
+    /// Wall time of the whole episode (every plan call, step and update).
+    pub wall_time: Duration,
+    pub end: State,
+}
+
+/// Run one episode from `env.reset()` towards `goal` for at most
+/// `max_steps` steps. A goal that holds in the start state is reached with
+/// no step.
+#[allow(clippy::too_many_arguments)]
+pub fn run_episode(
+    env: &mut dyn Environment,
+    library: &SkillLibrary,
+    model: &mut dyn ConditionModel,
+    agent: &mut Agent,
+    goal: &Cube,
+    max_steps: usize,
+    rng: &mut Rng64,
+) -> Result<EpisodeResult, SimError> {
+    let t0 = Instant::now();
+    agent.take_stats();
+    let start = env.reset();
+    let mut state = start.clone();
+    let mut executed = Vec::new();
+    let mut succeeded = Vec::new();
+    let mut trajectory = Vec::new();
+    let mut reached = goal.holds(&state);
+    while !reached && executed.len() < max_steps {
+        let Some(skill) = agent.next_step(library, &*model, &state, goal, rng) else {
+            break;
+        };
+        let after = env.step(skill)?;
+        let ok = agent.update(library, model, &state, skill, &after, rng);
+        executed.push(skill);
+        succeeded.push(ok);
+        if step_succeeded(
+            library.effect(SkillRef::Primitive(skill)),
+            &state,
+            &after,
+            SuccessRule::Contains,
+        ) {
+            trajectory.push(skill);
+        }
+        state = after;
+        reached = goal.holds(&state);
+    }
+    let (plan_time, plan_calls) = agent.take_stats();
+    Ok(EpisodeResult {
+        reached,
+        start,
+        executed,
+        succeeded,
+        trajectory,
+        plan_time,
+        plan_calls,
+        wall_time: t0.elapsed(),
+        end: state,
+    })
+}
+
+/// The flat goal-regression baseline (the paper's "Goal-regression" row):
+/// Algorithm 1 with primitive skills only, known conditions and
+/// `rec_max` 100, one test episode in the domain's simulator.
+pub fn goal_regression_episode(
+    domain: &Domain,
+    goal: &Cube,
+    seed: u64,
+    max_steps: usize,
+) -> Result<EpisodeResult, SimError> {
+    Simulator::validate(domain)?;
+    let library = SkillLibrary::primitives_only(domain);
+    let mut model = KnownConditions { domain };
+    let mut agent = Agent::new(super::FLAT_REC_MAX);
+    let mut env = Simulator::new(domain, seed);
+    let mut rng = rng_for(seed, stream::AGENT);
+    run_episode(
+        &mut env, &library, &mut model, &mut agent, goal, max_steps, &mut rng,
+    )
+}
