@@ -1,68 +1,82 @@
 //! Refinement (Algorithm 2) on hand-built trajectories.
 //!
 //! Fixture-driven: every `tests/fixtures/refine/*.txt` is a script (format
-//! in `tests/support/mini.rs`) of learned skills, each refined when learned;
-//! the snapshot shows each outcome, the plan, its flattened form and the
-//! final index. The named tests below pin the cases the brief calls out.
+//! in `tests/support/mini.rs`) of successful episodes, each learned as the
+//! trainer does (`SkillLibrary::learn_trajectory`, one copy per index key)
+//! and followed by an end-of-episode refinement of every learned copy in
+//! the index; the snapshot shows each outcome, the plan, its flattened form
+//! and the final index. The named tests pin the cases the brief calls out.
 
 #[path = "support/mini.rs"]
 mod mini;
 
 use hpdc::ir::{Cube, Domain, SkillId, State};
 use hpdc::learn::refine::{refine, RefineOutcome, SkillFacts, TrajectoryGraph};
-use hpdc::library::{ConditionModel, ConditionSummary, KnownConditions, SkillLibrary, SkillRef};
+use hpdc::library::{
+    ConditionModel, ConditionSummary, KnownConditions, LearnOutcome, SkillLibrary, SkillRef,
+};
 use hpdc::sim::{rng_for, Rng64};
 use mini::{Command, ScriptConditions};
 use rand::Rng;
 use std::fmt::Write;
 
-/// Run a script; return the report the snapshots hold.
-fn run_script(text: &str, seed: u64) -> (String, SkillLibrary) {
-    let script = mini::parse(text);
-    let d = &script.domain;
-    let conditions = ScriptConditions {
-        known: KnownConditions { domain: d },
-        not_ready: script.not_ready.clone(),
-    };
+/// Every learned composite in the index, in the trainer's order.
+fn refine_round(
+    d: &Domain,
+    lib: &mut SkillLibrary,
+    model: &dyn ConditionModel,
+    rng: &mut Rng64,
+    out: &mut String,
+) {
+    for c in lib.learned() {
+        let outcome = refine(lib, c, d, model, rng);
+        let plan = lib.composites[c].plan().to_vec();
+        let flat: Vec<String> = plan
+            .iter()
+            .flat_map(|&r| lib.flatten(r))
+            .map(|k| d.skills[k].name.clone())
+            .collect();
+        writeln!(
+            out,
+            "  {} #{c}: {:?}\n    plan: {}\n    flat: {}",
+            lib.display_name(d, SkillRef::Composite(c)),
+            outcome,
+            mini::names(d, lib, &plan),
+            flat.join(", ")
+        )
+        .unwrap();
+    }
+}
+
+/// Run a script with `model`; return the report the snapshots hold.
+fn run_with(
+    d: &Domain,
+    script: &mini::Script,
+    model: &dyn ConditionModel,
+    seed: u64,
+) -> (String, SkillLibrary) {
     let mut rng = rng_for(seed, 2);
-    let mut lib = mini::primitive_library(d);
-    let mut learned: Vec<(String, usize)> = Vec::new();
+    let mut lib = SkillLibrary::from_domain(d);
     let mut out = String::new();
     for (line, cmd) in &script.commands {
         writeln!(out, "> {line}").unwrap();
-        let ids: Vec<usize> = match cmd {
-            Command::Learn { effect, steps } => {
-                let st = mini::steps(d, &learned, steps);
-                let id =
-                    mini::add_learned(&mut lib, d, mini::cube(d, effect), st, script.index_all);
-                learned.push((effect.clone(), id));
-                vec![id]
-            }
-            Command::Episode => learned.iter().map(|(_, id)| *id).collect(),
-        };
-        for id in ids {
-            let outcome = refine(&mut lib, id, d, &conditions, &mut rng);
-            let plan = lib.composites[id].plan().to_vec();
-            let mut facts = SkillFacts::new(&lib, d);
-            let flat: Vec<String> = plan
-                .iter()
-                .flat_map(|&r| facts.flatten(r).expect("flatten"))
-                .map(|k| d.skills[k].name.clone())
-                .collect();
-            writeln!(
-                out,
-                "  {}: {:?}\n    plan: {}\n    flat: {}",
-                mini::name(d, &lib, SkillRef::Composite(id)),
-                outcome,
-                mini::names(d, &lib, &plan),
-                flat.join(", ")
-            )
-            .unwrap();
+        if let Command::Learn { goal, steps } = cmd {
+            let names: Vec<&str> = steps.iter().map(String::as_str).collect();
+            let learned = lib.learn_trajectory(
+                &d.start,
+                &mini::cube(d, goal),
+                &mini::steps(d, &names),
+                model,
+                &mut rng,
+            );
+            writeln!(out, "  learned: {learned:?}").unwrap();
         }
+        refine_round(d, &mut lib, model, &mut rng, &mut out);
     }
     writeln!(out, "index:").unwrap();
-    for ((v, val), refs) in &lib.index {
-        let learned_refs: Vec<SkillRef> = refs
+    for key in &lib.keys {
+        let learned_refs: Vec<SkillRef> = lib
+            .skills_under(*key)
             .iter()
             .copied()
             .filter(|r| matches!(r, SkillRef::Composite(_)))
@@ -70,14 +84,25 @@ fn run_script(text: &str, seed: u64) -> (String, SkillLibrary) {
         if learned_refs.is_empty() {
             continue;
         }
-        let lit = if *val {
-            d.vars[*v].clone()
+        let (v, val) = *key;
+        let lit = if val {
+            d.vars[v].clone()
         } else {
-            format!("!{}", d.vars[*v])
+            format!("!{}", d.vars[v])
         };
         writeln!(out, "  {lit}: {}", mini::names(d, &lib, &learned_refs)).unwrap();
     }
     (out, lib)
+}
+
+fn run_script(text: &str, seed: u64) -> (String, SkillLibrary) {
+    let script = mini::parse(text);
+    let d = &script.domain;
+    let conditions = ScriptConditions {
+        known: KnownConditions { domain: d },
+        not_ready: script.not_ready.clone(),
+    };
+    run_with(d, &script, &conditions, seed)
 }
 
 #[test]
@@ -95,47 +120,52 @@ skill get_stone: none -> stone
 skill make_stick: wood -> stick
 skill make_stone_pickaxe: stone & stick -> stone_pickaxe
 skill get_coal: stone_pickaxe -> coal
+skill get_string: none -> string
+skill make_bow: wood & string -> bow
+skill make_arrow: stone & string -> arrow
 ";
 
-fn plan_names(text: &str, id: usize) -> (String, RefineOutcome) {
-    let script = mini::parse(text);
-    let d = &script.domain;
-    let conditions = KnownConditions { domain: d };
-    let mut rng = rng_for(0, 2);
-    let mut lib = mini::primitive_library(d);
-    let mut learned = Vec::new();
-    let mut last = RefineOutcome::Unchanged;
-    for (_, cmd) in &script.commands {
-        if let Command::Learn { effect, steps } = cmd {
-            let st = mini::steps(d, &learned, steps);
-            let cid = mini::add_learned(&mut lib, d, mini::cube(d, effect), st, script.index_all);
-            learned.push((effect.clone(), cid));
-            last = refine(&mut lib, cid, d, &conditions, &mut rng);
-        }
+/// The learned copy indexed under `var` (true), if any.
+fn copy_under(d: &Domain, lib: &SkillLibrary, var: &str) -> Option<usize> {
+    let v = d.var_id(var).unwrap();
+    lib.skills_under((v, true)).iter().find_map(|r| match r {
+        SkillRef::Composite(c) => Some(*c),
+        SkillRef::Primitive(_) => None,
+    })
+}
+
+fn plan_under(text: &str, var: &str) -> String {
+    let (_, lib) = run_script(text, 0);
+    let d = mini::parse(text).domain;
+    match copy_under(&d, &lib, var) {
+        Some(c) => mini::names(&d, &lib, lib.composites[c].plan()),
+        None => "(none)".to_string(),
     }
-    (mini::names(d, &lib, lib.composites[id].plan()), last)
 }
 
 /// The paper's Figure 1: with learned skills for stick and stone_pickaxe,
 /// the coal trajectory refines to `skill(stone_pickaxe), get_coal`.
 #[test]
 fn figure_1_get_coal() {
-    for index in ["", "index all"] {
-        let text = format!(
-            "{CRAFTING_START}{index}
+    let text = format!(
+        "{CRAFTING_START}
 learn stick: get_wood, make_stick
 learn stone_pickaxe: get_wood, make_stick, get_stone, make_stone_pickaxe
 learn coal: get_wood, make_stick, get_stone, make_stone_pickaxe, get_coal
 "
-        );
-        let (pick, _) = plan_names(&text, 1);
-        assert_eq!(
-            pick, "skill(stick), get_stone, make_stone_pickaxe",
-            "{index}"
-        );
-        let (coal, outcome) = plan_names(&text, 2);
-        assert_eq!(coal, "skill(stone_pickaxe), get_coal", "{index}");
-        assert_eq!(outcome, RefineOutcome::Refined);
+    );
+    assert_eq!(plan_under(&text, "stick"), "get_wood, make_stick");
+    assert_eq!(
+        plan_under(&text, "stone_pickaxe"),
+        "skill(stick), get_stone, make_stone_pickaxe"
+    );
+    assert_eq!(plan_under(&text, "coal"), "skill(stone_pickaxe), get_coal");
+    // The copies under intermediate variables refined to one skill each
+    // and left the index: wood is get_wood, stone get_stone, …
+    let (_, lib) = run_script(&text, 0);
+    let d = mini::parse(&text).domain;
+    for var in ["wood", "stone"] {
+        assert_eq!(copy_under(&d, &lib, var), None, "{var}");
     }
 }
 
@@ -143,132 +173,191 @@ learn coal: get_wood, make_stick, get_stone, make_stone_pickaxe, get_coal
 #[test]
 fn unneeded_steps_are_dropped() {
     let text = format!("{CRAFTING_START}\nlearn stick: get_stone, get_wood, make_stick\n");
-    let (plan, outcome) = plan_names(&text, 0);
-    assert_eq!(plan, "get_wood, make_stick");
-    assert_eq!(outcome, RefineOutcome::Refined);
+    assert_eq!(plan_under(&text, "stick"), "get_wood, make_stick");
 }
 
-/// A replacement that makes the plan longer is not kept.
+/// A replacement that makes the plan longer is not kept: the plan stays the
+/// trajectory and the skill is not marked refined.
 #[test]
 fn longer_refinement_is_not_kept() {
-    // The string-and-bow skill is indexed under string and covers
-    // get_string, so the arrow plan would become
-    // `skill(string & bow), get_stone, make_arrow`: 5 steps instead of 3.
-    let text = "
-skill get_wood: none -> wood
-skill get_string: none -> string
-skill get_stone: none -> stone
-skill make_bow: wood & string -> bow
-skill make_arrow: stone & string -> arrow
-learn string & bow: get_string, get_wood, make_bow
-learn arrow: get_string, get_stone, make_arrow
-";
-    let (plan, outcome) = plan_names(text, 1);
-    assert_eq!(outcome, RefineOutcome::Unchanged);
-    assert_eq!(plan, "get_string, get_stone, make_arrow");
-    let (_, lib) = run_script(text, 0);
-    assert!(lib.composites[1].refined.is_none());
-    assert!(lib.composites[0].refined.is_some());
+    // Built by hand: the trainer's per-key copies make this rare (a copy
+    // that covers get_string is usually the `string` copy, which refines
+    // to one skill and leaves the index first).
+    let script = mini::parse(CRAFTING_START);
+    let d = &script.domain;
+    let model = KnownConditions { domain: d };
+    let mut rng = rng_for(0, 2);
+    let mut lib = SkillLibrary::from_domain(d);
+    // A refined skill with effect {string, wood, bow}, indexed under string.
+    let bow = mini::push_composite(
+        &mut lib,
+        d,
+        mini::cube(d, "string & wood & bow"),
+        mini::steps(d, &["get_string", "get_wood", "make_bow"])
+            .into_iter()
+            .map(SkillRef::Primitive)
+            .collect(),
+    );
+    let string = d.var_id("string").unwrap();
+    lib.index
+        .entry((string, true))
+        .or_default()
+        .push(SkillRef::Composite(bow));
+    assert_eq!(
+        refine(&mut lib, bow, d, &model, &mut rng),
+        RefineOutcome::Refined
+    );
+    // The arrow trajectory: get_string seeds a replacement by the bow skill
+    // (its effect contains string, its condition is none), giving
+    // skill(bow), get_stone, make_arrow: 5 steps instead of 3.
+    let arrow = mini::push_composite(
+        &mut lib,
+        d,
+        mini::cube(d, "arrow"),
+        mini::steps(d, &["get_string", "get_stone", "make_arrow"])
+            .into_iter()
+            .map(SkillRef::Primitive)
+            .collect(),
+    );
+    assert_eq!(
+        refine(&mut lib, arrow, d, &model, &mut rng),
+        RefineOutcome::Unchanged
+    );
+    assert!(lib.composites[arrow].refined.is_none());
+    assert_eq!(
+        mini::names(d, &lib, lib.composites[arrow].plan()),
+        "get_string, get_stone, make_arrow"
+    );
 }
 
 /// A learned skill whose plan refines to one skill is useless: removed
 /// from the index (kept in `composites`, so ids stay valid).
 #[test]
 fn single_skill_refinement_is_removed() {
-    let text = format!(
-        "{CRAFTING_START}
-learn stone_pickaxe: get_wood, make_stick, get_stone, make_stone_pickaxe
-learn stone_pickaxe: get_stone, get_wood, make_stick, make_stone_pickaxe
-learn wood: get_wood
-"
-    );
-    let (_, lib) = run_script(&text, 0);
-    let in_index = |id: usize| {
-        lib.index
-            .values()
-            .any(|v| v.contains(&SkillRef::Composite(id)))
+    // Learning `stick` makes a copy under wood too, whose plan for wood is
+    // just get_wood.
+    let script = mini::parse(CRAFTING_START);
+    let d = &script.domain;
+    let model = KnownConditions { domain: d };
+    let mut rng = rng_for(0, 2);
+    let mut lib = SkillLibrary::from_domain(d);
+    let LearnOutcome::NewSkill(copies) = lib.learn_trajectory(
+        &d.start,
+        &mini::cube(d, "stick"),
+        &mini::steps(d, &["get_wood", "make_stick"]),
+        &model,
+        &mut rng,
+    ) else {
+        panic!("expected a new skill");
     };
-    assert!(in_index(0));
-    assert!(
-        !in_index(1),
-        "second stone_pickaxe skill is [skill(stone_pickaxe)]"
+    let wood = copy_under(d, &lib, "wood").expect("a copy under wood");
+    assert!(copies.contains(&wood));
+    assert_eq!(
+        refine(&mut lib, wood, d, &model, &mut rng),
+        RefineOutcome::Removed
     );
-    assert!(!in_index(2), "wood skill is [get_wood]");
-    assert_eq!(lib.composites.len(), 3);
-    let (_, outcome) = plan_names(&text, 2);
-    assert_eq!(outcome, RefineOutcome::Removed);
+    assert!(!lib.learned().contains(&wood));
+    assert_eq!(copy_under(d, &lib, "wood"), None);
+    assert!(lib.composites.len() > wood, "ids stay valid");
+    let stick = copy_under(d, &lib, "stick").expect("a copy under stick");
+    assert_eq!(
+        refine(&mut lib, stick, d, &model, &mut rng),
+        RefineOutcome::Refined
+    );
 }
 
 /// A trajectory that never achieves the skill's effect: handled, and the
-/// skill is left as it was.
+/// skill is left exactly as it was.
 #[test]
 fn missing_desired_effect_is_unchanged() {
     let script = mini::parse(CRAFTING_START);
     let d = &script.domain;
-    let conditions = KnownConditions { domain: d };
-    let mut lib = mini::primitive_library(d);
+    let model = KnownConditions { domain: d };
+    let mut lib = SkillLibrary::from_domain(d);
     let steps = vec![SkillRef::Primitive(d.skill_id("get_wood").unwrap())];
-    let id = mini::add_learned(&mut lib, d, mini::cube(d, "coal"), steps, false);
-    let before = format!("{lib:?}");
-    let outcome = refine(&mut lib, id, d, &conditions, &mut rng_for(0, 2));
-    assert_eq!(outcome, RefineOutcome::Unchanged);
-    assert_eq!(format!("{lib:?}"), before);
+    let id = mini::push_composite(&mut lib, d, mini::cube(d, "coal"), steps);
+    let before = format!("{:?}", lib.composites);
+    assert_eq!(
+        refine(&mut lib, id, d, &model, &mut rng_for(0, 2)),
+        RefineOutcome::Unchanged
+    );
+    assert_eq!(format!("{:?}", lib.composites), before);
     // Out-of-range ids and empty trajectories are handled too.
     assert_eq!(
-        refine(&mut lib, 99, d, &conditions, &mut rng_for(0, 2)),
+        refine(&mut lib, 99, d, &model, &mut rng_for(0, 2)),
         RefineOutcome::Unchanged
     );
     lib.composites[id].trajectories.clear();
     assert_eq!(
-        refine(&mut lib, id, d, &conditions, &mut rng_for(0, 2)),
+        refine(&mut lib, id, d, &model, &mut rng_for(0, 2)),
         RefineOutcome::Unchanged
+    );
+}
+
+/// With noise, an episode can start with wood already true and still run
+/// get_wood (noise took it away): the noise-free replay skips that step,
+/// so the copy under wood finds no node carrying wood.
+#[test]
+fn replayed_start_without_carrier_is_unchanged() {
+    let text = format!(
+        "start wood\n{CRAFTING_START}\nlearn stone_pickaxe: get_wood, make_stick, get_stone, make_stone_pickaxe\n"
+    );
+    let (report, lib) = run_script(&text, 0);
+    assert!(report.contains("skill(wood) #0: Unchanged"), "{report}");
+    let d = mini::parse(&text).domain;
+    assert_eq!(
+        copy_under(&d, &lib, "stone_pickaxe").map(|c| mini::names(
+            &d,
+            &lib,
+            lib.composites[c].plan()
+        )),
+        Some("make_stick, get_stone, make_stone_pickaxe".to_string())
     );
 }
 
 #[test]
 fn not_ready_conditions_block_refinement() {
     let text = format!(
-        "{CRAFTING_START}
-notready make_stick
-learn stick: get_stone, get_wood, make_stick
-"
+        "{CRAFTING_START}\nnotready make_stick\nlearn stick: get_stone, get_wood, make_stick\n"
     );
     let (report, lib) = run_script(&text, 0);
     assert!(report.contains("NotReady"), "{report}");
-    assert!(lib.composites[0].refined.is_none());
+    assert!(lib.composites.iter().all(|c| c.refined.is_none()));
 }
 
 /// A composite step counts as ready only when all its primitives are.
 #[test]
 fn composite_steps_need_all_primitives_ready() {
-    let text = format!(
-        "{CRAFTING_START}
-learn stick: get_wood, make_stick
-learn stone_pickaxe: skill(stick), get_stone, make_stone_pickaxe
-"
-    );
-    let script = mini::parse(&text);
+    let script = mini::parse(CRAFTING_START);
     let d = &script.domain;
-    let mut lib = mini::primitive_library(d);
-    let st = mini::steps(d, &[], &["get_wood".into(), "make_stick".into()]);
-    let stick = mini::add_learned(&mut lib, d, mini::cube(d, "stick"), st, false);
-    let st = mini::steps(
+    let mut lib = SkillLibrary::from_domain(d);
+    let prim = |names: &[&str]| -> Vec<SkillRef> {
+        mini::steps(d, names)
+            .into_iter()
+            .map(SkillRef::Primitive)
+            .collect()
+    };
+    let stick = mini::push_composite(
+        &mut lib,
         d,
-        &[("stick".into(), stick)],
-        &[
-            "skill(stick)".into(),
-            "get_stone".into(),
-            "make_stone_pickaxe".into(),
-        ],
+        mini::cube(d, "wood & stick"),
+        prim(&["get_wood", "make_stick"]),
     );
-    let pick = mini::add_learned(&mut lib, d, mini::cube(d, "stone_pickaxe"), st, false);
-    let conditions = ScriptConditions {
+    let mut steps = vec![SkillRef::Composite(stick)];
+    steps.extend(prim(&["get_stone", "make_stone_pickaxe"]));
+    let pick = mini::push_composite(&mut lib, d, mini::cube(d, "stone_pickaxe"), steps);
+    let not_ready = ScriptConditions {
         known: KnownConditions { domain: d },
         not_ready: [d.skill_id("get_wood").unwrap()].into_iter().collect(),
     };
     assert_eq!(
-        refine(&mut lib, pick, d, &conditions, &mut rng_for(0, 2)),
+        refine(&mut lib, pick, d, &not_ready, &mut rng_for(0, 2)),
         RefineOutcome::NotReady
+    );
+    let ready = KnownConditions { domain: d };
+    assert_eq!(
+        refine(&mut lib, pick, d, &ready, &mut rng_for(0, 2)),
+        RefineOutcome::Refined
     );
 }
 
@@ -287,14 +376,14 @@ skill make_stick: wood & bow -> stick
 ",
     );
     let d = &script.domain;
-    let lib = mini::primitive_library(d);
+    let lib = SkillLibrary::from_domain(d);
     let known = KnownConditions { domain: d };
     let mut rng = rng_for(0, 2);
     let mut oracle = |k: SkillId, s: &State| known.condition(k, s, &mut rng);
     let mut facts = SkillFacts::new(&lib, d);
-    let steps: Vec<SkillRef> = ["get_wood", "make_bow", "make_stick"]
-        .iter()
-        .map(|n| SkillRef::Primitive(d.skill_id(n).unwrap()))
+    let steps: Vec<SkillRef> = mini::steps(d, &["get_wood", "make_bow", "make_stick"])
+        .into_iter()
+        .map(SkillRef::Primitive)
         .collect();
     let g = TrajectoryGraph::build(&steps, &d.start, &mut facts, &mut oracle).unwrap();
     for e in g.graph.edge_indices() {
@@ -302,12 +391,16 @@ skill make_stick: wood & bow -> stick
         assert!(g.graph[a].position < g.graph[b].position);
     }
     assert_eq!(g.graph.edge_count(), 3);
-    let nodes: Vec<_> = g.topological();
+    let nodes = g.topological();
     let covered = [nodes[0], nodes[2]].into_iter().collect();
     let effect = mini::cube(d, "wood & stick");
-    let needs_bow = mini::cube(d, "bow");
     assert!(g
-        .replace(&covered, SkillRef::Composite(0), effect.clone(), needs_bow)
+        .replace(
+            &covered,
+            SkillRef::Composite(0),
+            effect.clone(),
+            mini::cube(d, "bow")
+        )
         .is_none());
     // The same replacement with a condition the bow does not feed is fine.
     let next = g
@@ -326,8 +419,7 @@ skill make_stick: wood & bow -> stick
 #[test]
 fn replay_skips_steps_that_change_nothing() {
     let text = format!("{CRAFTING_START}\nlearn stick: get_wood, get_wood, make_stick\n");
-    let (plan, _) = plan_names(&text, 0);
-    assert_eq!(plan, "get_wood, make_stick");
+    assert_eq!(plan_under(&text, "stick"), "get_wood, make_stick");
 }
 
 /// A condition model that samples, as a learner does: each condition is
@@ -361,61 +453,31 @@ impl ConditionModel for Sampling<'_> {
     }
 }
 
-fn sampled_run(d: &Domain, seed: u64) -> String {
-    let conditions = Sampling {
-        known: KnownConditions { domain: d },
-    };
-    let mut rng = rng_for(seed, 2);
-    let mut lib = mini::primitive_library(d);
-    let mut out = String::new();
-    let mut learned = Vec::new();
-    let plans: [(&str, &[&str]); 3] = [
-        ("stick", &["get_stone", "get_wood", "make_stick"]),
-        (
-            "stone_pickaxe",
-            &["get_wood", "make_stick", "get_stone", "make_stone_pickaxe"],
-        ),
-        (
-            "coal",
-            &[
-                "get_wood",
-                "make_stick",
-                "get_stone",
-                "make_stone_pickaxe",
-                "get_coal",
-            ],
-        ),
-    ];
-    for round in 0..3 {
-        if round == 0 {
-            for (e, st) in plans {
-                let names: Vec<String> = st.iter().map(|s| s.to_string()).collect();
-                let steps = mini::steps(d, &learned, &names);
-                let id = mini::add_learned(&mut lib, d, mini::cube(d, e), steps, true);
-                learned.push((e.to_string(), id));
-            }
-        }
-        for (_, id) in &learned {
-            let o = refine(&mut lib, *id, d, &conditions, &mut rng);
-            writeln!(
-                out,
-                "{o:?} {}",
-                mini::names(d, &lib, lib.composites[*id].plan())
-            )
-            .unwrap();
-        }
-    }
-    write!(out, "{:?}", lib.index).unwrap();
-    out
-}
+const SAMPLED: &str = "
+learn stick: get_stone, get_wood, make_stick
+learn stone_pickaxe: get_wood, get_stone, make_stick, make_stone_pickaxe
+learn coal: get_stone, get_wood, make_stick, make_stone_pickaxe, get_coal
+episode
+episode
+";
 
 /// Same input and seed, same refinement, even when conditions sample.
 #[test]
 fn deterministic_with_sampled_conditions() {
-    let d = mini::parse(CRAFTING_START).domain;
+    let script = mini::parse(&format!("{CRAFTING_START}{SAMPLED}"));
+    let d = &script.domain;
+    let model = Sampling {
+        known: KnownConditions { domain: d },
+    };
+    let mut distinct = std::collections::BTreeSet::new();
     for seed in 0..8 {
-        assert_eq!(sampled_run(&d, seed), sampled_run(&d, seed));
+        let (a, _) = run_with(d, &script, &model, seed);
+        let (b, _) = run_with(d, &script, &model, seed);
+        assert_eq!(a, b, "seed {seed}");
+        distinct.insert(a);
     }
+    // The sampling does reach refinement (else this test shows nothing).
+    assert!(distinct.len() > 1);
 }
 
 /// Whatever the sampled conditions, refinement never lengthens a plan.
@@ -423,79 +485,41 @@ fn deterministic_with_sampled_conditions() {
 /// the condition learner's business, not refinement's.)
 #[test]
 fn sampled_conditions_never_lengthen_plans() {
-    let d = mini::parse(CRAFTING_START).domain;
-    let conditions = Sampling {
-        known: KnownConditions { domain: &d },
+    let script = mini::parse(&format!("{CRAFTING_START}{SAMPLED}"));
+    let d = &script.domain;
+    let model = Sampling {
+        known: KnownConditions { domain: d },
     };
     for seed in 0..32 {
-        let mut rng = rng_for(seed, 2);
-        let mut lib = mini::primitive_library(&d);
-        let mut learned = Vec::new();
-        for (e, st) in [
-            ("stick", vec!["get_wood", "make_stick"]),
-            (
-                "stone_pickaxe",
-                vec!["get_wood", "get_stone", "make_stick", "make_stone_pickaxe"],
-            ),
-            (
-                "coal",
-                vec![
-                    "get_stone",
-                    "get_wood",
-                    "make_stick",
-                    "make_stone_pickaxe",
-                    "get_coal",
-                ],
-            ),
-        ] {
-            let names: Vec<String> = st.iter().map(|s| s.to_string()).collect();
-            let steps = mini::steps(&d, &learned, &names);
-            let id = mini::add_learned(&mut lib, &d, mini::cube(&d, e), steps, seed % 2 == 0);
-            learned.push((e.to_string(), id));
-            for &(_, id) in &learned {
-                refine(&mut lib, id, &d, &conditions, &mut rng);
-            }
-        }
-        for &(_, id) in &learned {
-            let skill = &lib.composites[id];
-            let mut facts = SkillFacts::new(&lib, &d);
-            let flat = facts.seq_len(skill.plan()).unwrap();
+        let (_, lib) = run_with(d, &script, &model, seed);
+        for c in lib.learned() {
+            let skill = &lib.composites[c];
+            let flat = lib.flatten(SkillRef::Composite(c)).len();
             let traj = skill.shortest_trajectory().unwrap();
             assert!(flat <= traj.steps.len(), "seed {seed}");
         }
     }
 }
 
-/// With known conditions every kept plan achieves the skill's effect from
-/// its start state, each primitive's condition holding when it runs.
+/// With known conditions every kept plan achieves its key from its start
+/// state, each primitive's condition holding when it runs.
 #[test]
 fn known_conditions_keep_plans_valid() {
-    let text = format!(
-        "{CRAFTING_START}
-index all
-learn stick: get_stone, get_wood, make_stick
-learn stone_pickaxe: get_wood, get_stone, make_stick, make_stone_pickaxe
-learn coal: get_stone, get_wood, make_stick, make_stone_pickaxe, get_coal
-episode
-"
-    );
+    let text = format!("{CRAFTING_START}{SAMPLED}");
     let (_, lib) = run_script(&text, 0);
     let d = mini::parse(&text).domain;
-    for skill in &lib.composites {
-        let mut facts = SkillFacts::new(&lib, &d);
-        let flat: Vec<SkillId> = skill
-            .plan()
-            .iter()
-            .flat_map(|&r| facts.flatten(r).unwrap())
-            .collect();
+    assert!(lib.learned().len() >= 3);
+    for c in lib.learned() {
+        let skill = &lib.composites[c];
         let mut s = skill.shortest_trajectory().unwrap().start.clone();
-        for k in flat {
+        for k in lib.flatten(SkillRef::Composite(c)) {
             let p = d.skills[k].as_primitive().unwrap();
-            if let hpdc::ir::Precondition::Known(c) = &p.pre {
-                assert!(c.holds(&s), "{} fails", d.skills[k].name);
+            if let hpdc::ir::Precondition::Known(cond) = &p.pre {
+                assert!(cond.holds(&s), "{} fails", d.skills[k].name);
             }
             p.effect.apply(&mut s);
         }
-        assert!(skill.effect.holds(&s));
+        let (v, val) = skill.key.unwrap();
+        assert_eq!(s.get(v), val);
     }
 }

@@ -182,6 +182,22 @@ impl<'a> SkillFacts<'a> {
         Ok(e)
     }
 
+    /// The effect the library states for `r`: a primitive's, or a
+    /// composite's `effect` (for a learned skill, the union of its steps'
+    /// effects, as the reference keeps it). Containment and the graph's
+    /// node effects use this; the replay applies [`SkillFacts::effect`].
+    pub fn stated_effect(&self, r: SkillRef) -> Result<Cube, FactsError> {
+        match r {
+            SkillRef::Primitive(k) => Ok(self.primitive_effect(k)?.as_cube()),
+            SkillRef::Composite(c) => self
+                .library
+                .composites
+                .get(c)
+                .map(|k| k.effect.clone())
+                .ok_or(FactsError::Dangling),
+        }
+    }
+
     /// The primitives `r` expands to, in order.
     pub fn flatten(&mut self, r: SkillRef) -> Result<Vec<SkillId>, FactsError> {
         let mut out = Vec::new();
@@ -349,7 +365,7 @@ impl TrajectoryGraph {
                 continue;
             }
             let condition = facts.condition(step, &s, oracle)?;
-            let effect_cube = effect.as_cube();
+            let effect_cube = facts.stated_effect(step)?;
             let earlier: Vec<NodeIndex> = graph
                 .node_indices()
                 .filter(|&m| satisfies_part(&graph[m].effect, &condition))
@@ -548,21 +564,23 @@ pub fn refine(
     match refined_plan(library, id, domain, conditions, rng) {
         Ok(Decision::NotReady) => RefineOutcome::NotReady,
         Ok(Decision::Keep) | Err(_) => RefineOutcome::Unchanged,
-        Ok(Decision::Drop { remove_from }) => {
-            remove_from_index(library, id, &remove_from);
+        Ok(Decision::Drop) => {
             if let Some(c) = library.composites.get_mut(id) {
                 c.refined = None;
             }
             RefineOutcome::Unchanged
         }
         Ok(Decision::Useless) => {
-            remove_from_index(library, id, &all_keys_of(library, id));
+            remove_from_index(library, id);
+            if let Some(c) = library.composites.get_mut(id) {
+                c.refined = None;
+            }
             RefineOutcome::Removed
         }
-        Ok(Decision::Refine { plan, remove_from }) => {
-            remove_from_index(library, id, &remove_from);
+        Ok(Decision::Refine { plan, effect }) => {
             if let Some(c) = library.composites.get_mut(id) {
                 c.refined = Some(plan);
+                c.effect = effect;
             }
             RefineOutcome::Refined
         }
@@ -575,30 +593,21 @@ enum Decision {
     Keep,
     /// The refinement is longer: plan with the trajectory again (the
     /// reference resets its refined plan before trying).
-    Drop {
-        remove_from: Vec<(VarId, bool)>,
-    },
+    Drop,
+    /// One skill: useless, leaves the index (and, as in the reference,
+    /// its refined plan is reset).
     Useless,
     Refine {
         plan: Vec<SkillRef>,
-        remove_from: Vec<(VarId, bool)>,
+        effect: Cube,
     },
 }
 
-fn all_keys_of(library: &SkillLibrary, id: CompositeId) -> Vec<(VarId, bool)> {
-    library
-        .index
-        .iter()
-        .filter(|(_, v)| v.contains(&SkillRef::Composite(id)))
-        .map(|(&k, _)| k)
-        .collect()
-}
-
-fn remove_from_index(library: &mut SkillLibrary, id: CompositeId, keys: &[(VarId, bool)]) {
-    for k in keys {
-        if let Some(v) = library.index.get_mut(k) {
-            v.retain(|&r| r != SkillRef::Composite(id));
-        }
+/// Take `id` out of every index entry (the entries themselves stay, as
+/// the reference's keys do).
+fn remove_from_index(library: &mut SkillLibrary, id: CompositeId) {
+    for list in library.index.values_mut() {
+        list.retain(|&r| r != SkillRef::Composite(id));
     }
 }
 
@@ -620,7 +629,13 @@ fn refined_plan(
     let Some(trajectory) = skill.shortest_trajectory() else {
         return Ok(Decision::Keep);
     };
-    let desired = skill.effect.clone();
+    // Each index copy is refined towards its own key, as the reference
+    // refines each entry of its effect index; a copy outside the index
+    // towards its whole effect.
+    let desired = match skill.key {
+        Some(k) => Cube::from_literals(domain.num_vars(), [k]),
+        None => skill.effect.clone(),
+    };
     if desired.is_empty() {
         return Ok(Decision::Keep);
     }
@@ -682,7 +697,7 @@ fn refined_plan(
             let mut candidates = Vec::new();
             for c in ids {
                 let r = SkillRef::Composite(c);
-                let effect = facts.effect(r)?.as_cube();
+                let effect = facts.stated_effect(r)?;
                 if !contains(&effect, &node.effect) {
                     continue;
                 }
@@ -728,24 +743,16 @@ fn refined_plan(
     if plan_nodes.len() == 1 {
         return Ok(Decision::Useless);
     }
-    // Index entries for variables the skill only achieves on the way
-    // (reference: each index entry is refined for its own variable, and an
-    // entry whose plan is one skill is removed; e.g. a `stick` skill under
-    // `wood`, whose plan for wood is `get_wood`).
-    let mut remove_from = Vec::new();
-    for key in all_keys_of(library, id) {
-        if desired.value_of(key.0) == Some(key.1) {
-            continue;
-        }
-        let side = Cube::from_literals(domain.num_vars(), [key]);
-        if g.plan_for(&side).is_some_and(|p| p.len() == 1) {
-            remove_from.push(key);
-        }
-    }
     let plan: Vec<SkillRef> = plan_nodes.iter().map(|&n| g.graph[n].skill).collect();
     if facts.seq_len(&plan)? <= facts.seq_len(&trajectory.steps)? {
-        Ok(Decision::Refine { plan, remove_from })
+        // Reference: the skill's effect becomes what its new plan's steps
+        // state, first step winning a conflict.
+        let mut effect = Cube::empty(domain.num_vars());
+        for &r in &plan {
+            effect = effect.union(&facts.stated_effect(r)?);
+        }
+        Ok(Decision::Refine { plan, effect })
     } else {
-        Ok(Decision::Drop { remove_from })
+        Ok(Decision::Drop)
     }
 }

@@ -4,20 +4,16 @@
 //! ```text
 //! # comment
 //! start wood                      (variables true at the start)
-//! index all                       (index learned skills under every variable
-//!                                  their trajectory changes, as the reference;
-//!                                  default: only their intended effect)
 //! skill get_wood: none -> wood
 //! skill make_stick: wood -> stick
 //! skill either: a | b & c -> d, !e
 //! notready make_stick             (its condition is not ready yet)
 //! learn stick: get_wood, make_stick
-//!                                 (a learned skill with that intended effect
-//!                                  and trajectory, then refined at once)
-//! learn coal: skill(stone_pickaxe), get_coal
-//!                                 (skill(E): the latest learned skill with
-//!                                  intended effect E, as written)
-//! episode                         (refine every learned skill, in order)
+//!                                 (a successful episode for goal `stick`
+//!                                  with these primitive steps, learned with
+//!                                  `SkillLibrary::learn_trajectory`, then an
+//!                                  end-of-episode refinement)
+//! episode                         (another end-of-episode refinement)
 //! ```
 #![allow(dead_code)]
 
@@ -35,14 +31,13 @@ use std::collections::BTreeSet;
 /// One line of a script after the domain.
 #[derive(Debug, Clone)]
 pub enum Command {
-    Learn { effect: String, steps: Vec<String> },
+    Learn { goal: String, steps: Vec<String> },
     Episode,
 }
 
 #[derive(Debug, Clone)]
 pub struct Script {
     pub domain: Domain,
-    pub index_all: bool,
     pub not_ready: BTreeSet<SkillId>,
     pub commands: Vec<(String, Command)>,
 }
@@ -70,7 +65,6 @@ pub fn parse(text: &str) -> Script {
     // width.
     let mut raw_skills: Vec<(String, Vec<Vec<(usize, bool)>>, Vec<(usize, bool)>)> = Vec::new();
     let mut start_lits = Vec::new();
-    let mut index_all = false;
     let mut not_ready_names = Vec::new();
     let mut commands_raw = Vec::new();
     for line in text.lines() {
@@ -95,8 +89,6 @@ pub fn parse(text: &str) -> Script {
             for l in rest.split_whitespace() {
                 start_lits.push(var(&mut vars, l));
             }
-        } else if line == "index all" {
-            index_all = true;
         } else if let Some(rest) = line.strip_prefix("notready ") {
             not_ready_names.push(rest.trim().to_string());
         } else if line == "episode" {
@@ -109,7 +101,7 @@ pub fn parse(text: &str) -> Script {
             commands_raw.push((
                 line.to_string(),
                 Command::Learn {
-                    effect: eff.trim().to_string(),
+                    goal: eff.trim().to_string(),
                     steps: steps
                         .split(',')
                         .map(|s| s.trim().to_string())
@@ -154,7 +146,6 @@ pub fn parse(text: &str) -> Script {
         .collect();
     Script {
         domain,
-        index_all,
         not_ready,
         commands: commands_raw,
     }
@@ -184,20 +175,6 @@ impl ConditionModel for ScriptConditions<'_> {
     }
 }
 
-/// A library holding the domain's primitives, indexed by their effects.
-pub fn primitive_library(domain: &Domain) -> SkillLibrary {
-    let mut lib = SkillLibrary::default();
-    for k in domain.primitives() {
-        for lit in domain.skills[k].effect().literals() {
-            lib.index
-                .entry(lit)
-                .or_default()
-                .push(SkillRef::Primitive(k));
-        }
-    }
-    lib
-}
-
 pub fn cube(domain: &Domain, text: &str) -> Cube {
     let lits = text.split('&').map(|l| {
         let l = l.trim();
@@ -209,56 +186,30 @@ pub fn cube(domain: &Domain, text: &str) -> Cube {
     Cube::from_literals(domain.num_vars(), lits)
 }
 
-/// Resolve step names: primitives by name, `skill(E)` the latest learned
-/// skill whose effect was written `E`.
-pub fn steps(domain: &Domain, learned: &[(String, usize)], names: &[String]) -> Vec<SkillRef> {
+/// Primitive steps by name.
+pub fn steps(domain: &Domain, names: &[&str]) -> Vec<SkillId> {
     names
         .iter()
-        .map(|name| {
-            if let Some(inner) = name
-                .strip_prefix("skill(")
-                .and_then(|r| r.strip_suffix(')'))
-            {
-                let (_, id) = learned
-                    .iter()
-                    .rev()
-                    .find(|(e, _)| e == inner.trim())
-                    .unwrap_or_else(|| panic!("no learned skill {inner}"));
-                SkillRef::Composite(*id)
-            } else {
-                SkillRef::Primitive(
-                    domain
-                        .skill_id(name)
-                        .unwrap_or_else(|| panic!("no skill {name}")),
-                )
-            }
-        })
+        .map(|n| domain.skill_id(n).unwrap_or_else(|| panic!("no skill {n}")))
         .collect()
 }
 
-/// Add a learned skill with `effect` and one trajectory from the domain's
-/// start state, indexed under its intended effect (or, with `index_all`,
-/// under every variable the trajectory changes too, intended ones last).
-pub fn add_learned(
+pub fn names(domain: &Domain, lib: &SkillLibrary, rs: &[SkillRef]) -> String {
+    rs.iter()
+        .map(|&r| lib.display_name(domain, r))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// A composite outside the index (key `None`), refined towards its whole
+/// effect: for cases the trainer cannot produce (composite steps, broken
+/// trajectories).
+pub fn push_composite(
     lib: &mut SkillLibrary,
     domain: &Domain,
     effect: Cube,
     steps: Vec<SkillRef>,
-    index_all: bool,
 ) -> usize {
-    let id = lib.composites.len();
-    let mut keys: Vec<(usize, bool)> = Vec::new();
-    if index_all {
-        let mut facts = hpdc::learn::refine::SkillFacts::new(lib, domain);
-        let mut e = Effect::empty(domain.num_vars());
-        for &s in &steps {
-            e = e.then(&facts.effect(s).expect("effect"));
-        }
-        keys.extend(e.literals());
-    }
-    keys.extend(effect.literals());
-    keys.sort();
-    keys.dedup();
     lib.composites.push(CompositeSkill {
         name: None,
         effect,
@@ -268,35 +219,9 @@ pub fn add_learned(
         }],
         refined: None,
         origin: Origin::Learned,
+        key: None,
     });
-    for k in keys {
-        lib.index
-            .entry(k)
-            .or_default()
-            .push(SkillRef::Composite(id));
-    }
-    id
-}
-
-/// A skill as the tests print it: a primitive's name, `skill(EFFECT)` for
-/// a composite.
-pub fn name(domain: &Domain, lib: &SkillLibrary, r: SkillRef) -> String {
-    match r {
-        SkillRef::Primitive(k) => domain.skills[k].name.clone(),
-        SkillRef::Composite(c) => {
-            format!(
-                "skill({})",
-                domain.cube_to_string(&lib.composites[c].effect)
-            )
-        }
-    }
-}
-
-pub fn names(domain: &Domain, lib: &SkillLibrary, rs: &[SkillRef]) -> String {
-    rs.iter()
-        .map(|&r| name(domain, lib, r))
-        .collect::<Vec<_>>()
-        .join(", ")
+    lib.composites.len() - 1
 }
 
 /// Turn a domain composite into an IR composite skill (for export tests
