@@ -90,6 +90,9 @@ fn every_code_is_documented() {
     let doc = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/diagnostics.md"))
         .expect("docs/diagnostics.md");
     for (code, _, _) in check::codes::ALL {
-        assert!(doc.contains(code), "{code} is missing from docs/diagnostics.md");
+        assert!(
+            doc.contains(code),
+            "{code} is missing from docs/diagnostics.md"
+        );
     }
 }

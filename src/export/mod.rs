@@ -1,1 +1,570 @@
-//! Stage `export`: see ARCHITECTURE.md. (Being built.)
+//! Stage `export`: a learned skill library → canonical `.hpd` source.
+//!
+//! What it is for: writing what a run learned — its learned skills, and
+//! with learned conditions what the agent believes about each primitive —
+//! as a `.hpd` skill library that `hpdc check` accepts, `--skills` reads
+//! back, and code review can diff. The file `use`s the domain it was
+//! learned on (path relative to the library's own directory), declares the
+//! same `domain` name (the library convention), and holds one composite
+//! skill per learned skill in the index: its intended effect, the `pre` its
+//! plan derives, and its plan by name. Skills come after the skills they
+//! use; names say what a skill achieves (`achieve_stone_pickaxe`).
+//!
+//! What it must never do: depend on hash order, time or addresses (same
+//! input and seed, byte-identical file), leave a partial file behind (it
+//! writes a temporary file in the same directory and renames it), or
+//! write a file `hpdc check` would reject.
+
+use crate::ir::{Condition, Cube, Domain, Precondition, SkillId, State};
+use crate::learn::refine::SkillFacts;
+use crate::library::{CompositeId, ConditionModel, Origin, SkillLibrary, SkillRef};
+use crate::syntax::{self, ast};
+use std::collections::{BTreeMap, BTreeSet};
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::{Component, Path, PathBuf};
+
+/// What the exported file says about where it came from.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct ExportOptions {
+    /// The command that regenerates the file, for the header comment
+    /// (`hpdc run examples/crafting.hpd --seed 0 --export crafting-skills.hpd`).
+    pub command: Option<String>,
+    /// The `use` path of the domain file, relative to the library's
+    /// directory, with `/` separators ([`relative_path`] computes it).
+    pub use_path: String,
+    /// Skills with this id and above came from `--skills` libraries (the
+    /// loader puts them last); their composites are exported again beside
+    /// the learned ones, so export → import → export is the identity.
+    /// `None`: every skill of the domain is the domain's own.
+    pub library_skills_from: Option<SkillId>,
+}
+
+impl ExportOptions {
+    /// Options for writing a library to `library_file` that uses
+    /// `domain_file` (both as the user named them).
+    pub fn new(domain_file: &Path, library_file: &Path, command: Option<String>) -> ExportOptions {
+        let dir = library_file.parent().unwrap_or(Path::new(""));
+        ExportOptions {
+            command,
+            use_path: relative_path(dir, domain_file),
+            library_skills_from: None,
+        }
+    }
+}
+
+/// Why a library could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum ExportError {
+    #[error("cannot write skill library `{}`: {source}", path.display())]
+    Write {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+/// Hint shown with an [`ExportError`].
+impl ExportError {
+    pub fn help(&self) -> &'static str {
+        match self {
+            ExportError::Write { .. } => {
+                "check that the directory exists and is writable; nothing was written"
+            }
+        }
+    }
+}
+
+/// `to` relative to directory `from_dir`, lexically (neither needs to
+/// exist), with `/` separators. Relative inputs are taken from the current
+/// directory.
+pub fn relative_path(from_dir: &Path, to: &Path) -> String {
+    let cwd = std::env::current_dir().unwrap_or_default();
+    let abs = |p: &Path| -> Vec<String> {
+        let joined = if p.is_absolute() {
+            p.to_path_buf()
+        } else {
+            cwd.join(p)
+        };
+        let mut parts: Vec<String> = Vec::new();
+        for c in joined.components() {
+            match c {
+                Component::Prefix(p) => parts.push(p.as_os_str().to_string_lossy().into_owned()),
+                Component::RootDir => parts.push(String::new()),
+                Component::CurDir => {}
+                Component::ParentDir => {
+                    if parts.len() > 1 {
+                        parts.pop();
+                    }
+                }
+                Component::Normal(s) => parts.push(s.to_string_lossy().into_owned()),
+            }
+        }
+        parts
+    };
+    let from = abs(from_dir);
+    let to = abs(to);
+    let common = from.iter().zip(&to).take_while(|(a, b)| a == b).count();
+    if common == 0 {
+        // Different roots (another drive): only an absolute path works.
+        return to.join("/");
+    }
+    let mut out: Vec<String> = vec!["..".to_string(); from.len() - common];
+    out.extend(to[common..].iter().cloned());
+    out.join("/")
+}
+
+/// The library as an AST (parsed from the generated text, so every span
+/// and comment position is real).
+pub fn library_ast(
+    domain: &Domain,
+    library: &SkillLibrary,
+    conditions: Option<&dyn ConditionModel>,
+    opts: &ExportOptions,
+) -> ast::File {
+    let text = render(domain, library, conditions, opts);
+    let parsed = syntax::parse(&text);
+    debug_assert!(
+        parsed.errors.is_empty(),
+        "export produced:\n{text}\n{:?}",
+        parsed.errors
+    );
+    parsed.file
+}
+
+/// The library as canonical `.hpd` text.
+pub fn library_source(
+    domain: &Domain,
+    library: &SkillLibrary,
+    conditions: Option<&dyn ConditionModel>,
+    opts: &ExportOptions,
+) -> String {
+    // Stand-in until the canonical printer (`format::print`) lands: the
+    // generated text is already written in canonical form.
+    render(domain, library, conditions, opts)
+}
+
+/// Write the library to `path` atomically: a temporary file in the same
+/// directory, then a rename. On error nothing is left behind.
+pub fn write_library(
+    path: &Path,
+    domain: &Domain,
+    library: &SkillLibrary,
+    conditions: Option<&dyn ConditionModel>,
+    opts: &ExportOptions,
+) -> Result<(), ExportError> {
+    let text = library_source(domain, library, conditions, opts);
+    write_atomically(path, text.as_bytes())
+}
+
+/// Write `bytes` to `path` through a temporary sibling and a rename.
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), ExportError> {
+    let err = |source: std::io::Error| ExportError::Write {
+        path: path.to_path_buf(),
+        source,
+    };
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let file_name = path.file_name().ok_or_else(|| {
+        err(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            "not a file name",
+        ))
+    })?;
+    let mut tmp_name = std::ffi::OsString::from(".");
+    tmp_name.push(file_name);
+    tmp_name.push(format!(".tmp-{}", std::process::id()));
+    let tmp = dir.join(tmp_name);
+    let result = (|| {
+        let mut f = std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        drop(f);
+        std::fs::rename(&tmp, path)
+    })();
+    if let Err(e) = result {
+        // Only our own temporary file is removed; a failure to remove it
+        // changes nothing about the error reported.
+        let _ = std::fs::remove_file(&tmp);
+        return Err(err(e));
+    }
+    Ok(())
+}
+
+/// One exported composite.
+struct Entry {
+    /// Learning order: library skills first (by id), then learned ones.
+    order: (u8, usize),
+    name: String,
+    /// Entries this one's plan refers to.
+    deps: Vec<usize>,
+    body: Body,
+}
+
+enum Body {
+    /// A composite from a `--skills` library, written back as read.
+    Written(SkillId),
+    /// A learned composite.
+    Learned(CompositeId),
+}
+
+/// Names a learned skill must not take.
+fn reserved(domain: &Domain) -> BTreeSet<String> {
+    let mut r: BTreeSet<String> = syntax::KEYWORDS.iter().map(|s| s.to_string()).collect();
+    r.extend(domain.vars.iter().cloned());
+    r.extend(domain.skills.iter().map(|s| s.name.clone()));
+    r
+}
+
+/// `achieve_stick`, `achieve_not_drawer_open`, `achieve_iron_and_not_furnace_lit`.
+fn base_name(domain: &Domain, effect: &Cube) -> String {
+    if effect.is_empty() {
+        return "achieve_nothing".to_string();
+    }
+    let parts: Vec<String> = effect
+        .literals()
+        .map(|(v, val)| {
+            if val {
+                domain.vars[v].clone()
+            } else {
+                format!("not_{}", domain.vars[v])
+            }
+        })
+        .collect();
+    format!("achieve_{}", parts.join("_and_"))
+}
+
+/// The effect a learned skill is named after and states: its index key,
+/// else its whole effect.
+fn intended(domain: &Domain, library: &SkillLibrary, c: CompositeId) -> Cube {
+    let skill = &library.composites[c];
+    match skill.key {
+        Some(k) => Cube::from_literals(domain.num_vars(), [k]),
+        None => skill.effect.clone(),
+    }
+}
+
+/// A condition from what the agent believes: the model's summary with
+/// learned conditions, else the file's `pre` (or a library's belief).
+fn believed(
+    domain: &Domain,
+    conditions: Option<&dyn ConditionModel>,
+    k: SkillId,
+) -> Option<Condition> {
+    match conditions {
+        Some(m) => m.summary(k).condition,
+        None => {
+            let p = domain.skills.get(k)?.as_primitive()?;
+            match (&p.belief, &p.pre) {
+                (Some(b), _) => Some(b.clone()),
+                (None, Precondition::Known(c)) => Some(c.clone()),
+                (None, Precondition::Unknown) => None,
+            }
+        }
+    }
+}
+
+/// Whether `pre` ensures that the flattened plan can run under the true
+/// conditions: the checker's test of a stated `pre` (each step finds one
+/// alternative of its condition among the literals known so far).
+fn ensures(domain: &Domain, pre: &Cube, flat: &[SkillId]) -> bool {
+    let mut known = pre.clone();
+    for &k in flat {
+        let Some(p) = domain.skills.get(k).and_then(|s| s.as_primitive()) else {
+            return false;
+        };
+        if let Precondition::Known(c) = &p.pre {
+            let ok = c.cubes.iter().any(|cube| {
+                cube.mask.is_subset(&known.mask) && known.values.eq_masked(&cube.values, &cube.mask)
+            });
+            if !ok {
+                return false;
+            }
+        }
+        let e = p.effect.as_cube();
+        known = e.union(&known);
+    }
+    true
+}
+
+fn lit_text(domain: &Domain, v: usize, val: bool) -> String {
+    if val {
+        domain.vars[v].clone()
+    } else {
+        format!("!{}", domain.vars[v])
+    }
+}
+
+fn cube_text(domain: &Domain, c: &Cube) -> String {
+    domain.cube_to_string(c)
+}
+
+/// Generate the library text (canonical form).
+fn render(
+    domain: &Domain,
+    library: &SkillLibrary,
+    conditions: Option<&dyn ConditionModel>,
+    opts: &ExportOptions,
+) -> String {
+    let n = domain.num_vars();
+    let mut facts = SkillFacts::new(library, domain);
+
+    // --- which composites: learned ones in the index, whatever they use,
+    // and the `--skills` libraries' own composites.
+    let mut entries: Vec<Entry> = Vec::new();
+    let mut by_written: BTreeMap<SkillId, usize> = BTreeMap::new();
+    let mut by_learned: BTreeMap<CompositeId, usize> = BTreeMap::new();
+    if let Some(from) = opts.library_skills_from {
+        for sid in from..domain.skills.len() {
+            if domain.skills[sid].is_primitive() {
+                continue;
+            }
+            by_written.insert(sid, entries.len());
+            entries.push(Entry {
+                order: (0, sid),
+                name: domain.skills[sid].name.clone(),
+                deps: Vec::new(),
+                body: Body::Written(sid),
+            });
+        }
+    }
+    let mut todo: Vec<CompositeId> = library.learned();
+    todo.sort_unstable();
+    todo.dedup();
+    let mut queued: BTreeSet<CompositeId> = todo.iter().copied().collect();
+    let mut i = 0;
+    while i < todo.len() {
+        let c = todo[i];
+        i += 1;
+        for &r in library.composites[c].plan() {
+            if let SkillRef::Composite(d) = r {
+                if library
+                    .composites
+                    .get(d)
+                    .is_some_and(|k| k.origin == Origin::Learned)
+                    && queued.insert(d)
+                {
+                    todo.push(d);
+                }
+            }
+        }
+    }
+    todo.sort_unstable();
+    for &c in &todo {
+        by_learned.insert(c, entries.len());
+        entries.push(Entry {
+            order: (1, c),
+            name: String::new(),
+            deps: Vec::new(),
+            body: Body::Learned(c),
+        });
+    }
+    // Dependencies.
+    for e in entries.iter_mut() {
+        e.deps = match e.body {
+            Body::Written(sid) => match domain.skills[sid].as_composite() {
+                Some(k) => k
+                    .plan
+                    .iter()
+                    .filter_map(|p| by_written.get(p).copied())
+                    .collect(),
+                None => Vec::new(),
+            },
+            Body::Learned(c) => library.composites[c]
+                .plan()
+                .iter()
+                .filter_map(|r| match *r {
+                    SkillRef::Composite(d) => match library.composites.get(d).map(|k| &k.origin) {
+                        Some(Origin::Learned) => by_learned.get(&d).copied(),
+                        Some(Origin::Written(sid)) => by_written.get(sid).copied(),
+                        None => None,
+                    },
+                    SkillRef::Primitive(_) => None,
+                })
+                .collect(),
+        };
+    }
+
+    // --- order: stable topological, ties by learning order. A cycle
+    // (which refinement never makes) is broken by emitting the rest in
+    // learning order; the checker then reports it.
+    let mut placed = vec![false; entries.len()];
+    let mut order: Vec<usize> = Vec::with_capacity(entries.len());
+    while order.len() < entries.len() {
+        let next = (0..entries.len())
+            .filter(|&e| !placed[e])
+            .filter(|&e| entries[e].deps.iter().all(|&d| placed[d] || d == e))
+            .min_by_key(|&e| entries[e].order)
+            .or_else(|| {
+                (0..entries.len())
+                    .filter(|&e| !placed[e])
+                    .min_by_key(|&e| entries[e].order)
+            });
+        let Some(e) = next else { break };
+        placed[e] = true;
+        order.push(e);
+    }
+
+    // --- names, unique in output order.
+    let mut taken = reserved(domain);
+    for &e in &order {
+        if let Body::Learned(c) = entries[e].body {
+            let base = base_name(domain, &intended(domain, library, c));
+            let mut name = base.clone();
+            let mut k = 2;
+            while taken.contains(&name) {
+                name = format!("{base}_{k}");
+                k += 1;
+            }
+            taken.insert(name.clone());
+            entries[e].name = name;
+        }
+    }
+    let ref_name = |r: SkillRef| -> String {
+        match r {
+            SkillRef::Primitive(k) => domain.skills[k].name.clone(),
+            SkillRef::Composite(d) => match library.composites.get(d).map(|k| &k.origin) {
+                Some(Origin::Learned) => by_learned
+                    .get(&d)
+                    .map(|&e| entries[e].name.clone())
+                    .unwrap_or_default(),
+                Some(Origin::Written(sid)) => domain.skills[*sid].name.clone(),
+                None => String::new(),
+            },
+        }
+    };
+
+    // --- text.
+    let mut out = String::new();
+    let _ = writeln!(out, "// Skills learned on `{}` by hpdc.", domain.name);
+    if let Some(cmd) = &opts.command {
+        let _ = writeln!(out, "// Regenerate with: {cmd}");
+    }
+    let _ = writeln!(out, "domain {}", domain.name);
+    out.push('\n');
+
+    // Beliefs about primitives: with learned conditions, every primitive's;
+    // otherwise those a used library already stated.
+    let mut beliefs: Vec<(Option<String>, String, String)> = Vec::new();
+    for k in domain.primitives() {
+        let name = domain.skills[k].name.clone();
+        match conditions {
+            Some(m) => {
+                let s = m.summary(k);
+                let cond = s
+                    .condition
+                    .as_ref()
+                    .map_or_else(|| "none".to_string(), |c| domain.condition_to_string(c));
+                let mut note = format!("{name}: {} samples, {} succeeded", s.samples, s.successes);
+                if !s.ready {
+                    note.push_str(", not ready");
+                }
+                beliefs.push((Some(note), name, cond));
+            }
+            None => {
+                if let Some(b) = domain.skills[k]
+                    .as_primitive()
+                    .and_then(|p| p.belief.as_ref())
+                {
+                    beliefs.push((None, name, domain.condition_to_string(b)));
+                }
+            }
+        }
+    }
+    if beliefs.is_empty() {
+        let _ = writeln!(out, "use \"{}\"", opts.use_path);
+    } else {
+        let _ = writeln!(out, "use \"{}\" {{", opts.use_path);
+        for (note, name, cond) in &beliefs {
+            if let Some(note) = note {
+                let _ = writeln!(out, "    // {note}");
+            }
+            let _ = writeln!(out, "    pre {name}: {cond}");
+        }
+        out.push_str("}\n");
+    }
+
+    for &e in &order {
+        let entry = &entries[e];
+        let mut clauses: Vec<String> = Vec::new();
+        let mut notes: Vec<String> = Vec::new();
+        match entry.body {
+            Body::Written(sid) => {
+                let Some(k) = domain.skills[sid].as_composite() else {
+                    continue;
+                };
+                let pre = match &k.stated_pre {
+                    Some(p) => domain.condition_to_string(p),
+                    None => cube_text(domain, &k.derived_pre),
+                };
+                clauses.push(format!("pre {pre}"));
+                if let Some(eff) = &k.stated_effect {
+                    clauses.push(format!("effect {}", domain.effect_to_string(eff)));
+                }
+                let plan: Vec<String> = k
+                    .plan
+                    .iter()
+                    .map(|&p| domain.skills[p].name.clone())
+                    .collect();
+                clauses.push(format!("plan {}", plan.join(", ")));
+            }
+            Body::Learned(c) => {
+                let r = SkillRef::Composite(c);
+                let start: State = domain.start.clone();
+                let mut oracle = |k: SkillId, s: &State| -> Cube {
+                    believed(domain, conditions, k)
+                        .and_then(|cond| cond.closest_cube(s).cloned())
+                        .unwrap_or_else(|| Cube::empty(n))
+                };
+                let pre = facts.condition(r, &start, &mut oracle).ok();
+                let flat = facts.flatten(r).unwrap_or_default();
+                match pre {
+                    Some(pre) if ensures(domain, &pre, &flat) => {
+                        clauses.push(format!("pre {}", cube_text(domain, &pre)))
+                    }
+                    Some(pre) => {
+                        // A belief the true conditions contradict: the
+                        // checker would reject it as a stated `pre`, so it
+                        // is kept as a note and the checker derives `pre`.
+                        notes.push(format!("believed pre: {}", cube_text(domain, &pre)));
+                    }
+                    None => {}
+                }
+                // The intended effect, as far as the plan really ends there.
+                let achieved = facts
+                    .effect(r)
+                    .map(|e| e.as_cube())
+                    .unwrap_or_else(|_| Cube::empty(n));
+                let stated: Vec<String> = intended(domain, library, c)
+                    .literals()
+                    .filter(|&(v, val)| achieved.value_of(v) == Some(val))
+                    .map(|(v, val)| lit_text(domain, v, val))
+                    .collect();
+                if !stated.is_empty() {
+                    clauses.push(format!("effect {}", stated.join(", ")));
+                }
+                let plan: Vec<String> = library.composites[c]
+                    .plan()
+                    .iter()
+                    .map(|&r| ref_name(r))
+                    .collect();
+                clauses.push(format!("plan {}", plan.join(", ")));
+            }
+        }
+        out.push('\n');
+        for note in notes {
+            let _ = writeln!(out, "// {note}");
+        }
+        let _ = writeln!(out, "skill {} {{", entry.name);
+        for c in clauses {
+            let _ = writeln!(out, "    {c}");
+        }
+        out.push_str("}\n");
+    }
+    out
+}
