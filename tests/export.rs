@@ -331,7 +331,7 @@ fn round_trip(name: &str, lib_of: impl Fn(&Domain) -> SkillLibrary) -> String {
     // `hpdc check` on the library, and loading it with the domain.
     let checked = hpdc::lower::load(&lib_file, &[]);
     assert!(checked.is_ok(), "{}\n{first}", checked.unwrap_err());
-    let with = hpdc::lower::load(&domain_file, &[lib_file.clone()])
+    let with = hpdc::lower::load(&domain_file, std::slice::from_ref(&lib_file))
         .unwrap_or_else(|f| panic!("{f}\n{first}"));
     o.library_skills_from = Some(d.skills.len());
     let imported = SkillLibrary::from_domain(&with.domain);

@@ -42,6 +42,9 @@ pub struct Script {
     pub commands: Vec<(String, Command)>,
 }
 
+/// A skill line: name, condition alternatives, effect literals.
+type RawSkill = (String, Vec<Vec<(usize, bool)>>, Vec<(usize, bool)>);
+
 fn var(vars: &mut Vec<String>, name: &str) -> usize {
     if let Some(i) = vars.iter().position(|v| v == name) {
         return i;
@@ -63,7 +66,7 @@ pub fn parse(text: &str) -> Script {
     let mut vars: Vec<String> = Vec::new();
     // First pass: collect variable names in order, so cubes get the final
     // width.
-    let mut raw_skills: Vec<(String, Vec<Vec<(usize, bool)>>, Vec<(usize, bool)>)> = Vec::new();
+    let mut raw_skills: Vec<RawSkill> = Vec::new();
     let mut start_lits = Vec::new();
     let mut not_ready_names = Vec::new();
     let mut commands_raw = Vec::new();
