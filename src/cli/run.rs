@@ -1,12 +1,395 @@
-//! `hpdc run` (shared/design/cli.md).
+//! `hpdc run` (shared/design/cli.md): the paper's loop — train on the
+//! curriculum, then solve the goal in a test episode.
+//!
+//! Also the loading glue the planner's other commands share (`plan`,
+//! `explain`, `graph`): load a file with its `--skills` libraries, read a
+//! `--goal`, refuse an unreachable goal before any episode starts.
+
+use super::exit;
+use crate::ir::{Cube, Domain};
+use crate::learn::conditions::{new_learner, LearnerKind, LearnerParams};
+use crate::learn::curriculum::{self, Progress, TrainConfig, DEFAULT_TRAIN_STEPS};
+use crate::learn::report::{self, RunResult};
+use crate::library::{ConditionModel, KnownConditions, SkillLibrary};
+use crate::plan::SuccessRule;
+use crate::sim::Simulator;
+use rayon::prelude::*;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
 
 /// Arguments of `hpdc run`.
 #[derive(clap::Args, Debug)]
+#[command(after_help = "Examples:
+  hpdc run examples/crafting.hpd
+  hpdc run examples/crafting.hpd --runs 10 --json
+  hpdc run examples/baking.hpd --skills examples/baking-expert.hpd --no-learn-skills
+  hpdc run examples/crafting.hpd --learn-conditions --condition-learner version-space")]
 pub struct Args {
-    /// Input files.
-    pub files: Vec<std::path::PathBuf>,
+    /// The domain file.
+    pub file: PathBuf,
+    /// The test goal, e.g. `necklace` or `iron & !furnace_lit` (default: the
+    /// file's `goal`).
+    #[arg(long)]
+    pub goal: Option<String>,
+    /// Start from a skill library (hand-written or exported); repeatable.
+    #[arg(long = "skills", value_name = "LIB")]
+    pub skills: Vec<PathBuf>,
+    /// Plan with primitive (and hand-written composite) skills only: no
+    /// training.
+    #[arg(long)]
+    pub no_learn_skills: bool,
+    /// Hide every `pre` from the agent and learn conditions from
+    /// interaction (the simulator still uses them as the truth).
+    #[arg(long)]
+    pub learn_conditions: bool,
+    /// The condition learner used with --learn-conditions.
+    #[arg(long, value_enum, default_value = "omp-gmm")]
+    pub condition_learner: LearnerKind,
+    /// Gaussian mixture components K of the omp-gmm learner (paper: 3).
+    #[arg(long, default_value_t = 3)]
+    pub gmm_components: usize,
+    /// OMP residual tolerance of the omp-gmm learner (paper: 3).
+    #[arg(long, default_value_t = 3.0, allow_negative_numbers = true)]
+    pub omp_tolerance: f64,
+    /// Probability of dropping one random element of a learned skill's plan
+    /// when expanding it (the reference's exploration rule, dead code
+    /// there; 0 is the faithful mode).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub explore_drop: f64,
+    /// When a step counts as successful: `contains` (the observed change
+    /// contains the effect) or `exact` (also: no other variable became
+    /// true, the reference IntentLearner's comparison).
+    #[arg(long, value_enum, default_value = "contains")]
+    pub success_rule: SuccessRule,
+    /// Forget the current plan at the start of every episode (the
+    /// reference keeps it from one episode to the next).
+    #[arg(long)]
+    pub fresh_plan: bool,
+    /// Write the learned skills and conditions as a `.hpd` library.
+    #[arg(long, value_name = "LIB")]
+    pub export: Option<PathBuf>,
+    /// Seed of every random choice (with --runs: the first seed).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Planner recursion limit.
+    #[arg(long, default_value_t = crate::plan::REC_MAX)]
+    pub rec_max: usize,
+    /// Step limit of the test episode.
+    #[arg(long, default_value_t = 100)]
+    pub max_steps: usize,
+    /// Step limit of each training episode (the reference used 20 for
+    /// crafting, 40 baking, 10 drawer, 100 random).
+    #[arg(long, default_value_t = DEFAULT_TRAIN_STEPS)]
+    pub train_steps: usize,
+    /// Independent runs with seeds S..S+N-1, each from nothing learned.
+    #[arg(long, default_value_t = 1)]
+    pub runs: u64,
+    /// Print one JSON object instead of the human report.
+    #[arg(long)]
+    pub json: bool,
 }
 
-pub fn run(_args: Args) -> u8 {
-    super::usage_error("`hpdc run` is not built yet")
+/// Load `file` with its libraries, reporting failures like `hpdc check`.
+///
+/// Stand-in until the `check` helper's `lower::load` lands: it is the only
+/// place that has to change.
+pub(crate) fn load_domain(file: &Path, skills: &[PathBuf]) -> Result<Domain, u8> {
+    let _ = skills;
+    eprintln!(
+        "error: cannot load `{}`: reading .hpd files needs the loader (lower::load), \
+         which is not merged into this build yet",
+        file.display()
+    );
+    Err(exit::INPUT)
+}
+
+/// The goal from `--goal`, else the file's goal; a diagnostic when it names
+/// an unknown variable or is written wrongly.
+pub(crate) fn goal_of(domain: &Domain, goal: Option<&str>) -> Result<Cube, u8> {
+    match goal {
+        Some(text) => parse_goal(domain, text).map_err(|msg| {
+            eprintln!("error[hpd::bad_goal]: {msg}\n  --> --goal `{text}`");
+            exit::INPUT
+        }),
+        None => domain.goal.clone().ok_or_else(|| {
+            eprintln!(
+                "error: `{}` has no `goal`; give one with --goal",
+                domain.name
+            );
+            exit::INPUT
+        }),
+    }
+}
+
+/// A conjunction of literals, `a & !b` (stand-in for `lower::parse_goal`).
+fn parse_goal(domain: &Domain, text: &str) -> Result<Cube, String> {
+    let mut lits = Vec::new();
+    let mut offset = 0;
+    for part in text.split('&') {
+        let trimmed = part.trim();
+        let col = offset + part.find(trimmed).unwrap_or(0);
+        offset += part.len() + 1;
+        let (neg, name) = match trimmed.strip_prefix('!') {
+            Some(rest) => (true, rest.trim()),
+            None => (false, trimmed),
+        };
+        if name.is_empty() {
+            return Err(format!(
+                "expected a variable at column {} of the goal (a goal is literals joined by `&`)",
+                col + 1
+            ));
+        }
+        let ok = name
+            .chars()
+            .enumerate()
+            .all(|(i, c)| c == '_' || c.is_ascii_alphabetic() || (i > 0 && c.is_ascii_digit()));
+        if !ok {
+            return Err(format!(
+                "`{name}` at column {} is not a variable name (a goal is literals joined by `&`, e.g. `iron & !furnace_lit`)",
+                col + 1
+            ));
+        }
+        let Some(v) = domain.var_id(name) else {
+            let hint = domain
+                .vars
+                .iter()
+                .find(|v| v.starts_with(name) || name.starts_with(v.as_str()))
+                .map(|v| format!("; did you mean `{v}`?"))
+                .unwrap_or_default();
+            return Err(format!(
+                "undefined variable `{name}` at column {}: `{}` has no such state variable{hint}",
+                col + 1,
+                domain.name
+            ));
+        };
+        if lits.iter().any(|&(w, val)| w == v && val == neg) {
+            return Err(format!("`{name}` is required both true and false"));
+        }
+        lits.push((v, !neg));
+    }
+    Ok(Cube::from_literals(domain.num_vars(), lits))
+}
+
+/// Refuse a goal no sequence of skills can reach from the start state
+/// (relaxed reachability), before an episode is run.
+pub(crate) fn check_reachable(domain: &Domain, goal: &Cube) -> Result<(), u8> {
+    let missing = crate::plan::explain::unreachable_literals(domain, &domain.start, goal);
+    if missing.is_empty() {
+        return Ok(());
+    }
+    let names: Vec<String> = missing
+        .iter()
+        .map(|&(v, val)| {
+            if val {
+                format!("`{}`", domain.vars[v])
+            } else {
+                format!("`!{}`", domain.vars[v])
+            }
+        })
+        .collect();
+    eprintln!(
+        "error[hpd::unreachable_goal]: the goal `{}` cannot be reached from the start state: \
+         no sequence of skills makes {} hold\n  help: `hpdc explain` shows what each skill needs",
+        domain.cube_to_string(goal),
+        names.join(", ")
+    );
+    Err(exit::INPUT)
+}
+
+fn usage_checks(a: &Args) -> Result<(), u8> {
+    let bad = |m: &str| Err(super::usage_error(m));
+    if a.gmm_components == 0 {
+        return bad("--gmm-components must be at least 1");
+    }
+    if !(a.omp_tolerance >= 0.0) {
+        return bad("--omp-tolerance must be a non-negative number");
+    }
+    if !(0.0..=1.0).contains(&a.explore_drop) {
+        return bad("--explore-drop is a probability in [0, 1]");
+    }
+    if a.runs == 0 {
+        return bad("--runs must be at least 1");
+    }
+    if a.rec_max == 0 {
+        return bad("--rec-max must be at least 1");
+    }
+    if a.export.is_some() {
+        return bad("--export is not available in this build yet (the exporter is being built)");
+    }
+    if a.seed.checked_add(a.runs - 1).is_none() {
+        return bad("--seed + --runs overflows");
+    }
+    Ok(())
+}
+
+/// The configuration of one run from the arguments.
+pub fn config_of(a: &Args, seed: u64) -> TrainConfig {
+    let mut cfg = if a.learn_conditions {
+        TrainConfig::learning_conditions(seed)
+    } else {
+        TrainConfig::known_conditions(seed)
+    };
+    cfg.rec_max = a.rec_max;
+    cfg.learn_skills = !a.no_learn_skills;
+    cfg.train_steps = a.train_steps;
+    cfg.test_steps = a.max_steps;
+    cfg.explore_drop = a.explore_drop;
+    cfg.success_rule = a.success_rule;
+    cfg.keep_plan_between_episodes = !a.fresh_plan;
+    cfg
+}
+
+/// One run from nothing learned.
+fn one_run(
+    a: &Args,
+    domain: &Domain,
+    goal: &Cube,
+    seed: u64,
+    progress: &mut dyn FnMut(Progress),
+) -> Result<RunResult, String> {
+    let cfg = config_of(a, seed);
+    let library = SkillLibrary::from_domain(domain);
+    let mut known = KnownConditions { domain };
+    let mut learner: Box<dyn ConditionModel + '_>;
+    let model: &mut dyn ConditionModel = if a.learn_conditions {
+        let params = LearnerParams {
+            components: a.gmm_components,
+            omp_tolerance: a.omp_tolerance,
+            seed,
+            ..LearnerParams::default()
+        };
+        learner = new_learner(a.condition_learner, domain, &params);
+        learner.as_mut()
+    } else {
+        &mut known
+    };
+    let outcome =
+        curriculum::run(domain, library, model, &cfg, goal, progress).map_err(|e| e.to_string())?;
+    let conds: Option<&dyn ConditionModel> = if a.learn_conditions {
+        Some(&*model)
+    } else {
+        None
+    };
+    Ok(report::run_result(domain, goal, seed, &outcome, conds))
+}
+
+pub fn run(a: Args) -> u8 {
+    if let Err(code) = usage_checks(&a) {
+        return code;
+    }
+    let domain = match load_domain(&a.file, &a.skills) {
+        Ok(d) => d,
+        Err(code) => return code,
+    };
+    let goal = match goal_of(&domain, a.goal.as_deref()) {
+        Ok(g) => g,
+        Err(code) => return code,
+    };
+    if let Err(e) = Simulator::validate(&domain) {
+        eprintln!("error: {e}");
+        return exit::INPUT;
+    }
+    if let Err(code) = check_reachable(&domain, &goal) {
+        return code;
+    }
+    let seeds: Vec<u64> = (0..a.runs).map(|i| a.seed + i).collect();
+    let per_run = domain.curriculum.len() as u64 + 1;
+    let terminal = std::io::stderr().is_terminal() && !a.json;
+    let bar = terminal.then(|| {
+        let b = indicatif::ProgressBar::new(per_run * a.runs);
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} goals {msg}")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        b
+    });
+    let plain = !terminal && !a.json;
+    let results: Vec<Result<RunResult, String>> = seeds
+        .par_iter()
+        .map(|&seed| {
+            let mut last_goal = usize::MAX;
+            let mut progress = |p: Progress| {
+                if p.goal != last_goal {
+                    if last_goal != usize::MAX {
+                        if let Some(b) = &bar {
+                            b.inc(1);
+                        }
+                    }
+                    last_goal = p.goal;
+                    if plain && a.runs == 1 {
+                        if p.goal < p.goals {
+                            eprintln!(
+                                "training: curriculum goal {}/{} ({} episodes so far)",
+                                p.goal + 1,
+                                p.goals,
+                                p.episodes
+                            );
+                        } else {
+                            eprintln!("training done after {} episodes; test episode", p.episodes);
+                        }
+                    }
+                }
+            };
+            let r = one_run(&a, &domain, &goal, seed, &mut progress);
+            if let Some(b) = &bar {
+                // Whatever was not counted (no curriculum, goals skipped).
+                let done = if last_goal == usize::MAX {
+                    0
+                } else {
+                    last_goal as u64
+                };
+                b.inc(per_run.saturating_sub(done));
+            }
+            if plain && a.runs > 1 {
+                eprintln!("run with seed {seed} done");
+            }
+            r
+        })
+        .collect();
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let mut runs = Vec::new();
+    for r in results {
+        match r {
+            Ok(r) => runs.push(r),
+            Err(e) => {
+                eprintln!("error: {e}");
+                return exit::INPUT;
+            }
+        }
+    }
+    let all_reached = runs.iter().all(|r| r.goal_reached);
+    if a.runs == 1 {
+        let r = &runs[0];
+        if a.json {
+            match serde_json::to_string_pretty(r) {
+                Ok(s) => println!("{s}"),
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    return exit::INPUT;
+                }
+            }
+        } else {
+            print!("{}", report::human(r));
+        }
+    } else {
+        let m = report::summarise(runs);
+        if a.json {
+            match serde_json::to_string_pretty(&m) {
+                Ok(s) => println!("{s}"),
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    return exit::INPUT;
+                }
+            }
+        } else {
+            print!("{}", report::human_multi(&m));
+        }
+    }
+    if all_reached {
+        exit::OK
+    } else {
+        exit::GOAL_NOT_REACHED
+    }
 }

@@ -1,1 +1,410 @@
+//! Results of `hpdc run`: one run's figures, the learned-skills table (the
+//! paper's Table I), learned versus true conditions, the summary over
+//! several runs, and their human and JSON renderings.
+//!
+//! What it is for: turning a [`RunOutcome`] into what cli.md promises
+//! (`--json` fields: domain, goal, seed, goal_reached, plan_length,
+//! train_episodes, plan_time_s, episode_time_s, learned_skills, conditions;
+//! with `--runs`: runs, mean, sd).
+//!
+//! What it must never do: print in hash order or let anything but the
+//! timings depend on the machine.
 
+use super::curriculum::RunOutcome;
+use crate::ir::{Condition, Cube, Domain, Precondition};
+use crate::library::{ConditionModel, SkillLibrary, SkillRef};
+use serde::Serialize;
+use std::fmt::Write as _;
+
+/// One learned skill as the paper's Table I shows it.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct SkillRow {
+    /// `skill(v)`: the unit effect it is indexed (and refined) under.
+    pub name: String,
+    /// Its whole effect, as `.hpd` literals.
+    pub effect: String,
+    /// Its plan, learned skills written `skill(v)`.
+    pub plan: Vec<String>,
+    /// The primitive skills it finally runs.
+    pub flattened: Vec<String>,
+    pub refined: bool,
+}
+
+/// A primitive skill's learned and true condition.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct ConditionRow {
+    pub skill: String,
+    /// What the agent believes, as a `.hpd` condition (`none` when empty).
+    pub learned: String,
+    #[serde(rename = "true")]
+    pub truth: String,
+    pub differs: bool,
+}
+
+/// One run's result; the JSON object of `hpdc run --json`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunResult {
+    pub domain: String,
+    pub goal: String,
+    pub seed: u64,
+    pub goal_reached: bool,
+    /// Primitive steps executed in the test episode.
+    pub plan_length: usize,
+    /// n_train: every training episode.
+    pub train_episodes: usize,
+    /// Time spent in planner calls in the test episode.
+    pub plan_time_s: f64,
+    /// Wall time of the whole test episode (the paper's t_plan).
+    pub episode_time_s: f64,
+    /// Learned skills in the library (one per index key they live under,
+    /// as the reference stores them).
+    pub learned_skills: usize,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub conditions: Option<Vec<ConditionRow>>,
+    /// Curriculum goals not passed within their episode limit.
+    pub unlearned_goals: Vec<String>,
+    /// The executed primitive names of the test episode.
+    pub test_plan: Vec<String>,
+    /// Planner calls in the test episode.
+    pub plan_calls: usize,
+    pub skills: Vec<SkillRow>,
+}
+
+/// The learned skills of `library` as Table I rows, shortest first (ties in
+/// index order).
+pub fn skill_table(domain: &Domain, library: &SkillLibrary) -> Vec<SkillRow> {
+    let mut rows: Vec<(usize, SkillRow)> = library
+        .learned()
+        .into_iter()
+        .map(|c| {
+            let r = SkillRef::Composite(c);
+            let flat: Vec<String> = library
+                .flatten(r)
+                .into_iter()
+                .map(|p| domain.skills[p].name.clone())
+                .collect();
+            let row = SkillRow {
+                name: library.display_name(domain, r),
+                effect: domain.cube_to_string(&library.composites[c].effect),
+                plan: library
+                    .plan_of(r)
+                    .iter()
+                    .map(|&s| library.display_name(domain, s))
+                    .collect(),
+                refined: library.composites[c].refined.is_some(),
+                flattened: flat,
+            };
+            (row.flattened.len(), row)
+        })
+        .collect();
+    rows.sort_by_key(|(l, _)| *l);
+    rows.into_iter().map(|(_, r)| r).collect()
+}
+
+/// Learned versus true condition of every primitive.
+pub fn condition_table(domain: &Domain, model: &dyn ConditionModel) -> Vec<ConditionRow> {
+    domain
+        .primitives()
+        .map(|id| {
+            let learned = model.summary(id).condition;
+            let truth = match &domain.skills[id].as_primitive().map(|p| &p.pre) {
+                Some(Precondition::Known(c)) => Some(c.clone()),
+                _ => None,
+            };
+            let show = |c: &Option<Condition>| match c {
+                Some(c) => domain.condition_to_string(c),
+                None => "none".to_string(),
+            };
+            let norm = |c: &Option<Condition>| -> Option<Condition> {
+                c.clone().filter(|c| !c.is_always())
+            };
+            ConditionRow {
+                skill: domain.skills[id].name.clone(),
+                learned: show(&learned),
+                truth: match &truth {
+                    Some(c) => domain.condition_to_string(c),
+                    None => "?".to_string(),
+                },
+                differs: norm(&learned) != norm(&truth),
+            }
+        })
+        .collect()
+}
+
+/// Build one run's result.
+pub fn run_result(
+    domain: &Domain,
+    goal: &Cube,
+    seed: u64,
+    outcome: &RunOutcome,
+    conditions: Option<&dyn ConditionModel>,
+) -> RunResult {
+    RunResult {
+        domain: domain.name.clone(),
+        goal: domain.cube_to_string(goal),
+        seed,
+        goal_reached: outcome.test.reached,
+        plan_length: outcome.test.executed.len(),
+        train_episodes: outcome.training.episodes,
+        plan_time_s: outcome.test.plan_time.as_secs_f64(),
+        episode_time_s: outcome.test.wall_time.as_secs_f64(),
+        learned_skills: outcome.library.learned().len(),
+        conditions: conditions.map(|m| condition_table(domain, m)),
+        unlearned_goals: outcome
+            .training
+            .goals
+            .iter()
+            .filter(|g| !g.passed)
+            .map(|g| domain.cube_to_string(&g.goal))
+            .collect(),
+        test_plan: outcome
+            .test
+            .executed
+            .iter()
+            .map(|&p| domain.skills[p].name.clone())
+            .collect(),
+        plan_calls: outcome.test.plan_calls,
+        skills: skill_table(domain, &outcome.library),
+    }
+}
+
+/// The numeric fields of [`RunResult`], for means and spreads.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Default)]
+pub struct Figures {
+    /// Fraction of runs that reached the goal (in `mean`).
+    pub goal_reached: f64,
+    pub plan_length: f64,
+    pub train_episodes: f64,
+    pub plan_time_s: f64,
+    pub episode_time_s: f64,
+    pub learned_skills: f64,
+}
+
+impl Figures {
+    fn of(r: &RunResult) -> Figures {
+        Figures {
+            goal_reached: if r.goal_reached { 1.0 } else { 0.0 },
+            plan_length: r.plan_length as f64,
+            train_episodes: r.train_episodes as f64,
+            plan_time_s: r.plan_time_s,
+            episode_time_s: r.episode_time_s,
+            learned_skills: r.learned_skills as f64,
+        }
+    }
+    fn map2(a: Figures, b: Figures, f: impl Fn(f64, f64) -> f64) -> Figures {
+        Figures {
+            goal_reached: f(a.goal_reached, b.goal_reached),
+            plan_length: f(a.plan_length, b.plan_length),
+            train_episodes: f(a.train_episodes, b.train_episodes),
+            plan_time_s: f(a.plan_time_s, b.plan_time_s),
+            episode_time_s: f(a.episode_time_s, b.episode_time_s),
+            learned_skills: f(a.learned_skills, b.learned_skills),
+        }
+    }
+}
+
+/// `hpdc run --runs N --json`: every run, and the mean and (sample)
+/// standard deviation of the numeric fields over all runs.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MultiRun {
+    pub domain: String,
+    pub goal: String,
+    pub runs: Vec<RunResult>,
+    pub mean: Figures,
+    /// Sample standard deviation (n − 1); 0 for a single run.
+    pub sd: Figures,
+}
+
+pub fn summarise(runs: Vec<RunResult>) -> MultiRun {
+    let n = runs.len().max(1) as f64;
+    let zero = Figures::default();
+    let sum = runs
+        .iter()
+        .map(Figures::of)
+        .fold(zero, |a, b| Figures::map2(a, b, |x, y| x + y));
+    let mean = Figures::map2(sum, zero, |x, _| x / n);
+    let sq = runs.iter().map(Figures::of).fold(zero, |a, b| {
+        Figures::map2(
+            a,
+            Figures::map2(b, mean, |x, m| (x - m) * (x - m)),
+            |x, y| x + y,
+        )
+    });
+    let sd = if runs.len() > 1 {
+        Figures::map2(sq, zero, |x, _| (x / (n - 1.0)).sqrt())
+    } else {
+        zero
+    };
+    MultiRun {
+        domain: runs.first().map(|r| r.domain.clone()).unwrap_or_default(),
+        goal: runs.first().map(|r| r.goal.clone()).unwrap_or_default(),
+        runs,
+        mean,
+        sd,
+    }
+}
+
+/// Columns padded to their widest cell, separated by two spaces.
+fn table(header: &[&str], rows: &[Vec<String>]) -> String {
+    let mut widths: Vec<usize> = header.iter().map(|h| h.chars().count()).collect();
+    for r in rows {
+        for (i, c) in r.iter().enumerate() {
+            widths[i] = widths[i].max(c.chars().count());
+        }
+    }
+    let mut out = String::new();
+    let line = |cells: Vec<&str>, out: &mut String| {
+        let mut l = String::from("  ");
+        for (i, c) in cells.iter().enumerate() {
+            if i + 1 == cells.len() {
+                l.push_str(c);
+            } else {
+                let _ = write!(l, "{:w$}  ", c, w = widths[i]);
+            }
+        }
+        out.push_str(l.trim_end());
+        out.push('\n');
+    };
+    line(header.to_vec(), &mut out);
+    let rule: Vec<String> = widths.iter().map(|w| "-".repeat(*w)).collect();
+    line(rule.iter().map(String::as_str).collect(), &mut out);
+    for r in rows {
+        line(r.iter().map(String::as_str).collect(), &mut out);
+    }
+    out
+}
+
+/// The human report of one run.
+pub fn human(r: &RunResult) -> String {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "{}: goal `{}` {} after {} step{} (seed {})",
+        r.domain,
+        r.goal,
+        if r.goal_reached {
+            "reached"
+        } else {
+            "NOT reached"
+        },
+        r.plan_length,
+        if r.plan_length == 1 { "" } else { "s" },
+        r.seed
+    );
+    let _ = writeln!(out, "  training episodes: {}", r.train_episodes);
+    if !r.unlearned_goals.is_empty() {
+        let _ = writeln!(
+            out,
+            "  curriculum goals not learned: {}",
+            r.unlearned_goals
+                .iter()
+                .map(|g| format!("`{g}`"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
+    let _ = writeln!(
+        out,
+        "  planning time: {:.6} s in {} planner call{} (test episode wall time {:.6} s)",
+        r.plan_time_s,
+        r.plan_calls,
+        if r.plan_calls == 1 { "" } else { "s" },
+        r.episode_time_s
+    );
+    let _ = writeln!(out, "  test plan: {}", r.test_plan.join(", "));
+    if !r.skills.is_empty() {
+        let _ = writeln!(out, "\nLearned skills ({}):", r.skills.len());
+        let rows: Vec<Vec<String>> = r
+            .skills
+            .iter()
+            .map(|s| {
+                vec![
+                    s.name.clone(),
+                    s.effect.clone(),
+                    s.plan.join(", "),
+                    s.flattened.join(", "),
+                ]
+            })
+            .collect();
+        out.push_str(&table(
+            &["skill", "effect", "plan", "flattened plan"],
+            &rows,
+        ));
+    }
+    if let Some(conds) = &r.conditions {
+        let _ = writeln!(
+            out,
+            "\nLearned conditions (* where they differ from the truth):"
+        );
+        let rows: Vec<Vec<String>> = conds
+            .iter()
+            .map(|c| {
+                vec![
+                    if c.differs { "*".into() } else { String::new() },
+                    c.skill.clone(),
+                    c.learned.clone(),
+                    c.truth.clone(),
+                ]
+            })
+            .collect();
+        out.push_str(&table(&["", "skill", "learned", "true"], &rows));
+    }
+    out
+}
+
+/// The human report of several runs: one line each, then mean ± sd.
+pub fn human_multi(m: &MultiRun) -> String {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "{}: goal `{}`, {} runs",
+        m.domain,
+        m.goal,
+        m.runs.len()
+    );
+    let rows: Vec<Vec<String>> = m
+        .runs
+        .iter()
+        .map(|r| {
+            vec![
+                r.seed.to_string(),
+                if r.goal_reached {
+                    "yes".into()
+                } else {
+                    "no".into()
+                },
+                r.plan_length.to_string(),
+                r.train_episodes.to_string(),
+                format!("{:.6}", r.plan_time_s),
+                r.learned_skills.to_string(),
+            ]
+        })
+        .collect();
+    out.push_str(&table(
+        &[
+            "seed",
+            "reached",
+            "plan length",
+            "training episodes",
+            "planning time (s)",
+            "learned skills",
+        ],
+        &rows,
+    ));
+    let _ = writeln!(
+        out,
+        "\n  reached: {:.0}% of runs\n  plan length: {:.2} ± {:.2}\n  training episodes: {:.2} ± {:.2}\n  planning time: {:.6} ± {:.6} s\n  test episode time: {:.6} ± {:.6} s\n  learned skills: {:.2} ± {:.2}",
+        m.mean.goal_reached * 100.0,
+        m.mean.plan_length,
+        m.sd.plan_length,
+        m.mean.train_episodes,
+        m.sd.train_episodes,
+        m.mean.plan_time_s,
+        m.sd.plan_time_s,
+        m.mean.episode_time_s,
+        m.sd.episode_time_s,
+        m.mean.learned_skills,
+        m.sd.learned_skills
+    );
+    out
+}

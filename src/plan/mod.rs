@@ -16,6 +16,8 @@
 //! not have to (laziness is what makes plans adapt to noise).
 
 pub mod executor;
+pub mod explain;
+pub mod graph;
 pub mod validate;
 
 pub use executor::{
