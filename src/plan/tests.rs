@@ -1,1 +1,320 @@
+//! Planner and executor tests on tiny hand-made domains whose optimal plans
+//! are known.
 
+use super::*;
+use crate::ir::{Bits, Condition, Cube, Domain, Effect, Precondition, Primitive, Skill, SkillKind};
+use crate::library::{KnownConditions, LearnOutcome, SkillLibrary, SkillRef};
+use crate::sim::{rng_for, Simulator};
+
+/// Skills: (name, effect var, condition vars (conjunction), belief).
+fn domain(vars: &[&str], skills: &[(&str, usize, &[usize])]) -> Domain {
+    let n = vars.len();
+    Domain {
+        name: "t".into(),
+        vars: vars.iter().map(|s| s.to_string()).collect(),
+        skills: skills
+            .iter()
+            .map(|(name, e, pre)| Skill {
+                name: name.to_string(),
+                kind: SkillKind::Primitive(Primitive {
+                    pre: Precondition::Known(if pre.is_empty() {
+                        Condition::always(n)
+                    } else {
+                        Condition::from_cube(Cube::from_literals(n, pre.iter().map(|&p| (p, true))))
+                    }),
+                    effect: Effect::from_literals(n, [(*e, true)]),
+                    fail: 0.0,
+                    belief: None,
+                }),
+            })
+            .collect(),
+        noise: 0.0,
+        start: Bits::zeros(n),
+        curriculum: vec![],
+        goal: None,
+    }
+}
+
+fn goal(n: usize, vars: &[usize]) -> Cube {
+    Cube::from_literals(n, vars.iter().map(|&v| (v, true)))
+}
+
+fn chain() -> Domain {
+    // a → b → c, and d independent.
+    domain(
+        &["a", "b", "c", "d"],
+        &[
+            ("make_a", 0, &[]),
+            ("make_b", 1, &[0]),
+            ("make_c", 2, &[1]),
+            ("make_d", 3, &[]),
+        ],
+    )
+}
+
+#[test]
+fn regression_on_a_chain_is_optimal_and_respects_rec_max() {
+    let d = chain();
+    let lib = SkillLibrary::from_domain(&d);
+    let m = KnownConditions { domain: &d };
+    let mut rng = rng_for(0, 2);
+    let p = plan(&lib, &m, &d.start, &goal(4, &[2]), 3, &mut rng).unwrap();
+    assert_eq!(
+        p,
+        vec![
+            SkillRef::Primitive(0),
+            SkillRef::Primitive(1),
+            SkillRef::Primitive(2)
+        ]
+    );
+    assert_eq!(
+        plan(&lib, &m, &d.start, &goal(4, &[2]), 2, &mut rng),
+        Err(PlanFailed)
+    );
+    // From a state where `a` holds, one level less is needed.
+    let s = Bits::from_indices(4, [0]);
+    let p = plan(&lib, &m, &s, &goal(4, &[2]), 2, &mut rng).unwrap();
+    assert_eq!(p, vec![SkillRef::Primitive(1), SkillRef::Primitive(2)]);
+}
+
+#[test]
+fn closest_condition_wins_then_the_later_skill() {
+    // Two ways to get `c`: via_b needs b (distance 1), direct needs nothing.
+    let d = domain(
+        &["a", "b", "c"],
+        &[
+            ("make_b", 1, &[0]),
+            ("via_b", 2, &[1]),
+            ("direct", 2, &[]),
+            ("also_direct", 2, &[]),
+        ],
+    );
+    let lib = SkillLibrary::from_domain(&d);
+    let m = KnownConditions { domain: &d };
+    let mut rng = rng_for(0, 2);
+    let r = lib.closest_skill(&d.start, &goal(3, &[2]), &m, &mut rng);
+    // Equal distance 0: the most recently added (reversed order) wins.
+    assert_eq!(r, Some(SkillRef::Primitive(3)));
+    let s = Bits::from_indices(3, [1]);
+    // With b holding all three are at distance 0: still the last one.
+    assert_eq!(
+        lib.closest_skill(&s, &goal(3, &[2]), &m, &mut rng),
+        Some(SkillRef::Primitive(3))
+    );
+}
+
+#[test]
+fn a_goal_that_holds_gets_a_random_skill() {
+    let d = chain();
+    let lib = SkillLibrary::from_domain(&d);
+    let m = KnownConditions { domain: &d };
+    let mut rng = rng_for(1, 2);
+    let s = Bits::from_indices(4, [0, 1, 2, 3]);
+    let mut seen = std::collections::BTreeSet::new();
+    for _ in 0..200 {
+        let p = plan(&lib, &m, &s, &goal(4, &[2]), 3, &mut rng).unwrap();
+        assert_eq!(p.len(), 1);
+        seen.insert(p[0]);
+    }
+    assert_eq!(seen.len(), 4, "every skill is drawn: {seen:?}");
+}
+
+#[test]
+fn composite_condition_walks_the_plan_backwards() {
+    let d = chain();
+    let mut lib = SkillLibrary::from_domain(&d);
+    let m = KnownConditions { domain: &d };
+    let mut rng = rng_for(0, 2);
+    // Learn [make_b, make_c] from a state where a holds: it needs a.
+    let start = Bits::from_indices(4, [0]);
+    let out = lib.learn_trajectory(&start, &goal(4, &[2]), &[1, 2], &m, &mut rng);
+    let LearnOutcome::NewSkill(ids) = out else {
+        panic!("{out:?}")
+    };
+    // Indexed under b and c, one copy each.
+    assert_eq!(ids.len(), 2);
+    let c = lib.condition(SkillRef::Composite(ids[0]), &d.start, &m, &mut rng);
+    assert_eq!(c.literals().collect::<Vec<_>>(), vec![(0, true)]);
+    assert!(lib.fails_in(SkillRef::Composite(ids[0]), &d.start, &m, &mut rng));
+    assert_eq!(lib.flatten(SkillRef::Composite(ids[1])), vec![1, 2]);
+    // The learned skill is preferred over make_c (most recent, same
+    // distance 1 from the empty state): the plan is [make_a, skill(c)].
+    let p = plan(&lib, &m, &d.start, &goal(4, &[2]), 3, &mut rng).unwrap();
+    assert_eq!(p, vec![SkillRef::Primitive(0), SkillRef::Composite(ids[1])]);
+}
+
+#[test]
+fn dedupe_keeps_longer_skills_out_of_keys_with_shorter_ones() {
+    let d = chain();
+    let mut lib = SkillLibrary::from_domain(&d);
+    let m = KnownConditions { domain: &d };
+    let mut rng = rng_for(0, 2);
+    let s0 = d.start.clone();
+    let LearnOutcome::NewSkill(first) =
+        lib.learn_trajectory(&s0, &goal(4, &[1]), &[0, 1], &m, &mut rng)
+    else {
+        panic!()
+    };
+    assert_eq!(first.len(), 2, "under a and b");
+    let LearnOutcome::NewSkill(second) =
+        lib.learn_trajectory(&s0, &goal(4, &[2]), &[0, 1, 2], &m, &mut rng)
+    else {
+        panic!()
+    };
+    // Not under a or b (a 2-step learned skill is there), only under c.
+    assert_eq!(second.len(), 1);
+    assert_eq!(lib.composites[second[0]].key, Some((2, true)));
+    // The same goal again, from the same start: another way for the
+    // existing skill, not a new skill.
+    let again = lib.learn_trajectory(&s0, &goal(4, &[2]), &[0, 3, 1, 2], &m, &mut rng);
+    assert_eq!(again, LearnOutcome::AddedTo(vec![second[0]]));
+    assert_eq!(lib.composites[second[0]].trajectories.len(), 2);
+    assert_eq!(
+        lib.composites[second[0]].plan().len(),
+        3,
+        "shortest way is the plan"
+    );
+}
+
+#[test]
+fn success_rules() {
+    let e = Cube::from_literals(3, [(0, true)]);
+    let before = Bits::zeros(3);
+    let after = Bits::from_indices(3, [0]);
+    let noisy = Bits::from_indices(3, [0, 2]);
+    assert!(step_succeeded(&e, &before, &after, SuccessRule::Contains));
+    assert!(step_succeeded(&e, &before, &noisy, SuccessRule::Contains));
+    assert!(step_succeeded(&e, &before, &after, SuccessRule::Exact));
+    assert!(!step_succeeded(&e, &before, &noisy, SuccessRule::Exact));
+    assert!(
+        !step_succeeded(&e, &after, &after, SuccessRule::Contains),
+        "no change"
+    );
+    assert!(!step_succeeded(&e, &before, &before, SuccessRule::Contains));
+}
+
+#[test]
+fn episode_with_the_goal_already_holding_takes_no_step() {
+    let mut d = chain();
+    d.start = Bits::from_indices(4, [2]);
+    let lib = SkillLibrary::from_domain(&d);
+    let mut m = KnownConditions { domain: &d };
+    let mut agent = Agent::new(3);
+    let mut env = Simulator::new(&d, 0);
+    let mut rng = rng_for(0, 2);
+    let ep = run_episode(
+        &mut env,
+        &lib,
+        &mut m,
+        &mut agent,
+        &goal(4, &[2]),
+        100,
+        &mut rng,
+    )
+    .unwrap();
+    assert!(ep.reached);
+    assert!(ep.executed.is_empty());
+    assert_eq!(ep.plan_calls, 0);
+}
+
+#[test]
+fn failure_takes_one_random_step_then_replans() {
+    // The agent wrongly believes make_b needs nothing.
+    let mut d = chain();
+    if let SkillKind::Primitive(p) = &mut d.skills[1].kind {
+        p.belief = Some(Condition::always(4));
+    }
+    let lib = SkillLibrary::from_domain(&d);
+    let mut m = KnownConditions { domain: &d };
+    for seed in 0..20 {
+        let mut agent = Agent::new(3);
+        agent.record = Some(Vec::new());
+        let mut env = Simulator::new(&d, seed);
+        let mut rng = rng_for(seed, 2);
+        let ep = run_episode(
+            &mut env,
+            &lib,
+            &mut m,
+            &mut agent,
+            &goal(4, &[1]),
+            100,
+            &mut rng,
+        )
+        .unwrap();
+        assert!(ep.reached, "seed {seed}");
+        // First step: make_b (believed fine) fails.
+        assert_eq!(ep.executed[0], 1);
+        assert!(!ep.succeeded[0]);
+        let events = agent.record.unwrap();
+        let PlanEvent::AfterFailure { step: 1, random } = events[1] else {
+            panic!("{events:?}")
+        };
+        // The random skill is the second step (its effect cannot already
+        // hold: nothing holds yet).
+        assert_eq!(SkillRef::Primitive(ep.executed[1]), random);
+        // After the random step the agent plans afresh (unless the random
+        // step was itself make_b and failed again).
+        if ep.succeeded[1] {
+            assert!(
+                matches!(events[2], PlanEvent::Planned { step: 2, .. }),
+                "{events:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn satisfied_heads_are_dropped() {
+    // Plan [make_a, make_b, make_c]; the agent starts where a holds after
+    // planning (a plan kept across episodes): make_a is skipped.
+    let d = chain();
+    let lib = SkillLibrary::from_domain(&d);
+    let m = KnownConditions { domain: &d };
+    let mut agent = Agent::new(3);
+    let mut rng = rng_for(0, 2);
+    let first = agent.next_step(&lib, &m, &d.start, &goal(4, &[2]), &mut rng);
+    assert_eq!(first, Some(0));
+    let s = Bits::from_indices(4, [0]);
+    assert_eq!(
+        agent.next_step(&lib, &m, &s, &goal(4, &[2]), &mut rng),
+        Some(1)
+    );
+    assert_eq!(
+        agent.current_plan(),
+        Some(vec![SkillRef::Primitive(1), SkillRef::Primitive(2)])
+    );
+}
+
+#[test]
+fn validator_checks_preconditions_and_goal() {
+    let d = chain();
+    let v = validate_plan(&d, &d.start, &[0, 1, 2], &goal(4, &[2]));
+    assert!(v.is_valid());
+    let v = validate_plan(&d, &d.start, &[1, 0, 1, 2], &goal(4, &[2]));
+    assert_eq!(v.failed_steps, vec![0]);
+    assert!(v.goal_reached);
+    assert!(!validate_plan(&d, &d.start, &[0, 1], &goal(4, &[2])).goal_reached);
+}
+
+#[test]
+fn flat_goal_regression_solves_a_long_chain() {
+    // 90 variables in a chain: beyond the hierarchical rec_max 3, within
+    // the flat baseline's 100 (a longer chain makes the first call fail and
+    // the agent walk randomly, as the reference's does).
+    let n = 90;
+    let names: Vec<String> = (0..n).map(|i| format!("v{i}")).collect();
+    let refs: Vec<&str> = names.iter().map(String::as_str).collect();
+    let pres: Vec<Vec<usize>> = (0..n)
+        .map(|i| if i == 0 { vec![] } else { vec![i - 1] })
+        .collect();
+    let skill_names: Vec<String> = (0..n).map(|i| format!("s{i}")).collect();
+    let specs: Vec<(&str, usize, &[usize])> = (0..n)
+        .map(|i| (skill_names[i].as_str(), i, pres[i].as_slice()))
+        .collect();
+    let d = domain(&refs, &specs);
+    let g = goal(n, &[n - 1]);
+    let ep = goal_regression_episode(&d, &g, 0, 2000).unwrap();
+    assert!(ep.reached);
+    assert_eq!(ep.executed.len(), n, "optimal: one step per variable");
+    assert!(validate_plan(&d, &d.start, &ep.executed, &g).is_valid());
+}
