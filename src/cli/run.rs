@@ -6,6 +6,7 @@
 //! `--goal`, refuse an unreachable goal before any episode starts.
 
 use super::exit;
+use crate::check::MessageFormat;
 use crate::ir::{Cube, Domain};
 use crate::learn::conditions::{new_learner, LearnerKind, LearnerParams};
 use crate::learn::curriculum::{self, Progress, TrainConfig, DEFAULT_TRAIN_STEPS};
@@ -89,26 +90,27 @@ pub struct Args {
     pub json: bool,
 }
 
-/// Load `file` with its libraries, reporting failures like `hpdc check`.
-///
-/// Stand-in until the `check` helper's `lower::load` lands: it is the only
-/// place that has to change.
+/// Load `file` with its `--skills` libraries; errors (and warnings) are
+/// reported the way `hpdc check` reports them.
 pub(crate) fn load_domain(file: &Path, skills: &[PathBuf]) -> Result<Domain, u8> {
-    let _ = skills;
-    eprintln!(
-        "error: cannot load `{}`: reading .hpd files needs the loader (lower::load), \
-         which is not merged into this build yet",
-        file.display()
-    );
-    Err(exit::INPUT)
+    match crate::lower::load(file, skills) {
+        Ok(loaded) => {
+            loaded.emit_warnings(MessageFormat::Human);
+            Ok(loaded.domain)
+        }
+        Err(failure) => {
+            failure.emit(MessageFormat::Human);
+            Err(exit::INPUT)
+        }
+    }
 }
 
-/// The goal from `--goal`, else the file's goal; a diagnostic when it names
-/// an unknown variable or is written wrongly.
+/// The goal from `--goal` (a diagnostic when it names an unknown variable
+/// or is written wrongly), else the file's goal.
 pub(crate) fn goal_of(domain: &Domain, goal: Option<&str>) -> Result<Cube, u8> {
     match goal {
-        Some(text) => parse_goal(domain, text).map_err(|msg| {
-            eprintln!("error[hpd::bad_goal]: {msg}\n  --> --goal `{text}`");
+        Some(text) => crate::lower::parse_goal(domain, text).map_err(|failure| {
+            failure.emit(MessageFormat::Human);
             exit::INPUT
         }),
         None => domain.goal.clone().ok_or_else(|| {
@@ -119,55 +121,6 @@ pub(crate) fn goal_of(domain: &Domain, goal: Option<&str>) -> Result<Cube, u8> {
             exit::INPUT
         }),
     }
-}
-
-/// A conjunction of literals, `a & !b` (stand-in for `lower::parse_goal`).
-fn parse_goal(domain: &Domain, text: &str) -> Result<Cube, String> {
-    let mut lits = Vec::new();
-    let mut offset = 0;
-    for part in text.split('&') {
-        let trimmed = part.trim();
-        let col = offset + part.find(trimmed).unwrap_or(0);
-        offset += part.len() + 1;
-        let (neg, name) = match trimmed.strip_prefix('!') {
-            Some(rest) => (true, rest.trim()),
-            None => (false, trimmed),
-        };
-        if name.is_empty() {
-            return Err(format!(
-                "expected a variable at column {} of the goal (a goal is literals joined by `&`)",
-                col + 1
-            ));
-        }
-        let ok = name
-            .chars()
-            .enumerate()
-            .all(|(i, c)| c == '_' || c.is_ascii_alphabetic() || (i > 0 && c.is_ascii_digit()));
-        if !ok {
-            return Err(format!(
-                "`{name}` at column {} is not a variable name (a goal is literals joined by `&`, e.g. `iron & !furnace_lit`)",
-                col + 1
-            ));
-        }
-        let Some(v) = domain.var_id(name) else {
-            let hint = domain
-                .vars
-                .iter()
-                .find(|v| v.starts_with(name) || name.starts_with(v.as_str()))
-                .map(|v| format!("; did you mean `{v}`?"))
-                .unwrap_or_default();
-            return Err(format!(
-                "undefined variable `{name}` at column {}: `{}` has no such state variable{hint}",
-                col + 1,
-                domain.name
-            ));
-        };
-        if lits.iter().any(|&(w, val)| w == v && val == neg) {
-            return Err(format!("`{name}` is required both true and false"));
-        }
-        lits.push((v, !neg));
-    }
-    Ok(Cube::from_literals(domain.num_vars(), lits))
 }
 
 /// Refuse a goal no sequence of skills can reach from the start state
@@ -212,9 +165,6 @@ fn usage_checks(a: &Args) -> Result<(), u8> {
     }
     if a.rec_max == 0 {
         return bad("--rec-max must be at least 1");
-    }
-    if a.export.is_some() {
-        return bad("--export is not available in this build yet (the exporter is being built)");
     }
     if a.seed.checked_add(a.runs - 1).is_none() {
         return bad("--seed + --runs overflows");
@@ -270,7 +220,41 @@ fn one_run(
     } else {
         None
     };
+    if let Some(path) = &a.export {
+        // With --runs, the first run's library is the one written.
+        if seed == a.seed {
+            export(a, path, domain, &outcome.library, conds)?;
+        }
+    }
     Ok(report::run_result(domain, goal, seed, &outcome, conds))
+}
+
+fn export(
+    a: &Args,
+    path: &Path,
+    domain: &Domain,
+    library: &SkillLibrary,
+    conds: Option<&dyn ConditionModel>,
+) -> Result<(), String> {
+    let command = std::env::args()
+        .map(|x| {
+            if x.contains(' ') {
+                format!("'{x}'")
+            } else {
+                x
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(" ");
+    let mut opts = crate::export::ExportOptions::new(&a.file, path, Some(command));
+    if !a.skills.is_empty() {
+        // The loader puts `--skills` libraries' skills last: they start
+        // where the domain's own skills end.
+        let own = crate::lower::load(&a.file, &[]).map_err(|f| f.render_plain())?;
+        opts.library_skills_from = Some(own.domain.skills.len());
+    }
+    crate::export::write_library(path, domain, library, conds, &opts)
+        .map_err(|e| format!("{e}\n  help: {}", e.help()))
 }
 
 pub fn run(a: Args) -> u8 {
