@@ -144,7 +144,10 @@ impl Bits {
     /// Whether the two sets intersect.
     #[inline]
     pub fn intersects(&self, other: &Bits) -> bool {
-        self.words().iter().zip(other.words()).any(|(a, b)| a & b != 0)
+        self.words()
+            .iter()
+            .zip(other.words())
+            .any(|(a, b)| a & b != 0)
     }
 
     #[inline]

@@ -445,10 +445,16 @@ mod tests {
         assert!(c.holds(&Bits::from_indices(4, [0, 1])));
         let d = Cube::from_literals(4, [(0, false), (3, true)]);
         let u = c.union(&d);
-        assert_eq!(u.literals().collect::<Vec<_>>(), vec![(0, true), (2, false), (3, true)]);
+        assert_eq!(
+            u.literals().collect::<Vec<_>>(),
+            vec![(0, true), (2, false), (3, true)]
+        );
         let mut r = u.clone();
         r.remove_matching(&Cube::from_literals(4, [(0, true), (3, false)]));
-        assert_eq!(r.literals().collect::<Vec<_>>(), vec![(2, false), (3, true)]);
+        assert_eq!(
+            r.literals().collect::<Vec<_>>(),
+            vec![(2, false), (3, true)]
+        );
     }
 
     #[test]
@@ -456,7 +462,10 @@ mod tests {
         let a = Effect::from_literals(3, [(0, true), (1, true)]);
         let b = Effect::from_literals(3, [(1, false)]);
         let ab = a.then(&b);
-        assert_eq!(ab.literals().collect::<Vec<_>>(), vec![(0, true), (1, false)]);
+        assert_eq!(
+            ab.literals().collect::<Vec<_>>(),
+            vec![(0, true), (1, false)]
+        );
         let mut s = Bits::zeros(3);
         ab.apply(&mut s);
         assert!(ab.holds_in(&s));

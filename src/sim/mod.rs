@@ -38,10 +38,16 @@ pub mod stream {
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum SimError {
     /// The skill's precondition is `?`: nothing knows when it succeeds.
-    UnknownPrecondition { skill: String },
+    UnknownPrecondition {
+        skill: String,
+    },
     /// Only primitive skills can be executed.
-    NotPrimitive { skill: String },
-    NoSuchSkill { id: SkillId },
+    NotPrimitive {
+        skill: String,
+    },
+    NoSuchSkill {
+        id: SkillId,
+    },
 }
 
 impl fmt::Display for SimError {
@@ -53,7 +59,10 @@ impl fmt::Display for SimError {
                  write its precondition (or `pre none`) to simulate it"
             ),
             SimError::NotPrimitive { skill } => {
-                write!(f, "skill `{skill}` is composite and cannot be executed directly")
+                write!(
+                    f,
+                    "skill `{skill}` is composite and cannot be executed directly"
+                )
             }
             SimError::NoSuchSkill { id } => write!(f, "no skill with id {id}"),
         }

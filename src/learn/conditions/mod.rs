@@ -4,14 +4,25 @@
 //! What it is for: turning the executor's (state, skill, success) stream
 //! into conditions the planner and refinement can use, behind
 //! [`ConditionModel`]. `omp-gmm` is the paper's learner (faithful mode);
-//! `version-space` is exact for conjunctions and tolerant of noise.
+//! `version-space` is exact for conjunctions and tolerant of noise. The
+//! numerical parts (OMP, EM, Cholesky) are written here over plain `f64`
+//! slices: they are small, and owning them keeps every run deterministic
+//! per seed.
 //!
 //! What it must never do: look at the domain's true `pre` (only the
 //! simulator may), or draw randomness other than the seeded generator.
 
-use crate::ir::{Cube, Domain, SkillId, State};
-use crate::library::{ConditionModel, ConditionSummary};
-use crate::sim::Rng64;
+pub mod gmm;
+pub mod linalg;
+pub mod omp;
+pub mod omp_gmm;
+pub mod version_space;
+
+pub use omp_gmm::OmpGmm;
+pub use version_space::VersionSpace;
+
+use crate::ir::Domain;
+use crate::library::ConditionModel;
 
 /// Which learner `--condition-learner` selects.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
@@ -25,15 +36,19 @@ pub enum LearnerKind {
 /// Settings of the learners (the paper's defaults).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct LearnerParams {
-    /// Gaussian mixture components K (paper: 3).
+    /// Gaussian mixture components K (paper: 3; the reference code: 1).
     pub components: usize,
-    /// OMP residual tolerance (paper: 3).
+    /// OMP residual tolerance (paper: 3; the reference code: 2).
     pub omp_tolerance: f64,
     /// Centre and unit-normalise columns before OMP, as the library version
     /// that produced the reference's figures did.
     pub normalise: bool,
     /// Seed for the learner's own random stream.
     pub seed: u64,
+    /// `version-space`: the rate at which a sample may contradict the true
+    /// condition (label noise); it sets how many contradictions a literal
+    /// survives before it is dropped.
+    pub noise_rate: f64,
 }
 
 impl Default for LearnerParams {
@@ -43,6 +58,7 @@ impl Default for LearnerParams {
             omp_tolerance: 3.0,
             normalise: true,
             seed: 0,
+            noise_rate: 0.002,
         }
     }
 }
@@ -54,33 +70,8 @@ pub fn new_learner<'d>(
     domain: &'d Domain,
     params: &LearnerParams,
 ) -> Box<dyn ConditionModel + 'd> {
-    // Being built (issue 5): a learner that has seen nothing believes every
-    // skill always succeeds.
-    let _ = (kind, params);
-    Box::new(NothingLearned { n: domain.num_vars() })
-}
-
-struct NothingLearned {
-    n: usize,
-}
-
-impl ConditionModel for NothingLearned {
-    fn condition(&self, _skill: SkillId, _s: &State, _rng: &mut Rng64) -> Cube {
-        Cube::empty(self.n)
-    }
-    fn fails_in(&self, _skill: SkillId, _s: &State) -> bool {
-        false
-    }
-    fn is_ready(&self, _skill: SkillId) -> bool {
-        true
-    }
-    fn observe(&mut self, _skill: SkillId, _s: &State, _success: bool) {}
-    fn summary(&self, _skill: SkillId) -> ConditionSummary {
-        ConditionSummary {
-            condition: None,
-            samples: 0,
-            successes: 0,
-            ready: true,
-        }
+    match kind {
+        LearnerKind::OmpGmm => Box::new(OmpGmm::new(domain, params)),
+        LearnerKind::VersionSpace => Box::new(VersionSpace::new(domain, params)),
     }
 }

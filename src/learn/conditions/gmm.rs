@@ -1,0 +1,362 @@
+//! Gaussian mixture models fitted by expectation–maximisation: the
+//! generative half of the paper's condition learner, `p(s | success)`
+//! restricted to the variables OMP selected.
+//!
+//! What it is for: fitting `K` full-covariance components to a few dozen
+//! points in a handful of dimensions and drawing samples from the result.
+//! It follows the behaviour of scikit-learn's `GaussianMixture` defaults:
+//! k-means (k-means++ seeded) initial responsibilities, `reg_covar = 1e-6`
+//! added to every covariance diagonal, at most 100 EM iterations, stopping
+//! when the mean log-likelihood changes by less than `1e-3`.
+//!
+//! What it must never do: panic on degenerate data (it returns `None`
+//! when a covariance cannot be factorised or there are fewer points than
+//! components), or draw from anything but the generator it is handed.
+
+use super::linalg::{cholesky, forward_substitute, log_det_from_cholesky};
+use crate::sim::Rng64;
+use rand::Rng;
+use rand_distr::StandardNormal;
+
+/// Settings of one fit.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GmmOptions {
+    pub components: usize,
+    pub reg_covar: f64,
+    pub max_iter: usize,
+    pub tol: f64,
+    /// Full covariance (scikit-learn's default) or diagonal only.
+    pub diagonal: bool,
+}
+
+impl GmmOptions {
+    pub fn new(components: usize) -> GmmOptions {
+        GmmOptions {
+            components,
+            reg_covar: 1e-6,
+            max_iter: 100,
+            tol: 1e-3,
+            diagonal: false,
+        }
+    }
+}
+
+/// A fitted mixture over `d` dimensions.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Gmm {
+    pub d: usize,
+    pub weights: Vec<f64>,
+    /// One mean per component, each of length `d`.
+    pub means: Vec<Vec<f64>>,
+    /// One row-major `d × d` covariance per component.
+    pub covariances: Vec<Vec<f64>>,
+    /// Their lower Cholesky factors.
+    chol: Vec<Vec<f64>>,
+    /// EM iterations run.
+    pub iterations: usize,
+    pub converged: bool,
+}
+
+const LN_2PI: f64 = 1.837_877_066_409_345_3;
+
+impl Gmm {
+    /// Fit to `x` (row-major `n × d`). `None` when `n < components`, the
+    /// data are not finite, or a covariance is not positive definite.
+    pub fn fit(x: &[f64], n: usize, d: usize, opts: &GmmOptions, rng: &mut Rng64) -> Option<Gmm> {
+        let k = opts.components;
+        if k == 0 || d == 0 || n < k || x.len() != n * d || x.iter().any(|v| !v.is_finite()) {
+            return None;
+        }
+        let labels = kmeans(x, n, d, k, rng);
+        let mut resp = vec![0.0; n * k];
+        for (i, &c) in labels.iter().enumerate() {
+            resp[i * k + c] = 1.0;
+        }
+        let mut gmm = Gmm {
+            d,
+            weights: vec![0.0; k],
+            means: vec![vec![0.0; d]; k],
+            covariances: vec![vec![0.0; d * d]; k],
+            chol: vec![vec![0.0; d * d]; k],
+            iterations: 0,
+            converged: false,
+        };
+        gmm.m_step(x, n, &resp, opts)?;
+        let mut lower_bound = f64::NEG_INFINITY;
+        for it in 1..=opts.max_iter {
+            let prev = lower_bound;
+            lower_bound = gmm.e_step(x, n, &mut resp);
+            gmm.m_step(x, n, &resp, opts)?;
+            gmm.iterations = it;
+            if (lower_bound - prev).abs() < opts.tol {
+                gmm.converged = true;
+                break;
+            }
+        }
+        Some(gmm)
+    }
+
+    pub fn components(&self) -> usize {
+        self.weights.len()
+    }
+
+    /// `log(w_j N(x | μ_j, Σ_j))` for every component.
+    fn weighted_log_probs(&self, point: &[f64], out: &mut [f64], buf: &mut [f64]) {
+        let d = self.d;
+        for j in 0..self.components() {
+            for t in 0..d {
+                buf[t] = point[t] - self.means[j][t];
+            }
+            forward_substitute(&self.chol[j], d, buf);
+            let maha: f64 = buf.iter().map(|v| v * v).sum();
+            let log_det = log_det_from_cholesky(&self.chol[j], d);
+            out[j] = self.weights[j].ln() - 0.5 * (d as f64 * LN_2PI + log_det + maha);
+        }
+    }
+
+    /// Mean log-likelihood of `x`.
+    pub fn score(&self, x: &[f64], n: usize) -> f64 {
+        let mut lp = vec![0.0; self.components()];
+        let mut buf = vec![0.0; self.d];
+        let mut total = 0.0;
+        for i in 0..n {
+            self.weighted_log_probs(&x[i * self.d..(i + 1) * self.d], &mut lp, &mut buf);
+            total += log_sum_exp(&lp);
+        }
+        total / n as f64
+    }
+
+    /// Responsibilities into `resp`; returns the mean log-likelihood.
+    fn e_step(&self, x: &[f64], n: usize, resp: &mut [f64]) -> f64 {
+        let k = self.components();
+        let mut lp = vec![0.0; k];
+        let mut buf = vec![0.0; self.d];
+        let mut total = 0.0;
+        for i in 0..n {
+            self.weighted_log_probs(&x[i * self.d..(i + 1) * self.d], &mut lp, &mut buf);
+            let norm = log_sum_exp(&lp);
+            total += norm;
+            for j in 0..k {
+                resp[i * k + j] = (lp[j] - norm).exp();
+            }
+        }
+        total / n as f64
+    }
+
+    fn m_step(&mut self, x: &[f64], n: usize, resp: &[f64], opts: &GmmOptions) -> Option<()> {
+        let (k, d) = (self.components(), self.d);
+        for j in 0..k {
+            // The 10·eps keeps an emptied component from dividing by zero.
+            let nk: f64 = (0..n).map(|i| resp[i * k + j]).sum::<f64>() + 10.0 * f64::EPSILON;
+            let mean = &mut self.means[j];
+            mean.iter_mut().for_each(|m| *m = 0.0);
+            for i in 0..n {
+                let r = resp[i * k + j];
+                for t in 0..d {
+                    mean[t] += r * x[i * d + t];
+                }
+            }
+            mean.iter_mut().for_each(|m| *m /= nk);
+            let cov = &mut self.covariances[j];
+            cov.iter_mut().for_each(|c| *c = 0.0);
+            for i in 0..n {
+                let r = resp[i * k + j];
+                for a in 0..d {
+                    let da = x[i * d + a] - mean[a];
+                    for b in 0..d {
+                        if opts.diagonal && a != b {
+                            continue;
+                        }
+                        cov[a * d + b] += r * da * (x[i * d + b] - mean[b]);
+                    }
+                }
+            }
+            for a in 0..d {
+                for b in 0..d {
+                    cov[a * d + b] /= nk;
+                }
+                cov[a * d + a] += opts.reg_covar;
+            }
+            self.chol[j] = cholesky(cov, d)?;
+            self.weights[j] = nk / n as f64;
+        }
+        Some(())
+    }
+
+    /// `count` points drawn from the mixture (row-major `count × d`).
+    pub fn sample(&self, count: usize, rng: &mut Rng64) -> Vec<f64> {
+        let d = self.d;
+        let total: f64 = self.weights.iter().sum();
+        let mut out = Vec::with_capacity(count * d);
+        let mut z = vec![0.0; d];
+        for _ in 0..count {
+            let u: f64 = rng.gen::<f64>() * total;
+            let mut acc = 0.0;
+            let mut j = self.components() - 1;
+            for (c, w) in self.weights.iter().enumerate() {
+                acc += w;
+                if u < acc {
+                    j = c;
+                    break;
+                }
+            }
+            for v in z.iter_mut() {
+                *v = rng.sample(StandardNormal);
+            }
+            let l = &self.chol[j];
+            for a in 0..d {
+                let lz: f64 = (0..=a).map(|b| l[a * d + b] * z[b]).sum();
+                out.push(self.means[j][a] + lz);
+            }
+        }
+        out
+    }
+}
+
+fn log_sum_exp(v: &[f64]) -> f64 {
+    let m = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    if !m.is_finite() {
+        return m;
+    }
+    m + v.iter().map(|x| (x - m).exp()).sum::<f64>().ln()
+}
+
+fn sq_dist(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
+}
+
+/// Lloyd's k-means from k-means++ seeds (with `2 + ln k` local trials per
+/// seed, as scikit-learn); the cluster of every point.
+pub fn kmeans(x: &[f64], n: usize, d: usize, k: usize, rng: &mut Rng64) -> Vec<usize> {
+    let point = |i: usize| &x[i * d..(i + 1) * d];
+    let mut centres: Vec<Vec<f64>> = Vec::with_capacity(k);
+    centres.push(point(rng.gen_range(0..n)).to_vec());
+    let mut closest: Vec<f64> = (0..n).map(|i| sq_dist(point(i), &centres[0])).collect();
+    let trials = 2 + (k as f64).ln() as usize;
+    while centres.len() < k {
+        let pot: f64 = closest.iter().sum();
+        let mut best: Option<(f64, usize, Vec<f64>)> = None;
+        for _ in 0..trials {
+            let cand = if pot > 0.0 {
+                let u = rng.gen::<f64>() * pot;
+                let mut acc = 0.0;
+                let mut c = n - 1;
+                for (i, w) in closest.iter().enumerate() {
+                    acc += w;
+                    if u < acc {
+                        c = i;
+                        break;
+                    }
+                }
+                c
+            } else {
+                rng.gen_range(0..n)
+            };
+            let new_closest: Vec<f64> = (0..n)
+                .map(|i| closest[i].min(sq_dist(point(i), point(cand))))
+                .collect();
+            let new_pot: f64 = new_closest.iter().sum();
+            if best.as_ref().is_none_or(|b| new_pot < b.0) {
+                best = Some((new_pot, cand, new_closest));
+            }
+        }
+        if let Some((_, c, nc)) = best {
+            centres.push(point(c).to_vec());
+            closest = nc;
+        }
+    }
+    let mut labels = vec![usize::MAX; n];
+    for _ in 0..300 {
+        let mut changed = false;
+        for (i, label) in labels.iter_mut().enumerate() {
+            let mut best = 0;
+            let mut bd = f64::INFINITY;
+            for (c, centre) in centres.iter().enumerate() {
+                let dd = sq_dist(point(i), centre);
+                if dd < bd {
+                    bd = dd;
+                    best = c;
+                }
+            }
+            if *label != best {
+                *label = best;
+                changed = true;
+            }
+        }
+        if !changed {
+            break;
+        }
+        for (c, centre) in centres.iter_mut().enumerate() {
+            let members: Vec<usize> = (0..n).filter(|&i| labels[i] == c).collect();
+            // An emptied cluster keeps its centre.
+            if members.is_empty() {
+                continue;
+            }
+            for t in 0..d {
+                centre[t] =
+                    members.iter().map(|&i| x[i * d + t]).sum::<f64>() / members.len() as f64;
+            }
+        }
+    }
+    labels
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::rng_for;
+
+    fn two_clusters(rng: &mut Rng64) -> Vec<f64> {
+        let mut x = Vec::new();
+        for i in 0..40 {
+            let (cx, cy) = if i % 2 == 0 { (0.0, 0.0) } else { (5.0, 5.0) };
+            let nx: f64 = rng.sample(StandardNormal);
+            let ny: f64 = rng.sample(StandardNormal);
+            x.push(cx + 0.3 * nx);
+            x.push(cy + 0.3 * ny);
+        }
+        x
+    }
+
+    #[test]
+    fn em_separates_two_clusters() {
+        let mut rng = rng_for(1, 9);
+        let x = two_clusters(&mut rng);
+        let g = Gmm::fit(&x, 40, 2, &GmmOptions::new(2), &mut rng).expect("fits");
+        let mut means = g.means.clone();
+        means.sort_by(|a, b| a[0].total_cmp(&b[0]));
+        assert!(
+            means[0][0].abs() < 0.3 && means[0][1].abs() < 0.3,
+            "{means:?}"
+        );
+        assert!((means[1][0] - 5.0).abs() < 0.3 && (means[1][1] - 5.0).abs() < 0.3);
+        for w in &g.weights {
+            assert!((w - 0.5).abs() < 1e-6);
+        }
+        // Each component's variance is near the generating 0.09.
+        for c in &g.covariances {
+            assert!(c[0] > 0.02 && c[0] < 0.3, "{c:?}");
+        }
+        let s = g.sample(200, &mut rng);
+        let near_far = s.chunks(2).filter(|p| p[0] > 2.5).count();
+        assert!((60..140).contains(&near_far), "{near_far}");
+    }
+
+    #[test]
+    fn too_few_points_or_degenerate_data_give_none() {
+        let mut rng = rng_for(0, 0);
+        assert!(Gmm::fit(&[1.0, 2.0], 2, 1, &GmmOptions::new(3), &mut rng).is_none());
+        assert!(Gmm::fit(&[f64::NAN, 2.0], 2, 1, &GmmOptions::new(1), &mut rng).is_none());
+        // Identical points: reg_covar keeps the covariance definite.
+        let g = Gmm::fit(&[1.0; 6], 6, 1, &GmmOptions::new(1), &mut rng).expect("reg_covar");
+        assert!((g.means[0][0] - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn fit_is_deterministic_per_seed() {
+        let x = two_clusters(&mut rng_for(3, 0));
+        let a = Gmm::fit(&x, 40, 2, &GmmOptions::new(3), &mut rng_for(5, 0));
+        let b = Gmm::fit(&x, 40, 2, &GmmOptions::new(3), &mut rng_for(5, 0));
+        assert_eq!(a, b);
+    }
+}

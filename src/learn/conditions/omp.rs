@@ -1,0 +1,279 @@
+//! Orthogonal matching pursuit (OMP) with a residual tolerance: which few
+//! state variables explain a skill's success.
+//!
+//! What it is for: the first stage of the paper's condition learner. The
+//! fit works on the Gram form of the centred (and, as the reference's
+//! library version did, unit-normalised) design matrix, so a learner can
+//! keep running sums of its samples and refit in `O(d²)` without touching
+//! them again. Each round selects the column most correlated with the
+//! residual (first one on ties, with the column swaps of the textbook
+//! Cholesky-OMP, so ties resolve as scikit-learn's `orthogonal_mp_gram`
+//! does), solves least squares on the selected set through an updated
+//! Cholesky factor, and stops once the squared residual norm is at most the
+//! tolerance, when no column correlates with the residual any more, or when
+//! the next column depends linearly on the selected ones.
+//!
+//! What it must never do: panic on degenerate data (constant or duplicate
+//! columns, fewer samples than variables), or draw randomness.
+
+/// The normal equations of a centred regression problem: `gram = XᵀX`
+/// (row-major `d × d`), `xy = Xᵀy`, `y_sq = yᵀy`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GramProblem {
+    pub d: usize,
+    pub gram: Vec<f64>,
+    pub xy: Vec<f64>,
+    pub y_sq: f64,
+}
+
+impl GramProblem {
+    /// From dense samples (`x` row-major `n × d`, `y` of length `n`): centre
+    /// every column and the target (fit with intercept) and, with
+    /// `normalise`, scale every centred column to unit norm (a constant
+    /// column keeps scale 1 and so stays all zero).
+    pub fn from_samples(x: &[f64], y: &[f64], n: usize, d: usize, normalise: bool) -> GramProblem {
+        let mut sums = vec![0.0; d];
+        let mut cross = vec![0.0; d * d];
+        let mut xy = vec![0.0; d];
+        let (mut y_sum, mut y_sq) = (0.0, 0.0);
+        for r in 0..n {
+            let row = &x[r * d..(r + 1) * d];
+            for i in 0..d {
+                sums[i] += row[i];
+                xy[i] += row[i] * y[r];
+                for j in 0..d {
+                    cross[i * d + j] += row[i] * row[j];
+                }
+            }
+            y_sum += y[r];
+            y_sq += y[r] * y[r];
+        }
+        GramProblem::from_sums(n as f64, &sums, &cross, &xy, y_sum, y_sq, normalise)
+    }
+
+    /// From raw sums over `n` samples: `sums[i] = Σ xᵢ`, `cross[i·d+j] =
+    /// Σ xᵢxⱼ`, `xy[i] = Σ xᵢ y`, `y_sum = Σ y`, `y_sq = Σ y²`.
+    pub fn from_sums(
+        n: f64,
+        sums: &[f64],
+        cross: &[f64],
+        xy: &[f64],
+        y_sum: f64,
+        y_sq: f64,
+        normalise: bool,
+    ) -> GramProblem {
+        let d = sums.len();
+        let mut gram = vec![0.0; d * d];
+        for i in 0..d {
+            for j in 0..d {
+                gram[i * d + j] = cross[i * d + j] - sums[i] * sums[j] / n;
+            }
+        }
+        let mut cxy: Vec<f64> = (0..d).map(|i| xy[i] - sums[i] * y_sum / n).collect();
+        let cy_sq = y_sq - y_sum * y_sum / n;
+        if normalise {
+            let scale: Vec<f64> = (0..d)
+                .map(|i| {
+                    let v = gram[i * d + i];
+                    if v > 0.0 {
+                        v.sqrt()
+                    } else {
+                        1.0
+                    }
+                })
+                .collect();
+            for i in 0..d {
+                for j in 0..d {
+                    gram[i * d + j] /= scale[i] * scale[j];
+                }
+                cxy[i] /= scale[i];
+            }
+        }
+        GramProblem {
+            d,
+            gram,
+            xy: cxy,
+            y_sq: cy_sq,
+        }
+    }
+}
+
+/// What a pursuit found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OmpFit {
+    /// The selected columns, in selection order.
+    pub selected: Vec<usize>,
+    /// One coefficient per column (zero outside the selection).
+    pub coef: Vec<f64>,
+    /// Squared residual norm at the end.
+    pub residual_sq: f64,
+}
+
+impl OmpFit {
+    /// The columns with a non-zero coefficient, ascending: the support.
+    pub fn support(&self) -> Vec<usize> {
+        let mut s: Vec<usize> = self
+            .coef
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| **c != 0.0)
+            .map(|(i, _)| i)
+            .collect();
+        s.sort_unstable();
+        s
+    }
+}
+
+/// Orthogonal matching pursuit on the normal equations until the squared
+/// residual norm is at most `tol`.
+pub fn omp(p: &GramProblem, tol: f64) -> OmpFit {
+    let d = p.d;
+    let g = |i: usize, j: usize| p.gram[i * d + j];
+    let min_float = f64::EPSILON;
+    // position → column; selected columns are swapped to the front, which
+    // decides ties between equally correlated columns.
+    let mut order: Vec<usize> = (0..d).collect();
+    let mut alpha = p.xy.clone();
+    let mut active: Vec<usize> = Vec::new();
+    // Cholesky factor of the Gram matrix restricted to `active`, stride d.
+    let mut l = vec![0.0; d * d];
+    let mut gamma: Vec<f64> = Vec::new();
+    let mut residual_sq = p.y_sq;
+    while active.len() < d {
+        let mut lam = 0;
+        let mut best = f64::NEG_INFINITY;
+        for (pos, &col) in order.iter().enumerate() {
+            let a = alpha[col].abs();
+            if a > best {
+                best = a;
+                lam = pos;
+            }
+        }
+        let k = active.len();
+        let col = order[lam];
+        if lam < k || alpha[col] * alpha[col] < min_float {
+            break;
+        }
+        if k > 0 {
+            // New row of the factor: solve L w = G[active, col].
+            let mut w: Vec<f64> = active.iter().map(|&a| g(a, col)).collect();
+            for i in 0..k {
+                let mut s = w[i];
+                for j in 0..i {
+                    s -= l[i * d + j] * w[j];
+                }
+                w[i] = s / l[i * d + i];
+            }
+            let v: f64 = w.iter().map(|x| x * x).sum();
+            let lkk = g(col, col) - v;
+            if lkk <= min_float {
+                // The column depends on the selected ones.
+                break;
+            }
+            l[k * d..k * d + k].copy_from_slice(&w);
+            l[k * d + k] = lkk.sqrt();
+        } else {
+            let v = g(col, col);
+            if v <= min_float {
+                break;
+            }
+            l[0] = v.sqrt();
+        }
+        order.swap(k, lam);
+        active.push(col);
+        let k = active.len();
+        // Least squares on the selected set: (L Lᵀ) γ = Xᵀy restricted.
+        gamma = active.iter().map(|&a| p.xy[a]).collect();
+        for i in 0..k {
+            let mut s = gamma[i];
+            for j in 0..i {
+                s -= l[i * d + j] * gamma[j];
+            }
+            gamma[i] = s / l[i * d + i];
+        }
+        for i in (0..k).rev() {
+            let mut s = gamma[i];
+            for j in i + 1..k {
+                s -= l[j * d + i] * gamma[j];
+            }
+            gamma[i] = s / l[i * d + i];
+        }
+        for (c, a) in alpha.iter_mut().enumerate() {
+            let beta: f64 = active.iter().zip(&gamma).map(|(&s, gm)| g(c, s) * gm).sum();
+            *a = p.xy[c] - beta;
+        }
+        // ‖y − X_S γ‖² = yᵀy − γᵀ X_Sᵀ y at the least-squares solution.
+        let explained: f64 = active.iter().zip(&gamma).map(|(&s, gm)| p.xy[s] * gm).sum();
+        residual_sq = p.y_sq - explained;
+        if residual_sq.abs() <= tol {
+            break;
+        }
+    }
+    let mut coef = vec![0.0; d];
+    for (&c, &gm) in active.iter().zip(&gamma) {
+        coef[c] = gm;
+    }
+    OmpFit {
+        selected: active,
+        coef,
+        residual_sq,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn recovers_exact_linear_support() {
+        // y = 2·x1 − x3 over 5 columns, 8 samples in general position.
+        let rows: [[f64; 5]; 8] = [
+            [1., 0., 0., 1., 0.],
+            [0., 1., 1., 0., 1.],
+            [1., 1., 0., 0., 0.],
+            [0., 0., 1., 1., 1.],
+            [1., 0., 1., 0., 1.],
+            [0., 1., 0., 1., 0.],
+            [1., 1., 1., 1., 0.],
+            [0., 0., 0., 0., 1.],
+        ];
+        let x: Vec<f64> = rows.iter().flatten().copied().collect();
+        let y: Vec<f64> = rows.iter().map(|r| 2.0 * r[1] - r[3]).collect();
+        for normalise in [false, true] {
+            let p = GramProblem::from_samples(&x, &y, 8, 5, normalise);
+            let fit = omp(&p, 1e-9);
+            assert_eq!(fit.support(), vec![1, 3], "normalise={normalise}");
+            assert!(fit.residual_sq.abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn tolerance_stops_early_and_constant_columns_are_never_chosen() {
+        // Column 0 constant, column 1 strongly predictive, column 2 weakly.
+        let rows: [[f64; 3]; 6] = [
+            [1., 1., 0.],
+            [1., 1., 1.],
+            [1., 0., 0.],
+            [1., 0., 1.],
+            [1., 1., 0.],
+            [1., 0., 0.],
+        ];
+        let x: Vec<f64> = rows.iter().flatten().copied().collect();
+        let y = [1., 1., 0., 1., 1., 0.];
+        let p = GramProblem::from_samples(&x, &y, 6, 3, true);
+        let loose = omp(&p, 1.0);
+        assert_eq!(loose.support(), vec![1]);
+        let tight = omp(&p, 1e-12);
+        assert!(!tight.support().contains(&0));
+        assert_eq!(tight.support(), vec![1, 2]);
+    }
+
+    #[test]
+    fn duplicate_columns_pick_the_first_and_stop() {
+        let rows: [[f64; 2]; 4] = [[1., 1.], [0., 0.], [1., 1.], [0., 0.]];
+        let x: Vec<f64> = rows.iter().flatten().copied().collect();
+        let y = [1., 0., 1., 0.];
+        let fit = omp(&GramProblem::from_samples(&x, &y, 4, 2, true), 0.0);
+        assert_eq!(fit.support(), vec![0]);
+    }
+}

@@ -1,0 +1,315 @@
+//! The paper's condition learner (faithful mode): orthogonal matching
+//! pursuit finds which variables matter, a Gaussian mixture over the
+//! successful states restricted to them is the generative model
+//! `p(s | success)`, and rounded samples from it are the candidate
+//! conditions the planner regresses to.
+//!
+//! What it is for: reproducing the reference's `LearnedCondition`. Per
+//! primitive skill it keeps the distinct (start state, success) samples;
+//! every new distinct sample refits (as the reference does), once there are
+//! at least 3 samples with both outcomes. OMP runs on running sums of the
+//! samples (its Gram form), so a refit costs `O(d²)` plus a small EM on the
+//! successes. Deviations, each to avoid the reference's failure modes:
+//! the mixture never has more components than successful samples (the
+//! reference raises there), a rounded sample value above 1 counts as 1 and
+//! one below 0 as 0 (the reference would keep a literal `v = 2` no state
+//! can satisfy), and a failed EM (non-definite covariance) keeps the
+//! previous candidates instead of crashing.
+//!
+//! What it must never do: look at the domain's true `pre`, draw randomness
+//! outside the seeded generators, or iterate a hash container.
+
+use super::gmm::{Gmm, GmmOptions};
+use super::omp::{omp, GramProblem};
+use super::LearnerParams;
+use crate::ir::{Bits, Condition, Cube, Domain, SkillId, State, VarId};
+use crate::library::{ConditionModel, ConditionSummary};
+use crate::sim::{rng_for, stream, Rng64};
+use rand::Rng;
+use rand_distr::StandardNormal;
+use std::collections::BTreeSet;
+
+/// Candidate conditions drawn from the mixture after each fit.
+const CANDIDATES: usize = 20;
+/// Standard deviation of the jitter added to successful samples so that
+/// duplicates do not collapse a mixture component.
+const JITTER: f64 = 0.01;
+
+/// What one primitive skill's learner knows.
+#[derive(Debug, Clone)]
+pub struct OmpGmmSkill {
+    n: usize,
+    seen: BTreeSet<(State, bool)>,
+    successes: Vec<State>,
+    failures: Vec<State>,
+    /// Running sums for the Gram form: Σx, Σxxᵀ, Σx·t.
+    sums: Vec<f64>,
+    cross: Vec<f64>,
+    xy: Vec<f64>,
+    support: Vec<VarId>,
+    support_mask: Bits,
+    candidates: Vec<Cube>,
+    fitted: bool,
+    refits: usize,
+}
+
+impl OmpGmmSkill {
+    pub fn new(n: usize) -> OmpGmmSkill {
+        OmpGmmSkill {
+            n,
+            seen: BTreeSet::new(),
+            successes: Vec::new(),
+            failures: Vec::new(),
+            sums: vec![0.0; n],
+            cross: vec![0.0; n * n],
+            xy: vec![0.0; n],
+            support: Vec::new(),
+            support_mask: Bits::zeros(n),
+            candidates: Vec::new(),
+            fitted: false,
+            refits: 0,
+        }
+    }
+
+    /// Record one sample; refit when it is new and there is enough data.
+    pub fn observe(&mut self, s: &State, success: bool, params: &LearnerParams, rng: &mut Rng64) {
+        if s.len() != self.n || !self.seen.insert((s.clone(), success)) {
+            return;
+        }
+        let ones: Vec<usize> = s.ones_iter().collect();
+        for &i in &ones {
+            self.sums[i] += 1.0;
+            if success {
+                self.xy[i] += 1.0;
+            }
+            for &j in &ones {
+                self.cross[i * self.n + j] += 1.0;
+            }
+        }
+        if success {
+            self.successes.push(s.clone());
+        } else {
+            self.failures.push(s.clone());
+        }
+        if self.seen.len() >= 3 && !self.successes.is_empty() && !self.failures.is_empty() {
+            self.refit(params, rng);
+        }
+    }
+
+    fn refit(&mut self, params: &LearnerParams, rng: &mut Rng64) {
+        self.refits += 1;
+        let n_samples = self.seen.len() as f64;
+        let n_succ = self.successes.len() as f64;
+        let problem = GramProblem::from_sums(
+            n_samples,
+            &self.sums,
+            &self.cross,
+            &self.xy,
+            n_succ,
+            n_succ,
+            params.normalise,
+        );
+        let fit = omp(&problem, params.omp_tolerance);
+        self.support = fit.support();
+        self.support_mask = Bits::from_indices(self.n, self.support.iter().copied());
+        let d = self.support.len();
+        let m = self.successes.len();
+        if m < 2 || d == 0 {
+            return;
+        }
+        let mut x = Vec::with_capacity(m * d);
+        for s in &self.successes {
+            for &v in &self.support {
+                let jitter: f64 = rng.sample(StandardNormal);
+                x.push(if s.get(v) { 1.0 } else { 0.0 } + JITTER * jitter);
+            }
+        }
+        let k = d.min(params.components.max(1)).min(m);
+        let Some(gmm) = Gmm::fit(&x, m, d, &GmmOptions::new(k), rng) else {
+            return;
+        };
+        let draws = gmm.sample(CANDIDATES, rng);
+        self.candidates = draws
+            .chunks(d)
+            .map(|row| {
+                let lits = self
+                    .support
+                    .iter()
+                    .zip(row)
+                    .filter(|(_, &val)| val.round() >= 1.0)
+                    .map(|(&v, _)| (v, true));
+                Cube::from_literals(self.n, lits)
+            })
+            .collect();
+        self.fitted = true;
+    }
+
+    pub fn condition(&self, rng: &mut Rng64) -> Cube {
+        if !self.fitted || self.candidates.is_empty() {
+            return Cube::empty(self.n);
+        }
+        self.candidates[rng.gen_range(0..self.candidates.len())].clone()
+    }
+
+    /// Some recorded failure agrees with `s` on the support (on the whole
+    /// state while the support is empty).
+    pub fn fails_in(&self, s: &State) -> bool {
+        if s.len() != self.n {
+            return false;
+        }
+        if self.support.is_empty() {
+            return self.failures.iter().any(|f| f == s);
+        }
+        self.failures
+            .iter()
+            .any(|f| f.eq_masked(s, &self.support_mask))
+    }
+
+    pub fn is_ready(&self) -> bool {
+        self.fitted || (!self.seen.is_empty() && self.failures.is_empty())
+    }
+
+    /// The most frequent candidate (first on ties): a stable report of a
+    /// condition that is sampled at planning time.
+    pub fn typical_condition(&self) -> Option<Cube> {
+        if !self.fitted {
+            return None;
+        }
+        let mut best: Option<(&Cube, usize)> = None;
+        for c in &self.candidates {
+            let count = self.candidates.iter().filter(|o| *o == c).count();
+            if best.is_none_or(|(_, b)| count > b) {
+                best = Some((c, count));
+            }
+        }
+        best.map(|(c, _)| c.clone())
+    }
+
+    pub fn summary(&self) -> ConditionSummary {
+        let condition = if self.seen.is_empty() {
+            None
+        } else {
+            Some(Condition::from_cube(
+                self.typical_condition()
+                    .unwrap_or_else(|| Cube::empty(self.n)),
+            ))
+        };
+        ConditionSummary {
+            condition,
+            samples: self.seen.len(),
+            successes: self.successes.len(),
+            ready: self.is_ready(),
+        }
+    }
+
+    /// The variables OMP selected at the last fit.
+    pub fn support(&self) -> &[VarId] {
+        &self.support
+    }
+
+    pub fn candidates(&self) -> &[Cube] {
+        &self.candidates
+    }
+
+    pub fn refits(&self) -> usize {
+        self.refits
+    }
+}
+
+/// `omp-gmm` over every primitive of a domain.
+pub struct OmpGmm {
+    n: usize,
+    params: LearnerParams,
+    skills: Vec<Option<OmpGmmSkill>>,
+    rng: Rng64,
+}
+
+impl OmpGmm {
+    pub fn new(domain: &Domain, params: &LearnerParams) -> OmpGmm {
+        let n = domain.num_vars();
+        let skills = domain
+            .skills
+            .iter()
+            .map(|s| s.is_primitive().then(|| OmpGmmSkill::new(n)))
+            .collect();
+        OmpGmm {
+            n,
+            params: params.clone(),
+            skills,
+            rng: rng_for(params.seed, stream::LEARNER),
+        }
+    }
+
+    pub fn skill(&self, skill: SkillId) -> Option<&OmpGmmSkill> {
+        self.skills.get(skill).and_then(Option::as_ref)
+    }
+}
+
+impl ConditionModel for OmpGmm {
+    fn condition(&self, skill: SkillId, _s: &State, rng: &mut Rng64) -> Cube {
+        self.skill(skill)
+            .map_or_else(|| Cube::empty(self.n), |k| k.condition(rng))
+    }
+
+    fn fails_in(&self, skill: SkillId, s: &State) -> bool {
+        self.skill(skill).is_some_and(|k| k.fails_in(s))
+    }
+
+    fn is_ready(&self, skill: SkillId) -> bool {
+        self.skill(skill).is_some_and(OmpGmmSkill::is_ready)
+    }
+
+    fn observe(&mut self, skill: SkillId, s: &State, success: bool) {
+        if let Some(Some(k)) = self.skills.get_mut(skill) {
+            k.observe(s, success, &self.params, &mut self.rng);
+        }
+    }
+
+    fn summary(&self, skill: SkillId) -> ConditionSummary {
+        self.skill(skill).map_or(
+            ConditionSummary {
+                condition: None,
+                samples: 0,
+                successes: 0,
+                ready: false,
+            },
+            OmpGmmSkill::summary,
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn state(n: usize, ones: &[usize]) -> State {
+        Bits::from_indices(n, ones.iter().copied())
+    }
+
+    #[test]
+    fn nothing_is_learned_before_three_samples_with_both_outcomes() {
+        let p = LearnerParams::default();
+        let mut rng = rng_for(0, 0);
+        let mut k = OmpGmmSkill::new(4);
+        assert!(!k.is_ready(), "no samples: not ready");
+        k.observe(&state(4, &[0]), true, &p, &mut rng);
+        assert!(k.is_ready(), "all successes so far: ready");
+        k.observe(&state(4, &[0]), true, &p, &mut rng);
+        assert_eq!(k.summary().samples, 1, "duplicates are not added");
+        k.observe(&state(4, &[]), false, &p, &mut rng);
+        assert!(!k.is_ready() && k.refits() == 0);
+        assert!(k.fails_in(&state(4, &[])), "exact failure recorded");
+        assert!(!k.fails_in(&state(4, &[1])));
+        k.observe(&state(4, &[0, 1]), true, &p, &mut rng);
+        assert_eq!(k.refits(), 1);
+        assert_eq!(k.support(), &[0]);
+        assert!(k.is_ready());
+        assert_eq!(
+            k.typical_condition(),
+            Some(Cube::from_literals(4, [(0, true)]))
+        );
+        // Known to fail wherever a failure agrees on the support.
+        assert!(k.fails_in(&state(4, &[1, 2])));
+        assert!(!k.fails_in(&state(4, &[0])));
+    }
+}

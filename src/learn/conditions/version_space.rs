@@ -1,0 +1,598 @@
+//! The `version-space` condition learner: exact for conjunctions of
+//! literals, tolerant of label noise, and able to fall back to a
+//! disjunction of variables (the reference random domain's "any parent").
+//!
+//! What it is for: learning a primitive skill's precondition from its
+//! (start state, success) samples with the classic boundaries of a version
+//! space for conjunctions. The specific boundary `S` holds the literals
+//! that are true in every success (up to a contradiction count a noise rate
+//! can explain). Every failure must violate the true conjunction, and the
+//! true conjunction lies inside `S`, so each failure names the literals of
+//! `S` it violates; the general boundary `G` is a smallest (weighted)
+//! hitting set of those. The agent plans with `G`: it is the most general
+//! condition consistent with the evidence, so the planner is optimistic,
+//! executes the skill where `G` holds, and every failure there forces `G`
+//! to grow — whereas planning with `S` would chase literals that merely
+//! co-occurred with success (in crafting, `wood` with every stone pickaxe)
+//! and never refute them.
+//!
+//! A failure that violates no literal of `S` cannot be explained by any
+//! conjunction: it is noise, or the condition is a disjunction. When such
+//! failures are more than the noise rate explains, the learner also fits
+//! the dual hypothesis, a disjunction of positive variables: candidates are
+//! the variables (almost) never true in a failure and true in some success,
+//! and the disjunction is a smallest subset that covers every success. It
+//! switches to the disjunction when that has fewer misclassified samples.
+//!
+//! Failures in states where the skill's effect already held are skipped:
+//! the agent knows effects, and such a step "fails" whatever the condition.
+//!
+//! What it must never do: look at the domain's true `pre`, use randomness
+//! (it is deterministic given its samples), or iterate a hash container.
+
+use super::LearnerParams;
+use crate::ir::{Bits, Condition, Cube, Domain, Effect, SkillId, State};
+use crate::library::{ConditionModel, ConditionSummary};
+use crate::sim::Rng64;
+use std::collections::BTreeSet;
+
+/// Significance of a contradiction count against the noise rate.
+const ALPHA: f64 = 0.01;
+/// Cost of a positive and of a negative literal in `G`: preconditions are
+/// mostly positive, so one negative literal must explain more than one
+/// positive would before it is preferred.
+const POSITIVE_COST: u32 = 2;
+const NEGATIVE_COST: u32 = 3;
+/// Search nodes for one exact hitting set before settling for the best
+/// found (the greedy cover at worst).
+const SEARCH_BUDGET: usize = 20_000;
+
+/// The smallest `k` with `P[Binomial(n, rate) > k] < ALPHA`: how many
+/// contradictions among `n` samples noise alone plausibly produces.
+pub fn tolerated(n: usize, rate: f64) -> usize {
+    if rate <= 0.0 || n == 0 {
+        return 0;
+    }
+    if rate >= 1.0 {
+        return n;
+    }
+    let mut pmf = (1.0 - rate).powi(n as i32);
+    let mut cdf = pmf;
+    let mut k = 0;
+    while 1.0 - cdf >= ALPHA && k < n {
+        pmf *= (n - k) as f64 / (k + 1) as f64 * rate / (1.0 - rate);
+        cdf += pmf;
+        k += 1;
+    }
+    k
+}
+
+/// Which hypothesis the learner plans with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mode {
+    Conjunction,
+    Disjunction,
+}
+
+/// What one primitive skill's learner knows.
+#[derive(Debug, Clone)]
+pub struct VersionSpaceSkill {
+    n: usize,
+    /// The skill's own effect variables: never part of its condition.
+    effect_vars: Bits,
+    effect: Effect,
+    noise: f64,
+    seen: BTreeSet<(State, bool)>,
+    successes: Vec<State>,
+    failures: Vec<State>,
+    failure_set: BTreeSet<State>,
+    succ_true: Vec<usize>,
+    fail_true: Vec<usize>,
+    skipped: usize,
+    // The hypotheses, recomputed on every informative sample.
+    s_pos: Bits,
+    s_neg: Bits,
+    conj: Cube,
+    unexplained: usize,
+    disj_candidates: Bits,
+    disj: Bits,
+    disj_errors: usize,
+    mode: Mode,
+}
+
+impl VersionSpaceSkill {
+    pub fn new(n: usize, effect: &Effect, noise: f64) -> VersionSpaceSkill {
+        VersionSpaceSkill {
+            n,
+            effect_vars: effect.mask(),
+            effect: effect.clone(),
+            noise,
+            seen: BTreeSet::new(),
+            successes: Vec::new(),
+            failures: Vec::new(),
+            failure_set: BTreeSet::new(),
+            succ_true: vec![0; n],
+            fail_true: vec![0; n],
+            skipped: 0,
+            s_pos: Bits::zeros(n),
+            s_neg: Bits::zeros(n),
+            conj: Cube::empty(n),
+            unexplained: 0,
+            disj_candidates: Bits::zeros(n),
+            disj: Bits::zeros(n),
+            disj_errors: 0,
+            mode: Mode::Conjunction,
+        }
+    }
+
+    /// Record one sample. `rarity` says, per variable, how often it was
+    /// seen true across every skill's samples (it breaks ties between
+    /// equally good hypotheses; see [`Rarity`]).
+    pub fn observe(&mut self, s: &State, success: bool, rarity: &Rarity) {
+        if s.len() != self.n || !self.seen.insert((s.clone(), success)) {
+            return;
+        }
+        if !success && self.effect.holds_in(s) {
+            self.skipped += 1;
+            return;
+        }
+        let counts = if success {
+            &mut self.succ_true
+        } else {
+            &mut self.fail_true
+        };
+        for v in s.ones_iter() {
+            counts[v] += 1;
+        }
+        if success {
+            self.successes.push(s.clone());
+        } else {
+            self.failures.push(s.clone());
+            self.failure_set.insert(s.clone());
+        }
+        self.recompute(rarity);
+    }
+
+    fn recompute(&mut self, rarity: &Rarity) {
+        let n_s = self.successes.len();
+        if n_s == 0 {
+            return;
+        }
+        let k_s = tolerated(n_s, self.noise);
+        let k_f = tolerated(self.failures.len(), self.noise);
+        let mut s_pos = Bits::zeros(self.n);
+        let mut s_neg = Bits::zeros(self.n);
+        for v in 0..self.n {
+            if self.effect_vars.get(v) {
+                continue;
+            }
+            if n_s - self.succ_true[v] <= k_s {
+                s_pos.set(v, true);
+            }
+            if self.succ_true[v] <= k_s {
+                s_neg.set(v, true);
+            }
+        }
+        // Conjunction: each failure must violate a literal of G ⊆ S.
+        let mut violations: BTreeSet<Bits> = BTreeSet::new();
+        let mut unexplained = 0;
+        for f in &self.failures {
+            let pos = s_pos.and_not(f);
+            let neg = s_neg.and(f);
+            if pos.none() && neg.none() {
+                unexplained += 1;
+                continue;
+            }
+            violations.insert(literal_set(self.n, &pos, &neg));
+        }
+        let n = self.n;
+        let cost = |lit: usize| {
+            if lit < n {
+                POSITIVE_COST
+            } else {
+                NEGATIVE_COST
+            }
+        };
+        let sets: Vec<Bits> = violations.into_iter().collect();
+        let rank = |lit: usize| {
+            if lit < n {
+                rarity.true_count[lit]
+            } else {
+                rarity.states - rarity.true_count[lit - n]
+            }
+        };
+        let chosen = min_hitting_set(&sets, 2 * n, &cost, &rank);
+        let lits = chosen
+            .ones_iter()
+            .map(|l| if l < n { (l, true) } else { (l - n, false) });
+        self.conj = Cube::from_literals(n, lits);
+        self.s_pos = s_pos;
+        self.s_neg = s_neg;
+        self.unexplained = unexplained;
+
+        // Disjunction: only worth fitting when conjunctions fail.
+        self.mode = Mode::Conjunction;
+        if unexplained <= k_f {
+            return;
+        }
+        let mut cand = Bits::zeros(n);
+        for v in 0..n {
+            if !self.effect_vars.get(v) && self.succ_true[v] > 0 && self.fail_true[v] <= k_f {
+                cand.set(v, true);
+            }
+        }
+        let mut covers: BTreeSet<Bits> = BTreeSet::new();
+        let mut uncovered = 0;
+        for s in &self.successes {
+            let c = cand.and(s);
+            if c.none() {
+                uncovered += 1;
+            } else {
+                covers.insert(c);
+            }
+        }
+        let sets: Vec<Bits> = covers.into_iter().collect();
+        let disj = min_hitting_set(&sets, n, &|_| POSITIVE_COST, &|v| rarity.true_count[v]);
+        let false_hits = self.failures.iter().filter(|f| f.intersects(&disj)).count();
+        // The conjunction misclassifies its unexplained failures and the
+        // successes its literals tolerate as noise.
+        let conj_success_errors: usize = self
+            .successes
+            .iter()
+            .filter(|s| !self.conj.holds(s))
+            .count();
+        let conj_errors = unexplained + conj_success_errors;
+        let disj_errors = uncovered + false_hits;
+        self.disj_candidates = cand;
+        self.disj = disj;
+        self.disj_errors = disj_errors;
+        if disj_errors < conj_errors && self.disj.any() {
+            self.mode = Mode::Disjunction;
+        }
+    }
+
+    pub fn mode(&self) -> Mode {
+        self.mode
+    }
+
+    /// The condition to plan with from `s`: the conjunction `G`, or the
+    /// disjunct closest to `s` (one variable; the best supported on ties).
+    pub fn condition(&self, s: &State) -> Cube {
+        if self.successes.is_empty() {
+            return Cube::empty(self.n);
+        }
+        match self.mode {
+            Mode::Conjunction => self.conj.clone(),
+            Mode::Disjunction => {
+                let pick = self
+                    .disj
+                    .ones_iter()
+                    .max_by_key(|&v| (s.get(v), self.succ_true[v], std::cmp::Reverse(v)));
+                match pick {
+                    Some(v) => Cube::from_literals(self.n, [(v, true)]),
+                    None => Cube::empty(self.n),
+                }
+            }
+        }
+    }
+
+    /// Whether the hypothesis is violated in `s` (with no success yet:
+    /// whether `s` itself is a recorded failure).
+    pub fn fails_in(&self, s: &State) -> bool {
+        if s.len() != self.n {
+            return false;
+        }
+        if self.successes.is_empty() {
+            return self.failure_set.contains(s);
+        }
+        match self.mode {
+            Mode::Conjunction => !self.conj.holds(s),
+            // Optimistic: any variable not refuted by failures may do.
+            Mode::Disjunction => !self.disj_candidates.intersects(s),
+        }
+    }
+
+    pub fn is_ready(&self) -> bool {
+        !self.successes.is_empty()
+    }
+
+    /// The current hypothesis as a condition; `None` with no samples.
+    pub fn hypothesis(&self) -> Option<Condition> {
+        if self.seen.is_empty() {
+            return None;
+        }
+        if self.successes.is_empty() {
+            return Some(Condition::always(self.n));
+        }
+        Some(match self.mode {
+            Mode::Conjunction => Condition::from_cube(self.conj.clone()),
+            Mode::Disjunction => Condition {
+                cubes: self
+                    .disj
+                    .ones_iter()
+                    .map(|v| Cube::from_literals(self.n, [(v, true)]))
+                    .collect(),
+            },
+        })
+    }
+
+    pub fn summary(&self) -> ConditionSummary {
+        ConditionSummary {
+            condition: self.hypothesis(),
+            samples: self.seen.len(),
+            successes: self.successes.len(),
+            ready: self.is_ready(),
+        }
+    }
+
+    /// Failures that no conjunction within `S` explains.
+    pub fn unexplained(&self) -> usize {
+        self.unexplained
+    }
+}
+
+/// How often each variable was true across the distinct states every
+/// skill's learner has seen. Between two hypotheses that explain the data
+/// equally well, the one with the rarer literals is preferred: in a domain
+/// whose conditions form a dependency graph, a rarer variable is usually a
+/// descendant that implies the frequent one (`coal` implies
+/// `stone_pickaxe`), so it is the more specific explanation of the same
+/// failures.
+#[derive(Debug, Clone, Default)]
+pub struct Rarity {
+    pub states: usize,
+    pub true_count: Vec<usize>,
+    seen: BTreeSet<State>,
+}
+
+impl Rarity {
+    pub fn new(n: usize) -> Rarity {
+        Rarity {
+            states: 0,
+            true_count: vec![0; n],
+            seen: BTreeSet::new(),
+        }
+    }
+
+    pub fn add(&mut self, s: &State) {
+        if s.len() == self.true_count.len() && self.seen.insert(s.clone()) {
+            self.states += 1;
+            for v in s.ones_iter() {
+                self.true_count[v] += 1;
+            }
+        }
+    }
+}
+
+/// A literal set over `2n` bits: `v` is the literal `v`, `n + v` is `!v`.
+fn literal_set(n: usize, pos: &Bits, neg: &Bits) -> Bits {
+    let mut l = Bits::zeros(2 * n);
+    for v in pos.ones_iter() {
+        l.set(v, true);
+    }
+    for v in neg.ones_iter() {
+        l.set(n + v, true);
+    }
+    l
+}
+
+/// A minimum-cost set of elements (bits of `universe` width) meeting every
+/// set in `sets`: greedy first, then branch and bound within a node budget.
+/// Sets that are supersets of others are dropped first (meeting the smaller
+/// meets them). Deterministic: ties go to the greedy choice, which prefers
+/// elements meeting more sets, then a lower `rank`, then a lower index.
+pub fn min_hitting_set(
+    sets: &[Bits],
+    universe: usize,
+    cost: &dyn Fn(usize) -> u32,
+    rank: &dyn Fn(usize) -> usize,
+) -> Bits {
+    let mut sorted: Vec<&Bits> = sets.iter().filter(|s| s.any()).collect();
+    sorted.sort_by_key(|s| s.count());
+    let mut minimal: Vec<Bits> = Vec::new();
+    for s in sorted {
+        if !minimal.iter().any(|m| m.is_subset(s)) {
+            minimal.push(s.clone());
+        }
+    }
+    if minimal.is_empty() {
+        return Bits::zeros(universe);
+    }
+    let mut hits = vec![0usize; universe];
+    for s in &minimal {
+        for e in s.ones_iter() {
+            hits[e] += 1;
+        }
+    }
+    // Greedy: most sets met per unit cost.
+    let mut greedy = Bits::zeros(universe);
+    let mut open: Vec<&Bits> = minimal.iter().collect();
+    while !open.is_empty() {
+        let mut count = vec![0usize; universe];
+        for s in &open {
+            for e in s.ones_iter() {
+                count[e] += 1;
+            }
+        }
+        let best = (0..universe).filter(|&e| count[e] > 0).max_by(|&a, &b| {
+            let ra = count[a] as u64 * cost(b) as u64;
+            let rb = count[b] as u64 * cost(a) as u64;
+            ra.cmp(&rb).then(rank(b).cmp(&rank(a))).then(b.cmp(&a))
+        });
+        let Some(e) = best else { break };
+        greedy.set(e, true);
+        open.retain(|s| !s.get(e));
+    }
+    let set_cost = |b: &Bits| b.ones_iter().map(cost).sum::<u32>();
+    let mut search = Search {
+        sets: &minimal,
+        hits: &hits,
+        cost,
+        rank,
+        best_cost: set_cost(&greedy),
+        best: greedy,
+        nodes: 0,
+    };
+    let mut chosen = Bits::zeros(universe);
+    search.descend(&mut chosen, 0);
+    search.best
+}
+
+struct Search<'a> {
+    sets: &'a [Bits],
+    hits: &'a [usize],
+    cost: &'a dyn Fn(usize) -> u32,
+    rank: &'a dyn Fn(usize) -> usize,
+    best: Bits,
+    best_cost: u32,
+    nodes: usize,
+}
+
+impl Search<'_> {
+    fn descend(&mut self, chosen: &mut Bits, spent: u32) {
+        self.nodes += 1;
+        if self.nodes > SEARCH_BUDGET {
+            return;
+        }
+        let open: Vec<&Bits> = self.sets.iter().filter(|s| !s.intersects(chosen)).collect();
+        if open.is_empty() {
+            if spent < self.best_cost {
+                self.best_cost = spent;
+                self.best = chosen.clone();
+            }
+            return;
+        }
+        // Lower bound: pairwise disjoint open sets each need their own
+        // element.
+        let mut bound = spent;
+        let mut used = Bits::zeros(chosen.len());
+        for s in &open {
+            if !s.intersects(&used) {
+                bound += s.ones_iter().map(self.cost).min().unwrap_or(0);
+                used.or_assign(s);
+            }
+        }
+        if bound >= self.best_cost {
+            return;
+        }
+        let Some(branch) = open.iter().min_by_key(|s| s.count()) else {
+            return;
+        };
+        let mut elems: Vec<usize> = branch.ones_iter().collect();
+        elems.sort_by_key(|&e| {
+            (
+                std::cmp::Reverse(self.hits[e]),
+                (self.cost)(e),
+                (self.rank)(e),
+                e,
+            )
+        });
+        for e in elems {
+            chosen.set(e, true);
+            self.descend(chosen, spent + (self.cost)(e));
+            chosen.set(e, false);
+        }
+    }
+}
+
+/// `version-space` over every primitive of a domain.
+pub struct VersionSpace {
+    n: usize,
+    skills: Vec<Option<VersionSpaceSkill>>,
+    rarity: Rarity,
+}
+
+impl VersionSpace {
+    pub fn new(domain: &Domain, params: &LearnerParams) -> VersionSpace {
+        let n = domain.num_vars();
+        let skills = domain
+            .skills
+            .iter()
+            .map(|s| {
+                s.as_primitive()
+                    .map(|p| VersionSpaceSkill::new(n, &p.effect, params.noise_rate))
+            })
+            .collect();
+        VersionSpace {
+            n,
+            skills,
+            rarity: Rarity::new(n),
+        }
+    }
+
+    pub fn skill(&self, skill: SkillId) -> Option<&VersionSpaceSkill> {
+        self.skills.get(skill).and_then(Option::as_ref)
+    }
+}
+
+impl ConditionModel for VersionSpace {
+    fn condition(&self, skill: SkillId, s: &State, _rng: &mut Rng64) -> Cube {
+        self.skill(skill)
+            .map_or_else(|| Cube::empty(self.n), |k| k.condition(s))
+    }
+
+    fn fails_in(&self, skill: SkillId, s: &State) -> bool {
+        self.skill(skill).is_some_and(|k| k.fails_in(s))
+    }
+
+    fn is_ready(&self, skill: SkillId) -> bool {
+        self.skill(skill).is_some_and(VersionSpaceSkill::is_ready)
+    }
+
+    fn observe(&mut self, skill: SkillId, s: &State, success: bool) {
+        if let Some(Some(k)) = self.skills.get_mut(skill) {
+            self.rarity.add(s);
+            k.observe(s, success, &self.rarity);
+        }
+    }
+
+    fn summary(&self, skill: SkillId) -> ConditionSummary {
+        self.skill(skill).map_or(
+            ConditionSummary {
+                condition: None,
+                samples: 0,
+                successes: 0,
+                ready: false,
+            },
+            VersionSpaceSkill::summary,
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tolerance_grows_with_samples_and_noise() {
+        assert_eq!(tolerated(100, 0.0), 0);
+        assert_eq!(tolerated(5, 0.002), 0);
+        assert_eq!(tolerated(50, 0.002), 1);
+        assert!(tolerated(1000, 0.002) >= 3);
+        assert!(tolerated(100, 0.2) > 20);
+    }
+
+    #[test]
+    fn hitting_set_is_minimum_not_greedy() {
+        // After dropping the superset {0,1,3}, greedy takes 0 (ties go
+        // low) and then needs 1 and 2; {1, 2} alone meets every set.
+        let n = 6;
+        let sets: Vec<Bits> = [
+            vec![0, 1],
+            vec![0, 2],
+            vec![0, 3, 1],
+            vec![1, 4],
+            vec![2, 5],
+        ]
+        .iter()
+        .map(|v| Bits::from_indices(n, v.iter().copied()))
+        .collect();
+        let h = min_hitting_set(&sets, n, &|_| 1, &|_| 0);
+        assert_eq!(h.ones_iter().collect::<Vec<_>>(), vec![1, 2]);
+        assert!(min_hitting_set(&[], n, &|_| 1, &|_| 0).none());
+        // Equal covers: the lower rank wins.
+        let sets = vec![Bits::from_indices(n, [0, 3])];
+        let h = min_hitting_set(&sets, n, &|_| 1, &|e| if e == 3 { 0 } else { 5 });
+        assert_eq!(h.ones_iter().collect::<Vec<_>>(), vec![3]);
+    }
+}

@@ -1,0 +1,472 @@
+//! Condition learners on synthetic data with known answers: OMP support
+//! recovery, EM clusters, the version-space learner on conjunctions (with
+//! and without noise) and disjunctions, omp-gmm on crafting-like data, and
+//! determinism per seed.
+
+use hpdc::ir::{Bits, Condition, Cube, Domain, Effect, Precondition, Primitive, Skill, SkillKind};
+use hpdc::learn::conditions::gmm::{Gmm, GmmOptions};
+use hpdc::learn::conditions::omp::{omp, GramProblem};
+use hpdc::learn::conditions::version_space::{Mode, VersionSpace};
+use hpdc::learn::conditions::{new_learner, LearnerKind, LearnerParams, OmpGmm};
+use hpdc::library::ConditionModel;
+use hpdc::sim::{rng_for, Environment, Rng64, Simulator};
+use rand::Rng;
+use rand_distr::{Distribution, Poisson, StandardNormal};
+use std::path::Path;
+
+/// A domain where skill `i` sets variable `i` and needs its parents: all of
+/// them (`any == false`) or at least one.
+fn dag_domain(
+    name: &str,
+    vars: Vec<String>,
+    parents: &[Vec<usize>],
+    any: bool,
+    noise: f64,
+) -> Domain {
+    let n = vars.len();
+    let skills = parents
+        .iter()
+        .enumerate()
+        .map(|(i, ps)| {
+            let cond = if ps.is_empty() {
+                Condition::always(n)
+            } else if any {
+                Condition {
+                    cubes: ps
+                        .iter()
+                        .map(|&p| Cube::from_literals(n, [(p, true)]))
+                        .collect(),
+                }
+            } else {
+                Condition::from_cube(Cube::from_literals(n, ps.iter().map(|&p| (p, true))))
+            };
+            Skill {
+                name: format!("make_{}", vars[i]),
+                kind: SkillKind::Primitive(Primitive {
+                    pre: Precondition::Known(cond),
+                    effect: Effect::from_literals(n, [(i, true)]),
+                    fail: 0.0,
+                    belief: None,
+                }),
+            }
+        })
+        .collect();
+    Domain {
+        name: name.into(),
+        vars,
+        skills,
+        noise,
+        start: Bits::zeros(n),
+        curriculum: vec![],
+        goal: None,
+    }
+}
+
+fn fixture_domain(file: &str, noise: f64) -> Domain {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures/conditions")
+        .join(file);
+    let text = std::fs::read_to_string(&path).expect("fixture");
+    let json: serde_json::Value = serde_json::from_str(&text).expect("fixture json");
+    let vars: Vec<String> = json["vars"]
+        .as_array()
+        .expect("vars")
+        .iter()
+        .map(|v| v.as_str().expect("var").to_string())
+        .collect();
+    let parents: Vec<Vec<usize>> = json["skills"]
+        .as_array()
+        .expect("skills")
+        .iter()
+        .map(|s| {
+            s["pre"]
+                .as_array()
+                .expect("pre")
+                .iter()
+                .map(|p| {
+                    vars.iter()
+                        .position(|v| v == p.as_str().expect("name"))
+                        .expect("known")
+                })
+                .collect()
+        })
+        .collect();
+    dag_domain(file, vars, &parents, false, noise)
+}
+
+/// A random DAG in the paper's manner: skill `i` has Poisson(2) parents
+/// among the earlier variables.
+fn random_domain(n: usize, any: bool, noise: f64, seed: u64) -> Domain {
+    let mut rng = rng_for(seed, 77);
+    let poisson = Poisson::new(2.0).expect("lambda");
+    let parents: Vec<Vec<usize>> = (0..n)
+        .map(|i| {
+            let k = (poisson.sample(&mut rng) as usize).min(i);
+            let mut ps: Vec<usize> = Vec::new();
+            while ps.len() < k {
+                let p = rng.gen_range(0..i);
+                if !ps.contains(&p) {
+                    ps.push(p);
+                }
+            }
+            ps.sort_unstable();
+            ps
+        })
+        .collect();
+    dag_domain(
+        "random",
+        (0..n).map(|i| format!("v{i}")).collect(),
+        &parents,
+        any,
+        noise,
+    )
+}
+
+fn truth(d: &Domain, skill: usize) -> Condition {
+    match &d.skills[skill].as_primitive().expect("primitive").pre {
+        Precondition::Known(c) => c.clone(),
+        Precondition::Unknown => unreachable!("fixtures have every pre"),
+    }
+}
+
+/// Same condition up to the order of its cubes.
+fn same_condition(a: &Condition, b: &Condition) -> bool {
+    if a.is_always() || b.is_always() {
+        return a.is_always() && b.is_always();
+    }
+    let mut x = a.cubes.clone();
+    let mut y = b.cubes.clone();
+    x.sort();
+    y.sort();
+    x == y
+}
+
+/// Explore as a curious agent would without a planner: every step, a
+/// random skill whose effect does not hold yet, biased to the ones that
+/// would work (the generator may use the truth; the learner never sees it).
+fn explore(d: &Domain, learner: &mut dyn ConditionModel, episodes: usize, steps: usize, seed: u64) {
+    // About 4 variables true at the start of a crafting episode, 3 of a
+    // 100-variable one.
+    let start_p = if d.num_vars() > 50 { 0.03 } else { 0.2 };
+    explore_biased(d, learner, episodes, steps, seed, 0.3, start_p)
+}
+
+fn explore_biased(
+    d: &Domain,
+    learner: &mut dyn ConditionModel,
+    episodes: usize,
+    steps: usize,
+    seed: u64,
+    bias: f64,
+    start_p: f64,
+) {
+    let mut rng: Rng64 = rng_for(seed, 99);
+    for e in 0..episodes {
+        // Every episode starts from a random state (each variable true with
+        // probability `start_p`), so that variables the curriculum order makes
+        // co-occur are sometimes apart: otherwise no data could tell them
+        // apart.
+        let mut start = d.clone();
+        for v in 0..d.num_vars() {
+            if rng.gen_bool(start_p) {
+                start.start.set(v, true);
+            }
+        }
+        let mut sim = Simulator::new(&start, seed * 1000 + e as u64);
+        let mut s = sim.reset();
+        for _ in 0..steps {
+            let open: Vec<usize> = (0..d.skills.len())
+                .filter(|&k| !d.skills[k].effect().holds_in(&s))
+                .collect();
+            if open.is_empty() {
+                break;
+            }
+            let enabled: Vec<usize> = open
+                .iter()
+                .copied()
+                .filter(|&k| truth(d, k).holds(&s))
+                .collect();
+            // What the planner does: mostly skills the learner believes
+            // will work (testing its hypothesis), some that truly work
+            // (progress), some at random.
+            let believed: Vec<usize> = open
+                .iter()
+                .copied()
+                .filter(|&k| !learner.fails_in(k, &s))
+                .collect();
+            // Near misses (one literal short of the truth) are the failures
+            // that tell which literal matters.
+            let near: Vec<usize> = open
+                .iter()
+                .copied()
+                .filter(|&k| truth(d, k).distance(&s) == 1)
+                .collect();
+            let u: f64 = rng.gen();
+            let k = if !enabled.is_empty() && u < bias {
+                enabled[rng.gen_range(0..enabled.len())]
+            } else if !near.is_empty() && u < bias + 0.2 {
+                near[rng.gen_range(0..near.len())]
+            } else if !believed.is_empty() && u < bias + 0.5 {
+                believed[rng.gen_range(0..believed.len())]
+            } else {
+                open[rng.gen_range(0..open.len())]
+            };
+            let next = sim.step(k).expect("simulates");
+            let success = d.skills[k].effect().holds_in(&next);
+            learner.observe(k, &s, success);
+            s = next;
+        }
+    }
+}
+
+fn right_count(d: &Domain, learner: &dyn ConditionModel) -> (usize, Vec<String>) {
+    let mut right = 0;
+    let mut wrong = Vec::new();
+    for k in d.primitives() {
+        let learned = learner
+            .summary(k)
+            .condition
+            .unwrap_or_else(|| Condition::always(d.num_vars()));
+        if same_condition(&learned, &truth(d, k)) {
+            right += 1;
+        } else {
+            wrong.push(format!(
+                "{}: learned {} true {}",
+                d.skills[k].name,
+                d.condition_to_string(&learned),
+                d.condition_to_string(&truth(d, k))
+            ));
+        }
+    }
+    (right, wrong)
+}
+
+#[test]
+fn omp_recovers_a_known_sparse_support_from_noiseless_data() {
+    let (n, d) = (60, 30);
+    let mut rng = rng_for(4, 0);
+    let x: Vec<f64> = (0..n * d)
+        .map(|_| if rng.gen_bool(0.4) { 1.0 } else { 0.0 })
+        .collect();
+    let w = [(3usize, 1.5), (11, -2.0), (20, 0.7)];
+    let y: Vec<f64> = (0..n)
+        .map(|r| w.iter().map(|&(c, wc)| wc * x[r * d + c]).sum())
+        .collect();
+    for normalise in [true, false] {
+        let fit = omp(&GramProblem::from_samples(&x, &y, n, d, normalise), 1e-8);
+        assert_eq!(fit.support(), vec![3, 11, 20], "normalise={normalise}");
+        if !normalise {
+            for &(c, wc) in &w {
+                assert!(
+                    (fit.coef[c] - wc).abs() < 1e-8,
+                    "coefficient of {c}: {}",
+                    fit.coef[c]
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn em_separates_two_well_separated_clusters_in_three_dimensions() {
+    let mut rng = rng_for(8, 0);
+    let mut x = Vec::new();
+    for i in 0..60 {
+        let centre = if i < 20 {
+            [0.0, 0.0, 1.0]
+        } else {
+            [1.0, 1.0, 0.0]
+        };
+        for c in centre {
+            let z: f64 = rng.sample(StandardNormal);
+            x.push(c + 0.05 * z);
+        }
+    }
+    let g = Gmm::fit(&x, 60, 3, &GmmOptions::new(2), &mut rng).expect("fits");
+    let mut comps: Vec<(f64, Vec<f64>)> = g.weights.iter().copied().zip(g.means.clone()).collect();
+    comps.sort_by(|a, b| a.0.total_cmp(&b.0));
+    assert!(
+        (comps[0].0 - 1.0 / 3.0).abs() < 1e-6 && (comps[1].0 - 2.0 / 3.0).abs() < 1e-6,
+        "{comps:?}"
+    );
+    let expect = [[0.0, 0.0, 1.0], [1.0, 1.0, 0.0]];
+    for (c, e) in comps.iter().zip(expect) {
+        for (m, t) in c.1.iter().zip(e) {
+            assert!((m - t).abs() < 0.05, "{comps:?}");
+        }
+    }
+}
+
+#[test]
+fn version_space_learns_every_crafting_condition_exactly() {
+    let d = fixture_domain("crafting.json", 0.0);
+    let mut vs = VersionSpace::new(&d, &LearnerParams::default());
+    explore(&d, &mut vs, 100, 60, 1);
+    let (right, wrong) = right_count(&d, &vs);
+    assert_eq!(right, 22, "{wrong:#?}");
+}
+
+#[test]
+fn version_space_is_exact_under_state_noise() {
+    // The simulator flips one random variable with probability 0.2 after
+    // every step: states disagree with the curriculum's order, labels stay
+    // true.
+    let d = fixture_domain("crafting.json", 0.2);
+    let mut vs = VersionSpace::new(&d, &LearnerParams::default());
+    explore(&d, &mut vs, 100, 60, 2);
+    let (right, wrong) = right_count(&d, &vs);
+    assert_eq!(right, 22, "{wrong:#?}");
+    let d = random_domain(100, false, 0.2, 3);
+    let mut vs = VersionSpace::new(&d, &LearnerParams::default());
+    explore(&d, &mut vs, 60, 150, 3);
+    let (right, wrong) = right_count(&d, &vs);
+    // Passive exploration cannot separate every co-occurring parent of a
+    // 100-variable graph (84 right when this was written): the bound
+    // guards against regressions, the crafting case above is the exact one.
+    assert!(right >= 80, "{right}/100 right: {wrong:#?}");
+}
+
+#[test]
+fn version_space_keeps_true_literals_despite_flipped_labels() {
+    // Target a & b & !c over 30 uniformly random variables; 1% of labels
+    // flipped both ways. The target holds in 1/8 of the states, so about 7%
+    // of the successes are false ones: that is the noise rate to declare.
+    let n = 30;
+    let target = Cube::from_literals(n, [(4, true), (9, true), (17, false)]);
+    let d = dag_domain(
+        "labels",
+        (0..n).map(|i| format!("x{i}")).collect(),
+        &vec![vec![]; n],
+        false,
+        0.0,
+    );
+    let params = LearnerParams {
+        noise_rate: 0.07,
+        ..LearnerParams::default()
+    };
+    let mut vs = VersionSpace::new(&d, &params);
+    let mut rng = rng_for(5, 0);
+    let mut flipped = 0;
+    for _ in 0..600 {
+        let mut s = Bits::zeros(n);
+        for v in 0..n {
+            if v != 0 && rng.gen_bool(0.5) {
+                s.set(v, true);
+            }
+        }
+        let mut label = target.holds(&s);
+        if rng.gen_bool(0.01) {
+            label = !label;
+            flipped += 1;
+        }
+        vs.observe(0, &s, label);
+    }
+    assert!(flipped > 0, "the test must flip some labels");
+    let learned = vs.summary(0).condition.expect("learned");
+    assert_eq!(learned, Condition::from_cube(target));
+}
+
+#[test]
+fn version_space_learns_disjunctions_of_the_random_any_domain() {
+    let d = random_domain(60, true, 0.2, 6);
+    let mut vs = VersionSpace::new(&d, &LearnerParams::default());
+    explore(&d, &mut vs, 80, 120, 6);
+    let (right, wrong) = right_count(&d, &vs);
+    let disjunctive = d
+        .primitives()
+        .filter(|&k| truth(&d, k).cubes.len() > 1)
+        .count();
+    let switched = d
+        .primitives()
+        .filter(|&k| vs.skill(k).is_some_and(|s| s.mode() == Mode::Disjunction))
+        .count();
+    assert!(
+        disjunctive >= 15,
+        "the domain must have disjunctions ({disjunctive})"
+    );
+    assert!(
+        switched * 10 >= disjunctive * 8,
+        "{switched} of {disjunctive} switched"
+    );
+    // 53 of 60 when this was written; the misses are parents never seen
+    // enabling a success on their own.
+    assert!(right >= 50, "{right}/60 right: {wrong:#?}");
+}
+
+#[test]
+fn omp_gmm_recovers_wood_for_make_stick() {
+    let d = fixture_domain("crafting.json", 0.0);
+    let stick = d.skill_id("make_stick").expect("skill");
+    let wood = d.var_id("wood").expect("var");
+    for params in [
+        LearnerParams::default(),
+        LearnerParams {
+            components: 1,
+            omp_tolerance: 2.0,
+            ..LearnerParams::default()
+        },
+    ] {
+        let mut m = OmpGmm::new(&d, &params);
+        explore(&d, &mut m, 20, 30, 7);
+        let k = m.skill(stick).expect("primitive");
+        let sum = k.summary();
+        assert!(k.is_ready(), "{sum:?}");
+        assert!(k.refits() > 0 && sum.successes < sum.samples, "{sum:?}");
+        assert_eq!(k.support(), &[wood], "support");
+        assert_eq!(
+            k.typical_condition(),
+            Some(Cube::from_literals(d.num_vars(), [(wood, true)]))
+        );
+        // Known to fail without wood, not with it.
+        assert!(m.fails_in(stick, &Bits::zeros(d.num_vars())));
+        assert!(!m.fails_in(stick, &Bits::from_indices(d.num_vars(), [wood])));
+        // Root skills never fail: nothing to learn, ready, condition none.
+        let get_wood = d.skill_id("make_wood").expect("skill");
+        assert!(m.is_ready(get_wood));
+        assert!(m
+            .condition(get_wood, &Bits::zeros(d.num_vars()), &mut rng_for(0, 0))
+            .is_empty());
+    }
+}
+
+#[test]
+fn omp_gmm_learns_most_crafting_conditions_from_exploration() {
+    let d = fixture_domain("crafting.json", 0.0);
+    let mut m = OmpGmm::new(&d, &LearnerParams::default());
+    explore(&d, &mut m, 40, 60, 1);
+    let (right, wrong) = right_count(&d, &m);
+    // The reference's learner, started fresh, gets about half right; the
+    // misses are two-variable conditions learned as one of the two.
+    assert!(right >= 11, "{right}/22: {wrong:#?}");
+}
+
+#[test]
+fn learners_are_deterministic_per_seed() {
+    let d = fixture_domain("crafting.json", 0.2);
+    for kind in [LearnerKind::OmpGmm, LearnerKind::VersionSpace] {
+        let run = |seed: u64| {
+            let params = LearnerParams {
+                seed,
+                ..LearnerParams::default()
+            };
+            let mut l = new_learner(kind, &d, &params);
+            explore(&d, l.as_mut(), 10, 40, 11);
+            let mut rng = rng_for(seed, 2);
+            let s = Bits::from_indices(d.num_vars(), [0, 1, 2]);
+            d.primitives()
+                .map(|k| {
+                    let sum = l.summary(k);
+                    format!(
+                        "{:?} {} {} {} {:?}",
+                        sum.condition.map(|c| d.condition_to_string(&c)),
+                        sum.samples,
+                        sum.ready,
+                        l.fails_in(k, &s),
+                        l.condition(k, &s, &mut rng)
+                    )
+                })
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(run(5), run(5), "{kind:?}");
+    }
+}
