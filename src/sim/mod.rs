@@ -74,7 +74,10 @@ pub trait Environment {
     fn state(&self) -> &State;
 }
 
-/// The domain's own simulator.
+/// The domain's own simulator. `Clone` gives an independent copy (same
+/// state, same generator position): search-based baselines use a clone, or
+/// [`Simulator::with_rng`], as their model of the true dynamics.
+#[derive(Clone)]
 pub struct Simulator<'d> {
     domain: &'d Domain,
     state: State,
@@ -105,22 +108,33 @@ impl<'d> Simulator<'d> {
         Ok(())
     }
 
+    /// A simulator drawing from `rng` instead of the seed's simulator
+    /// stream (a search model must not consume the acting world's draws).
+    pub fn with_rng(domain: &'d Domain, rng: Rng64) -> Simulator<'d> {
+        Simulator {
+            domain,
+            state: domain.start.clone(),
+            rng,
+        }
+    }
+
     pub fn domain(&self) -> &'d Domain {
         self.domain
     }
-}
 
-impl Environment for Simulator<'_> {
-    fn num_vars(&self) -> usize {
-        self.domain.num_vars()
+    /// Put the world in state `s` (a search model jumps between tree nodes).
+    pub fn set_state(&mut self, s: &State) {
+        self.state.clone_from(s);
     }
 
-    fn reset(&mut self) -> State {
-        self.state = self.domain.start.clone();
-        self.state.clone()
+    /// [`Environment::step`] without copying the new state out: the hot
+    /// loop of rollouts and training.
+    pub fn step_in_place(&mut self, skill: SkillId) -> Result<&State, SimError> {
+        self.advance(skill)?;
+        Ok(&self.state)
     }
 
-    fn step(&mut self, skill: SkillId) -> Result<State, SimError> {
+    fn advance(&mut self, skill: SkillId) -> Result<(), SimError> {
         let s = self
             .domain
             .skills
@@ -170,6 +184,22 @@ impl Environment for Simulator<'_> {
                 self.state.toggle(idx);
             }
         }
+        Ok(())
+    }
+}
+
+impl Environment for Simulator<'_> {
+    fn num_vars(&self) -> usize {
+        self.domain.num_vars()
+    }
+
+    fn reset(&mut self) -> State {
+        self.state = self.domain.start.clone();
+        self.state.clone()
+    }
+
+    fn step(&mut self, skill: SkillId) -> Result<State, SimError> {
+        self.advance(skill)?;
         Ok(self.state.clone())
     }
 
