@@ -32,6 +32,7 @@ pub mod stream {
     pub const AGENT: u64 = 2;
     pub const LEARNER: u64 = 3;
     pub const BASELINE: u64 = 4;
+    pub const GENERATOR: u64 = 5;
 }
 
 /// Why a step could not be simulated at all.
