@@ -4,13 +4,19 @@
 //! grown from the current state for a fixed number of iterations: sample a
 //! uniformly random state (or, with probability 0.1, the goal point: the
 //! goal's literals, every other variable 0), find the nearest tree node
-//! (squared Euclidean = Hamming distance, first of equals), pick the skill
-//! whose effect, added to the node as a ±1 vector, lands nearest the sample
-//! (first of equals), and keep the new node only if the model really goes
+//! (squared Euclidean = Hamming distance), pick the skill whose effect,
+//! added to the node as a ±1 vector, lands nearest the sample, and keep the new node only if the model really goes
 //! there (the skill succeeds and no noise fires). The search stops early
 //! when a new node is within distance 1 of the goal point. The executed
 //! skill is the first step of the path to the last node added, or a random
 //! skill when no node was added.
+//!
+//! Ties (nearest node, best skill) go to the LAST candidate: the reference
+//! takes `torch.argmin`, which on CPU returned the last minimal index in
+//! the PyTorch of the paper's time (pytorch/pytorch#17914, changed to the
+//! first in 1.7, #37864). With first-index ties the search is biased to the
+//! low-numbered skills, which in crafting and baking are the early steps,
+//! and plans come out far shorter than the paper's.
 //!
 //! What it must never do: allocate per iteration in the nearest-node scan
 //! (nodes live in one flat word array), or treat the goal point as the goal
@@ -104,7 +110,7 @@ impl Tree {
         let mut best_d = u32::MAX;
         for i in 0..self.len() {
             let d = hamming(self.node(i), point);
-            if d < best_d {
+            if d <= best_d {
                 best_d = d;
                 best = i;
             }
@@ -158,7 +164,7 @@ impl Rrt {
             let mut best_d = i64::MAX;
             for (m, mv) in moves.iter().enumerate() {
                 let d = mv.delta(node, point);
-                if d < best_d {
+                if d <= best_d {
                     best_d = d;
                     best = m;
                 }
