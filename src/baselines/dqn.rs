@@ -2,8 +2,9 @@
 //!
 //! What it is for: the paper's DQN row. A multilayer perceptron (the state's
 //! bits in, one hidden layer of 16 ReLU units, one Q value per skill out),
-//! trained with Adam on a Huber loss from an experience replay buffer, with
-//! a target network copied every `TARGET_SYNC` updates. ε decays linearly
+//! trained with Adam on a Huber loss from an experience replay buffer (one
+//! minibatch of 32 every 4 steps), with a target network copied every
+//! `TARGET_SYNC` updates. ε decays linearly
 //! from 1.0 to 0.1 over `Config::dqn_decay_episodes`; the episode budget,
 //! rewards, stopping rule and statistics are Q-learning's.
 //!
@@ -33,6 +34,8 @@ const HIDDEN: usize = 16;
 const BATCH: usize = 32;
 const REPLAY: usize = 10_000;
 const WARMUP: usize = 100;
+/// One gradient step every this many environment steps (Mnih et al. 2015).
+const TRAIN_EVERY: usize = 4;
 const TARGET_SYNC: usize = 250;
 const LEARNING_RATE: f32 = 1e-3;
 const EPS_START: f64 = 1.0;
@@ -161,6 +164,7 @@ struct Learner {
     adam: Adam,
     replay: Vec<Transition>,
     next_slot: usize,
+    steps: usize,
     updates: usize,
     gamma: f32,
 }
@@ -176,7 +180,8 @@ impl Learner {
     }
 
     fn train(&mut self, rng: &mut Rng64) {
-        if self.replay.len() < WARMUP {
+        self.steps += 1;
+        if self.replay.len() < WARMUP || self.steps % TRAIN_EVERY != 0 {
             return;
         }
         let g = &mut self.grad;
@@ -255,6 +260,7 @@ impl Method for Dqn {
             net,
             replay: Vec::new(),
             next_slot: 0,
+            steps: 0,
             updates: 0,
             gamma: c.gamma as f32,
         });
