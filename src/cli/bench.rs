@@ -87,8 +87,8 @@ pub fn run(args: Args) -> u8 {
                     compare::domain_names().join(", ")
                 ))
             }
-            Err(DomainError::Load(msg)) => {
-                eprintln!("error: {msg}");
+            Err(DomainError::Load(failure)) => {
+                failure.emit(crate::check::MessageFormat::Human);
                 return super::exit::INPUT;
             }
         }

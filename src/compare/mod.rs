@@ -47,12 +47,12 @@ pub struct BenchDomain {
 }
 
 /// Why a domain name could not be turned into a domain.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug)]
 pub enum DomainError {
     /// Not a known name and not a `.hpd` path: a usage error.
     Unknown(String),
-    /// The file could not be loaded (its diagnostics, or why).
-    Load(String),
+    /// The file could not be loaded: its diagnostics.
+    Load(Box<crate::lower::Failure>),
 }
 
 /// The valid names, for usage errors.
@@ -95,29 +95,32 @@ pub fn resolve_domain(name: &str, examples: Option<&Path>) -> Result<BenchDomain
     })
 }
 
-/// The reference's facts about the paper's domains, used while `.hpd`
-/// loading is not available in this build (see [`load_domain`]).
+/// The reference's facts about the paper's domains (see [`load_domain`]).
 const REFERENCE_JSON: &str = include_str!("../../tests/fixtures/bench/reference-domains.json");
 
-/// Load a `.hpd` file as IR.
+/// Load a `.hpd` file as IR with `lower::load`.
 ///
-/// Stand-in: `lower::load` (branch `check`) is not merged into this branch
-/// yet, so known names are built from the reference's JSON facts
-/// (identical domains: same variables, skills, conditions, curriculum, goal
-/// and noise) and other paths are refused with a clear message.
+/// Stand-in while the shipped examples are being written (branch `syntax`):
+/// a known name whose example file does not exist yet is built from the
+/// reference's JSON facts instead (the same variables, skills, conditions,
+/// curriculum, goal and noise).
 fn load_domain(name: &str, path: &Path) -> Result<Domain, DomainError> {
-    let reference = match name {
-        "crafting" | "baking" | "drawer" => reference::domain(REFERENCE_JSON, name).ok(),
-        "random100" | "random100-any" => reference::domain(REFERENCE_JSON, "random100").ok(),
-        "random100-all" => reference::domain(REFERENCE_JSON, "random100").ok().map(as_conjunctive),
-        _ => None,
-    };
-    reference.ok_or_else(|| {
-        DomainError::Load(format!(
-            "{}: loading .hpd files needs the checker (`lower::load`), not merged in this build",
-            path.display()
-        ))
-    })
+    if !path.exists() {
+        let reference = match name {
+            "crafting" | "baking" | "drawer" => reference::domain(REFERENCE_JSON, name).ok(),
+            "random100" | "random100-any" => reference::domain(REFERENCE_JSON, "random100").ok(),
+            "random100-all" => reference::domain(REFERENCE_JSON, "random100")
+                .ok()
+                .map(as_conjunctive),
+            _ => None,
+        };
+        if let Some(d) = reference {
+            return Ok(d);
+        }
+    }
+    crate::lower::load(path, &[])
+        .map(|l| l.domain)
+        .map_err(|f| DomainError::Load(Box::new(f)))
 }
 
 /// The same graph with every disjunction of single literals read as their
