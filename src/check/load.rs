@@ -255,13 +255,7 @@ impl Loader {
         edges
     }
 
-    fn use_cycle(
-        &self,
-        from: FileId,
-        span: Span,
-        to: FileId,
-        stack: &[(FileId, Span)],
-    ) -> Diagnostic {
+    fn use_cycle(&self, from: FileId, span: Span, to: FileId, stack: &[(FileId, Span)]) -> Diagnostic {
         // The cycle is the part of the stack from `to` on, then `from`.
         let start = stack.iter().position(|(f, _)| *f == to).unwrap_or(0);
         let mut chain: Vec<String> = stack[start..]
