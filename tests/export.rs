@@ -324,7 +324,11 @@ fn round_trip(name: &str, lib_of: impl Fn(&Domain) -> SkillLibrary) -> String {
     let lib = lib_of(&d);
     let lib_file = dir.join("out").join("crafting-skills.hpd");
     std::fs::create_dir_all(lib_file.parent().unwrap()).unwrap();
-    let mut o = ExportOptions::new(&domain_file, &lib_file, Some("test".into()));
+    let mut o = ExportOptions::new(
+        &domain_file,
+        &lib_file,
+        Some("hpdc run crafting.hpd --seed 0 --export out/crafting-skills.hpd".into()),
+    );
     assert_eq!(o.use_path, "../crafting.hpd");
     write_library(&lib_file, &d, &lib, None, &o).unwrap();
     let first = std::fs::read_to_string(&lib_file).unwrap();
@@ -374,4 +378,65 @@ fn trained_crafting_library() {
 fn export_error_has_help() {
     let err = export::write_atomically(Path::new("/nonexistent-dir-hpdc/x.hpd"), b"x").unwrap_err();
     assert!(!err.help().is_empty());
+}
+
+/// With learned conditions the export carries the beliefs; it passes
+/// `hpdc check` (the binary), and importing it gives the primitives those
+/// beliefs, which a re-export writes back (without the sample counts, which
+/// the import does not carry).
+#[test]
+fn learned_conditions_export_checks_and_imports() {
+    let dir = scratch_dir("beliefs");
+    let domain_file = dir.join("crafting.hpd");
+    std::fs::copy(DOMAIN_FILE, &domain_file).unwrap();
+    let d = hpdc::lower::load(&domain_file, &[])
+        .unwrap_or_else(|f| panic!("{f}"))
+        .domain;
+    let model = Learned {
+        known: KnownConditions { domain: &d },
+    };
+    let lib = hand_made_library(&d, &model);
+    let lib_file = dir.join("crafting-skills.hpd");
+    let o = ExportOptions::new(&domain_file, &lib_file, None);
+    write_library(&lib_file, &d, &lib, Some(&model), &o).unwrap();
+    let first = std::fs::read_to_string(&lib_file).unwrap();
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_hpdc"))
+        .arg("check")
+        .arg(&lib_file)
+        .output()
+        .unwrap();
+    assert!(
+        status.status.success(),
+        "{}\n{}",
+        String::from_utf8_lossy(&status.stderr),
+        first
+    );
+    let with = hpdc::lower::load(&domain_file, std::slice::from_ref(&lib_file))
+        .unwrap_or_else(|f| panic!("{f}"));
+    let pick = with.domain.skill_id("make_stone_pickaxe").unwrap();
+    let belief = with.domain.skills[pick]
+        .as_primitive()
+        .unwrap()
+        .belief
+        .clone();
+    assert_eq!(
+        belief.map(|b| with.domain.condition_to_string(&b)),
+        Some("stone".to_string())
+    );
+    let mut o2 = o.clone();
+    o2.library_skills_from = Some(d.skills.len());
+    let second = library_source(
+        &with.domain,
+        &SkillLibrary::from_domain(&with.domain),
+        None,
+        &o2,
+    );
+    let beliefs = |t: &str| -> Vec<String> {
+        t.lines()
+            .filter(|l| l.trim_start().starts_with("pre ") && l.contains(':'))
+            .map(str::to_string)
+            .collect()
+    };
+    assert_eq!(beliefs(&first), beliefs(&second));
+    let _ = std::fs::remove_dir_all(&dir);
 }
