@@ -23,12 +23,17 @@ use std::path::{Path, PathBuf};
 
 /// The domain names `hpdc bench` knows, with their example files and the
 /// paper's column they are compared with.
+///
+/// `random100` is the reference's own setup behind the paper's random
+/// column: the simulator evaluates each condition as "any parent true"
+/// (random100-any.hpd) while the agent is handed "all parents true"
+/// (random100-all.hpd) as its belief (shared/design/reference-behaviour.md,
+/// "Domains and noise"). `random100-any` and `random100-all` are each
+/// consistent on their own.
 pub const DOMAINS: &[(&str, &str, Option<&str>)] = &[
     ("crafting", "crafting.hpd", Some("crafting")),
     ("baking", "baking.hpd", Some("baking")),
     ("drawer", "drawer.hpd", None),
-    // The paper's random column came from the reference environment, which
-    // evaluates conditions as "any parent" (shared/design/reference-behaviour.md).
     ("random100", "random100-any.hpd", Some("random100")),
     ("random100-any", "random100-any.hpd", Some("random100")),
     ("random100-all", "random100-all.hpd", Some("random100")),
@@ -42,8 +47,10 @@ pub struct BenchDomain {
     /// The paper's Table II column it is compared with, if any.
     pub paper_column: Option<&'static str>,
     pub domain: Domain,
-    /// The expert library beside it (`<stem>-expert.hpd`), if it exists.
-    pub expert: Option<PathBuf>,
+    /// The domain with its expert library (`<stem>-expert.hpd` beside the
+    /// file, loaded as `--skills`), for `hierarchical-given`; `None` when
+    /// there is no such file.
+    pub with_expert: Option<Domain>,
 }
 
 /// Why a domain name could not be turned into a domain.
@@ -82,16 +89,28 @@ pub fn resolve_domain(name: &str, examples: Option<&Path>) -> Result<BenchDomain
     } else {
         return Err(DomainError::Unknown(name.to_string()));
     };
-    let domain = load_domain(name, &path)?;
+    let mut domain = load_domain(name, &path)?;
+    if name == "random100" {
+        let believed = load_domain("random100-all", &example_path("random100-all.hpd", examples))?;
+        domain = with_beliefs(domain, &believed);
+    }
     let expert = path
         .file_stem()
         .map(|s| path.with_file_name(format!("{}-expert.hpd", s.to_string_lossy())))
-        .filter(|p| p.exists());
+        .filter(|p| p.exists() && path.exists());
+    let with_expert = match expert {
+        Some(lib) => Some(
+            crate::lower::load(&path, &[lib])
+                .map(|l| l.domain)
+                .map_err(|f| DomainError::Load(Box::new(f)))?,
+        ),
+        None => None,
+    };
     Ok(BenchDomain {
         name: name.to_string(),
         paper_column: column,
         domain,
-        expert,
+        with_expert,
     })
 }
 
@@ -121,6 +140,23 @@ fn load_domain(name: &str, path: &Path) -> Result<Domain, DomainError> {
     crate::lower::load(path, &[])
         .map(|l| l.domain)
         .map_err(|f| DomainError::Load(Box::new(f)))
+}
+
+/// `truth` with every primitive's agent-side belief set to `believed`'s
+/// precondition of the skill of the same name (the simulator keeps
+/// `truth`'s).
+pub fn with_beliefs(mut truth: Domain, believed: &Domain) -> Domain {
+    for s in &mut truth.skills {
+        let Some(b) = believed.skills.iter().find(|b| b.name == s.name) else {
+            continue;
+        };
+        if let (SkillKind::Primitive(p), Some(bp)) = (&mut s.kind, b.as_primitive()) {
+            if let Precondition::Known(c) = &bp.pre {
+                p.belief = Some(c.clone());
+            }
+        }
+    }
+    truth
 }
 
 /// The same graph with every disjunction of single literals read as their
@@ -172,9 +208,16 @@ pub fn run_cells(
     }
     let run_one = |&(di, m, s): &(usize, &str, u64)| -> Cell {
         let d = &domains[di];
-        let result = match baselines::by_name(m, config) {
-            Some(method) => method.run(&d.domain, s).map_err(|e| e.to_string()),
-            None => Err(format!("unknown method `{m}`")),
+        // Only our method with given skills plans with the expert library.
+        let domain = if m == "hierarchical-given" {
+            d.with_expert.as_ref()
+        } else {
+            Some(&d.domain)
+        };
+        let result = match (baselines::by_name(m, config), domain) {
+            (Some(method), Some(domain)) => method.run(domain, s).map_err(|e| e.to_string()),
+            (Some(_), None) => Err(format!("no expert library ({}-expert.hpd) for `{}`", d.name, d.name)),
+            (None, _) => Err(format!("unknown method `{m}`")),
         };
         on_done();
         Cell {
