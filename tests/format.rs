@@ -249,3 +249,137 @@ fn comments_survive_in_order() {
         }
     }
 }
+
+// ------------------------------------------------------------ hpdc fmt
+
+fn hpdc() -> std::process::Command {
+    let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_hpdc"));
+    c.env("NO_COLOR", "1");
+    c
+}
+
+fn scratch_dir(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("hpdc-fmt-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn cli_rewrites_in_place_and_check_reports() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = scratch_dir("inplace");
+    let messy = dir.join("messy.hpd");
+    let clean = dir.join("clean.hpd");
+    std::fs::write(&messy, "domain   d\nskill a{effect x}\n").unwrap();
+    std::fs::write(&clean, "domain d\nskill a { effect x }\n").unwrap();
+    std::fs::set_permissions(&messy, std::fs::Permissions::from_mode(0o640)).unwrap();
+
+    let out = hpdc()
+        .arg("fmt")
+        .arg("--check")
+        .arg(&messy)
+        .arg(&clean)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let listed = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        listed.contains("messy.hpd") && !listed.contains("clean.hpd"),
+        "{listed}"
+    );
+    assert_eq!(
+        std::fs::read_to_string(&messy).unwrap(),
+        "domain   d\nskill a{effect x}\n"
+    );
+
+    let out = hpdc().arg("fmt").arg(&messy).arg(&clean).output().unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(
+        std::fs::read_to_string(&messy).unwrap(),
+        "domain d\nskill a { effect x }\n"
+    );
+    let mode = std::fs::metadata(&messy).unwrap().permissions().mode() & 0o777;
+    assert_eq!(mode, 0o640, "permissions kept");
+    // No temporary file is left behind.
+    let names: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(names.len(), 2, "{names:?}");
+
+    let out = hpdc()
+        .arg("fmt")
+        .arg("--check")
+        .arg(&messy)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn cli_stdin_to_stdout() {
+    use std::io::Write;
+    let mut child = hpdc()
+        .args(["fmt", "-"])
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    child.stdin.take().unwrap().write_all(b"goal  a&b").unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    assert_eq!(String::from_utf8_lossy(&out.stdout), "goal a & b\n");
+}
+
+#[test]
+fn cli_refuses_bad_input() {
+    let dir = scratch_dir("bad");
+    let broken = dir.join("broken.hpd");
+    let source = "domain d\nskill a { pre x & }\n";
+    std::fs::write(&broken, source).unwrap();
+    let out = hpdc().arg("fmt").arg(&broken).output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("hpd::syntax") && err.contains("expected a condition"),
+        "{err}"
+    );
+    assert!(
+        !err.contains('\u{1b}'),
+        "no colour when stderr is not a terminal"
+    );
+    assert_eq!(
+        std::fs::read_to_string(&broken).unwrap(),
+        source,
+        "file untouched"
+    );
+
+    let latin1 = dir.join("latin1.hpd");
+    std::fs::write(&latin1, b"domain caf\xe9\n").unwrap();
+    let out = hpdc().arg("fmt").arg(&latin1).output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("not UTF-8"));
+
+    let out = hpdc().arg("fmt").arg(&dir).output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("is a directory"));
+
+    let out = hpdc()
+        .arg("fmt")
+        .arg(dir.join("missing.hpd"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("cannot read"));
+
+    let out = hpdc().args(["fmt", "--help"]).output().unwrap();
+    assert!(String::from_utf8_lossy(&out.stdout).contains("Examples:"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
