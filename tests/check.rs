@@ -27,7 +27,7 @@ fn diagnostics() {
     std::env::set_current_dir(env!("CARGO_MANIFEST_DIR")).expect("crate root");
     insta::glob!("fixtures/check/*.hpd", |path| {
         let rel = relative(path);
-        let (sources, diags) = check::check_paths(&[rel.clone()]);
+        let (sources, diags) = check::check_paths(std::slice::from_ref(&rel));
         assert!(
             !diags.is_empty() || rel.ends_with("empty.hpd"),
             "{} is a fixture for a diagnostic but gives none",
@@ -90,6 +90,9 @@ fn every_code_is_documented() {
     let doc = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/diagnostics.md"))
         .expect("docs/diagnostics.md");
     for (code, _, _) in check::codes::ALL {
-        assert!(doc.contains(code), "{code} is missing from docs/diagnostics.md");
+        assert!(
+            doc.contains(code),
+            "{code} is missing from docs/diagnostics.md"
+        );
     }
 }

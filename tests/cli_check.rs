@@ -59,7 +59,10 @@ fn missing_file_and_directory() {
     assert_no_panic(&o);
     assert_eq!(o.status.code(), Some(1));
     let e = stderr(&o);
-    assert!(e.contains("cannot read `no/such/file.hpd`: no such file"), "{e}");
+    assert!(
+        e.contains("cannot read `no/such/file.hpd`: no such file"),
+        "{e}"
+    );
 
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"));
     let o = hpdc(&["check", dir.to_str().unwrap()]);
@@ -108,7 +111,9 @@ fn json_lines_parse_with_every_field() {
         .collect();
     assert_eq!(lines.len(), 2, "{out}");
     for v in &lines {
-        for field in ["code", "severity", "message", "file", "line", "column", "span", "help", "labels"] {
+        for field in [
+            "code", "severity", "message", "file", "line", "column", "span", "help", "labels",
+        ] {
             assert!(v.get(field).is_some(), "{field} missing in {v}");
         }
     }

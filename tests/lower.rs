@@ -40,8 +40,14 @@ fn skills_library_is_appended_with_its_beliefs() {
     .unwrap_or_else(|f| panic!("{}", f.render_plain()));
     let d = &loaded.domain;
     assert_plans_point_back(d);
-    assert_eq!(d.skills.last().map(|s| s.name.as_str()), Some("kit_then_iron"));
-    let iron = d.skill_id("get_iron").and_then(|i| d.skills[i].as_primitive()).unwrap();
+    assert_eq!(
+        d.skills.last().map(|s| s.name.as_str()),
+        Some("kit_then_iron")
+    );
+    let iron = d
+        .skill_id("get_iron")
+        .and_then(|i| d.skills[i].as_primitive())
+        .unwrap();
     assert_eq!(iron.pre, hpdc::ir::Precondition::Unknown);
     let belief = iron.belief.as_ref().expect("belief from the use block");
     assert_eq!(d.condition_to_string(belief), "stick");

@@ -20,6 +20,33 @@ use super::source::FileId;
 use super::suggest::closest;
 use crate::syntax::ast::{self, ClauseKind, Cond, Ident, ItemKind, Literal, Pre, Span};
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
+
+/// A fast non-cryptographic hasher for the name tables (the Fx hash of
+/// rustc): names come from the user's own file, so hash flooding is not a
+/// concern, and SipHash is a tenth of the check's time on 100,000 names.
+#[derive(Default, Clone, Copy)]
+struct FxHasher(u64);
+
+impl Hasher for FxHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        const K: u64 = 0x51_7c_c1_b7_27_22_0a_95;
+        let mut chunks = bytes.chunks_exact(8);
+        for c in &mut chunks {
+            let mut w = [0u8; 8];
+            w.copy_from_slice(c);
+            self.0 = (self.0.rotate_left(5) ^ u64::from_le_bytes(w)).wrapping_mul(K);
+        }
+        for &b in chunks.remainder() {
+            self.0 = (self.0.rotate_left(5) ^ u64::from(b)).wrapping_mul(K);
+        }
+    }
+    fn finish(&self) -> u64 {
+        self.0
+    }
+}
+
+type NameMap<'a, V> = HashMap<&'a str, V, BuildHasherDefault<FxHasher>>;
 
 /// What to resolve: the files in merge order and how they relate.
 pub struct Input<'a> {
@@ -46,8 +73,8 @@ struct Resolver<'a> {
     input: &'a Input<'a>,
     diags: Diagnostics,
     model: Model,
-    var_index: HashMap<&'a str, VarId>,
-    skill_index: HashMap<&'a str, SkillId>,
+    var_index: NameMap<'a, VarId>,
+    skill_index: NameMap<'a, SkillId>,
     suggestions_left: usize,
     /// Per file id: a file in scope of it has syntax errors.
     scope_broken: Vec<bool>,
@@ -78,8 +105,8 @@ pub fn resolve(input: &Input<'_>) -> (Model, Diagnostics) {
         input,
         diags: Diagnostics::new(),
         model: Model::default(),
-        var_index: HashMap::new(),
-        skill_index: HashMap::new(),
+        var_index: NameMap::default(),
+        skill_index: NameMap::default(),
         suggestions_left: MAX_SUGGESTIONS,
         scope_broken,
         any_broken,
@@ -269,7 +296,9 @@ impl<'a> Resolver<'a> {
                     )
                     .with_label("declared here")
                     .with_secondary(f, self.trim(f, items[0].span), "this comes before it")
-                    .with_help("move `domain NAME` to the top of the file (comments may come before it)"),
+                    .with_help(
+                        "move `domain NAME` to the top of the file (comments may come before it)",
+                    ),
                 );
             }
             _ => {}
@@ -279,7 +308,9 @@ impl<'a> Resolver<'a> {
     /// `use`d files must be of the same domain.
     fn domain_names(&mut self, files: &[FileId]) {
         for &f in files {
-            let Some(info) = self.input.loader.info(f) else { continue };
+            let Some(info) = self.input.loader.info(f) else {
+                continue;
+            };
             let Some(mine) = info.domain() else { continue };
             for e in &info.uses {
                 let Some(t) = e.target else { continue };
@@ -316,7 +347,9 @@ impl<'a> Resolver<'a> {
 
     fn declare_vars(&mut self, f: FileId) {
         for it in self.items(f) {
-            let ItemKind::State(vars) = &it.kind else { continue };
+            let ItemKind::State(vars) = &it.kind else {
+                continue;
+            };
             for v in vars {
                 if let Some(&prev) = self.var_index.get(v.name.as_str()) {
                     let p = &self.model.vars[prev];
@@ -463,7 +496,13 @@ impl<'a> Resolver<'a> {
         None
     }
 
-    fn skill_ref(&mut self, f: FileId, id: &Ident, scope_of: FileId, what: &str) -> Option<SkillId> {
+    fn skill_ref(
+        &mut self,
+        f: FileId,
+        id: &Ident,
+        scope_of: FileId,
+        what: &str,
+    ) -> Option<SkillId> {
         if let Some(&s) = self.skill_index.get(id.name.as_str()) {
             if self.sees(scope_of, self.model.skills[s].file) {
                 return Some(s);
@@ -502,14 +541,32 @@ impl<'a> Resolver<'a> {
 
     /// Resolve a literal list; the second literal of a variable set both
     /// ways is reported. Returns the sorted cube and each literal's span.
-    fn literals(&mut self, f: FileId, lits: &[Literal], what: &str) -> (Vec<Lit>, Vec<(VarId, Span)>) {
+    fn literals(
+        &mut self,
+        f: FileId,
+        lits: &[Literal],
+        what: &str,
+    ) -> (Vec<Lit>, Vec<(VarId, Span)>) {
         let mut out: Vec<Lit> = Vec::with_capacity(lits.len());
         let mut spans: Vec<(VarId, Span)> = Vec::with_capacity(lits.len());
-        let mut seen: HashMap<VarId, (bool, Span)> = HashMap::new();
+        // Literal lists are short: a linear scan beats a hash map, except
+        // for a huge `start` or goal, which gets one.
+        let mut seen_map: Option<HashMap<VarId, (bool, Span)>> =
+            (lits.len() > 16).then(HashMap::new);
+        let mut seen_vec: Vec<(VarId, bool, Span)> = Vec::new();
         for l in lits {
-            let Some(v) = self.var(f, &l.var) else { continue };
-            match seen.get(&v) {
-                Some(&(val, prev)) if val != l.positive => {
+            let Some(v) = self.var(f, &l.var) else {
+                continue;
+            };
+            let prev = match &seen_map {
+                Some(m) => m.get(&v).copied(),
+                None => seen_vec
+                    .iter()
+                    .find(|&&(w, _, _)| w == v)
+                    .map(|&(_, val, sp)| (val, sp)),
+            };
+            match prev {
+                Some((val, prev)) if val != l.positive => {
                     self.diags.push(
                         Diagnostic::error(
                             codes::CONTRADICTORY_LITERAL,
@@ -517,14 +574,23 @@ impl<'a> Resolver<'a> {
                             l.span,
                             format!("`{}` is both true and false in {what}", l.var.name),
                         )
-                        .with_label(if l.positive { "true here" } else { "false here" })
+                        .with_label(if l.positive {
+                            "true here"
+                        } else {
+                            "false here"
+                        })
                         .with_secondary(f, prev, if val { "true here" } else { "false here" })
                         .with_help(format!("keep only one of `{0}` and `!{0}`", l.var.name)),
                     );
                 }
                 Some(_) => {}
                 None => {
-                    seen.insert(v, (l.positive, l.span));
+                    match &mut seen_map {
+                        Some(m) => {
+                            m.insert(v, (l.positive, l.span));
+                        }
+                        None => seen_vec.push((v, l.positive, l.span)),
+                    }
                     out.push((v, l.positive));
                     spans.push((v, l.span));
                 }
@@ -607,11 +673,18 @@ impl<'a> Resolver<'a> {
             .loader
             .info(f)
             .is_some_and(|i| i.broken_within(s.span));
-        let mut first: HashMap<&'static str, Span> = HashMap::new();
+        // Index by clause kind: no allocation per skill.
+        let mut first: [Option<Span>; 4] = [None; 4];
         for c in &s.clauses {
             let k = clause_name(&c.kind);
-            let cspan = self.trim(f, c.span);
-            if let Some(&prev) = first.get(k) {
+            let slot = match c.kind {
+                ClauseKind::Pre(_) => 0,
+                ClauseKind::Effect(_) => 1,
+                ClauseKind::Fail(_) => 2,
+                ClauseKind::Plan(_) => 3,
+            };
+            if let Some(prev) = first[slot] {
+                let cspan = self.trim(f, c.span);
                 self.diags.push(
                     Diagnostic::error(
                         codes::DUPLICATE_CLAUSE,
@@ -621,10 +694,12 @@ impl<'a> Resolver<'a> {
                     )
                     .with_label("second `".to_string() + k + "`")
                     .with_secondary(f, prev, "first here")
-                    .with_help(format!("a skill has at most one `{k}`; merge them into one")),
+                    .with_help(format!(
+                        "a skill has at most one `{k}`; merge them into one"
+                    )),
                 );
             } else {
-                first.insert(k, cspan);
+                first[slot] = Some(self.trim(f, c.span));
             }
         }
         let whose = format!("`{name}`");
@@ -755,7 +830,9 @@ impl<'a> Resolver<'a> {
     // -------------------------------------------------------------- beliefs
 
     fn beliefs(&mut self, f: FileId) {
-        let Some(info) = self.input.loader.info(f) else { return };
+        let Some(info) = self.input.loader.info(f) else {
+            return;
+        };
         let mut seen: HashMap<SkillId, Span> = HashMap::new();
         for e in &info.uses {
             let ItemKind::Use(u) = &info.ast.items[e.item].kind else {
@@ -764,7 +841,8 @@ impl<'a> Resolver<'a> {
             let Some(t) = e.target else { continue };
             for b in &u.beliefs {
                 let bspan = self.trim(f, b.span);
-                let Some(id) = self.skill_ref(f, &b.skill, t, "not a skill of the used file") else {
+                let Some(id) = self.skill_ref(f, &b.skill, t, "not a skill of the used file")
+                else {
                     continue;
                 };
                 let whose = format!("the belief about `{}`", b.skill.name);
@@ -868,7 +946,9 @@ impl<'a> Resolver<'a> {
                 Body::Primitive(_) => None,
             }
         };
-        let Some((f, span)) = step_span(&self.model, 0) else { return };
+        let Some((f, span)) = step_span(&self.model, 0) else {
+            return;
+        };
         let first = &self.model.skills[c.skills[0]].name;
         let mut d = Diagnostic::error(
             codes::PLAN_CYCLE,
@@ -889,7 +969,9 @@ impl<'a> Resolver<'a> {
     fn composite_mismatches(&mut self) {
         for id in 0..self.model.skills.len() {
             let s = &self.model.skills[id];
-            let Body::Composite(c) = &s.body else { continue };
+            let Body::Composite(c) = &s.body else {
+                continue;
+            };
             let Some(derived) = &c.derived else { continue };
             if self.scope_broken[s.file.0 as usize] {
                 continue;
@@ -902,7 +984,11 @@ impl<'a> Resolver<'a> {
                         .iter()
                         .find(|&&(sv, _)| sv == v)
                         .map_or(s.span, |&(_, sp)| sp);
-                    let got = derived.effect.iter().find(|&&(dv, _)| dv == v).map(|&(_, x)| x);
+                    let got = derived
+                        .effect
+                        .iter()
+                        .find(|&&(dv, _)| dv == v)
+                        .map(|&(_, x)| x);
                     if got == Some(val) {
                         continue;
                     }
@@ -949,7 +1035,11 @@ impl<'a> Resolver<'a> {
                                 Precondition::Unknown => vec![Vec::new()],
                             },
                             Body::Composite(k) => {
-                                vec![k.derived.as_ref().map(|d| d.pre.clone()).unwrap_or_default()]
+                                vec![k
+                                    .derived
+                                    .as_ref()
+                                    .map(|d| d.pre.clone())
+                                    .unwrap_or_default()]
                             }
                         };
                         let missing = need
@@ -988,7 +1078,11 @@ impl<'a> Resolver<'a> {
                         }
                         let eff: Vec<Lit> = match &self.model.skills[step].body {
                             Body::Primitive(p) => p.effect.clone(),
-                            Body::Composite(k) => k.derived.as_ref().map(|d| d.effect.clone()).unwrap_or_default(),
+                            Body::Composite(k) => k
+                                .derived
+                                .as_ref()
+                                .map(|d| d.effect.clone())
+                                .unwrap_or_default(),
                         };
                         for (v, val) in eff {
                             known.insert(v, val);
@@ -1015,7 +1109,9 @@ impl<'a> Resolver<'a> {
             .chain(self.model.goal.iter().map(|g| (g.clone(), "goal")))
             .collect();
         for (g, what) in goals {
-            let bad: Vec<usize> = (0..g.lits.len()).filter(|&i| !r.reachable(g.lits[i])).collect();
+            let bad: Vec<usize> = (0..g.lits.len())
+                .filter(|&i| !r.reachable(g.lits[i]))
+                .collect();
             let Some(&first) = bad.first() else { continue };
             let lit = g.lits[first];
             let ex = reach::explain(&self.model, &r, lit);
@@ -1094,7 +1190,9 @@ impl<'a> Resolver<'a> {
         for s in &m.skills {
             let (pre_cubes, effect): (Vec<&[Lit]>, &[Lit]) = match &s.body {
                 Body::Primitive(p) => match &p.pre {
-                    Precondition::Known(d) => (d.cubes.iter().map(Vec::as_slice).collect(), &p.effect),
+                    Precondition::Known(d) => {
+                        (d.cubes.iter().map(Vec::as_slice).collect(), &p.effect)
+                    }
                     Precondition::Unknown => continue,
                 },
                 Body::Composite(c) => match &c.derived {
@@ -1109,7 +1207,11 @@ impl<'a> Resolver<'a> {
                 .iter()
                 .all(|c| effect.iter().all(|l| c.binary_search(l).is_ok()))
             {
-                let e = effect.iter().map(|&l| m.lit_text(l)).collect::<Vec<_>>().join(", ");
+                let e = effect
+                    .iter()
+                    .map(|&l| m.lit_text(l))
+                    .collect::<Vec<_>>()
+                    .join(", ");
                 out.push(
                     Diagnostic::warning(
                         codes::EFFECT_ALWAYS_HOLDS,
@@ -1158,7 +1260,10 @@ impl<'a> Resolver<'a> {
             if is_library {
                 continue;
             }
-            if s.intended_effect().iter().any(|&l| reach::is_relevant(&rel, l)) {
+            if s.intended_effect()
+                .iter()
+                .any(|&l| reach::is_relevant(&rel, l))
+            {
                 continue;
             }
             out.push(

@@ -51,7 +51,7 @@ pub fn closest<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) ->
             continue;
         }
         let d = edit_distance(name, c);
-        if d <= limit && best.is_none_or(|(bd, _)| d < bd) {
+        if d <= limit && best.map_or(true, |(bd, _)| d < bd) {
             best = Some((d, c));
         }
     }
