@@ -1,0 +1,38 @@
+//! Learning speed: the whole crafting curriculum with known conditions
+//! (training, refinement after every episode, the test episode).
+//!
+//! cargo bench --bench learn
+
+use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use hpdc::learn::curriculum::{run, TrainConfig};
+use hpdc::library::{KnownConditions, SkillLibrary};
+use std::path::PathBuf;
+
+fn bench(c: &mut Criterion) {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let d = hpdc::lower::load(&root.join("examples/crafting.hpd"), &[])
+        .expect("examples/crafting.hpd loads")
+        .domain;
+    let goal = d.goal.clone().expect("goal");
+    let mut seed = 0u64;
+    c.bench_function("learn/crafting curriculum + test episode", |b| {
+        b.iter(|| {
+            seed += 1;
+            let cfg = TrainConfig::known_conditions(seed % 10);
+            let mut model = KnownConditions { domain: &d };
+            let out = run(
+                &d,
+                SkillLibrary::from_domain(&d),
+                &mut model,
+                &cfg,
+                &goal,
+                &mut |_| {},
+            )
+            .expect("run");
+            black_box(out.test.executed.len())
+        })
+    });
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

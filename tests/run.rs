@@ -1,0 +1,224 @@
+//! `hpdc run` end to end: the JSON contract at a fixed seed (timings
+//! redacted), determinism, the expert-library targets, exit codes and bad
+//! input.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn hpdc(args: &[&str]) -> (i32, String, String) {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let out = Command::new(env!("CARGO_BIN_EXE_hpdc"))
+        .args(args)
+        .current_dir(&root)
+        .env("NO_COLOR", "1")
+        .output()
+        .expect("run hpdc");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn json(args: &[&str]) -> (i32, serde_json::Value) {
+    let (code, out, err) = hpdc(args);
+    let v = serde_json::from_str(&out).unwrap_or_else(|e| panic!("{e}: {out}\n{err}"));
+    (code, v)
+}
+
+/// Timings are the only machine-dependent fields.
+fn redact(v: &mut serde_json::Value) {
+    if let Some(o) = v.as_object_mut() {
+        for k in ["plan_time_s", "episode_time_s"] {
+            if o.contains_key(k) {
+                o.insert(k.into(), "[time]".into());
+            }
+        }
+        for (_, x) in o.iter_mut() {
+            redact(x);
+        }
+    } else if let Some(a) = v.as_array_mut() {
+        for x in a {
+            redact(x);
+        }
+    }
+}
+
+#[test]
+fn run_json_at_a_fixed_seed() {
+    for name in ["crafting", "baking", "drawer"] {
+        let file = format!("examples/{name}.hpd");
+        let (code, mut v) = json(&["run", &file, "--seed", "1", "--json"]);
+        assert_eq!(code, 0, "{name}: {v}");
+        for field in [
+            "domain",
+            "goal",
+            "seed",
+            "goal_reached",
+            "plan_length",
+            "train_episodes",
+            "plan_time_s",
+            "episode_time_s",
+            "learned_skills",
+        ] {
+            assert!(v.get(field).is_some(), "{name}: missing {field}");
+        }
+        assert!(
+            v.get("conditions").is_none(),
+            "only with --learn-conditions"
+        );
+        assert_eq!(
+            v["plan_length"].as_u64(),
+            Some(v["test_plan"].as_array().map_or(0, |a| a.len()) as u64)
+        );
+        redact(&mut v);
+        insta::assert_json_snapshot!(format!("run_{name}_seed1"), v);
+    }
+}
+
+#[test]
+fn same_seed_same_json() {
+    let args = ["run", "examples/random100-all.hpd", "--seed", "5", "--json"];
+    let (_, mut a) = json(&args);
+    let (_, mut b) = json(&args);
+    redact(&mut a);
+    redact(&mut b);
+    assert_eq!(a, b);
+}
+
+#[test]
+fn runs_report_mean_and_sd_and_parallel_equals_sequential() {
+    let (code, mut v) = json(&[
+        "run",
+        "examples/crafting.hpd",
+        "--runs",
+        "4",
+        "--seed",
+        "2",
+        "--json",
+    ]);
+    assert_eq!(code, 0);
+    let runs = v["runs"].as_array().expect("runs").clone();
+    assert_eq!(runs.len(), 4);
+    let seeds: Vec<u64> = runs.iter().filter_map(|r| r["seed"].as_u64()).collect();
+    assert_eq!(seeds, vec![2, 3, 4, 5]);
+    let mean_len = runs
+        .iter()
+        .filter_map(|r| r["plan_length"].as_f64())
+        .sum::<f64>()
+        / 4.0;
+    assert!((v["mean"]["plan_length"].as_f64().unwrap_or(-1.0) - mean_len).abs() < 1e-9);
+    assert_eq!(v["mean"]["goal_reached"].as_f64(), Some(1.0));
+    assert!(v["sd"]["plan_length"].as_f64().is_some());
+    // Each run equals the same seed run alone.
+    for r in &runs {
+        let seed = r["seed"].to_string();
+        let (_, mut alone) = json(&["run", "examples/crafting.hpd", "--seed", &seed, "--json"]);
+        let mut r = r.clone();
+        redact(&mut alone);
+        redact(&mut r);
+        assert_eq!(alone, r);
+    }
+    redact(&mut v);
+}
+
+#[test]
+fn expert_libraries_give_optimal_plans() {
+    for (name, optimal) in [("crafting", 13), ("baking", 24)] {
+        let file = format!("examples/{name}.hpd");
+        let lib = format!("examples/{name}-expert.hpd");
+        let (code, v) = json(&[
+            "run",
+            &file,
+            "--skills",
+            &lib,
+            "--no-learn-skills",
+            "--runs",
+            "10",
+            "--json",
+        ]);
+        assert_eq!(code, 0);
+        for r in v["runs"].as_array().expect("runs") {
+            assert_eq!(r["plan_length"].as_u64(), Some(optimal), "{name}: {r}");
+            assert_eq!(r["train_episodes"].as_u64(), Some(0));
+        }
+    }
+}
+
+#[test]
+fn goal_not_reached_exits_3() {
+    // One step is not enough for necklace.
+    let (code, v) = json(&[
+        "run",
+        "examples/crafting.hpd",
+        "--no-learn-skills",
+        "--max-steps",
+        "1",
+        "--json",
+    ]);
+    assert_eq!(code, 3);
+    assert_eq!(v["goal_reached"], false);
+    assert_eq!(v["plan_length"], 1);
+}
+
+#[test]
+fn bad_input_is_diagnosed() {
+    let (code, _, err) = hpdc(&["run", "examples/crafting.hpd", "--goal", "neckless"]);
+    assert_eq!(code, 1);
+    assert!(err.contains("undefined variable `neckless`"), "{err}");
+    let (code, _, err) = hpdc(&["run", "examples/crafting.hpd", "--goal", "wood &"]);
+    assert_eq!(code, 1, "{err}");
+    let (code, _, err) = hpdc(&["run", "examples/crafting.hpd", "--gmm-components", "0"]);
+    assert_eq!(code, 2, "{err}");
+    let (code, _, err) = hpdc(&["run", "examples/crafting.hpd", "--omp-tolerance", "-1"]);
+    assert_eq!(code, 2, "{err}");
+    let (code, _, _) = hpdc(&["run", "examples/crafting.hpd", "--runs", "0"]);
+    assert_eq!(code, 2);
+    let (code, _, err) = hpdc(&["run", "examples/does-not-exist.hpd"]);
+    assert_eq!(code, 1, "{err}");
+    // A skills library for another domain.
+    let (code, _, err) = hpdc(&[
+        "run",
+        "examples/drawer.hpd",
+        "--skills",
+        "examples/crafting-expert.hpd",
+    ]);
+    assert_eq!(code, 1, "{err}");
+}
+
+#[test]
+fn unreachable_goal_is_refused_before_any_episode() {
+    let dir = std::env::temp_dir().join(format!("hpdc-run-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let file = dir.join("t.hpd");
+    std::fs::write(
+        &file,
+        "domain t\nstate { a, b, c }\nskill get_a { effect a }\nskill get_b { pre c effect b }\ngoal a\n",
+    )
+    .expect("write");
+    let f = file.to_string_lossy().into_owned();
+    let (code, _, err) = hpdc(&["run", &f, "--goal", "b", "--json"]);
+    assert_eq!(code, 1);
+    assert!(err.contains("unreachable") && err.contains("`b`"), "{err}");
+    let (code, _, _) = hpdc(&["run", &f, "--json"]);
+    assert_eq!(code, 0);
+    // `pre ?` cannot be simulated: a clear error naming the skill.
+    std::fs::write(
+        &file,
+        "domain t\nstate { a }\nskill get_a { pre ? effect a }\ngoal a\n",
+    )
+    .expect("write");
+    let (code, _, err) = hpdc(&["run", &f]);
+    assert_eq!(code, 1);
+    assert!(err.contains("get_a") && err.contains("pre ?"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn human_report_has_the_table() {
+    let (code, out, _) = hpdc(&["run", "examples/crafting.hpd"]);
+    assert_eq!(code, 0);
+    assert!(out.contains("goal `necklace` reached"), "{out}");
+    assert!(out.contains("Learned skills"), "{out}");
+    assert!(out.contains("skill(stick)"), "{out}");
+}
