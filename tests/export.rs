@@ -18,7 +18,8 @@ use hpdc::library::{ConditionModel, ConditionSummary, KnownConditions, SkillLibr
 use hpdc::sim::{rng_for, Rng64};
 use std::path::{Path, PathBuf};
 
-const DOMAIN_FILE: &str = "tests/fixtures/export/crafting.hpd";
+const DOMAIN_FILE: &str = "examples/crafting.hpd";
+const EXPERT_FILE: &str = "examples/crafting-expert.hpd";
 
 fn crafting() -> Domain {
     reference_domains::reference_domain("crafting", false)
@@ -86,11 +87,14 @@ fn hand_made_library_snapshot() {
     // Byte-identical across exports and across rebuilding the library.
     let again = library_source(&d, &hand_made_library(&d, &model), None, &opts());
     assert_eq!(text, again);
-    // The AST is what the parser makes of the text, without errors.
+    // The AST is what the parser makes of the text, without errors, and
+    // the text is already canonical: `hpdc fmt` leaves it as it is.
     let file = library_ast(&d, &lib, None, &opts());
     let parsed = hpdc::syntax::parse(&text);
     assert!(parsed.errors.is_empty(), "{:?}", parsed.errors);
     assert_eq!(file, parsed.file);
+    assert_eq!(hpdc::format::print(&file), text);
+    assert_eq!(hpdc::format::format_source(&text).unwrap(), text);
 }
 
 /// What a condition learner might believe after some training: right for
@@ -155,6 +159,7 @@ fn learned_conditions_snapshot() {
     insta::assert_snapshot!(text);
     assert_eq!(text, library_source(&d, &lib, Some(&model), &opts()));
     assert!(hpdc::syntax::parse(&text).errors.is_empty());
+    assert_eq!(hpdc::format::format_source(&text).unwrap(), text);
 }
 
 #[test]
@@ -228,7 +233,12 @@ fn negative_and_multi_variable_names() {
         Cube::from_literals(n, [lit("stick", false)]),
         vec![prim("get_wood"), prim("make_stick")],
     ));
-    let text = library_source(&d, &lib, None, &opts());
+    // Clause keywords are padded; compare with single spaces.
+    let text = library_source(&d, &lib, None, &opts())
+        .lines()
+        .map(|l| l.split_whitespace().collect::<Vec<_>>().join(" "))
+        .collect::<Vec<_>>()
+        .join("\n");
     let at = |s: &str| {
         text.find(s)
             .unwrap_or_else(|| panic!("no `{s}` in\n{text}"))
@@ -313,13 +323,22 @@ fn failed_write_leaves_nothing() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// Export next to a copy of the domain file, check it as a `--skills`
-/// library, import it and export again: the same bytes.
-fn round_trip(name: &str, lib_of: impl Fn(&Domain) -> SkillLibrary) -> String {
+/// Export next to a copy of the domain file (with `--skills` libraries
+/// from `skills`), check it, load it as a `--skills` library, import it and
+/// export again: the same bytes.
+fn round_trip(name: &str, skills: &[&str], lib_of: impl Fn(&Domain) -> SkillLibrary) -> String {
     let dir = scratch_dir(name);
     let domain_file = dir.join("crafting.hpd");
     std::fs::copy(DOMAIN_FILE, &domain_file).unwrap();
-    let loaded = hpdc::lower::load(&domain_file, &[]).unwrap_or_else(|f| panic!("{f}"));
+    let own = hpdc::lower::load(&domain_file, &[]).unwrap_or_else(|f| panic!("{f}"));
+    let own_skills = own.domain.skills.len();
+    let mut libraries = Vec::new();
+    for s in skills {
+        let copy = dir.join(Path::new(s).file_name().unwrap());
+        std::fs::copy(s, &copy).unwrap();
+        libraries.push(copy);
+    }
+    let loaded = hpdc::lower::load(&domain_file, &libraries).unwrap_or_else(|f| panic!("{f}"));
     let d = loaded.domain;
     let lib = lib_of(&d);
     let lib_file = dir.join("out").join("crafting-skills.hpd");
@@ -330,6 +349,9 @@ fn round_trip(name: &str, lib_of: impl Fn(&Domain) -> SkillLibrary) -> String {
         Some("hpdc run crafting.hpd --seed 0 --export out/crafting-skills.hpd".into()),
     );
     assert_eq!(o.use_path, "../crafting.hpd");
+    if !skills.is_empty() {
+        o.library_skills_from = Some(own_skills);
+    }
     write_library(&lib_file, &d, &lib, None, &o).unwrap();
     let first = std::fs::read_to_string(&lib_file).unwrap();
     // `hpdc check` on the library, and loading it with the domain.
@@ -337,7 +359,7 @@ fn round_trip(name: &str, lib_of: impl Fn(&Domain) -> SkillLibrary) -> String {
     assert!(checked.is_ok(), "{}\n{first}", checked.unwrap_err());
     let with = hpdc::lower::load(&domain_file, std::slice::from_ref(&lib_file))
         .unwrap_or_else(|f| panic!("{f}\n{first}"));
-    o.library_skills_from = Some(d.skills.len());
+    o.library_skills_from = Some(own_skills);
     let imported = SkillLibrary::from_domain(&with.domain);
     let second = library_source(&with.domain, &imported, None, &o);
     assert_eq!(first, second);
@@ -347,7 +369,7 @@ fn round_trip(name: &str, lib_of: impl Fn(&Domain) -> SkillLibrary) -> String {
 
 #[test]
 fn hand_made_export_checks_and_round_trips() {
-    round_trip("hand", |d| {
+    round_trip("hand", &[], |d| {
         hand_made_library(d, &KnownConditions { domain: d })
     });
 }
@@ -356,7 +378,7 @@ fn hand_made_export_checks_and_round_trips() {
 /// Table I), exported.
 #[test]
 fn trained_crafting_library() {
-    let text = round_trip("trained", |d| {
+    let text = round_trip("trained", &[], |d| {
         let mut model = KnownConditions { domain: d };
         let cfg = hpdc::learn::curriculum::TrainConfig::known_conditions(0);
         let goal = d.goal.clone().unwrap();
@@ -439,4 +461,36 @@ fn learned_conditions_export_checks_and_imports() {
     };
     assert_eq!(beliefs(&first), beliefs(&second));
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+fn trained(d: &Domain) -> SkillLibrary {
+    let mut model = KnownConditions { domain: d };
+    let cfg = hpdc::learn::curriculum::TrainConfig::known_conditions(0);
+    let goal = d.goal.clone().unwrap();
+    hpdc::learn::curriculum::run(
+        d,
+        SkillLibrary::from_domain(d),
+        &mut model,
+        &cfg,
+        &goal,
+        &mut |_| {},
+    )
+    .unwrap()
+    .library
+}
+
+/// Trained with the expert library given (`--skills crafting-expert.hpd`):
+/// the export holds the expert skills again (so it stands alone) and the
+/// skills learned on top of them, which refer to them by name.
+#[test]
+fn trained_with_expert_library() {
+    let text = round_trip("expert", &[EXPERT_FILE], trained);
+    for expert in [
+        "make_stick_kit",
+        "make_stone_pickaxe_kit",
+        "light_furnace_kit",
+    ] {
+        assert!(text.contains(&format!("skill {expert} {{")), "{text}");
+    }
+    insta::assert_snapshot!(text);
 }

@@ -114,34 +114,34 @@ pub fn relative_path(from_dir: &Path, to: &Path) -> String {
     out.join("/")
 }
 
-/// The library as an AST (parsed from the generated text, so every span
-/// and comment position is real).
+/// The library as an AST: the parse of [`library_source`], so every span
+/// points into the text that is written and every comment is in place.
 pub fn library_ast(
     domain: &Domain,
     library: &SkillLibrary,
     conditions: Option<&dyn ConditionModel>,
     opts: &ExportOptions,
 ) -> ast::File {
-    let text = render(domain, library, conditions, opts);
-    let parsed = syntax::parse(&text);
-    debug_assert!(
-        parsed.errors.is_empty(),
-        "export produced:\n{text}\n{:?}",
-        parsed.errors
-    );
-    parsed.file
+    syntax::parse(&library_source(domain, library, conditions, opts)).file
 }
 
-/// The library as canonical `.hpd` text.
+/// The library as canonical `.hpd` text: generated, parsed (so comments
+/// are attached by position as for any file) and printed by the canonical
+/// printer, the same as `hpdc fmt` would.
 pub fn library_source(
     domain: &Domain,
     library: &SkillLibrary,
     conditions: Option<&dyn ConditionModel>,
     opts: &ExportOptions,
 ) -> String {
-    // Stand-in until the canonical printer (`format::print`) lands: the
-    // generated text is already written in canonical form.
-    render(domain, library, conditions, opts)
+    let text = render(domain, library, conditions, opts);
+    let parsed = syntax::parse(&text);
+    debug_assert!(
+        parsed.errors.is_empty(),
+        "export generated text that does not parse:\n{text}\n{:?}",
+        parsed.errors
+    );
+    crate::format::print(&parsed.file)
 }
 
 /// Write the library to `path` atomically: a temporary file in the same
