@@ -55,7 +55,23 @@ impl Parsed {
 }
 
 /// Parse a whole file. Never fails: see [`Parsed`].
+///
+/// Error-free files take the fast path (src/syntax/fast.rs); anything
+/// else, and every diagnostic, comes from the pest grammar of record.
 pub fn parse(source: &str) -> Parsed {
+    if let Some(file) = super::fast::parse_fast(source) {
+        return Parsed {
+            file,
+            errors: Vec::new(),
+        };
+    }
+    parse_with_pest(source)
+}
+
+/// Parse with the pest grammar only (no fast path). Same result as
+/// [`parse`]; public so tests can check that the two paths agree.
+#[doc(hidden)]
+pub fn parse_with_pest(source: &str) -> Parsed {
     let mut errors = Vec::new();
     let text = limit_nesting(source, &mut errors);
     let text: &str = &text;
@@ -151,9 +167,23 @@ fn limit_nesting<'a>(source: &'a str, errors: &mut Vec<SyntaxError>) -> std::bor
     std::borrow::Cow::Owned(String::from_utf8(out).unwrap_or_else(|_| source.to_owned()))
 }
 
+/// The span of a pair without the whitespace and comments pest's implicit
+/// skip may leave at its end (before an optional part that was absent):
+/// from its start to the end of its last real token.
 fn span_of(p: &Pair<'_, Rule>) -> Span {
-    let s = p.as_span();
-    Span::new(s.start(), s.end())
+    let start = p.as_span().start();
+    let mut cur = p.clone();
+    loop {
+        let last = cur
+            .clone()
+            .into_inner()
+            .filter(|q| !matches!(q.as_rule(), Rule::COMMENT | Rule::unclosed))
+            .last();
+        match last {
+            Some(q) => cur = q,
+            None => return Span::new(start, cur.as_span().end().max(start)),
+        }
+    }
 }
 
 fn error_pos(e: &pest::error::Error<Rule>) -> usize {
@@ -298,6 +328,11 @@ fn expected_list(positives: &[Rule]) -> Vec<String> {
     };
     fold(&mut out, ITEM_WORDS, "an item");
     fold(&mut out, CLAUSE_WORDS, "a clause");
+    // An operand of `&`/`|`: a name, `!`, `none` or `(` is a condition.
+    if out.iter().any(|o| o == "`(`") && out.iter().any(|o| o == "a name") {
+        let at = out.iter().position(|o| o == "a name").unwrap_or(0);
+        out.insert(at, "a condition".to_string());
+    }
     // "a name" and "a condition" overlap: a condition starts with a name.
     if out.iter().any(|o| o == "a condition") {
         out.retain(|o| o != "a name" && o != "`(`" && o != "`none`" && o != "`!`");
@@ -440,7 +475,13 @@ impl<'a> Cx<'a> {
             .strip_prefix("keyword `")
             .and_then(|w| w.strip_suffix('`'))
         {
-            if wants_name && word != "none" {
+            // A keyword that can start what comes next here is most likely
+            // the next clause or item after something left unfinished,
+            // not a misused name.
+            let quoted = format!("`{word}`");
+            let starts_next = ITEM_WORDS.contains(&quoted.as_str())
+                || ctx != Ctx::Top && CLAUSE_WORDS.contains(&quoted.as_str());
+            if wants_name && word != "none" && !starts_next {
                 self.keyword_as_name(word, span);
                 return;
             }
@@ -603,7 +644,7 @@ impl<'a> Cx<'a> {
                     prev_was_junk = false;
                 }
                 Rule::block_line_junk => {
-                    if !prev_was_junk {
+                    if !prev_was_junk || starts_with_clause_keyword(p.as_str()) {
                         self.junk_error(Ctx::UseBlock, prev_clean, span_of(&p));
                     }
                     prev_was_junk = true;
@@ -774,7 +815,7 @@ impl<'a> Cx<'a> {
                     prev_was_junk = false;
                 }
                 Rule::block_line_junk => {
-                    if !prev_was_junk {
+                    if !prev_was_junk || starts_with_clause_keyword(p.as_str()) {
                         self.junk_error(Ctx::SkillBody, prev_clean, span_of(&p));
                     }
                     prev_was_junk = true;
@@ -910,6 +951,11 @@ fn starts_with_item_keyword(text: &str) -> bool {
     )
 }
 
+fn starts_with_clause_keyword(text: &str) -> bool {
+    let word = text.split(|c: char| !is_ident_char(c)).next().unwrap_or("");
+    matches!(word, "pre" | "effect" | "fail" | "plan")
+}
+
 fn trim_span(src: &str, s: Span) -> Span {
     let text = src.get(s.start..s.end).unwrap_or("");
     let lead = text.len() - text.trim_start().len();
@@ -971,14 +1017,5 @@ fn help_for(ctx: Ctx, expected: &[String], code: SyntaxCode) -> String {
                            `plan S1, S2`, and ends with `}`"
             .into(),
         Ctx::UseBlock => "a `use` block holds beliefs `pre SKILL: COND` and ends with `}`".into(),
-    }
-}
-
-/// The raw pest tree, for debugging the grammar.
-#[doc(hidden)]
-pub fn debug_tree(source: &str) -> String {
-    match HpdParser::parse(Rule::file, source) {
-        Ok(pairs) => format!("{pairs:#?}"),
-        Err(e) => format!("{e}"),
     }
 }
