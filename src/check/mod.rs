@@ -53,14 +53,32 @@ pub struct Checked {
 /// Check each file as its own root (`hpdc check FILE...`). Files shared
 /// between roots are read once and their diagnostics reported once.
 pub fn check_paths(paths: &[PathBuf]) -> (SourceMap, Diagnostics) {
+    check_paths_inner(paths, false)
+}
+
+/// [`check_paths`] for a process that exits right after reporting (`hpdc
+/// check`): the syntax trees and models are not freed, the operating
+/// system takes them back. Freeing a 100,000-skill tree node by node is a
+/// sixth of the whole check.
+pub fn check_paths_then_exit(paths: &[PathBuf]) -> (SourceMap, Diagnostics) {
+    check_paths_inner(paths, true)
+}
+
+fn check_paths_inner(paths: &[PathBuf], leak: bool) -> (SourceMap, Diagnostics) {
     let mut loader = Loader::new();
     let mut all = Diagnostics::new();
     for p in paths {
-        let (_, _, d) = check_root(&mut loader, p, &[]);
+        let (_, model, d) = check_root(&mut loader, p, &[]);
         all.extend(d);
+        if leak {
+            std::mem::forget(model);
+        }
     }
     all.extend(std::mem::take(&mut loader.diagnostics));
     all.sort();
+    if leak {
+        std::mem::forget(std::mem::take(&mut loader.files));
+    }
     (loader.sources, all)
 }
 

@@ -79,6 +79,9 @@ struct Resolver<'a> {
     /// Per file id: a file in scope of it has syntax errors.
     scope_broken: Vec<bool>,
     any_broken: bool,
+    /// Every merged file sees every other (one file, or a chain of
+    /// uses): visibility checks can be skipped on the hot path.
+    all_visible: bool,
 }
 
 pub fn resolve(input: &Input<'_>) -> (Model, Diagnostics) {
@@ -101,15 +104,37 @@ pub fn resolve(input: &Input<'_>) -> (Model, Diagnostics) {
         })
         .collect();
     let any_broken = input.files.iter().any(|f| broken[f.0 as usize]);
+    let all_visible = input.files.iter().all(|a| {
+        input.files.iter().all(|b| {
+            input
+                .visible
+                .get(a.0 as usize)
+                .and_then(|v| v.get(b.0 as usize))
+                .copied()
+                .unwrap_or(false)
+        })
+    });
+    // Size the name tables once: rehashing 100,000 names shows in profiles.
+    let (mut n_vars, mut n_skills) = (0, 0);
+    for &f in &input.files {
+        for it in input.loader.info(f).map_or(&[][..], |i| &i.ast.items[..]) {
+            match &it.kind {
+                ItemKind::State(v) => n_vars += v.len(),
+                ItemKind::Skill(_) => n_skills += 1,
+                _ => {}
+            }
+        }
+    }
     let mut r = Resolver {
         input,
         diags: Diagnostics::new(),
         model: Model::default(),
-        var_index: NameMap::default(),
-        skill_index: NameMap::default(),
+        var_index: NameMap::with_capacity_and_hasher(n_vars, Default::default()),
+        skill_index: NameMap::with_capacity_and_hasher(n_skills, Default::default()),
         suggestions_left: MAX_SUGGESTIONS,
         scope_broken,
         any_broken,
+        all_visible,
     };
     r.run();
     (r.model, r.diags)
@@ -442,6 +467,9 @@ impl<'a> Resolver<'a> {
 
     fn var(&mut self, f: FileId, id: &Ident) -> Option<VarId> {
         if let Some(&v) = self.var_index.get(id.name.as_str()) {
+            if self.all_visible {
+                return Some(v);
+            }
             let decl = self.model.vars[v].file;
             if self.sees(f, decl) {
                 return Some(v);

@@ -28,7 +28,7 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> u8 {
-    let (sources, diagnostics) = check::check_paths(&args.files);
+    let (sources, diagnostics) = check::check_paths_then_exit(&args.files);
     check::emit(&diagnostics.0, &sources, args.message_format);
     if diagnostics.has_errors() {
         super::exit::INPUT
