@@ -106,8 +106,6 @@ fn check_root(
 ) -> (FileId, Model, Diagnostics) {
     let (root, domain_files) = loader.load_tree(path);
     let mut extra = Diagnostics::new();
-    let n_before_libs = loader.files.len();
-    let _ = n_before_libs;
     // Library trees: read them all first, so every file has an id.
     let mut libs: Vec<(FileId, Vec<FileId>)> = Vec::new();
     for l in libraries {
