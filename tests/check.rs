@@ -96,3 +96,65 @@ fn every_code_is_documented() {
         );
     }
 }
+
+mod no_panic {
+    use hpdc::check;
+    use proptest::prelude::*;
+
+    /// Tokens of the language and a few near-misses, so random files are
+    /// mostly plausible and reach the checker, not only the parser.
+    const TOKENS: &[&str] = &[
+        "domain d\n",
+        "state {",
+        "}",
+        "{",
+        ",",
+        "skill",
+        "pre",
+        "effect",
+        "plan",
+        "fail",
+        "noise flip",
+        "start",
+        "curriculum",
+        "goal",
+        "use \"x.hpd\"",
+        "none",
+        "?",
+        "&",
+        "|",
+        "!",
+        "(",
+        ")",
+        "a",
+        "b",
+        "c",
+        "s",
+        "t",
+        "0.5",
+        "2",
+        ":",
+        "\n",
+        " ",
+        "//c\n",
+        "é",
+    ];
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+
+        #[test]
+        fn checking_never_panics(picks in proptest::collection::vec(0..TOKENS.len(), 0..60)) {
+            let text: String = picks.iter().map(|&i| TOKENS[i]).collect::<Vec<_>>().join(" ");
+            let (sources, diags) = check::check_text("random.hpd", &text);
+            // Sorted, every span inside its file, and renderable.
+            for w in diags.0.windows(2) {
+                prop_assert!((w[0].file, w[0].span.start) <= (w[1].file, w[1].span.start));
+            }
+            for d in diags.iter() {
+                prop_assert!(d.span.end <= sources.get(d.file).text.len());
+            }
+            let _ = check::report::render_plain(&diags.0, &sources);
+        }
+    }
+}

@@ -87,6 +87,36 @@ impl Loader {
         (id, order)
     }
 
+    /// Check text that is not a file (an editor buffer, a test): named
+    /// `name`; its `use` paths are relative to the current directory.
+    pub fn load_text(&mut self, name: &str, text: &str) -> (FileId, Vec<FileId>) {
+        let id = self.sources.add_virtual(name, text);
+        let idx = id.0 as usize;
+        if self.files.len() <= idx {
+            self.files.resize(idx + 1, None);
+        }
+        let (ast, errors) = super::parse::parse(text);
+        let syntax_errors = errors.iter().map(|d| d.span).collect();
+        for mut d in errors {
+            d.file = id;
+            for l in &mut d.labels {
+                l.file = id;
+            }
+            self.diagnostics.push(d);
+        }
+        self.files[idx] = Some(FileInfo {
+            ast,
+            readable: true,
+            syntax_errors,
+            uses: Vec::new(),
+        });
+        let mut order = Vec::new();
+        let mut state = vec![0u8; self.files.len()];
+        let mut stack = Vec::new();
+        self.visit(id, &mut stack, &mut state, &mut order);
+        (id, order)
+    }
+
     /// Open a file, parsing it the first time. Returns its id and, the
     /// first time only, why it could not be read.
     fn open(&mut self, path: &Path) -> (FileId, Option<ReadError>) {

@@ -56,6 +56,18 @@ pub fn check_paths(paths: &[PathBuf]) -> (SourceMap, Diagnostics) {
     check_paths_inner(paths, false)
 }
 
+/// Check source text that is not a file (an editor buffer, a property
+/// test), as a root named `name`; `use` paths resolve from the current
+/// directory.
+pub fn check_text(name: &str, text: &str) -> (SourceMap, Diagnostics) {
+    let mut loader = Loader::new();
+    let (root, domain_files) = loader.load_text(name, text);
+    let (_, mut all) = resolve_root(&loader, root, domain_files, &[]);
+    all.extend(std::mem::take(&mut loader.diagnostics));
+    all.sort();
+    (loader.sources, all)
+}
+
 /// [`check_paths`] for a process that exits right after reporting (`hpdc
 /// check`): the syntax trees and models are not freed, the operating
 /// system takes them back. Freeing a 100,000-skill tree node by node is a
@@ -105,12 +117,22 @@ fn check_root(
     libraries: &[PathBuf],
 ) -> (FileId, Model, Diagnostics) {
     let (root, domain_files) = loader.load_tree(path);
-    let mut extra = Diagnostics::new();
     // Library trees: read them all first, so every file has an id.
     let mut libs: Vec<(FileId, Vec<FileId>)> = Vec::new();
     for l in libraries {
         libs.push(loader.load_tree(l));
     }
+    let (model, diags) = resolve_root(loader, root, domain_files, &libs);
+    (root, model, diags)
+}
+
+fn resolve_root(
+    loader: &Loader,
+    root: FileId,
+    domain_files: Vec<FileId>,
+    libs: &[(FileId, Vec<FileId>)],
+) -> (Model, Diagnostics) {
+    let mut extra = Diagnostics::new();
     let n = loader.files.len();
     let mut in_domain = vec![false; n];
     for f in &domain_files {
@@ -121,7 +143,7 @@ fn check_root(
     let mut skills_library = vec![false; n];
     let mut alias = vec![false; n];
     let mut merged = in_domain.clone();
-    for (lid, lfiles) in &libs {
+    for (lid, lfiles) in libs {
         if in_domain[lid.0 as usize] || merged[lid.0 as usize] {
             // The library is part of the domain already (or given twice).
             continue;
@@ -198,7 +220,7 @@ fn check_root(
     };
     let (model, mut diags) = resolve::resolve(&input);
     diags.extend(extra);
-    (root, model, diags)
+    (model, diags)
 }
 
 fn reachable_files(loader: &Loader, from: FileId, alias: &[bool], domain: &[bool]) -> Vec<bool> {
