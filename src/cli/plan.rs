@@ -103,7 +103,12 @@ pub fn render(
         let _ = writeln!(out, "\nThe goal already holds at the start: nothing to do.");
         return Ok((out, true));
     }
-    for (i, e) in events.iter().enumerate() {
+    let mut calls = 0;
+    for e in &events {
+        if !matches!(e, PlanEvent::AfterFailure { .. }) {
+            calls += 1;
+        }
+        let i = calls - 1;
         match e {
             PlanEvent::Planned { step, plan } => {
                 let _ = writeln!(

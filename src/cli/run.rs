@@ -237,13 +237,7 @@ fn export(
     conds: Option<&dyn ConditionModel>,
 ) -> Result<(), String> {
     let command = std::env::args()
-        .map(|x| {
-            if x.contains(' ') {
-                format!("'{x}'")
-            } else {
-                x
-            }
-        })
+        .map(|x| if x.contains(' ') { format!("'{x}'") } else { x })
         .collect::<Vec<_>>()
         .join(" ");
     let mut opts = crate::export::ExportOptions::new(&a.file, path, Some(command));
