@@ -154,7 +154,7 @@ fn usage_checks(a: &Args) -> Result<(), u8> {
     if a.gmm_components == 0 {
         return bad("--gmm-components must be at least 1");
     }
-    if !(a.omp_tolerance >= 0.0) {
+    if a.omp_tolerance.is_nan() || a.omp_tolerance < 0.0 {
         return bad("--omp-tolerance must be a non-negative number");
     }
     if !(0.0..=1.0).contains(&a.explore_drop) {

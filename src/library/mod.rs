@@ -85,7 +85,7 @@ impl CompositeSkill {
     pub fn shortest_trajectory(&self) -> Option<&Trajectory> {
         let mut best: Option<&Trajectory> = None;
         for t in &self.trajectories {
-            if best.is_none_or(|b| t.steps.len() < b.steps.len()) {
+            if best.map_or(true, |b| t.steps.len() < b.steps.len()) {
                 best = Some(t);
             }
         }
@@ -512,7 +512,7 @@ impl SkillLibrary {
         let mut best: Option<(usize, SkillRef)> = None;
         let mut consider = |r: SkillRef, rng: &mut Rng64| -> bool {
             let d = self.condition_distance(r, s, model, rng);
-            if best.is_none_or(|(bd, _)| d < bd) {
+            if best.map_or(true, |(bd, _)| d < bd) {
                 best = Some((d, r));
             }
             d == 0

@@ -211,24 +211,22 @@ impl Agent {
         rng: &mut Rng64,
     ) -> Option<SkillId> {
         for _ in 0..MAX_ATTEMPTS {
-            if !self.active {
-                if self.make_plan(library, model, s, goal, rng).is_err() {
-                    // The reference takes one random skill and executes its
-                    // head as is, without dropping satisfied elements.
-                    let random = library.random_skill(rng)?;
-                    if let Some(rec) = &mut self.record {
-                        rec.push(PlanEvent::Failed {
-                            step: self.steps_taken,
-                            random,
-                        });
-                    }
-                    self.push_plan(&[random]);
-                    if let Some(id) = self.expand_head(library, rng) {
-                        return Some(id);
-                    }
-                    self.active = false;
-                    continue;
+            if !self.active && self.make_plan(library, model, s, goal, rng).is_err() {
+                // The reference takes one random skill and executes its
+                // head as is, without dropping satisfied elements.
+                let random = library.random_skill(rng)?;
+                if let Some(rec) = &mut self.record {
+                    rec.push(PlanEvent::Failed {
+                        step: self.steps_taken,
+                        random,
+                    });
                 }
+                self.push_plan(&[random]);
+                if let Some(id) = self.expand_head(library, rng) {
+                    return Some(id);
+                }
+                self.active = false;
+                continue;
             }
             // Drop leading elements whose effect already holds.
             while let Some(id) = self.expand_head(library, rng) {
