@@ -7,12 +7,14 @@
 //! condition. Groups of nodes whose effects a refined learned skill covers,
 //! and whose outside conditions it accepts, are replaced by one node for
 //! that skill; the refined plan is the ancestors of the node(s) carrying
-//! the skill's intended effect, in topological order.
+//! the skill's desired effect (an index copy's key, as the reference
+//! refines each index entry towards its own unit effect), in topological
+//! order.
 //!
 //! What it must never do: make a plan longer (in flattened primitive
 //! steps), build a cyclic graph (edges are added from earlier to later
-//! nodes only, and every replacement is checked with petgraph before it is
-//! kept), loop without bound, or panic on a trajectory whose desired effect
+//! nodes only, and a replacement that would close a cycle is refused
+//! before the graph changes), loop without bound, or panic on a trajectory whose desired effect
 //! is missing from the graph (that is [`RefineOutcome::Unchanged`]).
 //!
 //! The reference crashes or recurses forever on the last two; where it is
@@ -24,6 +26,7 @@ use crate::library::{CompositeId, ConditionModel, Origin, SkillLibrary, SkillRef
 use crate::sim::Rng64;
 use petgraph::algo::is_cyclic_directed;
 use petgraph::stable_graph::{NodeIndex, StableDiGraph};
+use petgraph::visit::NodeIndexable;
 use petgraph::Direction;
 use std::collections::{BTreeMap, BTreeSet};
 
@@ -43,7 +46,8 @@ pub enum RefineOutcome {
     Removed,
 }
 
-/// Upper bound on the skill expansions one fact computation may do, so a
+/// Upper bound on the skill expansions one top-level fact computation may
+/// do (the count restarts with each), so a
 /// hand-written library whose plans nest exponentially (`a = b, b`,
 /// `b = c, c`, …) is refused instead of hanging.
 const WORK_BUDGET: usize = 1_000_000;
@@ -69,6 +73,8 @@ pub struct SkillFacts<'a> {
     flat_len: BTreeMap<CompositeId, usize>,
     effect: BTreeMap<CompositeId, Effect>,
     in_progress: BTreeSet<CompositeId>,
+    /// `(skill, target)` → whether `skill` expands to `target`.
+    uses: BTreeMap<(CompositeId, CompositeId), bool>,
     work: usize,
 }
 
@@ -80,7 +86,15 @@ impl<'a> SkillFacts<'a> {
             flat_len: BTreeMap::new(),
             effect: BTreeMap::new(),
             in_progress: BTreeSet::new(),
+            uses: BTreeMap::new(),
             work: 0,
+        }
+    }
+
+    /// Restart the work count at a top-level call (nothing in progress).
+    fn top(&mut self) {
+        if self.in_progress.is_empty() {
+            self.work = 0;
         }
     }
 
@@ -117,6 +131,7 @@ impl<'a> SkillFacts<'a> {
 
     /// Number of primitive steps `r` expands to (saturating).
     pub fn flat_len(&mut self, r: SkillRef) -> Result<usize, FactsError> {
+        self.top();
         let c = match r {
             SkillRef::Primitive(k) => {
                 self.primitive_effect(k)?;
@@ -157,6 +172,7 @@ impl<'a> SkillFacts<'a> {
     /// What executing `r` noise-free does: a primitive's effect, or the
     /// composition of a composite's plan (later steps win).
     pub fn effect(&mut self, r: SkillRef) -> Result<Effect, FactsError> {
+        self.top();
         let c = match r {
             SkillRef::Primitive(k) => return self.primitive_effect(k).cloned(),
             SkillRef::Composite(c) => c,
@@ -200,6 +216,7 @@ impl<'a> SkillFacts<'a> {
 
     /// The primitives `r` expands to, in order.
     pub fn flatten(&mut self, r: SkillRef) -> Result<Vec<SkillId>, FactsError> {
+        self.top();
         let mut out = Vec::new();
         self.flatten_into(r, &mut out)?;
         Ok(out)
@@ -230,12 +247,16 @@ impl<'a> SkillFacts<'a> {
 
     /// Whether composite `target` occurs anywhere in `r`'s expansion.
     pub fn uses(&mut self, r: SkillRef, target: CompositeId) -> Result<bool, FactsError> {
+        self.top();
         let c = match r {
             SkillRef::Primitive(_) => return Ok(false),
             SkillRef::Composite(c) => c,
         };
         if c == target {
             return Ok(true);
+        }
+        if let Some(&u) = self.uses.get(&(c, target)) {
+            return Ok(u);
         }
         self.enter(c)?;
         let mut result = Ok(false);
@@ -246,7 +267,9 @@ impl<'a> SkillFacts<'a> {
             }
         }
         self.in_progress.remove(&c);
-        result
+        let u = result?;
+        self.uses.insert((c, target), u);
+        Ok(u)
     }
 
     /// The condition of `r` started in `s`. A primitive's comes from
@@ -261,6 +284,7 @@ impl<'a> SkillFacts<'a> {
         s: &State,
         oracle: &mut dyn FnMut(SkillId, &State) -> Cube,
     ) -> Result<Cube, FactsError> {
+        self.top();
         let c = match r {
             SkillRef::Primitive(k) => {
                 self.primitive_effect(k)?;
@@ -337,9 +361,14 @@ pub struct TrajectoryGraph {
 /// Whether `effect` and `condition` share a literal (same variable, same
 /// value): the effect satisfies part of the condition.
 fn satisfies_part(effect: &Cube, condition: &Cube) -> bool {
-    let mut both = effect.mask.and(&condition.mask);
-    both.and_not_assign(&effect.values.xor(&condition.values));
-    both.any()
+    // Word by word, without allocating: this runs for every pair of nodes.
+    effect
+        .mask
+        .words()
+        .iter()
+        .zip(condition.mask.words())
+        .zip(effect.values.words().iter().zip(condition.values.words()))
+        .any(|((em, cm), (ev, cv))| em & cm & !(ev ^ cv) != 0)
 }
 
 /// Whether every literal of `inner` is in `outer` with the same value.
@@ -393,30 +422,26 @@ impl TrajectoryGraph {
     /// the one with the smaller position (trajectory order) first.
     pub fn topological(&self) -> Vec<NodeIndex> {
         let g = &self.graph;
-        let mut indegree: BTreeMap<NodeIndex, usize> = g
+        // Dense by node index: this runs every round of every refinement.
+        let mut indegree = vec![0usize; g.node_bound()];
+        for e in g.edge_indices() {
+            if let Some((_, b)) = g.edge_endpoints(e) {
+                indegree[b.index()] += 1;
+            }
+        }
+        let mut ready: BTreeSet<(usize, NodeIndex)> = g
             .node_indices()
-            .map(|n| (n, g.neighbors_directed(n, Direction::Incoming).count()))
+            .filter(|n| indegree[n.index()] == 0)
+            .map(|n| (g[n].position, n))
             .collect();
-        let mut ready: BTreeSet<(usize, NodeIndex)> = indegree
-            .iter()
-            .filter(|(_, &d)| d == 0)
-            .map(|(&n, _)| (g[n].position, n))
-            .collect();
-        let mut order = Vec::with_capacity(indegree.len());
-        while let Some(first) = ready.iter().next().copied() {
-            ready.remove(&first);
-            let n = first.1;
+        let mut order = Vec::with_capacity(g.node_count());
+        while let Some((_, n)) = ready.pop_first() {
             order.push(n);
-            let mut children: Vec<NodeIndex> =
-                g.neighbors_directed(n, Direction::Outgoing).collect();
-            children.sort();
-            children.dedup();
-            for c in children {
-                if let Some(d) = indegree.get_mut(&c) {
-                    *d = d.saturating_sub(g.edges_connecting(n, c).count());
-                    if *d == 0 {
-                        ready.insert((g[c].position, c));
-                    }
+            for c in g.neighbors_directed(n, Direction::Outgoing) {
+                let d = &mut indegree[c.index()];
+                *d = d.saturating_sub(1);
+                if *d == 0 {
+                    ready.insert((g[c].position, c));
                 }
             }
         }
@@ -440,22 +465,66 @@ impl TrajectoryGraph {
     /// minus what the parent achieves (reference: `get_parent_conditions`,
     /// memoised here instead of re-walking every path).
     pub fn ancestor_conditions(&self) -> BTreeMap<NodeIndex, Cube> {
-        let mut out: BTreeMap<NodeIndex, Cube> = BTreeMap::new();
-        for n in self.topological() {
-            let mut cond = self.graph[n].condition.clone();
-            let mut parents: Vec<NodeIndex> = self
-                .graph
-                .neighbors_directed(n, Direction::Incoming)
-                .collect();
-            parents.sort_by_key(|&p| (self.graph[p].position, p));
-            parents.dedup();
-            for p in parents {
-                if let Some(pc) = out.get(&p) {
-                    cond = cond.union(pc);
-                }
-                cond.remove_matching(&self.graph[p].effect);
+        self.ancestor_conditions_in(&self.topological())
+    }
+
+    /// The sub-graph condition of `n` alone, memoised in `memo` (valid until
+    /// the graph changes): only `n`'s ancestors are visited.
+    fn sub_condition(&self, n: NodeIndex, memo: &mut BTreeMap<NodeIndex, Cube>) -> Cube {
+        if let Some(c) = memo.get(&n) {
+            return c.clone();
+        }
+        // Ancestors in an order where parents come first: a post-order
+        // walk (the graph is acyclic).
+        let mut post: Vec<NodeIndex> = Vec::new();
+        let mut seen: BTreeSet<NodeIndex> = BTreeSet::new();
+        let mut stack: Vec<(NodeIndex, bool)> = vec![(n, false)];
+        while let Some((m, done)) = stack.pop() {
+            if done {
+                post.push(m);
+                continue;
             }
-            out.insert(n, cond);
+            if memo.contains_key(&m) || !seen.insert(m) {
+                continue;
+            }
+            stack.push((m, true));
+            for p in self.graph.neighbors_directed(m, Direction::Incoming) {
+                stack.push((p, false));
+            }
+        }
+        for m in post {
+            let c = self.own_sub_condition(m, memo);
+            memo.insert(m, c);
+        }
+        memo.get(&n)
+            .cloned()
+            .unwrap_or_else(|| self.graph[n].condition.clone())
+    }
+
+    /// One node's sub-graph condition from its parents' (in `memo`).
+    fn own_sub_condition(&self, n: NodeIndex, memo: &BTreeMap<NodeIndex, Cube>) -> Cube {
+        let mut cond = self.graph[n].condition.clone();
+        let mut parents: Vec<NodeIndex> = self
+            .graph
+            .neighbors_directed(n, Direction::Incoming)
+            .collect();
+        parents.sort_by_key(|&p| (self.graph[p].position, p));
+        parents.dedup();
+        for p in parents {
+            if let Some(pc) = memo.get(&p) {
+                cond = cond.union(pc);
+            }
+            cond.remove_matching(&self.graph[p].effect);
+        }
+        cond
+    }
+
+    /// [`TrajectoryGraph::ancestor_conditions`] given the topological order.
+    fn ancestor_conditions_in(&self, order: &[NodeIndex]) -> BTreeMap<NodeIndex, Cube> {
+        let mut out: BTreeMap<NodeIndex, Cube> = BTreeMap::new();
+        for &n in order {
+            let c = self.own_sub_condition(n, &out);
+            out.insert(n, c);
         }
         out
     }
@@ -494,7 +563,29 @@ impl TrajectoryGraph {
         condition: Cube,
     ) -> Option<TrajectoryGraph> {
         let mut next = self.clone();
-        let position = covered.iter().map(|&n| self.graph[n].position).min()?;
+        next.replace_in_place(covered, skill, effect, condition)
+            .then_some(next)
+    }
+
+    /// [`TrajectoryGraph::replace`] without a copy: `false`, and the graph
+    /// untouched, when the replacement would close a cycle. The graph was
+    /// acyclic, so a cycle can only run from a child of the new node back
+    /// to one of its parents through nodes that stay: that is checked
+    /// before anything changes (and `debug_assert`ed with petgraph after).
+    pub fn replace_in_place(
+        &mut self,
+        covered: &BTreeSet<NodeIndex>,
+        skill: SkillRef,
+        effect: Cube,
+        condition: Cube,
+    ) -> bool {
+        let Some(position) = covered
+            .iter()
+            .filter_map(|&n| self.graph.node_weight(n).map(|w| w.position))
+            .min()
+        else {
+            return false;
+        };
         let mut parents = BTreeSet::new();
         let mut children = BTreeSet::new();
         for &n in covered {
@@ -509,10 +600,25 @@ impl TrajectoryGraph {
                 }
             }
         }
-        for &n in covered {
-            next.graph.remove_node(n);
+        // Does some child reach some parent without passing covered nodes?
+        let mut seen: BTreeSet<NodeIndex> = BTreeSet::new();
+        let mut todo: Vec<NodeIndex> = children.iter().copied().collect();
+        while let Some(m) = todo.pop() {
+            if parents.contains(&m) {
+                return false;
+            }
+            if seen.insert(m) {
+                todo.extend(
+                    self.graph
+                        .neighbors_directed(m, Direction::Outgoing)
+                        .filter(|x| !covered.contains(x)),
+                );
+            }
         }
-        let new = next.graph.add_node(StepNode {
+        for &n in covered {
+            self.graph.remove_node(n);
+        }
+        let new = self.graph.add_node(StepNode {
             skill,
             effect,
             condition,
@@ -520,15 +626,13 @@ impl TrajectoryGraph {
             original: false,
         });
         for p in parents {
-            next.graph.add_edge(p, new, ());
+            self.graph.add_edge(p, new, ());
         }
         for c in children {
-            next.graph.add_edge(new, c, ());
+            self.graph.add_edge(new, c, ());
         }
-        if is_cyclic_directed(&next.graph) {
-            return None;
-        }
-        Some(next)
+        debug_assert!(!is_cyclic_directed(&self.graph));
+        true
     }
 }
 
@@ -674,10 +778,13 @@ fn refined_plan(
     // Each accepted replacement removes its seed, an original node; the
     // bound is a second guard.
     let max_rounds = g.graph.node_count() + 1;
+    let mut known_conditions: BTreeMap<CompositeId, Cube> = BTreeMap::new();
     for _ in 0..max_rounds {
-        let sub_conditions = g.ancestor_conditions();
-        let mut replacement = None;
-        'seeds: for n in g.topological() {
+        let order = g.topological();
+        // Sub-graph conditions, computed for the seeds that need them.
+        let mut sub_memo: BTreeMap<NodeIndex, Cube> = BTreeMap::new();
+        let mut replaced = false;
+        'seeds: for &n in &order {
             let node = &g.graph[n];
             if !node.original {
                 continue;
@@ -691,9 +798,6 @@ fn refined_plan(
                 .collect();
             ids.sort_unstable();
             ids.dedup();
-            let Some(sub) = sub_conditions.get(&n) else {
-                continue;
-            };
             let mut candidates = Vec::new();
             for c in ids {
                 let r = SkillRef::Composite(c);
@@ -701,7 +805,17 @@ fn refined_plan(
                 if !contains(&effect, &node.effect) {
                     continue;
                 }
-                let condition = facts.condition(r, &g.start, &mut oracle)?;
+                let sub = &g.sub_condition(n, &mut sub_memo);
+                // A candidate's condition is asked once per refinement
+                // (with a learner: one sample), not once per round.
+                let condition = match known_conditions.get(&c) {
+                    Some(k) => k.clone(),
+                    None => {
+                        let k = facts.condition(r, &g.start, &mut oracle)?;
+                        known_conditions.insert(c, k.clone());
+                        k
+                    }
+                };
                 if !condition_matches(&condition, sub, &g.start) {
                     continue;
                 }
@@ -720,20 +834,19 @@ fn refined_plan(
                     .node_indices()
                     .filter(|&m| contains(&cand.effect, &g.graph[m].effect))
                     .collect();
-                if let Some(next) = g.replace(
+                if g.replace_in_place(
                     &covered,
                     SkillRef::Composite(cand.id),
                     cand.effect,
                     cand.condition,
                 ) {
-                    replacement = Some(next);
+                    replaced = true;
                     break 'seeds;
                 }
             }
         }
-        match replacement {
-            Some(next) => g = next,
-            None => break,
+        if !replaced {
+            break;
         }
     }
 
