@@ -270,21 +270,7 @@ pub fn emit(diagnostics: &[Diagnostic], sources: &SourceMap, format: MessageForm
                 }
                 text.push_str(&render_with(&handler, d, sources));
             }
-            let errors = diagnostics.iter().filter(|d| d.is_error()).count();
-            let warnings = diagnostics.len() - errors;
-            if errors + warnings > 1 {
-                let _ = writeln!(text, "{}", summary(errors, warnings));
-            }
             let _ = std::io::stderr().lock().write_all(text.as_bytes());
         }
-    }
-}
-
-fn summary(errors: usize, warnings: usize) -> String {
-    let plural = |n: usize, w: &str| format!("{n} {w}{}", if n == 1 { "" } else { "s" });
-    match (errors, warnings) {
-        (0, w) => plural(w, "warning"),
-        (e, 0) => plural(e, "error"),
-        (e, w) => format!("{}, {}", plural(e, "error"), plural(w, "warning")),
     }
 }
