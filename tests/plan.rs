@@ -142,3 +142,31 @@ fn same_seed_same_run() {
         "different seeds explore differently in a noisy domain"
     );
 }
+
+#[test]
+fn reference_random_setting_meets_the_papers_figures() {
+    // random100-any.hpd's simulator (any parent) with the reference's
+    // planner belief (all parents), from a use-block library.
+    let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let d = hpdc::lower::load(
+        &root.join("examples/random100-any.hpd"),
+        &[root.join("tests/fixtures/plan/random100-any-believed-all.hpd")],
+    )
+    .expect("loads")
+    .domain;
+    assert!(d.skills.iter().any(|s| s.as_primitive().is_some_and(|p| p.belief.is_some())));
+    let goal = d.goal.clone().expect("goal");
+    let (mut n_train, mut len) = (0.0, 0.0);
+    for seed in 0..10 {
+        let cfg = TrainConfig::known_conditions(seed);
+        let mut m = KnownConditions { domain: &d };
+        let out = run(&d, SkillLibrary::from_domain(&d), &mut m, &cfg, &goal, &mut |_| {})
+            .expect("run");
+        assert!(out.test.reached, "seed {seed}");
+        n_train += out.training.episodes as f64 / 10.0;
+        len += out.test.executed.len() as f64 / 10.0;
+    }
+    // The paper: 25.3 steps; the curriculum has 43 goals.
+    assert!(n_train <= 44.0, "n_train {n_train}");
+    assert!(len <= 25.3, "plan length {len}");
+}
