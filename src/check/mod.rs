@@ -81,11 +81,7 @@ pub fn check(path: &Path, libraries: &[PathBuf]) -> Checked {
     }
 }
 
-fn check_root(
-    loader: &mut Loader,
-    path: &Path,
-    libraries: &[PathBuf],
-) -> (FileId, Model, Diagnostics) {
+fn check_root(loader: &mut Loader, path: &Path, libraries: &[PathBuf]) -> (FileId, Model, Diagnostics) {
     let (root, domain_files) = loader.load_tree(path);
     let mut extra = Diagnostics::new();
     let n_before_libs = loader.files.len();

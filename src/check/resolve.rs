@@ -269,9 +269,7 @@ impl<'a> Resolver<'a> {
                     )
                     .with_label("declared here")
                     .with_secondary(f, self.trim(f, items[0].span), "this comes before it")
-                    .with_help(
-                        "move `domain NAME` to the top of the file (comments may come before it)",
-                    ),
+                    .with_help("move `domain NAME` to the top of the file (comments may come before it)"),
                 );
             }
             _ => {}
@@ -281,9 +279,7 @@ impl<'a> Resolver<'a> {
     /// `use`d files must be of the same domain.
     fn domain_names(&mut self, files: &[FileId]) {
         for &f in files {
-            let Some(info) = self.input.loader.info(f) else {
-                continue;
-            };
+            let Some(info) = self.input.loader.info(f) else { continue };
             let Some(mine) = info.domain() else { continue };
             for e in &info.uses {
                 let Some(t) = e.target else { continue };
@@ -320,9 +316,7 @@ impl<'a> Resolver<'a> {
 
     fn declare_vars(&mut self, f: FileId) {
         for it in self.items(f) {
-            let ItemKind::State(vars) = &it.kind else {
-                continue;
-            };
+            let ItemKind::State(vars) = &it.kind else { continue };
             for v in vars {
                 if let Some(&prev) = self.var_index.get(v.name.as_str()) {
                     let p = &self.model.vars[prev];
@@ -469,13 +463,7 @@ impl<'a> Resolver<'a> {
         None
     }
 
-    fn skill_ref(
-        &mut self,
-        f: FileId,
-        id: &Ident,
-        scope_of: FileId,
-        what: &str,
-    ) -> Option<SkillId> {
+    fn skill_ref(&mut self, f: FileId, id: &Ident, scope_of: FileId, what: &str) -> Option<SkillId> {
         if let Some(&s) = self.skill_index.get(id.name.as_str()) {
             if self.sees(scope_of, self.model.skills[s].file) {
                 return Some(s);
@@ -514,19 +502,12 @@ impl<'a> Resolver<'a> {
 
     /// Resolve a literal list; the second literal of a variable set both
     /// ways is reported. Returns the sorted cube and each literal's span.
-    fn literals(
-        &mut self,
-        f: FileId,
-        lits: &[Literal],
-        what: &str,
-    ) -> (Vec<Lit>, Vec<(VarId, Span)>) {
+    fn literals(&mut self, f: FileId, lits: &[Literal], what: &str) -> (Vec<Lit>, Vec<(VarId, Span)>) {
         let mut out: Vec<Lit> = Vec::with_capacity(lits.len());
         let mut spans: Vec<(VarId, Span)> = Vec::with_capacity(lits.len());
         let mut seen: HashMap<VarId, (bool, Span)> = HashMap::new();
         for l in lits {
-            let Some(v) = self.var(f, &l.var) else {
-                continue;
-            };
+            let Some(v) = self.var(f, &l.var) else { continue };
             match seen.get(&v) {
                 Some(&(val, prev)) if val != l.positive => {
                     self.diags.push(
@@ -536,11 +517,7 @@ impl<'a> Resolver<'a> {
                             l.span,
                             format!("`{}` is both true and false in {what}", l.var.name),
                         )
-                        .with_label(if l.positive {
-                            "true here"
-                        } else {
-                            "false here"
-                        })
+                        .with_label(if l.positive { "true here" } else { "false here" })
                         .with_secondary(f, prev, if val { "true here" } else { "false here" })
                         .with_help(format!("keep only one of `{0}` and `!{0}`", l.var.name)),
                     );
@@ -644,9 +621,7 @@ impl<'a> Resolver<'a> {
                     )
                     .with_label("second `".to_string() + k + "`")
                     .with_secondary(f, prev, "first here")
-                    .with_help(format!(
-                        "a skill has at most one `{k}`; merge them into one"
-                    )),
+                    .with_help(format!("a skill has at most one `{k}`; merge them into one")),
                 );
             } else {
                 first.insert(k, cspan);
@@ -780,9 +755,7 @@ impl<'a> Resolver<'a> {
     // -------------------------------------------------------------- beliefs
 
     fn beliefs(&mut self, f: FileId) {
-        let Some(info) = self.input.loader.info(f) else {
-            return;
-        };
+        let Some(info) = self.input.loader.info(f) else { return };
         let mut seen: HashMap<SkillId, Span> = HashMap::new();
         for e in &info.uses {
             let ItemKind::Use(u) = &info.ast.items[e.item].kind else {
@@ -791,8 +764,7 @@ impl<'a> Resolver<'a> {
             let Some(t) = e.target else { continue };
             for b in &u.beliefs {
                 let bspan = self.trim(f, b.span);
-                let Some(id) = self.skill_ref(f, &b.skill, t, "not a skill of the used file")
-                else {
+                let Some(id) = self.skill_ref(f, &b.skill, t, "not a skill of the used file") else {
                     continue;
                 };
                 let whose = format!("the belief about `{}`", b.skill.name);
@@ -896,9 +868,7 @@ impl<'a> Resolver<'a> {
                 Body::Primitive(_) => None,
             }
         };
-        let Some((f, span)) = step_span(&self.model, 0) else {
-            return;
-        };
+        let Some((f, span)) = step_span(&self.model, 0) else { return };
         let first = &self.model.skills[c.skills[0]].name;
         let mut d = Diagnostic::error(
             codes::PLAN_CYCLE,
@@ -919,9 +889,7 @@ impl<'a> Resolver<'a> {
     fn composite_mismatches(&mut self) {
         for id in 0..self.model.skills.len() {
             let s = &self.model.skills[id];
-            let Body::Composite(c) = &s.body else {
-                continue;
-            };
+            let Body::Composite(c) = &s.body else { continue };
             let Some(derived) = &c.derived else { continue };
             if self.scope_broken[s.file.0 as usize] {
                 continue;
@@ -934,11 +902,7 @@ impl<'a> Resolver<'a> {
                         .iter()
                         .find(|&&(sv, _)| sv == v)
                         .map_or(s.span, |&(_, sp)| sp);
-                    let got = derived
-                        .effect
-                        .iter()
-                        .find(|&&(dv, _)| dv == v)
-                        .map(|&(_, x)| x);
+                    let got = derived.effect.iter().find(|&&(dv, _)| dv == v).map(|&(_, x)| x);
                     if got == Some(val) {
                         continue;
                     }
@@ -985,11 +949,7 @@ impl<'a> Resolver<'a> {
                                 Precondition::Unknown => vec![Vec::new()],
                             },
                             Body::Composite(k) => {
-                                vec![k
-                                    .derived
-                                    .as_ref()
-                                    .map(|d| d.pre.clone())
-                                    .unwrap_or_default()]
+                                vec![k.derived.as_ref().map(|d| d.pre.clone()).unwrap_or_default()]
                             }
                         };
                         let missing = need
@@ -1028,11 +988,7 @@ impl<'a> Resolver<'a> {
                         }
                         let eff: Vec<Lit> = match &self.model.skills[step].body {
                             Body::Primitive(p) => p.effect.clone(),
-                            Body::Composite(k) => k
-                                .derived
-                                .as_ref()
-                                .map(|d| d.effect.clone())
-                                .unwrap_or_default(),
+                            Body::Composite(k) => k.derived.as_ref().map(|d| d.effect.clone()).unwrap_or_default(),
                         };
                         for (v, val) in eff {
                             known.insert(v, val);
@@ -1059,9 +1015,7 @@ impl<'a> Resolver<'a> {
             .chain(self.model.goal.iter().map(|g| (g.clone(), "goal")))
             .collect();
         for (g, what) in goals {
-            let bad: Vec<usize> = (0..g.lits.len())
-                .filter(|&i| !r.reachable(g.lits[i]))
-                .collect();
+            let bad: Vec<usize> = (0..g.lits.len()).filter(|&i| !r.reachable(g.lits[i])).collect();
             let Some(&first) = bad.first() else { continue };
             let lit = g.lits[first];
             let ex = reach::explain(&self.model, &r, lit);
@@ -1140,9 +1094,7 @@ impl<'a> Resolver<'a> {
         for s in &m.skills {
             let (pre_cubes, effect): (Vec<&[Lit]>, &[Lit]) = match &s.body {
                 Body::Primitive(p) => match &p.pre {
-                    Precondition::Known(d) => {
-                        (d.cubes.iter().map(Vec::as_slice).collect(), &p.effect)
-                    }
+                    Precondition::Known(d) => (d.cubes.iter().map(Vec::as_slice).collect(), &p.effect),
                     Precondition::Unknown => continue,
                 },
                 Body::Composite(c) => match &c.derived {
@@ -1157,11 +1109,7 @@ impl<'a> Resolver<'a> {
                 .iter()
                 .all(|c| effect.iter().all(|l| c.binary_search(l).is_ok()))
             {
-                let e = effect
-                    .iter()
-                    .map(|&l| m.lit_text(l))
-                    .collect::<Vec<_>>()
-                    .join(", ");
+                let e = effect.iter().map(|&l| m.lit_text(l)).collect::<Vec<_>>().join(", ");
                 out.push(
                     Diagnostic::warning(
                         codes::EFFECT_ALWAYS_HOLDS,
@@ -1210,10 +1158,7 @@ impl<'a> Resolver<'a> {
             if is_library {
                 continue;
             }
-            if s.intended_effect()
-                .iter()
-                .any(|&l| reach::is_relevant(&rel, l))
-            {
+            if s.intended_effect().iter().any(|&l| reach::is_relevant(&rel, l)) {
                 continue;
             }
             out.push(
