@@ -154,7 +154,10 @@ fn reference_random_setting_meets_the_papers_figures() {
     )
     .expect("loads")
     .domain;
-    assert!(d.skills.iter().any(|s| s.as_primitive().is_some_and(|p| p.belief.is_some())));
+    assert!(d
+        .skills
+        .iter()
+        .any(|s| s.as_primitive().is_some_and(|p| p.belief.is_some())));
     let goal = d.goal.clone().expect("goal");
     // The first five seeds (refinement makes a debug run of this domain
     // take seconds; `hpdc run ... --runs 10` measures all ten: 22.3 steps).
@@ -162,8 +165,15 @@ fn reference_random_setting_meets_the_papers_figures() {
     for seed in 0..5 {
         let cfg = TrainConfig::known_conditions(seed);
         let mut m = KnownConditions { domain: &d };
-        let out = run(&d, SkillLibrary::from_domain(&d), &mut m, &cfg, &goal, &mut |_| {})
-            .expect("run");
+        let out = run(
+            &d,
+            SkillLibrary::from_domain(&d),
+            &mut m,
+            &cfg,
+            &goal,
+            &mut |_| {},
+        )
+        .expect("run");
         assert!(out.test.reached, "seed {seed}");
         n_train += out.training.episodes as f64 / 5.0;
         len += out.test.executed.len() as f64 / 5.0;
