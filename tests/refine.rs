@@ -523,3 +523,122 @@ fn known_conditions_keep_plans_valid() {
         assert_eq!(s.get(v), val);
     }
 }
+
+/// Random domains (skill i sets variable i and needs a random set of
+/// earlier variables), random successful episodes with exploration steps,
+/// learned and refined with sampled conditions for many rounds: refinement
+/// never panics, never lengthens a plan, and the export of the result
+/// parses and names every plan step.
+#[test]
+fn random_domains_with_sampled_conditions() {
+    use hpdc::ir::{Bits, Condition, Effect, Precondition, Primitive, Skill, SkillKind};
+    for seed in 0..24u64 {
+        let mut rng = rng_for(seed, 7);
+        let n = 12;
+        let vars: Vec<String> = (0..n).map(|i| format!("v{i}")).collect();
+        let pres: Vec<Vec<usize>> = (0..n)
+            .map(|i| (0..i).filter(|_| rng.gen_bool(0.25)).collect())
+            .collect();
+        let skills = (0..n)
+            .map(|i| Skill {
+                name: format!("s{i}"),
+                kind: SkillKind::Primitive(Primitive {
+                    pre: Precondition::Known(Condition::from_cube(Cube::from_literals(
+                        n,
+                        pres[i].iter().map(|&p| (p, true)),
+                    ))),
+                    effect: Effect::from_literals(n, [(i, true)]),
+                    fail: 0.0,
+                    belief: None,
+                }),
+            })
+            .collect();
+        let d = Domain {
+            name: "random".into(),
+            vars,
+            skills,
+            noise: 0.0,
+            start: Bits::zeros(n),
+            curriculum: vec![],
+            goal: None,
+        };
+        let model = Sampling {
+            known: KnownConditions { domain: &d },
+        };
+        let mut lib = SkillLibrary::from_domain(&d);
+        for _episode in 0..10 {
+            // A valid trajectory to a random goal: its ancestors in index
+            // order, with random extra steps mixed in.
+            let goal = rng.gen_range(0..n);
+            let mut need = vec![false; n];
+            need[goal] = true;
+            for i in (0..n).rev() {
+                if need[i] {
+                    for &p in &pres[i] {
+                        need[p] = true;
+                    }
+                }
+            }
+            let mut steps: Vec<SkillId> = Vec::new();
+            let mut have = vec![false; n];
+            for (i, needed) in need.iter().enumerate() {
+                if !needed {
+                    continue;
+                }
+                for j in 0..i {
+                    if !have[j] && pres[j].iter().all(|&p| have[p]) && rng.gen_bool(0.2) {
+                        steps.push(j);
+                        have[j] = true;
+                    }
+                }
+                steps.push(i);
+                have[i] = true;
+            }
+            let g = Cube::from_literals(n, [(goal, true)]);
+            lib.learn_trajectory(&d.start, &g, &steps, &model, &mut rng);
+            for c in lib.learned() {
+                refine(&mut lib, c, &d, &model, &mut rng);
+            }
+        }
+        for c in lib.learned() {
+            let skill = &lib.composites[c];
+            let flat = lib.flatten(SkillRef::Composite(c)).len();
+            assert!(
+                flat <= skill.shortest_trajectory().unwrap().steps.len(),
+                "seed {seed}"
+            );
+        }
+        let opts = hpdc::export::ExportOptions {
+            use_path: "random.hpd".into(),
+            ..Default::default()
+        };
+        let text = hpdc::export::library_source(&d, &lib, Some(&model), &opts);
+        let parsed = hpdc::syntax::parse(&text);
+        assert!(
+            parsed.errors.is_empty(),
+            "seed {seed}: {:?}\n{text}",
+            parsed.errors
+        );
+        let defined: std::collections::BTreeSet<String> = parsed
+            .file
+            .items
+            .iter()
+            .filter_map(|it| match &it.kind {
+                hpdc::syntax::ast::ItemKind::Skill(s) => Some(s.name.name.clone()),
+                _ => None,
+            })
+            .chain(d.skills.iter().map(|s| s.name.clone()))
+            .collect();
+        for it in &parsed.file.items {
+            if let hpdc::syntax::ast::ItemKind::Skill(s) = &it.kind {
+                for step in s.plan().unwrap_or(&[]) {
+                    assert!(
+                        defined.contains(&step.name),
+                        "seed {seed}: {}\n{text}",
+                        step.name
+                    );
+                }
+            }
+        }
+    }
+}
