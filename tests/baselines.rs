@@ -46,13 +46,22 @@ fn every_baseline_solves_drawer_and_crafting() {
         let d = domain(name);
         for &m in BASELINES {
             let r = run(m, &d, 0);
-            assert!(r.goal_reached, "{m} did not reach the goal on {name}: {r:?}");
+            assert!(
+                r.goal_reached,
+                "{m} did not reach the goal on {name}: {r:?}"
+            );
             assert!(r.plan_length >= 1.0 && r.plan_length <= 100.0, "{m}: {r:?}");
             // No method can beat the optimal plan: drawer needs 6 steps,
             // crafting 13 (the paper, Sec. V).
             let optimal = if name == "drawer" { 6.0 } else { 13.0 };
-            assert!(r.plan_length >= optimal, "{m} on {name}: shorter than optimal: {r:?}");
-            assert!(r.episode_time_s >= r.plan_time_s || r.n_train.is_some(), "{m}: {r:?}");
+            assert!(
+                r.plan_length >= optimal,
+                "{m} on {name}: shorter than optimal: {r:?}"
+            );
+            assert!(
+                r.episode_time_s >= r.plan_time_s || r.n_train.is_some(),
+                "{m}: {r:?}"
+            );
         }
     }
 }
@@ -80,7 +89,9 @@ fn same_seed_same_result_and_seeds_differ() {
         assert_eq!(untimed(&a), untimed(&b), "{m} is not deterministic");
         // Randomised methods give different episodes for different seeds
         // (over a few seeds, at least one pair differs).
-        let results: Vec<_> = (0..4).map(|s| untimed(&run_with(m, &d, s, &quick))).collect();
+        let results: Vec<_> = (0..4)
+            .map(|s| untimed(&run_with(m, &d, s, &quick)))
+            .collect();
         assert!(results.windows(2).any(|w| w[0] != w[1]), "{m}: {results:?}");
     }
 }
@@ -98,7 +109,10 @@ fn learners_stop_by_the_rule_and_within_budget() {
     }
     // With a budget too small to converge, n_train is the whole budget.
     c.train_episodes = 5;
-    let r = by_name("q-learning", &c).unwrap().run(&domain("crafting"), 0).unwrap();
+    let r = by_name("q-learning", &c)
+        .unwrap()
+        .run(&domain("crafting"), 0)
+        .unwrap();
     assert_eq!(r.n_train, Some(5.0));
 }
 
@@ -120,7 +134,10 @@ fn a_domain_without_goal_is_an_error_not_a_panic() {
     let mut d = domain("drawer");
     d.goal = None;
     for &m in NAMES {
-        let e = by_name(m, &Config::quick()).unwrap().run(&d, 0).unwrap_err();
+        let e = by_name(m, &Config::quick())
+            .unwrap()
+            .run(&d, 0)
+            .unwrap_err();
         assert_eq!(e, MethodError::NoGoal, "{m}");
     }
 }

@@ -43,10 +43,8 @@ fn redact_times(v: &mut Value) {
     match v {
         Value::Object(m) => {
             for (k, x) in m.iter_mut() {
-                if matches!(
-                    k.as_str(),
-                    "episode_time_s" | "plan_time_s" | "t_plan_s"
-                ) && !x.is_null()
+                if matches!(k.as_str(), "episode_time_s" | "plan_time_s" | "t_plan_s")
+                    && !x.is_null()
                 {
                     // The paper's own t_plan_s is a constant; keep it.
                     if !(k == "t_plan_s" && x.is_number()) {
@@ -94,12 +92,18 @@ fn unknown_names_are_usage_errors_listing_the_valid_ones() {
     let out = bench(&["--methods", "mcts-7"]);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("mcts-7") && err.contains("mcts-100") && err.contains("dqn"), "{err}");
+    assert!(
+        err.contains("mcts-7") && err.contains("mcts-100") && err.contains("dqn"),
+        "{err}"
+    );
 
     let out = bench(&["--domains", "chess", "--methods", "dqn"]);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("chess") && err.contains("crafting") && err.contains("random100-all"), "{err}");
+    assert!(
+        err.contains("chess") && err.contains("crafting") && err.contains("random100-all"),
+        "{err}"
+    );
 
     for args in [&["--jobs", "0"][..], &["--runs", "0"], &["--format", "xml"]] {
         assert_eq!(bench(args).status.code(), Some(2), "{args:?}");
@@ -108,18 +112,32 @@ fn unknown_names_are_usage_errors_listing_the_valid_ones() {
 
 #[test]
 fn table_and_csv_show_the_paper_beside() {
-    let base = ["--quick", "--runs", "1", "--domains", "crafting", "--methods", "goal-regression"];
+    let base = [
+        "--quick",
+        "--runs",
+        "1",
+        "--domains",
+        "crafting",
+        "--methods",
+        "goal-regression",
+    ];
     let out = bench(&base);
     assert!(out.status.success());
     let table = String::from_utf8(out.stdout).unwrap();
-    let row = table.lines().find(|l| l.starts_with("goal-regression")).unwrap();
+    let row = table
+        .lines()
+        .find(|l| l.starts_with("goal-regression"))
+        .unwrap();
     assert!(row.contains("24.1") && row.contains("0.0082"), "{row}");
     let mut args = base.to_vec();
     args.extend(["--format", "csv"]);
     let out = bench(&args);
     let csv = String::from_utf8(out.stdout).unwrap();
     let mut lines = csv.lines();
-    assert!(lines.next().unwrap().starts_with("method,domain,runs,successes,"));
+    assert!(lines
+        .next()
+        .unwrap()
+        .starts_with("method,domain,runs,successes,"));
     let row: Vec<&str> = lines.next().unwrap().split(',').collect();
     assert_eq!(&row[..4], ["goal-regression", "crafting", "1", "1"]);
     assert_eq!(row[12], "24.1");

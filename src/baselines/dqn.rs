@@ -72,9 +72,13 @@ impl Net {
         let l1 = (6.0 / inputs.max(1) as f32).sqrt();
         let l2 = (6.0 / (HIDDEN + actions) as f32).sqrt();
         Net {
-            w1: (0..inputs * HIDDEN).map(|_| rng.gen_range(-l1..l1)).collect(),
+            w1: (0..inputs * HIDDEN)
+                .map(|_| rng.gen_range(-l1..l1))
+                .collect(),
             b1: vec![0.0; HIDDEN],
-            w2: (0..actions * HIDDEN).map(|_| rng.gen_range(-l2..l2)).collect(),
+            w2: (0..actions * HIDDEN)
+                .map(|_| rng.gen_range(-l2..l2))
+                .collect(),
             b2: vec![0.0; actions],
             actions,
         }
@@ -213,8 +217,8 @@ impl Learner {
                     dh[j] = d * self.net.w2[a * HIDDEN + j];
                 }
             }
-            for j in 0..HIDDEN {
-                g.b1[j] += dh[j];
+            for (b, d) in g.b1.iter_mut().zip(&dh) {
+                *b += d;
             }
             for &i in &t.s {
                 let row = &mut g.w1[i as usize * HIDDEN..(i as usize + 1) * HIDDEN];

@@ -77,7 +77,9 @@ pub fn example_path(file: &str, examples: Option<&Path>) -> PathBuf {
     if local.exists() {
         return local;
     }
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("examples").join(file)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("examples")
+        .join(file)
 }
 
 /// Resolve a `--domains` entry: a known name or a path to a `.hpd` file.
@@ -91,7 +93,10 @@ pub fn resolve_domain(name: &str, examples: Option<&Path>) -> Result<BenchDomain
     };
     let mut domain = load_domain(name, &path)?;
     if name == "random100" {
-        let believed = load_domain("random100-all", &example_path("random100-all.hpd", examples))?;
+        let believed = load_domain(
+            "random100-all",
+            &example_path("random100-all.hpd", examples),
+        )?;
         domain = with_beliefs(domain, &believed);
     }
     let expert = path
@@ -216,7 +221,10 @@ pub fn run_cells(
         };
         let result = match (baselines::by_name(m, config), domain) {
             (Some(method), Some(domain)) => method.run(domain, s).map_err(|e| e.to_string()),
-            (Some(_), None) => Err(format!("no expert library ({}-expert.hpd) for `{}`", d.name, d.name)),
+            (Some(_), None) => Err(format!(
+                "no expert library ({}-expert.hpd) for `{}`",
+                d.name, d.name
+            )),
             (None, _) => Err(format!("unknown method `{m}`")),
         };
         on_done();
@@ -318,7 +326,8 @@ pub fn summarise(cells: &[Cell], domains: &[BenchDomain]) -> Vec<Summary> {
                 plan_length: r.plan_length,
                 t_plan_s: r.t_plan_s,
             });
-        let pick = |f: fn(&MethodResult) -> f64| Stat::of(&ok.iter().map(|r| f(r)).collect::<Vec<_>>());
+        let pick =
+            |f: fn(&MethodResult) -> f64| Stat::of(&ok.iter().map(|r| f(r)).collect::<Vec<_>>());
         out.push(Summary {
             runs: cs.len(),
             successes: ok.len(),
@@ -353,7 +362,9 @@ fn fmt_secs(t: f64) -> String {
 }
 
 fn fmt_time(s: Option<Stat>) -> String {
-    s.map_or("-".to_string(), |s| format!("{} ± {}", fmt_secs(s.mean), fmt_secs(s.sd)))
+    s.map_or("-".to_string(), |s| {
+        format!("{} ± {}", fmt_secs(s.mean), fmt_secs(s.sd))
+    })
 }
 
 fn fmt_paper(x: Option<f64>) -> String {
@@ -363,7 +374,15 @@ fn fmt_paper(x: Option<f64>) -> String {
 /// The human table: one line per (method, domain), paper figures beside.
 pub fn table(summaries: &[Summary]) -> String {
     let header = [
-        "method", "domain", "ok", "n_train", "paper", "|π|", "paper", "t_plan (s)", "paper",
+        "method",
+        "domain",
+        "ok",
+        "n_train",
+        "paper",
+        "|π|",
+        "paper",
+        "t_plan (s)",
+        "paper",
     ];
     let mut rows: Vec<Vec<String>> = vec![header.iter().map(|s| s.to_string()).collect()];
     let mut notes = Vec::new();
@@ -440,7 +459,11 @@ pub fn csv(summaries: &[Summary]) -> String {
             num(p.and_then(|p| p.n_train)),
             num(p.and_then(|p| p.plan_length)),
             num(p.and_then(|p| p.t_plan_s)),
-            if e.is_empty() { String::new() } else { format!("\"{e}\"") },
+            if e.is_empty() {
+                String::new()
+            } else {
+                format!("\"{e}\"")
+            },
         ));
     }
     out
