@@ -87,6 +87,36 @@ impl Loader {
         (id, order)
     }
 
+    /// Check text that is not a file (an editor buffer, a test): named
+    /// `name`; its `use` paths are relative to the current directory.
+    pub fn load_text(&mut self, name: &str, text: &str) -> (FileId, Vec<FileId>) {
+        let id = self.sources.add_virtual(name, text);
+        let idx = id.0 as usize;
+        if self.files.len() <= idx {
+            self.files.resize(idx + 1, None);
+        }
+        let (ast, errors) = super::parse::parse(text);
+        let syntax_errors = errors.iter().map(|d| d.span).collect();
+        for mut d in errors {
+            d.file = id;
+            for l in &mut d.labels {
+                l.file = id;
+            }
+            self.diagnostics.push(d);
+        }
+        self.files[idx] = Some(FileInfo {
+            ast,
+            readable: true,
+            syntax_errors,
+            uses: Vec::new(),
+        });
+        let mut order = Vec::new();
+        let mut state = vec![0u8; self.files.len()];
+        let mut stack = Vec::new();
+        self.visit(id, &mut stack, &mut state, &mut order);
+        (id, order)
+    }
+
     /// Open a file, parsing it the first time. Returns its id and, the
     /// first time only, why it could not be read.
     fn open(&mut self, path: &Path) -> (FileId, Option<ReadError>) {
@@ -255,7 +285,13 @@ impl Loader {
         edges
     }
 
-    fn use_cycle(&self, from: FileId, span: Span, to: FileId, stack: &[(FileId, Span)]) -> Diagnostic {
+    fn use_cycle(
+        &self,
+        from: FileId,
+        span: Span,
+        to: FileId,
+        stack: &[(FileId, Span)],
+    ) -> Diagnostic {
         // The cycle is the part of the stack from `to` on, then `from`.
         let start = stack.iter().position(|(f, _)| *f == to).unwrap_or(0);
         let mut chain: Vec<String> = stack[start..]
@@ -281,6 +317,10 @@ impl Loader {
 
 fn not_utf8(id: FileId, sources: &SourceMap, offset: usize, e: &ReadError) -> Diagnostic {
     let f = sources.get(id);
+    let byte = match e {
+        ReadError::NotUtf8 { byte, .. } => *byte,
+        _ => 0,
+    };
     // The lossy text equals the file up to the first bad byte, where it
     // holds the three-byte U+FFFD.
     let end = (offset + 3).min(f.text.len());
@@ -288,7 +328,10 @@ fn not_utf8(id: FileId, sources: &SourceMap, offset: usize, e: &ReadError) -> Di
         codes::NOT_UTF8,
         id,
         Span::new(offset, end),
-        format!("`{}` is not UTF-8: {e}", f.name),
+        format!(
+            "`{}` is not UTF-8: byte 0x{byte:02X} at offset {offset}",
+            f.name
+        ),
     )
     .with_label("not UTF-8")
     .with_help("save the file as UTF-8")

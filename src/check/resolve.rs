@@ -20,6 +20,33 @@ use super::source::FileId;
 use super::suggest::closest;
 use crate::syntax::ast::{self, ClauseKind, Cond, Ident, ItemKind, Literal, Pre, Span};
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
+
+/// A fast non-cryptographic hasher for the name tables (the Fx hash of
+/// rustc): names come from the user's own file, so hash flooding is not a
+/// concern, and SipHash is a tenth of the check's time on 100,000 names.
+#[derive(Default, Clone, Copy)]
+struct FxHasher(u64);
+
+impl Hasher for FxHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        const K: u64 = 0x51_7c_c1_b7_27_22_0a_95;
+        let mut chunks = bytes.chunks_exact(8);
+        for c in &mut chunks {
+            let mut w = [0u8; 8];
+            w.copy_from_slice(c);
+            self.0 = (self.0.rotate_left(5) ^ u64::from_le_bytes(w)).wrapping_mul(K);
+        }
+        for &b in chunks.remainder() {
+            self.0 = (self.0.rotate_left(5) ^ u64::from(b)).wrapping_mul(K);
+        }
+    }
+    fn finish(&self) -> u64 {
+        self.0
+    }
+}
+
+type NameMap<'a, V> = HashMap<&'a str, V, BuildHasherDefault<FxHasher>>;
 
 /// What to resolve: the files in merge order and how they relate.
 pub struct Input<'a> {
@@ -46,12 +73,15 @@ struct Resolver<'a> {
     input: &'a Input<'a>,
     diags: Diagnostics,
     model: Model,
-    var_index: HashMap<&'a str, VarId>,
-    skill_index: HashMap<&'a str, SkillId>,
+    var_index: NameMap<'a, VarId>,
+    skill_index: NameMap<'a, SkillId>,
     suggestions_left: usize,
     /// Per file id: a file in scope of it has syntax errors.
     scope_broken: Vec<bool>,
     any_broken: bool,
+    /// Every merged file sees every other (one file, or a chain of
+    /// uses): visibility checks can be skipped on the hot path.
+    all_visible: bool,
 }
 
 pub fn resolve(input: &Input<'_>) -> (Model, Diagnostics) {
@@ -74,15 +104,37 @@ pub fn resolve(input: &Input<'_>) -> (Model, Diagnostics) {
         })
         .collect();
     let any_broken = input.files.iter().any(|f| broken[f.0 as usize]);
+    let all_visible = input.files.iter().all(|a| {
+        input.files.iter().all(|b| {
+            input
+                .visible
+                .get(a.0 as usize)
+                .and_then(|v| v.get(b.0 as usize))
+                .copied()
+                .unwrap_or(false)
+        })
+    });
+    // Size the name tables once: rehashing 100,000 names shows in profiles.
+    let (mut n_vars, mut n_skills) = (0, 0);
+    for &f in &input.files {
+        for it in input.loader.info(f).map_or(&[][..], |i| &i.ast.items[..]) {
+            match &it.kind {
+                ItemKind::State(v) => n_vars += v.len(),
+                ItemKind::Skill(_) => n_skills += 1,
+                _ => {}
+            }
+        }
+    }
     let mut r = Resolver {
         input,
         diags: Diagnostics::new(),
         model: Model::default(),
-        var_index: HashMap::new(),
-        skill_index: HashMap::new(),
+        var_index: NameMap::with_capacity_and_hasher(n_vars, Default::default()),
+        skill_index: NameMap::with_capacity_and_hasher(n_skills, Default::default()),
         suggestions_left: MAX_SUGGESTIONS,
         scope_broken,
         any_broken,
+        all_visible,
     };
     r.run();
     (r.model, r.diags)
@@ -115,6 +167,18 @@ impl<'a> Resolver<'a> {
         match self.input.loader.info(f) {
             Some(i) if i.readable => &i.ast.items,
             _ => &[],
+        }
+    }
+
+    /// A span without the whitespace (and comments' newlines) the parser
+    /// may include at its end, so labels underline only the text.
+    fn trim(&self, f: FileId, span: Span) -> Span {
+        let text = &self.input.loader.sources.get(f).text;
+        let end = span.end.min(text.len());
+        let start = span.start.min(end);
+        match text.get(start..end) {
+            Some(t) => Span::new(start, start + t.trim_end().len()),
+            None => span,
         }
     }
 
@@ -193,13 +257,14 @@ impl<'a> Resolver<'a> {
         let broken = info.is_broken();
         let mut first: HashMap<&'static str, Span> = HashMap::new();
         for it in items {
+            let span = self.trim(f, it.span);
             if let Some(kind) = once_kind(&it.kind) {
                 if let Some(&prev) = first.get(kind) {
                     self.diags.push(
                         Diagnostic::error(
                             codes::DUPLICATE_ITEM,
                             f,
-                            it.span,
+                            span,
                             format!("`{kind}` appears twice in this file"),
                         )
                         .with_label("second `".to_string() + kind + "`")
@@ -209,14 +274,14 @@ impl<'a> Resolver<'a> {
                         )),
                     );
                 } else {
-                    first.insert(kind, it.span);
+                    first.insert(kind, span);
                 }
                 if self.input.skills_library[f.0 as usize] && kind != "domain" {
                     self.diags.push(
                         Diagnostic::error(
                             codes::LIBRARY_ITEM,
                             f,
-                            it.span,
+                            span,
                             format!("a `--skills` library cannot have `{kind}`"),
                         )
                         .with_label("not allowed in a skill library")
@@ -251,12 +316,14 @@ impl<'a> Resolver<'a> {
                     Diagnostic::error(
                         codes::DOMAIN_NOT_FIRST,
                         f,
-                        items[i].span,
+                        self.trim(f, items[i].span),
                         "`domain` must be the first item",
                     )
                     .with_label("declared here")
-                    .with_secondary(f, items[0].span, "this comes before it")
-                    .with_help("move `domain NAME` to the top of the file (comments may come before it)"),
+                    .with_secondary(f, self.trim(f, items[0].span), "this comes before it")
+                    .with_help(
+                        "move `domain NAME` to the top of the file (comments may come before it)",
+                    ),
                 );
             }
             _ => {}
@@ -266,7 +333,9 @@ impl<'a> Resolver<'a> {
     /// `use`d files must be of the same domain.
     fn domain_names(&mut self, files: &[FileId]) {
         for &f in files {
-            let Some(info) = self.input.loader.info(f) else { continue };
+            let Some(info) = self.input.loader.info(f) else {
+                continue;
+            };
             let Some(mine) = info.domain() else { continue };
             for e in &info.uses {
                 let Some(t) = e.target else { continue };
@@ -303,7 +372,9 @@ impl<'a> Resolver<'a> {
 
     fn declare_vars(&mut self, f: FileId) {
         for it in self.items(f) {
-            let ItemKind::State(vars) = &it.kind else { continue };
+            let ItemKind::State(vars) = &it.kind else {
+                continue;
+            };
             for v in vars {
                 if let Some(&prev) = self.var_index.get(v.name.as_str()) {
                     let p = &self.model.vars[prev];
@@ -396,6 +467,9 @@ impl<'a> Resolver<'a> {
 
     fn var(&mut self, f: FileId, id: &Ident) -> Option<VarId> {
         if let Some(&v) = self.var_index.get(id.name.as_str()) {
+            if self.all_visible {
+                return Some(v);
+            }
             let decl = self.model.vars[v].file;
             if self.sees(f, decl) {
                 return Some(v);
@@ -450,7 +524,13 @@ impl<'a> Resolver<'a> {
         None
     }
 
-    fn skill_ref(&mut self, f: FileId, id: &Ident, scope_of: FileId, what: &str) -> Option<SkillId> {
+    fn skill_ref(
+        &mut self,
+        f: FileId,
+        id: &Ident,
+        scope_of: FileId,
+        what: &str,
+    ) -> Option<SkillId> {
         if let Some(&s) = self.skill_index.get(id.name.as_str()) {
             if self.sees(scope_of, self.model.skills[s].file) {
                 return Some(s);
@@ -489,29 +569,56 @@ impl<'a> Resolver<'a> {
 
     /// Resolve a literal list; the second literal of a variable set both
     /// ways is reported. Returns the sorted cube and each literal's span.
-    fn literals(&mut self, f: FileId, lits: &[Literal], what: &str) -> (Vec<Lit>, Vec<(VarId, Span)>) {
+    fn literals(
+        &mut self,
+        f: FileId,
+        lits: &[Literal],
+        what: &str,
+    ) -> (Vec<Lit>, Vec<(VarId, Span)>) {
         let mut out: Vec<Lit> = Vec::with_capacity(lits.len());
         let mut spans: Vec<(VarId, Span)> = Vec::with_capacity(lits.len());
-        let mut seen: HashMap<VarId, (bool, Span)> = HashMap::new();
+        // Literal lists are short: a linear scan beats a hash map, except
+        // for a huge `start` or goal, which gets one.
+        let mut seen_map: Option<HashMap<VarId, (bool, Span)>> =
+            (lits.len() > 16).then(HashMap::new);
+        let mut seen_vec: Vec<(VarId, bool, Span)> = Vec::new();
         for l in lits {
-            let Some(v) = self.var(f, &l.var) else { continue };
-            match seen.get(&v) {
-                Some(&(val, prev)) if val != l.positive => {
+            let Some(v) = self.var(f, &l.var) else {
+                continue;
+            };
+            let prev = match &seen_map {
+                Some(m) => m.get(&v).copied(),
+                None => seen_vec
+                    .iter()
+                    .find(|&&(w, _, _)| w == v)
+                    .map(|&(_, val, sp)| (val, sp)),
+            };
+            match prev {
+                Some((val, prev)) if val != l.positive => {
                     self.diags.push(
                         Diagnostic::error(
                             codes::CONTRADICTORY_LITERAL,
                             f,
                             l.span,
-                            format!("`{}` is both true and false in one {what}", l.var.name),
+                            format!("`{}` is both true and false in {what}", l.var.name),
                         )
-                        .with_label(if l.positive { "true here" } else { "false here" })
+                        .with_label(if l.positive {
+                            "true here"
+                        } else {
+                            "false here"
+                        })
                         .with_secondary(f, prev, if val { "true here" } else { "false here" })
                         .with_help(format!("keep only one of `{0}` and `!{0}`", l.var.name)),
                     );
                 }
                 Some(_) => {}
                 None => {
-                    seen.insert(v, (l.positive, l.span));
+                    match &mut seen_map {
+                        Some(m) => {
+                            m.insert(v, (l.positive, l.span));
+                        }
+                        None => seen_vec.push((v, l.positive, l.span)),
+                    }
                     out.push((v, l.positive));
                     spans.push((v, l.span));
                 }
@@ -594,32 +701,43 @@ impl<'a> Resolver<'a> {
             .loader
             .info(f)
             .is_some_and(|i| i.broken_within(s.span));
-        let mut first: HashMap<&'static str, Span> = HashMap::new();
+        // Index by clause kind: no allocation per skill.
+        let mut first: [Option<Span>; 4] = [None; 4];
         for c in &s.clauses {
             let k = clause_name(&c.kind);
-            if let Some(&prev) = first.get(k) {
+            let slot = match c.kind {
+                ClauseKind::Pre(_) => 0,
+                ClauseKind::Effect(_) => 1,
+                ClauseKind::Fail(_) => 2,
+                ClauseKind::Plan(_) => 3,
+            };
+            if let Some(prev) = first[slot] {
+                let cspan = self.trim(f, c.span);
                 self.diags.push(
                     Diagnostic::error(
                         codes::DUPLICATE_CLAUSE,
                         f,
-                        c.span,
+                        cspan,
                         format!("skill `{name}` has two `{k}` clauses"),
                     )
                     .with_label("second `".to_string() + k + "`")
                     .with_secondary(f, prev, "first here")
-                    .with_help(format!("a skill has at most one `{k}`; merge them into one")),
+                    .with_help(format!(
+                        "a skill has at most one `{k}`; merge them into one"
+                    )),
                 );
             } else {
-                first.insert(k, c.span);
+                first[slot] = Some(self.trim(f, c.span));
             }
         }
         let whose = format!("`{name}`");
         let fail = s.fail().map(|p| self.probability(f, p, "fail"));
-        let effect = s.effect().map(|e| self.literals(f, e, "effect"));
-        let pre_clause_span = s.clauses.iter().find_map(|c| match c.kind {
-            ClauseKind::Pre(_) => Some(c.span),
-            _ => None,
-        });
+        let effect = s.effect().map(|e| self.literals(f, e, "one effect"));
+        let pre_clause_span = match s.pre() {
+            Some(Pre::Known(c)) => Some(c.span()),
+            Some(Pre::Unknown(sp)) => Some(*sp),
+            None => None,
+        };
         let pre = match s.pre() {
             None => Some(Precondition::Known(Dnf::always())),
             Some(Pre::Unknown(_)) => Some(Precondition::Unknown),
@@ -653,7 +771,7 @@ impl<'a> Resolver<'a> {
             let plan_span = s
                 .clauses
                 .iter()
-                .find_map(|c| matches!(c.kind, ClauseKind::Plan(_)).then_some(c.span))
+                .find_map(|c| matches!(c.kind, ClauseKind::Plan(_)).then_some(self.trim(f, c.span)))
                 .unwrap_or(s.name.span);
             if plan.is_empty() && !broken {
                 self.diags.push(
@@ -740,7 +858,9 @@ impl<'a> Resolver<'a> {
     // -------------------------------------------------------------- beliefs
 
     fn beliefs(&mut self, f: FileId) {
-        let Some(info) = self.input.loader.info(f) else { return };
+        let Some(info) = self.input.loader.info(f) else {
+            return;
+        };
         let mut seen: HashMap<SkillId, Span> = HashMap::new();
         for e in &info.uses {
             let ItemKind::Use(u) = &info.ast.items[e.item].kind else {
@@ -748,7 +868,9 @@ impl<'a> Resolver<'a> {
             };
             let Some(t) = e.target else { continue };
             for b in &u.beliefs {
-                let Some(id) = self.skill_ref(f, &b.skill, t, "not a skill of the used file") else {
+                let bspan = self.trim(f, b.span);
+                let Some(id) = self.skill_ref(f, &b.skill, t, "not a skill of the used file")
+                else {
                     continue;
                 };
                 let whose = format!("the belief about `{}`", b.skill.name);
@@ -774,7 +896,7 @@ impl<'a> Resolver<'a> {
                         Diagnostic::error(
                             codes::DUPLICATE_BELIEF,
                             f,
-                            b.span,
+                            bspan,
                             format!("two beliefs about `{}`", b.skill.name),
                         )
                         .with_label("second belief")
@@ -783,7 +905,7 @@ impl<'a> Resolver<'a> {
                     );
                     continue;
                 }
-                seen.insert(id, b.span);
+                seen.insert(id, bspan);
                 if let (Some(d), Body::Primitive(p)) = (dnf, &mut self.model.skills[id].body) {
                     p.belief = Some(d);
                 }
@@ -814,7 +936,7 @@ impl<'a> Resolver<'a> {
             self.model.noise = self.probability(f, p, "noise flip");
         }
         if let Some((f, l)) = start {
-            self.model.start = self.literals(f, l, "start").0;
+            self.model.start = self.literals(f, l, "`start`").0;
         }
         if let Some((f, c)) = curriculum {
             for g in c {
@@ -828,7 +950,7 @@ impl<'a> Resolver<'a> {
     }
 
     fn goal(&mut self, f: FileId, g: &ast::Goal) -> GoalDef {
-        let (lits, spans) = self.literals(f, &g.literals, "goal");
+        let (lits, spans) = self.literals(f, &g.literals, "one goal");
         GoalDef {
             lits,
             file: f,
@@ -852,7 +974,9 @@ impl<'a> Resolver<'a> {
                 Body::Primitive(_) => None,
             }
         };
-        let Some((f, span)) = step_span(&self.model, 0) else { return };
+        let Some((f, span)) = step_span(&self.model, 0) else {
+            return;
+        };
         let first = &self.model.skills[c.skills[0]].name;
         let mut d = Diagnostic::error(
             codes::PLAN_CYCLE,
@@ -873,7 +997,9 @@ impl<'a> Resolver<'a> {
     fn composite_mismatches(&mut self) {
         for id in 0..self.model.skills.len() {
             let s = &self.model.skills[id];
-            let Body::Composite(c) = &s.body else { continue };
+            let Body::Composite(c) = &s.body else {
+                continue;
+            };
             let Some(derived) = &c.derived else { continue };
             if self.scope_broken[s.file.0 as usize] {
                 continue;
@@ -886,7 +1012,11 @@ impl<'a> Resolver<'a> {
                         .iter()
                         .find(|&&(sv, _)| sv == v)
                         .map_or(s.span, |&(_, sp)| sp);
-                    let got = derived.effect.iter().find(|&&(dv, _)| dv == v).map(|&(_, x)| x);
+                    let got = derived
+                        .effect
+                        .iter()
+                        .find(|&&(dv, _)| dv == v)
+                        .map(|&(_, x)| x);
                     if got == Some(val) {
                         continue;
                     }
@@ -933,7 +1063,11 @@ impl<'a> Resolver<'a> {
                                 Precondition::Unknown => vec![Vec::new()],
                             },
                             Body::Composite(k) => {
-                                vec![k.derived.as_ref().map(|d| d.pre.clone()).unwrap_or_default()]
+                                vec![k
+                                    .derived
+                                    .as_ref()
+                                    .map(|d| d.pre.clone())
+                                    .unwrap_or_default()]
                             }
                         };
                         let missing = need
@@ -972,7 +1106,11 @@ impl<'a> Resolver<'a> {
                         }
                         let eff: Vec<Lit> = match &self.model.skills[step].body {
                             Body::Primitive(p) => p.effect.clone(),
-                            Body::Composite(k) => k.derived.as_ref().map(|d| d.effect.clone()).unwrap_or_default(),
+                            Body::Composite(k) => k
+                                .derived
+                                .as_ref()
+                                .map(|d| d.effect.clone())
+                                .unwrap_or_default(),
                         };
                         for (v, val) in eff {
                             known.insert(v, val);
@@ -999,7 +1137,9 @@ impl<'a> Resolver<'a> {
             .chain(self.model.goal.iter().map(|g| (g.clone(), "goal")))
             .collect();
         for (g, what) in goals {
-            let bad: Vec<usize> = (0..g.lits.len()).filter(|&i| !r.reachable(g.lits[i])).collect();
+            let bad: Vec<usize> = (0..g.lits.len())
+                .filter(|&i| !r.reachable(g.lits[i]))
+                .collect();
             let Some(&first) = bad.first() else { continue };
             let lit = g.lits[first];
             let ex = reach::explain(&self.model, &r, lit);
@@ -1055,11 +1195,12 @@ impl<'a> Resolver<'a> {
                 g.file,
                 span,
                 format!(
-                    "{what} `{}` cannot be reached from the start state{more}",
-                    m.cube_text(&g.lits)
+                    "{what} `{}` cannot be reached from the start state{more}: {}",
+                    m.cube_text(&g.lits),
+                    parts.join("; ")
                 ),
             )
-            .with_label(parts.join("; "))
+            .with_label("unreachable")
             .with_help(help);
             for s in &ex.steps {
                 let sk = &m.skills[s.skill];
@@ -1077,7 +1218,9 @@ impl<'a> Resolver<'a> {
         for s in &m.skills {
             let (pre_cubes, effect): (Vec<&[Lit]>, &[Lit]) = match &s.body {
                 Body::Primitive(p) => match &p.pre {
-                    Precondition::Known(d) => (d.cubes.iter().map(Vec::as_slice).collect(), &p.effect),
+                    Precondition::Known(d) => {
+                        (d.cubes.iter().map(Vec::as_slice).collect(), &p.effect)
+                    }
                     Precondition::Unknown => continue,
                 },
                 Body::Composite(c) => match &c.derived {
@@ -1092,7 +1235,11 @@ impl<'a> Resolver<'a> {
                 .iter()
                 .all(|c| effect.iter().all(|l| c.binary_search(l).is_ok()))
             {
-                let e = effect.iter().map(|&l| m.lit_text(l)).collect::<Vec<_>>().join(", ");
+                let e = effect
+                    .iter()
+                    .map(|&l| m.lit_text(l))
+                    .collect::<Vec<_>>()
+                    .join(", ");
                 out.push(
                     Diagnostic::warning(
                         codes::EFFECT_ALWAYS_HOLDS,
@@ -1141,7 +1288,10 @@ impl<'a> Resolver<'a> {
             if is_library {
                 continue;
             }
-            if s.intended_effect().iter().any(|&l| reach::is_relevant(&rel, l)) {
+            if s.intended_effect()
+                .iter()
+                .any(|&l| reach::is_relevant(&rel, l))
+            {
                 continue;
             }
             out.push(
