@@ -63,11 +63,32 @@ impl Gmm {
     /// Fit to `x` (row-major `n × d`). `None` when `n < components`, the
     /// data are not finite, or a covariance is not positive definite.
     pub fn fit(x: &[f64], n: usize, d: usize, opts: &GmmOptions, rng: &mut Rng64) -> Option<Gmm> {
+        Gmm::fit_weighted(x, &vec![1.0; n], d, opts, rng)
+    }
+
+    /// Fit to points with multiplicities: `w[i]` copies of row `i` (the
+    /// same mixture as `fit` on the repeated rows, at the cost of the
+    /// distinct ones). `None` as for [`Gmm::fit`], or when a weight is not
+    /// positive.
+    pub fn fit_weighted(
+        x: &[f64],
+        w: &[f64],
+        d: usize,
+        opts: &GmmOptions,
+        rng: &mut Rng64,
+    ) -> Option<Gmm> {
+        let n = w.len();
         let k = opts.components;
-        if k == 0 || d == 0 || n < k || x.len() != n * d || x.iter().any(|v| !v.is_finite()) {
+        if k == 0
+            || d == 0
+            || n < k
+            || x.len() != n * d
+            || x.iter().any(|v| !v.is_finite())
+            || w.iter().any(|v| !v.is_finite() || *v <= 0.0)
+        {
             return None;
         }
-        let labels = kmeans(x, n, d, k, rng);
+        let labels = kmeans(x, w, d, k, rng);
         let mut resp = vec![0.0; n * k];
         for (i, &c) in labels.iter().enumerate() {
             resp[i * k + c] = 1.0;
@@ -81,12 +102,12 @@ impl Gmm {
             iterations: 0,
             converged: false,
         };
-        gmm.m_step(x, n, &resp, opts)?;
+        gmm.m_step(x, w, &resp, opts)?;
         let mut lower_bound = f64::NEG_INFINITY;
         for it in 1..=opts.max_iter {
             let prev = lower_bound;
-            lower_bound = gmm.e_step(x, n, &mut resp);
-            gmm.m_step(x, n, &resp, opts)?;
+            lower_bound = gmm.e_step(x, w, &mut resp);
+            gmm.m_step(x, w, &resp, opts)?;
             gmm.iterations = it;
             if (lower_bound - prev).abs() < opts.tol {
                 gmm.converged = true;
@@ -103,14 +124,14 @@ impl Gmm {
     /// `log(w_j N(x | μ_j, Σ_j))` for every component.
     fn weighted_log_probs(&self, point: &[f64], out: &mut [f64], buf: &mut [f64]) {
         let d = self.d;
-        for j in 0..self.components() {
+        for (j, o) in out.iter_mut().enumerate().take(self.components()) {
             for t in 0..d {
                 buf[t] = point[t] - self.means[j][t];
             }
             forward_substitute(&self.chol[j], d, buf);
             let maha: f64 = buf.iter().map(|v| v * v).sum();
             let log_det = log_det_from_cholesky(&self.chol[j], d);
-            out[j] = self.weights[j].ln() - 0.5 * (d as f64 * LN_2PI + log_det + maha);
+            *o = self.weights[j].ln() - 0.5 * (d as f64 * LN_2PI + log_det + maha);
         }
     }
 
@@ -127,31 +148,33 @@ impl Gmm {
     }
 
     /// Responsibilities into `resp`; returns the mean log-likelihood.
-    fn e_step(&self, x: &[f64], n: usize, resp: &mut [f64]) -> f64 {
+    fn e_step(&self, x: &[f64], w: &[f64], resp: &mut [f64]) -> f64 {
         let k = self.components();
         let mut lp = vec![0.0; k];
         let mut buf = vec![0.0; self.d];
         let mut total = 0.0;
-        for i in 0..n {
+        for (i, wi) in w.iter().enumerate() {
             self.weighted_log_probs(&x[i * self.d..(i + 1) * self.d], &mut lp, &mut buf);
             let norm = log_sum_exp(&lp);
-            total += norm;
+            total += wi * norm;
             for j in 0..k {
                 resp[i * k + j] = (lp[j] - norm).exp();
             }
         }
-        total / n as f64
+        total / w.iter().sum::<f64>()
     }
 
-    fn m_step(&mut self, x: &[f64], n: usize, resp: &[f64], opts: &GmmOptions) -> Option<()> {
+    fn m_step(&mut self, x: &[f64], w: &[f64], resp: &[f64], opts: &GmmOptions) -> Option<()> {
         let (k, d) = (self.components(), self.d);
+        let n = w.len();
+        let total: f64 = w.iter().sum();
         for j in 0..k {
             // The 10·eps keeps an emptied component from dividing by zero.
-            let nk: f64 = (0..n).map(|i| resp[i * k + j]).sum::<f64>() + 10.0 * f64::EPSILON;
+            let nk: f64 = (0..n).map(|i| w[i] * resp[i * k + j]).sum::<f64>() + 10.0 * f64::EPSILON;
             let mean = &mut self.means[j];
             mean.iter_mut().for_each(|m| *m = 0.0);
             for i in 0..n {
-                let r = resp[i * k + j];
+                let r = w[i] * resp[i * k + j];
                 for t in 0..d {
                     mean[t] += r * x[i * d + t];
                 }
@@ -160,7 +183,7 @@ impl Gmm {
             let cov = &mut self.covariances[j];
             cov.iter_mut().for_each(|c| *c = 0.0);
             for i in 0..n {
-                let r = resp[i * k + j];
+                let r = w[i] * resp[i * k + j];
                 for a in 0..d {
                     let da = x[i * d + a] - mean[a];
                     for b in 0..d {
@@ -178,7 +201,7 @@ impl Gmm {
                 cov[a * d + a] += opts.reg_covar;
             }
             self.chol[j] = cholesky(cov, d)?;
-            self.weights[j] = nk / n as f64;
+            self.weights[j] = nk / total;
         }
         Some(())
     }
@@ -226,12 +249,30 @@ fn sq_dist(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// Lloyd's k-means from k-means++ seeds (with `2 + ln k` local trials per
-/// seed, as scikit-learn); the cluster of every point.
-pub fn kmeans(x: &[f64], n: usize, d: usize, k: usize, rng: &mut Rng64) -> Vec<usize> {
+/// seed, as scikit-learn) over points with multiplicities `w`; the cluster
+/// of every point.
+pub fn kmeans(x: &[f64], w: &[f64], d: usize, k: usize, rng: &mut Rng64) -> Vec<usize> {
+    let n = w.len();
     let point = |i: usize| &x[i * d..(i + 1) * d];
     let mut centres: Vec<Vec<f64>> = Vec::with_capacity(k);
-    centres.push(point(rng.gen_range(0..n)).to_vec());
-    let mut closest: Vec<f64> = (0..n).map(|i| sq_dist(point(i), &centres[0])).collect();
+    let total: f64 = w.iter().sum();
+    let first = {
+        let u = rng.gen::<f64>() * total;
+        let mut acc = 0.0;
+        let mut c = n - 1;
+        for (i, wi) in w.iter().enumerate() {
+            acc += wi;
+            if u < acc {
+                c = i;
+                break;
+            }
+        }
+        c
+    };
+    centres.push(point(first).to_vec());
+    let mut closest: Vec<f64> = (0..n)
+        .map(|i| w[i] * sq_dist(point(i), &centres[0]))
+        .collect();
     let trials = 2 + (k as f64).ln() as usize;
     while centres.len() < k {
         let pot: f64 = closest.iter().sum();
@@ -253,10 +294,10 @@ pub fn kmeans(x: &[f64], n: usize, d: usize, k: usize, rng: &mut Rng64) -> Vec<u
                 rng.gen_range(0..n)
             };
             let new_closest: Vec<f64> = (0..n)
-                .map(|i| closest[i].min(sq_dist(point(i), point(cand))))
+                .map(|i| closest[i].min(w[i] * sq_dist(point(i), point(cand))))
                 .collect();
             let new_pot: f64 = new_closest.iter().sum();
-            if best.as_ref().is_none_or(|b| new_pot < b.0) {
+            if best.as_ref().map_or(true, |b| new_pot < b.0) {
                 best = Some((new_pot, cand, new_closest));
             }
         }
@@ -292,9 +333,9 @@ pub fn kmeans(x: &[f64], n: usize, d: usize, k: usize, rng: &mut Rng64) -> Vec<u
             if members.is_empty() {
                 continue;
             }
+            let mass: f64 = members.iter().map(|&i| w[i]).sum();
             for t in 0..d {
-                centre[t] =
-                    members.iter().map(|&i| x[i * d + t]).sum::<f64>() / members.len() as f64;
+                centre[t] = members.iter().map(|&i| w[i] * x[i * d + t]).sum::<f64>() / mass;
             }
         }
     }
@@ -350,6 +391,38 @@ mod tests {
         // Identical points: reg_covar keeps the covariance definite.
         let g = Gmm::fit(&[1.0; 6], 6, 1, &GmmOptions::new(1), &mut rng).expect("reg_covar");
         assert!((g.means[0][0] - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn weights_act_as_repeated_points() {
+        // Two patterns, 30 and 10 copies: weights 0.75 / 0.25, whether
+        // given repeated or weighted.
+        let x = [0.0, 1.0, 1.0, 0.0];
+        let g = Gmm::fit_weighted(
+            &x,
+            &[30.0, 10.0],
+            2,
+            &GmmOptions::new(2),
+            &mut rng_for(0, 0),
+        )
+        .expect("fits");
+        let mut w = g.weights.clone();
+        w.sort_by(f64::total_cmp);
+        assert!(
+            (w[0] - 0.25).abs() < 1e-9 && (w[1] - 0.75).abs() < 1e-9,
+            "{w:?}"
+        );
+        let mut rep = Vec::new();
+        for _ in 0..30 {
+            rep.extend_from_slice(&x[..2]);
+        }
+        for _ in 0..10 {
+            rep.extend_from_slice(&x[2..]);
+        }
+        let r = Gmm::fit(&rep, 40, 2, &GmmOptions::new(2), &mut rng_for(0, 0)).expect("fits");
+        let mut rw = r.weights.clone();
+        rw.sort_by(f64::total_cmp);
+        assert!((rw[0] - w[0]).abs() < 1e-9);
     }
 
     #[test]

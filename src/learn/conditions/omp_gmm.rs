@@ -34,6 +34,12 @@ const CANDIDATES: usize = 20;
 /// Standard deviation of the jitter added to successful samples so that
 /// duplicates do not collapse a mixture component.
 const JITTER: f64 = 0.01;
+/// Up to this many successes the mixture is fitted to jittered points as
+/// the reference does; beyond, to the distinct patterns with counts (the
+/// same mixture in distribution, at the cost of at most `2^support`
+/// points: a root skill in the 100-variable domain has thousands of
+/// successes and refits after every new one).
+const JITTER_POINTS: usize = 256;
 
 /// What one primitive skill's learner knows.
 #[derive(Debug, Clone)]
@@ -42,6 +48,8 @@ pub struct OmpGmmSkill {
     seen: BTreeSet<(State, bool)>,
     successes: Vec<State>,
     failures: Vec<State>,
+    /// The failures restricted to the support, for `fails_in`.
+    failure_proj: BTreeSet<Bits>,
     /// Running sums for the Gram form: Σx, Σxxᵀ, Σx·t.
     sums: Vec<f64>,
     cross: Vec<f64>,
@@ -60,6 +68,7 @@ impl OmpGmmSkill {
             seen: BTreeSet::new(),
             successes: Vec::new(),
             failures: Vec::new(),
+            failure_proj: BTreeSet::new(),
             sums: vec![0.0; n],
             cross: vec![0.0; n * n],
             xy: vec![0.0; n],
@@ -89,6 +98,7 @@ impl OmpGmmSkill {
         if success {
             self.successes.push(s.clone());
         } else {
+            self.failure_proj.insert(s.and(&self.support_mask));
             self.failures.push(s.clone());
         }
         if self.seen.len() >= 3 && !self.successes.is_empty() && !self.failures.is_empty() {
@@ -110,22 +120,51 @@ impl OmpGmmSkill {
             params.normalise,
         );
         let fit = omp(&problem, params.omp_tolerance);
-        self.support = fit.support();
-        self.support_mask = Bits::from_indices(self.n, self.support.iter().copied());
+        let support = fit.support();
+        if support != self.support {
+            self.support = support;
+            self.support_mask = Bits::from_indices(self.n, self.support.iter().copied());
+            self.failure_proj = self
+                .failures
+                .iter()
+                .map(|f| f.and(&self.support_mask))
+                .collect();
+        }
         let d = self.support.len();
         let m = self.successes.len();
         if m < 2 || d == 0 {
             return;
         }
-        let mut x = Vec::with_capacity(m * d);
-        for s in &self.successes {
-            for &v in &self.support {
-                let jitter: f64 = rng.sample(StandardNormal);
-                x.push(if s.get(v) { 1.0 } else { 0.0 } + JITTER * jitter);
-            }
-        }
         let k = d.min(params.components.max(1)).min(m);
-        let Some(gmm) = Gmm::fit(&x, m, d, &GmmOptions::new(k), rng) else {
+        let fitted = if m <= JITTER_POINTS {
+            let mut x = Vec::with_capacity(m * d);
+            for s in &self.successes {
+                for &v in &self.support {
+                    let jitter: f64 = rng.sample(StandardNormal);
+                    x.push(if s.get(v) { 1.0 } else { 0.0 } + JITTER * jitter);
+                }
+            }
+            Gmm::fit(&x, m, d, &GmmOptions::new(k), rng)
+        } else {
+            // Many successes: their distinct patterns on the support, with
+            // counts, and the jitter's variance added to every covariance.
+            let mut patterns: std::collections::BTreeMap<Bits, f64> = Default::default();
+            for s in &self.successes {
+                *patterns.entry(s.and(&self.support_mask)).or_insert(0.0) += 1.0;
+            }
+            let mut x = Vec::with_capacity(patterns.len() * d);
+            let mut w = Vec::with_capacity(patterns.len());
+            for (p, c) in &patterns {
+                for &v in &self.support {
+                    x.push(if p.get(v) { 1.0 } else { 0.0 });
+                }
+                w.push(*c);
+            }
+            let mut opts = GmmOptions::new(k.min(w.len()));
+            opts.reg_covar += JITTER * JITTER;
+            Gmm::fit_weighted(&x, &w, d, &opts, rng)
+        };
+        let Some(gmm) = fitted else {
             return;
         };
         let draws = gmm.sample(CANDIDATES, rng);
@@ -157,12 +196,12 @@ impl OmpGmmSkill {
         if s.len() != self.n {
             return false;
         }
+        // With an empty support the projection is the whole state: an
+        // exact match, as the reference does.
         if self.support.is_empty() {
-            return self.failures.iter().any(|f| f == s);
+            return self.seen.contains(&(s.clone(), false));
         }
-        self.failures
-            .iter()
-            .any(|f| f.eq_masked(s, &self.support_mask))
+        self.failure_proj.contains(&s.and(&self.support_mask))
     }
 
     pub fn is_ready(&self) -> bool {
@@ -178,7 +217,7 @@ impl OmpGmmSkill {
         let mut best: Option<(&Cube, usize)> = None;
         for c in &self.candidates {
             let count = self.candidates.iter().filter(|o| *o == c).count();
-            if best.is_none_or(|(_, b)| count > b) {
+            if best.map_or(true, |(_, b)| count > b) {
                 best = Some((c, count));
             }
         }

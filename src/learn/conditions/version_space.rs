@@ -92,6 +92,8 @@ pub struct VersionSpaceSkill {
     // The hypotheses, recomputed on every informative sample.
     s_pos: Bits,
     s_neg: Bits,
+    /// The literal sets of `S` each failure violates (distinct).
+    violations: BTreeSet<Bits>,
     conj: Cube,
     unexplained: usize,
     disj_candidates: Bits,
@@ -116,6 +118,7 @@ impl VersionSpaceSkill {
             skipped: 0,
             s_pos: Bits::zeros(n),
             s_neg: Bits::zeros(n),
+            violations: BTreeSet::new(),
             conj: Cube::empty(n),
             unexplained: 0,
             disj_candidates: Bits::zeros(n),
@@ -150,16 +153,37 @@ impl VersionSpaceSkill {
             self.failures.push(s.clone());
             self.failure_set.insert(s.clone());
         }
-        self.recompute(rarity);
-    }
-
-    fn recompute(&mut self, rarity: &Rarity) {
-        let n_s = self.successes.len();
-        if n_s == 0 {
+        if self.successes.is_empty() {
             return;
         }
+        // Recompute only what the sample can change: `S` moves only with a
+        // contradicting success (or a new tolerance), and `G` stays a
+        // minimum hitting set when the new failure already violates it.
+        let (s_pos, s_neg) = self.specific_boundary();
+        if s_pos != self.s_pos || s_neg != self.s_neg || self.successes.len() == 1 {
+            self.s_pos = s_pos;
+            self.s_neg = s_neg;
+            self.rebuild_violations();
+            self.solve_conjunction(rarity);
+        } else if !success {
+            match self.violation(s) {
+                None => self.unexplained += 1,
+                Some(v) => {
+                    let fresh = self.violations.insert(v);
+                    if fresh && self.conj.holds(s) {
+                        self.solve_conjunction(rarity);
+                    }
+                }
+            }
+        }
+        self.choose_mode(rarity);
+    }
+
+    /// `S`: the literals true (false) in all successes but as many as the
+    /// noise rate explains; never the skill's own effect variables.
+    fn specific_boundary(&self) -> (Bits, Bits) {
+        let n_s = self.successes.len();
         let k_s = tolerated(n_s, self.noise);
-        let k_f = tolerated(self.failures.len(), self.noise);
         let mut s_pos = Bits::zeros(self.n);
         let mut s_neg = Bits::zeros(self.n);
         for v in 0..self.n {
@@ -173,18 +197,36 @@ impl VersionSpaceSkill {
                 s_neg.set(v, true);
             }
         }
-        // Conjunction: each failure must violate a literal of G ⊆ S.
-        let mut violations: BTreeSet<Bits> = BTreeSet::new();
+        (s_pos, s_neg)
+    }
+
+    /// The literals of `S` a failure violates (`None`: none of them).
+    fn violation(&self, f: &State) -> Option<Bits> {
+        let pos = self.s_pos.and_not(f);
+        let neg = self.s_neg.and(f);
+        if pos.none() && neg.none() {
+            return None;
+        }
+        Some(literal_set(self.n, &pos, &neg))
+    }
+
+    fn rebuild_violations(&mut self) {
+        let mut violations = BTreeSet::new();
         let mut unexplained = 0;
         for f in &self.failures {
-            let pos = s_pos.and_not(f);
-            let neg = s_neg.and(f);
-            if pos.none() && neg.none() {
-                unexplained += 1;
-                continue;
+            match self.violation(f) {
+                None => unexplained += 1,
+                Some(v) => {
+                    violations.insert(v);
+                }
             }
-            violations.insert(literal_set(self.n, &pos, &neg));
         }
+        self.violations = violations;
+        self.unexplained = unexplained;
+    }
+
+    /// `G`: a minimum-cost hitting set of the violations.
+    fn solve_conjunction(&mut self, rarity: &Rarity) {
         let n = self.n;
         let cost = |lit: usize| {
             if lit < n {
@@ -193,26 +235,29 @@ impl VersionSpaceSkill {
                 NEGATIVE_COST
             }
         };
-        let sets: Vec<Bits> = violations.into_iter().collect();
+        // Ties go to the literal that holds in more observed states.
         let rank = |lit: usize| {
             if lit < n {
-                rarity.true_count[lit]
+                rarity.states - rarity.true_count[lit]
             } else {
-                rarity.states - rarity.true_count[lit - n]
+                rarity.true_count[lit - n]
             }
         };
+        let sets: Vec<Bits> = self.violations.iter().cloned().collect();
         let chosen = min_hitting_set(&sets, 2 * n, &cost, &rank);
         let lits = chosen
             .ones_iter()
             .map(|l| if l < n { (l, true) } else { (l - n, false) });
         self.conj = Cube::from_literals(n, lits);
-        self.s_pos = s_pos;
-        self.s_neg = s_neg;
-        self.unexplained = unexplained;
+    }
 
-        // Disjunction: only worth fitting when conjunctions fail.
+    /// Conjunction unless its unexplained failures are more than noise and
+    /// a disjunction of variables misclassifies fewer samples.
+    fn choose_mode(&mut self, rarity: &Rarity) {
+        let n = self.n;
+        let k_f = tolerated(self.failures.len(), self.noise);
         self.mode = Mode::Conjunction;
-        if unexplained <= k_f {
+        if self.unexplained <= k_f {
             return;
         }
         let mut cand = Bits::zeros(n);
@@ -232,7 +277,9 @@ impl VersionSpaceSkill {
             }
         }
         let sets: Vec<Bits> = covers.into_iter().collect();
-        let disj = min_hitting_set(&sets, n, &|_| POSITIVE_COST, &|v| rarity.true_count[v]);
+        let disj = min_hitting_set(&sets, n, &|_| POSITIVE_COST, &|v| {
+            rarity.states - rarity.true_count[v]
+        });
         let false_hits = self.failures.iter().filter(|f| f.intersects(&disj)).count();
         // The conjunction misclassifies its unexplained failures and the
         // successes its literals tolerate as noise.
@@ -241,7 +288,7 @@ impl VersionSpaceSkill {
             .iter()
             .filter(|s| !self.conj.holds(s))
             .count();
-        let conj_errors = unexplained + conj_success_errors;
+        let conj_errors = self.unexplained + conj_success_errors;
         let disj_errors = uncovered + false_hits;
         self.disj_candidates = cand;
         self.disj = disj;
@@ -333,11 +380,15 @@ impl VersionSpaceSkill {
 
 /// How often each variable was true across the distinct states every
 /// skill's learner has seen. Between two hypotheses that explain the data
-/// equally well, the one with the rarer literals is preferred: in a domain
-/// whose conditions form a dependency graph, a rarer variable is usually a
-/// descendant that implies the frequent one (`coal` implies
-/// `stone_pickaxe`), so it is the more specific explanation of the same
-/// failures.
+/// equally well, the one whose literals hold in more states is preferred:
+/// in a domain whose conditions form a dependency graph the frequent
+/// variable is usually an ancestor implied by the rare one (`coal` implies
+/// `stone_pickaxe`), so it is the more general explanation of the same
+/// failures. General is what self-corrects: if `stone_pickaxe` is not
+/// enough, the planner soon executes the skill with `stone_pickaxe` and
+/// without `coal`, fails, and `G` grows; a too specific `coal` for a skill
+/// that needs only `stone_pickaxe` would be satisfied every time and never
+/// refuted.
 #[derive(Debug, Clone, Default)]
 pub struct Rarity {
     pub states: usize,
