@@ -21,8 +21,7 @@
 //! computed once), or derive anything for a skill in a cycle.
 
 use super::model::{
-    remove_matching, then, union_first_wins, Body, Cube, Derived, Lit, Model, Precondition,
-    SkillId,
+    remove_matching, then, union_first_wins, Body, Cube, Derived, Lit, Model, Precondition, SkillId,
 };
 use std::collections::HashMap;
 

@@ -81,7 +81,12 @@ impl Diagnostic {
         self
     }
 
-    pub fn with_secondary(mut self, file: FileId, span: Span, text: impl Into<String>) -> Diagnostic {
+    pub fn with_secondary(
+        mut self,
+        file: FileId,
+        span: Span,
+        text: impl Into<String>,
+    ) -> Diagnostic {
         self.labels.push(Label {
             file,
             span,
@@ -183,8 +188,13 @@ impl Diagnostics {
     /// file `use`d by two checked roots reports once).
     pub fn sort(&mut self) {
         self.0.sort_by(|a, b| {
-            (a.file, a.span.start, &a.code, &a.message, a.span.end)
-                .cmp(&(b.file, b.span.start, &b.code, &b.message, b.span.end))
+            (a.file, a.span.start, &a.code, &a.message, a.span.end).cmp(&(
+                b.file,
+                b.span.start,
+                &b.code,
+                &b.message,
+                b.span.end,
+            ))
         });
         self.0.dedup();
     }

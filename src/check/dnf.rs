@@ -51,7 +51,10 @@ fn go(
     }
     match cond {
         Cond::None(_) => Ok(vec![Vec::new()]),
-        Cond::Lit(l) => Ok(vec![resolve(l).map(|v| (v, l.positive)).into_iter().collect()]),
+        Cond::Lit(l) => Ok(vec![resolve(l)
+            .map(|v| (v, l.positive))
+            .into_iter()
+            .collect()]),
         Cond::Paren(inner, _) => go(inner, resolve, depth + 1),
         Cond::Or(xs, span) => {
             let mut out = Vec::new();
@@ -148,7 +151,10 @@ mod tests {
                 .collect(),
             Span::new(1, 2),
         );
-        assert_eq!(to_dnf(&c, &mut ids), Err(DnfError::TooManyCubes(Span::new(1, 2))));
+        assert_eq!(
+            to_dnf(&c, &mut ids),
+            Err(DnfError::TooManyCubes(Span::new(1, 2)))
+        );
         let mut deep = lit("a", true);
         for _ in 0..300 {
             deep = Cond::Paren(Box::new(deep), Span::DUMMY);

@@ -285,7 +285,13 @@ impl Loader {
         edges
     }
 
-    fn use_cycle(&self, from: FileId, span: Span, to: FileId, stack: &[(FileId, Span)]) -> Diagnostic {
+    fn use_cycle(
+        &self,
+        from: FileId,
+        span: Span,
+        to: FileId,
+        stack: &[(FileId, Span)],
+    ) -> Diagnostic {
         // The cycle is the part of the stack from `to` on, then `from`.
         let start = stack.iter().position(|(f, _)| *f == to).unwrap_or(0);
         let mut chain: Vec<String> = stack[start..]
@@ -322,7 +328,10 @@ fn not_utf8(id: FileId, sources: &SourceMap, offset: usize, e: &ReadError) -> Di
         codes::NOT_UTF8,
         id,
         Span::new(offset, end),
-        format!("`{}` is not UTF-8: byte 0x{byte:02X} at offset {offset}", f.name),
+        format!(
+            "`{}` is not UTF-8: byte 0x{byte:02X} at offset {offset}",
+            f.name
+        ),
     )
     .with_label("not UTF-8")
     .with_help("save the file as UTF-8")

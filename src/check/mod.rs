@@ -111,7 +111,11 @@ pub fn check(path: &Path, libraries: &[PathBuf]) -> Checked {
     }
 }
 
-fn check_root(loader: &mut Loader, path: &Path, libraries: &[PathBuf]) -> (FileId, Model, Diagnostics) {
+fn check_root(
+    loader: &mut Loader,
+    path: &Path,
+    libraries: &[PathBuf],
+) -> (FileId, Model, Diagnostics) {
     let (root, domain_files) = loader.load_tree(path);
     // Library trees: read them all first, so every file has an id.
     let mut libs: Vec<(FileId, Vec<FileId>)> = Vec::new();

@@ -235,10 +235,19 @@ mod tests {
     fn cube_algebra_matches_the_reference() {
         let a = vec![(0, true), (2, false), (3, true)];
         let b = vec![(0, false), (1, true), (3, true)];
-        assert_eq!(union_first_wins(&a, &b), vec![(0, true), (1, true), (2, false), (3, true)]);
+        assert_eq!(
+            union_first_wins(&a, &b),
+            vec![(0, true), (1, true), (2, false), (3, true)]
+        );
         assert_eq!(remove_matching(&a, &b), vec![(0, true), (2, false)]);
-        assert_eq!(then(&a, &b), vec![(0, false), (1, true), (2, false), (3, true)]);
-        assert_eq!(normalise(vec![(2, true), (1, false), (2, true)]), Some(vec![(1, false), (2, true)]));
+        assert_eq!(
+            then(&a, &b),
+            vec![(0, false), (1, true), (2, false), (3, true)]
+        );
+        assert_eq!(
+            normalise(vec![(2, true), (1, false), (2, true)]),
+            Some(vec![(1, false), (2, true)])
+        );
         assert_eq!(normalise(vec![(2, true), (2, false)]), None);
     }
 }

@@ -72,7 +72,9 @@ pub fn forward(model: &Model) -> Reach {
     let mut set_pairs: Vec<(usize, usize)> = Vec::new();
     let mut ready: Vec<SkillId> = Vec::new();
     for (id, s) in model.skills.iter().enumerate() {
-        let Body::Primitive(p) = &s.body else { continue };
+        let Body::Primitive(p) = &s.body else {
+            continue;
+        };
         for &l in &p.effect {
             set_pairs.push((fact(l), id));
         }
@@ -102,20 +104,21 @@ pub fn forward(model: &Model) -> Reach {
         reached[fact((v, val))] = true;
         queue.push(fact((v, val)));
     }
-    let fire = |id: SkillId, reached: &mut Vec<bool>, queue: &mut Vec<usize>, fired: &mut Vec<bool>| {
-        if fired[id] {
-            return;
-        }
-        fired[id] = true;
-        if let Body::Primitive(p) = &model.skills[id].body {
-            for &l in &p.effect {
-                if !reached[fact(l)] {
-                    reached[fact(l)] = true;
-                    queue.push(fact(l));
+    let fire =
+        |id: SkillId, reached: &mut Vec<bool>, queue: &mut Vec<usize>, fired: &mut Vec<bool>| {
+            if fired[id] {
+                return;
+            }
+            fired[id] = true;
+            if let Body::Primitive(p) = &model.skills[id].body {
+                for &l in &p.effect {
+                    if !reached[fact(l)] {
+                        reached[fact(l)] = true;
+                        queue.push(fact(l));
+                    }
                 }
             }
-        }
-    };
+        };
     for id in ready {
         fire(id, &mut reached, &mut queue, &mut fired);
     }
@@ -251,7 +254,11 @@ pub fn relevant(model: &Model) -> Vec<bool> {
                     Precondition::Known(d) => d.cubes.iter().flatten().copied().collect(),
                     Precondition::Unknown => Vec::new(),
                 },
-                Body::Composite(c) => c.derived.as_ref().map(|d| d.pre.clone()).unwrap_or_default(),
+                Body::Composite(c) => c
+                    .derived
+                    .as_ref()
+                    .map(|d| d.pre.clone())
+                    .unwrap_or_default(),
             };
             for l in pres {
                 if !rel[fact(l)] {

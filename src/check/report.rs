@@ -115,7 +115,10 @@ fn rendered(d: &Diagnostic, sources: &SourceMap) -> Rendered {
     let (s, len) = clamp(sources, d.file, d.span.start, d.span.end);
     // A span-less diagnostic (a file that cannot be read) shows no snippet.
     if !(d.span.is_empty() && d.label.is_none() && sources.get(d.file).text.is_empty()) {
-        labels.push(LabeledSpan::new_primary_with_span(d.label.clone(), (s, len)));
+        labels.push(LabeledSpan::new_primary_with_span(
+            d.label.clone(),
+            (s, len),
+        ));
     }
     let mut related: Vec<Rendered> = Vec::new();
     for l in &d.labels {
@@ -154,9 +157,16 @@ fn rendered(d: &Diagnostic, sources: &SourceMap) -> Rendered {
 }
 
 /// Render one diagnostic as a graphical report with the given handler.
-pub fn render_with(handler: &GraphicalReportHandler, d: &Diagnostic, sources: &SourceMap) -> String {
+pub fn render_with(
+    handler: &GraphicalReportHandler,
+    d: &Diagnostic,
+    sources: &SourceMap,
+) -> String {
     let mut out = String::new();
-    if handler.render_report(&mut out, &rendered(d, sources)).is_err() {
+    if handler
+        .render_report(&mut out, &rendered(d, sources))
+        .is_err()
+    {
         // miette only fails on a formatter error; fall back to a plain line.
         out = format!("{}: {}\n", d.code, d.message);
     }
@@ -184,7 +194,12 @@ pub fn to_json(d: &Diagnostic, sources: &SourceMap) -> serde_json::Value {
     let loc = |file: FileId, start: usize, end: usize| {
         let f = sources.get(file);
         let (line, column) = f.line_col(start);
-        (f.name.clone(), line, column, serde_json::json!({"start": start, "end": end}))
+        (
+            f.name.clone(),
+            line,
+            column,
+            serde_json::json!({"start": start, "end": end}),
+        )
     };
     let (file, line, column, span) = loc(d.file, d.span.start, d.span.end);
     let mut labels = Vec::new();

@@ -212,9 +212,14 @@ pub fn parse_goal(domain: &ir::Domain, text: &str) -> Result<ir::Cube, Failure> 
             } else {
                 let (span, what) = found(name_start);
                 diags.push(
-                    Diagnostic::error(codes::SYNTAX, file, span, format!("expected a variable name, found {what}"))
-                        .with_label("expected a variable")
-                        .with_help("a goal is literals joined by `&`: `a & !b`"),
+                    Diagnostic::error(
+                        codes::SYNTAX,
+                        file,
+                        span,
+                        format!("expected a variable name, found {what}"),
+                    )
+                    .with_label("expected a variable")
+                    .with_help("a goal is literals joined by `&`: `a & !b`"),
                 );
             }
             break;
@@ -223,10 +228,14 @@ pub fn parse_goal(domain: &ir::Domain, text: &str) -> Result<ir::Cube, Failure> 
         match domain.var_id(name) {
             Some(v) => lits.push((v, positive, span)),
             None => {
-                let help = match check::suggest::closest(name, domain.vars.iter().map(String::as_str)) {
-                    Some(s) => format!("did you mean `{s}`?"),
-                    None => format!("the variables of `{}` are declared in its `state`", domain.name),
-                };
+                let help =
+                    match check::suggest::closest(name, domain.vars.iter().map(String::as_str)) {
+                        Some(s) => format!("did you mean `{s}`?"),
+                        None => format!(
+                            "the variables of `{}` are declared in its `state`",
+                            domain.name
+                        ),
+                    };
                 diags.push(
                     Diagnostic::error(
                         codes::UNDEFINED_VARIABLE,
@@ -249,9 +258,14 @@ pub fn parse_goal(domain: &ir::Domain, text: &str) -> Result<ir::Cube, Failure> 
         }
         let (span, what) = found(i);
         diags.push(
-            Diagnostic::error(codes::SYNTAX, file, span, format!("expected `&` or the end, found {what}"))
-                .with_label("expected `&`")
-                .with_help("a goal is a conjunction: literals joined by `&` (no `|`)"),
+            Diagnostic::error(
+                codes::SYNTAX,
+                file,
+                span,
+                format!("expected `&` or the end, found {what}"),
+            )
+            .with_label("expected `&`")
+            .with_help("a goal is a conjunction: literals joined by `&` (no `|`)"),
         );
         break;
     }
@@ -303,10 +317,16 @@ mod tests {
     fn goals_parse_and_errors_point_into_the_argument() {
         let d = domain();
         let g = parse_goal(&d, " iron & !furnace_lit ").unwrap();
-        assert_eq!(g.literals().collect::<Vec<_>>(), vec![(0, true), (1, false)]);
+        assert_eq!(
+            g.literals().collect::<Vec<_>>(),
+            vec![(0, true), (1, false)]
+        );
         let e = parse_goal(&d, "irn").unwrap_err();
         assert_eq!(e.diagnostics.0[0].code, codes::UNDEFINED_VARIABLE);
-        assert_eq!(e.diagnostics.0[0].help.as_deref(), Some("did you mean `iron`?"));
+        assert_eq!(
+            e.diagnostics.0[0].help.as_deref(),
+            Some("did you mean `iron`?")
+        );
         let e = parse_goal(&d, "iron | furnace_lit").unwrap_err();
         assert_eq!(e.diagnostics.0[0].span, Span::new(5, 6));
         let e = parse_goal(&d, "iron & !iron").unwrap_err();
