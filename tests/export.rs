@@ -494,3 +494,19 @@ fn trained_with_expert_library() {
     }
     insta::assert_snapshot!(text);
 }
+
+#[test]
+fn unwritable_use_path_is_an_error() {
+    let d = crafting();
+    let lib = SkillLibrary::from_domain(&d);
+    let dir = scratch_dir("quote");
+    let o = ExportOptions {
+        use_path: "a\"b.hpd".into(),
+        ..ExportOptions::default()
+    };
+    let path = dir.join("lib.hpd");
+    let err = write_library(&path, &d, &lib, None, &o).unwrap_err();
+    assert!(err.to_string().contains("a\"b.hpd"), "{err}");
+    assert!(!path.exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -62,6 +62,8 @@ pub enum ExportError {
         #[source]
         source: std::io::Error,
     },
+    #[error("the domain's path `{0}` cannot be written in a `use` (a `.hpd` string has no escapes for `\"` or line breaks)")]
+    UnwritablePath(String),
 }
 
 /// Hint shown with an [`ExportError`].
@@ -70,6 +72,9 @@ impl ExportError {
         match self {
             ExportError::Write { .. } => {
                 "check that the directory exists and is writable; nothing was written"
+            }
+            ExportError::UnwritablePath(_) => {
+                "rename the domain file or its directories; nothing was written"
             }
         }
     }
@@ -153,6 +158,9 @@ pub fn write_library(
     conditions: Option<&dyn ConditionModel>,
     opts: &ExportOptions,
 ) -> Result<(), ExportError> {
+    if opts.use_path.contains(['"', '\n', '\r']) {
+        return Err(ExportError::UnwritablePath(opts.use_path.clone()));
+    }
     let text = library_source(domain, library, conditions, opts);
     write_atomically(path, text.as_bytes())
 }
