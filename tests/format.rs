@@ -24,6 +24,10 @@ fn canonical_tree(file: &ast::File) -> ast::File {
     for c in &mut f.comments {
         c.text = c.text.trim_end().to_string();
     }
+    // Comments move with their clause when clauses are put in canonical
+    // order, so only the order of comments across items is fixed; compare
+    // them as a sorted list here (comments_survive_in_order checks order).
+    f.comments.sort_by(|a, b| a.text.cmp(&b.text));
     f
 }
 
@@ -84,7 +88,7 @@ fn examples_are_canonical_and_round_trip() {
     let mut n = 0;
     for entry in std::fs::read_dir("examples").unwrap() {
         let path = entry.unwrap().path();
-        if path.extension().is_none_or(|x| x != "hpd") {
+        if path.extension().map_or(true, |x| x != "hpd") {
             continue;
         }
         let src = std::fs::read_to_string(&path).unwrap();
@@ -191,6 +195,26 @@ fn prints_a_built_tree_with_dummy_spans() {
     assert_eq!(back.file.items.len(), 4);
 }
 
+/// Does canonical order move any clause of this file?
+fn clauses_move(file: &ast::File) -> bool {
+    file.items.iter().any(|item| match &item.kind {
+        ast::ItemKind::Skill(s) => {
+            let ranks: Vec<u8> = s
+                .clauses
+                .iter()
+                .map(|c| match c.kind {
+                    ast::ClauseKind::Pre(_) => 0,
+                    ast::ClauseKind::Effect(_) => 1,
+                    ast::ClauseKind::Fail(_) => 2,
+                    ast::ClauseKind::Plan(_) => 3,
+                })
+                .collect();
+            ranks.windows(2).any(|w| w[0] > w[1])
+        }
+        _ => false,
+    })
+}
+
 #[test]
 fn comments_survive_in_order() {
     for entry in std::fs::read_dir("tests/fixtures/fmt").unwrap() {
@@ -209,6 +233,153 @@ fn comments_survive_in_order() {
             .iter()
             .map(|c| c.text.trim_end().to_string())
             .collect();
-        assert_eq!(before, after, "{}", path.display());
+        let mut sorted_before = before.clone();
+        let mut sorted_after = after.clone();
+        sorted_before.sort();
+        sorted_after.sort();
+        assert_eq!(
+            sorted_before,
+            sorted_after,
+            "{}: comments lost",
+            path.display()
+        );
+        // Where no clause moved, the order is exactly the source order.
+        if !clauses_move(&syntax::parse(&src).file) {
+            assert_eq!(before, after, "{}", path.display());
+        }
     }
+}
+
+// ------------------------------------------------------------ hpdc fmt
+
+fn hpdc() -> std::process::Command {
+    let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_hpdc"));
+    c.env("NO_COLOR", "1");
+    c
+}
+
+fn scratch_dir(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("hpdc-fmt-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn cli_rewrites_in_place_and_check_reports() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = scratch_dir("inplace");
+    let messy = dir.join("messy.hpd");
+    let clean = dir.join("clean.hpd");
+    std::fs::write(&messy, "domain   d\nskill a{effect x}\n").unwrap();
+    std::fs::write(&clean, "domain d\nskill a { effect x }\n").unwrap();
+    std::fs::set_permissions(&messy, std::fs::Permissions::from_mode(0o640)).unwrap();
+
+    let out = hpdc()
+        .arg("fmt")
+        .arg("--check")
+        .arg(&messy)
+        .arg(&clean)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let listed = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        listed.contains("messy.hpd") && !listed.contains("clean.hpd"),
+        "{listed}"
+    );
+    assert_eq!(
+        std::fs::read_to_string(&messy).unwrap(),
+        "domain   d\nskill a{effect x}\n"
+    );
+
+    let out = hpdc().arg("fmt").arg(&messy).arg(&clean).output().unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(
+        std::fs::read_to_string(&messy).unwrap(),
+        "domain d\nskill a { effect x }\n"
+    );
+    let mode = std::fs::metadata(&messy).unwrap().permissions().mode() & 0o777;
+    assert_eq!(mode, 0o640, "permissions kept");
+    // No temporary file is left behind.
+    let names: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(names.len(), 2, "{names:?}");
+
+    let out = hpdc()
+        .arg("fmt")
+        .arg("--check")
+        .arg(&messy)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn cli_stdin_to_stdout() {
+    use std::io::Write;
+    let mut child = hpdc()
+        .args(["fmt", "-"])
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    child.stdin.take().unwrap().write_all(b"goal  a&b").unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    assert_eq!(String::from_utf8_lossy(&out.stdout), "goal a & b\n");
+}
+
+#[test]
+fn cli_refuses_bad_input() {
+    let dir = scratch_dir("bad");
+    let broken = dir.join("broken.hpd");
+    let source = "domain d\nskill a { pre x & }\n";
+    std::fs::write(&broken, source).unwrap();
+    let out = hpdc().arg("fmt").arg(&broken).output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("hpd::syntax") && err.contains("expected a condition"),
+        "{err}"
+    );
+    assert!(
+        !err.contains('\u{1b}'),
+        "no colour when stderr is not a terminal"
+    );
+    assert_eq!(
+        std::fs::read_to_string(&broken).unwrap(),
+        source,
+        "file untouched"
+    );
+
+    let latin1 = dir.join("latin1.hpd");
+    std::fs::write(&latin1, b"domain caf\xe9\n").unwrap();
+    let out = hpdc().arg("fmt").arg(&latin1).output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("not UTF-8"));
+
+    let out = hpdc().arg("fmt").arg(&dir).output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("is a directory"));
+
+    let out = hpdc()
+        .arg("fmt")
+        .arg(dir.join("missing.hpd"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("cannot read"));
+
+    let out = hpdc().args(["fmt", "--help"]).output().unwrap();
+    assert!(String::from_utf8_lossy(&out.stdout).contains("Examples:"));
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -213,8 +213,8 @@ impl Learner {
                     dh[j] = d * self.net.w2[a * HIDDEN + j];
                 }
             }
-            for j in 0..HIDDEN {
-                g.b1[j] += dh[j];
+            for (b, d) in g.b1.iter_mut().zip(&dh) {
+                *b += d;
             }
             for &i in &t.s {
                 let row = &mut g.w1[i as usize * HIDDEN..(i as usize + 1) * HIDDEN];

@@ -154,7 +154,7 @@ fn usage_checks(a: &Args) -> Result<(), u8> {
     if a.gmm_components == 0 {
         return bad("--gmm-components must be at least 1");
     }
-    if !(a.omp_tolerance >= 0.0) {
+    if a.omp_tolerance.is_nan() || a.omp_tolerance < 0.0 {
         return bad("--omp-tolerance must be a non-negative number");
     }
     if !(0.0..=1.0).contains(&a.explore_drop) {
@@ -237,13 +237,7 @@ fn export(
     conds: Option<&dyn ConditionModel>,
 ) -> Result<(), String> {
     let command = std::env::args()
-        .map(|x| {
-            if x.contains(' ') {
-                format!("'{x}'")
-            } else {
-                x
-            }
-        })
+        .map(|x| if x.contains(' ') { format!("'{x}'") } else { x })
         .collect::<Vec<_>>()
         .join(" ");
     let mut opts = crate::export::ExportOptions::new(&a.file, path, Some(command));

@@ -9,9 +9,9 @@
 //! What it must never do: accept anything the grammar rejects, or build a
 //! different tree. On the first thing it does not like it gives up
 //! (`None`) and the pest grammar, the language of record, parses the file
-//! and words the errors. tests/syntax.rs checks on every fixture, example
-//! and thousands of mutations that both paths agree, spans and comments
-//! included.
+//! and words the errors. tests/syntax.rs (every fixture and example),
+//! tests/no_panic.rs (random mutations) and the `parse_fmt` fuzz target
+//! check that both paths build the same tree, spans and comments included.
 
 use super::ast::*;
 use super::parse::NESTING_LIMIT;
@@ -217,9 +217,9 @@ impl<'a> Reader<'a> {
     }
 
     fn cond(&mut self) -> Option<Cond> {
-        let first = self.conj()?;
-        let start = first.span().start;
-        let mut parts = vec![first];
+        let mut first = Some(self.conj()?);
+        // Most conditions have one operand: allocate a list only for two.
+        let mut parts: Vec<Cond> = Vec::new();
         loop {
             let save = self.mark();
             self.ws();
@@ -228,19 +228,25 @@ impl<'a> Reader<'a> {
                 break;
             }
             self.ws();
-            parts.push(self.conj()?);
+            let next = self.conj()?;
+            if let Some(f) = first.take() {
+                parts.reserve(4);
+                parts.push(f);
+            }
+            parts.push(next);
         }
-        if parts.len() == 1 {
-            return parts.pop();
+        if let Some(f) = first {
+            return Some(f);
         }
+        let start = parts.first().map(|c| c.span().start).unwrap_or(0);
         let end = parts.last().map(|c| c.span().end).unwrap_or(start);
         Some(Cond::Or(parts, Span::new(start, end)))
     }
 
     fn conj(&mut self) -> Option<Cond> {
-        let first = self.atom()?;
-        let start = first.span().start;
-        let mut parts = vec![first];
+        let mut first = Some(self.atom()?);
+        // Most conditions have one operand: allocate a list only for two.
+        let mut parts: Vec<Cond> = Vec::new();
         loop {
             let save = self.mark();
             self.ws();
@@ -249,11 +255,17 @@ impl<'a> Reader<'a> {
                 break;
             }
             self.ws();
-            parts.push(self.atom()?);
+            let next = self.atom()?;
+            if let Some(f) = first.take() {
+                parts.reserve(4);
+                parts.push(f);
+            }
+            parts.push(next);
         }
-        if parts.len() == 1 {
-            return parts.pop();
+        if let Some(f) = first {
+            return Some(f);
         }
+        let start = parts.first().map(|c| c.span().start).unwrap_or(0);
         let end = parts.last().map(|c| c.span().end).unwrap_or(start);
         Some(Cond::And(parts, Span::new(start, end)))
     }
