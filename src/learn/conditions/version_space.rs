@@ -45,7 +45,7 @@ const POSITIVE_COST: u32 = 2;
 const NEGATIVE_COST: u32 = 3;
 /// Search nodes for one exact hitting set before settling for the best
 /// found (the greedy cover at worst).
-const SEARCH_BUDGET: usize = 20_000;
+const SEARCH_BUDGET: usize = 5_000;
 
 /// The smallest `k` with `P[Binomial(n, rate) > k] < ALPHA`: how many
 /// contradictions among `n` samples noise alone plausibly produces.
@@ -430,8 +430,11 @@ fn literal_set(n: usize, pos: &Bits, neg: &Bits) -> Bits {
 /// A minimum-cost set of elements (bits of `universe` width) meeting every
 /// set in `sets`: greedy first, then branch and bound within a node budget.
 /// Sets that are supersets of others are dropped first (meeting the smaller
-/// meets them). Deterministic: ties go to the greedy choice, which prefers
-/// elements meeting more sets, then a lower `rank`, then a lower index.
+/// meets them). Deterministic: among sets of equal cost the one with the
+/// lowest total `rank` wins (the greedy cover, which prefers elements
+/// meeting more sets, when the search finds nothing better in its budget).
+/// Rank matters: in a dependency graph a descendant meets every set its
+/// ancestor meets and more, so coverage alone would always prefer it.
 pub fn min_hitting_set(
     sets: &[Bits],
     universe: usize,
@@ -481,6 +484,7 @@ pub fn min_hitting_set(
         cost,
         rank,
         best_cost: set_cost(&greedy),
+        best_rank: greedy.ones_iter().map(rank).sum(),
         best: greedy,
         nodes: 0,
     };
@@ -496,6 +500,7 @@ struct Search<'a> {
     rank: &'a dyn Fn(usize) -> usize,
     best: Bits,
     best_cost: u32,
+    best_rank: usize,
     nodes: usize,
 }
 
@@ -507,8 +512,10 @@ impl Search<'_> {
         }
         let open: Vec<&Bits> = self.sets.iter().filter(|s| !s.intersects(chosen)).collect();
         if open.is_empty() {
-            if spent < self.best_cost {
+            let rank: usize = chosen.ones_iter().map(self.rank).sum();
+            if (spent, rank) < (self.best_cost, self.best_rank) {
                 self.best_cost = spent;
+                self.best_rank = rank;
                 self.best = chosen.clone();
             }
             return;
@@ -523,7 +530,8 @@ impl Search<'_> {
                 used.or_assign(s);
             }
         }
-        if bound >= self.best_cost {
+        // Equal cost is still searched: the tie-break by rank decides.
+        if bound > self.best_cost {
             return;
         }
         let Some(branch) = open.iter().min_by_key(|s| s.count()) else {
@@ -532,9 +540,9 @@ impl Search<'_> {
         let mut elems: Vec<usize> = branch.ones_iter().collect();
         elems.sort_by_key(|&e| {
             (
-                std::cmp::Reverse(self.hits[e]),
                 (self.cost)(e),
                 (self.rank)(e),
+                std::cmp::Reverse(self.hits[e]),
                 e,
             )
         });
