@@ -115,8 +115,15 @@ pub fn condition_table(domain: &Domain, model: &dyn ConditionModel) -> Vec<Condi
                 Some(c) => domain.condition_to_string(c),
                 None => "none".to_string(),
             };
+            // A disjunction is a set of cubes: `a | b` and `b | a` are the
+            // same condition (learners list cubes by variable, files in
+            // source order).
             let norm = |c: &Option<Condition>| -> Option<Condition> {
-                c.clone().filter(|c| !c.is_always())
+                c.clone().filter(|c| !c.is_always()).map(|mut c| {
+                    c.cubes.sort();
+                    c.cubes.dedup();
+                    c
+                })
             };
             ConditionRow {
                 skill: domain.skills[id].name.clone(),
