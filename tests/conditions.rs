@@ -470,3 +470,70 @@ fn learners_are_deterministic_per_seed() {
         assert_eq!(run(5), run(5), "{kind:?}");
     }
 }
+
+/// `hpdc run FILE --learn-conditions --json` with `learner` (the reference's
+/// training step limits: crafting 20, baking 40): the parsed
+/// output, times removed (they differ between runs).
+fn run_json(file: &str, learner: &str, extra: &[&str]) -> serde_json::Value {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_hpdc"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args([
+            "run",
+            file,
+            "--learn-conditions",
+            "--condition-learner",
+            learner,
+            "--json",
+        ])
+        .args(extra)
+        .output()
+        .expect("runs hpdc");
+    let code = out.status.code();
+    assert!(
+        matches!(code, Some(0) | Some(3)),
+        "{file} {learner}: exit {code:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mut v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json");
+    for k in ["plan_time_s", "episode_time_s"] {
+        if let Some(o) = v.as_object_mut() {
+            o.remove(k);
+        }
+    }
+    v
+}
+
+#[test]
+fn hpdc_run_learns_conditions_end_to_end_and_deterministically() {
+    for (file, n, steps) in [
+        ("examples/crafting.hpd", 22, "20"),
+        ("examples/baking.hpd", 30, "40"),
+    ] {
+        for learner in ["omp-gmm", "version-space"] {
+            let a = run_json(file, learner, &["--seed", "3", "--train-steps", steps]);
+            let rows = a["conditions"]
+                .as_array()
+                .expect("conditions with --learn-conditions");
+            assert_eq!(rows.len(), n, "{file} {learner}: one row per primitive");
+            assert!(rows
+                .iter()
+                .all(|r| r["learned"].is_string() && r["true"].is_string()));
+            assert_eq!(
+                a["goal_reached"],
+                serde_json::Value::Bool(true),
+                "{file} {learner}"
+            );
+            // At least the root skills' `none` and some learned literal.
+            let right = rows
+                .iter()
+                .filter(|r| r["differs"] == serde_json::Value::Bool(false))
+                .count();
+            assert!(right * 3 >= n, "{file} {learner}: {right}/{n} right");
+            assert_eq!(
+                a,
+                run_json(file, learner, &["--seed", "3", "--train-steps", steps]),
+                "{file} {learner}: same seed, same run"
+            );
+        }
+    }
+}
