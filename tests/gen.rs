@@ -192,3 +192,37 @@ fn large_domains_generate_quickly_and_without_recursion() {
         .to_domain();
     assert_eq!(d.num_vars(), 10_000);
 }
+
+#[test]
+fn generated_files_pass_check_and_fmt_and_lower_to_the_same_ir() {
+    let dir = std::env::temp_dir().join(format!("hpdc-gen-check-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for (sem, seed) in [(Semantics::All, 0), (Semantics::Any, 5)] {
+        let g = gen::random(&params(120, seed, sem)).unwrap();
+        let file = dir.join(format!("r-{}.hpd", sem.as_str()));
+        std::fs::write(&file, g.to_source()).unwrap();
+        let check = hpdc().arg("check").arg(&file).output().unwrap();
+        assert!(
+            check.status.success(),
+            "{}",
+            String::from_utf8_lossy(&check.stderr)
+        );
+        let fmt = hpdc().args(["fmt", "--check"]).arg(&file).status().unwrap();
+        assert!(fmt.success(), "generated text is not canonical");
+        let loaded = hpdc::lower::load(&file, &[]).map_err(|_| "load").unwrap();
+        let mut direct = g.to_domain();
+        // Lowering may order a disjunction's cubes its own way.
+        let mut lowered = loaded.domain;
+        for d in [&mut direct, &mut lowered] {
+            for s in &mut d.skills {
+                if let hpdc::ir::SkillKind::Primitive(p) = &mut s.kind {
+                    if let hpdc::ir::Precondition::Known(c) = &mut p.pre {
+                        c.cubes.sort();
+                    }
+                }
+            }
+        }
+        assert_eq!(lowered, direct, "{sem:?}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -197,8 +197,17 @@ impl RandomDomain {
         )
     }
 
-    /// The domain as canonical `.hpd` source.
+    /// The domain as canonical `.hpd` source: written plainly, then put
+    /// through the canonical printer (`format`), so that `hpdc fmt --check`
+    /// accepts it.
     pub fn to_source(&self) -> String {
+        let raw = self.plain_source();
+        // The plain text always parses; should the printer ever refuse it,
+        // the plain text is still a valid file.
+        crate::format::format_source(&raw).unwrap_or(raw)
+    }
+
+    fn plain_source(&self) -> String {
         let n = self.params.vars;
         let mut out = String::with_capacity(64 * n + 256);
         let sem = match self.params.semantics {
