@@ -164,3 +164,44 @@ fn unreachable_goal_fails_within_the_step_limit() {
         assert_eq!(r.plan_length, 100.0, "{m}");
     }
 }
+
+/// The shipped examples describe the same domains as the reference's facts
+/// (so the bench's numbers are about the paper's domains).
+#[test]
+fn shipped_examples_match_the_reference_domains() {
+    let norm = |mut d: Domain| {
+        for s in &mut d.skills {
+            if let hpdc::ir::SkillKind::Primitive(p) = &mut s.kind {
+                if let hpdc::ir::Precondition::Known(c) = &mut p.pre {
+                    c.cubes.sort();
+                }
+            }
+        }
+        d.name = String::new();
+        d
+    };
+    for (file, name, all) in [
+        ("crafting.hpd", "crafting", false),
+        ("baking.hpd", "baking", false),
+        ("random100-any.hpd", "random100", false),
+        ("random100-all.hpd", "random100", true),
+    ] {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("examples")
+            .join(file);
+        let shipped = hpdc::lower::load(&path, &[])
+            .map_err(|_| format!("{file} does not load"))
+            .unwrap()
+            .domain;
+        let mut reference = domain(name);
+        if all {
+            reference = hpdc::compare::as_conjunctive(reference);
+        }
+        let (a, b) = (norm(shipped), norm(reference));
+        assert_eq!(a.vars, b.vars, "{file}");
+        assert_eq!(a.skills, b.skills, "{file}");
+        assert_eq!(a.curriculum, b.curriculum, "{file}");
+        assert_eq!(a.goal, b.goal, "{file}");
+        assert_eq!(a.noise, b.noise, "{file}");
+    }
+}

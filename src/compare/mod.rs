@@ -91,12 +91,9 @@ pub fn resolve_domain(name: &str, examples: Option<&Path>) -> Result<BenchDomain
     } else {
         return Err(DomainError::Unknown(name.to_string()));
     };
-    let mut domain = load_domain(name, &path)?;
+    let mut domain = load_domain(&path)?;
     if name == "random100" {
-        let believed = load_domain(
-            "random100-all",
-            &example_path("random100-all.hpd", examples),
-        )?;
+        let believed = load_domain(&example_path("random100-all.hpd", examples))?;
         domain = with_beliefs(domain, &believed);
     }
     let expert = path
@@ -119,29 +116,8 @@ pub fn resolve_domain(name: &str, examples: Option<&Path>) -> Result<BenchDomain
     })
 }
 
-/// The reference's facts about the paper's domains (see [`load_domain`]).
-const REFERENCE_JSON: &str = include_str!("../../tests/fixtures/bench/reference-domains.json");
-
 /// Load a `.hpd` file as IR with `lower::load`.
-///
-/// Stand-in while the shipped examples are being written (branch `syntax`):
-/// a known name whose example file does not exist yet is built from the
-/// reference's JSON facts instead (the same variables, skills, conditions,
-/// curriculum, goal and noise).
-fn load_domain(name: &str, path: &Path) -> Result<Domain, DomainError> {
-    if !path.exists() {
-        let reference = match name {
-            "crafting" | "baking" | "drawer" => reference::domain(REFERENCE_JSON, name).ok(),
-            "random100" | "random100-any" => reference::domain(REFERENCE_JSON, "random100").ok(),
-            "random100-all" => reference::domain(REFERENCE_JSON, "random100")
-                .ok()
-                .map(as_conjunctive),
-            _ => None,
-        };
-        if let Some(d) = reference {
-            return Ok(d);
-        }
-    }
+fn load_domain(path: &Path) -> Result<Domain, DomainError> {
     crate::lower::load(path, &[])
         .map(|l| l.domain)
         .map_err(|f| DomainError::Load(Box::new(f)))
@@ -517,8 +493,13 @@ mod tests {
 
     #[test]
     fn reference_domains_build() {
+        let json = std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tests/fixtures/bench/reference-domains.json"
+        ))
+        .unwrap();
         for name in ["crafting", "baking", "drawer", "random100"] {
-            let d = reference::domain(REFERENCE_JSON, name).unwrap();
+            let d = reference::domain(&json, name).unwrap();
             assert_eq!(d.skills.len(), d.num_vars(), "{name}");
             assert!(d.goal.is_some());
         }
