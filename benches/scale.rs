@@ -10,6 +10,7 @@
 //!
 //! Run: `cargo bench --bench scale` (sizes 100, 1,000, 10,000), or
 //! `HPDC_SCALE_SIZES=100,1000,10000,100000 cargo bench --bench scale`.
+//! Each size is stopped after `HPDC_SCALE_TIMEOUT` seconds (default 120).
 //! Targets: 10,000 variables trains and solves in under 10 s; memory grows
 //! linearly.
 
@@ -128,6 +129,30 @@ fn one(n: usize) {
     );
 }
 
+/// Run `exe --one n`, killing it after `limit` seconds.
+fn run_child(exe: &std::path::Path, n: usize, limit: f64) -> Option<std::process::Output> {
+    let mut child = Command::new(exe)
+        .args(["--one", &n.to_string()])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .ok()?;
+    let t = Instant::now();
+    loop {
+        match child.try_wait() {
+            Ok(Some(_)) => return child.wait_with_output().ok(),
+            Ok(None) if t.elapsed().as_secs_f64() < limit => {
+                std::thread::sleep(std::time::Duration::from_millis(50))
+            }
+            _ => {
+                let _ = child.kill();
+                let _ = child.wait();
+                return None;
+            }
+        }
+    }
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     if let Some(i) = args.iter().position(|a| a == "--one") {
@@ -156,10 +181,13 @@ fn main() {
         "reached",
         "peak (MiB)"
     );
+    let limit = std::env::var("HPDC_SCALE_TIMEOUT")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(120.0);
     for n in sizes {
-        let out = Command::new(&exe).args(["--one", &n.to_string()]).output();
-        let Ok(out) = out else {
-            println!("{n:>8} failed to start");
+        let Some(out) = run_child(&exe, n, limit) else {
+            println!("{n:>8} did not finish within {limit} s (HPDC_SCALE_TIMEOUT)");
             continue;
         };
         let line = String::from_utf8_lossy(&out.stdout);
