@@ -128,10 +128,10 @@ impl VersionSpaceSkill {
         }
     }
 
-    /// Record one sample. `rarity` says, per variable, how often it was
+    /// Record one sample. `frequency` says, per variable, how often it was
     /// seen true across every skill's samples (it breaks ties between
-    /// equally good hypotheses; see [`Rarity`]).
-    pub fn observe(&mut self, s: &State, success: bool, rarity: &Rarity) {
+    /// equally good hypotheses; see [`Frequency`]).
+    pub fn observe(&mut self, s: &State, success: bool, frequency: &Frequency) {
         if s.len() != self.n || !self.seen.insert((s.clone(), success)) {
             return;
         }
@@ -164,19 +164,19 @@ impl VersionSpaceSkill {
             self.s_pos = s_pos;
             self.s_neg = s_neg;
             self.rebuild_violations();
-            self.solve_conjunction(rarity);
+            self.solve_conjunction(frequency);
         } else if !success {
             match self.violation(s) {
                 None => self.unexplained += 1,
                 Some(v) => {
                     let fresh = self.violations.insert(v);
                     if fresh && self.conj.holds(s) {
-                        self.solve_conjunction(rarity);
+                        self.solve_conjunction(frequency);
                     }
                 }
             }
         }
-        self.choose_mode(rarity);
+        self.choose_mode(frequency);
     }
 
     /// `S`: the literals true (false) in all successes but as many as the
@@ -226,7 +226,7 @@ impl VersionSpaceSkill {
     }
 
     /// `G`: a minimum-cost hitting set of the violations.
-    fn solve_conjunction(&mut self, rarity: &Rarity) {
+    fn solve_conjunction(&mut self, frequency: &Frequency) {
         let n = self.n;
         let cost = |lit: usize| {
             if lit < n {
@@ -238,9 +238,9 @@ impl VersionSpaceSkill {
         // Ties go to the literal that holds in more observed states.
         let rank = |lit: usize| {
             if lit < n {
-                rarity.states - rarity.true_count[lit]
+                frequency.states - frequency.true_count[lit]
             } else {
-                rarity.true_count[lit - n]
+                frequency.true_count[lit - n]
             }
         };
         let sets: Vec<Bits> = self.violations.iter().cloned().collect();
@@ -253,7 +253,7 @@ impl VersionSpaceSkill {
 
     /// Conjunction unless its unexplained failures are more than noise and
     /// a disjunction of variables misclassifies fewer samples.
-    fn choose_mode(&mut self, rarity: &Rarity) {
+    fn choose_mode(&mut self, frequency: &Frequency) {
         let n = self.n;
         let k_f = tolerated(self.failures.len(), self.noise);
         self.mode = Mode::Conjunction;
@@ -278,7 +278,7 @@ impl VersionSpaceSkill {
         }
         let sets: Vec<Bits> = covers.into_iter().collect();
         let disj = min_hitting_set(&sets, n, &|_| POSITIVE_COST, &|v| {
-            rarity.states - rarity.true_count[v]
+            frequency.states - frequency.true_count[v]
         });
         let false_hits = self.failures.iter().filter(|f| f.intersects(&disj)).count();
         // The conjunction misclassifies its unexplained failures and the
@@ -390,15 +390,15 @@ impl VersionSpaceSkill {
 /// that needs only `stone_pickaxe` would be satisfied every time and never
 /// refuted.
 #[derive(Debug, Clone, Default)]
-pub struct Rarity {
+pub struct Frequency {
     pub states: usize,
     pub true_count: Vec<usize>,
     seen: BTreeSet<State>,
 }
 
-impl Rarity {
-    pub fn new(n: usize) -> Rarity {
-        Rarity {
+impl Frequency {
+    pub fn new(n: usize) -> Frequency {
+        Frequency {
             states: 0,
             true_count: vec![0; n],
             seen: BTreeSet::new(),
@@ -558,7 +558,7 @@ impl Search<'_> {
 pub struct VersionSpace {
     n: usize,
     skills: Vec<Option<VersionSpaceSkill>>,
-    rarity: Rarity,
+    frequency: Frequency,
 }
 
 impl VersionSpace {
@@ -575,7 +575,7 @@ impl VersionSpace {
         VersionSpace {
             n,
             skills,
-            rarity: Rarity::new(n),
+            frequency: Frequency::new(n),
         }
     }
 
@@ -600,8 +600,8 @@ impl ConditionModel for VersionSpace {
 
     fn observe(&mut self, skill: SkillId, s: &State, success: bool) {
         if let Some(Some(k)) = self.skills.get_mut(skill) {
-            self.rarity.add(s);
-            k.observe(s, success, &self.rarity);
+            self.frequency.add(s);
+            k.observe(s, success, &self.frequency);
         }
     }
 
