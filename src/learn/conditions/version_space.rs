@@ -43,6 +43,9 @@ const ALPHA: f64 = 0.01;
 /// positive would before it is preferred.
 const POSITIVE_COST: u32 = 2;
 const NEGATIVE_COST: u32 = 3;
+/// Failures (distinct violation sets) a negative literal must be violated
+/// in before it may enter `G`.
+const NEGATIVE_SUPPORT: usize = 3;
 /// Search nodes for one exact hitting set before settling for the best
 /// found (the greedy cover at worst).
 const SEARCH_BUDGET: usize = 5_000;
@@ -96,6 +99,8 @@ pub struct VersionSpaceSkill {
     violations: BTreeSet<Bits>,
     conj: Cube,
     unexplained: usize,
+    /// Failures explained only by weakly supported negative literals.
+    unsupported: usize,
     disj_candidates: Bits,
     disj: Bits,
     disj_errors: usize,
@@ -121,6 +126,7 @@ impl VersionSpaceSkill {
             violations: BTreeSet::new(),
             conj: Cube::empty(n),
             unexplained: 0,
+            unsupported: 0,
             disj_candidates: Bits::zeros(n),
             disj: Bits::zeros(n),
             disj_errors: 0,
@@ -243,7 +249,33 @@ impl VersionSpaceSkill {
                 frequency.true_count[lit - n]
             }
         };
-        let sets: Vec<Bits> = self.violations.iter().cloned().collect();
+        // A negative literal must be violated by several failures before it
+        // may explain any: one failure in a state where some rare variable
+        // happened to be true is more likely label noise (a success the
+        // success rule judged a failure) than a precondition `!v`.
+        let mut neg_support = vec![0usize; n];
+        for v in &self.violations {
+            for l in v.ones_iter().filter(|&l| l >= n) {
+                neg_support[l - n] += 1;
+            }
+        }
+        let mut weak = Bits::zeros(2 * n);
+        for (v, &c) in neg_support.iter().enumerate() {
+            if c > 0 && c < NEGATIVE_SUPPORT {
+                weak.set(n + v, true);
+            }
+        }
+        let mut sets: Vec<Bits> = Vec::with_capacity(self.violations.len());
+        let mut unsupported = 0;
+        for v in &self.violations {
+            let kept = v.and_not(&weak);
+            if kept.none() {
+                unsupported += 1;
+            } else {
+                sets.push(kept);
+            }
+        }
+        self.unsupported = unsupported;
         let chosen = min_hitting_set(&sets, 2 * n, &cost, &rank);
         let lits = chosen
             .ones_iter()
@@ -257,7 +289,7 @@ impl VersionSpaceSkill {
         let n = self.n;
         let k_f = tolerated(self.failures.len(), self.noise);
         self.mode = Mode::Conjunction;
-        if self.unexplained <= k_f {
+        if self.unexplained + self.unsupported <= k_f {
             return;
         }
         let mut cand = Bits::zeros(n);
@@ -288,7 +320,7 @@ impl VersionSpaceSkill {
             .iter()
             .filter(|s| !self.conj.holds(s))
             .count();
-        let conj_errors = self.unexplained + conj_success_errors;
+        let conj_errors = self.unexplained + self.unsupported + conj_success_errors;
         let disj_errors = uncovered + false_hits;
         self.disj_candidates = cand;
         self.disj = disj;
