@@ -43,6 +43,9 @@ const ALPHA: f64 = 0.01;
 /// positive would before it is preferred.
 const POSITIVE_COST: u32 = 2;
 const NEGATIVE_COST: u32 = 3;
+/// Failures (distinct violation sets) a negative literal must be violated
+/// in before it may enter `G`.
+const NEGATIVE_SUPPORT: usize = 3;
 /// Search nodes for one exact hitting set before settling for the best
 /// found (the greedy cover at worst).
 const SEARCH_BUDGET: usize = 5_000;
@@ -96,6 +99,8 @@ pub struct VersionSpaceSkill {
     violations: BTreeSet<Bits>,
     conj: Cube,
     unexplained: usize,
+    /// Failures explained only by weakly supported negative literals.
+    unsupported: usize,
     disj_candidates: Bits,
     disj: Bits,
     disj_errors: usize,
@@ -121,6 +126,7 @@ impl VersionSpaceSkill {
             violations: BTreeSet::new(),
             conj: Cube::empty(n),
             unexplained: 0,
+            unsupported: 0,
             disj_candidates: Bits::zeros(n),
             disj: Bits::zeros(n),
             disj_errors: 0,
@@ -128,10 +134,10 @@ impl VersionSpaceSkill {
         }
     }
 
-    /// Record one sample. `rarity` says, per variable, how often it was
+    /// Record one sample. `frequency` says, per variable, how often it was
     /// seen true across every skill's samples (it breaks ties between
-    /// equally good hypotheses; see [`Rarity`]).
-    pub fn observe(&mut self, s: &State, success: bool, rarity: &Rarity) {
+    /// equally good hypotheses; see [`Frequency`]).
+    pub fn observe(&mut self, s: &State, success: bool, frequency: &Frequency) {
         if s.len() != self.n || !self.seen.insert((s.clone(), success)) {
             return;
         }
@@ -164,19 +170,19 @@ impl VersionSpaceSkill {
             self.s_pos = s_pos;
             self.s_neg = s_neg;
             self.rebuild_violations();
-            self.solve_conjunction(rarity);
+            self.solve_conjunction(frequency);
         } else if !success {
             match self.violation(s) {
                 None => self.unexplained += 1,
                 Some(v) => {
                     let fresh = self.violations.insert(v);
                     if fresh && self.conj.holds(s) {
-                        self.solve_conjunction(rarity);
+                        self.solve_conjunction(frequency);
                     }
                 }
             }
         }
-        self.choose_mode(rarity);
+        self.choose_mode(frequency);
     }
 
     /// `S`: the literals true (false) in all successes but as many as the
@@ -226,7 +232,7 @@ impl VersionSpaceSkill {
     }
 
     /// `G`: a minimum-cost hitting set of the violations.
-    fn solve_conjunction(&mut self, rarity: &Rarity) {
+    fn solve_conjunction(&mut self, frequency: &Frequency) {
         let n = self.n;
         let cost = |lit: usize| {
             if lit < n {
@@ -238,12 +244,38 @@ impl VersionSpaceSkill {
         // Ties go to the literal that holds in more observed states.
         let rank = |lit: usize| {
             if lit < n {
-                rarity.states - rarity.true_count[lit]
+                frequency.states - frequency.true_count[lit]
             } else {
-                rarity.true_count[lit - n]
+                frequency.true_count[lit - n]
             }
         };
-        let sets: Vec<Bits> = self.violations.iter().cloned().collect();
+        // A negative literal must be violated by several failures before it
+        // may explain any: one failure in a state where some rare variable
+        // happened to be true is more likely label noise (a success the
+        // success rule judged a failure) than a precondition `!v`.
+        let mut neg_support = vec![0usize; n];
+        for v in &self.violations {
+            for l in v.ones_iter().filter(|&l| l >= n) {
+                neg_support[l - n] += 1;
+            }
+        }
+        let mut weak = Bits::zeros(2 * n);
+        for (v, &c) in neg_support.iter().enumerate() {
+            if c > 0 && c < NEGATIVE_SUPPORT {
+                weak.set(n + v, true);
+            }
+        }
+        let mut sets: Vec<Bits> = Vec::with_capacity(self.violations.len());
+        let mut unsupported = 0;
+        for v in &self.violations {
+            let kept = v.and_not(&weak);
+            if kept.none() {
+                unsupported += 1;
+            } else {
+                sets.push(kept);
+            }
+        }
+        self.unsupported = unsupported;
         let chosen = min_hitting_set(&sets, 2 * n, &cost, &rank);
         let lits = chosen
             .ones_iter()
@@ -253,11 +285,11 @@ impl VersionSpaceSkill {
 
     /// Conjunction unless its unexplained failures are more than noise and
     /// a disjunction of variables misclassifies fewer samples.
-    fn choose_mode(&mut self, rarity: &Rarity) {
+    fn choose_mode(&mut self, frequency: &Frequency) {
         let n = self.n;
         let k_f = tolerated(self.failures.len(), self.noise);
         self.mode = Mode::Conjunction;
-        if self.unexplained <= k_f {
+        if self.unexplained + self.unsupported <= k_f {
             return;
         }
         let mut cand = Bits::zeros(n);
@@ -278,7 +310,7 @@ impl VersionSpaceSkill {
         }
         let sets: Vec<Bits> = covers.into_iter().collect();
         let disj = min_hitting_set(&sets, n, &|_| POSITIVE_COST, &|v| {
-            rarity.states - rarity.true_count[v]
+            frequency.states - frequency.true_count[v]
         });
         let false_hits = self.failures.iter().filter(|f| f.intersects(&disj)).count();
         // The conjunction misclassifies its unexplained failures and the
@@ -288,7 +320,7 @@ impl VersionSpaceSkill {
             .iter()
             .filter(|s| !self.conj.holds(s))
             .count();
-        let conj_errors = self.unexplained + conj_success_errors;
+        let conj_errors = self.unexplained + self.unsupported + conj_success_errors;
         let disj_errors = uncovered + false_hits;
         self.disj_candidates = cand;
         self.disj = disj;
@@ -390,15 +422,15 @@ impl VersionSpaceSkill {
 /// that needs only `stone_pickaxe` would be satisfied every time and never
 /// refuted.
 #[derive(Debug, Clone, Default)]
-pub struct Rarity {
+pub struct Frequency {
     pub states: usize,
     pub true_count: Vec<usize>,
     seen: BTreeSet<State>,
 }
 
-impl Rarity {
-    pub fn new(n: usize) -> Rarity {
-        Rarity {
+impl Frequency {
+    pub fn new(n: usize) -> Frequency {
+        Frequency {
             states: 0,
             true_count: vec![0; n],
             seen: BTreeSet::new(),
@@ -558,7 +590,7 @@ impl Search<'_> {
 pub struct VersionSpace {
     n: usize,
     skills: Vec<Option<VersionSpaceSkill>>,
-    rarity: Rarity,
+    frequency: Frequency,
 }
 
 impl VersionSpace {
@@ -575,7 +607,7 @@ impl VersionSpace {
         VersionSpace {
             n,
             skills,
-            rarity: Rarity::new(n),
+            frequency: Frequency::new(n),
         }
     }
 
@@ -600,8 +632,8 @@ impl ConditionModel for VersionSpace {
 
     fn observe(&mut self, skill: SkillId, s: &State, success: bool) {
         if let Some(Some(k)) = self.skills.get_mut(skill) {
-            self.rarity.add(s);
-            k.observe(s, success, &self.rarity);
+            self.frequency.add(s);
+            k.observe(s, success, &self.frequency);
         }
     }
 
