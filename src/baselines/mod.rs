@@ -335,14 +335,24 @@ mod tests {
 
     #[test]
     fn window_stops_at_19_of_20() {
+        // As the reference's buffer of 20 that starts all failures: the
+        // 19th success in a row converges.
         let mut w = Window::new(20);
-        for i in 0..19 {
-            w.push(true, 10 + i, 0.0, 0.0);
-            assert!(!w.converged());
-        }
         w.push(false, 100, 0.0, 0.0);
+        for i in 0..18 {
+            w.push(true, 10 + i, 0.0, 0.0);
+            assert!(!w.converged(), "after {} successes", i + 1);
+        }
+        w.push(true, 28, 0.0, 0.0);
         assert!(w.converged());
         let r = w.result(20, 100);
+        // Mean of the successes' lengths 10..=28.
         assert!((r.plan_length - 19.0).abs() < 1e-9, "{}", r.plan_length);
+        // The first failure leaves the window; a new one keeps 19 of 20,
+        // a second makes it 18.
+        w.push(false, 100, 0.0, 0.0);
+        assert!(w.converged());
+        w.push(false, 100, 0.0, 0.0);
+        assert!(!w.converged(), "18 of the last 20");
     }
 }
