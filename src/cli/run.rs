@@ -66,6 +66,22 @@ pub struct Args {
     /// reference keeps it from one episode to the next).
     #[arg(long)]
     pub fresh_plan: bool,
+    /// Option (not the reference's behaviour): learn only from training
+    /// episodes whose trajectory reaches the goal on its own (replayed
+    /// without noise, each step believed to succeed); an episode that a
+    /// noise flip finished or helped is not counted and the goal is tried
+    /// again. The reference learns from it, making skills that rely on the
+    /// flip.
+    #[arg(long)]
+    pub self_sufficient: bool,
+    /// Option (not the reference's behaviour): before expanding a learned
+    /// skill or executing a step at the head of the plan, check that its
+    /// condition is believed to hold in the observed state; if not (a noise
+    /// flip broke it, or an earlier element did not achieve it), plan
+    /// afresh from that state instead of executing a step expected to fail.
+    /// The reference replans only after a failed step and a random one.
+    #[arg(long)]
+    pub check_conditions: bool,
     /// Write the learned skills and conditions as a `.hpd` library.
     #[arg(long, value_name = "LIB")]
     pub export: Option<PathBuf>,
@@ -186,6 +202,8 @@ pub fn config_of(a: &Args, seed: u64) -> TrainConfig {
     cfg.explore_drop = a.explore_drop;
     cfg.success_rule = a.success_rule;
     cfg.keep_plan_between_episodes = !a.fresh_plan;
+    cfg.self_sufficient = a.self_sufficient;
+    cfg.check_conditions = a.check_conditions;
     cfg
 }
 

@@ -52,6 +52,19 @@ pub struct TrainConfig {
     pub keep_plan_between_episodes: bool,
     /// Call refinement at the end of every episode (the reference does).
     pub refine: bool,
+    /// Option (not the reference's behaviour): a training episode counts
+    /// as a success, and is learned from, only when its trajectory achieves
+    /// the goal on its own — replayed noise-free from its start, every step
+    /// is one the agent believes succeeds there, and the goal holds at the
+    /// end. The reference also learns from episodes that noise finished or
+    /// helped (a flip that set the goal, or a step's condition), which
+    /// makes learned skills that rely on that flip. `--self-sufficient`.
+    pub self_sufficient: bool,
+    /// Option (not the reference's behaviour): plan afresh from the
+    /// observed state when the head of the plan is believed to fail there,
+    /// instead of executing it ([`Agent::check_conditions`]).
+    /// `--check-conditions`.
+    pub check_conditions: bool,
 }
 
 /// Default training step limit: the paper's test-episode limit. With the
@@ -75,6 +88,8 @@ impl TrainConfig {
             success_rule: SuccessRule::Contains,
             keep_plan_between_episodes: true,
             refine: true,
+            self_sufficient: false,
+            check_conditions: false,
         }
     }
 
@@ -151,7 +166,8 @@ pub fn train(
             let ep = run_episode(env, library, model, agent, goal, cfg.train_steps, rng)?;
             training.episodes += 1;
             report.episodes += 1;
-            if ep.reached {
+            let counts = counts_as_success(cfg, library, &*model, &ep, goal);
+            if counts {
                 report.successes += 1;
                 learn_from_episode(library, &*model, &ep, goal, rng);
             }
@@ -171,6 +187,41 @@ pub fn train(
         episodes: training.episodes,
     });
     Ok(training)
+}
+
+/// Whether a training episode is a success that counts towards passing its
+/// goal and is learned from: it reached the goal (the reference), and with
+/// [`TrainConfig::self_sufficient`] its trajectory also reaches it alone.
+pub fn counts_as_success(
+    cfg: &TrainConfig,
+    library: &SkillLibrary,
+    model: &dyn ConditionModel,
+    episode: &EpisodeResult,
+    goal: &Cube,
+) -> bool {
+    episode.reached
+        && (!cfg.self_sufficient
+            || self_sufficient(library, model, &episode.start, &episode.trajectory, goal))
+}
+
+/// Whether `steps`, replayed noise-free from `start`, achieve `goal` on
+/// their own: before each step the agent does not believe it fails, and
+/// `goal` holds after the last (see [`TrainConfig::self_sufficient`]).
+pub fn self_sufficient(
+    library: &SkillLibrary,
+    model: &dyn ConditionModel,
+    start: &crate::ir::State,
+    steps: &[crate::ir::SkillId],
+    goal: &Cube,
+) -> bool {
+    let mut s = start.clone();
+    for &k in steps {
+        if model.fails_in(k, &s) {
+            return false;
+        }
+        library.effect(SkillRef::Primitive(k)).apply_to(&mut s);
+    }
+    goal.holds(&s)
 }
 
 /// Skill learning from one successful episode: its successful primitive
@@ -242,6 +293,7 @@ pub fn run(
     let mut agent = Agent::new(cfg.rec_max);
     agent.explore_drop = cfg.explore_drop;
     agent.success_rule = cfg.success_rule;
+    agent.check_conditions = cfg.check_conditions;
     let training = if cfg.learn_skills {
         train(
             domain,
@@ -273,4 +325,97 @@ pub fn run(
         test,
         library,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ir::{Bits, Condition, Effect, Precondition, Primitive, Skill, SkillKind};
+    use crate::library::KnownConditions;
+
+    /// make_a; make_b; make_c needs a & b.
+    fn domain() -> Domain {
+        let n = 3;
+        let prim = |name: &str, e: usize, pre: &[usize]| Skill {
+            name: name.into(),
+            kind: SkillKind::Primitive(Primitive {
+                pre: Precondition::Known(if pre.is_empty() {
+                    Condition::always(n)
+                } else {
+                    Condition::from_cube(Cube::from_literals(n, pre.iter().map(|&p| (p, true))))
+                }),
+                effect: Effect::from_literals(n, [(e, true)]),
+                fail: 0.0,
+                belief: None,
+            }),
+        };
+        Domain {
+            name: "t".into(),
+            vars: vec!["a".into(), "b".into(), "c".into()],
+            skills: vec![
+                prim("make_a", 0, &[]),
+                prim("make_b", 1, &[]),
+                prim("make_c", 2, &[0, 1]),
+            ],
+            noise: 0.0,
+            start: Bits::zeros(n),
+            curriculum: vec![],
+            goal: None,
+        }
+    }
+
+    #[test]
+    fn self_sufficient_needs_every_step_believed_to_succeed_and_the_goal() {
+        let d = domain();
+        let lib = SkillLibrary::from_domain(&d);
+        let m = KnownConditions { domain: &d };
+        let c = Cube::from_literals(3, [(2, true)]);
+        let start = Bits::zeros(3);
+        assert!(self_sufficient(&lib, &m, &start, &[0, 1, 2], &c));
+        // make_c ran with `a` set by noise, not by a step.
+        assert!(!self_sufficient(&lib, &m, &start, &[1, 2], &c));
+        // The goal itself was flipped on by noise.
+        assert!(!self_sufficient(&lib, &m, &start, &[0, 1], &c));
+        // What the start state gives counts.
+        let a = Bits::from_indices(3, [0]);
+        assert!(self_sufficient(&lib, &m, &a, &[1, 2], &c));
+    }
+
+    #[test]
+    fn a_noise_finished_episode_is_not_learned_from_when_self_sufficient() {
+        // An episode where noise set `a`: its successful steps are
+        // make_b, make_c.
+        let d = domain();
+        let mut lib = SkillLibrary::from_domain(&d);
+        let m = KnownConditions { domain: &d };
+        let c = Cube::from_literals(3, [(2, true)]);
+        let ep = EpisodeResult {
+            reached: true,
+            start: Bits::zeros(3),
+            executed: vec![1, 2],
+            succeeded: vec![true, true],
+            trajectory: vec![1, 2],
+            plan_time: std::time::Duration::ZERO,
+            plan_calls: 1,
+            wall_time: std::time::Duration::ZERO,
+            end: Bits::from_indices(3, [0, 1, 2]),
+        };
+        let cfg = TrainConfig {
+            self_sufficient: true,
+            ..TrainConfig::known_conditions(0)
+        };
+        assert!(!counts_as_success(&cfg, &lib, &m, &ep, &c));
+        let faithful = TrainConfig::known_conditions(0);
+        assert!(counts_as_success(&faithful, &lib, &m, &ep, &c));
+        // With `a` achieved by a step it counts.
+        let mut whole = ep.clone();
+        whole.trajectory = vec![0, 1, 2];
+        assert!(counts_as_success(&cfg, &lib, &m, &whole, &c));
+        // The faithful mode learns a skill from it.
+        let mut rng = rng_for(0, stream::AGENT);
+        assert!(matches!(
+            learn_from_episode(&mut lib, &m, &ep, &c, &mut rng),
+            LearnOutcome::NewSkill(_)
+        ));
+    }
 }

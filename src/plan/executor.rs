@@ -84,12 +84,29 @@ pub struct Agent {
     /// when expanding it (0: the reference's effective behaviour).
     pub explore_drop: f64,
     pub success_rule: SuccessRule,
+    /// Option (not the reference's behaviour): before expanding a composite
+    /// at the head of the plan, or executing a primitive there, check that
+    /// the agent believes its condition holds in the observed state; if
+    /// not (a noise flip, or a plan element whose condition an earlier
+    /// element was assumed to achieve), plan afresh from the observed state
+    /// instead of executing a step expected to fail. At most one fresh plan
+    /// per step; its head is executed even if it is blocked too. The
+    /// paper's argument for lazy plans is that they adapt to what happens;
+    /// the reference only adapts after a step has failed.
+    pub check_conditions: bool,
     /// Time spent in planner calls since the last [`Agent::take_stats`].
     pub plan_time: Duration,
     pub plan_calls: usize,
     /// When `Some`, every planner call is recorded here.
     pub record: Option<Vec<PlanEvent>>,
     steps_taken: usize,
+}
+
+/// What [`Agent::expand_head_checked`] found at the head of the plan.
+enum Head {
+    Step(SkillId),
+    /// The head is believed to fail in the observed state.
+    Blocked,
 }
 
 /// A plan whose head keeps expanding into nothing (or into itself) is given
@@ -105,6 +122,7 @@ impl Agent {
             rec_max,
             explore_drop: 0.0,
             success_rule: SuccessRule::default(),
+            check_conditions: false,
             plan_time: Duration::ZERO,
             plan_calls: 0,
             record: None,
@@ -132,7 +150,7 @@ impl Agent {
         r
     }
 
-    fn push_plan(&mut self, plan: &[SkillRef]) {
+    pub(crate) fn push_plan(&mut self, plan: &[SkillRef]) {
         self.stack.clear();
         self.stack.extend(plan.iter().rev());
         self.active = true;
@@ -141,10 +159,32 @@ impl Agent {
     /// Expand the head until it is a primitive; `None` when the plan runs
     /// out.
     fn expand_head(&mut self, library: &SkillLibrary, rng: &mut Rng64) -> Option<SkillId> {
+        match self.expand_head_checked(library, None, rng) {
+            Some(Head::Step(id)) => Some(id),
+            _ => None,
+        }
+    }
+
+    /// [`Agent::expand_head`]; with `check` (model and observed state), a
+    /// head composite or primitive the agent believes fails there is not
+    /// expanded: [`Head::Blocked`].
+    fn expand_head_checked(
+        &mut self,
+        library: &SkillLibrary,
+        check: Option<(&dyn ConditionModel, &State)>,
+        rng: &mut Rng64,
+    ) -> Option<Head> {
         let mut expansions = 0usize;
         while let Some(&top) = self.stack.last() {
+            if let Some((model, s)) = check {
+                // A head whose effect already holds is dropped by the
+                // caller, not replanned.
+                if !library.effect(top).holds(s) && library.fails_in(top, s, model, rng) {
+                    return Some(Head::Blocked);
+                }
+            }
             match top {
-                SkillRef::Primitive(id) => return Some(id),
+                SkillRef::Primitive(id) => return Some(Head::Step(id)),
                 SkillRef::Composite(_) => {
                     self.stack.pop();
                     expansions += 1;
@@ -154,6 +194,7 @@ impl Agent {
                         return None;
                     }
                     let sub = library.plan_of(top);
+                    // (expanding: the checks above apply to its elements)
                     let drop = if self.explore_drop > 0.0
                         && !sub.is_empty()
                         && rng.gen::<f64>() < self.explore_drop
@@ -210,7 +251,10 @@ impl Agent {
         goal: &Cube,
         rng: &mut Rng64,
     ) -> Option<SkillId> {
-        for _ in 0..MAX_ATTEMPTS {
+        // With `check_conditions`, whether this step already planned afresh
+        // because the head was blocked.
+        let mut replanned = false;
+        'attempts: for _ in 0..MAX_ATTEMPTS {
             if !self.active && self.make_plan(library, model, s, goal, rng).is_err() {
                 // The reference takes one random skill and executes its
                 // head as is, without dropping satisfied elements.
@@ -229,7 +273,16 @@ impl Agent {
                 continue;
             }
             // Drop leading elements whose effect already holds.
-            while let Some(id) = self.expand_head(library, rng) {
+            let check = (self.check_conditions && !replanned).then_some((model, s));
+            while let Some(head) = self.expand_head_checked(library, check, rng) {
+                let id = match head {
+                    Head::Step(id) => id,
+                    Head::Blocked => {
+                        replanned = true;
+                        self.forget_plan();
+                        continue 'attempts;
+                    }
+                };
                 if !library.effect(SkillRef::Primitive(id)).holds(s) {
                     return Some(id);
                 }

@@ -318,3 +318,92 @@ fn flat_goal_regression_solves_a_long_chain() {
     assert_eq!(ep.executed.len(), n, "optimal: one step per variable");
     assert!(validate_plan(&d, &d.start, &ep.executed, &g).is_valid());
 }
+
+/// `make_c` needs `a & b`; Algorithm 1 picks one skill (the later key,
+/// `make_b`) for the whole condition, so the plan is `[make_b, make_c]`
+/// and `make_c` is reached with `a` still false.
+fn half_planned_condition() -> Domain {
+    domain(
+        &["a", "b", "c"],
+        &[
+            ("make_a", 0, &[]),
+            ("make_b", 1, &[]),
+            ("make_c", 2, &[0, 1]),
+        ],
+    )
+}
+
+fn episode_on(d: &Domain, agent: &mut Agent, seed: u64) -> EpisodeResult {
+    let lib = SkillLibrary::from_domain(d);
+    let mut m = KnownConditions { domain: d };
+    let mut env = Simulator::new(d, seed);
+    let mut rng = rng_for(seed, 2);
+    run_episode(&mut env, &lib, &mut m, agent, &goal(3, &[2]), 100, &mut rng).unwrap()
+}
+
+#[test]
+fn faithful_executor_runs_a_step_whose_condition_the_plan_missed() {
+    let d = half_planned_condition();
+    for seed in 0..10 {
+        let ep = episode_on(&d, &mut Agent::new(3), seed);
+        assert!(ep.reached, "seed {seed}");
+        // The reference executes the lazy plan as is: make_b, then make_c
+        // fails because nothing planned for `a`.
+        assert_eq!(&ep.executed[..2], &[1, 2], "seed {seed}");
+        assert!(!ep.succeeded[1], "seed {seed}");
+    }
+}
+
+#[test]
+fn check_conditions_replans_instead_of_executing_a_blocked_step() {
+    let d = half_planned_condition();
+    for seed in 0..10 {
+        let mut agent = Agent::new(3);
+        agent.check_conditions = true;
+        agent.record = Some(Vec::new());
+        let ep = episode_on(&d, &mut agent, seed);
+        assert!(ep.reached, "seed {seed}");
+        // make_b; make_c is blocked (a is false): plan afresh from the
+        // observed state, which now plans for `a`.
+        assert_eq!(ep.executed, vec![1, 0, 2], "seed {seed}");
+        assert!(ep.succeeded.iter().all(|&ok| ok), "seed {seed}");
+        let events = agent.record.unwrap();
+        assert!(
+            matches!(events.as_slice(), [PlanEvent::Planned { step: 0, .. }, PlanEvent::Planned { step: 1, plan }]
+                if plan == &vec![SkillRef::Primitive(0), SkillRef::Primitive(2)]),
+            "{events:?}"
+        );
+    }
+}
+
+#[test]
+fn check_conditions_replans_before_expanding_a_blocked_composite() {
+    // A composite whose computed condition (`a`) does not hold at the head
+    // is not expanded: the agent plans afresh and achieves `a` first.
+    let d = domain(
+        &["a", "b", "c"],
+        &[("make_a", 0, &[]), ("make_b", 1, &[0]), ("make_c", 2, &[1])],
+    );
+    let mut lib = SkillLibrary::from_domain(&d);
+    let m = KnownConditions { domain: &d };
+    let mut rng = rng_for(0, 2);
+    let LearnOutcome::NewSkill(ids) = lib.learn_trajectory(
+        &Bits::from_indices(3, [0]),
+        &goal(3, &[2]),
+        &[1, 2],
+        &m,
+        &mut rng,
+    ) else {
+        panic!("a skill must be learned");
+    };
+    let bc = SkillRef::Composite(ids[0]);
+    let mut agent = Agent::new(3);
+    agent.check_conditions = true;
+    agent.push_plan(&[bc]);
+    let first = agent.next_step(&lib, &m, &d.start, &goal(3, &[2]), &mut rng);
+    assert_eq!(first, Some(0), "make_a before the composite's steps");
+    let mut faithful = Agent::new(3);
+    faithful.push_plan(&[bc]);
+    let first = faithful.next_step(&lib, &m, &d.start, &goal(3, &[2]), &mut rng);
+    assert_eq!(first, Some(1), "the reference expands it as is");
+}
