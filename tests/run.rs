@@ -222,3 +222,23 @@ fn human_report_has_the_table() {
     assert!(out.contains("Learned skills"), "{out}");
     assert!(out.contains("skill(stick)"), "{out}");
 }
+
+#[test]
+fn check_conditions_option_gives_optimal_plans_after_learning() {
+    // Known conditions, no noise: replanning where the lazy plan's head is
+    // believed to fail removes every failed step (and so every random step
+    // whose success would have entered a learned trajectory), which the
+    // faithful default does not.
+    for (name, optimal) in [("crafting", 13), ("baking", 24)] {
+        let file = format!("examples/{name}.hpd");
+        let (code, v) = json(&["run", &file, "--check-conditions", "--runs", "4", "--json"]);
+        assert_eq!(code, 0);
+        for r in v["runs"].as_array().expect("runs") {
+            assert_eq!(r["plan_length"].as_u64(), Some(optimal), "{name}: {r}");
+        }
+    }
+    let (_, out, _) = hpdc(&["run", "--help"]);
+    for flag in ["--check-conditions", "--self-sufficient"] {
+        assert!(out.contains(flag), "{flag} in --help");
+    }
+}
