@@ -88,7 +88,10 @@ pub struct Args {
     /// Seed of every random choice (with --runs: the first seed).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Planner recursion limit.
+    /// Planner recursion limit (the paper's rec_max, 3). Domains whose
+    /// conditions are conjunctions of several skills' effects (e.g.
+    /// random100-all) need a deeper one to plan at all; measured: 10 with
+    /// --check-conditions reaches every test goal there.
     #[arg(long, default_value_t = crate::plan::REC_MAX)]
     pub rec_max: usize,
     /// Step limit of the test episode.
