@@ -46,6 +46,21 @@ impl FileInfo {
         !self.syntax_errors.is_empty()
     }
 
+    /// Whether a syntax error may have swallowed a declaration, so that
+    /// names it declared would be reported as undefined. An error inside a
+    /// parsed item other than `state` (a clause-level error in a skill, a
+    /// bad goal) cannot have: the item is there, with its name. Anything
+    /// else — an error inside `state`, or text no item took — might have.
+    pub fn may_hide_declarations(&self) -> bool {
+        self.syntax_errors.iter().any(|e| {
+            !self.ast.items.iter().any(|i| {
+                !matches!(i.kind, ItemKind::State(_))
+                    && e.start >= i.span.start
+                    && e.start < i.span.end
+            })
+        })
+    }
+
     /// Whether a syntax error lies inside `span`.
     pub fn broken_within(&self, span: Span) -> bool {
         self.syntax_errors

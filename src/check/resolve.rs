@@ -91,7 +91,7 @@ pub fn resolve(input: &Input<'_>) -> (Model, Diagnostics) {
             input
                 .loader
                 .info(FileId(i as u32))
-                .is_some_and(|f| f.is_broken())
+                .is_some_and(|f| f.may_hide_declarations())
         })
         .collect();
     let scope_broken: Vec<bool> = (0..n)
