@@ -72,9 +72,13 @@ impl Net {
         let l1 = (6.0 / inputs.max(1) as f32).sqrt();
         let l2 = (6.0 / (HIDDEN + actions) as f32).sqrt();
         Net {
-            w1: (0..inputs * HIDDEN).map(|_| rng.gen_range(-l1..l1)).collect(),
+            w1: (0..inputs * HIDDEN)
+                .map(|_| rng.gen_range(-l1..l1))
+                .collect(),
             b1: vec![0.0; HIDDEN],
-            w2: (0..actions * HIDDEN).map(|_| rng.gen_range(-l2..l2)).collect(),
+            w2: (0..actions * HIDDEN)
+                .map(|_| rng.gen_range(-l2..l2))
+                .collect(),
             b2: vec![0.0; actions],
             actions,
         }

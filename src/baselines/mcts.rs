@@ -12,7 +12,9 @@
 //! (random walks until the goal); here a rollout stops after
 //! `Config::rollout_cap` steps and scores the steps it took.
 
-use super::{planning_episode, FnAgent, prepare, random_action, Config, Method, MethodError, MethodResult};
+use super::{
+    planning_episode, prepare, random_action, Config, FnAgent, Method, MethodError, MethodResult,
+};
 use crate::ir::{Cube, Domain, SkillId, State};
 use crate::sim::{rng_for, stream, Rng64, Simulator};
 
@@ -191,9 +193,7 @@ impl Method for Mcts {
         let (goal, actions) = prepare(domain)?;
         let mut model = Simulator::with_rng(domain, rng_for(seed, stream::BASELINE));
         let mut rng = rng_for(seed, stream::AGENT);
-        let mut agent = FnAgent(|s: &State| {
-            self.choose(s, &goal, &actions, &mut model, &mut rng)
-        });
+        let mut agent = FnAgent(|s: &State| self.choose(s, &goal, &actions, &mut model, &mut rng));
         planning_episode(domain, &goal, seed, self.config.max_steps, &mut agent)
     }
 }

@@ -22,7 +22,9 @@
 //! (nodes live in one flat word array), or treat the goal point as the goal
 //! (it is only what the reference samples; success is the goal's literals).
 
-use super::{planning_episode, FnAgent, prepare, random_action, Config, Method, MethodError, MethodResult};
+use super::{
+    planning_episode, prepare, random_action, Config, FnAgent, Method, MethodError, MethodResult,
+};
 use crate::ir::{Bits, Cube, Domain, SkillId, State};
 use crate::sim::{rng_for, stream, Rng64, Simulator};
 use rand::Rng;

@@ -15,13 +15,19 @@ pub enum Format {
 
 /// Arguments of `hpdc bench`.
 #[derive(clap::Args, Debug)]
-#[command(after_help = "Examples:\n  hpdc bench --domains crafting,baking --runs 10 --jobs 2\n  \
+#[command(
+    after_help = "Examples:\n  hpdc bench --domains crafting,baking --runs 10 --jobs 2\n  \
                         hpdc bench --methods mcts-100,q-learning --domains my-domain.hpd --format json\n  \
-                        hpdc bench --quick")]
+                        hpdc bench --quick"
+)]
 pub struct Args {
     /// Domains: crafting, baking, drawer, random100 (= random100-any),
     /// random100-any, random100-all, or paths to .hpd files.
-    #[arg(long, value_delimiter = ',', default_value = "crafting,baking,random100")]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "crafting,baking,random100"
+    )]
     pub domains: Vec<String>,
     /// Methods (default: all): mcts-100, mcts-300, mcts-1000, rrt-1000,
     /// rrt-10000, q-learning, dqn, goal-regression, hierarchical-given,

@@ -6,7 +6,9 @@ use std::path::{Path, PathBuf};
 
 /// Arguments of `hpdc gen`.
 #[derive(clap::Args, Debug)]
-#[command(after_help = "Example:\n  hpdc gen random --vars 100 --lambda 2 --noise 0.2 --semantics all --seed 0 -o random100-all.hpd")]
+#[command(
+    after_help = "Example:\n  hpdc gen random --vars 100 --lambda 2 --noise 0.2 --semantics all --seed 0 -o random100-all.hpd"
+)]
 pub struct Args {
     #[command(subcommand)]
     pub kind: Kind,
@@ -20,7 +22,9 @@ pub enum Kind {
 
 /// Arguments of `hpdc gen random`.
 #[derive(clap::Args, Debug)]
-#[command(after_help = "Example:\n  hpdc gen random --vars 100 --semantics any --seed 0 -o random100-any.hpd")]
+#[command(
+    after_help = "Example:\n  hpdc gen random --vars 100 --semantics any --seed 0 -o random100-any.hpd"
+)]
 pub struct RandomArgs {
     /// Number of variables (and skills), at least 1.
     #[arg(long)]
@@ -65,7 +69,11 @@ fn run_random(a: RandomArgs) -> u8 {
     match &a.output {
         None => {
             let mut out = std::io::stdout().lock();
-            if out.write_all(text.as_bytes()).and_then(|_| out.flush()).is_err() {
+            if out
+                .write_all(text.as_bytes())
+                .and_then(|_| out.flush())
+                .is_err()
+            {
                 // A closed pipe (`| head`) is not an error of ours.
                 return super::exit::OK;
             }

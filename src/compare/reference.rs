@@ -69,13 +69,18 @@ pub fn domain(json: &str, name: &str) -> Result<Domain, String> {
             .ok_or_else(|| format!("`{name}.{sname}`: no effect"))?)?;
         let mut pre = Vec::new();
         for p in s.get("pre").and_then(Value::as_array).into_iter().flatten() {
-            pre.push(var(p.as_str().ok_or_else(|| format!("`{name}.{sname}`: bad pre"))?)?);
+            pre.push(var(p
+                .as_str()
+                .ok_or_else(|| format!("`{name}.{sname}`: bad pre"))?)?);
         }
         let cond = if pre.is_empty() {
             Condition::always(n)
         } else if any {
             Condition {
-                cubes: pre.iter().map(|&p| Cube::from_literals(n, [(p, true)])).collect(),
+                cubes: pre
+                    .iter()
+                    .map(|&p| Cube::from_literals(n, [(p, true)]))
+                    .collect(),
             }
         } else {
             Condition::from_cube(Cube::from_literals(n, pre.iter().map(|&p| (p, true))))

@@ -160,7 +160,11 @@ pub fn curriculum(parents: &[Vec<usize>]) -> Vec<usize> {
     let Some(&last) = order.last() else {
         return vec![parents.len() - 1];
     };
-    let mut cur: Vec<usize> = order[..order.len() - 1].iter().step_by(2).copied().collect();
+    let mut cur: Vec<usize> = order[..order.len() - 1]
+        .iter()
+        .step_by(2)
+        .copied()
+        .collect();
     cur.push(last);
     cur
 }
@@ -173,7 +177,11 @@ impl RandomDomain {
 
     /// The domain's name: `random{N}_{all|any}`.
     pub fn name(&self) -> String {
-        format!("random{}_{}", self.params.vars, self.params.semantics.as_str())
+        format!(
+            "random{}_{}",
+            self.params.vars,
+            self.params.semantics.as_str()
+        )
     }
 
     /// The command line that regenerates this domain.
@@ -227,7 +235,11 @@ impl RandomDomain {
             if ps.is_empty() {
                 let _ = writeln!(out, "skill s{i} {{ effect v{i} }}");
             } else {
-                let cond = ps.iter().map(|p| format!("v{p}")).collect::<Vec<_>>().join(op);
+                let cond = ps
+                    .iter()
+                    .map(|p| format!("v{p}"))
+                    .collect::<Vec<_>>()
+                    .join(op);
                 let _ = writeln!(out, "skill s{i} {{\n    pre    {cond}\n    effect v{i}\n}}");
             }
         }
@@ -257,9 +269,10 @@ impl RandomDomain {
                     Condition::always(n)
                 } else {
                     match self.params.semantics {
-                        Semantics::All => {
-                            Condition::from_cube(Cube::from_literals(n, ps.iter().map(|&p| (p, true))))
-                        }
+                        Semantics::All => Condition::from_cube(Cube::from_literals(
+                            n,
+                            ps.iter().map(|&p| (p, true)),
+                        )),
                         Semantics::Any => Condition {
                             cubes: ps
                                 .iter()
@@ -336,7 +349,10 @@ mod tests {
         };
         assert_eq!(bad(|p| p.vars = 0), GenError::NoVariables);
         assert!(matches!(bad(|p| p.lambda = -1.0), GenError::BadLambda(_)));
-        assert!(matches!(bad(|p| p.lambda = f64::NAN), GenError::BadLambda(_)));
+        assert!(matches!(
+            bad(|p| p.lambda = f64::NAN),
+            GenError::BadLambda(_)
+        ));
         assert!(matches!(bad(|p| p.noise = 1.5), GenError::BadNoise(_)));
     }
 
