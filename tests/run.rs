@@ -242,3 +242,46 @@ fn check_conditions_option_gives_optimal_plans_after_learning() {
         assert!(out.contains(flag), "{flag} in --help");
     }
 }
+
+/// An exported library, read back with `--skills` and `--no-learn-skills`,
+/// plans no longer than the run that learned it.
+#[test]
+fn reimported_library_plans_no_longer_than_the_learning_run() {
+    let dir = std::env::temp_dir().join(format!("hpdc-reimport-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for seed in ["0", "1", "2", "3"] {
+        let lib = dir.join(format!("crafting-skills-{seed}.hpd"));
+        let lib = lib.to_str().unwrap();
+        let (code, learned) = json(&[
+            "run",
+            "examples/crafting.hpd",
+            "--seed",
+            seed,
+            "--export",
+            lib,
+            "--json",
+        ]);
+        assert_eq!(code, 0, "learning run, seed {seed}");
+        let (code, reused) = json(&[
+            "run",
+            "examples/crafting.hpd",
+            "--seed",
+            seed,
+            "--skills",
+            lib,
+            "--no-learn-skills",
+            "--json",
+        ]);
+        assert_eq!(code, 0, "re-import run, seed {seed}");
+        assert_eq!(reused["train_episodes"], 0);
+        let (a, b) = (
+            learned["plan_length"].as_u64().unwrap(),
+            reused["plan_length"].as_u64().unwrap(),
+        );
+        assert!(
+            b <= a,
+            "seed {seed}: re-imported library planned {b} steps, learning run {a}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

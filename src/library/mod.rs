@@ -272,9 +272,15 @@ impl SkillLibrary {
                 continue;
             };
             let steps = c.plan.iter().map(|&p| lib.ref_of(p)).collect();
+            // Indexed under what the author says it is for (an exported
+            // library states each copy's key), but it behaves like the
+            // learned copy it was exported from: its effect is everything
+            // its plan does, so "drop steps whose effect already holds"
+            // treats it the same after a round trip.
+            let keys: Vec<(VarId, bool)> = c.effect().as_cube().literals().collect();
             let master = CompositeSkill {
                 name: Some(skill.name.clone()),
-                effect: c.effect().as_cube(),
+                effect: c.derived_effect.as_cube(),
                 trajectories: vec![Trajectory {
                     steps,
                     start: domain.start.clone(),
@@ -285,7 +291,7 @@ impl SkillLibrary {
             };
             lib.written.insert(id, lib.composites.len());
             lib.composites.push(master.clone());
-            lib.add_composite(master);
+            lib.add_composite_under(master, keys);
         }
         lib
     }
@@ -319,8 +325,19 @@ impl SkillLibrary {
     /// the existing skills' current top-level plans, refined or not; equal
     /// lengths are added). Returns the copies made.
     pub fn add_composite(&mut self, skill: CompositeSkill) -> Vec<CompositeId> {
-        let len = skill.shortest_trajectory().map_or(0, |t| t.steps.len());
         let lits: Vec<(VarId, bool)> = skill.effect.literals().collect();
+        self.add_composite_under(skill, lits)
+    }
+
+    /// [`SkillLibrary::add_composite`] with the index keys given apart from
+    /// the skill's effect (written composites are keyed by their stated
+    /// effect).
+    pub fn add_composite_under(
+        &mut self,
+        skill: CompositeSkill,
+        lits: Vec<(VarId, bool)>,
+    ) -> Vec<CompositeId> {
+        let len = skill.shortest_trajectory().map_or(0, |t| t.steps.len());
         let mut made = Vec::new();
         for k in lits {
             let shortest = self
