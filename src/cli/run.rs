@@ -257,7 +257,10 @@ fn export(
     library: &SkillLibrary,
     conds: Option<&dyn ConditionModel>,
 ) -> Result<(), String> {
-    let command = std::env::args()
+    // The program is written as `hpdc` whatever path it was started by, so
+    // the header does not depend on where the binary lives.
+    let command = std::iter::once("hpdc".to_string())
+        .chain(std::env::args().skip(1))
         .map(|x| if x.contains(' ') { format!("'{x}'") } else { x })
         .collect::<Vec<_>>()
         .join(" ");
