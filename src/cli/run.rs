@@ -82,6 +82,11 @@ pub struct Args {
     /// The reference replans only after a failed step and a random one.
     #[arg(long)]
     pub check_conditions: bool,
+    /// After a failed step, which skill to try: `random` (the reference)
+    /// or `active`, a primitive whose outcome the condition learner cannot
+    /// predict in the observed state (version-space only; otherwise random).
+    #[arg(long, value_enum, default_value_t = Explore::Random)]
+    pub explore: Explore,
     /// Write the learned skills and conditions as a `.hpd` library.
     #[arg(long, value_name = "LIB")]
     pub export: Option<PathBuf>,
@@ -207,6 +212,7 @@ pub fn config_of(a: &Args, seed: u64) -> TrainConfig {
     cfg.keep_plan_between_episodes = !a.fresh_plan;
     cfg.self_sufficient = a.self_sufficient;
     cfg.check_conditions = a.check_conditions;
+    cfg.explore_active = a.explore == Explore::Active;
     cfg
 }
 
@@ -391,4 +397,13 @@ pub fn run(a: Args) -> u8 {
     } else {
         exit::GOAL_NOT_REACHED
     }
+}
+
+/// `--explore`: what the agent tries after a failed step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Explore {
+    /// A uniformly random skill (the reference).
+    Random,
+    /// A primitive the condition learner cannot predict there.
+    Active,
 }

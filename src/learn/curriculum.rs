@@ -65,6 +65,10 @@ pub struct TrainConfig {
     /// instead of executing it ([`Agent::check_conditions`]).
     /// `--check-conditions`.
     pub check_conditions: bool,
+    /// Option (not the reference's behaviour): after a failed step, try a
+    /// primitive whose outcome the condition learner cannot predict in the
+    /// observed state instead of a random skill. `--explore active`.
+    pub explore_active: bool,
 }
 
 /// Default training step limit: the paper's test-episode limit. With the
@@ -90,6 +94,7 @@ impl TrainConfig {
             refine: true,
             self_sufficient: false,
             check_conditions: false,
+            explore_active: false,
         }
     }
 
@@ -294,6 +299,7 @@ pub fn run(
     agent.explore_drop = cfg.explore_drop;
     agent.success_rule = cfg.success_rule;
     agent.check_conditions = cfg.check_conditions;
+    agent.explore_active = cfg.explore_active;
     let training = if cfg.learn_skills {
         train(
             domain,

@@ -134,6 +134,13 @@ pub trait ConditionModel {
     fn observe(&mut self, skill: SkillId, s: &State, success: bool);
     /// For reports and export: what it believes about `skill` now.
     fn summary(&self, skill: SkillId) -> ConditionSummary;
+    /// Option `--explore active`: a primitive whose outcome in `s` the model
+    /// cannot predict (its consistent hypotheses disagree there), to try
+    /// instead of a uniformly random skill after a failure. `None`: no
+    /// opinion (the default; the caller falls back to a random skill).
+    fn probe(&self, _s: &State, _rng: &mut Rng64) -> Option<SkillId> {
+        None
+    }
     /// Distance of the condition it would pursue from `s` (the planner's
     /// tie-break). Overridden where the cube need not be built.
     fn distance(&self, skill: SkillId, s: &State, rng: &mut Rng64) -> usize {

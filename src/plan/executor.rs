@@ -94,6 +94,10 @@ pub struct Agent {
     /// paper's argument for lazy plans is that they adapt to what happens;
     /// the reference only adapts after a step has failed.
     pub check_conditions: bool,
+    /// Option `--explore active`: after a failure, try a skill the
+    /// condition model cannot predict ([`ConditionModel::probe`]) instead of
+    /// a random one.
+    pub explore_active: bool,
     /// Time spent in planner calls since the last [`Agent::take_stats`].
     pub plan_time: Duration,
     pub plan_calls: usize,
@@ -123,6 +127,7 @@ impl Agent {
             explore_drop: 0.0,
             success_rule: SuccessRule::default(),
             check_conditions: false,
+            explore_active: false,
             plan_time: Duration::ZERO,
             plan_calls: 0,
             record: None,
@@ -324,7 +329,14 @@ impl Agent {
                 self.active = false;
             }
         } else {
-            match library.random_skill(rng) {
+            // `--explore active`: a skill the model cannot predict in the
+            // observed state, if any, teaches it more than a random one.
+            let probe = if self.explore_active {
+                model.probe(after, rng).map(SkillRef::Primitive)
+            } else {
+                None
+            };
+            match probe.or_else(|| library.random_skill(rng)) {
                 Some(random) => {
                     if let Some(rec) = &mut self.record {
                         rec.push(PlanEvent::AfterFailure {

@@ -404,6 +404,32 @@ impl VersionSpaceSkill {
         }
     }
 
+    /// Whether executing the skill in `s` would teach the learner something:
+    /// the most general hypothesis it plans with (`G`) says it may succeed
+    /// and the most specific one (`S`) does not say it will, so either
+    /// outcome moves a boundary (a success shrinks `S`, a failure grows
+    /// `G`). A skill never seen succeed is unknown everywhere; a state
+    /// already seen for the skill, or where its effect holds, teaches
+    /// nothing.
+    pub fn uncertain(&self, s: &State) -> bool {
+        if s.len() != self.n || self.effect.holds_in(s) {
+            return false;
+        }
+        if self.seen.contains(&(s.clone(), true)) || self.seen.contains(&(s.clone(), false)) {
+            return false;
+        }
+        if self.successes.is_empty() {
+            return true;
+        }
+        match self.mode {
+            Mode::Conjunction => {
+                let specific = self.s_pos.is_subset(s) && !self.s_neg.intersects(s);
+                self.conj.holds(s) && !specific
+            }
+            Mode::Disjunction => self.disj_candidates.intersects(s) && !self.disj.intersects(s),
+        }
+    }
+
     /// Failures that no conjunction within `S` explains.
     pub fn unexplained(&self) -> usize {
         self.unexplained
@@ -635,6 +661,17 @@ impl ConditionModel for VersionSpace {
             self.frequency.add(s);
             k.observe(s, success, &self.frequency);
         }
+    }
+
+    fn probe(&self, s: &State, rng: &mut Rng64) -> Option<SkillId> {
+        use rand::Rng;
+        let open: Vec<SkillId> = (0..self.skills.len())
+            .filter(|&k| self.skill(k).is_some_and(|l| l.uncertain(s)))
+            .collect();
+        if open.is_empty() {
+            return None;
+        }
+        Some(open[rng.gen_range(0..open.len())])
     }
 
     fn summary(&self, skill: SkillId) -> ConditionSummary {
