@@ -537,3 +537,60 @@ fn hpdc_run_learns_conditions_end_to_end_and_deterministically() {
         }
     }
 }
+
+#[test]
+fn explore_active_gives_the_version_space_more_conditions_and_stays_deterministic() {
+    // Trying, after a failure, a skill the learner cannot predict instead of
+    // a random one: on crafting (seeds 0..3) every run learns more
+    // conditions exactly than the reference's random choice does (measured
+    // 16, 16, 14 against 12, 10, 9 when this was written).
+    let right = |v: &serde_json::Value| -> Vec<usize> {
+        v["runs"]
+            .as_array()
+            .expect("runs")
+            .iter()
+            .map(|r| {
+                r["conditions"]
+                    .as_array()
+                    .expect("conditions")
+                    .iter()
+                    .filter(|c| c["differs"] == serde_json::Value::Bool(false))
+                    .count()
+            })
+            .collect()
+    };
+    let strip = |mut v: serde_json::Value| {
+        if let Some(runs) = v["runs"].as_array_mut() {
+            for r in runs {
+                if let Some(o) = r.as_object_mut() {
+                    o.remove("plan_time_s");
+                    o.remove("episode_time_s");
+                }
+            }
+        }
+        if let Some(o) = v.as_object_mut() {
+            o.remove("mean");
+            o.remove("sd");
+        }
+        v
+    };
+    let file = "examples/crafting.hpd";
+    let args = |e: &'static str| ["--runs", "3", "--explore", e];
+    let random = strip(run_json(file, "version-space", &args("random")));
+    let active = strip(run_json(file, "version-space", &args("active")));
+    let (r, a) = (right(&random), right(&active));
+    assert_eq!(r.len(), 3);
+    for (i, (r, a)) in r.iter().zip(&a).enumerate() {
+        assert!(a > r, "seed {i}: active {a} right, random {r}");
+    }
+    assert!(active["runs"]
+        .as_array()
+        .expect("runs")
+        .iter()
+        .all(|r| r["goal_reached"] == serde_json::Value::Bool(true)));
+    assert_eq!(
+        active,
+        strip(run_json(file, "version-space", &args("active"))),
+        "same seed, same run"
+    );
+}

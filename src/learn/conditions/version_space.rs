@@ -419,7 +419,10 @@ impl VersionSpaceSkill {
             return false;
         }
         if self.successes.is_empty() {
-            return true;
+            // Preconditions are mostly positive: a state whose true
+            // variables all were true in a recorded failure most likely
+            // fails too.
+            return !self.failures.iter().any(|f| s.is_subset(f));
         }
         match self.mode {
             Mode::Conjunction => {
@@ -698,6 +701,31 @@ mod tests {
         assert_eq!(tolerated(50, 0.002), 1);
         assert!(tolerated(1000, 0.002) >= 3);
         assert!(tolerated(100, 0.2) > 20);
+    }
+
+    #[test]
+    fn uncertain_where_general_and_specific_boundaries_disagree() {
+        // Skill 3 sets x3; it succeeded in {x0, x1, x2} and failed in
+        // {x1, x2}: G = x0, S = x0 & x1 & x2 (and the absent x4, x5).
+        let n = 6;
+        let effect = Effect::from_literals(n, [(3, true)]);
+        let mut k = VersionSpaceSkill::new(n, &effect, 0.0);
+        let st = |v: &[usize]| Bits::from_indices(n, v.iter().copied());
+        assert!(k.uncertain(&st(&[])), "never seen: unknown everywhere");
+        let mut freq = Frequency::new(n);
+        k.observe(&st(&[1, 2]), false, &freq);
+        assert!(!k.uncertain(&st(&[1])), "inside a recorded failure");
+        assert!(k.uncertain(&st(&[0])), "not inside a failure");
+        freq.add(&st(&[0, 1, 2]));
+        k.observe(&st(&[0, 1, 2]), true, &freq);
+        assert!(k.uncertain(&st(&[0])), "G holds, S does not");
+        assert!(k.uncertain(&st(&[0, 1, 2, 4])), "S needs !x4");
+        assert!(!k.uncertain(&st(&[1, 2, 5])), "G does not hold");
+        assert!(!k.uncertain(&st(&[0, 1, 2])), "already seen");
+        assert!(!k.uncertain(&st(&[0, 3])), "the effect already holds");
+        // A success in {x0} shrinks S to G: nothing is left to learn there.
+        k.observe(&st(&[0]), true, &freq);
+        assert!(!k.uncertain(&st(&[0, 2])));
     }
 
     #[test]
