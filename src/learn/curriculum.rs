@@ -317,6 +317,8 @@ pub fn run(
     if !cfg.keep_plan_between_episodes {
         agent.forget_plan();
     }
+    // `--explore active` explores while training; the test exploits.
+    agent.explore_active = false;
     let test = run_episode(
         &mut env,
         &library,
