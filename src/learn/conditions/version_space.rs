@@ -404,6 +404,35 @@ impl VersionSpaceSkill {
         }
     }
 
+    /// Whether executing the skill in `s` would teach the learner something:
+    /// the most general hypothesis it plans with (`G`) says it may succeed
+    /// and the most specific one (`S`) does not say it will, so either
+    /// outcome moves a boundary (a success shrinks `S`, a failure grows
+    /// `G`). A skill never seen succeed is unknown everywhere; a state
+    /// already seen for the skill, or where its effect holds, teaches
+    /// nothing.
+    pub fn uncertain(&self, s: &State) -> bool {
+        if s.len() != self.n || self.effect.holds_in(s) {
+            return false;
+        }
+        if self.seen.contains(&(s.clone(), true)) || self.seen.contains(&(s.clone(), false)) {
+            return false;
+        }
+        if self.successes.is_empty() {
+            // Preconditions are mostly positive: a state whose true
+            // variables all were true in a recorded failure most likely
+            // fails too.
+            return !self.failures.iter().any(|f| s.is_subset(f));
+        }
+        match self.mode {
+            Mode::Conjunction => {
+                let specific = self.s_pos.is_subset(s) && !self.s_neg.intersects(s);
+                self.conj.holds(s) && !specific
+            }
+            Mode::Disjunction => self.disj_candidates.intersects(s) && !self.disj.intersects(s),
+        }
+    }
+
     /// Failures that no conjunction within `S` explains.
     pub fn unexplained(&self) -> usize {
         self.unexplained
@@ -637,6 +666,17 @@ impl ConditionModel for VersionSpace {
         }
     }
 
+    fn probe(&self, s: &State, rng: &mut Rng64) -> Option<SkillId> {
+        use rand::Rng;
+        let open: Vec<SkillId> = (0..self.skills.len())
+            .filter(|&k| self.skill(k).is_some_and(|l| l.uncertain(s)))
+            .collect();
+        if open.is_empty() {
+            return None;
+        }
+        Some(open[rng.gen_range(0..open.len())])
+    }
+
     fn summary(&self, skill: SkillId) -> ConditionSummary {
         self.skill(skill).map_or(
             ConditionSummary {
@@ -661,6 +701,31 @@ mod tests {
         assert_eq!(tolerated(50, 0.002), 1);
         assert!(tolerated(1000, 0.002) >= 3);
         assert!(tolerated(100, 0.2) > 20);
+    }
+
+    #[test]
+    fn uncertain_where_general_and_specific_boundaries_disagree() {
+        // Skill 3 sets x3; it succeeded in {x0, x1, x2} and failed in
+        // {x1, x2}: G = x0, S = x0 & x1 & x2 (and the absent x4, x5).
+        let n = 6;
+        let effect = Effect::from_literals(n, [(3, true)]);
+        let mut k = VersionSpaceSkill::new(n, &effect, 0.0);
+        let st = |v: &[usize]| Bits::from_indices(n, v.iter().copied());
+        assert!(k.uncertain(&st(&[])), "never seen: unknown everywhere");
+        let mut freq = Frequency::new(n);
+        k.observe(&st(&[1, 2]), false, &freq);
+        assert!(!k.uncertain(&st(&[1])), "inside a recorded failure");
+        assert!(k.uncertain(&st(&[0])), "not inside a failure");
+        freq.add(&st(&[0, 1, 2]));
+        k.observe(&st(&[0, 1, 2]), true, &freq);
+        assert!(k.uncertain(&st(&[0])), "G holds, S does not");
+        assert!(k.uncertain(&st(&[0, 1, 2, 4])), "S needs !x4");
+        assert!(!k.uncertain(&st(&[1, 2, 5])), "G does not hold");
+        assert!(!k.uncertain(&st(&[0, 1, 2])), "already seen");
+        assert!(!k.uncertain(&st(&[0, 3])), "the effect already holds");
+        // A success in {x0} shrinks S to G: nothing is left to learn there.
+        k.observe(&st(&[0]), true, &freq);
+        assert!(!k.uncertain(&st(&[0, 2])));
     }
 
     #[test]
