@@ -88,10 +88,10 @@ pub struct Args {
     /// Seed of every random choice (with --runs: the first seed).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Planner recursion limit (the paper's rec_max, 3). Domains whose
-    /// conditions are conjunctions of several skills' effects (e.g.
-    /// random100-all) need a deeper one to plan at all; measured: 10 with
-    /// --check-conditions reaches every test goal there.
+    /// Planner recursion limit (the paper's rec_max, 3): planning fails
+    /// beyond it (`rec > rec_max`, as the paper's Algorithm 1 writes it, so
+    /// a plan chains up to rec_max + 1 skills). The reference code stops one
+    /// level earlier: `--rec-max 2` reproduces it.
     #[arg(long, default_value_t = crate::plan::REC_MAX)]
     pub rec_max: usize,
     /// Step limit of the test episode.

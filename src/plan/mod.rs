@@ -30,7 +30,8 @@ use crate::ir::{Cube, State};
 use crate::library::{ConditionModel, SkillLibrary, SkillRef};
 use crate::sim::Rng64;
 
-/// The hierarchical planner's recursion limit (the paper's `rec_max`).
+/// The hierarchical planner's recursion limit (the paper's `rec_max`; a
+/// plan chains at most `REC_MAX + 1` skills, see [`plan`]).
 pub const REC_MAX: usize = 3;
 
 /// The flat goal-regression baseline's recursion limit (the paper's).
@@ -46,7 +47,11 @@ pub struct PlanFailed;
 /// is the skill chosen for `g` and whose earlier elements are the plan for
 /// that skill's condition (recursively).
 ///
-/// As in the reference: at recursion `rec >= rec_max` planning fails; an
+/// Recursion `rec` starts at 0 and planning fails at `rec > rec_max`, as
+/// the paper's Algorithm 1 writes it (`if rec > rec_max`): a plan chains
+/// at most `rec_max + 1` skills. The reference code stops one level
+/// earlier (`rec >= rec_max`); `rec_max - 1` here reproduces it. As in the
+/// reference, a failed plan makes the executor take one random skill; an
 /// empty goal, or one that already holds, gets a random skill; a skill the
 /// agent does not believe fails in `s` ends the recursion.
 pub fn plan(
@@ -63,7 +68,7 @@ pub fn plan(
     // The recursion of Algorithm 1 is a tail call on the condition of the
     // chosen skill, so it runs as a loop (rec_max 100 must not cost stack).
     loop {
-        if rec >= rec_max {
+        if rec > rec_max {
             return Err(PlanFailed);
         }
         let chosen = if goal.is_empty() || goal.holds(s) {

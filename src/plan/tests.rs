@@ -58,22 +58,24 @@ fn regression_on_a_chain_is_optimal_and_respects_rec_max() {
     let lib = SkillLibrary::from_domain(&d);
     let m = KnownConditions { domain: &d };
     let mut rng = rng_for(0, 2);
+    // Three skills chained: recursion levels 0, 1, 2, so rec_max 2 is
+    // enough (the paper's `rec > rec_max` bound) and rec_max 1 is not.
+    let full = vec![
+        SkillRef::Primitive(0),
+        SkillRef::Primitive(1),
+        SkillRef::Primitive(2),
+    ];
     let p = plan(&lib, &m, &d.start, &goal(4, &[2]), 3, &mut rng).unwrap();
+    assert_eq!(p, full);
+    let p = plan(&lib, &m, &d.start, &goal(4, &[2]), 2, &mut rng).unwrap();
+    assert_eq!(p, full);
     assert_eq!(
-        p,
-        vec![
-            SkillRef::Primitive(0),
-            SkillRef::Primitive(1),
-            SkillRef::Primitive(2)
-        ]
-    );
-    assert_eq!(
-        plan(&lib, &m, &d.start, &goal(4, &[2]), 2, &mut rng),
+        plan(&lib, &m, &d.start, &goal(4, &[2]), 1, &mut rng),
         Err(PlanFailed)
     );
     // From a state where `a` holds, one level less is needed.
     let s = Bits::from_indices(4, [0]);
-    let p = plan(&lib, &m, &s, &goal(4, &[2]), 2, &mut rng).unwrap();
+    let p = plan(&lib, &m, &s, &goal(4, &[2]), 1, &mut rng).unwrap();
     assert_eq!(p, vec![SkillRef::Primitive(1), SkillRef::Primitive(2)]);
 }
 
