@@ -14,7 +14,7 @@
 //! other than the seeded generators derived from the run's seed.
 
 use crate::ir::{Cube, Domain};
-use crate::learn::refine::{refine, RefineOutcome};
+use crate::learn::refine::{refine_cached, FactsCache, RefineOutcome};
 use crate::library::{ConditionModel, LearnOutcome, Origin, SkillLibrary, SkillRef};
 use crate::plan::{run_episode, Agent, EpisodeResult, SuccessRule, REC_MAX};
 use crate::sim::{rng_for, stream, Environment, Rng64, SimError, Simulator};
@@ -248,13 +248,16 @@ pub fn refine_all(
     rng: &mut Rng64,
     counts: &mut [usize; 4],
 ) {
+    // Facts about the library's plans, shared by the refinements of this
+    // pass (`refine_cached` forgets them whenever a plan changes).
+    let mut cache = FactsCache::default();
     for ki in 0..library.keys.len() {
         let key = library.keys[ki];
         let mut i = 0;
         while i < library.skills_under(key).len() {
             if let SkillRef::Composite(c) = library.skills_under(key)[i] {
                 if library.composites[c].origin == Origin::Learned {
-                    let outcome = refine(library, c, domain, model, rng);
+                    let outcome = refine_cached(library, c, domain, model, rng, &mut cache);
                     counts[match outcome {
                         RefineOutcome::NotReady => 0,
                         RefineOutcome::Unchanged => 1,

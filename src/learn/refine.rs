@@ -28,7 +28,7 @@ use petgraph::algo::is_cyclic_directed;
 use petgraph::stable_graph::{NodeIndex, StableDiGraph};
 use petgraph::visit::NodeIndexable;
 use petgraph::Direction;
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::{BTreeMap, BTreeSet, HashMap};
 
 /// What refining one skill did.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -76,19 +76,74 @@ pub struct SkillFacts<'a> {
     /// `(skill, target)` → whether `skill` expands to `target`.
     uses: BTreeMap<(CompositeId, CompositeId), bool>,
     work: usize,
+    /// Set when the condition oracle is pure (see
+    /// [`ConditionModel::pure_conditions`]): composite conditions are then
+    /// memoised by (skill, start state), with the work they cost so the
+    /// budget counts as if they had been recomputed. Only looked up, never
+    /// iterated, so a hash map cannot affect results.
+    pure: bool,
+    condition_memo: HashMap<CompositeId, HashMap<State, (Cube, usize)>>,
+}
+
+/// The memoised facts of a [`SkillFacts`], kept between refinements of
+/// one library. Every fact depends only on the composites' plans (and, for
+/// conditions, on a pure oracle), so it stays valid until some plan
+/// changes; whoever keeps it must [`FactsCache::clear`] it then.
+#[derive(Default)]
+pub struct FactsCache {
+    flat_len: BTreeMap<CompositeId, usize>,
+    effect: BTreeMap<CompositeId, Effect>,
+    uses: BTreeMap<(CompositeId, CompositeId), bool>,
+    condition_memo: HashMap<CompositeId, HashMap<State, (Cube, usize)>>,
+}
+
+impl FactsCache {
+    /// Forget everything (a plan changed).
+    pub fn clear(&mut self) {
+        *self = FactsCache::default();
+    }
 }
 
 impl<'a> SkillFacts<'a> {
     pub fn new(library: &'a SkillLibrary, domain: &'a Domain) -> SkillFacts<'a> {
+        SkillFacts::from_cache(library, domain, FactsCache::default())
+    }
+
+    /// Facts starting from what `cache` already knows about `library`
+    /// (which must have the same plans as when the cache was filled).
+    pub fn from_cache(
+        library: &'a SkillLibrary,
+        domain: &'a Domain,
+        cache: FactsCache,
+    ) -> SkillFacts<'a> {
         SkillFacts {
             library,
             domain,
-            flat_len: BTreeMap::new(),
-            effect: BTreeMap::new(),
+            flat_len: cache.flat_len,
+            effect: cache.effect,
             in_progress: BTreeSet::new(),
-            uses: BTreeMap::new(),
+            uses: cache.uses,
             work: 0,
+            pure: false,
+            condition_memo: cache.condition_memo,
         }
+    }
+
+    /// What these facts memoised, to start the next ones from.
+    pub fn into_cache(self) -> FactsCache {
+        FactsCache {
+            flat_len: self.flat_len,
+            effect: self.effect,
+            uses: self.uses,
+            condition_memo: self.condition_memo,
+        }
+    }
+
+    /// Declare the condition oracle pure, so composite conditions may be
+    /// memoised (the library must not change while these facts live).
+    pub fn with_pure_oracle(mut self, pure: bool) -> SkillFacts<'a> {
+        self.pure = pure;
+        self
     }
 
     /// Restart the work count at a top-level call (nothing in progress).
@@ -292,15 +347,30 @@ impl<'a> SkillFacts<'a> {
             }
             SkillRef::Composite(c) => c,
         };
+        if self.pure {
+            if let Some((cube, cost)) = self.condition_memo.get(&c).and_then(|m| m.get(s)) {
+                let cube = cube.clone();
+                self.work = self.work.saturating_add(*cost);
+                if self.work > WORK_BUDGET {
+                    return Err(FactsError::TooLarge);
+                }
+                return Ok(cube);
+            }
+        }
         let plan = self.plan_of(c)?;
-        // States before each step.
+        // States before each step, and each step's effect (as a cube for
+        // the backward walk), computed once.
         let mut states = Vec::with_capacity(plan.len());
+        let mut effects = Vec::with_capacity(plan.len());
         let mut cur = s.clone();
         for &step in plan {
             states.push(cur.clone());
             let e = self.effect(step)?;
             e.apply(&mut cur);
+            effects.push(e.as_cube());
         }
+        // What a recomputation would tick (the effects above are memoised).
+        let work_before = self.work;
         self.enter(c)?;
         let result = (|| {
             let mut cond = Cube::empty(self.domain.num_vars());
@@ -310,14 +380,22 @@ impl<'a> SkillFacts<'a> {
                 if i + 1 == plan.len() {
                     cond = step_cond;
                 } else {
-                    let e = self.effect(step)?;
-                    cond.remove_matching(&e.as_cube());
+                    cond.remove_matching(&effects[i]);
                     cond = cond.union(&step_cond);
                 }
             }
             Ok(cond)
         })();
         self.in_progress.remove(&c);
+        if self.pure {
+            if let Ok(cube) = &result {
+                let cost = self.work.saturating_sub(work_before);
+                self.condition_memo
+                    .entry(c)
+                    .or_default()
+                    .insert(s.clone(), (cube.clone(), cost));
+            }
+        }
         result
     }
 
@@ -665,7 +743,45 @@ pub fn refine(
     conditions: &dyn ConditionModel,
     rng: &mut Rng64,
 ) -> RefineOutcome {
-    match refined_plan(library, id, domain, conditions, rng) {
+    refine_cached(
+        library,
+        id,
+        domain,
+        conditions,
+        rng,
+        &mut FactsCache::default(),
+    )
+}
+
+/// [`refine`] reusing (and extending) `cache`, which must describe
+/// `library`'s current plans; it is cleared here when `id`'s plan changes,
+/// so it stays valid for the next call. Same result as [`refine`].
+pub fn refine_cached(
+    library: &mut SkillLibrary,
+    id: CompositeId,
+    domain: &Domain,
+    conditions: &dyn ConditionModel,
+    rng: &mut Rng64,
+    cache: &mut FactsCache,
+) -> RefineOutcome {
+    let before: Option<Vec<SkillRef>> = library.composites.get(id).map(|c| c.plan().to_vec());
+    let outcome = refine_uncleared(library, id, domain, conditions, rng, cache);
+    let after = library.composites.get(id).map(|c| c.plan());
+    if before.as_deref() != after {
+        cache.clear();
+    }
+    outcome
+}
+
+fn refine_uncleared(
+    library: &mut SkillLibrary,
+    id: CompositeId,
+    domain: &Domain,
+    conditions: &dyn ConditionModel,
+    rng: &mut Rng64,
+    cache: &mut FactsCache,
+) -> RefineOutcome {
+    match refined_plan(library, id, domain, conditions, rng, cache) {
         Ok(Decision::NotReady) => RefineOutcome::NotReady,
         Ok(Decision::Keep) | Err(_) => RefineOutcome::Unchanged,
         Ok(Decision::Drop) => {
@@ -722,6 +838,7 @@ fn refined_plan(
     domain: &Domain,
     conditions: &dyn ConditionModel,
     rng: &mut Rng64,
+    cache: &mut FactsCache,
 ) -> Result<Decision, FactsError> {
     let Some(skill) = library.composites.get(id) else {
         return Ok(Decision::Keep);
@@ -743,19 +860,35 @@ fn refined_plan(
     if desired.is_empty() {
         return Ok(Decision::Keep);
     }
-    let mut facts = SkillFacts::new(library, domain);
+    let mut facts = SkillFacts::from_cache(library, domain, std::mem::take(cache))
+        .with_pure_oracle(conditions.pure_conditions());
+    let result = decide(
+        library, id, domain, trajectory, desired, &mut facts, conditions, rng,
+    );
+    *cache = facts.into_cache();
+    result
+}
+
+/// [`refined_plan`] once the skill is known to be a learned one with a
+/// trajectory and a desired effect.
+#[allow(clippy::too_many_arguments)]
+fn decide(
+    library: &SkillLibrary,
+    id: CompositeId,
+    domain: &Domain,
+    trajectory: &crate::library::Trajectory,
+    desired: Cube,
+    facts: &mut SkillFacts<'_>,
+    conditions: &dyn ConditionModel,
+    rng: &mut Rng64,
+) -> Result<Decision, FactsError> {
     for &step in &trajectory.steps {
         if !facts.ready(step, conditions)? {
             return Ok(Decision::NotReady);
         }
     }
     let mut oracle = |k: SkillId, s: &State| conditions.condition(k, s, rng);
-    let mut g = TrajectoryGraph::build(
-        &trajectory.steps,
-        &trajectory.start,
-        &mut facts,
-        &mut oracle,
-    )?;
+    let mut g = TrajectoryGraph::build(&trajectory.steps, &trajectory.start, facts, &mut oracle)?;
 
     // Skills that may replace groups of nodes: learned (or hand-written)
     // composites other than this one, still in the index, already refined

@@ -139,6 +139,13 @@ pub trait ConditionModel {
     fn distance(&self, skill: SkillId, s: &State, rng: &mut Rng64) -> usize {
         self.condition(skill, s, rng).distance(s)
     }
+    /// Whether [`ConditionModel::condition`] is a pure function of
+    /// `(skill, state)` that never draws from `rng`, so callers may cache
+    /// its answers (and conditions derived from them) without changing
+    /// any result. A learner that samples must keep the default `false`.
+    fn pure_conditions(&self) -> bool {
+        false
+    }
 }
 
 /// What a condition model has to say about one primitive, for reports and
@@ -183,6 +190,11 @@ impl ConditionModel for KnownConditions<'_> {
     }
 
     fn is_ready(&self, _skill: SkillId) -> bool {
+        true
+    }
+
+    fn pure_conditions(&self) -> bool {
+        // The closest cube of a fixed condition: no sampling, no state kept.
         true
     }
 
