@@ -83,6 +83,9 @@ pub struct SkillFacts<'a> {
     /// iterated, so a hash map cannot affect results.
     pure: bool,
     condition_memo: HashMap<CompositeId, HashMap<State, (Cube, usize)>>,
+    /// Composite → whether all its primitives are ready, for the one
+    /// condition model these facts are asked with.
+    ready: BTreeMap<CompositeId, bool>,
 }
 
 /// The memoised facts of a [`SkillFacts`], kept between refinements of
@@ -94,6 +97,7 @@ pub struct FactsCache {
     flat_len: BTreeMap<CompositeId, usize>,
     effect: BTreeMap<CompositeId, Effect>,
     uses: BTreeMap<(CompositeId, CompositeId), bool>,
+    ready: BTreeMap<CompositeId, bool>,
     condition_memo: HashMap<CompositeId, HashMap<State, (Cube, usize)>>,
 }
 
@@ -126,6 +130,7 @@ impl<'a> SkillFacts<'a> {
             work: 0,
             pure: false,
             condition_memo: cache.condition_memo,
+            ready: cache.ready,
         }
     }
 
@@ -135,6 +140,7 @@ impl<'a> SkillFacts<'a> {
             flat_len: self.flat_len,
             effect: self.effect,
             uses: self.uses,
+            ready: self.ready,
             condition_memo: self.condition_memo,
         }
     }
@@ -400,12 +406,23 @@ impl<'a> SkillFacts<'a> {
     }
 
     /// Whether every primitive `r` expands to has a ready condition.
+    /// Memoised per composite: one `SkillFacts` (and its [`FactsCache`])
+    /// must only be asked with one, unchanging, condition model.
     pub fn ready(
         &mut self,
         r: SkillRef,
         conditions: &dyn ConditionModel,
     ) -> Result<bool, FactsError> {
-        Ok(self.flatten(r)?.into_iter().all(|k| conditions.is_ready(k)))
+        if let SkillRef::Composite(c) = r {
+            if let Some(&b) = self.ready.get(&c) {
+                return Ok(b);
+            }
+        }
+        let b = self.flatten(r)?.into_iter().all(|k| conditions.is_ready(k));
+        if let SkillRef::Composite(c) = r {
+            self.ready.insert(c, b);
+        }
+        Ok(b)
     }
 }
 
@@ -831,6 +848,30 @@ fn remove_from_index(library: &mut SkillLibrary, id: CompositeId) {
     }
 }
 
+/// The composites under index entry `key` that may replace groups of
+/// nodes when refining `id`: other than `id`, settled (refined, or
+/// hand-written), never expanding to `id`.
+fn indexed_under(
+    library: &SkillLibrary,
+    key: (VarId, bool),
+    id: CompositeId,
+    facts: &mut SkillFacts<'_>,
+) -> Result<Vec<CompositeId>, FactsError> {
+    let mut out = Vec::new();
+    for &r in library.skills_under(key) {
+        if let SkillRef::Composite(c) = r {
+            let Some(k) = library.composites.get(c) else {
+                continue;
+            };
+            let settled = k.refined.is_some() || matches!(k.origin, Origin::Written(_));
+            if c != id && settled && !facts.uses(r, id)? {
+                out.push(c);
+            }
+        }
+    }
+    Ok(out)
+}
+
 /// The whole of Algorithm 2 for one skill, without touching the library.
 fn refined_plan(
     library: &SkillLibrary,
@@ -893,20 +934,12 @@ fn decide(
     // Skills that may replace groups of nodes: learned (or hand-written)
     // composites other than this one, still in the index, already refined
     // (reference: `refined_seq is not None`), never expanding to this one.
+    // Looked up only for the keys the graph's nodes carry (the rest of the
+    // index cannot offer a candidate), once per key.
     let mut indexed: BTreeMap<(VarId, bool), Vec<CompositeId>> = BTreeMap::new();
-    for (&key, refs) in &library.index {
-        for r in refs {
-            if let SkillRef::Composite(c) = *r {
-                let Some(k) = library.composites.get(c) else {
-                    continue;
-                };
-                let settled = k.refined.is_some() || matches!(k.origin, Origin::Written(_));
-                if c != id && settled && !facts.uses(*r, id)? {
-                    indexed.entry(key).or_default().push(c);
-                }
-            }
-        }
-    }
+    // Per original node, the candidates whose stated effect contains the
+    // node's: neither changes while the graph does, so this is asked once.
+    let mut containing: BTreeMap<NodeIndex, Vec<(CompositeId, Cube)>> = BTreeMap::new();
 
     // Each accepted replacement removes its seed, an original node; the
     // bound is a second guard.
@@ -922,22 +955,30 @@ fn decide(
             if !node.original {
                 continue;
             }
-            let mut ids: Vec<CompositeId> = node
-                .effect
-                .literals()
-                .filter_map(|key| indexed.get(&key))
-                .flatten()
-                .copied()
-                .collect();
-            ids.sort_unstable();
-            ids.dedup();
-            let mut candidates = Vec::new();
-            for c in ids {
-                let r = SkillRef::Composite(c);
-                let effect = facts.stated_effect(r)?;
-                if !contains(&effect, &node.effect) {
-                    continue;
+            if !containing.contains_key(&n) {
+                let mut ids: Vec<CompositeId> = Vec::new();
+                for key in node.effect.literals() {
+                    if !indexed.contains_key(&key) {
+                        let list = indexed_under(library, key, id, facts)?;
+                        indexed.insert(key, list);
+                    }
+                    ids.extend(indexed.get(&key).into_iter().flatten().copied());
                 }
+                ids.sort_unstable();
+                ids.dedup();
+                let mut found = Vec::new();
+                for c in ids {
+                    let effect = facts.stated_effect(SkillRef::Composite(c))?;
+                    if contains(&effect, &node.effect) {
+                        found.push((c, effect));
+                    }
+                }
+                containing.insert(n, found);
+            }
+            let mut candidates = Vec::new();
+            for (c, effect) in containing.get(&n).into_iter().flatten() {
+                let (c, effect) = (*c, effect.clone());
+                let r = SkillRef::Composite(c);
                 let sub = &g.sub_condition(n, &mut sub_memo);
                 // A candidate's condition is asked once per refinement
                 // (with a learner: one sample), not once per round.
