@@ -78,11 +78,12 @@ pub struct SkillFacts<'a> {
     work: usize,
     /// Set when the condition oracle is pure (see
     /// [`ConditionModel::pure_conditions`]): composite conditions are then
-    /// memoised by (skill, start state), with the work they cost so the
+    /// memoised by (skill, start state's words: hashing them is far cheaper
+    /// than hashing the bit vector), with the work they cost so the
     /// budget counts as if they had been recomputed. Only looked up, never
     /// iterated, so a hash map cannot affect results.
     pure: bool,
-    condition_memo: HashMap<CompositeId, HashMap<State, (Cube, usize)>>,
+    condition_memo: HashMap<CompositeId, HashMap<Vec<u64>, (Cube, usize)>>,
     /// Composite → whether all its primitives are ready, for the one
     /// condition model these facts are asked with.
     ready: BTreeMap<CompositeId, bool>,
@@ -98,7 +99,7 @@ pub struct FactsCache {
     effect: BTreeMap<CompositeId, Effect>,
     uses: BTreeMap<(CompositeId, CompositeId), bool>,
     ready: BTreeMap<CompositeId, bool>,
-    condition_memo: HashMap<CompositeId, HashMap<State, (Cube, usize)>>,
+    condition_memo: HashMap<CompositeId, HashMap<Vec<u64>, (Cube, usize)>>,
 }
 
 impl FactsCache {
@@ -354,7 +355,7 @@ impl<'a> SkillFacts<'a> {
             SkillRef::Composite(c) => c,
         };
         if self.pure {
-            if let Some((cube, cost)) = self.condition_memo.get(&c).and_then(|m| m.get(s)) {
+            if let Some((cube, cost)) = self.condition_memo.get(&c).and_then(|m| m.get(s.words())) {
                 let cube = cube.clone();
                 self.work = self.work.saturating_add(*cost);
                 if self.work > WORK_BUDGET {
@@ -399,7 +400,7 @@ impl<'a> SkillFacts<'a> {
                 self.condition_memo
                     .entry(c)
                     .or_default()
-                    .insert(s.clone(), (cube.clone(), cost));
+                    .insert(s.words().to_vec(), (cube.clone(), cost));
             }
         }
         result
