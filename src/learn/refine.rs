@@ -28,7 +28,8 @@ use petgraph::algo::is_cyclic_directed;
 use petgraph::stable_graph::{NodeIndex, StableDiGraph};
 use petgraph::visit::NodeIndexable;
 use petgraph::Direction;
-use std::collections::{BTreeMap, BTreeSet, HashMap};
+use std::cmp::Reverse;
+use std::collections::{BTreeMap, BTreeSet, BinaryHeap, HashMap};
 
 /// What refining one skill did.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -525,19 +526,21 @@ impl TrajectoryGraph {
                 indegree[b.index()] += 1;
             }
         }
-        let mut ready: BTreeSet<(usize, NodeIndex)> = g
+        // A min-heap of (position, node): the keys are unique, so it pops
+        // in the same order a sorted set would, without its allocations.
+        let mut ready: BinaryHeap<Reverse<(usize, NodeIndex)>> = g
             .node_indices()
             .filter(|n| indegree[n.index()] == 0)
-            .map(|n| (g[n].position, n))
+            .map(|n| Reverse((g[n].position, n)))
             .collect();
         let mut order = Vec::with_capacity(g.node_count());
-        while let Some((_, n)) = ready.pop_first() {
+        while let Some(Reverse((_, n))) = ready.pop() {
             order.push(n);
             for c in g.neighbors_directed(n, Direction::Outgoing) {
                 let d = &mut indegree[c.index()];
                 *d = d.saturating_sub(1);
                 if *d == 0 {
-                    ready.insert((g[c].position, c));
+                    ready.push(Reverse((g[c].position, c)));
                 }
             }
         }
@@ -573,14 +576,15 @@ impl TrajectoryGraph {
         // Ancestors in an order where parents come first: a post-order
         // walk (the graph is acyclic).
         let mut post: Vec<NodeIndex> = Vec::new();
-        let mut seen: BTreeSet<NodeIndex> = BTreeSet::new();
+        // Dense by node index, as in `topological`.
+        let mut seen = vec![false; self.graph.node_bound()];
         let mut stack: Vec<(NodeIndex, bool)> = vec![(n, false)];
         while let Some((m, done)) = stack.pop() {
             if done {
                 post.push(m);
                 continue;
             }
-            if memo.contains_key(&m) || !seen.insert(m) {
+            if memo.contains_key(&m) || std::mem::replace(&mut seen[m.index()], true) {
                 continue;
             }
             stack.push((m, true));
@@ -977,28 +981,29 @@ fn decide(
                 containing.insert(n, found);
             }
             let mut candidates = Vec::new();
+            let mut sub: Option<Cube> = None;
             for (c, effect) in containing.get(&n).into_iter().flatten() {
-                let (c, effect) = (*c, effect.clone());
+                let c = *c;
                 let r = SkillRef::Composite(c);
-                let sub = &g.sub_condition(n, &mut sub_memo);
+                // The seed's sub-graph condition, once per seed and round.
+                let sub = sub.get_or_insert_with(|| g.sub_condition(n, &mut sub_memo));
                 // A candidate's condition is asked once per refinement
                 // (with a learner: one sample), not once per round.
-                let condition = match known_conditions.get(&c) {
-                    Some(k) => k.clone(),
-                    None => {
-                        let k = facts.condition(r, &g.start, &mut oracle)?;
-                        known_conditions.insert(c, k.clone());
-                        k
-                    }
+                if !known_conditions.contains_key(&c) {
+                    let k = facts.condition(r, &g.start, &mut oracle)?;
+                    known_conditions.insert(c, k);
+                }
+                let Some(condition) = known_conditions.get(&c) else {
+                    continue;
                 };
-                if !condition_matches(&condition, sub, &g.start) {
+                if !condition_matches(condition, sub, &g.start) {
                     continue;
                 }
                 candidates.push(Candidate {
                     id: c,
                     len: facts.flat_len(r)?,
-                    effect,
-                    condition,
+                    effect: effect.clone(),
+                    condition: condition.clone(),
                 });
             }
             // Shortest first; ties to the earliest learned.
