@@ -29,6 +29,7 @@ use petgraph::stable_graph::{NodeIndex, StableDiGraph};
 use petgraph::visit::NodeIndexable;
 use petgraph::Direction;
 use std::cmp::Reverse;
+use std::collections::btree_map::Entry;
 use std::collections::{BTreeMap, BTreeSet, BinaryHeap, HashMap};
 
 /// What refining one skill did.
@@ -960,12 +961,11 @@ fn decide(
             if !node.original {
                 continue;
             }
-            if !containing.contains_key(&n) {
+            if let Entry::Vacant(slot) = containing.entry(n) {
                 let mut ids: Vec<CompositeId> = Vec::new();
                 for key in node.effect.literals() {
-                    if !indexed.contains_key(&key) {
-                        let list = indexed_under(library, key, id, facts)?;
-                        indexed.insert(key, list);
+                    if let Entry::Vacant(e) = indexed.entry(key) {
+                        e.insert(indexed_under(library, key, id, facts)?);
                     }
                     ids.extend(indexed.get(&key).into_iter().flatten().copied());
                 }
@@ -978,7 +978,7 @@ fn decide(
                         found.push((c, effect));
                     }
                 }
-                containing.insert(n, found);
+                slot.insert(found);
             }
             let mut candidates = Vec::new();
             let mut sub: Option<Cube> = None;
@@ -989,9 +989,8 @@ fn decide(
                 let sub = sub.get_or_insert_with(|| g.sub_condition(n, &mut sub_memo));
                 // A candidate's condition is asked once per refinement
                 // (with a learner: one sample), not once per round.
-                if !known_conditions.contains_key(&c) {
-                    let k = facts.condition(r, &g.start, &mut oracle)?;
-                    known_conditions.insert(c, k);
+                if let Entry::Vacant(e) = known_conditions.entry(c) {
+                    e.insert(facts.condition(r, &g.start, &mut oracle)?);
                 }
                 let Some(condition) = known_conditions.get(&c) else {
                     continue;
