@@ -28,7 +28,9 @@ use petgraph::algo::is_cyclic_directed;
 use petgraph::stable_graph::{NodeIndex, StableDiGraph};
 use petgraph::visit::NodeIndexable;
 use petgraph::Direction;
-use std::collections::{BTreeMap, BTreeSet};
+use std::cmp::Reverse;
+use std::collections::btree_map::Entry;
+use std::collections::{BTreeMap, BTreeSet, BinaryHeap, HashMap};
 
 /// What refining one skill did.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -76,19 +78,81 @@ pub struct SkillFacts<'a> {
     /// `(skill, target)` → whether `skill` expands to `target`.
     uses: BTreeMap<(CompositeId, CompositeId), bool>,
     work: usize,
+    /// Set when the condition oracle is pure (see
+    /// [`ConditionModel::pure_conditions`]): composite conditions are then
+    /// memoised by (skill, start state's words: hashing them is far cheaper
+    /// than hashing the bit vector), with the work they cost so the
+    /// budget counts as if they had been recomputed. Only looked up, never
+    /// iterated, so a hash map cannot affect results.
+    pure: bool,
+    condition_memo: HashMap<CompositeId, HashMap<Vec<u64>, (Cube, usize)>>,
+    /// Composite → whether all its primitives are ready, for the one
+    /// condition model these facts are asked with.
+    ready: BTreeMap<CompositeId, bool>,
+}
+
+/// The memoised facts of a [`SkillFacts`], kept between refinements of
+/// one library. Every fact depends only on the composites' plans (and, for
+/// conditions, on a pure oracle), so it stays valid until some plan
+/// changes; whoever keeps it must [`FactsCache::clear`] it then.
+#[derive(Default)]
+pub struct FactsCache {
+    flat_len: BTreeMap<CompositeId, usize>,
+    effect: BTreeMap<CompositeId, Effect>,
+    uses: BTreeMap<(CompositeId, CompositeId), bool>,
+    ready: BTreeMap<CompositeId, bool>,
+    condition_memo: HashMap<CompositeId, HashMap<Vec<u64>, (Cube, usize)>>,
+}
+
+impl FactsCache {
+    /// Forget everything (a plan changed).
+    pub fn clear(&mut self) {
+        *self = FactsCache::default();
+    }
 }
 
 impl<'a> SkillFacts<'a> {
     pub fn new(library: &'a SkillLibrary, domain: &'a Domain) -> SkillFacts<'a> {
+        SkillFacts::from_cache(library, domain, FactsCache::default())
+    }
+
+    /// Facts starting from what `cache` already knows about `library`
+    /// (which must have the same plans as when the cache was filled).
+    pub fn from_cache(
+        library: &'a SkillLibrary,
+        domain: &'a Domain,
+        cache: FactsCache,
+    ) -> SkillFacts<'a> {
         SkillFacts {
             library,
             domain,
-            flat_len: BTreeMap::new(),
-            effect: BTreeMap::new(),
+            flat_len: cache.flat_len,
+            effect: cache.effect,
             in_progress: BTreeSet::new(),
-            uses: BTreeMap::new(),
+            uses: cache.uses,
             work: 0,
+            pure: false,
+            condition_memo: cache.condition_memo,
+            ready: cache.ready,
         }
+    }
+
+    /// What these facts memoised, to start the next ones from.
+    pub fn into_cache(self) -> FactsCache {
+        FactsCache {
+            flat_len: self.flat_len,
+            effect: self.effect,
+            uses: self.uses,
+            ready: self.ready,
+            condition_memo: self.condition_memo,
+        }
+    }
+
+    /// Declare the condition oracle pure, so composite conditions may be
+    /// memoised (the library must not change while these facts live).
+    pub fn with_pure_oracle(mut self, pure: bool) -> SkillFacts<'a> {
+        self.pure = pure;
+        self
     }
 
     /// Restart the work count at a top-level call (nothing in progress).
@@ -292,15 +356,30 @@ impl<'a> SkillFacts<'a> {
             }
             SkillRef::Composite(c) => c,
         };
+        if self.pure {
+            if let Some((cube, cost)) = self.condition_memo.get(&c).and_then(|m| m.get(s.words())) {
+                let cube = cube.clone();
+                self.work = self.work.saturating_add(*cost);
+                if self.work > WORK_BUDGET {
+                    return Err(FactsError::TooLarge);
+                }
+                return Ok(cube);
+            }
+        }
         let plan = self.plan_of(c)?;
-        // States before each step.
+        // States before each step, and each step's effect (as a cube for
+        // the backward walk), computed once.
         let mut states = Vec::with_capacity(plan.len());
+        let mut effects = Vec::with_capacity(plan.len());
         let mut cur = s.clone();
         for &step in plan {
             states.push(cur.clone());
             let e = self.effect(step)?;
             e.apply(&mut cur);
+            effects.push(e.as_cube());
         }
+        // What a recomputation would tick (the effects above are memoised).
+        let work_before = self.work;
         self.enter(c)?;
         let result = (|| {
             let mut cond = Cube::empty(self.domain.num_vars());
@@ -310,24 +389,43 @@ impl<'a> SkillFacts<'a> {
                 if i + 1 == plan.len() {
                     cond = step_cond;
                 } else {
-                    let e = self.effect(step)?;
-                    cond.remove_matching(&e.as_cube());
+                    cond.remove_matching(&effects[i]);
                     cond = cond.union(&step_cond);
                 }
             }
             Ok(cond)
         })();
         self.in_progress.remove(&c);
+        if self.pure {
+            if let Ok(cube) = &result {
+                let cost = self.work.saturating_sub(work_before);
+                self.condition_memo
+                    .entry(c)
+                    .or_default()
+                    .insert(s.words().to_vec(), (cube.clone(), cost));
+            }
+        }
         result
     }
 
     /// Whether every primitive `r` expands to has a ready condition.
+    /// Memoised per composite: one `SkillFacts` (and its [`FactsCache`])
+    /// must only be asked with one, unchanging, condition model.
     pub fn ready(
         &mut self,
         r: SkillRef,
         conditions: &dyn ConditionModel,
     ) -> Result<bool, FactsError> {
-        Ok(self.flatten(r)?.into_iter().all(|k| conditions.is_ready(k)))
+        if let SkillRef::Composite(c) = r {
+            if let Some(&b) = self.ready.get(&c) {
+                return Ok(b);
+            }
+        }
+        let b = self.flatten(r)?.into_iter().all(|k| conditions.is_ready(k));
+        if let SkillRef::Composite(c) = r {
+            self.ready.insert(c, b);
+        }
+        Ok(b)
     }
 }
 
@@ -429,19 +527,21 @@ impl TrajectoryGraph {
                 indegree[b.index()] += 1;
             }
         }
-        let mut ready: BTreeSet<(usize, NodeIndex)> = g
+        // A min-heap of (position, node): the keys are unique, so it pops
+        // in the same order a sorted set would, without its allocations.
+        let mut ready: BinaryHeap<Reverse<(usize, NodeIndex)>> = g
             .node_indices()
             .filter(|n| indegree[n.index()] == 0)
-            .map(|n| (g[n].position, n))
+            .map(|n| Reverse((g[n].position, n)))
             .collect();
         let mut order = Vec::with_capacity(g.node_count());
-        while let Some((_, n)) = ready.pop_first() {
+        while let Some(Reverse((_, n))) = ready.pop() {
             order.push(n);
             for c in g.neighbors_directed(n, Direction::Outgoing) {
                 let d = &mut indegree[c.index()];
                 *d = d.saturating_sub(1);
                 if *d == 0 {
-                    ready.insert((g[c].position, c));
+                    ready.push(Reverse((g[c].position, c)));
                 }
             }
         }
@@ -477,14 +577,15 @@ impl TrajectoryGraph {
         // Ancestors in an order where parents come first: a post-order
         // walk (the graph is acyclic).
         let mut post: Vec<NodeIndex> = Vec::new();
-        let mut seen: BTreeSet<NodeIndex> = BTreeSet::new();
+        // Dense by node index, as in `topological`.
+        let mut seen = vec![false; self.graph.node_bound()];
         let mut stack: Vec<(NodeIndex, bool)> = vec![(n, false)];
         while let Some((m, done)) = stack.pop() {
             if done {
                 post.push(m);
                 continue;
             }
-            if memo.contains_key(&m) || !seen.insert(m) {
+            if memo.contains_key(&m) || std::mem::replace(&mut seen[m.index()], true) {
                 continue;
             }
             stack.push((m, true));
@@ -665,7 +766,45 @@ pub fn refine(
     conditions: &dyn ConditionModel,
     rng: &mut Rng64,
 ) -> RefineOutcome {
-    match refined_plan(library, id, domain, conditions, rng) {
+    refine_cached(
+        library,
+        id,
+        domain,
+        conditions,
+        rng,
+        &mut FactsCache::default(),
+    )
+}
+
+/// [`refine`] reusing (and extending) `cache`, which must describe
+/// `library`'s current plans; it is cleared here when `id`'s plan changes,
+/// so it stays valid for the next call. Same result as [`refine`].
+pub fn refine_cached(
+    library: &mut SkillLibrary,
+    id: CompositeId,
+    domain: &Domain,
+    conditions: &dyn ConditionModel,
+    rng: &mut Rng64,
+    cache: &mut FactsCache,
+) -> RefineOutcome {
+    let before: Option<Vec<SkillRef>> = library.composites.get(id).map(|c| c.plan().to_vec());
+    let outcome = refine_uncleared(library, id, domain, conditions, rng, cache);
+    let after = library.composites.get(id).map(|c| c.plan());
+    if before.as_deref() != after {
+        cache.clear();
+    }
+    outcome
+}
+
+fn refine_uncleared(
+    library: &mut SkillLibrary,
+    id: CompositeId,
+    domain: &Domain,
+    conditions: &dyn ConditionModel,
+    rng: &mut Rng64,
+    cache: &mut FactsCache,
+) -> RefineOutcome {
+    match refined_plan(library, id, domain, conditions, rng, cache) {
         Ok(Decision::NotReady) => RefineOutcome::NotReady,
         Ok(Decision::Keep) | Err(_) => RefineOutcome::Unchanged,
         Ok(Decision::Drop) => {
@@ -715,6 +854,30 @@ fn remove_from_index(library: &mut SkillLibrary, id: CompositeId) {
     }
 }
 
+/// The composites under index entry `key` that may replace groups of
+/// nodes when refining `id`: other than `id`, settled (refined, or
+/// hand-written), never expanding to `id`.
+fn indexed_under(
+    library: &SkillLibrary,
+    key: (VarId, bool),
+    id: CompositeId,
+    facts: &mut SkillFacts<'_>,
+) -> Result<Vec<CompositeId>, FactsError> {
+    let mut out = Vec::new();
+    for &r in library.skills_under(key) {
+        if let SkillRef::Composite(c) = r {
+            let Some(k) = library.composites.get(c) else {
+                continue;
+            };
+            let settled = k.refined.is_some() || matches!(k.origin, Origin::Written(_));
+            if c != id && settled && !facts.uses(r, id)? {
+                out.push(c);
+            }
+        }
+    }
+    Ok(out)
+}
+
 /// The whole of Algorithm 2 for one skill, without touching the library.
 fn refined_plan(
     library: &SkillLibrary,
@@ -722,6 +885,7 @@ fn refined_plan(
     domain: &Domain,
     conditions: &dyn ConditionModel,
     rng: &mut Rng64,
+    cache: &mut FactsCache,
 ) -> Result<Decision, FactsError> {
     let Some(skill) = library.composites.get(id) else {
         return Ok(Decision::Keep);
@@ -743,37 +907,45 @@ fn refined_plan(
     if desired.is_empty() {
         return Ok(Decision::Keep);
     }
-    let mut facts = SkillFacts::new(library, domain);
+    let mut facts = SkillFacts::from_cache(library, domain, std::mem::take(cache))
+        .with_pure_oracle(conditions.pure_conditions());
+    let result = decide(
+        library, id, domain, trajectory, desired, &mut facts, conditions, rng,
+    );
+    *cache = facts.into_cache();
+    result
+}
+
+/// [`refined_plan`] once the skill is known to be a learned one with a
+/// trajectory and a desired effect.
+#[allow(clippy::too_many_arguments)]
+fn decide(
+    library: &SkillLibrary,
+    id: CompositeId,
+    domain: &Domain,
+    trajectory: &crate::library::Trajectory,
+    desired: Cube,
+    facts: &mut SkillFacts<'_>,
+    conditions: &dyn ConditionModel,
+    rng: &mut Rng64,
+) -> Result<Decision, FactsError> {
     for &step in &trajectory.steps {
         if !facts.ready(step, conditions)? {
             return Ok(Decision::NotReady);
         }
     }
     let mut oracle = |k: SkillId, s: &State| conditions.condition(k, s, rng);
-    let mut g = TrajectoryGraph::build(
-        &trajectory.steps,
-        &trajectory.start,
-        &mut facts,
-        &mut oracle,
-    )?;
+    let mut g = TrajectoryGraph::build(&trajectory.steps, &trajectory.start, facts, &mut oracle)?;
 
     // Skills that may replace groups of nodes: learned (or hand-written)
     // composites other than this one, still in the index, already refined
     // (reference: `refined_seq is not None`), never expanding to this one.
+    // Looked up only for the keys the graph's nodes carry (the rest of the
+    // index cannot offer a candidate), once per key.
     let mut indexed: BTreeMap<(VarId, bool), Vec<CompositeId>> = BTreeMap::new();
-    for (&key, refs) in &library.index {
-        for r in refs {
-            if let SkillRef::Composite(c) = *r {
-                let Some(k) = library.composites.get(c) else {
-                    continue;
-                };
-                let settled = k.refined.is_some() || matches!(k.origin, Origin::Written(_));
-                if c != id && settled && !facts.uses(*r, id)? {
-                    indexed.entry(key).or_default().push(c);
-                }
-            }
-        }
-    }
+    // Per original node, the candidates whose stated effect contains the
+    // node's: neither changes while the graph does, so this is asked once.
+    let mut containing: BTreeMap<NodeIndex, Vec<(CompositeId, Cube)>> = BTreeMap::new();
 
     // Each accepted replacement removes its seed, an original node; the
     // bound is a second guard.
@@ -789,41 +961,48 @@ fn refined_plan(
             if !node.original {
                 continue;
             }
-            let mut ids: Vec<CompositeId> = node
-                .effect
-                .literals()
-                .filter_map(|key| indexed.get(&key))
-                .flatten()
-                .copied()
-                .collect();
-            ids.sort_unstable();
-            ids.dedup();
-            let mut candidates = Vec::new();
-            for c in ids {
-                let r = SkillRef::Composite(c);
-                let effect = facts.stated_effect(r)?;
-                if !contains(&effect, &node.effect) {
-                    continue;
+            if let Entry::Vacant(slot) = containing.entry(n) {
+                let mut ids: Vec<CompositeId> = Vec::new();
+                for key in node.effect.literals() {
+                    if let Entry::Vacant(e) = indexed.entry(key) {
+                        e.insert(indexed_under(library, key, id, facts)?);
+                    }
+                    ids.extend(indexed.get(&key).into_iter().flatten().copied());
                 }
-                let sub = &g.sub_condition(n, &mut sub_memo);
+                ids.sort_unstable();
+                ids.dedup();
+                let mut found = Vec::new();
+                for c in ids {
+                    let effect = facts.stated_effect(SkillRef::Composite(c))?;
+                    if contains(&effect, &node.effect) {
+                        found.push((c, effect));
+                    }
+                }
+                slot.insert(found);
+            }
+            let mut candidates = Vec::new();
+            let mut sub: Option<Cube> = None;
+            for (c, effect) in containing.get(&n).into_iter().flatten() {
+                let c = *c;
+                let r = SkillRef::Composite(c);
+                // The seed's sub-graph condition, once per seed and round.
+                let sub = sub.get_or_insert_with(|| g.sub_condition(n, &mut sub_memo));
                 // A candidate's condition is asked once per refinement
                 // (with a learner: one sample), not once per round.
-                let condition = match known_conditions.get(&c) {
-                    Some(k) => k.clone(),
-                    None => {
-                        let k = facts.condition(r, &g.start, &mut oracle)?;
-                        known_conditions.insert(c, k.clone());
-                        k
-                    }
+                if let Entry::Vacant(e) = known_conditions.entry(c) {
+                    e.insert(facts.condition(r, &g.start, &mut oracle)?);
+                }
+                let Some(condition) = known_conditions.get(&c) else {
+                    continue;
                 };
-                if !condition_matches(&condition, sub, &g.start) {
+                if !condition_matches(condition, sub, &g.start) {
                     continue;
                 }
                 candidates.push(Candidate {
                     id: c,
                     len: facts.flat_len(r)?,
-                    effect,
-                    condition,
+                    effect: effect.clone(),
+                    condition: condition.clone(),
                 });
             }
             // Shortest first; ties to the earliest learned.
