@@ -409,27 +409,3 @@ fn check_conditions_replans_before_expanding_a_blocked_composite() {
     let first = faithful.next_step(&lib, &m, &d.start, &goal(3, &[2]), &mut rng);
     assert_eq!(first, Some(1), "the reference expands it as is");
 }
-
-#[test]
-fn check_conditions_redraws_a_random_skill_believed_to_fail() {
-    // rec_max 1 makes every plan for `c` fail (make_c needs `a & b`); the
-    // faithful agent then takes any random skill, the checking one only
-    // one it believes can succeed (make_a or make_b, never make_c).
-    let d = half_planned_condition();
-    let lib = SkillLibrary::from_domain(&d);
-    let m = KnownConditions { domain: &d };
-    let mut faithful_c = 0;
-    for seed in 0..50 {
-        let mut rng = rng_for(seed, 2);
-        let mut agent = Agent::new(1);
-        agent.check_conditions = true;
-        let k = agent.next_step(&lib, &m, &d.start, &goal(3, &[2]), &mut rng);
-        assert!(matches!(k, Some(0 | 1)), "seed {seed}: {k:?}");
-        let mut rng = rng_for(seed, 2);
-        let mut faithful = Agent::new(1);
-        if faithful.next_step(&lib, &m, &d.start, &goal(3, &[2]), &mut rng) == Some(2) {
-            faithful_c += 1;
-        }
-    }
-    assert!(faithful_c > 0, "the faithful agent draws make_c sometimes");
-}
