@@ -596,3 +596,77 @@ fn explore_active_gives_the_version_space_more_conditions_and_stays_deterministi
         "same seed, same run"
     );
 }
+
+#[test]
+fn probing_and_tight_refinement_learn_every_identifiable_crafting_condition() {
+    // `--explore probe --tight-refinement --check-conditions` on crafting,
+    // seeds 0..3. Of the 22 conditions, two cannot be told from the data
+    // an all-false start without deletes gives: `make_iron_pickaxe` needs
+    // `stick & iron`, but `iron` is never true without `stick`, and
+    // `smelt_gold` needs `furnace_lit & gold_ore`, but `gold_ore` is never
+    // true without `furnace_lit` (README, "Learned conditions"). Every run
+    // gets at least 19 of the other 20 and plans within a step of the
+    // optimum 13 (measured: 19-20 right, 13-14 steps).
+    let file = "examples/crafting.hpd";
+    let v = run_json(
+        file,
+        "version-space",
+        &[
+            "--runs",
+            "3",
+            "--explore",
+            "probe",
+            "--tight-refinement",
+            "--check-conditions",
+        ],
+    );
+    let mut optimal = 0;
+    for r in v["runs"].as_array().expect("runs") {
+        let rows = r["conditions"].as_array().expect("conditions");
+        let wrong: Vec<&str> = rows
+            .iter()
+            .filter(|c| c["differs"] == serde_json::Value::Bool(true))
+            .map(|c| c["skill"].as_str().expect("skill name"))
+            .collect();
+        let unidentifiable = ["make_iron_pickaxe", "smelt_gold"];
+        let other_wrong = wrong.iter().filter(|w| !unidentifiable.contains(w)).count();
+        assert!(other_wrong <= 1, "seed {}: wrong {wrong:?}", r["seed"]);
+        assert_eq!(r["goal_reached"], serde_json::Value::Bool(true));
+        let len = r["plan_length"].as_u64().expect("plan length");
+        assert!(len <= 16, "seed {}: plan length {len}", r["seed"]);
+        optimal += usize::from(len == 13);
+        // The training episodes stay at the floor: 8 goals x 5 successes.
+        assert_eq!(r["train_episodes"].as_u64(), Some(40), "seed {}", r["seed"]);
+    }
+    assert!(optimal >= 2, "{optimal} of 3 runs optimal");
+}
+
+#[test]
+fn tight_refinement_gives_the_optimal_crafting_plan_with_known_conditions() {
+    // The reference's refinement lets a learned skill replace steps it
+    // covers even when it brings its own side effects (14 steps on
+    // crafting); `--tight-refinement` keeps only the steps the skill's
+    // effect needs, so every seed plans the optimal 13.
+    for extra in [&[][..], &["--tight-refinement"][..]] {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_hpdc"))
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .args(["run", "examples/crafting.hpd", "--runs", "4", "--json"])
+            .args(extra)
+            .output()
+            .expect("runs hpdc");
+        assert_eq!(out.status.code(), Some(0));
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json");
+        let lens: Vec<u64> = v["runs"]
+            .as_array()
+            .expect("runs")
+            .iter()
+            .map(|r| r["plan_length"].as_u64().expect("plan length"))
+            .collect();
+        if extra.is_empty() {
+            assert!(lens.iter().all(|&l| l >= 13), "{lens:?}");
+            assert!(lens.iter().any(|&l| l > 13), "faithful: {lens:?}");
+        } else {
+            assert_eq!(lens, vec![13; 4], "tight");
+        }
+    }
+}

@@ -87,6 +87,11 @@ pub struct Args {
     /// predict in the observed state (version-space only; otherwise random).
     #[arg(long, value_enum, default_value_t = Explore::Random)]
     pub explore: Explore,
+    /// In refinement, let a learned skill replace a group of steps only
+    /// when its flattened plan is no longer than theirs (the reference
+    /// accepts any whose effect covers them, side effects and all).
+    #[arg(long)]
+    pub tight_refinement: bool,
     /// Write the learned skills and conditions as a `.hpd` library.
     #[arg(long, value_name = "LIB")]
     pub export: Option<PathBuf>,
@@ -212,7 +217,9 @@ pub fn config_of(a: &Args, seed: u64) -> TrainConfig {
     cfg.keep_plan_between_episodes = !a.fresh_plan;
     cfg.self_sufficient = a.self_sufficient;
     cfg.check_conditions = a.check_conditions;
-    cfg.explore_active = a.explore == Explore::Active;
+    cfg.explore_active = a.explore != Explore::Random;
+    cfg.explore_probe = a.explore == Explore::Probe;
+    cfg.tight_refinement = a.tight_refinement;
     cfg
 }
 
@@ -409,4 +416,7 @@ pub enum Explore {
     Random,
     /// A primitive the condition learner cannot predict there.
     Active,
+    /// `active`, and also such a primitive between plan steps (an
+    /// experiment; the plan goes on after it).
+    Probe,
 }

@@ -69,6 +69,11 @@ pub struct TrainConfig {
     /// primitive whose outcome the condition learner cannot predict in the
     /// observed state instead of a random skill. `--explore active`.
     pub explore_active: bool,
+    /// Option: also probe between plan steps ([`Agent::explore_probe`]).
+    /// `--explore probe`.
+    pub explore_probe: bool,
+    /// Option: [`SkillLibrary::tight_refinement`]. `--tight-refinement`.
+    pub tight_refinement: bool,
 }
 
 /// Default training step limit: the paper's test-episode limit. With the
@@ -95,6 +100,8 @@ impl TrainConfig {
             self_sufficient: false,
             check_conditions: false,
             explore_active: false,
+            explore_probe: false,
+            tight_refinement: false,
         }
     }
 
@@ -239,7 +246,53 @@ pub fn learn_from_episode(
     goal: &Cube,
     rng: &mut Rng64,
 ) -> LearnOutcome {
-    library.learn_trajectory(&episode.start, goal, &episode.trajectory, model, rng)
+    let steps = without_idle_probes(library, model, episode, goal);
+    library.learn_trajectory(&episode.start, goal, &steps, model, rng)
+}
+
+/// The episode's successful steps without the probes nothing after them
+/// relied on (`--explore probe`): a probe is kept only when one of its
+/// effect literals is in the goal or may be needed (by the condition
+/// model's most specific hypothesis) by a later kept step. The experiments
+/// are not part of how the goal was achieved, and a learned skill that
+/// repeats them would carry their effects into every plan that uses it.
+/// Conservative: where the model cannot bound a step's needs, every probe
+/// before it is kept.
+pub fn without_idle_probes(
+    library: &SkillLibrary,
+    model: &dyn ConditionModel,
+    episode: &EpisodeResult,
+    goal: &Cube,
+) -> Vec<crate::ir::SkillId> {
+    let steps = &episode.trajectory;
+    if !episode.probes.iter().any(|&p| p) {
+        return steps.clone();
+    }
+    let mut needed = goal.clone();
+    let mut bounded = true;
+    let mut keep = vec![true; steps.len()];
+    for i in (0..steps.len()).rev() {
+        let k = steps[i];
+        let effect = library.effect(SkillRef::Primitive(k));
+        if episode.probes.get(i) == Some(&true)
+            && bounded
+            && !effect
+                .literals()
+                .any(|(v, b)| needed.value_of(v) == Some(b))
+        {
+            keep[i] = false;
+            continue;
+        }
+        match model.may_need(k) {
+            Some(c) => needed = needed.union(&c),
+            None => bounded = false,
+        }
+    }
+    steps
+        .iter()
+        .zip(keep)
+        .filter_map(|(&k, kept)| kept.then_some(k))
+        .collect()
 }
 
 /// The reference's end-of-episode update: every learned skill in the index,
@@ -296,6 +349,7 @@ pub fn run(
 ) -> Result<RunOutcome, SimError> {
     Simulator::validate(domain)?;
     let mut library = library;
+    library.tight_refinement = cfg.tight_refinement;
     let mut env = Simulator::new(domain, cfg.seed);
     let mut rng = rng_for(cfg.seed, stream::AGENT);
     let mut agent = Agent::new(cfg.rec_max);
@@ -303,6 +357,7 @@ pub fn run(
     agent.success_rule = cfg.success_rule;
     agent.check_conditions = cfg.check_conditions;
     agent.explore_active = cfg.explore_active;
+    agent.explore_probe = cfg.explore_probe;
     let training = if cfg.learn_skills {
         train(
             domain,
@@ -322,6 +377,7 @@ pub fn run(
     }
     // `--explore active` explores while training; the test exploits.
     agent.explore_active = false;
+    agent.explore_probe = false;
     let test = run_episode(
         &mut env,
         &library,
@@ -406,6 +462,7 @@ mod tests {
             executed: vec![1, 2],
             succeeded: vec![true, true],
             trajectory: vec![1, 2],
+            probes: vec![false, false],
             plan_time: std::time::Duration::ZERO,
             plan_calls: 1,
             wall_time: std::time::Duration::ZERO,
@@ -428,5 +485,74 @@ mod tests {
             learn_from_episode(&mut lib, &m, &ep, &c, &mut rng),
             LearnOutcome::NewSkill(_)
         ));
+    }
+
+    /// A model that bounds every skill's needs by a fixed cube.
+    struct Needs(Vec<Option<Cube>>);
+
+    impl ConditionModel for Needs {
+        fn condition(&self, _: crate::ir::SkillId, _: &crate::ir::State, _: &mut Rng64) -> Cube {
+            Cube::empty(3)
+        }
+        fn fails_in(&self, _: crate::ir::SkillId, _: &crate::ir::State) -> bool {
+            false
+        }
+        fn is_ready(&self, _: crate::ir::SkillId) -> bool {
+            true
+        }
+        fn observe(&mut self, _: crate::ir::SkillId, _: &crate::ir::State, _: bool) {}
+        fn summary(&self, _: crate::ir::SkillId) -> crate::library::ConditionSummary {
+            crate::library::ConditionSummary {
+                condition: None,
+                samples: 0,
+                successes: 0,
+                ready: true,
+            }
+        }
+        fn may_need(&self, skill: crate::ir::SkillId) -> Option<Cube> {
+            self.0[skill].clone()
+        }
+    }
+
+    fn probed_episode(trajectory: Vec<usize>, probes: Vec<bool>) -> EpisodeResult {
+        EpisodeResult {
+            reached: true,
+            start: Bits::zeros(3),
+            executed: trajectory.clone(),
+            succeeded: vec![true; trajectory.len()],
+            trajectory,
+            probes,
+            plan_time: std::time::Duration::ZERO,
+            plan_calls: 1,
+            wall_time: std::time::Duration::ZERO,
+            end: Bits::from_indices(3, [0, 1, 2]),
+        }
+    }
+
+    #[test]
+    fn probes_nothing_later_needs_are_not_learned_from() {
+        let d = domain();
+        let lib = SkillLibrary::from_domain(&d);
+        let goal = Cube::from_literals(3, [(2, true)]);
+        let ab = Cube::from_literals(3, [(0, true), (1, true)]);
+        let only_b = Cube::from_literals(3, [(1, true)]);
+        // make_c may need a and b: the probe make_a is kept.
+        let m = Needs(vec![Some(Cube::empty(3)), Some(Cube::empty(3)), Some(ab)]);
+        let ep = probed_episode(vec![0, 1, 2], vec![true, false, false]);
+        assert_eq!(without_idle_probes(&lib, &m, &ep, &goal), vec![0, 1, 2]);
+        // make_c needs only b: the probe make_a was idle.
+        let m = Needs(vec![
+            Some(Cube::empty(3)),
+            Some(Cube::empty(3)),
+            Some(only_b),
+        ]);
+        assert_eq!(without_idle_probes(&lib, &m, &ep, &goal), vec![1, 2]);
+        // A model that cannot bound make_c's needs keeps every probe.
+        let m = Needs(vec![Some(Cube::empty(3)), Some(Cube::empty(3)), None]);
+        assert_eq!(without_idle_probes(&lib, &m, &ep, &goal), vec![0, 1, 2]);
+        // A probe whose effect is the goal is kept; plan steps always are.
+        let m = Needs(vec![Some(Cube::empty(3)); 3]);
+        let ep = probed_episode(vec![0, 1, 2], vec![false, true, true]);
+        assert_eq!(without_idle_probes(&lib, &m, &ep, &goal), vec![0, 2]);
     }
 }

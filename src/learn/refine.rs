@@ -652,6 +652,24 @@ impl TrajectoryGraph {
         Some(order.into_iter().filter(|n| keep.contains(n)).collect())
     }
 
+    /// Keep only the nodes the desired effect needs ([`Self::plan_for`]);
+    /// `false` (graph untouched) when a desired literal has no carrier.
+    pub fn prune_to(&mut self, desired: &Cube) -> bool {
+        let Some(keep) = self.plan_for(desired) else {
+            return false;
+        };
+        let keep: BTreeSet<NodeIndex> = keep.into_iter().collect();
+        let drop: Vec<NodeIndex> = self
+            .graph
+            .node_indices()
+            .filter(|n| !keep.contains(n))
+            .collect();
+        for n in drop {
+            self.graph.remove_node(n);
+        }
+        true
+    }
+
     /// Replace `covered` by one node for `skill`; `None` if that would make
     /// the graph cyclic. Parents of covered nodes stay parents of the new
     /// node when their effect satisfies part of its condition; children of
@@ -936,6 +954,11 @@ fn decide(
     }
     let mut oracle = |k: SkillId, s: &State| conditions.condition(k, s, rng);
     let mut g = TrajectoryGraph::build(&trajectory.steps, &trajectory.start, facts, &mut oracle)?;
+    if library.tight_refinement {
+        // Replace only among the steps the desired effect needs: a
+        // replacement that covers an idle step would bring it back.
+        g.prune_to(&desired);
+    }
 
     // Skills that may replace groups of nodes: learned (or hand-written)
     // composites other than this one, still in the index, already refined
@@ -1013,6 +1036,15 @@ fn decide(
                     .node_indices()
                     .filter(|&m| contains(&cand.effect, &g.graph[m].effect))
                     .collect();
+                if library.tight_refinement {
+                    let mut work = 0usize;
+                    for &m in &covered {
+                        work = work.saturating_add(facts.flat_len(g.graph[m].skill)?);
+                    }
+                    if cand.len > work {
+                        continue;
+                    }
+                }
                 if g.replace_in_place(
                     &covered,
                     SkillRef::Composite(cand.id),

@@ -114,6 +114,11 @@ pub struct SkillLibrary {
     /// maps to in plans (its master copy).
     written: BTreeMap<SkillId, CompositeId>,
     num_vars: usize,
+    /// Option `--tight-refinement` (not the reference's behaviour): in
+    /// refinement, a learned skill may replace a group of steps only when
+    /// its flattened plan is no longer than theirs, so a replacement never
+    /// brings in work (side effects) the trajectory did not do.
+    pub tight_refinement: bool,
 }
 
 /// What the agent believes about primitive skills' success conditions.
@@ -139,6 +144,13 @@ pub trait ConditionModel {
     /// instead of a uniformly random skill after a failure. `None`: no
     /// opinion (the default; the caller falls back to a random skill).
     fn probe(&self, _s: &State, _rng: &mut Rng64) -> Option<SkillId> {
+        None
+    }
+    /// Every literal `skill`'s success may need, as far as the model can
+    /// tell (for a conjunction learner, its most specific hypothesis);
+    /// `None`: it cannot bound them. Used to tell which probe steps of an
+    /// episode a later step relied on.
+    fn may_need(&self, _skill: SkillId) -> Option<Cube> {
         None
     }
     /// Distance of the condition it would pursue from `s` (the planner's
@@ -276,6 +288,7 @@ impl SkillLibrary {
                 .collect(),
             written: BTreeMap::new(),
             num_vars: n,
+            tight_refinement: false,
         };
         for id in domain.primitives() {
             let lits: Vec<(VarId, bool)> = lib.primitive_effects[id].literals().collect();

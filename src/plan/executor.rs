@@ -98,6 +98,15 @@ pub struct Agent {
     /// condition model cannot predict ([`ConditionModel::probe`]) instead of
     /// a random one.
     pub explore_active: bool,
+    /// Option `--explore probe`: besides [`Agent::explore_active`], before
+    /// a plan step, execute a skill whose outcome the condition model
+    /// cannot predict in the observed state (an experiment), leaving the
+    /// plan as it is. At most half of an episode's steps are probes
+    /// ([`Agent::begin_episode`]), so the plan keeps room to finish.
+    pub explore_probe: bool,
+    probes_left: usize,
+    /// The probe being executed, if the last step returned was one.
+    probing: Option<SkillId>,
     /// Time spent in planner calls since the last [`Agent::take_stats`].
     pub plan_time: Duration,
     pub plan_calls: usize,
@@ -118,6 +127,13 @@ enum Head {
 /// runs. Only a degenerate library can get here.
 const MAX_ATTEMPTS: usize = 1000;
 
+/// `--explore probe` spends at most one step in this many on probes. A
+/// quarter leaves a training episode room for its plan on long-plan
+/// domains (random100-all plans 40-70 steps of its 100) while still
+/// testing most open hypotheses on crafting; measured against a half and a
+/// tenth in the README.
+const PROBE_SHARE: usize = 4;
+
 impl Agent {
     pub fn new(rec_max: usize) -> Agent {
         Agent {
@@ -128,11 +144,26 @@ impl Agent {
             success_rule: SuccessRule::default(),
             check_conditions: false,
             explore_active: false,
+            explore_probe: false,
+            probing: None,
+            probes_left: 0,
             plan_time: Duration::ZERO,
             plan_calls: 0,
             record: None,
             steps_taken: 0,
         }
+    }
+
+    /// Whether the step last returned by [`Agent::next_step`] was a probe
+    /// ([`Agent::explore_probe`]).
+    pub fn last_step_was_probe(&self) -> bool {
+        self.probing.is_some()
+    }
+
+    /// An episode of at most `max_steps` steps starts: the probe budget.
+    pub fn begin_episode(&mut self, max_steps: usize) {
+        self.probing = None;
+        self.probes_left = max_steps / PROBE_SHARE;
     }
 
     /// Drop the current plan: the next step plans afresh.
@@ -256,6 +287,14 @@ impl Agent {
         goal: &Cube,
         rng: &mut Rng64,
     ) -> Option<SkillId> {
+        self.probing = None;
+        if self.explore_probe && self.probes_left > 0 {
+            if let Some(k) = model.probe(s, rng) {
+                self.probes_left -= 1;
+                self.probing = Some(k);
+                return Some(k);
+            }
+        }
         // With `check_conditions`, whether this step already planned afresh
         // because the head was blocked.
         let mut replanned = false;
@@ -321,6 +360,10 @@ impl Agent {
         );
         model.observe(skill, before, ok);
         self.steps_taken += 1;
+        if self.probing == Some(skill) {
+            // An experiment: the plan goes on whatever its outcome.
+            return ok;
+        }
         if ok {
             if self.stack.last() == Some(&SkillRef::Primitive(skill)) {
                 self.stack.pop();
@@ -367,6 +410,9 @@ pub struct EpisodeResult {
     /// The successful primitive steps (the reference's trajectory rule:
     /// the observed change contains the effect): what skill learning uses.
     pub trajectory: Vec<SkillId>,
+    /// Per trajectory step, whether it was a probe (`--explore probe`), an
+    /// experiment rather than a step towards the goal.
+    pub probes: Vec<bool>,
     /// Time spent in planner calls.
     pub plan_time: Duration,
     pub plan_calls: usize,
@@ -390,11 +436,13 @@ pub fn run_episode(
 ) -> Result<EpisodeResult, SimError> {
     let t0 = Instant::now();
     agent.take_stats();
+    agent.begin_episode(max_steps);
     let start = env.reset();
     let mut state = start.clone();
     let mut executed = Vec::new();
     let mut succeeded = Vec::new();
     let mut trajectory = Vec::new();
+    let mut probes = Vec::new();
     let mut reached = goal.holds(&state);
     while !reached && executed.len() < max_steps {
         let Some(skill) = agent.next_step(library, &*model, &state, goal, rng) else {
@@ -411,6 +459,7 @@ pub fn run_episode(
             SuccessRule::Contains,
         ) {
             trajectory.push(skill);
+            probes.push(agent.last_step_was_probe());
         }
         state = after;
         reached = goal.holds(&state);
@@ -422,6 +471,7 @@ pub fn run_episode(
         executed,
         succeeded,
         trajectory,
+        probes,
         plan_time,
         plan_calls,
         wall_time: t0.elapsed(),

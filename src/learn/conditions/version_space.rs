@@ -433,6 +433,22 @@ impl VersionSpaceSkill {
         }
     }
 
+    /// `S` as a cube, while the learner plans with a conjunction and has
+    /// seen a success: under the conjunction hypothesis the true condition
+    /// lies inside it.
+    pub fn specific(&self) -> Option<Cube> {
+        if self.successes.is_empty() || self.mode != Mode::Conjunction {
+            return None;
+        }
+        Some(Cube::from_literals(
+            self.n,
+            self.s_pos
+                .ones_iter()
+                .map(|v| (v, true))
+                .chain(self.s_neg.ones_iter().map(|v| (v, false))),
+        ))
+    }
+
     /// Failures that no conjunction within `S` explains.
     pub fn unexplained(&self) -> usize {
         self.unexplained
@@ -675,6 +691,10 @@ impl ConditionModel for VersionSpace {
             return None;
         }
         Some(open[rng.gen_range(0..open.len())])
+    }
+
+    fn may_need(&self, skill: SkillId) -> Option<Cube> {
+        self.skill(skill)?.specific()
     }
 
     fn summary(&self, skill: SkillId) -> ConditionSummary {
