@@ -1,9 +1,12 @@
-//! Learning speed: the whole crafting curriculum with known conditions
-//! (training, refinement after every episode, the test episode).
+//! Learning speed: the whole crafting curriculum (training, refinement
+//! after every episode, the test episode) with known conditions, and with
+//! conditions learned by each learner (`--learn-conditions`; target: well
+//! under a second).
 //!
 //! cargo bench --bench learn
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use hpdc::learn::conditions::{new_learner, LearnerKind, LearnerParams};
 use hpdc::learn::curriculum::{run, TrainConfig};
 use hpdc::library::{KnownConditions, SkillLibrary};
 use std::path::PathBuf;
@@ -32,6 +35,31 @@ fn bench(c: &mut Criterion) {
             black_box(out.test.executed.len())
         })
     });
+    for kind in [LearnerKind::OmpGmm, LearnerKind::VersionSpace] {
+        let name = format!("learn/crafting learning conditions ({kind:?})");
+        let mut seed = 0u64;
+        c.bench_function(&name, |b| {
+            b.iter(|| {
+                seed += 1;
+                let cfg = TrainConfig::learning_conditions(seed % 10);
+                let params = LearnerParams {
+                    seed: seed % 10,
+                    ..LearnerParams::default()
+                };
+                let mut model = new_learner(kind, &d, &params);
+                let out = run(
+                    &d,
+                    SkillLibrary::from_domain(&d),
+                    model.as_mut(),
+                    &cfg,
+                    &goal,
+                    &mut |_| {},
+                )
+                .expect("run");
+                black_box(out.test.executed.len())
+            })
+        });
+    }
 }
 
 criterion_group!(benches, bench);
