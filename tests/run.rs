@@ -187,6 +187,33 @@ fn bad_input_is_diagnosed() {
 }
 
 #[test]
+fn condition_learning_settings_and_files_are_checked() {
+    // Usage errors (exit 2) before anything runs.
+    for args in [
+        ["--gmm-components", "0"],
+        ["--omp-tolerance", "-0.5"],
+        ["--omp-tolerance", "NaN"],
+        ["--gmm-min-successes", "0"],
+    ] {
+        let mut all = vec!["run", "examples/crafting.hpd", "--learn-conditions"];
+        all.extend(args);
+        let (code, out, err) = hpdc(&all);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(out.is_empty(), "{args:?}: nothing runs: {out}");
+        assert!(err.contains(args[0]), "{args:?}: names the flag: {err}");
+    }
+    // Learning conditions needs a curriculum to learn them from.
+    let file = "tests/fixtures/run/no_curriculum.hpd";
+    let (code, out, err) = hpdc(&["run", file, "--learn-conditions", "--json"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(out.is_empty(), "{out}");
+    insta::assert_snapshot!("learn_conditions_without_curriculum", err);
+    // Without --learn-conditions the same file runs (known conditions).
+    let (code, _, err) = hpdc(&["run", file, "--json"]);
+    assert_eq!(code, 0, "{err}");
+}
+
+#[test]
 fn unreachable_goal_is_refused_before_any_episode() {
     let dir = std::env::temp_dir().join(format!("hpdc-run-test-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("dir");

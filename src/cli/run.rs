@@ -52,6 +52,11 @@ pub struct Args {
     /// OMP residual tolerance of the omp-gmm learner (paper: 3).
     #[arg(long, default_value_t = 3.0, allow_negative_numbers = true)]
     pub omp_tolerance: f64,
+    /// Distinct successes a skill needs before omp-gmm fits its mixture
+    /// (the reference: 2). Option: 1, where a single success restricted to
+    /// the OMP support becomes the condition instead of none.
+    #[arg(long, default_value_t = 2)]
+    pub gmm_min_successes: usize,
     /// Probability of dropping one random element of a learned skill's plan
     /// when expanding it (the reference's exploration rule, dead code
     /// there; 0 is the faithful mode).
@@ -181,6 +186,9 @@ fn usage_checks(a: &Args) -> Result<(), u8> {
     if a.omp_tolerance.is_nan() || a.omp_tolerance < 0.0 {
         return bad("--omp-tolerance must be a non-negative number");
     }
+    if a.gmm_min_successes == 0 {
+        return bad("--gmm-min-successes must be at least 1");
+    }
     if !(0.0..=1.0).contains(&a.explore_drop) {
         return bad("--explore-drop is a probability in [0, 1]");
     }
@@ -232,6 +240,7 @@ fn one_run(
         let params = LearnerParams {
             components: a.gmm_components,
             omp_tolerance: a.omp_tolerance,
+            min_successes: a.gmm_min_successes,
             seed,
             ..LearnerParams::default()
         };
@@ -299,6 +308,16 @@ pub fn run(a: Args) -> u8 {
     }
     if let Err(code) = check_reachable(&domain, &goal) {
         return code;
+    }
+    if a.learn_conditions && !a.no_learn_skills && domain.curriculum.is_empty() {
+        // Conditions are learned while training on the curriculum; without
+        // one the agent would face the test goal knowing nothing.
+        return super::usage_error(format!(
+            "--learn-conditions needs a curriculum, and `{}` has none\n  \
+             help: add a `curriculum {{ ... }}` block of goals to the file, or run \
+             without --learn-conditions",
+            a.file.display()
+        ));
     }
     let seeds: Vec<u64> = (0..a.runs).map(|i| a.seed + i).collect();
     let per_run = domain.curriculum.len() as u64 + 1;

@@ -43,6 +43,12 @@ pub struct LearnerParams {
     /// Centre and unit-normalise columns before OMP, as the library version
     /// that produced the reference's figures did.
     pub normalise: bool,
+    /// `omp-gmm`: distinct successful samples needed before the mixture is
+    /// fitted (the reference: 2; until then the skill has no candidate
+    /// condition and plans as if it had none). 1 is an option
+    /// (`--gmm-min-successes 1`): a single success, restricted to the
+    /// support, is the candidate.
+    pub min_successes: usize,
     /// Seed for the learner's own random stream.
     pub seed: u64,
     /// `version-space`: the rate at which a sample may contradict the true
@@ -57,6 +63,7 @@ impl Default for LearnerParams {
             components: 3,
             omp_tolerance: 3.0,
             normalise: true,
+            min_successes: 2,
             seed: 0,
             noise_rate: 0.002,
         }

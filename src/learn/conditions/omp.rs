@@ -11,7 +11,11 @@
 //! does), solves least squares on the selected set through an updated
 //! Cholesky factor, and stops once the squared residual norm is at most the
 //! tolerance, when no column correlates with the residual any more, or when
-//! the next column depends linearly on the selected ones.
+//! the next column depends linearly on the selected ones. With no more
+//! samples than variables scikit-learn pursues on the samples instead of
+//! the Gram matrix, where "no column correlates" is tested against the
+//! target rather than the residual; [`GramProblem::gram_path`] keeps that
+//! difference, so the supports are the reference's.
 //!
 //! What it must never do: panic on degenerate data (constant or duplicate
 //! columns, fewer samples than variables), or draw randomness.
@@ -24,6 +28,14 @@ pub struct GramProblem {
     pub gram: Vec<f64>,
     pub xy: Vec<f64>,
     pub y_sq: f64,
+    /// Whether scikit-learn would fit this problem on its Gram matrix:
+    /// `OrthogonalMatchingPursuit` precomputes it only with more samples
+    /// than variables. Otherwise it runs the pursuit on the samples
+    /// themselves (`_cholesky_omp`), whose "inner product too small" stop
+    /// tests the column's correlation with the target `y` rather than with
+    /// the residual: a column uncorrelated with `y` ends the pursuit when it
+    /// becomes the best one. [`omp`] reproduces both.
+    pub gram_path: bool,
 }
 
 impl GramProblem {
@@ -94,6 +106,7 @@ impl GramProblem {
             gram,
             xy: cxy,
             y_sq: cy_sq,
+            gram_path: n > d as f64,
         }
     }
 }
@@ -151,7 +164,11 @@ pub fn omp(p: &GramProblem, tol: f64) -> OmpFit {
         }
         let k = active.len();
         let col = order[lam];
-        if lam < k || alpha[col] * alpha[col] < min_float {
+        // The "inner product too small" stop: on the Gram path the
+        // correlation with the residual, on the sample path (few samples)
+        // the correlation with `y` (see `GramProblem::gram_path`).
+        let inner = if p.gram_path { alpha[col] } else { p.xy[col] };
+        if lam < k || inner * inner < min_float {
             break;
         }
         if k > 0 {
@@ -266,6 +283,36 @@ mod tests {
         let tight = omp(&p, 1e-12);
         assert!(!tight.support().contains(&0));
         assert_eq!(tight.support(), vec![1, 2]);
+    }
+
+    #[test]
+    fn with_few_samples_a_column_uncorrelated_with_y_stops_the_pursuit() {
+        // y = (1, 1, 0, 0); x0 = (1, 1, 1, 0) correlates with it, x1 =
+        // (1, 0, 1, 0) does not, but does with the residual after x0.
+        let x0 = [1., 1., 1., 0.];
+        let x1 = [1., 0., 1., 0.];
+        let y = [1., 1., 0., 0.];
+        let rows = |d: usize| -> Vec<f64> {
+            (0..4)
+                .flat_map(|r| {
+                    let mut row = vec![0.0; d];
+                    row[0] = x0[r];
+                    row[1] = x1[r];
+                    row
+                })
+                .collect()
+        };
+        // 4 samples, 2 variables: scikit-learn's Gram path takes both.
+        let gram = GramProblem::from_samples(&rows(2), &y, 4, 2, true);
+        assert!(gram.gram_path);
+        assert_eq!(omp(&gram, 1e-9).support(), vec![0, 1]);
+        // 4 samples, 4 variables (two constant): its sample path stops at
+        // x1, whose correlation with y is zero.
+        let few = GramProblem::from_samples(&rows(4), &y, 4, 4, true);
+        assert!(!few.gram_path);
+        let fit = omp(&few, 1e-9);
+        assert_eq!(fit.support(), vec![0]);
+        assert!((fit.residual_sq - 2.0 / 3.0).abs() < 1e-9, "{fit:?}");
     }
 
     #[test]

@@ -14,7 +14,16 @@
 //! reference raises there), a rounded sample value above 1 counts as 1 and
 //! one below 0 as 0 (the reference would keep a literal `v = 2` no state
 //! can satisfy), and a failed EM (non-definite covariance) keeps the
-//! previous candidates instead of crashing.
+//! previous candidates instead of crashing. The report
+//! ([`OmpGmmSkill::summary`]) is the most frequent candidate, where the
+//! reference prints one drawn at random: the candidates of one fit nearly
+//! always agree (a mixture over 0/1 points with 0.01 jitter), and the mode
+//! keeps the report stable.
+//!
+//! Option, not the reference's behaviour: `min_successes` 1 (the
+//! reference waits for two distinct successes before fitting the mixture;
+//! with deterministic starts a skill often has one, and plans as if it had
+//! no condition although OMP has found its support).
 //!
 //! What it must never do: look at the domain's true `pre`, draw randomness
 //! outside the seeded generators, or iterate a hash container.
@@ -132,7 +141,10 @@ impl OmpGmmSkill {
         }
         let d = self.support.len();
         let m = self.successes.len();
-        if m < 2 || d == 0 {
+        // The reference fits the mixture from two successes on; with
+        // `min_successes` 1 a single one (plus the jitter) is a
+        // one-component mixture whose samples round to it.
+        if m < params.min_successes.max(1) || d == 0 {
             return;
         }
         let k = d.min(params.components.max(1)).min(m);
@@ -350,5 +362,35 @@ mod tests {
         // Known to fail wherever a failure agrees on the support.
         assert!(k.fails_in(&state(4, &[1, 2])));
         assert!(!k.fails_in(&state(4, &[0])));
+    }
+
+    #[test]
+    fn one_success_gives_a_condition_only_with_min_successes_one() {
+        let run = |min_successes: usize| {
+            let p = LearnerParams {
+                min_successes,
+                ..LearnerParams::default()
+            };
+            let mut rng = rng_for(0, 0);
+            let mut k = OmpGmmSkill::new(4);
+            k.observe(&state(4, &[0, 2]), true, &p, &mut rng);
+            k.observe(&state(4, &[]), false, &p, &mut rng);
+            k.observe(&state(4, &[2]), false, &p, &mut rng);
+            k
+        };
+        // The reference: OMP finds the support, but with one success there
+        // is no mixture, so no candidate and not ready.
+        let faithful = run(2);
+        assert_eq!(faithful.support(), &[0]);
+        assert!(!faithful.is_ready());
+        assert_eq!(faithful.typical_condition(), None);
+        assert!(faithful.condition(&mut rng_for(1, 0)).is_empty());
+        // The option: the success restricted to the support.
+        let one = run(1);
+        assert_eq!(one.support(), &[0]);
+        assert!(one.is_ready());
+        let a = Cube::from_literals(4, [(0, true)]);
+        assert_eq!(one.typical_condition(), Some(a.clone()));
+        assert!(one.candidates().iter().all(|c| *c == a));
     }
 }
