@@ -57,6 +57,12 @@ pub struct Args {
     /// the OMP support becomes the condition instead of none.
     #[arg(long, default_value_t = 2)]
     pub gmm_min_successes: usize,
+    /// Option (not the reference's behaviour): omp-gmm learns from every
+    /// executed step, repeated states included (the paper's data set of a
+    /// skill's executions), instead of the distinct (state, success) pairs
+    /// the reference keeps.
+    #[arg(long)]
+    pub every_sample: bool,
     /// Probability of dropping one random element of a learned skill's plan
     /// when expanding it (the reference's exploration rule, dead code
     /// there; 0 is the faithful mode).
@@ -241,6 +247,7 @@ fn one_run(
             components: a.gmm_components,
             omp_tolerance: a.omp_tolerance,
             min_successes: a.gmm_min_successes,
+            every_sample: a.every_sample,
             seed,
             ..LearnerParams::default()
         };

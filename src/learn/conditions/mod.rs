@@ -49,6 +49,10 @@ pub struct LearnerParams {
     /// (`--gmm-min-successes 1`): a single success, restricted to the
     /// support, is the candidate.
     pub min_successes: usize,
+    /// `omp-gmm`: learn from every observation, as the paper's data set
+    /// `D_a` of the skill's executions, instead of the reference's distinct
+    /// (state, success) pairs (`--every-sample`, an option).
+    pub every_sample: bool,
     /// Seed for the learner's own random stream.
     pub seed: u64,
     /// `version-space`: the rate at which a sample may contradict the true
@@ -64,6 +68,7 @@ impl Default for LearnerParams {
             omp_tolerance: 3.0,
             normalise: true,
             min_successes: 2,
+            every_sample: false,
             seed: 0,
             noise_rate: 0.002,
         }

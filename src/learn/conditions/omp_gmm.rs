@@ -20,10 +20,14 @@
 //! always agree (a mixture over 0/1 points with 0.01 jitter), and the mode
 //! keeps the report stable.
 //!
-//! Option, not the reference's behaviour: `min_successes` 1 (the
+//! Options, not the reference's behaviour: `min_successes` 1 (the
 //! reference waits for two distinct successes before fitting the mixture;
 //! with deterministic starts a skill often has one, and plans as if it had
-//! no condition although OMP has found its support).
+//! no condition although OMP has found its support); `every_sample`, the
+//! paper's data set `D_a` of every execution of the skill (repeated states
+//! included, a refit after each) instead of the reference's distinct pairs:
+//! repetitions weigh in OMP's residual, so the fixed tolerance admits a
+//! second variable sooner, and repeated successes fit the mixture.
 //!
 //! What it must never do: look at the domain's true `pre`, draw randomness
 //! outside the seeded generators, or iterate a hash container.
@@ -55,6 +59,11 @@ const JITTER_POINTS: usize = 256;
 pub struct OmpGmmSkill {
     n: usize,
     seen: BTreeSet<(State, bool)>,
+    /// Samples in the data set: the distinct ones, or with
+    /// `every_sample` every observation.
+    count: usize,
+    /// The successful samples of the data set (repeated with
+    /// `every_sample`).
     successes: Vec<State>,
     failures: Vec<State>,
     /// The failures restricted to the support, for `fails_in`.
@@ -75,6 +84,7 @@ impl OmpGmmSkill {
         OmpGmmSkill {
             n,
             seen: BTreeSet::new(),
+            count: 0,
             successes: Vec::new(),
             failures: Vec::new(),
             failure_proj: BTreeSet::new(),
@@ -91,9 +101,14 @@ impl OmpGmmSkill {
 
     /// Record one sample; refit when it is new and there is enough data.
     pub fn observe(&mut self, s: &State, success: bool, params: &LearnerParams, rng: &mut Rng64) {
-        if s.len() != self.n || !self.seen.insert((s.clone(), success)) {
+        if s.len() != self.n {
             return;
         }
+        let new = self.seen.insert((s.clone(), success));
+        if !new && !params.every_sample {
+            return;
+        }
+        self.count += 1;
         let ones: Vec<usize> = s.ones_iter().collect();
         for &i in &ones {
             self.sums[i] += 1.0;
@@ -106,18 +121,19 @@ impl OmpGmmSkill {
         }
         if success {
             self.successes.push(s.clone());
-        } else {
+        } else if new {
+            // `fails_in` needs each failed state once.
             self.failure_proj.insert(s.and(&self.support_mask));
             self.failures.push(s.clone());
         }
-        if self.seen.len() >= 3 && !self.successes.is_empty() && !self.failures.is_empty() {
+        if self.count >= 3 && !self.successes.is_empty() && !self.failures.is_empty() {
             self.refit(params, rng);
         }
     }
 
     fn refit(&mut self, params: &LearnerParams, rng: &mut Rng64) {
         self.refits += 1;
-        let n_samples = self.seen.len() as f64;
+        let n_samples = self.count as f64;
         let n_succ = self.successes.len() as f64;
         let problem = GramProblem::from_sums(
             n_samples,
@@ -248,7 +264,7 @@ impl OmpGmmSkill {
         ConditionSummary {
             condition,
             samples: self.seen.len(),
-            successes: self.successes.len(),
+            successes: self.seen.iter().filter(|(_, t)| *t).count(),
             ready: self.is_ready(),
         }
     }
