@@ -596,3 +596,67 @@ fn explore_active_gives_the_version_space_more_conditions_and_stays_deterministi
         "same seed, same run"
     );
 }
+
+/// The parts of a run that the condition learner decides: figures and the
+/// learned-versus-true table.
+fn learned_summary(v: &serde_json::Value) -> serde_json::Value {
+    serde_json::json!({
+        "goal_reached": v["goal_reached"],
+        "plan_length": v["plan_length"],
+        "train_episodes": v["train_episodes"],
+        "learned_skills": v["learned_skills"],
+        "conditions": v["conditions"]
+            .as_array()
+            .expect("conditions")
+            .iter()
+            .map(|r| format!("{}: {} (true: {})", r["skill"].as_str().unwrap_or("?"),
+                r["learned"].as_str().unwrap_or("?"), r["true"].as_str().unwrap_or("?")))
+            .collect::<Vec<_>>(),
+    })
+}
+
+#[test]
+fn omp_gmm_on_crafting_at_a_fixed_seed() {
+    // The faithful learner with the reference's crafting step limit (20),
+    // seed 0: pinned, so that a change to OMP, EM, the data kept or the
+    // report shows up here.
+    let faithful = run_json(
+        "examples/crafting.hpd",
+        "omp-gmm",
+        &["--seed", "0", "--train-steps", "20"],
+    );
+    insta::assert_json_snapshot!("omp_gmm_crafting_seed0", learned_summary(&faithful));
+    // The options learn from more of the same episodes' data: every
+    // execution, and a condition from a single success.
+    let every = run_json(
+        "examples/crafting.hpd",
+        "omp-gmm",
+        &[
+            "--seed",
+            "0",
+            "--train-steps",
+            "20",
+            "--every-sample",
+            "--gmm-min-successes",
+            "1",
+        ],
+    );
+    insta::assert_json_snapshot!(
+        "omp_gmm_crafting_seed0_every_sample_min1",
+        learned_summary(&every)
+    );
+    let right = |v: &serde_json::Value| {
+        v["conditions"]
+            .as_array()
+            .expect("conditions")
+            .iter()
+            .filter(|c| c["differs"] == serde_json::Value::Bool(false))
+            .count()
+    };
+    assert!(
+        right(&every) > right(&faithful),
+        "{} vs {}",
+        right(&every),
+        right(&faithful)
+    );
+}

@@ -381,6 +381,44 @@ mod tests {
     }
 
     #[test]
+    fn every_sample_keeps_repetitions_in_the_data() {
+        let run = |every_sample: bool| {
+            let p = LearnerParams {
+                every_sample,
+                ..LearnerParams::default()
+            };
+            let mut rng = rng_for(0, 0);
+            let mut k = OmpGmmSkill::new(4);
+            for _ in 0..3 {
+                k.observe(&state(4, &[0, 2]), true, &p, &mut rng);
+            }
+            k.observe(&state(4, &[]), false, &p, &mut rng);
+            k
+        };
+        // The reference: one distinct success and one failure, too few.
+        let distinct = run(false);
+        assert_eq!(distinct.refits(), 0);
+        assert!(!distinct.is_ready());
+        // The paper's D_a: four executions, three of them successes, so
+        // OMP runs and the mixture is fitted on the repeated success.
+        let every = run(true);
+        assert_eq!(every.refits(), 1);
+        assert!(every.is_ready());
+        let sum = every.summary();
+        assert_eq!(
+            (sum.samples, sum.successes),
+            (2, 1),
+            "reports count distinct pairs"
+        );
+        let c = every.typical_condition().expect("fitted");
+        assert!(
+            c.literals().all(|(v, val)| val && (v == 0 || v == 2)),
+            "{c:?}"
+        );
+        assert!(!c.is_empty());
+    }
+
+    #[test]
     fn one_success_gives_a_condition_only_with_min_successes_one() {
         let run = |min_successes: usize| {
             let p = LearnerParams {
