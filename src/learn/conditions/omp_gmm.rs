@@ -14,7 +14,20 @@
 //! reference raises there), a rounded sample value above 1 counts as 1 and
 //! one below 0 as 0 (the reference would keep a literal `v = 2` no state
 //! can satisfy), and a failed EM (non-definite covariance) keeps the
-//! previous candidates instead of crashing.
+//! previous candidates instead of crashing. The report
+//! ([`OmpGmmSkill::summary`]) is the most frequent candidate, where the
+//! reference prints one drawn at random: the candidates of one fit nearly
+//! always agree (a mixture over 0/1 points with 0.01 jitter), and the mode
+//! keeps the report stable.
+//!
+//! Options, not the reference's behaviour: `min_successes` 1 (the
+//! reference waits for two distinct successes before fitting the mixture;
+//! with deterministic starts a skill often has one, and plans as if it had
+//! no condition although OMP has found its support); `every_sample`, the
+//! paper's data set `D_a` of every execution of the skill (repeated states
+//! included, a refit after each) instead of the reference's distinct pairs:
+//! repetitions weigh in OMP's residual, so the fixed tolerance admits a
+//! second variable sooner, and repeated successes fit the mixture.
 //!
 //! What it must never do: look at the domain's true `pre`, draw randomness
 //! outside the seeded generators, or iterate a hash container.
@@ -46,6 +59,11 @@ const JITTER_POINTS: usize = 256;
 pub struct OmpGmmSkill {
     n: usize,
     seen: BTreeSet<(State, bool)>,
+    /// Samples in the data set: the distinct ones, or with
+    /// `every_sample` every observation.
+    count: usize,
+    /// The successful samples of the data set (repeated with
+    /// `every_sample`).
     successes: Vec<State>,
     failures: Vec<State>,
     /// The failures restricted to the support, for `fails_in`.
@@ -66,6 +84,7 @@ impl OmpGmmSkill {
         OmpGmmSkill {
             n,
             seen: BTreeSet::new(),
+            count: 0,
             successes: Vec::new(),
             failures: Vec::new(),
             failure_proj: BTreeSet::new(),
@@ -82,9 +101,14 @@ impl OmpGmmSkill {
 
     /// Record one sample; refit when it is new and there is enough data.
     pub fn observe(&mut self, s: &State, success: bool, params: &LearnerParams, rng: &mut Rng64) {
-        if s.len() != self.n || !self.seen.insert((s.clone(), success)) {
+        if s.len() != self.n {
             return;
         }
+        let new = self.seen.insert((s.clone(), success));
+        if !new && !params.every_sample {
+            return;
+        }
+        self.count += 1;
         let ones: Vec<usize> = s.ones_iter().collect();
         for &i in &ones {
             self.sums[i] += 1.0;
@@ -97,18 +121,19 @@ impl OmpGmmSkill {
         }
         if success {
             self.successes.push(s.clone());
-        } else {
+        } else if new {
+            // `fails_in` needs each failed state once.
             self.failure_proj.insert(s.and(&self.support_mask));
             self.failures.push(s.clone());
         }
-        if self.seen.len() >= 3 && !self.successes.is_empty() && !self.failures.is_empty() {
+        if self.count >= 3 && !self.successes.is_empty() && !self.failures.is_empty() {
             self.refit(params, rng);
         }
     }
 
     fn refit(&mut self, params: &LearnerParams, rng: &mut Rng64) {
         self.refits += 1;
-        let n_samples = self.seen.len() as f64;
+        let n_samples = self.count as f64;
         let n_succ = self.successes.len() as f64;
         let problem = GramProblem::from_sums(
             n_samples,
@@ -132,7 +157,10 @@ impl OmpGmmSkill {
         }
         let d = self.support.len();
         let m = self.successes.len();
-        if m < 2 || d == 0 {
+        // The reference fits the mixture from two successes on; with
+        // `min_successes` 1 a single one (plus the jitter) is a
+        // one-component mixture whose samples round to it.
+        if m < params.min_successes.max(1) || d == 0 {
             return;
         }
         let k = d.min(params.components.max(1)).min(m);
@@ -236,7 +264,7 @@ impl OmpGmmSkill {
         ConditionSummary {
             condition,
             samples: self.seen.len(),
-            successes: self.successes.len(),
+            successes: self.seen.iter().filter(|(_, t)| *t).count(),
             ready: self.is_ready(),
         }
     }
@@ -350,5 +378,73 @@ mod tests {
         // Known to fail wherever a failure agrees on the support.
         assert!(k.fails_in(&state(4, &[1, 2])));
         assert!(!k.fails_in(&state(4, &[0])));
+    }
+
+    #[test]
+    fn every_sample_keeps_repetitions_in_the_data() {
+        let run = |every_sample: bool| {
+            let p = LearnerParams {
+                every_sample,
+                ..LearnerParams::default()
+            };
+            let mut rng = rng_for(0, 0);
+            let mut k = OmpGmmSkill::new(4);
+            for _ in 0..3 {
+                k.observe(&state(4, &[0, 2]), true, &p, &mut rng);
+            }
+            k.observe(&state(4, &[]), false, &p, &mut rng);
+            k
+        };
+        // The reference: one distinct success and one failure, too few.
+        let distinct = run(false);
+        assert_eq!(distinct.refits(), 0);
+        assert!(!distinct.is_ready());
+        // The paper's D_a: four executions, three of them successes, so
+        // OMP runs and the mixture is fitted on the repeated success.
+        let every = run(true);
+        assert_eq!(every.refits(), 1);
+        assert!(every.is_ready());
+        let sum = every.summary();
+        assert_eq!(
+            (sum.samples, sum.successes),
+            (2, 1),
+            "reports count distinct pairs"
+        );
+        let c = every.typical_condition().expect("fitted");
+        assert!(
+            c.literals().all(|(v, val)| val && (v == 0 || v == 2)),
+            "{c:?}"
+        );
+        assert!(!c.is_empty());
+    }
+
+    #[test]
+    fn one_success_gives_a_condition_only_with_min_successes_one() {
+        let run = |min_successes: usize| {
+            let p = LearnerParams {
+                min_successes,
+                ..LearnerParams::default()
+            };
+            let mut rng = rng_for(0, 0);
+            let mut k = OmpGmmSkill::new(4);
+            k.observe(&state(4, &[0, 2]), true, &p, &mut rng);
+            k.observe(&state(4, &[]), false, &p, &mut rng);
+            k.observe(&state(4, &[2]), false, &p, &mut rng);
+            k
+        };
+        // The reference: OMP finds the support, but with one success there
+        // is no mixture, so no candidate and not ready.
+        let faithful = run(2);
+        assert_eq!(faithful.support(), &[0]);
+        assert!(!faithful.is_ready());
+        assert_eq!(faithful.typical_condition(), None);
+        assert!(faithful.condition(&mut rng_for(1, 0)).is_empty());
+        // The option: the success restricted to the support.
+        let one = run(1);
+        assert_eq!(one.support(), &[0]);
+        assert!(one.is_ready());
+        let a = Cube::from_literals(4, [(0, true)]);
+        assert_eq!(one.typical_condition(), Some(a.clone()));
+        assert!(one.candidates().iter().all(|c| *c == a));
     }
 }
