@@ -669,6 +669,7 @@ fn tight_refinement_gives_the_optimal_crafting_plan_with_known_conditions() {
             assert_eq!(lens, vec![13; 4], "tight");
         }
     }
+}
 
 /// The parts of a run that the condition learner decides: figures and the
 /// learned-versus-true table.
