@@ -734,3 +734,46 @@ fn omp_gmm_on_crafting_at_a_fixed_seed() {
         right(&faithful)
     );
 }
+
+#[test]
+fn random_starts_make_the_two_hidden_crafting_conditions_learnable() {
+    // From the all-false start `iron` never holds without `stick`, nor
+    // `gold_ore` without `furnace_lit`, so no run learns `make_iron_pickaxe`
+    // or `smelt_gold` exactly (the test above). Training from the
+    // reference's optional random starts shows the learner such states:
+    // on seeds 0..3 both come out right in most runs, and nearly every
+    // condition is right (measured: 22, 21, 21 of 22).
+    let v = run_json(
+        "examples/crafting.hpd",
+        "version-space",
+        &[
+            "--runs",
+            "3",
+            "--explore",
+            "probe",
+            "--tight-refinement",
+            "--check-conditions",
+            "--random-start",
+        ],
+    );
+    let runs = v["runs"].as_array().expect("runs");
+    let mut right = 0;
+    let mut hidden_right = 0;
+    for r in runs {
+        assert_eq!(r["goal_reached"], serde_json::Value::Bool(true));
+        for c in r["conditions"].as_array().expect("conditions") {
+            if c["differs"] == serde_json::Value::Bool(false) {
+                right += 1;
+                if ["make_iron_pickaxe", "smelt_gold"].contains(&c["skill"].as_str().unwrap_or(""))
+                {
+                    hidden_right += 1;
+                }
+            }
+        }
+    }
+    assert!(right >= 62, "{right} of 66 right");
+    assert!(
+        hidden_right >= 4,
+        "{hidden_right} of the 6 hidden ones right"
+    );
+}

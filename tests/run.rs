@@ -194,6 +194,8 @@ fn condition_learning_settings_and_files_are_checked() {
         ["--omp-tolerance", "-0.5"],
         ["--omp-tolerance", "NaN"],
         ["--gmm-min-successes", "0"],
+        ["--random-start", "0"],
+        ["--random-start", "1e9"],
     ] {
         let mut all = vec!["run", "examples/crafting.hpd", "--learn-conditions"];
         all.extend(args);

@@ -103,6 +103,12 @@ pub struct Args {
     /// accepts any whose effect covers them, side effects and all).
     #[arg(long)]
     pub tight_refinement: bool,
+    /// Start training episodes from the file's start with Poisson(λ)
+    /// random variables set (the reference's optional random start; λ 2
+    /// when given without a value). The test episode starts from the file's
+    /// start.
+    #[arg(long, value_name = "LAMBDA", num_args = 0..=1, default_missing_value = "2")]
+    pub random_start: Option<f64>,
     /// Write the learned skills and conditions as a `.hpd` library.
     #[arg(long, value_name = "LIB")]
     pub export: Option<PathBuf>,
@@ -200,6 +206,11 @@ fn usage_checks(a: &Args) -> Result<(), u8> {
     if a.gmm_min_successes == 0 {
         return bad("--gmm-min-successes must be at least 1");
     }
+    if a.random_start
+        .is_some_and(|l| !(l.is_finite() && l > 0.0 && l <= 1000.0))
+    {
+        return bad("--random-start takes a mean number of variables in (0, 1000]");
+    }
     if !(0.0..=1.0).contains(&a.explore_drop) {
         return bad("--explore-drop is a probability in [0, 1]");
     }
@@ -234,6 +245,7 @@ pub fn config_of(a: &Args, seed: u64) -> TrainConfig {
     cfg.explore_active = a.explore != Explore::Random;
     cfg.explore_probe = a.explore == Explore::Probe;
     cfg.tight_refinement = a.tight_refinement;
+    cfg.random_start = a.random_start;
     cfg
 }
 

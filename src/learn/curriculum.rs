@@ -74,6 +74,13 @@ pub struct TrainConfig {
     pub explore_probe: bool,
     /// Option: [`SkillLibrary::tight_refinement`]. `--tight-refinement`.
     pub tight_refinement: bool,
+    /// Option (the reference's optional random start): training episodes
+    /// start from the domain's start with Poisson(λ) random variables set;
+    /// the test episode starts from the domain's start. A start where the
+    /// goal already holds is drawn again (up to 100 times; nothing was
+    /// executed, so it is no episode), and an episode that still executed
+    /// nothing does not count as a success. `--random-start`.
+    pub random_start: Option<f64>,
 }
 
 /// Default training step limit: the paper's test-episode limit. With the
@@ -102,6 +109,7 @@ impl TrainConfig {
             explore_active: false,
             explore_probe: false,
             tight_refinement: false,
+            random_start: None,
         }
     }
 
@@ -175,10 +183,18 @@ pub fn train(
             if !cfg.keep_plan_between_episodes {
                 agent.forget_plan();
             }
-            let ep = run_episode(env, library, model, agent, goal, cfg.train_steps, rng)?;
+            let mut ep = run_episode(env, library, model, agent, goal, cfg.train_steps, rng)?;
+            // A random start where the goal already holds is drawn again:
+            // nothing was executed, so it is no training episode.
+            let mut redraws = 0;
+            while cfg.random_start.is_some() && ep.executed.is_empty() && redraws < 100 {
+                redraws += 1;
+                ep = run_episode(env, library, model, agent, goal, cfg.train_steps, rng)?;
+            }
             training.episodes += 1;
             report.episodes += 1;
-            let counts = counts_as_success(cfg, library, &*model, &ep, goal);
+            let counts = counts_as_success(cfg, library, &*model, &ep, goal)
+                && !(cfg.random_start.is_some() && ep.executed.is_empty());
             if counts {
                 report.successes += 1;
                 learn_from_episode(library, &*model, &ep, goal, rng);
@@ -351,6 +367,7 @@ pub fn run(
     let mut library = library;
     library.tight_refinement = cfg.tight_refinement;
     let mut env = Simulator::new(domain, cfg.seed);
+    env.set_random_start(cfg.random_start, cfg.seed);
     let mut rng = rng_for(cfg.seed, stream::AGENT);
     let mut agent = Agent::new(cfg.rec_max);
     agent.explore_drop = cfg.explore_drop;
@@ -375,7 +392,9 @@ pub fn run(
     if !cfg.keep_plan_between_episodes {
         agent.forget_plan();
     }
-    // `--explore active` explores while training; the test exploits.
+    // Random starts and `--explore active` are for training; the test
+    // starts from the domain's start and exploits.
+    env.set_random_start(None, cfg.seed);
     agent.explore_active = false;
     agent.explore_probe = false;
     let test = run_episode(

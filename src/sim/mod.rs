@@ -33,6 +33,8 @@ pub mod stream {
     pub const LEARNER: u64 = 3;
     pub const BASELINE: u64 = 4;
     pub const GENERATOR: u64 = 5;
+    /// Random start states (`--random-start`).
+    pub const START: u64 = 6;
 }
 
 /// Why a step could not be simulated at all.
@@ -92,6 +94,10 @@ pub struct Simulator<'d> {
     domain: &'d Domain,
     state: State,
     rng: Rng64,
+    /// When set, [`Environment::reset`] also sets Poisson(λ) distinct,
+    /// uniformly drawn variables true (the reference's optional random
+    /// start), from their own stream so noise draws stay as without it.
+    random_start: Option<(f64, Rng64)>,
 }
 
 impl<'d> Simulator<'d> {
@@ -100,7 +106,15 @@ impl<'d> Simulator<'d> {
             domain,
             state: domain.start.clone(),
             rng: rng_for(seed, stream::SIMULATOR),
+            random_start: None,
         }
+    }
+
+    /// Start episodes from random states (Poisson(`lambda`) variables set
+    /// on top of the domain's start), or, with `None`, from the domain's
+    /// start. The draws come from `seed`'s own start stream.
+    pub fn set_random_start(&mut self, lambda: Option<f64>, seed: u64) {
+        self.random_start = lambda.map(|l| (l, rng_for(seed, stream::START)));
     }
 
     /// Check up front that every primitive can be simulated, so a run fails
@@ -125,6 +139,7 @@ impl<'d> Simulator<'d> {
             domain,
             state: domain.start.clone(),
             rng,
+            random_start: None,
         }
     }
 
@@ -198,6 +213,18 @@ impl<'d> Simulator<'d> {
     }
 }
 
+/// A Poisson(`lambda`) draw (Knuth's product of uniforms; λ is small).
+fn poisson(lambda: f64, rng: &mut Rng64) -> usize {
+    let limit = (-lambda).exp();
+    let mut k = 0;
+    let mut p: f64 = rng.gen();
+    while p > limit && k < 10_000 {
+        k += 1;
+        p *= rng.gen::<f64>();
+    }
+    k
+}
+
 impl Environment for Simulator<'_> {
     fn num_vars(&self) -> usize {
         self.domain.num_vars()
@@ -205,6 +232,17 @@ impl Environment for Simulator<'_> {
 
     fn reset(&mut self) -> State {
         self.state = self.domain.start.clone();
+        if let Some((lambda, rng)) = &mut self.random_start {
+            let n = self.domain.num_vars();
+            let k = poisson(*lambda, rng).min(n);
+            // k distinct variables: a partial Fisher-Yates shuffle.
+            let mut vars: Vec<usize> = (0..n).collect();
+            for i in 0..k {
+                let j = rng.gen_range(i..n);
+                vars.swap(i, j);
+                self.state.set(vars[i], true);
+            }
+        }
         self.state.clone()
     }
 
@@ -305,5 +343,29 @@ mod tests {
         assert_eq!(fails, run(3));
         let rate = fails as f64 / 10_000.0;
         assert!((rate - 0.3).abs() < 0.02, "fail rate {rate}");
+    }
+
+    #[test]
+    fn random_start_sets_about_lambda_variables_deterministically() {
+        let d = two_var_domain(0.0, 0.0);
+        let mut a = Simulator::new(&d, 7);
+        a.set_random_start(Some(1.0), 7);
+        let mut b = Simulator::new(&d, 7);
+        b.set_random_start(Some(1.0), 7);
+        let mut total = 0usize;
+        let mut distinct = std::collections::BTreeSet::new();
+        for _ in 0..2000 {
+            let s = a.reset();
+            assert_eq!(s, b.reset(), "same seed, same starts");
+            total += s.count();
+            distinct.insert(s);
+        }
+        // Poisson(1) capped at 3 variables: mean just under 1.
+        let mean = total as f64 / 2000.0;
+        assert!((0.8..1.05).contains(&mean), "mean {mean}");
+        assert!(distinct.len() >= 6, "{} distinct starts", distinct.len());
+        // Switched off, the domain's start again.
+        a.set_random_start(None, 7);
+        assert_eq!(a.reset(), d.start);
     }
 }
