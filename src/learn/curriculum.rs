@@ -14,8 +14,9 @@
 //! other than the seeded generators derived from the run's seed.
 
 use crate::ir::{Cube, Domain};
-use crate::learn::refine::{refine_cached, FactsCache, RefineOutcome};
-use crate::library::{ConditionModel, LearnOutcome, Origin, SkillLibrary, SkillRef};
+use crate::learn::memo::{RefineMemo, Visible};
+use crate::learn::refine::{refine_detailed, FactsCache, RefineOutcome};
+use crate::library::{CompositeId, ConditionModel, LearnOutcome, Origin, SkillLibrary, SkillRef};
 use crate::plan::{run_episode, Agent, EpisodeResult, SuccessRule, REC_MAX};
 use crate::sim::{rng_for, stream, Environment, Rng64, SimError, Simulator};
 
@@ -150,6 +151,26 @@ pub fn train(
     rng: &mut Rng64,
     progress: &mut dyn FnMut(Progress),
 ) -> Result<Training, SimError> {
+    let mut memo = RefineMemo::for_model(&*model);
+    train_memo(
+        domain, library, model, agent, env, cfg, rng, progress, &mut memo,
+    )
+}
+
+/// [`train`] with the given refinement memo ([`RefineMemo::new`]`(false)`
+/// refines every skill live after every episode; the result is the same).
+#[allow(clippy::too_many_arguments)]
+pub fn train_memo(
+    domain: &Domain,
+    library: &mut SkillLibrary,
+    model: &mut dyn ConditionModel,
+    agent: &mut Agent,
+    env: &mut dyn Environment,
+    cfg: &TrainConfig,
+    rng: &mut Rng64,
+    progress: &mut dyn FnMut(Progress),
+    memo: &mut RefineMemo,
+) -> Result<Training, SimError> {
     let mut training = Training::default();
     let goals = domain.curriculum.len();
     for (gi, goal) in domain.curriculum.iter().enumerate() {
@@ -174,10 +195,18 @@ pub fn train(
             let counts = counts_as_success(cfg, library, &*model, &ep, goal);
             if counts {
                 report.successes += 1;
-                learn_from_episode(library, &*model, &ep, goal, rng);
+                let learned = learn_from_episode(library, &*model, &ep, goal, rng);
+                memo.learned(library, &learned);
             }
             if cfg.refine {
-                refine_all(domain, library, &*model, rng, &mut training.refine_counts);
+                refine_all_memo(
+                    domain,
+                    library,
+                    &*model,
+                    rng,
+                    &mut training.refine_counts,
+                    memo,
+                );
             }
             if report.successes >= cfg.successes_to_pass {
                 report.passed = true;
@@ -191,6 +220,12 @@ pub fn train(
         goals,
         episodes: training.episodes,
     });
+    if std::env::var_os("HPDC_MEMO_STATS").is_some() {
+        eprintln!(
+            "memo: skipped {} of {:?}",
+            memo.skipped, training.refine_counts
+        );
+    }
     Ok(training)
 }
 
@@ -253,6 +288,26 @@ pub fn refine_all(
     rng: &mut Rng64,
     counts: &mut [usize; 4],
 ) {
+    refine_all_memo(
+        domain,
+        library,
+        model,
+        rng,
+        counts,
+        &mut RefineMemo::new(false),
+    );
+}
+
+/// [`refine_all`], skipping every copy whose last refinement `memo` still
+/// holds (see `learn::memo`): same outcomes, same library, same draws.
+pub fn refine_all_memo(
+    domain: &Domain,
+    library: &mut SkillLibrary,
+    model: &dyn ConditionModel,
+    rng: &mut Rng64,
+    counts: &mut [usize; 4],
+    memo: &mut RefineMemo,
+) {
     // Facts about the library's plans, shared by the refinements of this
     // pass (`refine_cached` forgets them whenever a plan changes).
     let mut cache = FactsCache::default();
@@ -262,7 +317,13 @@ pub fn refine_all(
         while i < library.skills_under(key).len() {
             if let SkillRef::Composite(c) = library.skills_under(key)[i] {
                 if library.composites[c].origin == Origin::Learned {
-                    let outcome = refine_cached(library, c, domain, model, rng, &mut cache);
+                    let outcome = match memo.lookup(c) {
+                        Some(kept) => {
+                            memo.skipped += 1;
+                            kept
+                        }
+                        None => refine_live(domain, library, model, rng, &mut cache, memo, c),
+                    };
                     counts[match outcome {
                         RefineOutcome::NotReady => 0,
                         RefineOutcome::Unchanged => 1,
@@ -274,6 +335,30 @@ pub fn refine_all(
             i += 1;
         }
     }
+}
+
+/// Refine `c` now, telling `memo` what changed and what it read.
+fn refine_live(
+    domain: &Domain,
+    library: &mut SkillLibrary,
+    model: &dyn ConditionModel,
+    rng: &mut Rng64,
+    cache: &mut FactsCache,
+    memo: &mut RefineMemo,
+    c: CompositeId,
+) -> RefineOutcome {
+    if !memo.enabled() {
+        return refine_detailed(library, c, domain, model, rng, cache).0;
+    }
+    let before = Visible::of(library, c);
+    let (outcome, errored) = refine_detailed(library, c, domain, model, rng, cache);
+    if let Some(before) = &before {
+        memo.refined(library, c, before, outcome == RefineOutcome::Removed);
+    }
+    if !errored {
+        memo.record(library, domain, c, outcome);
+    }
+    outcome
 }
 
 /// One whole run: training (unless `cfg.learn_skills` is off), then the

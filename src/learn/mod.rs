@@ -7,5 +7,6 @@
 
 pub mod conditions;
 pub mod curriculum;
+pub mod memo;
 pub mod refine;
 pub mod report;

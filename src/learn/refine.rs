@@ -787,6 +787,22 @@ pub fn refine_cached(
     rng: &mut Rng64,
     cache: &mut FactsCache,
 ) -> RefineOutcome {
+    refine_detailed(library, id, domain, conditions, rng, cache).0
+}
+
+/// [`refine_cached`], also saying whether the outcome came from a
+/// [`FactsError`] (reported as [`RefineOutcome::Unchanged`]). Such an
+/// outcome may depend on how much the cache already knew (the work budget
+/// counts only what is recomputed), so a memo across episodes must not
+/// keep it.
+pub fn refine_detailed(
+    library: &mut SkillLibrary,
+    id: CompositeId,
+    domain: &Domain,
+    conditions: &dyn ConditionModel,
+    rng: &mut Rng64,
+    cache: &mut FactsCache,
+) -> (RefineOutcome, bool) {
     let before: Option<Vec<SkillRef>> = library.composites.get(id).map(|c| c.plan().to_vec());
     let outcome = refine_uncleared(library, id, domain, conditions, rng, cache);
     let after = library.composites.get(id).map(|c| c.plan());
@@ -803,10 +819,11 @@ fn refine_uncleared(
     conditions: &dyn ConditionModel,
     rng: &mut Rng64,
     cache: &mut FactsCache,
-) -> RefineOutcome {
-    match refined_plan(library, id, domain, conditions, rng, cache) {
+) -> (RefineOutcome, bool) {
+    let outcome = match refined_plan(library, id, domain, conditions, rng, cache) {
         Ok(Decision::NotReady) => RefineOutcome::NotReady,
-        Ok(Decision::Keep) | Err(_) => RefineOutcome::Unchanged,
+        Ok(Decision::Keep) => RefineOutcome::Unchanged,
+        Err(_) => return (RefineOutcome::Unchanged, true),
         Ok(Decision::Drop) => {
             if let Some(c) = library.composites.get_mut(id) {
                 c.refined = None;
@@ -827,7 +844,8 @@ fn refine_uncleared(
             }
             RefineOutcome::Refined
         }
-    }
+    };
+    (outcome, false)
 }
 
 enum Decision {

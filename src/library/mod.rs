@@ -153,6 +153,13 @@ pub trait ConditionModel {
     fn pure_conditions(&self) -> bool {
         false
     }
+    /// Whether the answers never change during a run: `observe` learns
+    /// nothing and readiness is fixed. With [`ConditionModel::pure_conditions`]
+    /// this lets the trainer keep refinement results from one episode to
+    /// the next (`learn::memo`). A learner must keep the default `false`.
+    fn fixed_conditions(&self) -> bool {
+        false
+    }
 }
 
 /// What a condition model has to say about one primitive, for reports and
@@ -202,6 +209,11 @@ impl ConditionModel for KnownConditions<'_> {
 
     fn pure_conditions(&self) -> bool {
         // The closest cube of a fixed condition: no sampling, no state kept.
+        true
+    }
+
+    fn fixed_conditions(&self) -> bool {
+        // The file's conditions: `observe` learns nothing.
         true
     }
 

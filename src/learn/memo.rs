@@ -1,0 +1,311 @@
+//! A memo of refinement results that lasts from one episode to the next.
+//!
+//! What it is for: the reference refines every learned skill at the end of
+//! every episode, and almost every one of those refinements reads exactly
+//! what the previous one read and so decides the same. This memo keeps, per
+//! learned copy, the outcome of its last refinement together with what that
+//! refinement could have read, and drops it as soon as any of that changes;
+//! [`crate::learn::curriculum::refine_all_memo`] then skips the refinement
+//! and reports the kept outcome.
+//!
+//! What it must never do: skip a refinement whose result could differ, or
+//! one that would have drawn randomness. It is therefore only switched on
+//! for a condition model whose answers are pure (no draws) and fixed for
+//! the whole run ([`ConditionModel::pure_conditions`] and
+//! [`ConditionModel::fixed_conditions`]: known conditions). Learners
+//! refine live every time, as before.
+//!
+//! What a refinement of copy `x` reads (`learn/refine.rs`): `x`'s origin,
+//! key, trajectories (and effect, for a copy outside the index); for each
+//! step of its shortest trajectory, the step's facts and the index list
+//! under each literal of the step's effect; for every composite in those
+//! lists, whether it is settled, its effect, and — through its plan,
+//! recursively — flattened lengths, composed effects and conditions. So the
+//! dependencies recorded are: those index lists, and every composite
+//! reachable from their members (and from composite steps) through plans.
+//! It does not read its own refined plan or effect (a learned copy is
+//! always under a key, and candidates exclude it), so its own refinement
+//! changing them does not invalidate it; it does invalidate every other
+//! refinement that read it.
+//!
+//! A composite "changes" when its plan, effect, settledness, trajectories
+//! or index membership change. The two places that change learned
+//! composites during training report to the memo: skill learning
+//! (`learn_from_episode`: a new copy is appended to its key's list, or
+//! trajectories are added to existing copies) and refinement itself (a
+//! refined plan set or dropped, an effect rewritten, a copy taken out of the
+//! index). Outcomes that came from a `FactsError` are never kept (their
+//! work budget depends on what was memoised), nor are removals (the copy
+//! leaves the index and is not visited again).
+
+use crate::ir::{Cube, Domain};
+use crate::learn::refine::RefineOutcome;
+use crate::library::{
+    CompositeId, CompositeSkill, ConditionModel, LearnOutcome, Origin, SkillLibrary, SkillRef,
+};
+
+/// A dependent: a composite and the stamp its kept outcome had when it
+/// registered (a stale entry, from an outcome since dropped or replaced,
+/// has an older stamp and is ignored).
+type Dependent = (CompositeId, u32);
+
+/// See the module documentation.
+#[derive(Debug, Default)]
+pub struct RefineMemo {
+    enabled: bool,
+    /// Per composite: the outcome of its last refinement, while valid.
+    kept: Vec<Option<RefineOutcome>>,
+    /// Per composite: bumped whenever its kept outcome is dropped or
+    /// replaced.
+    stamp: Vec<u32>,
+    /// Per composite: the kept outcomes that read its plan (it is reachable
+    /// through plans from a settled member of a list they read).
+    by_plan: Vec<Vec<Dependent>>,
+    /// Per index key (slot `2 * var + value`): the kept outcomes that read
+    /// its list (which members are settled, and their plans and effects).
+    by_key: Vec<Vec<Dependent>>,
+    /// Scratch for the reachability walk: `seen[c] == mark` when visited.
+    seen: Vec<u32>,
+    mark: u32,
+    /// Refinements skipped, for benchmarks and tests.
+    pub skipped: usize,
+}
+
+/// What other refinements can see of a composite: whether it is settled
+/// (refined, or hand-written: only those are candidates), its plan and its
+/// stated effect.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Visible {
+    settled: bool,
+    plan: Vec<SkillRef>,
+    effect: Cube,
+}
+
+impl Visible {
+    /// What others see of `c` now (`None`: no such composite).
+    pub fn of(library: &SkillLibrary, c: CompositeId) -> Option<Visible> {
+        let k = library.composites.get(c)?;
+        Some(Visible {
+            settled: is_settled(k),
+            plan: k.plan().to_vec(),
+            effect: k.effect.clone(),
+        })
+    }
+}
+
+/// Refinement's "settled" (`refine::indexed_under`): only these may
+/// replace nodes.
+fn is_settled(k: &CompositeSkill) -> bool {
+    k.refined.is_some() || matches!(k.origin, Origin::Written(_))
+}
+
+fn slot(k: (usize, bool)) -> usize {
+    2 * k.0 + usize::from(k.1)
+}
+
+impl RefineMemo {
+    /// A memo that keeps outcomes when `model` allows it (see the module
+    /// documentation), else one that never does.
+    pub fn for_model(model: &dyn ConditionModel) -> RefineMemo {
+        RefineMemo::new(model.pure_conditions() && model.fixed_conditions())
+    }
+
+    /// A memo that keeps outcomes only if `enabled`.
+    pub fn new(enabled: bool) -> RefineMemo {
+        RefineMemo {
+            enabled,
+            ..RefineMemo::default()
+        }
+    }
+
+    pub fn enabled(&self) -> bool {
+        self.enabled
+    }
+
+    fn grow(&mut self, c: CompositeId) {
+        if c >= self.kept.len() {
+            self.kept.resize(c + 1, None);
+            self.stamp.resize(c + 1, 0);
+            self.by_plan.resize_with(c + 1, Vec::new);
+            self.seen.resize(c + 1, 0);
+        }
+    }
+
+    /// The kept outcome of refining `c`, if nothing it read has changed.
+    pub fn lookup(&self, c: CompositeId) -> Option<RefineOutcome> {
+        if !self.enabled {
+            return None;
+        }
+        self.kept.get(c).copied().flatten()
+    }
+
+    /// Drop `c`'s kept outcome.
+    fn drop_kept(&mut self, c: CompositeId) {
+        self.grow(c);
+        if self.kept[c].take().is_some() {
+            self.stamp[c] = self.stamp[c].wrapping_add(1);
+        }
+    }
+
+    fn drop_plan_readers(&mut self, c: CompositeId) {
+        self.grow(c);
+        let list = std::mem::take(&mut self.by_plan[c]);
+        self.drop_all(list);
+    }
+
+    fn drop_list_readers(&mut self, library: &SkillLibrary, c: CompositeId) {
+        if let Some(k) = library.composites.get(c).and_then(|s| s.key) {
+            if let Some(list) = self.by_key.get_mut(slot(k)).map(std::mem::take) {
+                self.drop_all(list);
+            }
+        }
+    }
+
+    fn drop_all(&mut self, list: Vec<Dependent>) {
+        for (d, st) in list {
+            if self.stamp.get(d) == Some(&st) {
+                self.drop_kept(d);
+            }
+        }
+    }
+
+    /// `c` was refined (live): `before` is what others saw of it before,
+    /// `removed` whether the refinement took it out of the index. Drops the
+    /// kept outcomes that read what changed; `c`'s own is not among them
+    /// (a refinement does not read its own refined plan or effect, and
+    /// candidates never expand to the skill being refined).
+    pub fn refined(
+        &mut self,
+        library: &SkillLibrary,
+        c: CompositeId,
+        before: &Visible,
+        removed: bool,
+    ) {
+        if !self.enabled {
+            return;
+        }
+        let after = Visible::of(library, c);
+        let (plan_changed, seen_changed) = match &after {
+            Some(a) => (
+                a.plan != before.plan,
+                (a.settled || before.settled) && a != before,
+            ),
+            None => (true, true),
+        };
+        // The kept outcome of `c` (if any) must survive: take it out while
+        // dropping readers (`c` may read itself through another plan only
+        // in a way that stops at it, see `refine::SkillFacts::uses`).
+        self.grow(c);
+        let own = self.kept[c].take();
+        if plan_changed {
+            self.drop_plan_readers(c);
+        }
+        if seen_changed || (removed && before.settled) {
+            self.drop_list_readers(library, c);
+        }
+        self.kept[c] = own;
+    }
+
+    /// What skill learning did to the library. A new copy is appended to
+    /// its key's list unsettled, which no refinement reads; trajectories
+    /// added to an existing copy change its own inputs, its plan if it is
+    /// not refined, and its effect (seen by list readers) if it is settled.
+    pub fn learned(&mut self, library: &SkillLibrary, outcome: &LearnOutcome) {
+        if !self.enabled {
+            return;
+        }
+        match outcome {
+            LearnOutcome::Nothing | LearnOutcome::NewSkill(_) => {}
+            LearnOutcome::AddedTo(ids) => {
+                for &c in ids {
+                    self.drop_kept(c);
+                    let settled = library.composites.get(c).is_some_and(is_settled);
+                    if !settled || library.composites[c].refined.is_none() {
+                        self.drop_plan_readers(c);
+                    }
+                    if settled {
+                        self.drop_list_readers(library, c);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Keep `outcome` as the result of refining `c` in `library` as it is
+    /// now (after the refinement was applied), with what it read.
+    pub fn record(
+        &mut self,
+        library: &SkillLibrary,
+        domain: &Domain,
+        c: CompositeId,
+        outcome: RefineOutcome,
+    ) {
+        if !self.enabled || outcome == RefineOutcome::Removed {
+            return;
+        }
+        let Some(skill) = library.composites.get(c) else {
+            return;
+        };
+        self.grow(c);
+        self.stamp[c] = self.stamp[c].wrapping_add(1);
+        let me = (c, self.stamp[c]);
+        self.mark = self.mark.wrapping_add(1);
+        if self.mark == 0 {
+            self.seen.iter_mut().for_each(|s| *s = 0);
+            self.mark = 1;
+        }
+        let mark = self.mark;
+        // `c`'s own plan is not read by its refinement (candidates never
+        // expand to it, and `uses` stops at it).
+        self.seen[c] = mark;
+        let mut todo: Vec<CompositeId> = Vec::new();
+        let steps = skill
+            .shortest_trajectory()
+            .map_or(&[][..], |t| &t.steps[..]);
+        let n = domain.num_vars();
+        if self.by_key.len() < 2 * n {
+            self.by_key.resize_with(2 * n, Vec::new);
+        }
+        let mut keys: Vec<usize> = Vec::new();
+        for &step in steps {
+            if let SkillRef::Composite(s) = step {
+                todo.push(s);
+            }
+            for k in library.effect(step).literals() {
+                keys.push(slot(k));
+                for &r in library.skills_under(k) {
+                    if let SkillRef::Composite(m) = r {
+                        // An unsettled member is looked at for that alone
+                        // (the list reader sees it become settled).
+                        if library.composites.get(m).is_some_and(is_settled) {
+                            todo.push(m);
+                        }
+                    }
+                }
+            }
+        }
+        keys.sort_unstable();
+        keys.dedup();
+        for k in keys {
+            if let Some(list) = self.by_key.get_mut(k) {
+                list.push(me);
+            }
+        }
+        while let Some(m) = todo.pop() {
+            self.grow(m);
+            if self.seen[m] == mark {
+                continue;
+            }
+            self.seen[m] = mark;
+            self.by_plan[m].push(me);
+            if let Some(k) = library.composites.get(m) {
+                for &r in k.plan() {
+                    if let SkillRef::Composite(x) = r {
+                        todo.push(x);
+                    }
+                }
+            }
+        }
+        self.kept[c] = Some(outcome);
+    }
+}
