@@ -220,12 +220,6 @@ pub fn train_memo(
         goals,
         episodes: training.episodes,
     });
-    if std::env::var_os("HPDC_MEMO_STATS").is_some() {
-        eprintln!(
-            "memo: skipped {} of {:?}",
-            memo.skipped, training.refine_counts
-        );
-    }
     Ok(training)
 }
 
