@@ -486,6 +486,11 @@ impl TrajectoryGraph {
     ) -> Result<TrajectoryGraph, FactsError> {
         let mut graph: StableDiGraph<StepNode, ()> = StableDiGraph::new();
         let mut s = start.clone();
+        // The nodes so far whose effect has each literal (slot
+        // `2 * var + value`), in node order: the earlier nodes satisfying
+        // part of a condition are found from the condition's few literals
+        // instead of by testing every pair of nodes.
+        let mut carriers: HashMap<usize, Vec<NodeIndex>> = HashMap::new();
         for (position, &step) in steps.iter().enumerate() {
             let effect = facts.effect(step)?;
             if effect.holds_in(&s) {
@@ -493,10 +498,20 @@ impl TrajectoryGraph {
             }
             let condition = facts.condition(step, &s, oracle)?;
             let effect_cube = facts.stated_effect(step)?;
-            let earlier: Vec<NodeIndex> = graph
-                .node_indices()
-                .filter(|&m| satisfies_part(&graph[m].effect, &condition))
+            // Ascending node index, each once: the order (and set) a scan of
+            // `graph.node_indices()` with `satisfies_part` gives. Looked up,
+            // never iterated, so the hash map cannot change the result.
+            let mut earlier: Vec<NodeIndex> = condition
+                .literals()
+                .filter_map(|(v, val)| carriers.get(&(2 * v + usize::from(val))))
+                .flatten()
+                .copied()
                 .collect();
+            earlier.sort_unstable();
+            earlier.dedup();
+            debug_assert!(earlier
+                .iter()
+                .all(|&m| satisfies_part(&graph[m].effect, &condition)));
             let n = graph.add_node(StepNode {
                 skill: step,
                 effect: effect_cube,
@@ -507,6 +522,12 @@ impl TrajectoryGraph {
             // Edges only from nodes added before: acyclic by construction.
             for m in earlier {
                 graph.add_edge(m, n, ());
+            }
+            for (v, val) in graph[n].effect.literals() {
+                carriers
+                    .entry(2 * v + usize::from(val))
+                    .or_default()
+                    .push(n);
             }
             effect.apply(&mut s);
         }
@@ -520,6 +541,29 @@ impl TrajectoryGraph {
     /// the one with the smaller position (trajectory order) first.
     pub fn topological(&self) -> Vec<NodeIndex> {
         let g = &self.graph;
+        // Positions are unique among the nodes (a replacement takes the
+        // smallest position of the nodes it removes). When every edge goes
+        // to a larger position — always after `build`, and after most
+        // replacements — the smallest remaining position is always ready,
+        // so the order below is simply by position: placed in a table by
+        // position instead of going through the heap.
+        let monotone = g.edge_indices().all(|e| {
+            g.edge_endpoints(e)
+                .is_some_and(|(a, b)| g[a].position < g[b].position)
+        });
+        let max_position = g.node_weights().map(|w| w.position).max();
+        if let (true, Some(max)) = (monotone, max_position) {
+            if max < 4 * g.node_count() + 64 {
+                let mut by_position: Vec<Option<NodeIndex>> = vec![None; max + 1];
+                let mut unique = true;
+                for n in g.node_indices() {
+                    unique &= by_position[g[n].position].replace(n).is_none();
+                }
+                if unique {
+                    return by_position.into_iter().flatten().collect();
+                }
+            }
+        }
         // Dense by node index: this runs every round of every refinement.
         let mut indegree = vec![0usize; g.node_bound()];
         for e in g.edge_indices() {
