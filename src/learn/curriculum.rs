@@ -373,6 +373,20 @@ pub fn run(
     goal: &Cube,
     progress: &mut dyn FnMut(Progress),
 ) -> Result<RunOutcome, SimError> {
+    let mut memo = RefineMemo::for_model(&*model);
+    run_memo(domain, library, model, cfg, goal, progress, &mut memo)
+}
+
+/// [`run`] with the given refinement memo (see [`train_memo`]).
+pub fn run_memo(
+    domain: &Domain,
+    library: SkillLibrary,
+    model: &mut dyn ConditionModel,
+    cfg: &TrainConfig,
+    goal: &Cube,
+    progress: &mut dyn FnMut(Progress),
+    memo: &mut RefineMemo,
+) -> Result<RunOutcome, SimError> {
     Simulator::validate(domain)?;
     let mut library = library;
     let mut env = Simulator::new(domain, cfg.seed);
@@ -383,7 +397,7 @@ pub fn run(
     agent.check_conditions = cfg.check_conditions;
     agent.explore_active = cfg.explore_active;
     let training = if cfg.learn_skills {
-        train(
+        train_memo(
             domain,
             &mut library,
             model,
@@ -392,6 +406,7 @@ pub fn run(
             cfg,
             &mut rng,
             progress,
+            memo,
         )?
     } else {
         Training::default()
