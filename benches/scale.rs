@@ -11,6 +11,8 @@
 //! Run: `cargo bench --bench scale` (sizes 100, 1,000, 10,000), or
 //! `HPDC_SCALE_SIZES=100,1000,10000,100000 cargo bench --bench scale`.
 //! Each size is stopped after `HPDC_SCALE_TIMEOUT` seconds (default 120).
+//! `HPDC_SCALE_OPTIONS=tight,check` runs with `--tight-refinement` and
+//! `--check-conditions`.
 //! Targets: 10,000 variables trains and solves in under 10 s; memory grows
 //! linearly.
 
@@ -96,6 +98,11 @@ fn one(n: usize) {
     let mut cfg = TrainConfig::known_conditions(0);
     cfg.train_steps = 100 + 2 * ancestors;
     cfg.test_steps = 100 + 2 * ancestors;
+    // `HPDC_SCALE_OPTIONS=tight,check`: the `--tight-refinement` and
+    // `--check-conditions` options (default: the faithful mode).
+    let options = std::env::var("HPDC_SCALE_OPTIONS").unwrap_or_default();
+    cfg.tight_refinement = options.split(',').any(|o| o == "tight");
+    cfg.check_conditions = options.split(',').any(|o| o == "check");
     let mut known = KnownConditions { domain: &domain };
     let t = Instant::now();
     let out = curriculum::run(
