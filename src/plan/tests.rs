@@ -3,7 +3,9 @@
 
 use super::*;
 use crate::ir::{Bits, Condition, Cube, Domain, Effect, Precondition, Primitive, Skill, SkillKind};
-use crate::library::{KnownConditions, LearnOutcome, SkillLibrary, SkillRef};
+use crate::ir::{SkillId, State};
+use crate::library::{ConditionModel, KnownConditions, LearnOutcome, SkillLibrary, SkillRef};
+use crate::sim::Rng64;
 use crate::sim::{rng_for, Simulator};
 
 /// Skills: (name, effect var, condition vars (conjunction), belief).
@@ -408,4 +410,72 @@ fn check_conditions_replans_before_expanding_a_blocked_composite() {
     faithful.push_plan(&[bc]);
     let first = faithful.next_step(&lib, &m, &d.start, &goal(3, &[2]), &mut rng);
     assert_eq!(first, Some(1), "the reference expands it as is");
+}
+
+/// Known conditions that always propose `make_a` as a probe while `a` is
+/// false.
+struct ProbeA<'d>(KnownConditions<'d>);
+
+impl ConditionModel for ProbeA<'_> {
+    fn condition(&self, k: SkillId, s: &State, rng: &mut Rng64) -> Cube {
+        self.0.condition(k, s, rng)
+    }
+    fn fails_in(&self, k: SkillId, s: &State) -> bool {
+        self.0.fails_in(k, s)
+    }
+    fn is_ready(&self, k: SkillId) -> bool {
+        self.0.is_ready(k)
+    }
+    fn observe(&mut self, k: SkillId, s: &State, ok: bool) {
+        self.0.observe(k, s, ok)
+    }
+    fn summary(&self, k: SkillId) -> crate::library::ConditionSummary {
+        self.0.summary(k)
+    }
+    fn probe(&self, s: &State, _rng: &mut Rng64) -> Option<SkillId> {
+        (!s.get(0)).then_some(0)
+    }
+}
+
+#[test]
+fn probes_run_before_plan_steps_and_stop_when_probing_is_off() {
+    // make_c needs a & b; the plan is make_a, make_b, make_c. A probe of
+    // make_a comes first, the plan goes on without repeating it, and the
+    // trajectory marks it.
+    let d = half_planned_condition();
+    let lib = SkillLibrary::from_domain(&d);
+    let mut m = ProbeA(KnownConditions { domain: &d });
+    let mut env = Simulator::new(&d, 0);
+    let mut rng = rng_for(0, 2);
+    let mut agent = Agent::new(3);
+    agent.explore_probe = true;
+    let ep = run_episode(
+        &mut env,
+        &lib,
+        &mut m,
+        &mut agent,
+        &goal(3, &[2]),
+        100,
+        &mut rng,
+    )
+    .unwrap();
+    assert!(ep.reached);
+    assert_eq!(ep.executed, vec![0, 1, 2]);
+    assert_eq!(ep.probes, vec![true, false, false]);
+    // Probing off (the test episode): the same model's proposals are
+    // ignored, and the last episode's probe leaves no trace.
+    agent.explore_probe = false;
+    agent.forget_plan();
+    let ep = run_episode(
+        &mut env,
+        &lib,
+        &mut m,
+        &mut agent,
+        &goal(3, &[2]),
+        100,
+        &mut rng,
+    )
+    .unwrap();
+    assert!(ep.reached);
+    assert!(ep.probes.iter().all(|&p| !p), "{:?}", ep.probes);
 }
