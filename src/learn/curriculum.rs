@@ -313,7 +313,16 @@ pub fn without_idle_probes(
     if !episode.probes.iter().any(|&p| p) {
         return steps.clone();
     }
-    let mut needed = goal.clone();
+    // Literals a later kept step (or the goal) may need, by polarity: a
+    // step may need `v` and an earlier one `!v`.
+    let n = goal.num_vars();
+    let mut needed = [crate::ir::Bits::zeros(n), crate::ir::Bits::zeros(n)];
+    let need = |needed: &mut [crate::ir::Bits; 2], c: &Cube| {
+        for (v, b) in c.literals() {
+            needed[usize::from(b)].set(v, true);
+        }
+    };
+    need(&mut needed, goal);
     let mut bounded = true;
     let mut keep = vec![true; steps.len()];
     for i in (0..steps.len()).rev() {
@@ -323,13 +332,13 @@ pub fn without_idle_probes(
             && bounded
             && !effect
                 .literals()
-                .any(|(v, b)| needed.value_of(v) == Some(b))
+                .any(|(v, b)| needed[usize::from(b)].get(v))
         {
             keep[i] = false;
             continue;
         }
         match model.may_need(k) {
-            Some(c) => needed = needed.union(&c),
+            Some(c) => need(&mut needed, &c),
             None => bounded = false,
         }
     }
