@@ -605,8 +605,9 @@ fn probing_and_tight_refinement_learn_every_identifiable_crafting_condition() {
     // `stick & iron`, but `iron` is never true without `stick`, and
     // `smelt_gold` needs `furnace_lit & gold_ore`, but `gold_ore` is never
     // true without `furnace_lit` (README, "Learned conditions"). Every run
-    // gets at least 19 of the other 20 and plans within a step of the
-    // optimum 13 (measured: 19-20 right, 13-14 steps).
+    // gets at least 19 of the other 20 and plans near the optimum 13, most
+    // runs exactly (measured on seeds 0..10: 19-20 right; 13 steps in 8
+    // runs, 16 in 2).
     let file = "examples/crafting.hpd";
     let v = run_json(
         file,
