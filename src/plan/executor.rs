@@ -101,8 +101,9 @@ pub struct Agent {
     /// Option `--explore probe`: besides [`Agent::explore_active`], before
     /// a plan step, execute a skill whose outcome the condition model
     /// cannot predict in the observed state (an experiment), leaving the
-    /// plan as it is. At most half of an episode's steps are probes
-    /// ([`Agent::begin_episode`]), so the plan keeps room to finish.
+    /// plan as it is. At most a quarter of an episode's steps are probes
+    /// ([`PROBE_SHARE`], [`Agent::begin_episode`]), so the plan keeps room
+    /// to finish.
     pub explore_probe: bool,
     probes_left: usize,
     /// The probe being executed, if the last step returned was one.
