@@ -778,3 +778,43 @@ fn random_starts_make_the_two_hidden_crafting_conditions_learnable() {
         "{hidden_right} of the 6 hidden ones right"
     );
 }
+
+#[test]
+fn probing_the_least_known_skills_first_learns_crafting_nearly_exactly() {
+    // Random starts and `--probe-order fewest-successes`: every run gets
+    // at least 21 of 22 conditions, within the 44 episodes, and
+    // plans near the optimum 13 (measured on seeds 0..10: 22 right in 5
+    // runs, 21 in 5; 13 steps in 8 runs, 15 in 2; 40-41 episodes).
+    let v = run_json(
+        "examples/crafting.hpd",
+        "version-space",
+        &[
+            "--runs",
+            "3",
+            "--explore",
+            "probe",
+            "--probe-order",
+            "fewest-successes",
+            "--tight-refinement",
+            "--check-conditions",
+            "--random-start",
+        ],
+    );
+    let mut exact = 0;
+    for r in v["runs"].as_array().expect("runs") {
+        let right = r["conditions"]
+            .as_array()
+            .expect("conditions")
+            .iter()
+            .filter(|c| c["differs"] == serde_json::Value::Bool(false))
+            .count();
+        assert!(right >= 21, "seed {}: {right} of 22 right", r["seed"]);
+        exact += usize::from(right == 22);
+        assert_eq!(r["goal_reached"], serde_json::Value::Bool(true));
+        let len = r["plan_length"].as_u64().expect("plan length");
+        assert!(len <= 15, "seed {}: plan length {len}", r["seed"]);
+        let episodes = r["train_episodes"].as_u64().expect("episodes");
+        assert!(episodes <= 44, "seed {}: {episodes} episodes", r["seed"]);
+    }
+    assert!(exact >= 1, "no run learned all 22");
+}

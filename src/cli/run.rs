@@ -103,6 +103,11 @@ pub struct Args {
     /// accepts any whose effect covers them, side effects and all).
     #[arg(long)]
     pub tight_refinement: bool,
+    /// Which skill a version-space probe tries among those whose outcome
+    /// it cannot predict: any (`random`) or one with the fewest distinct
+    /// successes so far (`fewest-successes`).
+    #[arg(long, value_enum, default_value_t = ProbeOrder::Random)]
+    pub probe_order: ProbeOrder,
     /// Start training episodes from the file's start with Poisson(λ)
     /// random variables set (the reference's optional random start; λ 2
     /// when given without a value). The test episode starts from the file's
@@ -267,6 +272,7 @@ fn one_run(
             omp_tolerance: a.omp_tolerance,
             min_successes: a.gmm_min_successes,
             every_sample: a.every_sample,
+            probe_fewest: a.probe_order == ProbeOrder::FewestSuccesses,
             seed,
             ..LearnerParams::default()
         };
@@ -445,6 +451,15 @@ pub fn run(a: Args) -> u8 {
     } else {
         exit::GOAL_NOT_REACHED
     }
+}
+
+/// `--probe-order`: which unpredictable skill a probe tries.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ProbeOrder {
+    /// Any of them, uniformly.
+    Random,
+    /// One with the fewest distinct successes so far.
+    FewestSuccesses,
 }
 
 /// `--explore`: what the agent tries after a failed step.

@@ -59,6 +59,10 @@ pub struct LearnerParams {
     /// condition (label noise); it sets how many contradictions a literal
     /// survives before it is dropped.
     pub noise_rate: f64,
+    /// `version-space` probes (`--explore probe`/`active`): among the
+    /// skills worth probing, only those with the fewest distinct successes
+    /// so far (`--probe-order fewest-successes`); otherwise any, uniformly.
+    pub probe_fewest: bool,
 }
 
 impl Default for LearnerParams {
@@ -71,6 +75,7 @@ impl Default for LearnerParams {
             every_sample: false,
             seed: 0,
             noise_rate: 0.002,
+            probe_fewest: false,
         }
     }
 }

@@ -636,6 +636,7 @@ pub struct VersionSpace {
     n: usize,
     skills: Vec<Option<VersionSpaceSkill>>,
     frequency: Frequency,
+    probe_fewest: bool,
 }
 
 impl VersionSpace {
@@ -653,6 +654,7 @@ impl VersionSpace {
             n,
             skills,
             frequency: Frequency::new(n),
+            probe_fewest: params.probe_fewest,
         }
     }
 
@@ -684,11 +686,21 @@ impl ConditionModel for VersionSpace {
 
     fn probe(&self, s: &State, rng: &mut Rng64) -> Option<SkillId> {
         use rand::Rng;
-        let open: Vec<SkillId> = (0..self.skills.len())
+        let mut open: Vec<SkillId> = (0..self.skills.len())
             .filter(|&k| self.skill(k).is_some_and(|l| l.uncertain(s)))
             .collect();
         if open.is_empty() {
             return None;
+        }
+        if self.probe_fewest {
+            // The least known skills first: what they learn from a probe
+            // is most, and skills no goal needs get their turn.
+            let fewest = open
+                .iter()
+                .filter_map(|&k| self.skill(k).map(|l| l.successes.len()))
+                .min()
+                .unwrap_or(0);
+            open.retain(|&k| self.skill(k).is_some_and(|l| l.successes.len() == fewest));
         }
         Some(open[rng.gen_range(0..open.len())])
     }
