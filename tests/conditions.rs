@@ -503,6 +503,16 @@ fn run_json(file: &str, learner: &str, extra: &[&str]) -> serde_json::Value {
     v
 }
 
+/// How many primitives a run's learned condition gets exactly right.
+fn conditions_right(run: &serde_json::Value) -> usize {
+    run["conditions"]
+        .as_array()
+        .expect("conditions")
+        .iter()
+        .filter(|c| c["differs"] == serde_json::Value::Bool(false))
+        .count()
+}
+
 #[test]
 fn hpdc_run_learns_conditions_end_to_end_and_deterministically() {
     for (file, n, steps) in [
@@ -551,14 +561,7 @@ fn explore_active_gives_the_version_space_more_conditions_and_stays_deterministi
             .as_array()
             .expect("runs")
             .iter()
-            .map(|r| {
-                r["conditions"]
-                    .as_array()
-                    .expect("conditions")
-                    .iter()
-                    .filter(|c| c["differs"] == serde_json::Value::Bool(false))
-                    .count()
-            })
+            .map(conditions_right)
             .collect()
     };
     let strip = |mut v: serde_json::Value| {
@@ -802,12 +805,7 @@ fn probing_the_least_known_skills_first_learns_crafting_nearly_exactly() {
     );
     let mut exact = 0;
     for r in v["runs"].as_array().expect("runs") {
-        let right = r["conditions"]
-            .as_array()
-            .expect("conditions")
-            .iter()
-            .filter(|c| c["differs"] == serde_json::Value::Bool(false))
-            .count();
+        let right = conditions_right(r);
         assert!(right >= 21, "seed {}: {right} of 22 right", r["seed"]);
         exact += usize::from(right == 22);
         assert_eq!(r["goal_reached"], serde_json::Value::Bool(true));

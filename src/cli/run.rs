@@ -95,7 +95,9 @@ pub struct Args {
     pub check_conditions: bool,
     /// After a failed step, which skill to try: `random` (the reference)
     /// or `active`, a primitive whose outcome the condition learner cannot
-    /// predict in the observed state (version-space only; otherwise random).
+    /// predict in the observed state (version-space only; otherwise random);
+    /// `probe` also runs such a primitive before plan steps as an
+    /// experiment (training only, at most a quarter of its steps).
     #[arg(long, value_enum, default_value_t = Explore::Random)]
     pub explore: Explore,
     /// In refinement, let a learned skill replace a group of steps only
