@@ -116,6 +116,13 @@ pub struct Args {
     /// start.
     #[arg(long, value_name = "LAMBDA", num_args = 0..=1, default_missing_value = "2")]
     pub random_start: Option<f64>,
+    /// Option (a stronger assumption than the paper's): after every
+    /// training episode, run up to N single-step experiments, each in a
+    /// state the condition learner designs (the simulator is put in that
+    /// state), to settle what the states training reaches cannot show.
+    /// version-space only. Reported as `experiments`.
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub experiments: usize,
     /// Write the learned skills and conditions as a `.hpd` library.
     #[arg(long, value_name = "LIB")]
     pub export: Option<PathBuf>,
@@ -218,6 +225,14 @@ fn usage_checks(a: &Args) -> Result<(), u8> {
     {
         return bad("--random-start takes a mean number of variables in (0, 1000]");
     }
+    if a.experiments > 0
+        && !(a.learn_conditions && a.condition_learner == LearnerKind::VersionSpace)
+    {
+        return bad("--experiments needs --learn-conditions --condition-learner version-space (omp-gmm designs no experiments)");
+    }
+    if a.experiments > 100_000 {
+        return bad("--experiments takes at most 100000 per episode");
+    }
     if !(0.0..=1.0).contains(&a.explore_drop) {
         return bad("--explore-drop is a probability in [0, 1]");
     }
@@ -253,6 +268,7 @@ pub fn config_of(a: &Args, seed: u64) -> TrainConfig {
     cfg.explore_probe = a.explore == Explore::Probe;
     cfg.tight_refinement = a.tight_refinement;
     cfg.random_start = a.random_start;
+    cfg.experiments = a.experiments;
     cfg
 }
 

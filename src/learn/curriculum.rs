@@ -14,6 +14,7 @@
 //! other than the seeded generators derived from the run's seed.
 
 use crate::ir::{Cube, Domain};
+use crate::learn::experiments::Laboratory;
 use crate::learn::memo::{RefineMemo, Visible};
 use crate::learn::refine::{refine_detailed, FactsCache, RefineOutcome};
 use crate::library::{CompositeId, ConditionModel, LearnOutcome, Origin, SkillLibrary, SkillRef};
@@ -82,6 +83,10 @@ pub struct TrainConfig {
     /// executed, so it is no episode), and an episode that still executed
     /// nothing does not count as a success. `--random-start`.
     pub random_start: Option<f64>,
+    /// Option: after every training episode, up to this many single-step
+    /// experiments in states the condition model designs
+    /// ([`crate::learn::experiments`]). 0: none. `--experiments`.
+    pub experiments: usize,
 }
 
 /// Default training step limit: the paper's test-episode limit. With the
@@ -111,6 +116,7 @@ impl TrainConfig {
             explore_probe: false,
             tight_refinement: false,
             random_start: None,
+            experiments: 0,
         }
     }
 
@@ -141,6 +147,8 @@ pub struct Training {
     pub goals: Vec<GoalReport>,
     /// Refinement calls by outcome: not ready, unchanged, refined, removed.
     pub refine_counts: [usize; 4],
+    /// Designed experiments run (`--experiments`).
+    pub experiments: usize,
 }
 
 /// Progress of a run, for the command line's progress display.
@@ -188,6 +196,7 @@ pub fn train_memo(
 ) -> Result<Training, SimError> {
     let mut training = Training::default();
     let goals = domain.curriculum.len();
+    let mut lab = (cfg.experiments > 0).then(|| Laboratory::new(domain, cfg.seed));
     for (gi, goal) in domain.curriculum.iter().enumerate() {
         let mut report = GoalReport {
             goal: goal.clone(),
@@ -220,6 +229,10 @@ pub fn train_memo(
                 report.successes += 1;
                 let learned = learn_from_episode(library, &*model, &ep, goal, rng);
                 memo.learned(library, &learned);
+            }
+            if let Some(lab) = &mut lab {
+                lab.run(library, model, cfg.experiments, cfg.success_rule)?;
+                training.experiments = lab.count;
             }
             if cfg.refine {
                 refine_all_memo(

@@ -7,6 +7,7 @@
 
 pub mod conditions;
 pub mod curriculum;
+pub mod experiments;
 pub mod memo;
 pub mod refine;
 pub mod report;

@@ -52,6 +52,9 @@ pub struct RunResult {
     pub plan_length: usize,
     /// n_train: every training episode.
     pub train_episodes: usize,
+    /// Designed experiments run (`--experiments`; absent when none).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub experiments: usize,
     /// Time spent in planner calls in the test episode.
     pub plan_time_s: f64,
     /// Wall time of the whole test episode (the paper's t_plan).
@@ -153,6 +156,7 @@ pub fn run_result(
         goal_reached: outcome.test.reached,
         plan_length: outcome.test.executed.len(),
         train_episodes: outcome.training.episodes,
+        experiments: outcome.training.experiments,
         plan_time_s: outcome.test.plan_time.as_secs_f64(),
         episode_time_s: outcome.test.wall_time.as_secs_f64(),
         learned_skills: outcome.library.learned().len(),
@@ -175,6 +179,14 @@ pub fn run_result(
     }
 }
 
+fn is_zero(n: &usize) -> bool {
+    *n == 0
+}
+
+fn is_zero_f64(x: &f64) -> bool {
+    *x == 0.0
+}
+
 /// The numeric fields of [`RunResult`], for means and spreads.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Default)]
 pub struct Figures {
@@ -182,6 +194,8 @@ pub struct Figures {
     pub goal_reached: f64,
     pub plan_length: f64,
     pub train_episodes: f64,
+    #[serde(skip_serializing_if = "is_zero_f64")]
+    pub experiments: f64,
     pub plan_time_s: f64,
     pub episode_time_s: f64,
     pub learned_skills: f64,
@@ -193,6 +207,7 @@ impl Figures {
             goal_reached: if r.goal_reached { 1.0 } else { 0.0 },
             plan_length: r.plan_length as f64,
             train_episodes: r.train_episodes as f64,
+            experiments: r.experiments as f64,
             plan_time_s: r.plan_time_s,
             episode_time_s: r.episode_time_s,
             learned_skills: r.learned_skills as f64,
@@ -203,6 +218,7 @@ impl Figures {
             goal_reached: f(a.goal_reached, b.goal_reached),
             plan_length: f(a.plan_length, b.plan_length),
             train_episodes: f(a.train_episodes, b.train_episodes),
+            experiments: f(a.experiments, b.experiments),
             plan_time_s: f(a.plan_time_s, b.plan_time_s),
             episode_time_s: f(a.episode_time_s, b.episode_time_s),
             learned_skills: f(a.learned_skills, b.learned_skills),
@@ -299,6 +315,9 @@ pub fn human(r: &RunResult) -> String {
         r.seed
     );
     let _ = writeln!(out, "  training episodes: {}", r.train_episodes);
+    if r.experiments > 0 {
+        let _ = writeln!(out, "  designed experiments: {}", r.experiments);
+    }
     if !r.unlearned_goals.is_empty() {
         let _ = writeln!(
             out,
@@ -413,5 +432,12 @@ pub fn human_multi(m: &MultiRun) -> String {
         m.mean.learned_skills,
         m.sd.learned_skills
     );
+    if m.mean.experiments > 0.0 {
+        let _ = writeln!(
+            out,
+            "  designed experiments: {:.2} ± {:.2}",
+            m.mean.experiments, m.sd.experiments
+        );
+    }
     out
 }

@@ -153,6 +153,13 @@ pub trait ConditionModel {
     fn may_need(&self, _skill: SkillId) -> Option<Cube> {
         None
     }
+    /// Option `--experiments`: a primitive and a state to put the world in
+    /// before executing it, whose outcome would teach the model most (see
+    /// `VersionSpaceSkill::design`). `None`: nothing to test, or the model
+    /// designs no experiments.
+    fn experiment(&self, _rng: &mut Rng64) -> Option<(SkillId, State)> {
+        None
+    }
     /// Distance of the condition it would pursue from `s` (the planner's
     /// tie-break). Overridden where the cube need not be built.
     fn distance(&self, skill: SkillId, s: &State, rng: &mut Rng64) -> usize {

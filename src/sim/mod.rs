@@ -35,6 +35,10 @@ pub mod stream {
     pub const GENERATOR: u64 = 5;
     /// Random start states (`--random-start`).
     pub const START: u64 = 6;
+    /// The states of designed experiments (`--experiments`), and the
+    /// noise of the simulator they run in.
+    pub const EXPERIMENT: u64 = 7;
+    pub const LABORATORY: u64 = 8;
 }
 
 /// Why a step could not be simulated at all.

@@ -43,6 +43,8 @@ const ALPHA: f64 = 0.01;
 /// positive would before it is preferred.
 const POSITIVE_COST: u32 = 2;
 const NEGATIVE_COST: u32 = 3;
+/// Extra cost, per failure it was true in, of a variable in a disjunction.
+const FAILURE_COST: u32 = 4;
 /// Failures (distinct violation sets) a negative literal must be violated
 /// in before it may enter `G`.
 const NEGATIVE_SUPPORT: usize = 3;
@@ -309,9 +311,16 @@ impl VersionSpaceSkill {
             }
         }
         let sets: Vec<Bits> = covers.into_iter().collect();
-        let disj = min_hitting_set(&sets, n, &|_| POSITIVE_COST, &|v| {
-            frequency.states - frequency.true_count[v]
-        });
+        // A candidate true in a failure misclassifies it if chosen: it
+        // costs that much more, so a variable never seen in a failure
+        // covers the same successes first.
+        let fail_true = &self.fail_true;
+        let disj = min_hitting_set(
+            &sets,
+            n,
+            &|v| POSITIVE_COST + FAILURE_COST * fail_true[v] as u32,
+            &|v| frequency.states - frequency.true_count[v],
+        );
         let false_hits = self.failures.iter().filter(|f| f.intersects(&disj)).count();
         // The conjunction misclassifies its unexplained failures and the
         // successes its literals tolerate as noise.
@@ -433,6 +442,205 @@ impl VersionSpaceSkill {
         }
     }
 
+    /// Option `--experiments`: a state to execute the skill in whose
+    /// outcome settles part of what the learner is unsure of, or `None`
+    /// when it has nothing left to test (or every state it would try was
+    /// seen). The simulator is put in that state: the learner chooses the
+    /// state, not only the skill (unlike a probe).
+    ///
+    /// Adaptive group testing over the literals of `S` (conjunction) or the
+    /// candidate variables (disjunction). A literal is settled when a
+    /// failure violated it alone and `G` has it (needed), or when some
+    /// success violated it (not needed: successes are never noisy, a
+    /// failure may be a `fail` draw). The experiment violates a group of
+    /// unsettled literals and satisfies the rest of `S`: a success settles
+    /// the whole group as not needed; a failure is a violation set that
+    /// `G` must meet, and the next experiment halves the smallest such set
+    /// no needed literal explains, down to a single literal. Variables
+    /// outside `S` are drawn at random, so a repeated test is a new state.
+    /// Disjunctions are the dual: the group's variables are the only ones
+    /// true, a failure settles them all as not disjuncts, a success is
+    /// halved until one variable alone succeeds.
+    pub fn design(&self, rng: &mut Rng64) -> Option<State> {
+        use rand::Rng;
+        let n = self.n;
+        // A state with `group` set as wanted, the skill's effect not
+        // holding, everything else from `fill`; `None` if seen already.
+        let fresh = |x: &State| {
+            !self.seen.contains(&(x.clone(), true)) && !self.seen.contains(&(x.clone(), false))
+        };
+        let undo_effect = |x: &mut State| {
+            for (v, val) in self.effect.literals() {
+                x.set(v, !val);
+            }
+        };
+        let random_state = |rng: &mut Rng64| {
+            let mut x = Bits::zeros(n);
+            for v in 0..n {
+                if rng.gen_bool(0.5) {
+                    x.set(v, true);
+                }
+            }
+            x
+        };
+        if self.successes.is_empty() {
+            // Preconditions are mostly positive: everything true is the
+            // likeliest first success; then random states.
+            let mut x = Bits::from_indices(n, 0..n);
+            undo_effect(&mut x);
+            for _ in 0..8 {
+                if fresh(&x) {
+                    return Some(x);
+                }
+                x = random_state(rng);
+                undo_effect(&mut x);
+            }
+            return None;
+        }
+        let (group, kept) = match self.mode {
+            Mode::Conjunction => self.conjunction_group()?,
+            Mode::Disjunction => (self.disjunction_group()?, Bits::zeros(2 * n)),
+        };
+        let in_s = literal_set(n, &self.s_pos, &self.s_neg);
+        for attempt in 0..8 {
+            let mut x = match self.mode {
+                Mode::Conjunction => {
+                    // Every literal of `S` holds but the group's, which are
+                    // violated, so a failure's violation set is the group.
+                    // Variables outside `S` are free, drawn at random. When
+                    // that state was seen (no free variable left), the
+                    // literals a success already violated and `G` does
+                    // without are drawn too. A single literal is first
+                    // tested with every free variable true: if it fails
+                    // there, no positive alternative to it exists either.
+                    let mut x = if attempt == 0 && group.count() == 1 {
+                        Bits::from_indices(n, 0..n)
+                    } else {
+                        random_state(rng)
+                    };
+                    let fixed = if attempt < 4 { &in_s } else { &kept };
+                    for l in fixed.ones_iter() {
+                        let (v, positive) = if l < n { (l, true) } else { (l - n, false) };
+                        x.set(v, positive != group.get(l));
+                    }
+                    x
+                }
+                // Only the group's variables are true: whatever succeeds
+                // is one of them.
+                Mode::Disjunction => group.clone(),
+            };
+            undo_effect(&mut x);
+            if fresh(&x) {
+                return Some(x);
+            }
+        }
+        None
+    }
+
+    /// The literals (`2n` bits) of `S` to violate next, for a conjunction,
+    /// and the literals of `S` an experiment keeps (the rest were violated
+    /// by a success and `G` does without them: free).
+    fn conjunction_group(&self) -> Option<(Bits, Bits)> {
+        let n = self.n;
+        let n_s = self.successes.len();
+        let in_s = literal_set(n, &self.s_pos, &self.s_neg);
+        // Per literal: the failures that violated it alone (distinct
+        // states), and the successes that violated it.
+        let mut alone = vec![0usize; 2 * n];
+        for f in &self.failures {
+            if let Some(v) = self.violation(f) {
+                if v.count() == 1 {
+                    if let Some(l) = v.ones_iter().next() {
+                        alone[l] += 1;
+                    }
+                }
+            }
+        }
+        let in_g = |l: usize| {
+            if l < n {
+                self.conj.value_of(l) == Some(true)
+            } else {
+                self.conj.value_of(l - n) == Some(false)
+            }
+        };
+        let mut needed = Bits::zeros(2 * n);
+        let mut open = Bits::zeros(2 * n);
+        let mut kept = Bits::zeros(2 * n);
+        for l in in_s.ones_iter() {
+            let contradicted = if l < n {
+                n_s - self.succ_true[l]
+            } else {
+                self.succ_true[l - n]
+            };
+            // Needed: violated alone in two failures (the second a state
+            // with other free variables, so one unlucky draw does not
+            // decide). A literal `G` keeps although a success violated it
+            // (inside the noise tolerance) is tested until the two
+            // disagree no more: more successes without it drop it from
+            // `S`, more failures keep it.
+            let confirmations = if contradicted == 0 {
+                1
+            } else if in_g(l) {
+                2 + 2 * contradicted
+            } else {
+                0
+            };
+            if contradicted == 0 || in_g(l) {
+                kept.set(l, true);
+                if alone[l] >= confirmations {
+                    needed.set(l, true);
+                } else {
+                    open.set(l, true);
+                }
+            }
+        }
+        // A failure no needed literal explains, narrowed to what is open:
+        // the smallest is halved (one literal: tested alone).
+        let unexplained = self
+            .violations
+            .iter()
+            .filter(|v| !v.intersects(&needed))
+            .map(|v| v.and(&open))
+            .filter(|v| v.any())
+            .min_by_key(|v| v.count());
+        match unexplained {
+            Some(v) => Some((first_half(&v), kept)),
+            None if open.any() => Some((open, kept)),
+            None => None,
+        }
+    }
+
+    /// The variables to set alone next, for a disjunction: among those
+    /// never true in a failure (any could be a disjunct, seen in a success
+    /// or not).
+    fn disjunction_group(&self) -> Option<Bits> {
+        let mut possible = Bits::zeros(self.n);
+        for v in 0..self.n {
+            if self.fail_true[v] == 0 && !self.effect_vars.get(v) {
+                possible.set(v, true);
+            }
+        }
+        let mut proven = Bits::zeros(self.n);
+        for s in &self.successes {
+            let c = possible.and(s);
+            if c.count() == 1 {
+                proven = proven.or(&c);
+            }
+        }
+        let open = possible.and_not(&proven);
+        let unexplained = self
+            .successes
+            .iter()
+            .map(|s| possible.and(s))
+            .filter(|c| !c.intersects(&proven) && c.count() >= 2)
+            .min_by_key(|c| c.count());
+        match unexplained {
+            Some(c) => Some(first_half(&c)),
+            None if open.any() => Some(open),
+            None => None,
+        }
+    }
+
     /// `S` as a cube, while the learner plans with a conjunction and has
     /// seen a success: under the conjunction hypothesis the true condition
     /// lies inside it.
@@ -490,6 +698,13 @@ impl Frequency {
             }
         }
     }
+}
+
+/// The lower half of `set`'s members (at least one).
+fn first_half(set: &Bits) -> Bits {
+    let members: Vec<usize> = set.ones_iter().collect();
+    let take = (members.len() / 2).max(1);
+    Bits::from_indices(set.len(), members[..take].iter().copied())
 }
 
 /// A literal set over `2n` bits: `v` is the literal `v`, `n + v` is `!v`.
@@ -707,6 +922,21 @@ impl ConditionModel for VersionSpace {
 
     fn may_need(&self, skill: SkillId) -> Option<Cube> {
         self.skill(skill)?.specific()
+    }
+
+    fn experiment(&self, rng: &mut Rng64) -> Option<(SkillId, State)> {
+        use rand::Rng;
+        // A skill in turn at random among those with something to test.
+        let mut open: Vec<SkillId> = (0..self.skills.len())
+            .filter(|&k| self.skill(k).is_some())
+            .collect();
+        while !open.is_empty() {
+            let k = open.swap_remove(rng.gen_range(0..open.len()));
+            if let Some(x) = self.skill(k).and_then(|l| l.design(rng)) {
+                return Some((k, x));
+            }
+        }
+        None
     }
 
     fn summary(&self, skill: SkillId) -> ConditionSummary {
