@@ -393,6 +393,77 @@ fn version_space_learns_disjunctions_of_the_random_any_domain() {
     assert!(right >= 50, "{right}/60 right: {wrong:#?}");
 }
 
+/// Learn from designed experiments only (`ConditionModel::experiment`),
+/// each judged by the true condition: how many are right, and how many
+/// experiments it took before the learner had nothing left to test.
+fn learn_by_experiments(d: &Domain, budget: usize, seed: u64) -> (usize, Vec<String>, usize) {
+    let mut vs = VersionSpace::new(d, &LearnerParams::default());
+    let mut rng = rng_for(seed, 7);
+    let mut used = 0;
+    while used < budget {
+        let Some((k, x)) = vs.experiment(&mut rng) else {
+            break;
+        };
+        assert!(!d.skills[k].effect().holds_in(&x), "the effect is undone");
+        vs.observe(k, &x, truth(d, k).holds(&x));
+        used += 1;
+    }
+    let (right, wrong) = right_count(d, &vs);
+    (right, wrong, used)
+}
+
+#[test]
+fn designed_experiments_identify_conjunctions_and_disjunctions_exactly() {
+    // Random domains, conjunctive and disjunctive: with no trajectory at
+    // all, group testing alone settles every condition, within a few
+    // experiments per literal, and then stops.
+    for (any, seed) in [(false, 1), (false, 2), (true, 3), (true, 4)] {
+        let d = random_domain(30, any, 0.0, seed);
+        let (right, wrong, used) = learn_by_experiments(&d, 20_000, seed);
+        assert_eq!(right, 30, "any {any}, seed {seed}: {wrong:#?}");
+        assert!(used < 20_000, "any {any}: never finished");
+        assert!(used <= 30 * 40, "any {any}: {used} experiments");
+    }
+}
+
+#[test]
+fn designed_experiments_separate_a_parent_from_its_ancestor() {
+    // c needs a and b, and b needs a: every state a trajectory reaches
+    // with b has a, so only a state the learner designs (b without a)
+    // shows that c needs a.
+    let vars = ["a", "b", "c"].map(String::from).to_vec();
+    let d = dag_domain("chain", vars, &[vec![], vec![0], vec![0, 1]], false, 0.0);
+    let mut vs = VersionSpace::new(&d, &LearnerParams::default());
+    // What training would show: b and c made in order from nothing.
+    let st = |v: &[usize]| Bits::from_indices(3, v.iter().copied());
+    for (k, s, ok) in [
+        (2, st(&[]), false),
+        (1, st(&[]), false),
+        (0, st(&[]), true),
+        (2, st(&[0]), false),
+        (1, st(&[0]), true),
+        (2, st(&[0, 1]), true),
+    ] {
+        vs.observe(k, &s, ok);
+    }
+    let c = truth(&d, 2);
+    let before = vs.summary(2).condition.expect("learned");
+    assert!(!same_condition(&before, &c), "b alone explains the data");
+    let mut rng = rng_for(0, 7);
+    for _ in 0..50 {
+        let Some((k, x)) = vs.experiment(&mut rng) else {
+            break;
+        };
+        vs.observe(k, &x, truth(&d, k).holds(&x));
+    }
+    let after = vs.summary(2).condition.expect("learned");
+    assert!(
+        same_condition(&after, &c),
+        "{}",
+        d.condition_to_string(&after)
+    );
+}
+
 #[test]
 fn omp_gmm_recovers_wood_for_make_stick() {
     let d = fixture_domain("crafting.json", 0.0);
@@ -815,4 +886,54 @@ fn probing_the_least_known_skills_first_learns_crafting_nearly_exactly() {
         assert!(episodes <= 44, "seed {}: {episodes} episodes", r["seed"]);
     }
     assert!(exact >= 1, "no run learned all 22");
+}
+
+#[test]
+fn designed_experiments_learn_every_crafting_condition_in_every_run() {
+    // `--experiments 20` with tight refinement and condition checks: all
+    // 22 conditions right, the optimal 13-step plan, the 40-episode floor
+    // (measured on seeds 0..10: 22/22, 13 steps and 40 episodes in every
+    // run, 150-230 experiments).
+    let v = run_json(
+        "examples/crafting.hpd",
+        "version-space",
+        &[
+            "--runs",
+            "3",
+            "--experiments",
+            "20",
+            "--tight-refinement",
+            "--check-conditions",
+        ],
+    );
+    for r in v["runs"].as_array().expect("runs") {
+        assert_eq!(conditions_right(r), 22, "seed {}", r["seed"]);
+        assert_eq!(r["goal_reached"], serde_json::Value::Bool(true));
+        let len = r["plan_length"].as_u64().expect("plan length");
+        assert!(len <= 14, "seed {}: plan length {len}", r["seed"]);
+        let episodes = r["train_episodes"].as_u64().expect("episodes");
+        assert!(episodes <= 44, "seed {}: {episodes} episodes", r["seed"]);
+        let experiments = r["experiments"].as_u64().expect("experiments counted");
+        assert!(
+            experiments > 0 && experiments <= 20 * episodes,
+            "seed {}: {experiments} experiments",
+            r["seed"]
+        );
+    }
+    // Without the option the field is absent and nothing changes.
+    let plain = run_json("examples/crafting.hpd", "version-space", &[]);
+    assert!(plain.get("experiments").is_none());
+    assert_eq!(
+        run_json(
+            "examples/crafting.hpd",
+            "version-space",
+            &["--experiments", "20"]
+        ),
+        run_json(
+            "examples/crafting.hpd",
+            "version-space",
+            &["--experiments", "20"]
+        ),
+        "deterministic"
+    );
 }

@@ -196,6 +196,8 @@ fn condition_learning_settings_and_files_are_checked() {
         ["--gmm-min-successes", "0"],
         ["--random-start", "0"],
         ["--random-start", "1e9"],
+        // omp-gmm (the default learner) designs no experiments.
+        ["--experiments", "5"],
     ] {
         let mut all = vec!["run", "examples/crafting.hpd", "--learn-conditions"];
         all.extend(args);

@@ -448,88 +448,83 @@ impl VersionSpaceSkill {
     /// seen). The simulator is put in that state: the learner chooses the
     /// state, not only the skill (unlike a probe).
     ///
-    /// Adaptive group testing over the literals of `S` (conjunction) or the
-    /// candidate variables (disjunction). A literal is settled when a
-    /// failure violated it alone and `G` has it (needed), or when some
-    /// success violated it (not needed: successes are never noisy, a
-    /// failure may be a `fail` draw). The experiment violates a group of
-    /// unsettled literals and satisfies the rest of `S`: a success settles
-    /// the whole group as not needed; a failure is a violation set that
-    /// `G` must meet, and the next experiment halves the smallest such set
-    /// no needed literal explains, down to a single literal. Variables
-    /// outside `S` are drawn at random, so a repeated test is a new state.
+    /// For a conjunction, adaptive group testing over the literals of `S`
+    /// (successes are never noisy; a failure may be a `fail` draw):
+    /// - first `S` alone: its literals hold and every other variable is
+    ///   false. Under a conjunction that must succeed; a failure is
+    ///   evidence of a disjunction.
+    /// - then a group of unsettled literals is violated and the rest of `S`
+    ///   holds (other variables at random). A success settles the group as
+    ///   not needed; a failure is a violation set `G` must meet, and the
+    ///   next experiment halves the smallest set no needed literal
+    ///   explains, down to one literal.
+    /// - a single literal is needed when it failed alone with every other
+    ///   variable true (so no positive alternative to it exists either).
+    /// - a literal `G` keeps although a success violated it (inside the
+    ///   noise tolerance) is tested until the two agree: more successes
+    ///   drop it from `S`, more failures keep it.
+    ///
     /// Disjunctions are the dual: the group's variables are the only ones
-    /// true, a failure settles them all as not disjuncts, a success is
+    /// true; a failure settles them all as not disjuncts; a success is
     /// halved until one variable alone succeeds.
     pub fn design(&self, rng: &mut Rng64) -> Option<State> {
-        use rand::Rng;
-        let n = self.n;
-        // A state with `group` set as wanted, the skill's effect not
-        // holding, everything else from `fill`; `None` if seen already.
         let fresh = |x: &State| {
             !self.seen.contains(&(x.clone(), true)) && !self.seen.contains(&(x.clone(), false))
-        };
-        let undo_effect = |x: &mut State| {
-            for (v, val) in self.effect.literals() {
-                x.set(v, !val);
-            }
-        };
-        let random_state = |rng: &mut Rng64| {
-            let mut x = Bits::zeros(n);
-            for v in 0..n {
-                if rng.gen_bool(0.5) {
-                    x.set(v, true);
-                }
-            }
-            x
         };
         if self.successes.is_empty() {
             // Preconditions are mostly positive: everything true is the
             // likeliest first success; then random states.
-            let mut x = Bits::from_indices(n, 0..n);
-            undo_effect(&mut x);
+            let mut x = self.with_effect_undone(Bits::from_indices(self.n, 0..self.n));
             for _ in 0..8 {
                 if fresh(&x) {
                     return Some(x);
                 }
-                x = random_state(rng);
-                undo_effect(&mut x);
+                x = self.with_effect_undone(random_state(self.n, rng));
             }
             return None;
         }
-        let (group, kept) = match self.mode {
-            Mode::Conjunction => self.conjunction_group()?,
-            Mode::Disjunction => (self.disjunction_group()?, Bits::zeros(2 * n)),
-        };
-        let in_s = literal_set(n, &self.s_pos, &self.s_neg);
-        for attempt in 0..8 {
-            let mut x = match self.mode {
-                Mode::Conjunction => {
-                    // Every literal of `S` holds but the group's, which are
-                    // violated, so a failure's violation set is the group.
-                    // Variables outside `S` are free, drawn at random. When
-                    // that state was seen (no free variable left), the
-                    // literals a success already violated and `G` does
-                    // without are drawn too. A single literal is first
-                    // tested with every free variable true: if it fails
-                    // there, no positive alternative to it exists either.
-                    let mut x = if attempt == 0 && group.count() == 1 {
-                        Bits::from_indices(n, 0..n)
-                    } else {
-                        random_state(rng)
-                    };
-                    let fixed = if attempt < 4 { &in_s } else { &kept };
-                    for l in fixed.ones_iter() {
-                        let (v, positive) = if l < n { (l, true) } else { (l - n, false) };
-                        x.set(v, positive != group.get(l));
+        if self.mode == Mode::Disjunction {
+            return Some(self.with_effect_undone(self.disjunction_group()?)).filter(fresh);
+        }
+        let none = Bits::zeros(2 * self.n);
+        let base = self.conjunction_state(&none, &none, Bits::zeros(self.n));
+        if fresh(&base) {
+            return Some(base);
+        }
+        let (group, kept) = match self.conjunction_group()? {
+            ConjunctionTest::Group { group, kept } => (group, kept),
+            ConjunctionTest::Variant(w) => {
+                // A success that violated a literal `G` keeps: the same
+                // state with one other variable flipped. If it succeeds
+                // again, the literal is one success closer to leaving `S`.
+                for _ in 0..8 {
+                    use rand::Rng;
+                    let mut x = w.clone();
+                    let v = rng.gen_range(0..self.n);
+                    if !self.effect_vars.get(v) {
+                        x.set(v, !x.get(v));
                     }
-                    x
+                    if fresh(&x) {
+                        return Some(x);
+                    }
                 }
-                // Only the group's variables are true: whatever succeeds
-                // is one of them.
-                Mode::Disjunction => group.clone(),
+                return None;
+            }
+        };
+        let in_s = literal_set(self.n, &self.s_pos, &self.s_neg);
+        let all = Bits::from_indices(self.n, 0..self.n);
+        for attempt in 0..8 {
+            // A single literal first with every free variable true; then
+            // free variables at random. When that state was seen (no free
+            // variable left), the literals a success already violated and
+            // `G` does without are drawn too.
+            let fill = if attempt == 0 && group.count() == 1 {
+                all.clone()
+            } else {
+                random_state(self.n, rng)
             };
-            undo_effect(&mut x);
+            let fixed = if attempt < 4 { &in_s } else { &kept };
+            let x = self.conjunction_state(fixed, &group, fill);
             if fresh(&x) {
                 return Some(x);
             }
@@ -537,13 +532,40 @@ impl VersionSpaceSkill {
         None
     }
 
+    /// `fill` with the literals of `fixed` (`2n` bits) holding but those in
+    /// `violated`, which are violated, and the effect undone.
+    fn conjunction_state(&self, fixed: &Bits, violated: &Bits, fill: State) -> State {
+        let n = self.n;
+        let mut x = fill;
+        let fixed = if fixed.any() {
+            fixed.clone()
+        } else {
+            literal_set(n, &self.s_pos, &self.s_neg)
+        };
+        for l in fixed.ones_iter() {
+            let (v, positive) = if l < n { (l, true) } else { (l - n, false) };
+            x.set(v, positive != violated.get(l));
+        }
+        self.with_effect_undone(x)
+    }
+
+    /// `x` with every literal of the skill's effect false, so that the
+    /// effect does not already hold.
+    fn with_effect_undone(&self, mut x: State) -> State {
+        for (v, val) in self.effect.literals() {
+            x.set(v, !val);
+        }
+        x
+    }
+
     /// The literals (`2n` bits) of `S` to violate next, for a conjunction,
     /// and the literals of `S` an experiment keeps (the rest were violated
     /// by a success and `G` does without them: free).
-    fn conjunction_group(&self) -> Option<(Bits, Bits)> {
+    fn conjunction_group(&self) -> Option<ConjunctionTest> {
         let n = self.n;
         let n_s = self.successes.len();
         let in_s = literal_set(n, &self.s_pos, &self.s_neg);
+        let all = Bits::from_indices(n, 0..n);
         // Per literal: the failures that violated it alone (distinct
         // states), and the successes that violated it.
         let mut alone = vec![0usize; 2 * n];
@@ -572,26 +594,31 @@ impl VersionSpaceSkill {
             } else {
                 self.succ_true[l - n]
             };
-            // Needed: violated alone in two failures (the second a state
-            // with other free variables, so one unlucky draw does not
-            // decide). A literal `G` keeps although a success violated it
-            // (inside the noise tolerance) is tested until the two
-            // disagree no more: more successes without it drop it from
-            // `S`, more failures keep it.
-            let confirmations = if contradicted == 0 {
-                1
-            } else if in_g(l) {
-                2 + 2 * contradicted
-            } else {
-                0
-            };
-            if contradicted == 0 || in_g(l) {
-                kept.set(l, true);
-                if alone[l] >= confirmations {
-                    needed.set(l, true);
-                } else {
-                    open.set(l, true);
+            if contradicted > 0 && !in_g(l) {
+                continue;
+            }
+            kept.set(l, true);
+            // Tested alone with every free variable true: a failure there
+            // settles it as needed. A literal a success violated is tested
+            // on (at random) after that state succeeded, until `S` drops it
+            // or failures outnumber what the noise tolerance explains.
+            let mut only = Bits::zeros(2 * n);
+            only.set(l, true);
+            let strong = self.conjunction_state(&in_s, &only, all.clone());
+            let strong_failed = self.seen.contains(&(strong.clone(), false));
+            let strong_succeeded = self.seen.contains(&(strong, true));
+            let settled = strong_failed
+                || (contradicted > 0 && strong_succeeded && alone[l] >= 2 + 2 * contradicted);
+            if contradicted > 0 && !settled && strong_succeeded {
+                let violates = |w: &&State| if l < n { !w.get(l) } else { w.get(l - n) };
+                if let Some(w) = self.successes.iter().find(violates) {
+                    return Some(ConjunctionTest::Variant(w.clone()));
                 }
+            }
+            if settled {
+                needed.set(l, true);
+            } else {
+                open.set(l, true);
             }
         }
         // A failure no needed literal explains, narrowed to what is open:
@@ -604,8 +631,11 @@ impl VersionSpaceSkill {
             .filter(|v| v.any())
             .min_by_key(|v| v.count());
         match unexplained {
-            Some(v) => Some((first_half(&v), kept)),
-            None if open.any() => Some((open, kept)),
+            Some(v) => Some(ConjunctionTest::Group {
+                group: first_half(&v),
+                kept,
+            }),
+            None if open.any() => Some(ConjunctionTest::Group { group: open, kept }),
             None => None,
         }
     }
@@ -698,6 +728,27 @@ impl Frequency {
             }
         }
     }
+}
+
+/// What a conjunction experiment tests next.
+enum ConjunctionTest {
+    /// Violate `group` (literals, `2n` bits), keep the other literals of
+    /// `kept`.
+    Group { group: Bits, kept: Bits },
+    /// A variant of this success state.
+    Variant(State),
+}
+
+/// Every variable true or false with probability 1/2.
+fn random_state(n: usize, rng: &mut Rng64) -> State {
+    use rand::Rng;
+    let mut x = Bits::zeros(n);
+    for v in 0..n {
+        if rng.gen_bool(0.5) {
+            x.set(v, true);
+        }
+    }
+    x
 }
 
 /// The lower half of `set`'s members (at least one).
