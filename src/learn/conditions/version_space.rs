@@ -21,8 +21,13 @@
 //! failures are more than the noise rate explains, the learner also fits
 //! the dual hypothesis, a disjunction of positive variables: candidates are
 //! the variables (almost) never true in a failure and true in some success,
-//! and the disjunction is a smallest subset that covers every success. It
-//! switches to the disjunction when that has fewer misclassified samples.
+//! and the disjunction is a cheapest subset that covers every success (a
+//! variable costs more for each failure it was true in). It switches to
+//! the disjunction when that has fewer misclassified samples.
+//!
+//! With `--experiments` it also designs experiments: states to put the
+//! world in and execute a skill, chosen by adaptive group testing so that
+//! every outcome settles literals (see [`VersionSpaceSkill::design`]).
 //!
 //! Failures in states where the skill's effect already held are skipped:
 //! the agent knows effects, and such a step "fails" whatever the condition.
@@ -486,8 +491,9 @@ impl VersionSpaceSkill {
         if self.mode == Mode::Disjunction {
             return Some(self.with_effect_undone(self.disjunction_group()?)).filter(fresh);
         }
+        let in_s = literal_set(self.n, &self.s_pos, &self.s_neg);
         let none = Bits::zeros(2 * self.n);
-        let base = self.conjunction_state(&none, &none, Bits::zeros(self.n));
+        let base = self.conjunction_state(&in_s, &none, Bits::zeros(self.n));
         if fresh(&base) {
             return Some(base);
         }
@@ -511,20 +517,19 @@ impl VersionSpaceSkill {
                 return None;
             }
         };
-        let in_s = literal_set(self.n, &self.s_pos, &self.s_neg);
         let all = Bits::from_indices(self.n, 0..self.n);
         for attempt in 0..8 {
-            // A single literal first with every free variable true; then
-            // free variables at random. When that state was seen (no free
-            // variable left), the literals a success already violated and
-            // `G` does without are drawn too.
-            let fill = if attempt == 0 && group.count() == 1 {
-                all.clone()
+            // A single literal first with every free variable true (the
+            // literals a success already violated and `G` does without are
+            // free too); then the rest of `S` holds and free variables are
+            // drawn at random; when that state was seen (no free variable
+            // left), those literals are drawn as well.
+            let x = if attempt == 0 && group.count() == 1 {
+                self.conjunction_state(&kept, &group, all.clone())
             } else {
-                random_state(self.n, rng)
+                let fixed = if attempt < 4 { &in_s } else { &kept };
+                self.conjunction_state(fixed, &group, random_state(self.n, rng))
             };
-            let fixed = if attempt < 4 { &in_s } else { &kept };
-            let x = self.conjunction_state(fixed, &group, fill);
             if fresh(&x) {
                 return Some(x);
             }
@@ -537,11 +542,6 @@ impl VersionSpaceSkill {
     fn conjunction_state(&self, fixed: &Bits, violated: &Bits, fill: State) -> State {
         let n = self.n;
         let mut x = fill;
-        let fixed = if fixed.any() {
-            fixed.clone()
-        } else {
-            literal_set(n, &self.s_pos, &self.s_neg)
-        };
         for l in fixed.ones_iter() {
             let (v, positive) = if l < n { (l, true) } else { (l - n, false) };
             x.set(v, positive != violated.get(l));
@@ -585,26 +585,30 @@ impl VersionSpaceSkill {
                 self.conj.value_of(l - n) == Some(false)
             }
         };
-        let mut needed = Bits::zeros(2 * n);
-        let mut open = Bits::zeros(2 * n);
-        let mut kept = Bits::zeros(2 * n);
-        for l in in_s.ones_iter() {
-            let contradicted = if l < n {
+        let contradicted = |l: usize| {
+            if l < n {
                 n_s - self.succ_true[l]
             } else {
                 self.succ_true[l - n]
-            };
-            if contradicted > 0 && !in_g(l) {
-                continue;
             }
-            kept.set(l, true);
+        };
+        let mut kept = Bits::zeros(2 * n);
+        for l in in_s.ones_iter() {
+            if contradicted(l) == 0 || in_g(l) {
+                kept.set(l, true);
+            }
+        }
+        let mut needed = Bits::zeros(2 * n);
+        let mut open = Bits::zeros(2 * n);
+        for l in kept.ones_iter() {
+            let contradicted = contradicted(l);
             // Tested alone with every free variable true: a failure there
             // settles it as needed. A literal a success violated is tested
             // on (at random) after that state succeeded, until `S` drops it
             // or failures outnumber what the noise tolerance explains.
             let mut only = Bits::zeros(2 * n);
             only.set(l, true);
-            let strong = self.conjunction_state(&in_s, &only, all.clone());
+            let strong = self.conjunction_state(&kept, &only, all.clone());
             let strong_failed = self.seen.contains(&(strong.clone(), false));
             let strong_succeeded = self.seen.contains(&(strong, true));
             let settled = strong_failed
