@@ -1,7 +1,8 @@
 //! Learning speed: the whole crafting curriculum (training, refinement
 //! after every episode, the test episode) with known conditions, and with
 //! conditions learned by each learner (`--learn-conditions`; target: well
-//! under a second).
+//! under a second), the version-space learner also with designed
+//! experiments (`--experiments 20`).
 //!
 //! cargo bench --bench learn
 
@@ -35,13 +36,23 @@ fn bench(c: &mut Criterion) {
             black_box(out.test.executed.len())
         })
     });
-    for kind in [LearnerKind::OmpGmm, LearnerKind::VersionSpace] {
-        let name = format!("learn/crafting learning conditions ({kind:?})");
+    // The version-space learner also with `--experiments 20`.
+    for (kind, experiments) in [
+        (LearnerKind::OmpGmm, 0),
+        (LearnerKind::VersionSpace, 0),
+        (LearnerKind::VersionSpace, 20),
+    ] {
+        let name = if experiments > 0 {
+            format!("learn/crafting learning conditions ({kind:?}, {experiments} experiments)")
+        } else {
+            format!("learn/crafting learning conditions ({kind:?})")
+        };
         let mut seed = 0u64;
         c.bench_function(&name, |b| {
             b.iter(|| {
                 seed += 1;
-                let cfg = TrainConfig::learning_conditions(seed % 10);
+                let mut cfg = TrainConfig::learning_conditions(seed % 10);
+                cfg.experiments = experiments;
                 let params = LearnerParams {
                     seed: seed % 10,
                     ..LearnerParams::default()
