@@ -89,6 +89,7 @@ pub struct SkillFacts<'a> {
     /// Composite → whether all its primitives are ready, for the one
     /// condition model these facts are asked with.
     ready: BTreeMap<CompositeId, bool>,
+    graphs: GraphStore,
 }
 
 /// The memoised facts of a [`SkillFacts`], kept between refinements of
@@ -102,13 +103,39 @@ pub struct FactsCache {
     uses: BTreeMap<(CompositeId, CompositeId), bool>,
     ready: BTreeMap<CompositeId, bool>,
     condition_memo: HashMap<CompositeId, HashMap<Vec<u64>, (Cube, usize)>>,
+    graphs: GraphStore,
 }
 
 impl FactsCache {
-    /// Forget everything (a plan changed).
+    /// Forget every fact that depends on plans (a plan changed). The built
+    /// trajectory graphs stay: they depend on primitives only.
     pub fn clear(&mut self) {
-        *self = FactsCache::default();
+        let graphs = std::mem::take(&mut self.graphs);
+        *self = FactsCache {
+            graphs,
+            ..FactsCache::default()
+        };
     }
+}
+
+/// How many built trajectory graphs a [`GraphStore`] keeps: the copies of
+/// one learned skill are refined within one pass, interleaved with the
+/// few other live refinements of that pass, so a handful suffices and
+/// memory stays bounded.
+const GRAPH_STORE_SIZE: usize = 8;
+
+/// Trajectory graphs already built in this pass, by trajectory (steps and
+/// start state's words). A learned skill is stored as one copy per index
+/// key, each with the same trajectory, and refinement builds the same
+/// graph for each: with a pure condition oracle and primitive steps only
+/// (whose facts never change), the graph depends on the trajectory alone,
+/// so it is built once and each copy takes (the part it needs of) it.
+/// Only looked up, never iterated (eviction is first in, first out by
+/// insertion order), so the hash map cannot affect results.
+#[derive(Default)]
+struct GraphStore {
+    graphs: HashMap<(Vec<SkillRef>, Vec<u64>), TrajectoryGraph>,
+    order: std::collections::VecDeque<(Vec<SkillRef>, Vec<u64>)>,
 }
 
 impl<'a> SkillFacts<'a> {
@@ -134,6 +161,7 @@ impl<'a> SkillFacts<'a> {
             pure: false,
             condition_memo: cache.condition_memo,
             ready: cache.ready,
+            graphs: cache.graphs,
         }
     }
 
@@ -145,6 +173,7 @@ impl<'a> SkillFacts<'a> {
             uses: self.uses,
             ready: self.ready,
             condition_memo: self.condition_memo,
+            graphs: self.graphs,
         }
     }
 
@@ -714,6 +743,35 @@ impl TrajectoryGraph {
         true
     }
 
+    /// The graph [`Self::prune_to`] would leave, built from the kept nodes
+    /// only (in the same relative node order, with the same edges) instead
+    /// of copying every node and removing most; `None` when a desired
+    /// literal has no carrier (`prune_to` leaves the graph whole then).
+    /// Node indices differ from `prune_to`'s, but nothing reads them
+    /// beyond identity: orders go by position, which is unique.
+    pub fn pruned(&self, desired: &Cube) -> Option<TrajectoryGraph> {
+        let keep = self.plan_for(desired)?;
+        let mut keep_sorted = keep;
+        keep_sorted.sort_unstable();
+        let mut graph: StableDiGraph<StepNode, ()> =
+            StableDiGraph::with_capacity(keep_sorted.len(), 0);
+        let mut new_of: HashMap<NodeIndex, NodeIndex> = HashMap::new();
+        for &n in &keep_sorted {
+            new_of.insert(n, graph.add_node(self.graph[n].clone()));
+        }
+        for e in self.graph.edge_indices() {
+            if let Some((a, b)) = self.graph.edge_endpoints(e) {
+                if let (Some(&x), Some(&y)) = (new_of.get(&a), new_of.get(&b)) {
+                    graph.add_edge(x, y, ());
+                }
+            }
+        }
+        Some(TrajectoryGraph {
+            graph,
+            start: self.start.clone(),
+        })
+    }
+
     /// Replace `covered` by one node for `skill`; `None` if that would make
     /// the graph cyclic. Parents of covered nodes stay parents of the new
     /// node when their effect satisfies part of its condition; children of
@@ -1015,12 +1073,41 @@ fn decide(
         }
     }
     let mut oracle = |k: SkillId, s: &State| conditions.condition(k, s, rng);
-    let mut g = TrajectoryGraph::build(&trajectory.steps, &trajectory.start, facts, &mut oracle)?;
-    if library.tight_refinement {
-        // Replace only among the steps the desired effect needs: a
-        // replacement that covers an idle step would bring it back.
-        g.prune_to(&desired);
-    }
+    let shared = facts.pure
+        && trajectory
+            .steps
+            .iter()
+            .all(|r| matches!(r, SkillRef::Primitive(_)));
+    let mut g = if shared {
+        let key = (trajectory.steps.clone(), trajectory.start.words().to_vec());
+        if !facts.graphs.graphs.contains_key(&key) {
+            let built =
+                TrajectoryGraph::build(&trajectory.steps, &trajectory.start, facts, &mut oracle)?;
+            let store = &mut facts.graphs;
+            if store.order.len() >= GRAPH_STORE_SIZE {
+                if let Some(old) = store.order.pop_front() {
+                    store.graphs.remove(&old);
+                }
+            }
+            store.order.push_back(key.clone());
+            store.graphs.insert(key.clone(), built);
+        }
+        let full = &facts.graphs.graphs[&key];
+        // Replace only among the steps the desired effect needs (see below).
+        match library.tight_refinement {
+            true => full.pruned(&desired).unwrap_or_else(|| full.clone()),
+            false => full.clone(),
+        }
+    } else {
+        let mut g =
+            TrajectoryGraph::build(&trajectory.steps, &trajectory.start, facts, &mut oracle)?;
+        if library.tight_refinement {
+            // Replace only among the steps the desired effect needs: a
+            // replacement that covers an idle step would bring it back.
+            g.prune_to(&desired);
+        }
+        g
+    };
 
     // Skills that may replace groups of nodes: learned (or hand-written)
     // composites other than this one, still in the index, already refined
