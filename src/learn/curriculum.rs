@@ -381,8 +381,9 @@ pub fn refine_all_memo(
     memo: &mut RefineMemo,
 ) {
     // Facts about the library's plans, shared by the refinements of this
-    // pass (`refine_cached` forgets them whenever a plan changes).
-    let mut cache = FactsCache::default();
+    // pass and, with a pure and fixed condition model, kept for the next
+    // (`refine_detailed` forgets the ones a plan change affects).
+    let mut cache = memo.take_facts();
     for ki in 0..library.keys.len() {
         let key = library.keys[ki];
         let mut i = 0;
@@ -407,6 +408,7 @@ pub fn refine_all_memo(
             i += 1;
         }
     }
+    memo.keep_facts(cache);
 }
 
 /// Refine `c` now, telling `memo` what changed and what it read.

@@ -39,7 +39,7 @@
 //! leaves the index and is not visited again).
 
 use crate::ir::{Cube, Domain};
-use crate::learn::refine::RefineOutcome;
+use crate::learn::refine::{FactsCache, RefineOutcome};
 use crate::library::{
     CompositeId, CompositeSkill, ConditionModel, LearnOutcome, Origin, SkillLibrary, SkillRef,
 };
@@ -69,6 +69,14 @@ pub struct RefineMemo {
     mark: u32,
     /// Refinements skipped, for benchmarks and tests.
     pub skipped: usize,
+    /// Facts about the library's plans (`refine::FactsCache`), kept from
+    /// one refinement pass to the next while `enabled` (the condition
+    /// model is pure and fixed, so only plan changes invalidate them, and
+    /// both places that change plans report here or to the cache).
+    facts: FactsCache,
+    /// Off switch for comparisons: a fresh cache every pass that forgets
+    /// everything on any plan change (the trainer's earlier behaviour).
+    clear_facts: bool,
 }
 
 /// What other refinements can see of a composite: whether it is settled
@@ -120,6 +128,33 @@ impl RefineMemo {
 
     pub fn enabled(&self) -> bool {
         self.enabled
+    }
+
+    /// Forget the facts cache between passes and clear it on every plan
+    /// change, as the trainer did before precise invalidation (`true`);
+    /// results are the same either way, which tests check.
+    pub fn with_cleared_facts(mut self, clear: bool) -> RefineMemo {
+        self.clear_facts = clear;
+        self
+    }
+
+    /// The facts cache a refinement pass starts from.
+    pub fn take_facts(&mut self) -> FactsCache {
+        if self.clear_facts {
+            FactsCache::clear_on_change()
+        } else if self.enabled {
+            std::mem::take(&mut self.facts)
+        } else {
+            FactsCache::default()
+        }
+    }
+
+    /// The facts cache at the end of a pass, kept for the next one when
+    /// allowed.
+    pub fn keep_facts(&mut self, facts: FactsCache) {
+        if self.enabled && !self.clear_facts {
+            self.facts = facts;
+        }
     }
 
     fn grow(&mut self, c: CompositeId) {
@@ -218,6 +253,9 @@ impl RefineMemo {
             LearnOutcome::Nothing | LearnOutcome::NewSkill(_) => {}
             LearnOutcome::AddedTo(ids) => {
                 for &c in ids {
+                    // Its shortest trajectory (its plan, if unrefined) may
+                    // have changed.
+                    self.facts.plan_changed(c);
                     self.drop_kept(c);
                     let settled = library.composites.get(c).is_some_and(is_settled);
                     if !settled || library.composites[c].refined.is_none() {

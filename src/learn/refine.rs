@@ -72,11 +72,9 @@ pub enum FactsError {
 pub struct SkillFacts<'a> {
     library: &'a SkillLibrary,
     domain: &'a Domain,
-    flat_len: BTreeMap<CompositeId, usize>,
-    effect: BTreeMap<CompositeId, Effect>,
+    /// The memoised facts (see [`FactsCache`]).
+    cache: FactsCache,
     in_progress: BTreeSet<CompositeId>,
-    /// `(skill, target)` → whether `skill` expands to `target`.
-    uses: BTreeMap<(CompositeId, CompositeId), bool>,
     work: usize,
     /// Set when the condition oracle is pure (see
     /// [`ConditionModel::pure_conditions`]): composite conditions are then
@@ -85,36 +83,101 @@ pub struct SkillFacts<'a> {
     /// budget counts as if they had been recomputed. Only looked up, never
     /// iterated, so a hash map cannot affect results.
     pure: bool,
-    condition_memo: HashMap<CompositeId, HashMap<Vec<u64>, (Cube, usize)>>,
-    /// Composite → whether all its primitives are ready, for the one
-    /// condition model these facts are asked with.
-    ready: BTreeMap<CompositeId, bool>,
-    graphs: GraphStore,
 }
 
 /// The memoised facts of a [`SkillFacts`], kept between refinements of
-/// one library. Every fact depends only on the composites' plans (and, for
-/// conditions, on a pure oracle), so it stays valid until some plan
-/// changes; whoever keeps it must [`FactsCache::clear`] it then.
+/// one library. Every fact about a composite depends only on its plan and,
+/// through it, on the plans of the composites it expands to (and, for
+/// conditions and readiness, on the condition model), so it stays valid
+/// until one of those plans changes; whoever keeps it must call
+/// [`FactsCache::plan_changed`] then.
+///
+/// Invalidation is precise: each composite whose facts were computed is
+/// registered as a user of the composites its plan names, and a plan
+/// change forgets the changed composite and, transitively, its users.
+/// [`FactsCache::clear_on_change`] forgets everything instead (what the
+/// trainer did before; tests compare both).
 #[derive(Default)]
 pub struct FactsCache {
     flat_len: BTreeMap<CompositeId, usize>,
     effect: BTreeMap<CompositeId, Effect>,
+    /// `(skill, target)` → whether `skill` expands to `target`.
     uses: BTreeMap<(CompositeId, CompositeId), bool>,
+    /// Composite → whether all its primitives are ready, for the one
+    /// condition model these facts are asked with.
     ready: BTreeMap<CompositeId, bool>,
     condition_memo: HashMap<CompositeId, HashMap<Vec<u64>, (Cube, usize)>>,
+    /// Composite → the composites whose facts were computed from a plan
+    /// naming it (possibly stale, which only forgets more than needed).
+    users: HashMap<CompositeId, Vec<CompositeId>>,
+    /// Composites registered in `users` under their current plan.
+    registered: BTreeSet<CompositeId>,
+    /// Forget every fact on any plan change instead of the affected ones.
+    clear_all: bool,
     graphs: GraphStore,
 }
 
+impl std::fmt::Debug for FactsCache {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("FactsCache")
+            .field("flat_len", &self.flat_len.len())
+            .field("conditions", &self.condition_memo.len())
+            .field("clear_all", &self.clear_all)
+            .finish_non_exhaustive()
+    }
+}
+
 impl FactsCache {
-    /// Forget every fact that depends on plans (a plan changed). The built
-    /// trajectory graphs stay: they depend on primitives only.
+    /// Forget every fact that depends on plans. The built trajectory
+    /// graphs stay: they depend on primitives only.
     pub fn clear(&mut self) {
         let graphs = std::mem::take(&mut self.graphs);
         *self = FactsCache {
             graphs,
+            clear_all: self.clear_all,
             ..FactsCache::default()
         };
+    }
+
+    /// A cache that forgets everything on any plan change (the behaviour
+    /// before precise invalidation), for comparisons.
+    pub fn clear_on_change() -> FactsCache {
+        FactsCache {
+            clear_all: true,
+            ..FactsCache::default()
+        }
+    }
+
+    /// Composite `c`'s plan changed: forget its facts and those of every
+    /// composite that expands to it.
+    pub fn plan_changed(&mut self, c: CompositeId) {
+        if self.clear_all {
+            self.clear();
+            return;
+        }
+        let mut todo = vec![c];
+        let mut seen: BTreeSet<CompositeId> = BTreeSet::new();
+        while let Some(x) = todo.pop() {
+            if !seen.insert(x) {
+                continue;
+            }
+            self.flat_len.remove(&x);
+            self.effect.remove(&x);
+            self.ready.remove(&x);
+            self.condition_memo.remove(&x);
+            let targets: Vec<CompositeId> = self
+                .uses
+                .range((x, 0)..=(x, CompositeId::MAX))
+                .map(|(&(_, t), _)| t)
+                .collect();
+            for t in targets {
+                self.uses.remove(&(x, t));
+            }
+            self.registered.remove(&x);
+            if let Some(list) = self.users.remove(&x) {
+                todo.extend(list);
+            }
+        }
     }
 }
 
@@ -153,27 +216,31 @@ impl<'a> SkillFacts<'a> {
         SkillFacts {
             library,
             domain,
-            flat_len: cache.flat_len,
-            effect: cache.effect,
+            cache,
             in_progress: BTreeSet::new(),
-            uses: cache.uses,
             work: 0,
             pure: false,
-            condition_memo: cache.condition_memo,
-            ready: cache.ready,
-            graphs: cache.graphs,
         }
     }
 
     /// What these facts memoised, to start the next ones from.
     pub fn into_cache(self) -> FactsCache {
-        FactsCache {
-            flat_len: self.flat_len,
-            effect: self.effect,
-            uses: self.uses,
-            ready: self.ready,
-            condition_memo: self.condition_memo,
-            graphs: self.graphs,
+        self.cache
+    }
+
+    /// Register `c` as a user of the composites its plan names, once per
+    /// plan (before a fact about `c` is memoised).
+    fn note_plan(&mut self, c: CompositeId) {
+        if self.cache.clear_all || !self.cache.registered.insert(c) {
+            return;
+        }
+        let Some(k) = self.library.composites.get(c) else {
+            return;
+        };
+        for &r in k.plan() {
+            if let SkillRef::Composite(x) = r {
+                self.cache.users.entry(x).or_default().push(c);
+            }
         }
     }
 
@@ -232,7 +299,7 @@ impl<'a> SkillFacts<'a> {
             }
             SkillRef::Composite(c) => c,
         };
-        if let Some(&n) = self.flat_len.get(&c) {
+        if let Some(&n) = self.cache.flat_len.get(&c) {
             return Ok(n);
         }
         self.enter(c)?;
@@ -249,7 +316,8 @@ impl<'a> SkillFacts<'a> {
         }
         self.in_progress.remove(&c);
         result?;
-        self.flat_len.insert(c, n);
+        self.note_plan(c);
+        self.cache.flat_len.insert(c, n);
         Ok(n)
     }
 
@@ -270,7 +338,7 @@ impl<'a> SkillFacts<'a> {
             SkillRef::Primitive(k) => return self.primitive_effect(k).cloned(),
             SkillRef::Composite(c) => c,
         };
-        if let Some(e) = self.effect.get(&c) {
+        if let Some(e) = self.cache.effect.get(&c) {
             return Ok(e.clone());
         }
         self.enter(c)?;
@@ -287,7 +355,8 @@ impl<'a> SkillFacts<'a> {
         }
         self.in_progress.remove(&c);
         result?;
-        self.effect.insert(c, e.clone());
+        self.note_plan(c);
+        self.cache.effect.insert(c, e.clone());
         Ok(e)
     }
 
@@ -325,6 +394,9 @@ impl<'a> SkillFacts<'a> {
             }
             SkillRef::Composite(c) => {
                 self.enter(c)?;
+                // Readiness is memoised from flattening: every composite
+                // it went through must forget it when its plan changes.
+                self.note_plan(c);
                 let mut result = Ok(());
                 for &step in self.plan_of(c)? {
                     result = self.flatten_into(step, out);
@@ -348,7 +420,7 @@ impl<'a> SkillFacts<'a> {
         if c == target {
             return Ok(true);
         }
-        if let Some(&u) = self.uses.get(&(c, target)) {
+        if let Some(&u) = self.cache.uses.get(&(c, target)) {
             return Ok(u);
         }
         self.enter(c)?;
@@ -361,7 +433,8 @@ impl<'a> SkillFacts<'a> {
         }
         self.in_progress.remove(&c);
         let u = result?;
-        self.uses.insert((c, target), u);
+        self.note_plan(c);
+        self.cache.uses.insert((c, target), u);
         Ok(u)
     }
 
@@ -386,7 +459,12 @@ impl<'a> SkillFacts<'a> {
             SkillRef::Composite(c) => c,
         };
         if self.pure {
-            if let Some((cube, cost)) = self.condition_memo.get(&c).and_then(|m| m.get(s.words())) {
+            if let Some((cube, cost)) = self
+                .cache
+                .condition_memo
+                .get(&c)
+                .and_then(|m| m.get(s.words()))
+            {
                 let cube = cube.clone();
                 self.work = self.work.saturating_add(*cost);
                 if self.work > WORK_BUDGET {
@@ -428,7 +506,9 @@ impl<'a> SkillFacts<'a> {
         if self.pure {
             if let Ok(cube) = &result {
                 let cost = self.work.saturating_sub(work_before);
-                self.condition_memo
+                self.note_plan(c);
+                self.cache
+                    .condition_memo
                     .entry(c)
                     .or_default()
                     .insert(s.words().to_vec(), (cube.clone(), cost));
@@ -446,13 +526,13 @@ impl<'a> SkillFacts<'a> {
         conditions: &dyn ConditionModel,
     ) -> Result<bool, FactsError> {
         if let SkillRef::Composite(c) = r {
-            if let Some(&b) = self.ready.get(&c) {
+            if let Some(&b) = self.cache.ready.get(&c) {
                 return Ok(b);
             }
         }
         let b = self.flatten(r)?.into_iter().all(|k| conditions.is_ready(k));
         if let SkillRef::Composite(c) = r {
-            self.ready.insert(c, b);
+            self.cache.ready.insert(c, b);
         }
         Ok(b)
     }
@@ -927,7 +1007,7 @@ pub fn refine_detailed(
     let outcome = refine_uncleared(library, id, domain, conditions, rng, cache);
     let after = library.composites.get(id).map(|c| c.plan());
     if before.as_deref() != after {
-        cache.clear();
+        cache.plan_changed(id);
     }
     outcome
 }
@@ -1080,10 +1160,10 @@ fn decide(
             .all(|r| matches!(r, SkillRef::Primitive(_)));
     let mut g = if shared {
         let key = (trajectory.steps.clone(), trajectory.start.words().to_vec());
-        if !facts.graphs.graphs.contains_key(&key) {
+        if !facts.cache.graphs.graphs.contains_key(&key) {
             let built =
                 TrajectoryGraph::build(&trajectory.steps, &trajectory.start, facts, &mut oracle)?;
-            let store = &mut facts.graphs;
+            let store = &mut facts.cache.graphs;
             if store.order.len() >= GRAPH_STORE_SIZE {
                 if let Some(old) = store.order.pop_front() {
                     store.graphs.remove(&old);
@@ -1092,7 +1172,7 @@ fn decide(
             store.order.push_back(key.clone());
             store.graphs.insert(key.clone(), built);
         }
-        let full = &facts.graphs.graphs[&key];
+        let full = &facts.cache.graphs.graphs[&key];
         // Replace only among the steps the desired effect needs (see below).
         match library.tight_refinement {
             true => full.pruned(&desired).unwrap_or_else(|| full.clone()),
