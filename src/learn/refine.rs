@@ -1067,8 +1067,22 @@ enum Decision {
 /// Take `id` out of every index entry (the entries themselves stay, as
 /// the reference's keys do).
 fn remove_from_index(library: &mut SkillLibrary, id: CompositeId) {
-    for list in library.index.values_mut() {
-        list.retain(|&r| r != SkillRef::Composite(id));
+    let me = SkillRef::Composite(id);
+    // A copy is only ever added under its own key
+    // (`SkillLibrary::add_composite_under`), so only that list can hold
+    // it: scanning every list made each removal cost the whole index.
+    match library.composites.get(id).and_then(|c| c.key) {
+        Some(k) => {
+            if let Some(list) = library.index.get_mut(&k) {
+                list.retain(|&r| r != me);
+            }
+            debug_assert!(library.index.values().all(|l| !l.contains(&me)));
+        }
+        None => {
+            for list in library.index.values_mut() {
+                list.retain(|&r| r != me);
+            }
+        }
     }
 }
 

@@ -15,7 +15,7 @@
 use crate::ir::{Condition, Cube, Domain, SkillId, State, VarId};
 use crate::sim::Rng64;
 use serde::Serialize;
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashMap};
 
 /// Index of a composite in [`SkillLibrary::composites`].
 pub type CompositeId = usize;
@@ -254,6 +254,14 @@ impl ConditionModel for KnownConditions<'_> {
 /// overflowing the stack.
 pub const MAX_DEPTH: usize = 64;
 
+/// Composite conditions computed at one state by
+/// [`SkillLibrary::condition_memo`], with their composite heights. Only
+/// looked up, never iterated.
+#[derive(Debug, Default)]
+pub struct ConditionMemo {
+    conditions: HashMap<CompositeId, (Cube, usize)>,
+}
+
 /// What learning from one successful trajectory did to the library.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
 pub enum LearnOutcome {
@@ -455,6 +463,73 @@ impl SkillLibrary {
         self.condition_at(r, s, model, rng, 0)
     }
 
+    /// [`SkillLibrary::condition`] remembering composite conditions in
+    /// `memo`, which must only ever be used at this one state `s`, with
+    /// this library unchanged and a pure `model`
+    /// ([`ConditionModel::pure_conditions`]; with any other model the
+    /// memo is ignored, since every answer may draw). A plan's skills
+    /// share sub-skills, so the recursion visits each composite once
+    /// instead of once per occurrence. Same result as without it: a value
+    /// is reused only at depths where the [`MAX_DEPTH`] cut-off cannot
+    /// reach into it.
+    pub fn condition_memo(
+        &self,
+        r: SkillRef,
+        s: &State,
+        model: &dyn ConditionModel,
+        rng: &mut Rng64,
+        memo: &mut ConditionMemo,
+    ) -> Cube {
+        if model.pure_conditions() {
+            self.condition_memo_at(r, s, model, rng, 0, memo).0
+        } else {
+            self.condition_at(r, s, model, rng, 0)
+        }
+    }
+
+    /// The condition at `depth` and, when the depth cut-off did not apply
+    /// anywhere inside, the composite height (composites with a plan on
+    /// the longest chain below, this one included): the value is then the
+    /// same at every depth `d` with `d + height <= MAX_DEPTH`.
+    fn condition_memo_at(
+        &self,
+        r: SkillRef,
+        s: &State,
+        model: &dyn ConditionModel,
+        rng: &mut Rng64,
+        depth: usize,
+        memo: &mut ConditionMemo,
+    ) -> (Cube, Option<usize>) {
+        let c = match r {
+            SkillRef::Primitive(id) => return (model.condition(id, s, rng), Some(0)),
+            SkillRef::Composite(c) => c,
+        };
+        if let Some((cube, h)) = memo.conditions.get(&c) {
+            if depth + h <= MAX_DEPTH {
+                return (cube.clone(), Some(*h));
+            }
+        }
+        let plan = self.composites[c].plan();
+        let Some((&last, earlier)) = plan.split_last() else {
+            return (Cube::empty(self.num_vars), Some(0));
+        };
+        if depth >= MAX_DEPTH {
+            return (Cube::empty(self.num_vars), None);
+        }
+        let (mut cond, mut height) = self.condition_memo_at(last, s, model, rng, depth + 1, memo);
+        for &step in earlier.iter().rev() {
+            cond.remove_matching(self.effect(step));
+            let (sub, h) = self.condition_memo_at(step, s, model, rng, depth + 1, memo);
+            height = height.zip(h).map(|(a, b)| a.max(b));
+            cond = cond.union(&sub);
+        }
+        let height = height.map(|h| h + 1);
+        if let Some(h) = height {
+            memo.conditions.insert(c, (cond.clone(), h));
+        }
+        (cond, height)
+    }
+
     fn condition_at(
         &self,
         r: SkillRef,
@@ -513,6 +588,22 @@ impl SkillLibrary {
         }
     }
 
+    /// [`SkillLibrary::condition_distance`] through a [`ConditionMemo`]
+    /// (same rules as [`SkillLibrary::condition_memo`]).
+    pub fn condition_distance_memo(
+        &self,
+        r: SkillRef,
+        s: &State,
+        model: &dyn ConditionModel,
+        rng: &mut Rng64,
+        memo: &mut ConditionMemo,
+    ) -> usize {
+        match r {
+            SkillRef::Primitive(id) => model.distance(id, s, rng),
+            SkillRef::Composite(_) => self.condition_memo(r, s, model, rng, memo).distance(s),
+        }
+    }
+
     /// The primitive skills `r` finally runs, in order.
     pub fn flatten(&self, r: SkillRef) -> Vec<SkillId> {
         let mut out = Vec::new();
@@ -549,6 +640,20 @@ impl SkillLibrary {
         model: &dyn ConditionModel,
         rng: &mut Rng64,
     ) -> Option<SkillRef> {
+        self.closest_skill_memo(s, g, model, rng, &mut ConditionMemo::default())
+    }
+
+    /// [`SkillLibrary::closest_skill`] with composite conditions through
+    /// `memo` (valid for this state `s` only; see
+    /// [`SkillLibrary::condition_memo`]). Same choice.
+    pub fn closest_skill_memo(
+        &self,
+        s: &State,
+        g: &Cube,
+        model: &dyn ConditionModel,
+        rng: &mut Rng64,
+        memo: &mut ConditionMemo,
+    ) -> Option<SkillRef> {
         let mut positions: Vec<usize> = Vec::new();
         for (wi, ((&m, &gv), &sv)) in g
             .mask
@@ -572,7 +677,7 @@ impl SkillLibrary {
         }
         let mut best: Option<(usize, SkillRef)> = None;
         let mut consider = |r: SkillRef, rng: &mut Rng64| -> bool {
-            let d = self.condition_distance(r, s, model, rng);
+            let d = self.condition_distance_memo(r, s, model, rng, memo);
             if best.map_or(true, |(bd, _)| d < bd) {
                 best = Some((d, r));
             }

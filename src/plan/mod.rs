@@ -65,6 +65,9 @@ pub fn plan(
     let mut reversed = Vec::new();
     let mut goal = std::borrow::Cow::Borrowed(g);
     let mut rec = 0;
+    // Every condition below is asked in `s`, of an unchanging library:
+    // composite conditions are computed once per call (a pure model only).
+    let mut memo = crate::library::ConditionMemo::default();
     // The recursion of Algorithm 1 is a tail call on the condition of the
     // chosen skill, so it runs as a loop (rec_max 100 must not cost stack).
     loop {
@@ -74,7 +77,7 @@ pub fn plan(
         let chosen = if goal.is_empty() || goal.holds(s) {
             library.random_skill(rng)
         } else {
-            library.closest_skill(s, &goal, model, rng)
+            library.closest_skill_memo(s, &goal, model, rng, &mut memo)
         }
         .ok_or(PlanFailed)?;
         reversed.push(chosen);
@@ -88,7 +91,7 @@ pub fn plan(
             SkillRef::Composite(_) => {
                 // A composite fails where its computed condition does not
                 // hold; compute it once and reuse it as the next goal.
-                let c = library.condition(chosen, s, model, rng);
+                let c = library.condition_memo(chosen, s, model, rng, &mut memo);
                 if c.holds(s) {
                     break;
                 }
