@@ -106,26 +106,41 @@ impl Cube {
     /// Union of the literals; on a conflict `self`'s value wins (as the
     /// reference's `SparseState.union` does).
     pub fn union(&self, other: &Cube) -> Cube {
-        let only_other = other.mask.and_not(&self.mask);
-        let mut values = self.values.clone();
-        values.or_assign(&other.values.and(&only_other));
-        Cube {
-            mask: self.mask.or(&other.mask),
-            values,
+        let mut out = self.clone();
+        out.union_assign(other);
+        out
+    }
+
+    /// `*self = self.union(other)`, word by word without allocating (this
+    /// runs for every node of every refinement's sub-graph conditions).
+    pub fn union_assign(&mut self, other: &Cube) {
+        let Cube { mask, values } = self;
+        for ((m, v), (om, ov)) in mask
+            .words_mut()
+            .iter_mut()
+            .zip(values.words_mut().iter_mut())
+            .zip(other.mask.words().iter().zip(other.values.words()))
+        {
+            *v |= ov & om & !*m;
+            *m |= om;
         }
     }
 
     /// Remove the literals that `other` also has with the same value (the
-    /// reference's `SparseState.remove`).
+    /// reference's `SparseState.remove`), word by word without allocating.
     pub fn remove_matching(&mut self, other: &Cube) {
-        let mut same = self.values.xor(&other.values);
-        // `same` is now "differs"; positions in both masks that do not differ
-        // are the ones to drop.
-        let mut both = self.mask.and(&other.mask);
-        both.and_not_assign(&same);
-        same = both;
-        self.mask.and_not_assign(&same);
-        self.values.and_not_assign(&same);
+        let Cube { mask, values } = self;
+        for ((m, v), (om, ov)) in mask
+            .words_mut()
+            .iter_mut()
+            .zip(values.words_mut().iter_mut())
+            .zip(other.mask.words().iter().zip(other.values.words()))
+        {
+            // In both masks with the same value: dropped.
+            let same = *m & om & !(*v ^ ov);
+            *m &= !same;
+            *v &= !same;
+        }
     }
 
     /// Apply this cube to a state, as if it were an effect.

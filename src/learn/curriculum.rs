@@ -384,27 +384,45 @@ pub fn refine_all_memo(
     // pass and, with a pure and fixed condition model, kept for the next
     // (`refine_detailed` forgets the ones a plan change affects).
     let mut cache = memo.take_facts();
+    let slot = |outcome: RefineOutcome| match outcome {
+        RefineOutcome::NotReady => 0,
+        RefineOutcome::Unchanged => 1,
+        RefineOutcome::Refined => 2,
+        RefineOutcome::Removed => 3,
+    };
     for ki in 0..library.keys.len() {
         let key = library.keys[ki];
         let mut i = 0;
-        while i < library.skills_under(key).len() {
-            if let SkillRef::Composite(c) = library.skills_under(key)[i] {
-                if library.composites[c].origin == Origin::Learned {
-                    let outcome = match memo.lookup(c) {
-                        Some(kept) => {
-                            memo.skipped += 1;
-                            kept
+        loop {
+            // Only a live refinement changes the list: walk it with one
+            // lookup, skipping what the memo holds, up to the next copy
+            // to refine live (this loop visits every copy every episode).
+            let mut live = None;
+            {
+                let list = library.skills_under(key);
+                while i < list.len() {
+                    if let SkillRef::Composite(c) = list[i] {
+                        if library.composites[c].origin == Origin::Learned {
+                            match memo.lookup(c) {
+                                Some(kept) => {
+                                    memo.skipped += 1;
+                                    counts[slot(kept)] += 1;
+                                }
+                                None => {
+                                    live = Some(c);
+                                    break;
+                                }
+                            }
                         }
-                        None => refine_live(domain, library, model, rng, &mut cache, memo, c),
-                    };
-                    counts[match outcome {
-                        RefineOutcome::NotReady => 0,
-                        RefineOutcome::Unchanged => 1,
-                        RefineOutcome::Refined => 2,
-                        RefineOutcome::Removed => 3,
-                    }] += 1;
+                    }
+                    i += 1;
                 }
             }
+            let Some(c) = live else {
+                break;
+            };
+            let outcome = refine_live(domain, library, model, rng, &mut cache, memo, c);
+            counts[slot(outcome)] += 1;
             i += 1;
         }
     }

@@ -497,7 +497,7 @@ impl<'a> SkillFacts<'a> {
                     cond = step_cond;
                 } else {
                     cond.remove_matching(&effects[i]);
-                    cond = cond.union(&step_cond);
+                    cond.union_assign(&step_cond);
                 }
             }
             Ok(cond)
@@ -766,7 +766,7 @@ impl TrajectoryGraph {
         parents.dedup();
         for p in parents {
             if let Some(pc) = memo.get(&p) {
-                cond = cond.union(pc);
+                cond.union_assign(pc);
             }
             cond.remove_matching(&self.graph[p].effect);
         }
@@ -880,13 +880,33 @@ impl TrajectoryGraph {
         effect: Cube,
         condition: Cube,
     ) -> bool {
-        let Some(position) = covered
+        self.replace_at(covered, skill, effect, condition).is_some()
+    }
+
+    /// `n` and every node reachable from it.
+    pub fn descendants(&self, n: NodeIndex) -> BTreeSet<NodeIndex> {
+        let mut seen = BTreeSet::new();
+        let mut todo = vec![n];
+        while let Some(m) = todo.pop() {
+            if seen.insert(m) {
+                todo.extend(self.graph.neighbors_directed(m, Direction::Outgoing));
+            }
+        }
+        seen
+    }
+
+    /// [`TrajectoryGraph::replace_in_place`], returning the new node.
+    fn replace_at(
+        &mut self,
+        covered: &BTreeSet<NodeIndex>,
+        skill: SkillRef,
+        effect: Cube,
+        condition: Cube,
+    ) -> Option<NodeIndex> {
+        let position = covered
             .iter()
             .filter_map(|&n| self.graph.node_weight(n).map(|w| w.position))
-            .min()
-        else {
-            return false;
-        };
+            .min()?;
         let mut parents = BTreeSet::new();
         let mut children = BTreeSet::new();
         for &n in covered {
@@ -906,7 +926,7 @@ impl TrajectoryGraph {
         let mut todo: Vec<NodeIndex> = children.iter().copied().collect();
         while let Some(m) = todo.pop() {
             if parents.contains(&m) {
-                return false;
+                return None;
             }
             if seen.insert(m) {
                 todo.extend(
@@ -933,7 +953,7 @@ impl TrajectoryGraph {
             self.graph.add_edge(new, c, ());
         }
         debug_assert!(!is_cyclic_directed(&self.graph));
-        true
+        Some(new)
     }
 }
 
@@ -954,8 +974,16 @@ fn condition_matches(skill_cond: &Cube, subgraph_cond: &Cube, start: &State) -> 
 struct Candidate {
     id: CompositeId,
     len: usize,
-    effect: Cube,
-    condition: Cube,
+}
+
+/// A composite's stated effect ([`SkillFacts::stated_effect`]) by
+/// reference, without copying the cube.
+fn stated_composite_effect(library: &SkillLibrary, c: CompositeId) -> Result<&Cube, FactsError> {
+    library
+        .composites
+        .get(c)
+        .map(|k| &k.effect)
+        .ok_or(FactsError::Dangling)
 }
 
 /// Refine composite `id` of `library` against the other learned skills.
@@ -1211,16 +1239,19 @@ fn decide(
     let mut indexed: BTreeMap<(VarId, bool), Vec<CompositeId>> = BTreeMap::new();
     // Per original node, the candidates whose stated effect contains the
     // node's: neither changes while the graph does, so this is asked once.
-    let mut containing: BTreeMap<NodeIndex, Vec<(CompositeId, Cube)>> = BTreeMap::new();
+    let mut containing: BTreeMap<NodeIndex, Vec<CompositeId>> = BTreeMap::new();
 
     // Each accepted replacement removes its seed, an original node; the
     // bound is a second guard.
     let max_rounds = g.graph.node_count() + 1;
     let mut known_conditions: BTreeMap<CompositeId, Cube> = BTreeMap::new();
+    // Sub-graph conditions, computed for the seeds that need them. A
+    // replacement changes the sub-graph of its new node's descendants
+    // only (every node that had a covered ancestor becomes one), so the
+    // others are kept from one round to the next.
+    let mut sub_memo: BTreeMap<NodeIndex, Cube> = BTreeMap::new();
     for _ in 0..max_rounds {
         let order = g.topological();
-        // Sub-graph conditions, computed for the seeds that need them.
-        let mut sub_memo: BTreeMap<NodeIndex, Cube> = BTreeMap::new();
         let mut replaced = false;
         'seeds: for &n in &order {
             let node = &g.graph[n];
@@ -1239,17 +1270,16 @@ fn decide(
                 ids.dedup();
                 let mut found = Vec::new();
                 for c in ids {
-                    let effect = facts.stated_effect(SkillRef::Composite(c))?;
-                    if contains(&effect, &node.effect) {
-                        found.push((c, effect));
+                    let effect = stated_composite_effect(library, c)?;
+                    if contains(effect, &node.effect) {
+                        found.push(c);
                     }
                 }
                 slot.insert(found);
             }
-            let mut candidates = Vec::new();
+            let mut candidates: Vec<Candidate> = Vec::new();
             let mut sub: Option<Cube> = None;
-            for (c, effect) in containing.get(&n).into_iter().flatten() {
-                let c = *c;
+            for &c in containing.get(&n).into_iter().flatten() {
                 let r = SkillRef::Composite(c);
                 // The seed's sub-graph condition, once per seed and round.
                 let sub = sub.get_or_insert_with(|| g.sub_condition(n, &mut sub_memo));
@@ -1267,17 +1297,16 @@ fn decide(
                 candidates.push(Candidate {
                     id: c,
                     len: facts.flat_len(r)?,
-                    effect: effect.clone(),
-                    condition: condition.clone(),
                 });
             }
             // Shortest first; ties to the earliest learned.
             candidates.sort_by_key(|c| (c.len, c.id));
             for cand in candidates {
+                let cand_effect = stated_composite_effect(library, cand.id)?;
                 let covered: BTreeSet<NodeIndex> = g
                     .graph
                     .node_indices()
-                    .filter(|&m| contains(&cand.effect, &g.graph[m].effect))
+                    .filter(|&m| contains(cand_effect, &g.graph[m].effect))
                     .collect();
                 if library.tight_refinement {
                     let mut work = 0usize;
@@ -1288,12 +1317,21 @@ fn decide(
                         continue;
                     }
                 }
-                if g.replace_in_place(
+                let Some(condition) = known_conditions.get(&cand.id) else {
+                    continue;
+                };
+                if let Some(new) = g.replace_at(
                     &covered,
                     SkillRef::Composite(cand.id),
-                    cand.effect,
-                    cand.condition,
+                    cand_effect.clone(),
+                    condition.clone(),
                 ) {
+                    for m in &covered {
+                        sub_memo.remove(m);
+                    }
+                    for m in g.descendants(new) {
+                        sub_memo.remove(&m);
+                    }
                     replaced = true;
                     break 'seeds;
                 }
@@ -1316,7 +1354,7 @@ fn decide(
         // state, first step winning a conflict.
         let mut effect = Cube::empty(domain.num_vars());
         for &r in &plan {
-            effect = effect.union(&facts.stated_effect(r)?);
+            effect.union_assign(&facts.stated_effect(r)?);
         }
         Ok(Decision::Refine { plan, effect })
     } else {

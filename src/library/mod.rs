@@ -521,7 +521,7 @@ impl SkillLibrary {
             cond.remove_matching(self.effect(step));
             let (sub, h) = self.condition_memo_at(step, s, model, rng, depth + 1, memo);
             height = height.zip(h).map(|(a, b)| a.max(b));
-            cond = cond.union(&sub);
+            cond.union_assign(&sub);
         }
         let height = height.map(|h| h + 1);
         if let Some(h) = height {
@@ -552,7 +552,7 @@ impl SkillLibrary {
                 for &step in earlier.iter().rev() {
                     cond.remove_matching(self.effect(step));
                     let sub = self.condition_at(step, s, model, rng, depth + 1);
-                    cond = cond.union(&sub);
+                    cond.union_assign(&sub);
                 }
                 cond
             }
@@ -773,7 +773,7 @@ impl SkillLibrary {
         let refs: Vec<SkillRef> = steps.iter().map(|&id| SkillRef::Primitive(id)).collect();
         let mut effect = Cube::empty(self.num_vars);
         for &id in steps {
-            effect = effect.union(&self.primitive_effects[id]);
+            effect.union_assign(&self.primitive_effects[id]);
         }
         if candidates.is_empty() {
             let skill = CompositeSkill {
