@@ -172,6 +172,14 @@ pub trait ConditionModel {
     fn fixed_conditions(&self) -> bool {
         false
     }
+    /// Whether, besides [`ConditionModel::pure_conditions`] and
+    /// [`ConditionModel::fixed_conditions`], [`ConditionModel::condition`]
+    /// gives the same cube in every state (no disjunction to choose from),
+    /// so composite conditions may be kept for a whole episode of an
+    /// unchanging library. A learner must keep the default `false`.
+    fn state_free_conditions(&self) -> bool {
+        false
+    }
 }
 
 /// What a condition model has to say about one primitive, for reports and
@@ -229,6 +237,14 @@ impl ConditionModel for KnownConditions<'_> {
         true
     }
 
+    fn state_free_conditions(&self) -> bool {
+        // The closest cube of a single-cube (or empty) condition is that
+        // cube, whatever the state.
+        self.domain
+            .primitives()
+            .all(|k| self.believed(k).map_or(true, |c| c.cubes.len() <= 1))
+    }
+
     fn observe(&mut self, _skill: SkillId, _s: &State, _success: bool) {}
 
     fn distance(&self, skill: SkillId, s: &State, _rng: &mut Rng64) -> usize {
@@ -257,7 +273,7 @@ pub const MAX_DEPTH: usize = 64;
 /// Composite conditions computed at one state by
 /// [`SkillLibrary::condition_memo`], with their composite heights. Only
 /// looked up, never iterated.
-#[derive(Debug, Default)]
+#[derive(Debug, Clone, Default)]
 pub struct ConditionMemo {
     conditions: HashMap<CompositeId, (Cube, usize)>,
 }

@@ -114,6 +114,10 @@ pub struct Agent {
     /// When `Some`, every planner call is recorded here.
     pub record: Option<Vec<PlanEvent>>,
     steps_taken: usize,
+    /// Composite conditions kept for the episode [`run_episode`] is
+    /// running, when the model's conditions do not depend on the state
+    /// ([`ConditionModel::state_free_conditions`]); `None` outside it.
+    episode_conditions: Option<crate::library::ConditionMemo>,
 }
 
 /// What [`Agent::expand_head_checked`] found at the head of the plan.
@@ -152,6 +156,7 @@ impl Agent {
             plan_calls: 0,
             record: None,
             steps_taken: 0,
+            episode_conditions: None,
         }
     }
 
@@ -260,7 +265,10 @@ impl Agent {
         rng: &mut Rng64,
     ) -> Result<(), PlanFailed> {
         let t = Instant::now();
-        let r = plan(library, model, s, goal, self.rec_max, rng);
+        let r = match &mut self.episode_conditions {
+            Some(memo) => crate::plan::plan_memo(library, model, s, goal, self.rec_max, rng, memo),
+            None => plan(library, model, s, goal, self.rec_max, rng),
+        };
         self.plan_time += t.elapsed();
         self.plan_calls += 1;
         match r {
@@ -438,6 +446,12 @@ pub fn run_episode(
     let t0 = Instant::now();
     agent.take_stats();
     agent.begin_episode(max_steps);
+    // The library does not change during the episode: with conditions that
+    // do not depend on the state either, composite conditions are computed
+    // once for the whole episode instead of once per planning call.
+    agent.episode_conditions = model
+        .state_free_conditions()
+        .then(crate::library::ConditionMemo::default);
     let start = env.reset();
     let mut state = start.clone();
     let mut executed = Vec::new();
@@ -449,7 +463,13 @@ pub fn run_episode(
         let Some(skill) = agent.next_step(library, &*model, &state, goal, rng) else {
             break;
         };
-        let after = env.step(skill)?;
+        let after = match env.step(skill) {
+            Ok(after) => after,
+            Err(e) => {
+                agent.episode_conditions = None;
+                return Err(e);
+            }
+        };
         let ok = agent.update(library, model, &state, skill, &after, rng);
         executed.push(skill);
         succeeded.push(ok);
@@ -465,6 +485,8 @@ pub fn run_episode(
         state = after;
         reached = goal.holds(&state);
     }
+    // Whatever plans next may see another library.
+    agent.episode_conditions = None;
     let (plan_time, plan_calls) = agent.take_stats();
     Ok(EpisodeResult {
         reached,

@@ -62,12 +62,35 @@ pub fn plan(
     rec_max: usize,
     rng: &mut Rng64,
 ) -> Result<Vec<SkillRef>, PlanFailed> {
+    // Every condition below is asked in `s`, of an unchanging library:
+    // composite conditions are computed once per call (a pure model only).
+    plan_memo(
+        library,
+        model,
+        s,
+        g,
+        rec_max,
+        rng,
+        &mut crate::library::ConditionMemo::default(),
+    )
+}
+
+/// [`plan`] with composite conditions through `memo`, which must hold
+/// conditions of this library in this state `s` only — or, for a model with
+/// [`ConditionModel::state_free_conditions`], of this library in any state
+/// (the executor keeps one for a whole episode then). Same plan.
+pub fn plan_memo(
+    library: &SkillLibrary,
+    model: &dyn ConditionModel,
+    s: &State,
+    g: &Cube,
+    rec_max: usize,
+    rng: &mut Rng64,
+    memo: &mut crate::library::ConditionMemo,
+) -> Result<Vec<SkillRef>, PlanFailed> {
     let mut reversed = Vec::new();
     let mut goal = std::borrow::Cow::Borrowed(g);
     let mut rec = 0;
-    // Every condition below is asked in `s`, of an unchanging library:
-    // composite conditions are computed once per call (a pure model only).
-    let mut memo = crate::library::ConditionMemo::default();
     // The recursion of Algorithm 1 is a tail call on the condition of the
     // chosen skill, so it runs as a loop (rec_max 100 must not cost stack).
     loop {
@@ -77,7 +100,7 @@ pub fn plan(
         let chosen = if goal.is_empty() || goal.holds(s) {
             library.random_skill(rng)
         } else {
-            library.closest_skill_memo(s, &goal, model, rng, &mut memo)
+            library.closest_skill_memo(s, &goal, model, rng, memo)
         }
         .ok_or(PlanFailed)?;
         reversed.push(chosen);
@@ -91,7 +114,7 @@ pub fn plan(
             SkillRef::Composite(_) => {
                 // A composite fails where its computed condition does not
                 // hold; compute it once and reuse it as the next goal.
-                let c = library.condition_memo(chosen, s, model, rng, &mut memo);
+                let c = library.condition_memo(chosen, s, model, rng, memo);
                 if c.holds(s) {
                     break;
                 }
