@@ -402,17 +402,14 @@ pub fn refine_all_memo(
                 let list = library.skills_under(key);
                 while i < list.len() {
                     if let SkillRef::Composite(c) = list[i] {
-                        if library.composites[c].origin == Origin::Learned {
-                            match memo.lookup(c) {
-                                Some(kept) => {
-                                    memo.skipped += 1;
-                                    counts[slot(kept)] += 1;
-                                }
-                                None => {
-                                    live = Some(c);
-                                    break;
-                                }
-                            }
+                        // Only learned copies are ever kept, so the memo
+                        // (dense, small) is asked before the composite.
+                        if let Some(kept) = memo.lookup(c) {
+                            memo.skipped += 1;
+                            counts[slot(kept)] += 1;
+                        } else if library.composites[c].origin == Origin::Learned {
+                            live = Some(c);
+                            break;
                         }
                     }
                     i += 1;

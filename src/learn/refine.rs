@@ -197,8 +197,41 @@ const GRAPH_STORE_SIZE: usize = 8;
 /// insertion order), so the hash map cannot affect results.
 #[derive(Default)]
 struct GraphStore {
-    graphs: HashMap<(Vec<SkillRef>, Vec<u64>), TrajectoryGraph>,
+    graphs: HashMap<(Vec<SkillRef>, Vec<u64>), SharedGraph>,
     order: std::collections::VecDeque<(Vec<SkillRef>, Vec<u64>)>,
+}
+
+/// A built trajectory graph with, per literal (slot `2 * var + value`),
+/// its last carrier in topological order: what [`TrajectoryGraph::plan_for`]
+/// looks up, computed once for every copy that prunes the graph.
+struct SharedGraph {
+    graph: TrajectoryGraph,
+    last_carrier: HashMap<usize, NodeIndex>,
+}
+
+impl SharedGraph {
+    fn new(graph: TrajectoryGraph) -> SharedGraph {
+        let mut last_carrier = HashMap::new();
+        for n in graph.topological() {
+            for (v, val) in graph.graph[n].effect.literals() {
+                last_carrier.insert(2 * v + usize::from(val), n);
+            }
+        }
+        SharedGraph {
+            graph,
+            last_carrier,
+        }
+    }
+
+    /// [`TrajectoryGraph::pruned`], from the precomputed carriers.
+    fn pruned(&self, desired: &Cube) -> Option<TrajectoryGraph> {
+        let mut keep = BTreeSet::new();
+        for (v, val) in desired.literals() {
+            let carrier = *self.last_carrier.get(&(2 * v + usize::from(val)))?;
+            keep.extend(self.graph.ancestors(carrier));
+        }
+        Some(self.graph.subgraph(&keep))
+    }
 }
 
 impl<'a> SkillFacts<'a> {
@@ -830,13 +863,16 @@ impl TrajectoryGraph {
     /// Node indices differ from `prune_to`'s, but nothing reads them
     /// beyond identity: orders go by position, which is unique.
     pub fn pruned(&self, desired: &Cube) -> Option<TrajectoryGraph> {
-        let keep = self.plan_for(desired)?;
-        let mut keep_sorted = keep;
-        keep_sorted.sort_unstable();
-        let mut graph: StableDiGraph<StepNode, ()> =
-            StableDiGraph::with_capacity(keep_sorted.len(), 0);
+        let keep: BTreeSet<NodeIndex> = self.plan_for(desired)?.into_iter().collect();
+        Some(self.subgraph(&keep))
+    }
+
+    /// The nodes `keep` (in their relative node order) and the edges among
+    /// them (in edge order).
+    fn subgraph(&self, keep: &BTreeSet<NodeIndex>) -> TrajectoryGraph {
+        let mut graph: StableDiGraph<StepNode, ()> = StableDiGraph::with_capacity(keep.len(), 0);
         let mut new_of: HashMap<NodeIndex, NodeIndex> = HashMap::new();
-        for &n in &keep_sorted {
+        for &n in keep {
             new_of.insert(n, graph.add_node(self.graph[n].clone()));
         }
         for e in self.graph.edge_indices() {
@@ -846,10 +882,10 @@ impl TrajectoryGraph {
                 }
             }
         }
-        Some(TrajectoryGraph {
+        TrajectoryGraph {
             graph,
             start: self.start.clone(),
-        })
+        }
     }
 
     /// Replace `covered` by one node for `skill`; `None` if that would make
@@ -1212,13 +1248,13 @@ fn decide(
                 }
             }
             store.order.push_back(key.clone());
-            store.graphs.insert(key.clone(), built);
+            store.graphs.insert(key.clone(), SharedGraph::new(built));
         }
         let full = &facts.cache.graphs.graphs[&key];
         // Replace only among the steps the desired effect needs (see below).
         match library.tight_refinement {
-            true => full.pruned(&desired).unwrap_or_else(|| full.clone()),
-            false => full.clone(),
+            true => full.pruned(&desired).unwrap_or_else(|| full.graph.clone()),
+            false => full.graph.clone(),
         }
     } else {
         let mut g =
