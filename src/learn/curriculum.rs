@@ -187,6 +187,7 @@ pub fn train_memo(
     memo: &mut RefineMemo,
 ) -> Result<Training, SimError> {
     let mut training = Training::default();
+    memo.begin(library);
     let goals = domain.curriculum.len();
     for (gi, goal) in domain.curriculum.iter().enumerate() {
         let mut report = GoalReport {
@@ -436,16 +437,22 @@ fn refine_live(
     memo: &mut RefineMemo,
     c: CompositeId,
 ) -> RefineOutcome {
-    if !memo.enabled() {
-        return refine_detailed(library, c, domain, model, rng, cache).0;
-    }
-    let before = Visible::of(library, c);
-    let (outcome, errored) = refine_detailed(library, c, domain, model, rng, cache);
-    if let Some(before) = &before {
-        memo.refined(library, c, before, outcome == RefineOutcome::Removed);
-    }
-    if !errored {
-        memo.record(library, domain, c, outcome);
+    let outcome = if !memo.enabled() {
+        refine_detailed(library, c, domain, model, rng, cache).0
+    } else {
+        let before = Visible::of(library, c);
+        let (outcome, errored) = refine_detailed(library, c, domain, model, rng, cache);
+        if let Some(before) = &before {
+            memo.refined(library, c, before, outcome == RefineOutcome::Removed);
+        }
+        if !errored {
+            memo.record(library, domain, c, outcome);
+        }
+        outcome
+    };
+    if memo.after_refinement(library, c, outcome) {
+        // Nothing can ask about it again; forget what was known anyway.
+        cache.plan_changed(c);
     }
     outcome
 }

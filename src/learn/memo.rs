@@ -77,6 +77,12 @@ pub struct RefineMemo {
     /// Off switch for comparisons: a fresh cache every pass that forgets
     /// everything on any plan change (the trainer's earlier behaviour).
     clear_facts: bool,
+    /// Composites from this id on were made during this training (see
+    /// [`RefineMemo::begin`]); earlier ones are never emptied.
+    first_new: Option<CompositeId>,
+    /// Per composite: a refinement in this training once kept a refined
+    /// plan for it, so other plans may name it.
+    ever_settled: Vec<bool>,
 }
 
 /// What other refinements can see of a composite: whether it is settled
@@ -136,6 +142,45 @@ impl RefineMemo {
     pub fn with_cleared_facts(mut self, clear: bool) -> RefineMemo {
         self.clear_facts = clear;
         self
+    }
+
+    /// Training starts on `library`: the composites it already has may be
+    /// settled, or named by plans, from before.
+    pub fn begin(&mut self, library: &SkillLibrary) {
+        self.first_new.get_or_insert(library.composites.len());
+    }
+
+    /// The outcome of refining `c` live. A copy made during this training
+    /// that refinement removed from the index without ever having been
+    /// settled can never be reached again: the index no longer holds it,
+    /// and only settled composites become steps of other plans (refined
+    /// plans name candidates, which are settled; learned trajectories are
+    /// primitive steps). Its trajectories — most of what the library
+    /// holds, since most copies end this way — are dropped. Returns
+    /// whether it was emptied (its plan changed).
+    pub fn after_refinement(
+        &mut self,
+        library: &mut SkillLibrary,
+        c: CompositeId,
+        outcome: RefineOutcome,
+    ) -> bool {
+        if c >= self.ever_settled.len() {
+            self.ever_settled.resize(c + 1, false);
+        }
+        match outcome {
+            RefineOutcome::Refined => self.ever_settled[c] = true,
+            RefineOutcome::Removed
+                if self.first_new.is_some_and(|f| c >= f) && !self.ever_settled[c] =>
+            {
+                if let Some(k) = library.composites.get_mut(c) {
+                    debug_assert!(k.refined.is_none() && k.origin == Origin::Learned);
+                    k.trajectories = Vec::new();
+                    return true;
+                }
+            }
+            _ => {}
+        }
+        false
     }
 
     /// The facts cache a refinement pass starts from.
