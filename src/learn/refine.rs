@@ -612,8 +612,21 @@ fn satisfies_part(effect: &Cube, condition: &Cube) -> bool {
 }
 
 /// Whether every literal of `inner` is in `outer` with the same value.
-fn contains(outer: &Cube, inner: &Cube) -> bool {
-    inner.mask.is_subset(&outer.mask) && outer.values.eq_masked(&inner.values, &inner.mask)
+fn contains_lits(outer: &Cube, inner: &[(VarId, bool)]) -> bool {
+    inner.iter().all(|&(v, b)| outer.value_of(v) == Some(b))
+}
+
+/// The literals of node `n`'s effect, listed once (see `decide`).
+fn node_lits<'m>(
+    memo: &'m mut Vec<Option<Vec<(VarId, bool)>>>,
+    g: &TrajectoryGraph,
+    n: NodeIndex,
+) -> &'m [(VarId, bool)] {
+    let i = n.index();
+    if memo.len() <= i {
+        memo.resize(i + 1, None);
+    }
+    memo[i].get_or_insert_with(|| g.graph[n].effect.literals().collect())
 }
 
 impl TrajectoryGraph {
@@ -1286,6 +1299,11 @@ fn decide(
     // only (every node that had a covered ancestor becomes one), so the
     // others are kept from one round to the next.
     let mut sub_memo: BTreeMap<NodeIndex, Cube> = BTreeMap::new();
+    // Each node's effect as a literal list: node effects are a few literals
+    // in cubes over every variable, and containment is asked of them for
+    // every candidate. Forgotten for the nodes a replacement removes (an
+    // index may be reused by the new node).
+    let mut effect_lits: Vec<Option<Vec<(VarId, bool)>>> = Vec::new();
     for _ in 0..max_rounds {
         let order = g.topological();
         let mut replaced = false;
@@ -1305,9 +1323,10 @@ fn decide(
                 ids.sort_unstable();
                 ids.dedup();
                 let mut found = Vec::new();
+                let lits = node_lits(&mut effect_lits, &g, n);
                 for c in ids {
                     let effect = stated_composite_effect(library, c)?;
-                    if contains(effect, &node.effect) {
+                    if contains_lits(effect, lits) {
                         found.push(c);
                     }
                 }
@@ -1339,11 +1358,12 @@ fn decide(
             candidates.sort_by_key(|c| (c.len, c.id));
             for cand in candidates {
                 let cand_effect = stated_composite_effect(library, cand.id)?;
-                let covered: BTreeSet<NodeIndex> = g
-                    .graph
-                    .node_indices()
-                    .filter(|&m| contains(cand_effect, &g.graph[m].effect))
-                    .collect();
+                let mut covered: BTreeSet<NodeIndex> = BTreeSet::new();
+                for m in g.graph.node_indices() {
+                    if contains_lits(cand_effect, node_lits(&mut effect_lits, &g, m)) {
+                        covered.insert(m);
+                    }
+                }
                 if library.tight_refinement {
                     let mut work = 0usize;
                     for &m in &covered {
@@ -1362,8 +1382,11 @@ fn decide(
                     cand_effect.clone(),
                     condition.clone(),
                 ) {
-                    for m in &covered {
+                    for m in covered.iter().chain([&new]) {
                         sub_memo.remove(m);
+                        if let Some(l) = effect_lits.get_mut(m.index()) {
+                            *l = None;
+                        }
                     }
                     for m in g.descendants(new) {
                         sub_memo.remove(&m);
