@@ -9,15 +9,20 @@ use hpdc::gen::{self, RandomParams, Semantics};
 use hpdc::ir::{Cube, Domain};
 use hpdc::learn::curriculum::{self, RunOutcome, TrainConfig};
 use hpdc::learn::memo::RefineMemo;
-use hpdc::library::{KnownConditions, SkillLibrary};
+use hpdc::library::{ConditionMemo, ConditionModel, KnownConditions, SkillLibrary, SkillRef};
+use hpdc::plan;
 
 fn run(domain: &Domain, cfg: &TrainConfig, memo: bool) -> (RunOutcome, usize) {
+    run_with(domain, cfg, RefineMemo::new(memo))
+}
+
+fn run_with(domain: &Domain, cfg: &TrainConfig, memo: RefineMemo) -> (RunOutcome, usize) {
     let goal = domain
         .goal
         .clone()
         .unwrap_or_else(|| Cube::empty(domain.num_vars()));
     let mut model = KnownConditions { domain };
-    let mut memo = RefineMemo::new(memo);
+    let mut memo = memo;
     let out = curriculum::run_memo(
         domain,
         SkillLibrary::from_domain(domain),
@@ -31,11 +36,21 @@ fn run(domain: &Domain, cfg: &TrainConfig, memo: bool) -> (RunOutcome, usize) {
     (out, memo.skipped)
 }
 
-/// Runs `domain` both ways and asserts they agree; returns the skips.
+/// Runs `domain` every way (every copy live; the memo with the facts
+/// cache kept across passes and invalidated precisely; the memo with the
+/// facts cache cleared on every plan change, as before) and asserts they
+/// agree; returns the skips.
 fn same_both_ways(domain: &Domain, cfg: &TrainConfig) -> usize {
     let (live, none) = run(domain, cfg, false);
+    let (cleared, _) = run_with(domain, cfg, RefineMemo::new(true).with_cleared_facts(true));
+    assert_same(domain, &live, &cleared);
     let (memo, skipped) = run(domain, cfg, true);
     assert_eq!(none, 0);
+    assert_same(domain, &live, &memo);
+    skipped
+}
+
+fn assert_same(domain: &Domain, live: &RunOutcome, memo: &RunOutcome) {
     assert_eq!(live.training, memo.training, "{}", domain.name);
     let (a, b) = (&live.test, &memo.test);
     assert_eq!(
@@ -48,7 +63,6 @@ fn same_both_ways(domain: &Domain, cfg: &TrainConfig) -> usize {
     let (x, y) = (&live.library, &memo.library);
     assert_eq!(x.composites, y.composites, "{}", domain.name);
     assert_eq!((&x.index, &x.keys), (&y.index, &y.keys), "{}", domain.name);
-    skipped
 }
 
 #[test]
@@ -62,9 +76,10 @@ fn generated_domains_train_identically_with_the_memo() {
         })
         .unwrap();
         let domain = g.to_domain();
-        for steps in [100, 300] {
+        for (steps, tight) in [(100, false), (300, false), (300, true)] {
             let mut cfg = TrainConfig::known_conditions(seed);
             cfg.train_steps = steps;
+            cfg.tight_refinement = tight;
             let skipped = same_both_ways(&domain, &cfg);
             assert!(skipped > 0, "{vars} vars seed {seed}: nothing skipped");
         }
@@ -101,4 +116,82 @@ fn the_memo_is_only_on_for_fixed_pure_conditions() {
     let domain = g.to_domain();
     assert!(RefineMemo::for_model(&KnownConditions { domain: &domain }).enabled());
     assert!(!RefineMemo::new(false).enabled());
+}
+
+/// Training empties copies that refinement removed before they were ever
+/// settled; none of them may be reachable from the index through plans
+/// (which would change what those plans flatten to), and it did happen.
+#[test]
+fn emptied_copies_are_unreachable() {
+    let g = gen::random(&RandomParams {
+        vars: 120,
+        semantics: Semantics::All,
+        seed: 2,
+        ..RandomParams::default()
+    })
+    .unwrap();
+    let domain = g.to_domain();
+    for tight in [false, true] {
+        let mut cfg = TrainConfig::known_conditions(2);
+        cfg.train_steps = 300;
+        cfg.tight_refinement = tight;
+        let (out, _) = run(&domain, &cfg, true);
+        let lib = &out.library;
+        let emptied: Vec<usize> = (0..lib.composites.len())
+            .filter(|&c| lib.composites[c].trajectories.is_empty())
+            .collect();
+        assert!(!emptied.is_empty(), "nothing emptied");
+        let mut todo: Vec<usize> = lib.indexed_composites();
+        let mut seen = std::collections::BTreeSet::new();
+        while let Some(c) = todo.pop() {
+            if !seen.insert(c) {
+                continue;
+            }
+            assert!(
+                !lib.composites[c].trajectories.is_empty(),
+                "copy {c} is reachable but emptied"
+            );
+            for r in lib.composites[c].plan() {
+                if let SkillRef::Composite(d) = r {
+                    todo.push(*d);
+                }
+            }
+        }
+    }
+}
+
+/// The planner's condition memo (per call, or kept for a whole episode
+/// when conditions do not depend on the state) plans exactly as without
+/// it, in every state of a trained agent's test episode.
+#[test]
+fn planning_with_a_kept_condition_memo_plans_the_same() {
+    let g = gen::random(&RandomParams {
+        vars: 120,
+        semantics: Semantics::All,
+        seed: 3,
+        ..RandomParams::default()
+    })
+    .unwrap();
+    let domain = g.to_domain();
+    let mut cfg = TrainConfig::known_conditions(3);
+    cfg.train_steps = 300;
+    let (out, _) = run(&domain, &cfg, true);
+    let model = KnownConditions { domain: &domain };
+    assert!(model.state_free_conditions());
+    let goal = domain.goal.clone().unwrap();
+    let mut kept = ConditionMemo::default();
+    let mut state = out.test.start.clone();
+    let mut planned = 0;
+    for &k in &out.test.executed {
+        let mut a = hpdc::sim::rng_for(7, 0);
+        let mut b = hpdc::sim::rng_for(7, 0);
+        let fresh = plan::plan(&out.library, &model, &state, &goal, 3, &mut a);
+        let memo = plan::plan_memo(&out.library, &model, &state, &goal, 3, &mut b, &mut kept);
+        assert_eq!(fresh, memo);
+        planned += usize::from(fresh.is_ok());
+        out.library
+            .effect(SkillRef::Primitive(k))
+            .apply_to(&mut state);
+    }
+    assert!(planned > 0);
 }
