@@ -1054,8 +1054,9 @@ pub fn refine(
 }
 
 /// [`refine`] reusing (and extending) `cache`, which must describe
-/// `library`'s current plans; it is cleared here when `id`'s plan changes,
-/// so it stays valid for the next call. Same result as [`refine`].
+/// `library`'s current plans; what `id`'s plan change affects is forgotten here
+/// ([`FactsCache::plan_changed`]), so it stays valid for the next call. Same
+/// result as [`refine`].
 pub fn refine_cached(
     library: &mut SkillLibrary,
     id: CompositeId,
