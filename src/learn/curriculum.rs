@@ -195,6 +195,7 @@ pub fn train_memo(
     memo: &mut RefineMemo,
 ) -> Result<Training, SimError> {
     let mut training = Training::default();
+    memo.begin(library);
     let goals = domain.curriculum.len();
     let mut lab = (cfg.experiments > 0).then(|| Laboratory::new(domain, cfg.seed));
     for (gi, goal) in domain.curriculum.iter().enumerate() {
@@ -394,32 +395,49 @@ pub fn refine_all_memo(
     memo: &mut RefineMemo,
 ) {
     // Facts about the library's plans, shared by the refinements of this
-    // pass (`refine_cached` forgets them whenever a plan changes).
-    let mut cache = FactsCache::default();
+    // pass and, with a pure and fixed condition model, kept for the next
+    // (`refine_detailed` forgets the ones a plan change affects).
+    let mut cache = memo.take_facts();
+    let slot = |outcome: RefineOutcome| match outcome {
+        RefineOutcome::NotReady => 0,
+        RefineOutcome::Unchanged => 1,
+        RefineOutcome::Refined => 2,
+        RefineOutcome::Removed => 3,
+    };
     for ki in 0..library.keys.len() {
         let key = library.keys[ki];
         let mut i = 0;
-        while i < library.skills_under(key).len() {
-            if let SkillRef::Composite(c) = library.skills_under(key)[i] {
-                if library.composites[c].origin == Origin::Learned {
-                    let outcome = match memo.lookup(c) {
-                        Some(kept) => {
+        loop {
+            // Only a live refinement changes the list: walk it with one
+            // lookup, skipping what the memo holds, up to the next copy
+            // to refine live (this loop visits every copy every episode).
+            let mut live = None;
+            {
+                let list = library.skills_under(key);
+                while i < list.len() {
+                    if let SkillRef::Composite(c) = list[i] {
+                        // Only learned copies are ever kept, so the memo
+                        // (dense, small) is asked before the composite.
+                        if let Some(kept) = memo.lookup(c) {
                             memo.skipped += 1;
-                            kept
+                            counts[slot(kept)] += 1;
+                        } else if library.composites[c].origin == Origin::Learned {
+                            live = Some(c);
+                            break;
                         }
-                        None => refine_live(domain, library, model, rng, &mut cache, memo, c),
-                    };
-                    counts[match outcome {
-                        RefineOutcome::NotReady => 0,
-                        RefineOutcome::Unchanged => 1,
-                        RefineOutcome::Refined => 2,
-                        RefineOutcome::Removed => 3,
-                    }] += 1;
+                    }
+                    i += 1;
                 }
             }
+            let Some(c) = live else {
+                break;
+            };
+            let outcome = refine_live(domain, library, model, rng, &mut cache, memo, c);
+            counts[slot(outcome)] += 1;
             i += 1;
         }
     }
+    memo.keep_facts(cache);
 }
 
 /// Refine `c` now, telling `memo` what changed and what it read.
@@ -432,16 +450,22 @@ fn refine_live(
     memo: &mut RefineMemo,
     c: CompositeId,
 ) -> RefineOutcome {
-    if !memo.enabled() {
-        return refine_detailed(library, c, domain, model, rng, cache).0;
-    }
-    let before = Visible::of(library, c);
-    let (outcome, errored) = refine_detailed(library, c, domain, model, rng, cache);
-    if let Some(before) = &before {
-        memo.refined(library, c, before, outcome == RefineOutcome::Removed);
-    }
-    if !errored {
-        memo.record(library, domain, c, outcome);
+    let outcome = if !memo.enabled() {
+        refine_detailed(library, c, domain, model, rng, cache).0
+    } else {
+        let before = Visible::of(library, c);
+        let (outcome, errored) = refine_detailed(library, c, domain, model, rng, cache);
+        if let Some(before) = &before {
+            memo.refined(library, c, before, outcome == RefineOutcome::Removed);
+        }
+        if !errored {
+            memo.record(library, domain, c, outcome);
+        }
+        outcome
+    };
+    if memo.after_refinement(library, c, outcome) {
+        // Nothing can ask about it again; forget what was known anyway.
+        cache.plan_changed(c);
     }
     outcome
 }

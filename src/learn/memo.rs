@@ -39,7 +39,7 @@
 //! leaves the index and is not visited again).
 
 use crate::ir::{Cube, Domain};
-use crate::learn::refine::RefineOutcome;
+use crate::learn::refine::{FactsCache, RefineOutcome};
 use crate::library::{
     CompositeId, CompositeSkill, ConditionModel, LearnOutcome, Origin, SkillLibrary, SkillRef,
 };
@@ -69,6 +69,20 @@ pub struct RefineMemo {
     mark: u32,
     /// Refinements skipped, for benchmarks and tests.
     pub skipped: usize,
+    /// Facts about the library's plans (`refine::FactsCache`), kept from
+    /// one refinement pass to the next while `enabled` (the condition
+    /// model is pure and fixed, so only plan changes invalidate them, and
+    /// both places that change plans report here or to the cache).
+    facts: FactsCache,
+    /// Off switch for comparisons: a fresh cache every pass that forgets
+    /// everything on any plan change (the trainer's earlier behaviour).
+    clear_facts: bool,
+    /// Composites from this id on were made during this training (see
+    /// [`RefineMemo::begin`]); earlier ones are never emptied.
+    first_new: Option<CompositeId>,
+    /// Per composite: a refinement in this training once kept a refined
+    /// plan for it, so other plans may name it.
+    ever_settled: Vec<bool>,
 }
 
 /// What other refinements can see of a composite: whether it is settled
@@ -120,6 +134,72 @@ impl RefineMemo {
 
     pub fn enabled(&self) -> bool {
         self.enabled
+    }
+
+    /// Forget the facts cache between passes and clear it on every plan
+    /// change, as the trainer did before precise invalidation (`true`);
+    /// results are the same either way, which tests check.
+    pub fn with_cleared_facts(mut self, clear: bool) -> RefineMemo {
+        self.clear_facts = clear;
+        self
+    }
+
+    /// Training starts on `library`: the composites it already has may be
+    /// settled, or named by plans, from before.
+    pub fn begin(&mut self, library: &SkillLibrary) {
+        self.first_new.get_or_insert(library.composites.len());
+    }
+
+    /// The outcome of refining `c` live. A copy made during this training
+    /// that refinement removed from the index without ever having been
+    /// settled can never be reached again: the index no longer holds it,
+    /// and only settled composites become steps of other plans (refined
+    /// plans name candidates, which are settled; learned trajectories are
+    /// primitive steps). Its trajectories — most of what the library
+    /// holds, since most copies end this way — are dropped. Returns
+    /// whether it was emptied (its plan changed).
+    pub fn after_refinement(
+        &mut self,
+        library: &mut SkillLibrary,
+        c: CompositeId,
+        outcome: RefineOutcome,
+    ) -> bool {
+        if c >= self.ever_settled.len() {
+            self.ever_settled.resize(c + 1, false);
+        }
+        match outcome {
+            RefineOutcome::Refined => self.ever_settled[c] = true,
+            RefineOutcome::Removed
+                if self.first_new.is_some_and(|f| c >= f) && !self.ever_settled[c] =>
+            {
+                if let Some(k) = library.composites.get_mut(c) {
+                    debug_assert!(k.refined.is_none() && k.origin == Origin::Learned);
+                    k.trajectories = Vec::new();
+                    return true;
+                }
+            }
+            _ => {}
+        }
+        false
+    }
+
+    /// The facts cache a refinement pass starts from.
+    pub fn take_facts(&mut self) -> FactsCache {
+        if self.clear_facts {
+            FactsCache::clear_on_change()
+        } else if self.enabled {
+            std::mem::take(&mut self.facts)
+        } else {
+            FactsCache::default()
+        }
+    }
+
+    /// The facts cache at the end of a pass, kept for the next one when
+    /// allowed.
+    pub fn keep_facts(&mut self, facts: FactsCache) {
+        if self.enabled && !self.clear_facts {
+            self.facts = facts;
+        }
     }
 
     fn grow(&mut self, c: CompositeId) {
@@ -218,6 +298,9 @@ impl RefineMemo {
             LearnOutcome::Nothing | LearnOutcome::NewSkill(_) => {}
             LearnOutcome::AddedTo(ids) => {
                 for &c in ids {
+                    // Its shortest trajectory (its plan, if unrefined) may
+                    // have changed.
+                    self.facts.plan_changed(c);
                     self.drop_kept(c);
                     let settled = library.composites.get(c).is_some_and(is_settled);
                     if !settled || library.composites[c].refined.is_none() {

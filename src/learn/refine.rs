@@ -72,11 +72,9 @@ pub enum FactsError {
 pub struct SkillFacts<'a> {
     library: &'a SkillLibrary,
     domain: &'a Domain,
-    flat_len: BTreeMap<CompositeId, usize>,
-    effect: BTreeMap<CompositeId, Effect>,
+    /// The memoised facts (see [`FactsCache`]).
+    cache: FactsCache,
     in_progress: BTreeSet<CompositeId>,
-    /// `(skill, target)` → whether `skill` expands to `target`.
-    uses: BTreeMap<(CompositeId, CompositeId), bool>,
     work: usize,
     /// Set when the condition oracle is pure (see
     /// [`ConditionModel::pure_conditions`]): composite conditions are then
@@ -85,29 +83,154 @@ pub struct SkillFacts<'a> {
     /// budget counts as if they had been recomputed. Only looked up, never
     /// iterated, so a hash map cannot affect results.
     pure: bool,
-    condition_memo: HashMap<CompositeId, HashMap<Vec<u64>, (Cube, usize)>>,
-    /// Composite → whether all its primitives are ready, for the one
-    /// condition model these facts are asked with.
-    ready: BTreeMap<CompositeId, bool>,
 }
 
 /// The memoised facts of a [`SkillFacts`], kept between refinements of
-/// one library. Every fact depends only on the composites' plans (and, for
-/// conditions, on a pure oracle), so it stays valid until some plan
-/// changes; whoever keeps it must [`FactsCache::clear`] it then.
+/// one library. Every fact about a composite depends only on its plan and,
+/// through it, on the plans of the composites it expands to (and, for
+/// conditions and readiness, on the condition model), so it stays valid
+/// until one of those plans changes; whoever keeps it must call
+/// [`FactsCache::plan_changed`] then.
+///
+/// Invalidation is precise: each composite whose facts were computed is
+/// registered as a user of the composites its plan names, and a plan
+/// change forgets the changed composite and, transitively, its users.
+/// [`FactsCache::clear_on_change`] forgets everything instead (what the
+/// trainer did before; tests compare both).
 #[derive(Default)]
 pub struct FactsCache {
     flat_len: BTreeMap<CompositeId, usize>,
     effect: BTreeMap<CompositeId, Effect>,
+    /// `(skill, target)` → whether `skill` expands to `target`.
     uses: BTreeMap<(CompositeId, CompositeId), bool>,
+    /// Composite → whether all its primitives are ready, for the one
+    /// condition model these facts are asked with.
     ready: BTreeMap<CompositeId, bool>,
     condition_memo: HashMap<CompositeId, HashMap<Vec<u64>, (Cube, usize)>>,
+    /// Composite → the composites whose facts were computed from a plan
+    /// naming it (possibly stale, which only forgets more than needed).
+    users: HashMap<CompositeId, Vec<CompositeId>>,
+    /// Composites registered in `users` under their current plan.
+    registered: BTreeSet<CompositeId>,
+    /// Forget every fact on any plan change instead of the affected ones.
+    clear_all: bool,
+    graphs: GraphStore,
+}
+
+impl std::fmt::Debug for FactsCache {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("FactsCache")
+            .field("flat_len", &self.flat_len.len())
+            .field("conditions", &self.condition_memo.len())
+            .field("clear_all", &self.clear_all)
+            .finish_non_exhaustive()
+    }
 }
 
 impl FactsCache {
-    /// Forget everything (a plan changed).
+    /// Forget every fact that depends on plans. The built trajectory
+    /// graphs stay: they depend on primitives only.
     pub fn clear(&mut self) {
-        *self = FactsCache::default();
+        let graphs = std::mem::take(&mut self.graphs);
+        *self = FactsCache {
+            graphs,
+            clear_all: self.clear_all,
+            ..FactsCache::default()
+        };
+    }
+
+    /// A cache that forgets everything on any plan change (the behaviour
+    /// before precise invalidation), for comparisons.
+    pub fn clear_on_change() -> FactsCache {
+        FactsCache {
+            clear_all: true,
+            ..FactsCache::default()
+        }
+    }
+
+    /// Composite `c`'s plan changed: forget its facts and those of every
+    /// composite that expands to it.
+    pub fn plan_changed(&mut self, c: CompositeId) {
+        if self.clear_all {
+            self.clear();
+            return;
+        }
+        let mut todo = vec![c];
+        let mut seen: BTreeSet<CompositeId> = BTreeSet::new();
+        while let Some(x) = todo.pop() {
+            if !seen.insert(x) {
+                continue;
+            }
+            self.flat_len.remove(&x);
+            self.effect.remove(&x);
+            self.ready.remove(&x);
+            self.condition_memo.remove(&x);
+            let targets: Vec<CompositeId> = self
+                .uses
+                .range((x, 0)..=(x, CompositeId::MAX))
+                .map(|(&(_, t), _)| t)
+                .collect();
+            for t in targets {
+                self.uses.remove(&(x, t));
+            }
+            self.registered.remove(&x);
+            if let Some(list) = self.users.remove(&x) {
+                todo.extend(list);
+            }
+        }
+    }
+}
+
+/// How many built trajectory graphs a [`GraphStore`] keeps: the copies of
+/// one learned skill are refined within one pass, interleaved with the
+/// few other live refinements of that pass, so a handful suffices and
+/// memory stays bounded.
+const GRAPH_STORE_SIZE: usize = 8;
+
+/// Trajectory graphs already built in this pass, by trajectory (steps and
+/// start state's words). A learned skill is stored as one copy per index
+/// key, each with the same trajectory, and refinement builds the same
+/// graph for each: with a pure condition oracle and primitive steps only
+/// (whose facts never change), the graph depends on the trajectory alone,
+/// so it is built once and each copy takes (the part it needs of) it.
+/// Only looked up, never iterated (eviction is first in, first out by
+/// insertion order), so the hash map cannot affect results.
+#[derive(Default)]
+struct GraphStore {
+    graphs: HashMap<(Vec<SkillRef>, Vec<u64>), SharedGraph>,
+    order: std::collections::VecDeque<(Vec<SkillRef>, Vec<u64>)>,
+}
+
+/// A built trajectory graph with, per literal (slot `2 * var + value`),
+/// its last carrier in topological order: what [`TrajectoryGraph::plan_for`]
+/// looks up, computed once for every copy that prunes the graph.
+struct SharedGraph {
+    graph: TrajectoryGraph,
+    last_carrier: HashMap<usize, NodeIndex>,
+}
+
+impl SharedGraph {
+    fn new(graph: TrajectoryGraph) -> SharedGraph {
+        let mut last_carrier = HashMap::new();
+        for n in graph.topological() {
+            for (v, val) in graph.graph[n].effect.literals() {
+                last_carrier.insert(2 * v + usize::from(val), n);
+            }
+        }
+        SharedGraph {
+            graph,
+            last_carrier,
+        }
+    }
+
+    /// [`TrajectoryGraph::pruned`], from the precomputed carriers.
+    fn pruned(&self, desired: &Cube) -> Option<TrajectoryGraph> {
+        let mut keep = BTreeSet::new();
+        for (v, val) in desired.literals() {
+            let carrier = *self.last_carrier.get(&(2 * v + usize::from(val)))?;
+            keep.extend(self.graph.ancestors(carrier));
+        }
+        Some(self.graph.subgraph(&keep))
     }
 }
 
@@ -126,25 +249,31 @@ impl<'a> SkillFacts<'a> {
         SkillFacts {
             library,
             domain,
-            flat_len: cache.flat_len,
-            effect: cache.effect,
+            cache,
             in_progress: BTreeSet::new(),
-            uses: cache.uses,
             work: 0,
             pure: false,
-            condition_memo: cache.condition_memo,
-            ready: cache.ready,
         }
     }
 
     /// What these facts memoised, to start the next ones from.
     pub fn into_cache(self) -> FactsCache {
-        FactsCache {
-            flat_len: self.flat_len,
-            effect: self.effect,
-            uses: self.uses,
-            ready: self.ready,
-            condition_memo: self.condition_memo,
+        self.cache
+    }
+
+    /// Register `c` as a user of the composites its plan names, once per
+    /// plan (before a fact about `c` is memoised).
+    fn note_plan(&mut self, c: CompositeId) {
+        if self.cache.clear_all || !self.cache.registered.insert(c) {
+            return;
+        }
+        let Some(k) = self.library.composites.get(c) else {
+            return;
+        };
+        for &r in k.plan() {
+            if let SkillRef::Composite(x) = r {
+                self.cache.users.entry(x).or_default().push(c);
+            }
         }
     }
 
@@ -203,7 +332,7 @@ impl<'a> SkillFacts<'a> {
             }
             SkillRef::Composite(c) => c,
         };
-        if let Some(&n) = self.flat_len.get(&c) {
+        if let Some(&n) = self.cache.flat_len.get(&c) {
             return Ok(n);
         }
         self.enter(c)?;
@@ -220,7 +349,8 @@ impl<'a> SkillFacts<'a> {
         }
         self.in_progress.remove(&c);
         result?;
-        self.flat_len.insert(c, n);
+        self.note_plan(c);
+        self.cache.flat_len.insert(c, n);
         Ok(n)
     }
 
@@ -241,7 +371,7 @@ impl<'a> SkillFacts<'a> {
             SkillRef::Primitive(k) => return self.primitive_effect(k).cloned(),
             SkillRef::Composite(c) => c,
         };
-        if let Some(e) = self.effect.get(&c) {
+        if let Some(e) = self.cache.effect.get(&c) {
             return Ok(e.clone());
         }
         self.enter(c)?;
@@ -258,7 +388,8 @@ impl<'a> SkillFacts<'a> {
         }
         self.in_progress.remove(&c);
         result?;
-        self.effect.insert(c, e.clone());
+        self.note_plan(c);
+        self.cache.effect.insert(c, e.clone());
         Ok(e)
     }
 
@@ -296,6 +427,9 @@ impl<'a> SkillFacts<'a> {
             }
             SkillRef::Composite(c) => {
                 self.enter(c)?;
+                // Readiness is memoised from flattening: every composite
+                // it went through must forget it when its plan changes.
+                self.note_plan(c);
                 let mut result = Ok(());
                 for &step in self.plan_of(c)? {
                     result = self.flatten_into(step, out);
@@ -319,7 +453,7 @@ impl<'a> SkillFacts<'a> {
         if c == target {
             return Ok(true);
         }
-        if let Some(&u) = self.uses.get(&(c, target)) {
+        if let Some(&u) = self.cache.uses.get(&(c, target)) {
             return Ok(u);
         }
         self.enter(c)?;
@@ -332,7 +466,8 @@ impl<'a> SkillFacts<'a> {
         }
         self.in_progress.remove(&c);
         let u = result?;
-        self.uses.insert((c, target), u);
+        self.note_plan(c);
+        self.cache.uses.insert((c, target), u);
         Ok(u)
     }
 
@@ -357,7 +492,12 @@ impl<'a> SkillFacts<'a> {
             SkillRef::Composite(c) => c,
         };
         if self.pure {
-            if let Some((cube, cost)) = self.condition_memo.get(&c).and_then(|m| m.get(s.words())) {
+            if let Some((cube, cost)) = self
+                .cache
+                .condition_memo
+                .get(&c)
+                .and_then(|m| m.get(s.words()))
+            {
                 let cube = cube.clone();
                 self.work = self.work.saturating_add(*cost);
                 if self.work > WORK_BUDGET {
@@ -390,7 +530,7 @@ impl<'a> SkillFacts<'a> {
                     cond = step_cond;
                 } else {
                     cond.remove_matching(&effects[i]);
-                    cond = cond.union(&step_cond);
+                    cond.union_assign(&step_cond);
                 }
             }
             Ok(cond)
@@ -399,7 +539,9 @@ impl<'a> SkillFacts<'a> {
         if self.pure {
             if let Ok(cube) = &result {
                 let cost = self.work.saturating_sub(work_before);
-                self.condition_memo
+                self.note_plan(c);
+                self.cache
+                    .condition_memo
                     .entry(c)
                     .or_default()
                     .insert(s.words().to_vec(), (cube.clone(), cost));
@@ -417,13 +559,13 @@ impl<'a> SkillFacts<'a> {
         conditions: &dyn ConditionModel,
     ) -> Result<bool, FactsError> {
         if let SkillRef::Composite(c) = r {
-            if let Some(&b) = self.ready.get(&c) {
+            if let Some(&b) = self.cache.ready.get(&c) {
                 return Ok(b);
             }
         }
         let b = self.flatten(r)?.into_iter().all(|k| conditions.is_ready(k));
         if let SkillRef::Composite(c) = r {
-            self.ready.insert(c, b);
+            self.cache.ready.insert(c, b);
         }
         Ok(b)
     }
@@ -470,8 +612,21 @@ fn satisfies_part(effect: &Cube, condition: &Cube) -> bool {
 }
 
 /// Whether every literal of `inner` is in `outer` with the same value.
-fn contains(outer: &Cube, inner: &Cube) -> bool {
-    inner.mask.is_subset(&outer.mask) && outer.values.eq_masked(&inner.values, &inner.mask)
+fn contains_lits(outer: &Cube, inner: &[(VarId, bool)]) -> bool {
+    inner.iter().all(|&(v, b)| outer.value_of(v) == Some(b))
+}
+
+/// The literals of node `n`'s effect, listed once (see `decide`).
+fn node_lits<'m>(
+    memo: &'m mut Vec<Option<Vec<(VarId, bool)>>>,
+    g: &TrajectoryGraph,
+    n: NodeIndex,
+) -> &'m [(VarId, bool)] {
+    let i = n.index();
+    if memo.len() <= i {
+        memo.resize(i + 1, None);
+    }
+    memo[i].get_or_insert_with(|| g.graph[n].effect.literals().collect())
 }
 
 impl TrajectoryGraph {
@@ -657,7 +812,7 @@ impl TrajectoryGraph {
         parents.dedup();
         for p in parents {
             if let Some(pc) = memo.get(&p) {
-                cond = cond.union(pc);
+                cond.union_assign(pc);
             }
             cond.remove_matching(&self.graph[p].effect);
         }
@@ -714,6 +869,38 @@ impl TrajectoryGraph {
         true
     }
 
+    /// The graph [`Self::prune_to`] would leave, built from the kept nodes
+    /// only (in the same relative node order, with the same edges) instead
+    /// of copying every node and removing most; `None` when a desired
+    /// literal has no carrier (`prune_to` leaves the graph whole then).
+    /// Node indices differ from `prune_to`'s, but nothing reads them
+    /// beyond identity: orders go by position, which is unique.
+    pub fn pruned(&self, desired: &Cube) -> Option<TrajectoryGraph> {
+        let keep: BTreeSet<NodeIndex> = self.plan_for(desired)?.into_iter().collect();
+        Some(self.subgraph(&keep))
+    }
+
+    /// The nodes `keep` (in their relative node order) and the edges among
+    /// them (in edge order).
+    fn subgraph(&self, keep: &BTreeSet<NodeIndex>) -> TrajectoryGraph {
+        let mut graph: StableDiGraph<StepNode, ()> = StableDiGraph::with_capacity(keep.len(), 0);
+        let mut new_of: HashMap<NodeIndex, NodeIndex> = HashMap::new();
+        for &n in keep {
+            new_of.insert(n, graph.add_node(self.graph[n].clone()));
+        }
+        for e in self.graph.edge_indices() {
+            if let Some((a, b)) = self.graph.edge_endpoints(e) {
+                if let (Some(&x), Some(&y)) = (new_of.get(&a), new_of.get(&b)) {
+                    graph.add_edge(x, y, ());
+                }
+            }
+        }
+        TrajectoryGraph {
+            graph,
+            start: self.start.clone(),
+        }
+    }
+
     /// Replace `covered` by one node for `skill`; `None` if that would make
     /// the graph cyclic. Parents of covered nodes stay parents of the new
     /// node when their effect satisfies part of its condition; children of
@@ -742,13 +929,33 @@ impl TrajectoryGraph {
         effect: Cube,
         condition: Cube,
     ) -> bool {
-        let Some(position) = covered
+        self.replace_at(covered, skill, effect, condition).is_some()
+    }
+
+    /// `n` and every node reachable from it.
+    pub fn descendants(&self, n: NodeIndex) -> BTreeSet<NodeIndex> {
+        let mut seen = BTreeSet::new();
+        let mut todo = vec![n];
+        while let Some(m) = todo.pop() {
+            if seen.insert(m) {
+                todo.extend(self.graph.neighbors_directed(m, Direction::Outgoing));
+            }
+        }
+        seen
+    }
+
+    /// [`TrajectoryGraph::replace_in_place`], returning the new node.
+    fn replace_at(
+        &mut self,
+        covered: &BTreeSet<NodeIndex>,
+        skill: SkillRef,
+        effect: Cube,
+        condition: Cube,
+    ) -> Option<NodeIndex> {
+        let position = covered
             .iter()
             .filter_map(|&n| self.graph.node_weight(n).map(|w| w.position))
-            .min()
-        else {
-            return false;
-        };
+            .min()?;
         let mut parents = BTreeSet::new();
         let mut children = BTreeSet::new();
         for &n in covered {
@@ -768,7 +975,7 @@ impl TrajectoryGraph {
         let mut todo: Vec<NodeIndex> = children.iter().copied().collect();
         while let Some(m) = todo.pop() {
             if parents.contains(&m) {
-                return false;
+                return None;
             }
             if seen.insert(m) {
                 todo.extend(
@@ -795,7 +1002,7 @@ impl TrajectoryGraph {
             self.graph.add_edge(new, c, ());
         }
         debug_assert!(!is_cyclic_directed(&self.graph));
-        true
+        Some(new)
     }
 }
 
@@ -816,8 +1023,16 @@ fn condition_matches(skill_cond: &Cube, subgraph_cond: &Cube, start: &State) -> 
 struct Candidate {
     id: CompositeId,
     len: usize,
-    effect: Cube,
-    condition: Cube,
+}
+
+/// A composite's stated effect ([`SkillFacts::stated_effect`]) by
+/// reference, without copying the cube.
+fn stated_composite_effect(library: &SkillLibrary, c: CompositeId) -> Result<&Cube, FactsError> {
+    library
+        .composites
+        .get(c)
+        .map(|k| &k.effect)
+        .ok_or(FactsError::Dangling)
 }
 
 /// Refine composite `id` of `library` against the other learned skills.
@@ -839,8 +1054,9 @@ pub fn refine(
 }
 
 /// [`refine`] reusing (and extending) `cache`, which must describe
-/// `library`'s current plans; it is cleared here when `id`'s plan changes,
-/// so it stays valid for the next call. Same result as [`refine`].
+/// `library`'s current plans; what `id`'s plan change affects is forgotten here
+/// ([`FactsCache::plan_changed`]), so it stays valid for the next call. Same
+/// result as [`refine`].
 pub fn refine_cached(
     library: &mut SkillLibrary,
     id: CompositeId,
@@ -869,7 +1085,7 @@ pub fn refine_detailed(
     let outcome = refine_uncleared(library, id, domain, conditions, rng, cache);
     let after = library.composites.get(id).map(|c| c.plan());
     if before.as_deref() != after {
-        cache.clear();
+        cache.plan_changed(id);
     }
     outcome
 }
@@ -929,8 +1145,22 @@ enum Decision {
 /// Take `id` out of every index entry (the entries themselves stay, as
 /// the reference's keys do).
 fn remove_from_index(library: &mut SkillLibrary, id: CompositeId) {
-    for list in library.index.values_mut() {
-        list.retain(|&r| r != SkillRef::Composite(id));
+    let me = SkillRef::Composite(id);
+    // A copy is only ever added under its own key
+    // (`SkillLibrary::add_composite_under`), so only that list can hold
+    // it: scanning every list made each removal cost the whole index.
+    match library.composites.get(id).and_then(|c| c.key) {
+        Some(k) => {
+            if let Some(list) = library.index.get_mut(&k) {
+                list.retain(|&r| r != me);
+            }
+            debug_assert!(library.index.values().all(|l| !l.contains(&me)));
+        }
+        None => {
+            for list in library.index.values_mut() {
+                list.retain(|&r| r != me);
+            }
+        }
     }
 }
 
@@ -1015,12 +1245,41 @@ fn decide(
         }
     }
     let mut oracle = |k: SkillId, s: &State| conditions.condition(k, s, rng);
-    let mut g = TrajectoryGraph::build(&trajectory.steps, &trajectory.start, facts, &mut oracle)?;
-    if library.tight_refinement {
-        // Replace only among the steps the desired effect needs: a
-        // replacement that covers an idle step would bring it back.
-        g.prune_to(&desired);
-    }
+    let shared = facts.pure
+        && trajectory
+            .steps
+            .iter()
+            .all(|r| matches!(r, SkillRef::Primitive(_)));
+    let mut g = if shared {
+        let key = (trajectory.steps.clone(), trajectory.start.words().to_vec());
+        if !facts.cache.graphs.graphs.contains_key(&key) {
+            let built =
+                TrajectoryGraph::build(&trajectory.steps, &trajectory.start, facts, &mut oracle)?;
+            let store = &mut facts.cache.graphs;
+            if store.order.len() >= GRAPH_STORE_SIZE {
+                if let Some(old) = store.order.pop_front() {
+                    store.graphs.remove(&old);
+                }
+            }
+            store.order.push_back(key.clone());
+            store.graphs.insert(key.clone(), SharedGraph::new(built));
+        }
+        let full = &facts.cache.graphs.graphs[&key];
+        // Replace only among the steps the desired effect needs (see below).
+        match library.tight_refinement {
+            true => full.pruned(&desired).unwrap_or_else(|| full.graph.clone()),
+            false => full.graph.clone(),
+        }
+    } else {
+        let mut g =
+            TrajectoryGraph::build(&trajectory.steps, &trajectory.start, facts, &mut oracle)?;
+        if library.tight_refinement {
+            // Replace only among the steps the desired effect needs: a
+            // replacement that covers an idle step would bring it back.
+            g.prune_to(&desired);
+        }
+        g
+    };
 
     // Skills that may replace groups of nodes: learned (or hand-written)
     // composites other than this one, still in the index, already refined
@@ -1030,16 +1289,24 @@ fn decide(
     let mut indexed: BTreeMap<(VarId, bool), Vec<CompositeId>> = BTreeMap::new();
     // Per original node, the candidates whose stated effect contains the
     // node's: neither changes while the graph does, so this is asked once.
-    let mut containing: BTreeMap<NodeIndex, Vec<(CompositeId, Cube)>> = BTreeMap::new();
+    let mut containing: BTreeMap<NodeIndex, Vec<CompositeId>> = BTreeMap::new();
 
     // Each accepted replacement removes its seed, an original node; the
     // bound is a second guard.
     let max_rounds = g.graph.node_count() + 1;
     let mut known_conditions: BTreeMap<CompositeId, Cube> = BTreeMap::new();
+    // Sub-graph conditions, computed for the seeds that need them. A
+    // replacement changes the sub-graph of its new node's descendants
+    // only (every node that had a covered ancestor becomes one), so the
+    // others are kept from one round to the next.
+    let mut sub_memo: BTreeMap<NodeIndex, Cube> = BTreeMap::new();
+    // Each node's effect as a literal list: node effects are a few literals
+    // in cubes over every variable, and containment is asked of them for
+    // every candidate. Forgotten for the nodes a replacement removes (an
+    // index may be reused by the new node).
+    let mut effect_lits: Vec<Option<Vec<(VarId, bool)>>> = Vec::new();
     for _ in 0..max_rounds {
         let order = g.topological();
-        // Sub-graph conditions, computed for the seeds that need them.
-        let mut sub_memo: BTreeMap<NodeIndex, Cube> = BTreeMap::new();
         let mut replaced = false;
         'seeds: for &n in &order {
             let node = &g.graph[n];
@@ -1057,18 +1324,18 @@ fn decide(
                 ids.sort_unstable();
                 ids.dedup();
                 let mut found = Vec::new();
+                let lits = node_lits(&mut effect_lits, &g, n);
                 for c in ids {
-                    let effect = facts.stated_effect(SkillRef::Composite(c))?;
-                    if contains(&effect, &node.effect) {
-                        found.push((c, effect));
+                    let effect = stated_composite_effect(library, c)?;
+                    if contains_lits(effect, lits) {
+                        found.push(c);
                     }
                 }
                 slot.insert(found);
             }
-            let mut candidates = Vec::new();
+            let mut candidates: Vec<Candidate> = Vec::new();
             let mut sub: Option<Cube> = None;
-            for (c, effect) in containing.get(&n).into_iter().flatten() {
-                let c = *c;
+            for &c in containing.get(&n).into_iter().flatten() {
                 let r = SkillRef::Composite(c);
                 // The seed's sub-graph condition, once per seed and round.
                 let sub = sub.get_or_insert_with(|| g.sub_condition(n, &mut sub_memo));
@@ -1086,18 +1353,18 @@ fn decide(
                 candidates.push(Candidate {
                     id: c,
                     len: facts.flat_len(r)?,
-                    effect: effect.clone(),
-                    condition: condition.clone(),
                 });
             }
             // Shortest first; ties to the earliest learned.
             candidates.sort_by_key(|c| (c.len, c.id));
             for cand in candidates {
-                let covered: BTreeSet<NodeIndex> = g
-                    .graph
-                    .node_indices()
-                    .filter(|&m| contains(&cand.effect, &g.graph[m].effect))
-                    .collect();
+                let cand_effect = stated_composite_effect(library, cand.id)?;
+                let mut covered: BTreeSet<NodeIndex> = BTreeSet::new();
+                for m in g.graph.node_indices() {
+                    if contains_lits(cand_effect, node_lits(&mut effect_lits, &g, m)) {
+                        covered.insert(m);
+                    }
+                }
                 if library.tight_refinement {
                     let mut work = 0usize;
                     for &m in &covered {
@@ -1107,12 +1374,24 @@ fn decide(
                         continue;
                     }
                 }
-                if g.replace_in_place(
+                let Some(condition) = known_conditions.get(&cand.id) else {
+                    continue;
+                };
+                if let Some(new) = g.replace_at(
                     &covered,
                     SkillRef::Composite(cand.id),
-                    cand.effect,
-                    cand.condition,
+                    cand_effect.clone(),
+                    condition.clone(),
                 ) {
+                    for m in covered.iter().chain([&new]) {
+                        sub_memo.remove(m);
+                        if let Some(l) = effect_lits.get_mut(m.index()) {
+                            *l = None;
+                        }
+                    }
+                    for m in g.descendants(new) {
+                        sub_memo.remove(&m);
+                    }
                     replaced = true;
                     break 'seeds;
                 }
@@ -1135,7 +1414,7 @@ fn decide(
         // state, first step winning a conflict.
         let mut effect = Cube::empty(domain.num_vars());
         for &r in &plan {
-            effect = effect.union(&facts.stated_effect(r)?);
+            effect.union_assign(&facts.stated_effect(r)?);
         }
         Ok(Decision::Refine { plan, effect })
     } else {

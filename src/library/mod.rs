@@ -15,7 +15,7 @@
 use crate::ir::{Condition, Cube, Domain, SkillId, State, VarId};
 use crate::sim::Rng64;
 use serde::Serialize;
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashMap};
 
 /// Index of a composite in [`SkillLibrary::composites`].
 pub type CompositeId = usize;
@@ -179,6 +179,14 @@ pub trait ConditionModel {
     fn fixed_conditions(&self) -> bool {
         false
     }
+    /// Whether, besides [`ConditionModel::pure_conditions`] and
+    /// [`ConditionModel::fixed_conditions`], [`ConditionModel::condition`]
+    /// gives the same cube in every state (no disjunction to choose from),
+    /// so composite conditions may be kept for a whole episode of an
+    /// unchanging library. A learner must keep the default `false`.
+    fn state_free_conditions(&self) -> bool {
+        false
+    }
 }
 
 /// What a condition model has to say about one primitive, for reports and
@@ -236,6 +244,14 @@ impl ConditionModel for KnownConditions<'_> {
         true
     }
 
+    fn state_free_conditions(&self) -> bool {
+        // The closest cube of a single-cube (or empty) condition is that
+        // cube, whatever the state.
+        self.domain
+            .primitives()
+            .all(|k| self.believed(k).map_or(true, |c| c.cubes.len() <= 1))
+    }
+
     fn observe(&mut self, _skill: SkillId, _s: &State, _success: bool) {}
 
     fn distance(&self, skill: SkillId, s: &State, _rng: &mut Rng64) -> usize {
@@ -260,6 +276,14 @@ impl ConditionModel for KnownConditions<'_> {
 /// bug elsewhere could create): condition and flatten stop there instead of
 /// overflowing the stack.
 pub const MAX_DEPTH: usize = 64;
+
+/// Composite conditions computed at one state by
+/// [`SkillLibrary::condition_memo`], with their composite heights. Only
+/// looked up, never iterated.
+#[derive(Debug, Clone, Default)]
+pub struct ConditionMemo {
+    conditions: HashMap<CompositeId, (Cube, usize)>,
+}
 
 /// What learning from one successful trajectory did to the library.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
@@ -462,6 +486,73 @@ impl SkillLibrary {
         self.condition_at(r, s, model, rng, 0)
     }
 
+    /// [`SkillLibrary::condition`] remembering composite conditions in
+    /// `memo`, which must only ever be used at this one state `s`, with
+    /// this library unchanged and a pure `model`
+    /// ([`ConditionModel::pure_conditions`]; with any other model the
+    /// memo is ignored, since every answer may draw). A plan's skills
+    /// share sub-skills, so the recursion visits each composite once
+    /// instead of once per occurrence. Same result as without it: a value
+    /// is reused only at depths where the [`MAX_DEPTH`] cut-off cannot
+    /// reach into it.
+    pub fn condition_memo(
+        &self,
+        r: SkillRef,
+        s: &State,
+        model: &dyn ConditionModel,
+        rng: &mut Rng64,
+        memo: &mut ConditionMemo,
+    ) -> Cube {
+        if model.pure_conditions() {
+            self.condition_memo_at(r, s, model, rng, 0, memo).0
+        } else {
+            self.condition_at(r, s, model, rng, 0)
+        }
+    }
+
+    /// The condition at `depth` and, when the depth cut-off did not apply
+    /// anywhere inside, the composite height (composites with a plan on
+    /// the longest chain below, this one included): the value is then the
+    /// same at every depth `d` with `d + height <= MAX_DEPTH`.
+    fn condition_memo_at(
+        &self,
+        r: SkillRef,
+        s: &State,
+        model: &dyn ConditionModel,
+        rng: &mut Rng64,
+        depth: usize,
+        memo: &mut ConditionMemo,
+    ) -> (Cube, Option<usize>) {
+        let c = match r {
+            SkillRef::Primitive(id) => return (model.condition(id, s, rng), Some(0)),
+            SkillRef::Composite(c) => c,
+        };
+        if let Some((cube, h)) = memo.conditions.get(&c) {
+            if depth + h <= MAX_DEPTH {
+                return (cube.clone(), Some(*h));
+            }
+        }
+        let plan = self.composites[c].plan();
+        let Some((&last, earlier)) = plan.split_last() else {
+            return (Cube::empty(self.num_vars), Some(0));
+        };
+        if depth >= MAX_DEPTH {
+            return (Cube::empty(self.num_vars), None);
+        }
+        let (mut cond, mut height) = self.condition_memo_at(last, s, model, rng, depth + 1, memo);
+        for &step in earlier.iter().rev() {
+            cond.remove_matching(self.effect(step));
+            let (sub, h) = self.condition_memo_at(step, s, model, rng, depth + 1, memo);
+            height = height.zip(h).map(|(a, b)| a.max(b));
+            cond.union_assign(&sub);
+        }
+        let height = height.map(|h| h + 1);
+        if let Some(h) = height {
+            memo.conditions.insert(c, (cond.clone(), h));
+        }
+        (cond, height)
+    }
+
     fn condition_at(
         &self,
         r: SkillRef,
@@ -484,7 +575,7 @@ impl SkillLibrary {
                 for &step in earlier.iter().rev() {
                     cond.remove_matching(self.effect(step));
                     let sub = self.condition_at(step, s, model, rng, depth + 1);
-                    cond = cond.union(&sub);
+                    cond.union_assign(&sub);
                 }
                 cond
             }
@@ -517,6 +608,22 @@ impl SkillLibrary {
         match r {
             SkillRef::Primitive(id) => model.distance(id, s, rng),
             SkillRef::Composite(_) => self.condition(r, s, model, rng).distance(s),
+        }
+    }
+
+    /// [`SkillLibrary::condition_distance`] through a [`ConditionMemo`]
+    /// (same rules as [`SkillLibrary::condition_memo`]).
+    pub fn condition_distance_memo(
+        &self,
+        r: SkillRef,
+        s: &State,
+        model: &dyn ConditionModel,
+        rng: &mut Rng64,
+        memo: &mut ConditionMemo,
+    ) -> usize {
+        match r {
+            SkillRef::Primitive(id) => model.distance(id, s, rng),
+            SkillRef::Composite(_) => self.condition_memo(r, s, model, rng, memo).distance(s),
         }
     }
 
@@ -556,6 +663,20 @@ impl SkillLibrary {
         model: &dyn ConditionModel,
         rng: &mut Rng64,
     ) -> Option<SkillRef> {
+        self.closest_skill_memo(s, g, model, rng, &mut ConditionMemo::default())
+    }
+
+    /// [`SkillLibrary::closest_skill`] with composite conditions through
+    /// `memo` (valid for this state `s` only; see
+    /// [`SkillLibrary::condition_memo`]). Same choice.
+    pub fn closest_skill_memo(
+        &self,
+        s: &State,
+        g: &Cube,
+        model: &dyn ConditionModel,
+        rng: &mut Rng64,
+        memo: &mut ConditionMemo,
+    ) -> Option<SkillRef> {
         let mut positions: Vec<usize> = Vec::new();
         for (wi, ((&m, &gv), &sv)) in g
             .mask
@@ -579,7 +700,7 @@ impl SkillLibrary {
         }
         let mut best: Option<(usize, SkillRef)> = None;
         let mut consider = |r: SkillRef, rng: &mut Rng64| -> bool {
-            let d = self.condition_distance(r, s, model, rng);
+            let d = self.condition_distance_memo(r, s, model, rng, memo);
             if best.map_or(true, |(bd, _)| d < bd) {
                 best = Some((d, r));
             }
@@ -675,7 +796,7 @@ impl SkillLibrary {
         let refs: Vec<SkillRef> = steps.iter().map(|&id| SkillRef::Primitive(id)).collect();
         let mut effect = Cube::empty(self.num_vars);
         for &id in steps {
-            effect = effect.union(&self.primitive_effects[id]);
+            effect.union_assign(&self.primitive_effects[id]);
         }
         if candidates.is_empty() {
             let skill = CompositeSkill {
