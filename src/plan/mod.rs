@@ -87,12 +87,16 @@ pub fn plan(
             }
             SkillRef::Composite(_) => {
                 // A composite fails where its computed condition does not
-                // hold; compute it once and reuse it as the next goal.
-                let c = library.condition(chosen, s, model, rng);
-                if c.holds(s) {
+                // hold. As in the reference (`fails_in`, then
+                // `get_condition` for the next goal), the next goal is a
+                // fresh computation: with a learner that samples its
+                // conditions it is another draw, which may differ from the
+                // one that was found to fail.
+                if !library.condition(chosen, s, model, rng).holds(s) {
+                    library.condition(chosen, s, model, rng)
+                } else {
                     break;
                 }
-                c
             }
         };
         goal = std::borrow::Cow::Owned(next);

@@ -479,3 +479,62 @@ fn probes_run_before_plan_steps_and_stop_when_probing_is_off() {
     assert!(ep.reached);
     assert!(ep.probes.iter().all(|&p| !p), "{:?}", ep.probes);
 }
+
+/// A learner whose every condition draw for `make_c` alternates between
+/// `a` (even draws) and `b` (odd draws); `make_c` is known to fail.
+struct Alternating {
+    draws: std::cell::Cell<usize>,
+}
+
+impl ConditionModel for Alternating {
+    fn condition(&self, skill: SkillId, _s: &State, _rng: &mut Rng64) -> Cube {
+        if skill != 2 {
+            return Cube::empty(3);
+        }
+        let n = self.draws.get();
+        self.draws.set(n + 1);
+        goal(3, &[n % 2])
+    }
+    fn fails_in(&self, skill: SkillId, _s: &State) -> bool {
+        skill == 2
+    }
+    fn is_ready(&self, _skill: SkillId) -> bool {
+        true
+    }
+    fn observe(&mut self, _skill: SkillId, _s: &State, _success: bool) {}
+    fn summary(&self, _skill: SkillId) -> crate::library::ConditionSummary {
+        crate::library::ConditionSummary {
+            condition: None,
+            samples: 0,
+            successes: 0,
+            ready: true,
+        }
+    }
+}
+
+#[test]
+fn a_composite_that_fails_plans_for_a_fresh_draw_of_its_condition() {
+    // The reference asks a learned skill whether it fails (one draw of the
+    // sampled primitive conditions) and then, for the next goal, for its
+    // condition again (another draw).
+    let d = domain(
+        &["a", "b", "c"],
+        &[("make_a", 0, &[]), ("make_b", 1, &[]), ("make_c", 2, &[0])],
+    );
+    let mut lib = SkillLibrary::from_domain(&d);
+    let m = Alternating {
+        draws: std::cell::Cell::new(0),
+    };
+    let mut rng = rng_for(0, 2);
+    let learned = lib.learn_trajectory(&d.start, &goal(3, &[2]), &[2], &m, &mut rng);
+    let LearnOutcome::NewSkill(ids) = learned else {
+        panic!("{learned:?}");
+    };
+    let composite = SkillRef::Composite(ids[0]);
+    // Draws: 0 (`a`) and 1 (`b`) for the closest-skill distances of the
+    // composite and of `make_c`; 2 (`a`) finds the composite failing; 3
+    // (`b`) is the goal planned for.
+    let p = plan(&lib, &m, &d.start, &goal(3, &[2]), REC_MAX, &mut rng).unwrap();
+    assert_eq!(p, vec![SkillRef::Primitive(1), composite]);
+    assert_eq!(m.draws.get(), 4);
+}
