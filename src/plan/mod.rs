@@ -113,12 +113,17 @@ pub fn plan_memo(
             }
             SkillRef::Composite(_) => {
                 // A composite fails where its computed condition does not
-                // hold; compute it once and reuse it as the next goal.
-                let c = library.condition_memo(chosen, s, model, rng, memo);
-                if c.holds(s) {
+                // hold. As in the reference (`fails_in`, then
+                // `get_condition` for the next goal), the next goal is a
+                // fresh computation: with a learner that samples its
+                // conditions it is another draw, which may differ from the
+                // one that was found to fail (a pure model answers both
+                // from `memo`).
+                if !library.condition_memo(chosen, s, model, rng, memo).holds(s) {
+                    library.condition_memo(chosen, s, model, rng, memo)
+                } else {
                     break;
                 }
-                c
             }
         };
         goal = std::borrow::Cow::Owned(next);
