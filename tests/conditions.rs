@@ -893,7 +893,7 @@ fn designed_experiments_learn_every_crafting_condition_in_every_run() {
     // `--experiments 20` with tight refinement and condition checks: all
     // 22 conditions right, the optimal 13-step plan, the 40-episode floor
     // (measured on seeds 0..10: 22/22, 13 steps and 40 episodes in every
-    // run, 150-230 experiments).
+    // run, 204-233 experiments).
     let v = run_json(
         "examples/crafting.hpd",
         "version-space",
