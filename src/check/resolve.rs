@@ -18,35 +18,13 @@ use super::model::{
 use super::reach;
 use super::source::FileId;
 use super::suggest::closest;
+use crate::ir::hash::FastMap;
 use crate::syntax::ast::{self, ClauseKind, Cond, Ident, ItemKind, Literal, Pre, Span};
 use std::collections::HashMap;
-use std::hash::{BuildHasherDefault, Hasher};
 
-/// A fast non-cryptographic hasher for the name tables (the Fx hash of
-/// rustc): names come from the user's own file, so hash flooding is not a
-/// concern, and SipHash is a tenth of the check's time on 100,000 names.
-#[derive(Default, Clone, Copy)]
-struct FxHasher(u64);
-
-impl Hasher for FxHasher {
-    fn write(&mut self, bytes: &[u8]) {
-        const K: u64 = 0x51_7c_c1_b7_27_22_0a_95;
-        let mut chunks = bytes.chunks_exact(8);
-        for c in &mut chunks {
-            let mut w = [0u8; 8];
-            w.copy_from_slice(c);
-            self.0 = (self.0.rotate_left(5) ^ u64::from_le_bytes(w)).wrapping_mul(K);
-        }
-        for &b in chunks.remainder() {
-            self.0 = (self.0.rotate_left(5) ^ u64::from(b)).wrapping_mul(K);
-        }
-    }
-    fn finish(&self) -> u64 {
-        self.0
-    }
-}
-
-type NameMap<'a, V> = HashMap<&'a str, V, BuildHasherDefault<FxHasher>>;
+/// Names come from the user's own file, so hash flooding is not a concern
+/// (see `ir::hash`).
+type NameMap<'a, V> = FastMap<&'a str, V>;
 
 /// What to resolve: the files in merge order and how they relate.
 pub struct Input<'a> {

@@ -4,7 +4,8 @@
 //! States are [`Bits`] over variable indices; a [`Cube`] is a conjunction of
 //! literals (mask + values); a [`Condition`] is a disjunction of cubes (one
 //! cube per `|` alternative, after lowering to DNF); an [`Effect`] is a set
-//! mask and a clear mask. The simulator, planner, learners and baselines
+//! mask and a clear mask. A [`SparseCube`] is a cube as its sorted literal
+//! list, for refinement's few-literal cubes (`sparse`). The simulator, planner, learners and baselines
 //! only ever see this module's types.
 //!
 //! What it must never do: refer back to source text or spans (diagnostics
@@ -12,9 +13,12 @@
 //! `library` and `learn`). A `Domain` is immutable once lowered.
 
 pub mod bits;
+pub mod hash;
+pub mod sparse;
 
 pub use bits::Bits;
 use serde::Serialize;
+pub use sparse::SparseCube;
 
 /// A whole state of the world: bit `i` is variable `i`.
 pub type State = Bits;

@@ -21,16 +21,17 @@
 //! silent or specific to its all-false start state, the choices are written
 //! beside the code (search for "reference:").
 
-use crate::ir::{Cube, Domain, Effect, SkillId, SkillKind, State, VarId};
+use crate::ir::hash::FastMap;
+use crate::ir::{Cube, Domain, Effect, SkillId, SkillKind, SparseCube, State, VarId};
 use crate::library::{CompositeId, ConditionModel, Origin, SkillLibrary, SkillRef};
 use crate::sim::Rng64;
 use petgraph::algo::is_cyclic_directed;
 use petgraph::stable_graph::{NodeIndex, StableDiGraph};
-use petgraph::visit::NodeIndexable;
+use petgraph::visit::{EdgeRef, NodeIndexable};
 use petgraph::Direction;
 use std::cmp::Reverse;
 use std::collections::btree_map::Entry;
-use std::collections::{BTreeMap, BTreeSet, BinaryHeap, HashMap};
+use std::collections::{BTreeMap, BTreeSet, BinaryHeap, VecDeque};
 
 /// What refining one skill did.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -83,6 +84,14 @@ pub struct SkillFacts<'a> {
     /// budget counts as if they had been recomputed. Only looked up, never
     /// iterated, so a hash map cannot affect results.
     pure: bool,
+    /// Set when, besides pure, the oracle gives each primitive the same
+    /// cube in every state ([`ConditionModel::state_free_conditions`]).
+    /// A composite's condition is then the same from every start state,
+    /// and so is the work computing it costs (the same steps are walked
+    /// and asked), so it is memoised once per composite instead of once
+    /// per (composite, start state): refinement asks each candidate's
+    /// condition from every new trajectory's start state.
+    state_free: bool,
 }
 
 /// The memoised facts of a [`SkillFacts`], kept between refinements of
@@ -106,14 +115,17 @@ pub struct FactsCache {
     /// Composite → whether all its primitives are ready, for the one
     /// condition model these facts are asked with.
     ready: BTreeMap<CompositeId, bool>,
-    condition_memo: HashMap<CompositeId, HashMap<Vec<u64>, (Cube, usize)>>,
+    condition_memo: FastMap<CompositeId, FastMap<Vec<u64>, (Cube, usize)>>,
     /// Composite → the composites whose facts were computed from a plan
     /// naming it (possibly stale, which only forgets more than needed).
-    users: HashMap<CompositeId, Vec<CompositeId>>,
+    users: FastMap<CompositeId, Vec<CompositeId>>,
     /// Composites registered in `users` under their current plan.
     registered: BTreeSet<CompositeId>,
     /// Forget every fact on any plan change instead of the affected ones.
     clear_all: bool,
+    /// [`ConditionModel::state_free_conditions`] of the one model these
+    /// facts are asked with, once: it looks at every primitive.
+    state_free: Option<bool>,
     graphs: GraphStore,
 }
 
@@ -135,8 +147,17 @@ impl FactsCache {
         *self = FactsCache {
             graphs,
             clear_all: self.clear_all,
+            state_free: self.state_free,
             ..FactsCache::default()
         };
+    }
+
+    /// Whether `conditions` (the one model this cache serves) is
+    /// state-free, asked once.
+    fn state_free(&mut self, conditions: &dyn ConditionModel) -> bool {
+        *self
+            .state_free
+            .get_or_insert_with(|| conditions.state_free_conditions())
     }
 
     /// A cache that forgets everything on any plan change (the behaviour
@@ -193,12 +214,30 @@ const GRAPH_STORE_SIZE: usize = 8;
 /// graph for each: with a pure condition oracle and primitive steps only
 /// (whose facts never change), the graph depends on the trajectory alone,
 /// so it is built once and each copy takes (the part it needs of) it.
-/// Only looked up, never iterated (eviction is first in, first out by
-/// insertion order), so the hash map cannot affect results.
+/// Looked up by comparing the trajectory with each stored one (there are
+/// at most [`GRAPH_STORE_SIZE`]): no key is copied or hashed per lookup.
+/// Eviction is first in, first out by insertion order.
 #[derive(Default)]
 struct GraphStore {
-    graphs: HashMap<(Vec<SkillRef>, Vec<u64>), SharedGraph>,
-    order: std::collections::VecDeque<(Vec<SkillRef>, Vec<u64>)>,
+    graphs: VecDeque<(Vec<SkillRef>, State, SharedGraph)>,
+}
+
+impl GraphStore {
+    fn position(&self, steps: &[SkillRef], start: &State) -> Option<usize> {
+        self.graphs
+            .iter()
+            .position(|(k, s, _)| k.as_slice() == steps && s.words() == start.words())
+    }
+
+    /// Store a graph, forgetting the oldest when full; its place.
+    fn insert(&mut self, steps: &[SkillRef], start: &State, graph: SharedGraph) -> usize {
+        if self.graphs.len() >= GRAPH_STORE_SIZE {
+            self.graphs.pop_front();
+        }
+        self.graphs
+            .push_back((steps.to_vec(), start.clone(), graph));
+        self.graphs.len() - 1
+    }
 }
 
 /// A built trajectory graph with, per literal (slot `2 * var + value`),
@@ -206,12 +245,13 @@ struct GraphStore {
 /// looks up, computed once for every copy that prunes the graph.
 struct SharedGraph {
     graph: TrajectoryGraph,
-    last_carrier: HashMap<usize, NodeIndex>,
+    last_carrier: FastMap<usize, NodeIndex>,
 }
 
 impl SharedGraph {
     fn new(graph: TrajectoryGraph) -> SharedGraph {
-        let mut last_carrier = HashMap::new();
+        // Only looked up, never iterated.
+        let mut last_carrier = FastMap::default();
         for n in graph.topological() {
             for (v, val) in graph.graph[n].effect.literals() {
                 last_carrier.insert(2 * v + usize::from(val), n);
@@ -253,6 +293,7 @@ impl<'a> SkillFacts<'a> {
             in_progress: BTreeSet::new(),
             work: 0,
             pure: false,
+            state_free: false,
         }
     }
 
@@ -282,6 +323,20 @@ impl<'a> SkillFacts<'a> {
     pub fn with_pure_oracle(mut self, pure: bool) -> SkillFacts<'a> {
         self.pure = pure;
         self
+    }
+
+    /// Declare the pure oracle also state-free (see the field).
+    pub fn with_state_free_oracle(mut self, state_free: bool) -> SkillFacts<'a> {
+        self.state_free = self.pure && state_free;
+        self
+    }
+
+    /// The memo key of a composite condition asked from `s`.
+    fn condition_key<'s>(&self, s: &'s State) -> &'s [u64] {
+        match self.state_free {
+            true => &[],
+            false => s.words(),
+        }
     }
 
     /// Restart the work count at a top-level call (nothing in progress).
@@ -496,7 +551,7 @@ impl<'a> SkillFacts<'a> {
                 .cache
                 .condition_memo
                 .get(&c)
-                .and_then(|m| m.get(s.words()))
+                .and_then(|m| m.get(self.condition_key(s)))
             {
                 let cube = cube.clone();
                 self.work = self.work.saturating_add(*cost);
@@ -540,11 +595,12 @@ impl<'a> SkillFacts<'a> {
             if let Ok(cube) = &result {
                 let cost = self.work.saturating_sub(work_before);
                 self.note_plan(c);
+                let key = self.condition_key(s).to_vec();
                 self.cache
                     .condition_memo
                     .entry(c)
                     .or_default()
-                    .insert(s.words().to_vec(), (cube.clone(), cost));
+                    .insert(key, (cube.clone(), cost));
             }
         }
         result
@@ -558,9 +614,16 @@ impl<'a> SkillFacts<'a> {
         r: SkillRef,
         conditions: &dyn ConditionModel,
     ) -> Result<bool, FactsError> {
-        if let SkillRef::Composite(c) = r {
-            if let Some(&b) = self.cache.ready.get(&c) {
-                return Ok(b);
+        match r {
+            // What `flatten` would check of a primitive, without its list.
+            SkillRef::Primitive(k) => {
+                self.primitive_effect(k)?;
+                return Ok(conditions.is_ready(k));
+            }
+            SkillRef::Composite(c) => {
+                if let Some(&b) = self.cache.ready.get(&c) {
+                    return Ok(b);
+                }
             }
         }
         let b = self.flatten(r)?.into_iter().all(|k| conditions.is_ready(k));
@@ -577,10 +640,11 @@ impl<'a> SkillFacts<'a> {
 pub struct StepNode {
     pub skill: SkillRef,
     /// What the step achieves, as the target values of the variables it
-    /// writes.
-    pub effect: Cube,
+    /// writes. Sparse, as every cube of the graph: a node names a few
+    /// variables of a domain that may have thousands.
+    pub effect: SparseCube,
     /// The step's condition, as the condition model gave it.
-    pub condition: Cube,
+    pub condition: SparseCube,
     /// Index of the first trajectory step it stands for: the tie-break of
     /// the topological order, so plans keep the trajectory's order.
     pub position: usize,
@@ -596,37 +660,6 @@ pub struct TrajectoryGraph {
     pub graph: StableDiGraph<StepNode, ()>,
     /// The state the trajectory started from.
     pub start: State,
-}
-
-/// Whether `effect` and `condition` share a literal (same variable, same
-/// value): the effect satisfies part of the condition.
-fn satisfies_part(effect: &Cube, condition: &Cube) -> bool {
-    // Word by word, without allocating: this runs for every pair of nodes.
-    effect
-        .mask
-        .words()
-        .iter()
-        .zip(condition.mask.words())
-        .zip(effect.values.words().iter().zip(condition.values.words()))
-        .any(|((em, cm), (ev, cv))| em & cm & !(ev ^ cv) != 0)
-}
-
-/// Whether every literal of `inner` is in `outer` with the same value.
-fn contains_lits(outer: &Cube, inner: &[(VarId, bool)]) -> bool {
-    inner.iter().all(|&(v, b)| outer.value_of(v) == Some(b))
-}
-
-/// The literals of node `n`'s effect, listed once (see `decide`).
-fn node_lits<'m>(
-    memo: &'m mut Vec<Option<Vec<(VarId, bool)>>>,
-    g: &TrajectoryGraph,
-    n: NodeIndex,
-) -> &'m [(VarId, bool)] {
-    let i = n.index();
-    if memo.len() <= i {
-        memo.resize(i + 1, None);
-    }
-    memo[i].get_or_insert_with(|| g.graph[n].effect.literals().collect())
 }
 
 impl TrajectoryGraph {
@@ -645,16 +678,16 @@ impl TrajectoryGraph {
         // `2 * var + value`), in node order: the earlier nodes satisfying
         // part of a condition are found from the condition's few literals
         // instead of by testing every pair of nodes.
-        let mut carriers: HashMap<usize, Vec<NodeIndex>> = HashMap::new();
+        let mut carriers: FastMap<usize, Vec<NodeIndex>> = FastMap::default();
         for (position, &step) in steps.iter().enumerate() {
             let effect = facts.effect(step)?;
             if effect.holds_in(&s) {
                 continue;
             }
-            let condition = facts.condition(step, &s, oracle)?;
-            let effect_cube = facts.stated_effect(step)?;
+            let condition = SparseCube::from_cube(&facts.condition(step, &s, oracle)?);
+            let effect_cube = SparseCube::from_cube(&facts.stated_effect(step)?);
             // Ascending node index, each once: the order (and set) a scan of
-            // `graph.node_indices()` with `satisfies_part` gives. Looked up,
+            // `graph.node_indices()` with `shares_literal` gives. Looked up,
             // never iterated, so the hash map cannot change the result.
             let mut earlier: Vec<NodeIndex> = condition
                 .literals()
@@ -666,7 +699,7 @@ impl TrajectoryGraph {
             earlier.dedup();
             debug_assert!(earlier
                 .iter()
-                .all(|&m| satisfies_part(&graph[m].effect, &condition)));
+                .all(|&m| graph[m].effect.shares_literal(&condition)));
             let n = graph.add_node(StepNode {
                 skill: step,
                 effect: effect_cube,
@@ -763,13 +796,17 @@ impl TrajectoryGraph {
     /// condition plus, for each parent, the parent's sub-graph condition,
     /// minus what the parent achieves (reference: `get_parent_conditions`,
     /// memoised here instead of re-walking every path).
-    pub fn ancestor_conditions(&self) -> BTreeMap<NodeIndex, Cube> {
+    pub fn ancestor_conditions(&self) -> BTreeMap<NodeIndex, SparseCube> {
         self.ancestor_conditions_in(&self.topological())
     }
 
     /// The sub-graph condition of `n` alone, memoised in `memo` (valid until
     /// the graph changes): only `n`'s ancestors are visited.
-    fn sub_condition(&self, n: NodeIndex, memo: &mut BTreeMap<NodeIndex, Cube>) -> Cube {
+    fn sub_condition(
+        &self,
+        n: NodeIndex,
+        memo: &mut BTreeMap<NodeIndex, SparseCube>,
+    ) -> SparseCube {
         if let Some(c) = memo.get(&n) {
             return c.clone();
         }
@@ -802,7 +839,11 @@ impl TrajectoryGraph {
     }
 
     /// One node's sub-graph condition from its parents' (in `memo`).
-    fn own_sub_condition(&self, n: NodeIndex, memo: &BTreeMap<NodeIndex, Cube>) -> Cube {
+    fn own_sub_condition(
+        &self,
+        n: NodeIndex,
+        memo: &BTreeMap<NodeIndex, SparseCube>,
+    ) -> SparseCube {
         let mut cond = self.graph[n].condition.clone();
         let mut parents: Vec<NodeIndex> = self
             .graph
@@ -820,8 +861,8 @@ impl TrajectoryGraph {
     }
 
     /// [`TrajectoryGraph::ancestor_conditions`] given the topological order.
-    fn ancestor_conditions_in(&self, order: &[NodeIndex]) -> BTreeMap<NodeIndex, Cube> {
-        let mut out: BTreeMap<NodeIndex, Cube> = BTreeMap::new();
+    fn ancestor_conditions_in(&self, order: &[NodeIndex]) -> BTreeMap<NodeIndex, SparseCube> {
+        let mut out: BTreeMap<NodeIndex, SparseCube> = BTreeMap::new();
         for &n in order {
             let c = self.own_sub_condition(n, &out);
             out.insert(n, c);
@@ -884,16 +925,25 @@ impl TrajectoryGraph {
     /// them (in edge order).
     fn subgraph(&self, keep: &BTreeSet<NodeIndex>) -> TrajectoryGraph {
         let mut graph: StableDiGraph<StepNode, ()> = StableDiGraph::with_capacity(keep.len(), 0);
-        let mut new_of: HashMap<NodeIndex, NodeIndex> = HashMap::new();
+        // Dense by node index. The edges among kept nodes are found from
+        // the kept nodes' own incoming edges (not by scanning every edge of
+        // the whole trajectory's graph, which most copies keep a few nodes
+        // of), then added in edge order.
+        let mut new_of: Vec<Option<NodeIndex>> = vec![None; self.graph.node_bound()];
         for &n in keep {
-            new_of.insert(n, graph.add_node(self.graph[n].clone()));
+            new_of[n.index()] = Some(graph.add_node(self.graph[n].clone()));
         }
-        for e in self.graph.edge_indices() {
-            if let Some((a, b)) = self.graph.edge_endpoints(e) {
-                if let (Some(&x), Some(&y)) = (new_of.get(&a), new_of.get(&b)) {
-                    graph.add_edge(x, y, ());
+        let mut edges: Vec<(usize, NodeIndex, NodeIndex)> = Vec::new();
+        for &b in keep {
+            for e in self.graph.edges_directed(b, Direction::Incoming) {
+                if let (Some(x), Some(y)) = (new_of[e.source().index()], new_of[b.index()]) {
+                    edges.push((e.id().index(), x, y));
                 }
             }
+        }
+        edges.sort_unstable_by_key(|&(i, _, _)| i);
+        for (_, x, y) in edges {
+            graph.add_edge(x, y, ());
         }
         TrajectoryGraph {
             graph,
@@ -929,19 +979,28 @@ impl TrajectoryGraph {
         effect: Cube,
         condition: Cube,
     ) -> bool {
-        self.replace_at(covered, skill, effect, condition).is_some()
+        self.replace_at(
+            covered,
+            skill,
+            SparseCube::from_cube(&effect),
+            SparseCube::from_cube(&condition),
+        )
+        .is_some()
     }
 
-    /// `n` and every node reachable from it.
-    pub fn descendants(&self, n: NodeIndex) -> BTreeSet<NodeIndex> {
-        let mut seen = BTreeSet::new();
+    /// `n` and every node reachable from it (in no particular order).
+    pub fn descendants(&self, n: NodeIndex) -> Vec<NodeIndex> {
+        // Dense by node index: this runs after every replacement.
+        let mut seen = vec![false; self.graph.node_bound()];
+        let mut out = Vec::new();
         let mut todo = vec![n];
         while let Some(m) = todo.pop() {
-            if seen.insert(m) {
+            if !std::mem::replace(&mut seen[m.index()], true) {
+                out.push(m);
                 todo.extend(self.graph.neighbors_directed(m, Direction::Outgoing));
             }
         }
-        seen
+        out
     }
 
     /// [`TrajectoryGraph::replace_in_place`], returning the new node.
@@ -949,8 +1008,8 @@ impl TrajectoryGraph {
         &mut self,
         covered: &BTreeSet<NodeIndex>,
         skill: SkillRef,
-        effect: Cube,
-        condition: Cube,
+        effect: SparseCube,
+        condition: SparseCube,
     ) -> Option<NodeIndex> {
         let position = covered
             .iter()
@@ -960,7 +1019,7 @@ impl TrajectoryGraph {
         let mut children = BTreeSet::new();
         for &n in covered {
             for p in self.graph.neighbors_directed(n, Direction::Incoming) {
-                if !covered.contains(&p) && satisfies_part(&self.graph[p].effect, &condition) {
+                if !covered.contains(&p) && self.graph[p].effect.shares_literal(&condition) {
                     parents.insert(p);
                 }
             }
@@ -1006,20 +1065,7 @@ impl TrajectoryGraph {
     }
 }
 
-/// Whether a learned skill's condition accepts what the sub-graph ending
-/// in a node needs from outside: each of its literals is required there
-/// with the same value, or, where the sub-graph says nothing about the
-/// variable, holds in the trajectory's start state (reference: an absent
-/// variable counts as false, which is its all-false start state).
-fn condition_matches(skill_cond: &Cube, subgraph_cond: &Cube, start: &State) -> bool {
-    skill_cond
-        .literals()
-        .all(|(v, val)| match subgraph_cond.value_of(v) {
-            Some(w) => w == val,
-            None => start.get(v) == val,
-        })
-}
-
+#[derive(Clone, Copy)]
 struct Candidate {
     id: CompositeId,
     len: usize,
@@ -1217,8 +1263,10 @@ fn refined_plan(
     if desired.is_empty() {
         return Ok(Decision::Keep);
     }
+    let state_free = cache.state_free(conditions);
     let mut facts = SkillFacts::from_cache(library, domain, std::mem::take(cache))
-        .with_pure_oracle(conditions.pure_conditions());
+        .with_pure_oracle(conditions.pure_conditions())
+        .with_state_free_oracle(state_free);
     let result = decide(
         library, id, domain, trajectory, desired, &mut facts, conditions, rng,
     );
@@ -1251,20 +1299,18 @@ fn decide(
             .iter()
             .all(|r| matches!(r, SkillRef::Primitive(_)));
     let mut g = if shared {
-        let key = (trajectory.steps.clone(), trajectory.start.words().to_vec());
-        if !facts.cache.graphs.graphs.contains_key(&key) {
-            let built =
-                TrajectoryGraph::build(&trajectory.steps, &trajectory.start, facts, &mut oracle)?;
-            let store = &mut facts.cache.graphs;
-            if store.order.len() >= GRAPH_STORE_SIZE {
-                if let Some(old) = store.order.pop_front() {
-                    store.graphs.remove(&old);
-                }
+        let (steps, start) = (&trajectory.steps, &trajectory.start);
+        let at = match facts.cache.graphs.position(steps, start) {
+            Some(at) => at,
+            None => {
+                let built = TrajectoryGraph::build(steps, start, facts, &mut oracle)?;
+                facts
+                    .cache
+                    .graphs
+                    .insert(steps, start, SharedGraph::new(built))
             }
-            store.order.push_back(key.clone());
-            store.graphs.insert(key.clone(), SharedGraph::new(built));
-        }
-        let full = &facts.cache.graphs.graphs[&key];
+        };
+        let full = &facts.cache.graphs.graphs[at].2;
         // Replace only among the steps the desired effect needs (see below).
         match library.tight_refinement {
             true => full.pruned(&desired).unwrap_or_else(|| full.graph.clone()),
@@ -1294,20 +1340,26 @@ fn decide(
     // Each accepted replacement removes its seed, an original node; the
     // bound is a second guard.
     let max_rounds = g.graph.node_count() + 1;
-    let mut known_conditions: BTreeMap<CompositeId, Cube> = BTreeMap::new();
+    let mut known_conditions: BTreeMap<CompositeId, SparseCube> = BTreeMap::new();
     // Sub-graph conditions, computed for the seeds that need them. A
     // replacement changes the sub-graph of its new node's descendants
     // only (every node that had a covered ancestor becomes one), so the
     // others are kept from one round to the next.
-    let mut sub_memo: BTreeMap<NodeIndex, Cube> = BTreeMap::new();
-    // Each node's effect as a literal list: node effects are a few literals
-    // in cubes over every variable, and containment is asked of them for
-    // every candidate. Forgotten for the nodes a replacement removes (an
-    // index may be reused by the new node).
-    let mut effect_lits: Vec<Option<Vec<(VarId, bool)>>> = Vec::new();
+    let mut sub_memo: BTreeMap<NodeIndex, SparseCube> = BTreeMap::new();
+    // Per seed (dense by node index): its candidates whose condition
+    // accepts its sub-graph condition, shortest first. They depend on that
+    // condition only, so they are kept while it is and forgotten with it.
+    let mut seed_candidates: Vec<Option<Vec<Candidate>>> = Vec::new();
+    // Candidates tried and refused in this round. Whether a candidate's
+    // replacement is accepted does not depend on the seed that offered it
+    // (what it covers, its work and whether it closes a cycle depend on
+    // the graph and the candidate alone), so within a round it is tried
+    // once.
+    let mut refused: BTreeSet<CompositeId> = BTreeSet::new();
     for _ in 0..max_rounds {
         let order = g.topological();
         let mut replaced = false;
+        refused.clear();
         'seeds: for &n in &order {
             let node = &g.graph[n];
             if !node.original {
@@ -1324,44 +1376,56 @@ fn decide(
                 ids.sort_unstable();
                 ids.dedup();
                 let mut found = Vec::new();
-                let lits = node_lits(&mut effect_lits, &g, n);
                 for c in ids {
                     let effect = stated_composite_effect(library, c)?;
-                    if contains_lits(effect, lits) {
+                    if node.effect.within(effect) {
                         found.push(c);
                     }
                 }
                 slot.insert(found);
             }
-            let mut candidates: Vec<Candidate> = Vec::new();
-            let mut sub: Option<Cube> = None;
-            for &c in containing.get(&n).into_iter().flatten() {
-                let r = SkillRef::Composite(c);
-                // The seed's sub-graph condition, once per seed and round.
-                let sub = sub.get_or_insert_with(|| g.sub_condition(n, &mut sub_memo));
-                // A candidate's condition is asked once per refinement
-                // (with a learner: one sample), not once per round.
-                if let Entry::Vacant(e) = known_conditions.entry(c) {
-                    e.insert(facts.condition(r, &g.start, &mut oracle)?);
-                }
-                let Some(condition) = known_conditions.get(&c) else {
-                    continue;
-                };
-                if !condition_matches(condition, sub, &g.start) {
-                    continue;
-                }
-                candidates.push(Candidate {
-                    id: c,
-                    len: facts.flat_len(r)?,
-                });
+            if seed_candidates.len() <= n.index() {
+                seed_candidates.resize_with(n.index() + 1, || None);
             }
-            // Shortest first; ties to the earliest learned.
-            candidates.sort_by_key(|c| (c.len, c.id));
-            for cand in candidates {
+            if seed_candidates[n.index()].is_none() {
+                let mut candidates: Vec<Candidate> = Vec::new();
+                let mut sub: Option<SparseCube> = None;
+                for &c in containing.get(&n).into_iter().flatten() {
+                    let r = SkillRef::Composite(c);
+                    // The seed's sub-graph condition, once per seed and round.
+                    let sub = sub.get_or_insert_with(|| g.sub_condition(n, &mut sub_memo));
+                    // A candidate's condition is asked once per refinement
+                    // (with a learner: one sample), not once per round.
+                    if let Entry::Vacant(e) = known_conditions.entry(c) {
+                        e.insert(SparseCube::from_cube(&facts.condition(
+                            r,
+                            &g.start,
+                            &mut oracle,
+                        )?));
+                    }
+                    let Some(condition) = known_conditions.get(&c) else {
+                        continue;
+                    };
+                    if !condition.accepts(sub, &g.start) {
+                        continue;
+                    }
+                    candidates.push(Candidate {
+                        id: c,
+                        len: facts.flat_len(r)?,
+                    });
+                }
+                // Shortest first; ties to the earliest learned.
+                candidates.sort_by_key(|c| (c.len, c.id));
+                seed_candidates[n.index()] = Some(candidates);
+            }
+            for cand in seed_candidates[n.index()].iter().flatten() {
+                if refused.contains(&cand.id) {
+                    continue;
+                }
                 let cand_effect = stated_composite_effect(library, cand.id)?;
                 let mut covered: BTreeSet<NodeIndex> = BTreeSet::new();
                 for m in g.graph.node_indices() {
-                    if contains_lits(cand_effect, node_lits(&mut effect_lits, &g, m)) {
+                    if g.graph[m].effect.within(cand_effect) {
                         covered.insert(m);
                     }
                 }
@@ -1371,6 +1435,7 @@ fn decide(
                         work = work.saturating_add(facts.flat_len(g.graph[m].skill)?);
                     }
                     if cand.len > work {
+                        refused.insert(cand.id);
                         continue;
                     }
                 }
@@ -1380,21 +1445,19 @@ fn decide(
                 if let Some(new) = g.replace_at(
                     &covered,
                     SkillRef::Composite(cand.id),
-                    cand_effect.clone(),
+                    SparseCube::from_cube(cand_effect),
                     condition.clone(),
                 ) {
-                    for m in covered.iter().chain([&new]) {
-                        sub_memo.remove(m);
-                        if let Some(l) = effect_lits.get_mut(m.index()) {
-                            *l = None;
-                        }
-                    }
-                    for m in g.descendants(new) {
+                    for &m in covered.iter().chain([&new]).chain(&g.descendants(new)) {
                         sub_memo.remove(&m);
+                        if let Some(slot) = seed_candidates.get_mut(m.index()) {
+                            *slot = None;
+                        }
                     }
                     replaced = true;
                     break 'seeds;
                 }
+                refused.insert(cand.id);
             }
         }
         if !replaced {

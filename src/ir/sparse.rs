@@ -1,0 +1,226 @@
+//! A cube as its sorted list of literals.
+//!
+//! What it is for: the cubes refinement works on (a trajectory node's
+//! effect and condition, a sub-graph's outside condition, a candidate's
+//! condition) have a handful of literals in a domain of thousands of
+//! variables. As dense [`Cube`]s every copy, union and test costs a pass
+//! over all variables' words; refinement makes millions of them on large
+//! domains, which made its cost grow with the domain's size instead of
+//! with the trajectory's. A [`SparseCube`] costs what its literals cost.
+//!
+//! What it must never do: disagree with [`Cube`]. Every operation here is
+//! the same operation on the dense form, literal for literal (conflicts are
+//! resolved the same way); `tests` check each against it. The list is
+//! sorted by variable with each variable once, so equal cubes are equal
+//! lists and iteration order is the dense form's ascending order.
+
+use super::{Cube, State, VarId};
+
+/// A conjunction of literals, sorted by variable (each variable once).
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct SparseCube {
+    lits: Vec<(VarId, bool)>,
+}
+
+impl SparseCube {
+    /// The literals of a dense cube.
+    pub fn from_cube(c: &Cube) -> SparseCube {
+        SparseCube {
+            lits: c.literals().collect(),
+        }
+    }
+
+    /// From literals already sorted by variable, each variable once.
+    fn from_sorted(lits: Vec<(VarId, bool)>) -> SparseCube {
+        debug_assert!(lits.windows(2).all(|w| w[0].0 < w[1].0));
+        SparseCube { lits }
+    }
+
+    /// The dense cube over `n` variables.
+    pub fn to_cube(&self, n: usize) -> Cube {
+        Cube::from_literals(n, self.lits.iter().copied())
+    }
+
+    /// The literals, by ascending variable index.
+    pub fn literals(&self) -> impl Iterator<Item = (VarId, bool)> + '_ {
+        self.lits.iter().copied()
+    }
+
+    pub fn as_slice(&self) -> &[(VarId, bool)] {
+        &self.lits
+    }
+
+    pub fn len(&self) -> usize {
+        self.lits.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.lits.is_empty()
+    }
+
+    pub fn value_of(&self, v: VarId) -> Option<bool> {
+        self.lits
+            .binary_search_by_key(&v, |&(w, _)| w)
+            .ok()
+            .map(|i| self.lits[i].1)
+    }
+
+    /// Whether the two share a literal (same variable, same value): an
+    /// effect that satisfies part of a condition.
+    pub fn shares_literal(&self, other: &SparseCube) -> bool {
+        let (mut a, mut b) = (self.lits.iter().peekable(), other.lits.iter().peekable());
+        while let (Some(&&(va, xa)), Some(&&(vb, xb))) = (a.peek(), b.peek()) {
+            match va.cmp(&vb) {
+                std::cmp::Ordering::Less => {
+                    a.next();
+                }
+                std::cmp::Ordering::Greater => {
+                    b.next();
+                }
+                std::cmp::Ordering::Equal => {
+                    if xa == xb {
+                        return true;
+                    }
+                    a.next();
+                    b.next();
+                }
+            }
+        }
+        false
+    }
+
+    /// Whether every literal is in `outer` with the same value.
+    pub fn within(&self, outer: &Cube) -> bool {
+        self.lits.iter().all(|&(v, b)| outer.value_of(v) == Some(b))
+    }
+
+    /// [`Cube::union_assign`]: the union of the literals, `self`'s value
+    /// winning a conflict.
+    pub fn union_assign(&mut self, other: &SparseCube) {
+        if other.lits.is_empty() {
+            return;
+        }
+        let mut out = Vec::with_capacity(self.lits.len() + other.lits.len());
+        let (mut i, mut j) = (0, 0);
+        let (a, b) = (&self.lits, &other.lits);
+        while i < a.len() && j < b.len() {
+            match a[i].0.cmp(&b[j].0) {
+                std::cmp::Ordering::Less => {
+                    out.push(a[i]);
+                    i += 1;
+                }
+                std::cmp::Ordering::Greater => {
+                    out.push(b[j]);
+                    j += 1;
+                }
+                std::cmp::Ordering::Equal => {
+                    out.push(a[i]);
+                    i += 1;
+                    j += 1;
+                }
+            }
+        }
+        out.extend_from_slice(&a[i..]);
+        out.extend_from_slice(&b[j..]);
+        *self = SparseCube::from_sorted(out);
+    }
+
+    /// [`Cube::remove_matching`]: drop the literals `other` has with the
+    /// same value.
+    pub fn remove_matching(&mut self, other: &SparseCube) {
+        if other.lits.is_empty() {
+            return;
+        }
+        let b = &other.lits;
+        let mut j = 0;
+        self.lits.retain(|&(v, x)| {
+            while j < b.len() && b[j].0 < v {
+                j += 1;
+            }
+            !(j < b.len() && b[j] == (v, x))
+        });
+    }
+
+    /// Whether a learned skill's condition (`self`) accepts what a
+    /// sub-graph needs from outside (`needed`): each literal is needed with
+    /// the same value or, where `needed` says nothing of the variable,
+    /// holds in `start`.
+    pub fn accepts(&self, needed: &SparseCube, start: &State) -> bool {
+        let b = &needed.lits;
+        let mut j = 0;
+        self.lits.iter().all(|&(v, x)| {
+            while j < b.len() && b[j].0 < v {
+                j += 1;
+            }
+            match b.get(j) {
+                Some(&(w, y)) if w == v => y == x,
+                _ => start.get(v) == x,
+            }
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ir::Bits;
+
+    /// A few cubes over 130 variables (three words), overlapping and
+    /// conflicting in every way.
+    fn cubes() -> Vec<Cube> {
+        let n = 130;
+        let lit_sets: [&[(usize, bool)]; 7] = [
+            &[],
+            &[(0, true)],
+            &[(0, false), (64, true)],
+            &[(3, true), (64, false), (129, true)],
+            &[(3, true), (70, true), (129, false)],
+            &[(0, true), (3, false), (64, true), (70, true), (128, false)],
+            &[(1, false), (2, false), (127, true)],
+        ];
+        lit_sets
+            .iter()
+            .map(|l| Cube::from_literals(n, l.iter().copied()))
+            .collect()
+    }
+
+    #[test]
+    fn every_operation_agrees_with_the_dense_cube() {
+        let mut start = Bits::zeros(130);
+        for v in [0, 3, 70, 128] {
+            start.set(v, true);
+        }
+        for a in cubes() {
+            let sa = SparseCube::from_cube(&a);
+            assert_eq!(sa.to_cube(130), a);
+            assert_eq!(sa.len(), a.len());
+            for v in 0..130 {
+                assert_eq!(sa.value_of(v), a.value_of(v));
+            }
+            for b in cubes() {
+                let sb = SparseCube::from_cube(&b);
+                let shares = a.literals().any(|(v, x)| b.value_of(v) == Some(x));
+                assert_eq!(sa.shares_literal(&sb), shares);
+                assert_eq!(
+                    sa.within(&b),
+                    a.literals().all(|(v, x)| b.value_of(v) == Some(x))
+                );
+                let mut u = a.clone();
+                u.union_assign(&b);
+                let mut su = sa.clone();
+                su.union_assign(&sb);
+                assert_eq!(su.to_cube(130), u);
+                let mut r = a.clone();
+                r.remove_matching(&b);
+                let mut sr = sa.clone();
+                sr.remove_matching(&sb);
+                assert_eq!(sr.to_cube(130), r);
+                let accepts = a.literals().all(|(v, x)| match b.value_of(v) {
+                    Some(y) => y == x,
+                    None => start.get(v) == x,
+                });
+                assert_eq!(sa.accepts(&sb, &start), accepts);
+            }
+        }
+    }
+}
