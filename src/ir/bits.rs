@@ -15,9 +15,29 @@ use std::fmt;
 
 /// A set of variable indices `0..len`, stored as `u64` words (bitvec at the
 /// API, raw words underneath).
-#[derive(Clone, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[derive(PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct Bits {
     bits: BitVec<u64, Lsb0>,
+}
+
+/// A copy of the words: bitvec's own clone rebuilds the vector through its
+/// bit-domain iterator, several times slower than copying the words, and
+/// states and cubes are copied on every step (157 words at 10,000
+/// variables). Padding bits are copied as they are: zero.
+impl Clone for Bits {
+    fn clone(&self) -> Bits {
+        let mut bits = BitVec::from_vec(self.words().to_vec());
+        bits.truncate(self.len());
+        Bits { bits }
+    }
+
+    fn clone_from(&mut self, source: &Bits) {
+        if self.len() == source.len() {
+            self.words_mut().copy_from_slice(source.words());
+        } else {
+            *self = source.clone();
+        }
+    }
 }
 
 impl Bits {
@@ -252,6 +272,23 @@ impl Serialize for Bits {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn clone_copies_bits_and_length() {
+        for len in [0, 1, 63, 64, 65, 130] {
+            let b = Bits::from_indices(len, (0..len).filter(|i| i % 3 == 0));
+            let c = b.clone();
+            assert_eq!(c, b);
+            assert_eq!(c.len(), len);
+            assert_eq!(c.words(), b.words());
+            let mut d = Bits::ones(len);
+            d.clone_from(&b);
+            assert_eq!(d, b);
+            let mut e = Bits::zeros(len + 7);
+            e.clone_from(&b);
+            assert_eq!((e.len(), e.count()), (len, b.count()));
+        }
+    }
 
     #[test]
     fn ones_keeps_padding_clear() {

@@ -4,8 +4,9 @@
 //! States are [`Bits`] over variable indices; a [`Cube`] is a conjunction of
 //! literals (mask + values); a [`Condition`] is a disjunction of cubes (one
 //! cube per `|` alternative, after lowering to DNF); an [`Effect`] is a set
-//! mask and a clear mask. The simulator, planner, learners and baselines
-//! only ever see this module's types.
+//! mask and a clear mask; a [`CubeWords`] is a cube's nonzero words, for a
+//! cube asked about many states. The simulator, planner, learners and
+//! baselines only ever see this module's types.
 //!
 //! What it must never do: refer back to source text or spans (diagnostics
 //! belong to `check`), or hold mutable learning state (that lives in
@@ -150,6 +151,143 @@ impl Cube {
     }
 }
 
+/// A cube's nonzero words only: `(word index, mask word, values word)`,
+/// ascending. States and cubes are bitsets over all variables (157 words at
+/// 10,000), but a skill's condition or effect and a goal have a handful of
+/// literals: the simulator and the executor ask such a cube about a new
+/// state every step, and these words answer [`Cube::holds`] and
+/// [`Cube::distance`] without reading the words where the cube has no
+/// literal. Built once per cube that is asked repeatedly; same answers as
+/// the dense cube it was made from.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct CubeWords {
+    words: Vec<(usize, u64, u64)>,
+}
+
+impl CubeWords {
+    pub fn of(c: &Cube) -> CubeWords {
+        let words = c
+            .mask
+            .words()
+            .iter()
+            .zip(c.values.words())
+            .enumerate()
+            .filter(|(_, (&m, _))| m != 0)
+            .map(|(i, (&m, &v))| (i, m, v))
+            .collect();
+        CubeWords { words }
+    }
+
+    /// [`Cube::holds`].
+    #[inline]
+    pub fn holds(&self, s: &State) -> bool {
+        let sw = s.words();
+        self.words.iter().all(|&(i, m, v)| (sw[i] ^ v) & m == 0)
+    }
+
+    /// [`Cube::distance`].
+    #[inline]
+    pub fn distance(&self, s: &State) -> usize {
+        let sw = s.words();
+        self.words
+            .iter()
+            .map(|&(i, m, v)| ((sw[i] ^ v) & m).count_ones() as usize)
+            .sum()
+    }
+
+    /// Number of literals ([`Cube::len`]).
+    pub fn len(&self) -> usize {
+        self.words.iter().map(|w| w.1.count_ones() as usize).sum()
+    }
+
+    /// Whether it has no literal ([`Cube::is_empty`]).
+    pub fn is_empty(&self) -> bool {
+        self.words.is_empty()
+    }
+
+    /// [`Cube::remove_matching`], on the words both have.
+    pub fn remove_matching(&mut self, other: &CubeWords) {
+        let mut j = 0;
+        for w in &mut self.words {
+            while j < other.words.len() && other.words[j].0 < w.0 {
+                j += 1;
+            }
+            if let Some(&(oi, om, ov)) = other.words.get(j) {
+                if oi == w.0 {
+                    let same = w.1 & om & !(w.2 ^ ov);
+                    w.1 &= !same;
+                    w.2 &= !same;
+                }
+            }
+        }
+        // No word without a literal: `is_empty` and equality stay exact.
+        self.words.retain(|w| w.1 != 0);
+    }
+
+    /// [`Cube::union_assign`] (on a conflict `self`'s value wins): a merge
+    /// of the two ascending word lists.
+    pub fn union_assign(&mut self, other: &CubeWords) {
+        if other.words.is_empty() {
+            return;
+        }
+        let mut out = Vec::with_capacity(self.words.len() + other.words.len());
+        let (mut i, mut j) = (0, 0);
+        while i < self.words.len() || j < other.words.len() {
+            let a = self.words.get(i);
+            let b = other.words.get(j);
+            match (a, b) {
+                (Some(&(ai, m, v)), Some(&(bi, om, ov))) if ai == bi => {
+                    out.push((ai, m | om, v | (ov & om & !m)));
+                    i += 1;
+                    j += 1;
+                }
+                (Some(&a), Some(&(bi, _, _))) if a.0 < bi => {
+                    out.push(a);
+                    i += 1;
+                }
+                (Some(&a), None) => {
+                    out.push(a);
+                    i += 1;
+                }
+                (_, Some(&(bi, om, ov))) => {
+                    out.push((bi, om, ov & om));
+                    j += 1;
+                }
+                (None, None) => break,
+            }
+        }
+        self.words = out;
+    }
+
+    /// The dense cube over `n` variables.
+    pub fn to_cube(&self, n: usize) -> Cube {
+        let mut c = Cube::empty(n);
+        let mw = c.mask.words_mut();
+        for &(i, m, _) in &self.words {
+            mw[i] = m;
+        }
+        let vw = c.values.words_mut();
+        for &(i, _, v) in &self.words {
+            vw[i] = v;
+        }
+        c
+    }
+
+    /// The variables of its literals, ascending.
+    pub fn vars(&self) -> impl Iterator<Item = VarId> + '_ {
+        self.words.iter().flat_map(|&(i, m, _)| {
+            let mut w = m;
+            std::iter::from_fn(move || {
+                (w != 0).then(|| {
+                    let t = w.trailing_zeros() as usize;
+                    w &= w - 1;
+                    i * 64 + t
+                })
+            })
+        })
+    }
+}
+
 /// A precondition in disjunctive normal form: it holds where any cube holds.
 /// `cubes` empty means never; a single empty cube means always (`none`).
 #[derive(Debug, Clone, PartialEq, Eq, Hash, Serialize)]
@@ -184,7 +322,12 @@ impl Condition {
     /// The cube closest to `s` (fewest unsatisfied literals; ties to the
     /// first written). This is the goal a disjunctive condition becomes.
     pub fn closest_cube(&self, s: &State) -> Option<&Cube> {
-        self.cubes.iter().min_by_key(|c| c.distance(s))
+        match self.cubes.as_slice() {
+            // A conjunction is its own closest cube: no distance to count
+            // (the planner asks this of every condition it pursues).
+            [only] => Some(only),
+            cubes => cubes.iter().min_by_key(|c| c.distance(s)),
+        }
     }
 
     /// Distance of the closest cube.

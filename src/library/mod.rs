@@ -12,7 +12,7 @@
 //! being learned (only a `ConditionModel` answers condition questions), or
 //! iterate in hash order (the index is a `BTreeMap` keyed by variable).
 
-use crate::ir::{Condition, Cube, Domain, SkillId, State, VarId};
+use crate::ir::{Condition, Cube, CubeWords, Domain, SkillId, State, VarId};
 use crate::sim::Rng64;
 use serde::Serialize;
 use std::collections::{BTreeMap, HashMap};
@@ -110,6 +110,12 @@ pub struct SkillLibrary {
     /// Each domain skill's effect as a cube (primitives; empty for
     /// composites), so the planner never rebuilds one.
     primitive_effects: Vec<Cube>,
+    /// The same effects as [`CubeWords`]: the executor asks whether one
+    /// holds several times per step (dropping satisfied plan elements,
+    /// judging success), and an effect touches a word or two of the
+    /// state's many. Never changes after construction, so clones share it.
+    #[serde(skip)]
+    primitive_effect_words: std::sync::Arc<[CubeWords]>,
     /// The composite copy that the domain's written composite `SkillId`
     /// maps to in plans (its master copy).
     written: BTreeMap<SkillId, CompositeId>,
@@ -278,11 +284,21 @@ impl ConditionModel for KnownConditions<'_> {
 pub const MAX_DEPTH: usize = 64;
 
 /// Composite conditions computed at one state by
-/// [`SkillLibrary::condition_memo`], with their composite heights. Only
-/// looked up, never iterated.
+/// [`SkillLibrary::condition_memo`], as [`CubeWords`], with their composite
+/// heights; and what that computation reads of an unchanging library at
+/// this state: primitive conditions (of a pure model) and composite
+/// effects, as words. Only looked up, never iterated.
 #[derive(Debug, Clone, Default)]
 pub struct ConditionMemo {
-    conditions: HashMap<CompositeId, (Cube, usize)>,
+    conditions: HashMap<CompositeId, MemoEntry>,
+    primitives: HashMap<SkillId, CubeWords>,
+    effects: HashMap<CompositeId, CubeWords>,
+}
+
+#[derive(Debug, Clone)]
+struct MemoEntry {
+    words: CubeWords,
+    height: usize,
 }
 
 /// What learning from one successful trajectory did to the library.
@@ -329,10 +345,12 @@ impl SkillLibrary {
                     None => Cube::empty(n),
                 })
                 .collect(),
+            primitive_effect_words: std::sync::Arc::from([]),
             written: BTreeMap::new(),
             num_vars: n,
             tight_refinement: false,
         };
+        lib.primitive_effect_words = lib.primitive_effects.iter().map(CubeWords::of).collect();
         for id in domain.primitives() {
             let lits: Vec<(VarId, bool)> = lib.primitive_effects[id].literals().collect();
             for k in lits {
@@ -463,6 +481,11 @@ impl SkillLibrary {
         }
     }
 
+    /// Primitive `id`'s effect ([`SkillLibrary::effect`]) as words.
+    pub fn primitive_effect_words(&self, id: SkillId) -> &CubeWords {
+        &self.primitive_effect_words[id]
+    }
+
     /// The plan a skill expands to (a primitive expands to nothing).
     pub fn plan_of(&self, r: SkillRef) -> &[SkillRef] {
         match r {
@@ -504,7 +527,9 @@ impl SkillLibrary {
         memo: &mut ConditionMemo,
     ) -> Cube {
         if model.pure_conditions() {
-            self.condition_memo_at(r, s, model, rng, 0, memo).0
+            self.condition_memo_at(r, s, model, rng, 0, memo)
+                .0
+                .to_cube(self.num_vars)
         } else {
             self.condition_at(r, s, model, rng, 0)
         }
@@ -513,7 +538,11 @@ impl SkillLibrary {
     /// The condition at `depth` and, when the depth cut-off did not apply
     /// anywhere inside, the composite height (composites with a plan on
     /// the longest chain below, this one included): the value is then the
-    /// same at every depth `d` with `d + height <= MAX_DEPTH`.
+    /// same at every depth `d` with `d + height <= MAX_DEPTH`. The same
+    /// computation as [`SkillLibrary::condition_at`], on [`CubeWords`]: a
+    /// learned skill's plan has hundreds of steps at 10,000 variables, each
+    /// of a literal or two, and every episode computes its condition anew
+    /// (the library changed since the last).
     fn condition_memo_at(
         &self,
         r: SkillRef,
@@ -522,33 +551,51 @@ impl SkillLibrary {
         rng: &mut Rng64,
         depth: usize,
         memo: &mut ConditionMemo,
-    ) -> (Cube, Option<usize>) {
+    ) -> (CubeWords, Option<usize>) {
         let c = match r {
-            SkillRef::Primitive(id) => return (model.condition(id, s, rng), Some(0)),
+            SkillRef::Primitive(id) => {
+                // A pure model's answer for this state: ask it once.
+                let words = memo
+                    .primitives
+                    .entry(id)
+                    .or_insert_with(|| CubeWords::of(&model.condition(id, s, rng)));
+                return (words.clone(), Some(0));
+            }
             SkillRef::Composite(c) => c,
         };
-        if let Some((cube, h)) = memo.conditions.get(&c) {
-            if depth + h <= MAX_DEPTH {
-                return (cube.clone(), Some(*h));
+        if let Some(e) = memo.conditions.get(&c) {
+            if depth + e.height <= MAX_DEPTH {
+                return (e.words.clone(), Some(e.height));
             }
         }
         let plan = self.composites[c].plan();
         let Some((&last, earlier)) = plan.split_last() else {
-            return (Cube::empty(self.num_vars), Some(0));
+            return (CubeWords::default(), Some(0));
         };
         if depth >= MAX_DEPTH {
-            return (Cube::empty(self.num_vars), None);
+            return (CubeWords::default(), None);
         }
         let (mut cond, mut height) = self.condition_memo_at(last, s, model, rng, depth + 1, memo);
         for &step in earlier.iter().rev() {
-            cond.remove_matching(self.effect(step));
+            match step {
+                SkillRef::Primitive(id) => cond.remove_matching(&self.primitive_effect_words[id]),
+                SkillRef::Composite(k) => cond.remove_matching(
+                    memo.effects
+                        .entry(k)
+                        .or_insert_with(|| CubeWords::of(&self.composites[k].effect)),
+                ),
+            }
             let (sub, h) = self.condition_memo_at(step, s, model, rng, depth + 1, memo);
             height = height.zip(h).map(|(a, b)| a.max(b));
             cond.union_assign(&sub);
         }
         let height = height.map(|h| h + 1);
         if let Some(h) = height {
-            memo.conditions.insert(c, (cond.clone(), h));
+            let entry = MemoEntry {
+                words: cond.clone(),
+                height: h,
+            };
+            memo.conditions.insert(c, entry);
         }
         (cond, height)
     }
@@ -623,8 +670,57 @@ impl SkillLibrary {
     ) -> usize {
         match r {
             SkillRef::Primitive(id) => model.distance(id, s, rng),
-            SkillRef::Composite(_) => self.condition_memo(r, s, model, rng, memo).distance(s),
+            SkillRef::Composite(c) if model.pure_conditions() => {
+                self.memo_words(c, s, model, rng, memo).distance(s)
+            }
+            SkillRef::Composite(_) => self.condition_at(r, s, model, rng, 0).distance(s),
         }
+    }
+
+    /// Whether `r`'s condition ([`SkillLibrary::condition_memo`]) holds in
+    /// `s`.
+    pub fn condition_holds_memo(
+        &self,
+        r: SkillRef,
+        s: &State,
+        model: &dyn ConditionModel,
+        rng: &mut Rng64,
+        memo: &mut ConditionMemo,
+    ) -> bool {
+        match r {
+            SkillRef::Composite(c) if model.pure_conditions() => {
+                self.memo_words(c, s, model, rng, memo).holds(s)
+            }
+            _ => self.condition_memo(r, s, model, rng, memo).holds(s),
+        }
+    }
+
+    /// Composite `c`'s condition as [`SkillLibrary::condition_memo`]
+    /// computes it for a pure model, without making it a dense cube: its
+    /// memo entry when there is one that would be returned (no copy), else
+    /// computed now.
+    fn memo_words<'m>(
+        &self,
+        c: CompositeId,
+        s: &State,
+        model: &dyn ConditionModel,
+        rng: &mut Rng64,
+        memo: &'m mut ConditionMemo,
+    ) -> std::borrow::Cow<'m, CubeWords> {
+        use std::borrow::Cow;
+        let hit = memo
+            .conditions
+            .get(&c)
+            .is_some_and(|e| e.height <= MAX_DEPTH);
+        if !hit {
+            let r = SkillRef::Composite(c);
+            return Cow::Owned(self.condition_memo_at(r, s, model, rng, 0, memo).0);
+        }
+        // (`hit`: the entry is there; the default is not reached.)
+        memo.conditions.get(&c).map_or_else(
+            || Cow::Owned(CubeWords::default()),
+            |e| Cow::Borrowed(&e.words),
+        )
     }
 
     /// The primitive skills `r` finally runs, in order.

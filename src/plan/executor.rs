@@ -57,6 +57,30 @@ pub fn step_succeeded(effect: &Cube, before: &State, after: &State, rule: Succes
     }
 }
 
+/// [`step_succeeded`] for primitive `skill` of `library`, through the
+/// effect's words (the executor judges every step, twice).
+fn primitive_step_succeeded(
+    library: &SkillLibrary,
+    skill: SkillId,
+    before: &State,
+    after: &State,
+    rule: SuccessRule,
+) -> bool {
+    let words = library.primitive_effect_words(skill);
+    if !words.holds(after) || words.holds(before) {
+        return false;
+    }
+    match rule {
+        SuccessRule::Contains => true,
+        SuccessRule::Exact => step_succeeded(
+            library.effect(SkillRef::Primitive(skill)),
+            before,
+            after,
+            rule,
+        ),
+    }
+}
+
 /// One planner call the agent made, for display (`hpdc plan`).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum PlanEvent {
@@ -336,7 +360,7 @@ impl Agent {
                         continue 'attempts;
                     }
                 };
-                if !library.effect(SkillRef::Primitive(id)).holds(s) {
+                if !library.primitive_effect_words(id).holds(s) {
                     return Some(id);
                 }
                 self.stack.pop();
@@ -361,12 +385,7 @@ impl Agent {
         after: &State,
         rng: &mut Rng64,
     ) -> bool {
-        let ok = step_succeeded(
-            library.effect(SkillRef::Primitive(skill)),
-            before,
-            after,
-            self.success_rule,
-        );
+        let ok = primitive_step_succeeded(library, skill, before, after, self.success_rule);
         model.observe(skill, before, ok);
         self.steps_taken += 1;
         if self.probing == Some(skill) {
@@ -458,7 +477,9 @@ pub fn run_episode(
     let mut succeeded = Vec::new();
     let mut trajectory = Vec::new();
     let mut probes = Vec::new();
-    let mut reached = goal.holds(&state);
+    // Asked after every step: the goal's words only.
+    let goal_words = crate::ir::CubeWords::of(goal);
+    let mut reached = goal_words.holds(&state);
     while !reached && executed.len() < max_steps {
         let Some(skill) = agent.next_step(library, &*model, &state, goal, rng) else {
             break;
@@ -473,17 +494,12 @@ pub fn run_episode(
         let ok = agent.update(library, model, &state, skill, &after, rng);
         executed.push(skill);
         succeeded.push(ok);
-        if step_succeeded(
-            library.effect(SkillRef::Primitive(skill)),
-            &state,
-            &after,
-            SuccessRule::Contains,
-        ) {
+        if primitive_step_succeeded(library, skill, &state, &after, SuccessRule::Contains) {
             trajectory.push(skill);
             probes.push(agent.last_step_was_probe());
         }
         state = after;
-        reached = goal.holds(&state);
+        reached = goal_words.holds(&state);
     }
     // Whatever plans next may see another library.
     agent.episode_conditions = None;

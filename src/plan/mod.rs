@@ -119,7 +119,7 @@ pub fn plan_memo(
                 // conditions it is another draw, which may differ from the
                 // one that was found to fail (a pure model answers both
                 // from `memo`).
-                if !library.condition_memo(chosen, s, model, rng, memo).holds(s) {
+                if !library.condition_holds_memo(chosen, s, model, rng, memo) {
                     library.condition_memo(chosen, s, model, rng, memo)
                 } else {
                     break;

@@ -10,10 +10,11 @@
 //! agent judges success by comparing states, as in the paper), draw from
 //! any randomness but its own seeded generator, or execute a composite.
 
-use crate::ir::{Domain, SkillId, SkillKind, State};
+use crate::ir::{CubeWords, Domain, SkillId, SkillKind, State};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::fmt;
+use std::sync::Arc;
 
 /// The portable, seeded generator every random choice in hpdc uses.
 pub type Rng64 = ChaCha8Rng;
@@ -102,16 +103,66 @@ pub struct Simulator<'d> {
     /// uniformly drawn variables true (the reference's optional random
     /// start), from their own stream so noise draws stay as without it.
     random_start: Option<(f64, Rng64)>,
+    /// Per domain skill, what a step of it reads and writes, as words.
+    /// Shared by clones (search models clone the simulator often).
+    compiled: Arc<[Compiled]>,
+}
+
+/// A primitive's true precondition and effect restricted to the words they
+/// touch, so a step costs what the skill touches rather than what the
+/// state holds (at 10,000 variables a dense pass is 157 words, a skill's
+/// literals usually one or two). Built once per simulator; the dense IR
+/// stays the truth and decides every error.
+#[derive(Debug, Clone, Default)]
+struct Compiled {
+    /// The cubes of a `Known` precondition (empty for a composite or `?`).
+    pre: Vec<CubeWords>,
+    /// `(word index, set word, clear word)` of the effect's nonzero words.
+    effect: Vec<(usize, u64, u64)>,
+    /// How many variables the effect touches.
+    touched: usize,
+}
+
+fn compile(domain: &Domain) -> Arc<[Compiled]> {
+    domain
+        .skills
+        .iter()
+        .map(|s| match &s.kind {
+            SkillKind::Primitive(p) => {
+                let pre = match &p.pre {
+                    crate::ir::Precondition::Known(c) => {
+                        c.cubes.iter().map(CubeWords::of).collect()
+                    }
+                    crate::ir::Precondition::Unknown => Vec::new(),
+                };
+                let effect: Vec<(usize, u64, u64)> = p
+                    .effect
+                    .set
+                    .words()
+                    .iter()
+                    .zip(p.effect.clear.words())
+                    .enumerate()
+                    .filter(|(_, (&a, &b))| a | b != 0)
+                    .map(|(i, (&a, &b))| (i, a, b))
+                    .collect();
+                let touched = effect
+                    .iter()
+                    .map(|&(_, a, b)| (a | b).count_ones() as usize)
+                    .sum();
+                Compiled {
+                    pre,
+                    effect,
+                    touched,
+                }
+            }
+            SkillKind::Composite(_) => Compiled::default(),
+        })
+        .collect()
 }
 
 impl<'d> Simulator<'d> {
     pub fn new(domain: &'d Domain, seed: u64) -> Simulator<'d> {
-        Simulator {
-            domain,
-            state: domain.start.clone(),
-            rng: rng_for(seed, stream::SIMULATOR),
-            random_start: None,
-        }
+        Simulator::with_rng(domain, rng_for(seed, stream::SIMULATOR))
     }
 
     /// Start episodes from random states (Poisson(`lambda`) variables set
@@ -144,6 +195,7 @@ impl<'d> Simulator<'d> {
             state: domain.start.clone(),
             rng,
             random_start: None,
+            compiled: compile(domain),
         }
     }
 
@@ -177,37 +229,44 @@ impl<'d> Simulator<'d> {
                 })
             }
         };
-        let holds = match &p.pre {
-            crate::ir::Precondition::Known(c) => c.holds(&self.state),
-            crate::ir::Precondition::Unknown => {
-                return Err(SimError::UnknownPrecondition {
-                    skill: s.name.clone(),
-                })
-            }
-        };
+        if matches!(p.pre, crate::ir::Precondition::Unknown) {
+            return Err(SimError::UnknownPrecondition {
+                skill: s.name.clone(),
+            });
+        }
+        let c = &self.compiled[skill];
+        let holds = c.pre.iter().any(|k| k.holds(&self.state));
         // f: the effect applies where the condition holds, unless the
         // skill's own failure draw fires. Draw only when `fail > 0` so a
         // domain without `fail` uses the same random stream as the reference.
         let failed = p.fail > 0.0 && self.rng.gen::<f64>() < p.fail;
         if holds && !failed {
-            p.effect.apply(&mut self.state);
+            // `Effect::apply`: set, then clear.
+            let sw = self.state.words_mut();
+            for &(i, set, clear) in &c.effect {
+                sw[i] = (sw[i] | set) & !clear;
+            }
         }
         // g: one uniformly random variable outside the effect flips.
         let noise = self.domain.noise;
         if noise > 0.0 && self.rng.gen::<f64>() < noise {
             let n = self.domain.num_vars();
-            let touched = p.effect.mask();
-            let candidates = n - touched.count();
+            let candidates = n - c.touched;
             if candidates > 0 {
                 let k = self.rng.gen_range(0..candidates);
                 // The k-th variable not in the effect; effects are tiny, so
                 // skipping over them is cheaper than building a list.
                 let mut idx = k;
-                for t in touched.ones_iter() {
-                    if t <= idx {
-                        idx += 1;
-                    } else {
-                        break;
+                'skip: for &(i, set, clear) in &c.effect {
+                    let mut w = set | clear;
+                    while w != 0 {
+                        let t = i * 64 + w.trailing_zeros() as usize;
+                        w &= w - 1;
+                        if t <= idx {
+                            idx += 1;
+                        } else {
+                            break 'skip;
+                        }
                     }
                 }
                 self.state.toggle(idx);
