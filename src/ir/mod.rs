@@ -272,20 +272,6 @@ impl CubeWords {
         }
         c
     }
-
-    /// The variables of its literals, ascending.
-    pub fn vars(&self) -> impl Iterator<Item = VarId> + '_ {
-        self.words.iter().flat_map(|&(i, m, _)| {
-            let mut w = m;
-            std::iter::from_fn(move || {
-                (w != 0).then(|| {
-                    let t = w.trailing_zeros() as usize;
-                    w &= w - 1;
-                    i * 64 + t
-                })
-            })
-        })
-    }
 }
 
 /// A precondition in disjunctive normal form: it holds where any cube holds.
@@ -627,5 +613,29 @@ mod tests {
         let mut s = Bits::zeros(3);
         ab.apply(&mut s);
         assert!(ab.holds_in(&s));
+    }
+
+    #[test]
+    fn cube_words_answer_as_the_dense_cube() {
+        let n = 200;
+        let a = Cube::from_literals(n, [(1, true), (70, false), (130, true), (199, false)]);
+        let b = Cube::from_literals(n, [(1, false), (5, true), (130, true), (150, true)]);
+        let e = Cube::from_literals(n, [(70, false), (130, true), (131, true)]);
+        let s = Bits::from_indices(n, [1, 5, 131, 150]);
+        for c in [&a, &b, &e, &Cube::empty(n)] {
+            let w = CubeWords::of(c);
+            assert_eq!(w.holds(&s), c.holds(&s));
+            assert_eq!(w.distance(&s), c.distance(&s));
+            assert_eq!((w.len(), w.is_empty()), (c.len(), c.is_empty()));
+            assert_eq!(&w.to_cube(n), c);
+        }
+        let mut dense = a.clone();
+        dense.remove_matching(&e);
+        dense.union_assign(&b);
+        let mut words = CubeWords::of(&a);
+        words.remove_matching(&CubeWords::of(&e));
+        words.union_assign(&CubeWords::of(&b));
+        assert_eq!(words.to_cube(n), dense);
+        assert_eq!(words, CubeWords::of(&dense));
     }
 }
