@@ -198,10 +198,10 @@ fn negative_and_multi_variable_names() {
     let learned = |effect: Cube, steps: Vec<SkillRef>| CompositeSkill {
         name: None,
         effect,
-        trajectories: vec![Trajectory {
+        trajectories: vec![std::sync::Arc::new(Trajectory {
             steps,
             start: d.start.clone(),
-        }],
+        })],
         refined: None,
         origin: Origin::Learned,
         key: None,

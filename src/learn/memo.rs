@@ -46,8 +46,10 @@ use crate::library::{
 
 /// A dependent: a composite and the stamp its kept outcome had when it
 /// registered (a stale entry, from an outcome since dropped or replaced,
-/// has an older stamp and is ignored).
-type Dependent = (CompositeId, u32);
+/// has an older stamp and is ignored). The composite is stored as a `u32`
+/// (see [`RefineMemo::record`]): the lists hold one entry per dependency
+/// of every kept outcome, the memo's bulk.
+type Dependent = (u32, u32);
 
 /// See the module documentation.
 #[derive(Debug, Default)]
@@ -113,6 +115,28 @@ fn is_settled(k: &CompositeSkill) -> bool {
     k.refined.is_some() || matches!(k.origin, Origin::Written(_))
 }
 
+/// Append `me` to a list of dependents. When the list is full, its stale
+/// entries (whose composite's stamp has moved on: their outcome was since
+/// dropped or replaced, and [`RefineMemo::drop_all`] would skip them) are
+/// removed first, and its capacity is kept within a constant factor of
+/// what is left: otherwise a list read by every refinement of a long run
+/// (a common sub-skill's plan, a busy key) keeps one entry per refinement
+/// ever recorded. Only skipped entries go, so nothing that is dropped
+/// changes. Amortised constant time: after a compaction at least half the
+/// capacity is free.
+fn push_dependent(list: &mut Vec<Dependent>, me: Dependent, stamp: &[u32]) {
+    if list.len() == list.capacity() && list.len() >= 8 {
+        list.retain(|&(d, st)| stamp.get(d as usize) == Some(&st));
+        let cap = list.capacity();
+        if 2 * list.len() > cap {
+            list.reserve(cap);
+        } else if 4 * list.len() < cap {
+            list.shrink_to(2 * list.len().max(4));
+        }
+    }
+    list.push(me);
+}
+
 fn slot(k: (usize, bool)) -> usize {
     2 * k.0 + usize::from(k.1)
 }
@@ -155,9 +179,11 @@ impl RefineMemo {
     /// settled can never be reached again: the index no longer holds it,
     /// and only settled composites become steps of other plans (refined
     /// plans name candidates, which are settled; learned trajectories are
-    /// primitive steps). Its trajectories — most of what the library
-    /// holds, since most copies end this way — are dropped. Returns
-    /// whether it was emptied (its plan changed).
+    /// primitive steps). Its trajectories and its effect — most of what
+    /// the library holds, since most copies end this way, and the effect
+    /// is a cube over every variable — are dropped (the effect becomes a
+    /// cube over no variables). Returns whether it was emptied (its plan
+    /// changed).
     pub fn after_refinement(
         &mut self,
         library: &mut SkillLibrary,
@@ -175,6 +201,7 @@ impl RefineMemo {
                 if let Some(k) = library.composites.get_mut(c) {
                     debug_assert!(k.refined.is_none() && k.origin == Origin::Learned);
                     k.trajectories = Vec::new();
+                    k.effect = Cube::empty(0);
                     return true;
                 }
             }
@@ -243,6 +270,7 @@ impl RefineMemo {
 
     fn drop_all(&mut self, list: Vec<Dependent>) {
         for (d, st) in list {
+            let d = d as usize;
             if self.stamp.get(d) == Some(&st) {
                 self.drop_kept(d);
             }
@@ -329,9 +357,14 @@ impl RefineMemo {
         let Some(skill) = library.composites.get(c) else {
             return;
         };
+        // Not keeping an outcome is always correct (it is refined live
+        // next time): a library too large for `u32` ids keeps none.
+        let Ok(short) = u32::try_from(c) else {
+            return;
+        };
         self.grow(c);
         self.stamp[c] = self.stamp[c].wrapping_add(1);
-        let me = (c, self.stamp[c]);
+        let me = (short, self.stamp[c]);
         self.mark = self.mark.wrapping_add(1);
         if self.mark == 0 {
             self.seen.iter_mut().for_each(|s| *s = 0);
@@ -371,7 +404,7 @@ impl RefineMemo {
         keys.dedup();
         for k in keys {
             if let Some(list) = self.by_key.get_mut(k) {
-                list.push(me);
+                push_dependent(list, me, &self.stamp);
             }
         }
         while let Some(m) = todo.pop() {
@@ -380,7 +413,7 @@ impl RefineMemo {
                 continue;
             }
             self.seen[m] = mark;
-            self.by_plan[m].push(me);
+            push_dependent(&mut self.by_plan[m], me, &self.stamp);
             if let Some(k) = library.composites.get(m) {
                 for &r in k.plan() {
                     if let SkillRef::Composite(x) = r {

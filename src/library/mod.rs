@@ -16,6 +16,7 @@ use crate::ir::{Condition, Cube, Domain, SkillId, State, VarId};
 use crate::sim::Rng64;
 use serde::Serialize;
 use std::collections::{BTreeMap, HashMap};
+use std::sync::Arc;
 
 /// Index of a composite in [`SkillLibrary::composites`].
 pub type CompositeId = usize;
@@ -54,11 +55,19 @@ pub struct CompositeSkill {
     /// Name from the source, or assigned at export.
     pub name: Option<String>,
     /// The intended effect `e`, as the target values of the variables it
-    /// changes (a learned skill's effect is "from s₀ to g").
+    /// changes (a learned skill's effect is "from s₀ to g"). A learned copy
+    /// that refinement took out of the index for good has neither effect
+    /// (a cube over no variables) nor trajectories left: nothing can reach
+    /// it again (`learn::memo`, `RefineMemo::after_refinement`).
     pub effect: Cube,
     /// Every trajectory recorded for it; the shortest is its plan until
-    /// refinement replaces it.
-    pub trajectories: Vec<Trajectory>,
+    /// refinement replaces it. Shared, never changed in place: a skill is
+    /// stored as one copy per index key and one episode's trajectory is
+    /// added to several copies, and each would otherwise own its steps and
+    /// its start state (a bit per variable). Serialised as the
+    /// trajectories themselves.
+    #[serde(serialize_with = "serialize_shared")]
+    pub trajectories: Vec<Arc<Trajectory>>,
     /// The refined plan, if refinement kept one.
     pub refined: Option<Vec<SkillRef>>,
     pub origin: Origin,
@@ -68,6 +77,14 @@ pub struct CompositeSkill {
     /// `None` for a written skill's master copy, which plans refer to and
     /// which is never in the index.
     pub key: Option<(VarId, bool)>,
+}
+
+/// Serialise shared trajectories exactly as unshared ones would be.
+fn serialize_shared<S: serde::Serializer>(
+    trajectories: &[Arc<Trajectory>],
+    serializer: S,
+) -> Result<S::Ok, S::Error> {
+    serializer.collect_seq(trajectories.iter().map(|t| &**t))
 }
 
 impl CompositeSkill {
@@ -84,7 +101,7 @@ impl CompositeSkill {
 
     pub fn shortest_trajectory(&self) -> Option<&Trajectory> {
         let mut best: Option<&Trajectory> = None;
-        for t in &self.trajectories {
+        for t in self.trajectories.iter().map(|t| &**t) {
             if best.map_or(true, |b| t.steps.len() < b.steps.len()) {
                 best = Some(t);
             }
@@ -356,10 +373,10 @@ impl SkillLibrary {
             let master = CompositeSkill {
                 name: Some(skill.name.clone()),
                 effect: c.derived_effect.as_cube(),
-                trajectories: vec![Trajectory {
+                trajectories: vec![Arc::new(Trajectory {
                     steps,
                     start: domain.start.clone(),
-                }],
+                })],
                 refined: None,
                 origin: Origin::Written(id),
                 key: None,
@@ -802,10 +819,10 @@ impl SkillLibrary {
             let skill = CompositeSkill {
                 name: None,
                 effect,
-                trajectories: vec![Trajectory {
+                trajectories: vec![Arc::new(Trajectory {
                     steps: refs,
                     start: start.clone(),
-                }],
+                })],
                 refined: None,
                 origin: Origin::Learned,
                 key: None,
@@ -813,6 +830,18 @@ impl SkillLibrary {
             return LearnOutcome::NewSkill(self.add_composite(skill));
         }
         let mut added = Vec::new();
+        // One trajectory, shared by every copy it is added to.
+        let mut shared: Option<Arc<Trajectory>> = None;
+        let mut way = || {
+            shared
+                .get_or_insert_with(|| {
+                    Arc::new(Trajectory {
+                        steps: refs.clone(),
+                        start: start.clone(),
+                    })
+                })
+                .clone()
+        };
         for r in candidates {
             let SkillRef::Composite(c) = r else {
                 continue;
@@ -820,15 +849,9 @@ impl SkillLibrary {
             let skill = &mut self.composites[c];
             if effect.len() < skill.effect.len() {
                 skill.effect = effect.clone();
-                skill.trajectories = vec![Trajectory {
-                    steps: refs.clone(),
-                    start: start.clone(),
-                }];
+                skill.trajectories = vec![way()];
             } else if !skill.trajectories.iter().any(|t| t.steps == refs) {
-                skill.trajectories.push(Trajectory {
-                    steps: refs.clone(),
-                    start: start.clone(),
-                });
+                skill.trajectories.push(way());
             }
             added.push(c);
         }

@@ -216,10 +216,10 @@ pub fn push_composite(
     lib.composites.push(CompositeSkill {
         name: None,
         effect,
-        trajectories: vec![Trajectory {
+        trajectories: vec![std::sync::Arc::new(Trajectory {
             steps,
             start: domain.start.clone(),
-        }],
+        })],
         refined: None,
         origin: Origin::Learned,
         key: None,
