@@ -185,6 +185,22 @@ impl CubeWords {
         CubeWords { words }
     }
 
+    /// [`Cube::literals`]: by ascending variable, reading only the
+    /// cube's own words.
+    pub fn literals(&self) -> impl Iterator<Item = (VarId, bool)> + '_ {
+        self.words.iter().flat_map(|&(i, m, v)| {
+            let mut rest = m;
+            std::iter::from_fn(move || {
+                if rest == 0 {
+                    return None;
+                }
+                let b = rest.trailing_zeros() as usize;
+                rest &= rest - 1;
+                Some((64 * i + b, (v >> b) & 1 == 1))
+            })
+        })
+    }
+
     /// [`Cube::holds`].
     #[inline]
     pub fn holds(&self, s: &State) -> bool {
@@ -635,6 +651,7 @@ mod tests {
             assert_eq!(w.distance(&s), c.distance(&s));
             assert_eq!((w.len(), w.is_empty()), (c.len(), c.is_empty()));
             assert_eq!(&w.to_cube(n), c);
+            assert!(w.literals().eq(c.literals()));
         }
         let mut dense = a.clone();
         dense.remove_matching(&e);

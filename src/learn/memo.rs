@@ -387,7 +387,13 @@ impl RefineMemo {
             if let SkillRef::Composite(s) = step {
                 todo.push(s);
             }
-            for k in library.effect(step).literals() {
+            // A primitive's effect from its nonzero words: a dense scan per
+            // step made this a tenth of training on large domains.
+            let lits: Vec<(usize, bool)> = match step {
+                SkillRef::Primitive(k) => library.primitive_effect_words(k).literals().collect(),
+                SkillRef::Composite(_) => library.effect(step).literals().collect(),
+            };
+            for k in lits {
                 keys.push(slot(k));
                 for &r in library.skills_under(k) {
                     if let SkillRef::Composite(m) = r {
