@@ -91,7 +91,13 @@ impl SparseCube {
 
     /// Whether every literal is in `outer` with the same value.
     pub fn within(&self, outer: &Cube) -> bool {
-        self.lits.iter().all(|&(v, b)| outer.value_of(v) == Some(b))
+        // On the raw words, read once: this runs for every node against
+        // every candidate's effect.
+        let (mask, values) = (outer.mask.words(), outer.values.words());
+        self.lits.iter().all(|&(v, b)| {
+            let (w, bit) = (v / 64, 1u64 << (v % 64));
+            mask.get(w).is_some_and(|&m| m & bit != 0) && (values[w] & bit != 0) == b
+        })
     }
 
     /// [`Cube::union_assign`]: the union of the literals, `self`'s value
