@@ -120,7 +120,7 @@ impl Cube {
     }
 
     /// `*self = self.union(other)`, word by word without allocating (this
-    /// runs for every node of every refinement's sub-graph conditions).
+    /// runs for every step of every composite condition derived).
     pub fn union_assign(&mut self, other: &Cube) {
         let Cube { mask, values } = self;
         for ((m, v), (om, ov)) in mask
