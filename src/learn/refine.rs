@@ -1392,7 +1392,7 @@ fn decide(
                 let mut sub: Option<SparseCube> = None;
                 for &c in containing.get(&n).into_iter().flatten() {
                     let r = SkillRef::Composite(c);
-                    // The seed's sub-graph condition, once per seed and round.
+                    // The seed's sub-graph condition, once while it is valid.
                     let sub = sub.get_or_insert_with(|| g.sub_condition(n, &mut sub_memo));
                     // A candidate's condition is asked once per refinement
                     // (with a learner: one sample), not once per round.
