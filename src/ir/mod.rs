@@ -171,6 +171,61 @@ pub struct CubeWords {
     words: Vec<(usize, u64, u64)>,
 }
 
+/// An effect's nonzero words: `(word index, set word, clear word)`,
+/// ascending. [`Effect::apply`] and [`Effect::holds_in`] on them cost what
+/// the effect touches (a word or two) instead of a pass over every word of
+/// the state; same answers as the effect they were made from.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct EffectWords {
+    words: Vec<(usize, u64, u64)>,
+}
+
+impl EffectWords {
+    pub fn of(e: &Effect) -> EffectWords {
+        let words = e
+            .set
+            .words()
+            .iter()
+            .zip(e.clear.words())
+            .enumerate()
+            .filter(|(_, (&a, &b))| a | b != 0)
+            .map(|(i, (&a, &b))| (i, a, b))
+            .collect();
+        EffectWords { words }
+    }
+
+    /// The nonzero words.
+    pub fn words(&self) -> &[(usize, u64, u64)] {
+        &self.words
+    }
+
+    /// How many variables the effect writes.
+    pub fn touched(&self) -> usize {
+        self.words
+            .iter()
+            .map(|&(_, a, b)| (a | b).count_ones() as usize)
+            .sum()
+    }
+
+    /// [`Effect::apply`]: set, then clear.
+    #[inline]
+    pub fn apply(&self, s: &mut State) {
+        let sw = s.words_mut();
+        for &(i, set, clear) in &self.words {
+            sw[i] = (sw[i] | set) & !clear;
+        }
+    }
+
+    /// [`Effect::holds_in`].
+    #[inline]
+    pub fn holds_in(&self, s: &State) -> bool {
+        let sw = s.words();
+        self.words
+            .iter()
+            .all(|&(i, set, clear)| set & !sw[i] == 0 && clear & sw[i] == 0)
+    }
+}
+
 impl CubeWords {
     pub fn of(c: &Cube) -> CubeWords {
         let words = c
@@ -602,6 +657,35 @@ impl Domain {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn effect_words_agree_with_the_effect() {
+        // Over three words, with a variable both set and cleared.
+        let n = 130;
+        let mut e = Effect::empty(n);
+        for v in [1, 64, 129] {
+            e.set.set(v, true);
+        }
+        for v in [2, 64, 100] {
+            e.clear.set(v, true);
+        }
+        let w = EffectWords::of(&e);
+        assert_eq!(w.touched(), 5);
+        for seed in 0..64u64 {
+            let s = Bits::from_indices(n, (0..n).filter(|&v| (v as u64 * 7 + seed) % 5 < 2));
+            assert_eq!(w.holds_in(&s), e.holds_in(&s));
+            let (mut a, mut b) = (s.clone(), s.clone());
+            w.apply(&mut a);
+            e.apply(&mut b);
+            assert_eq!(a, b);
+            assert!(EffectWords::of(&Effect::empty(n)).holds_in(&s));
+        }
+        let mut h = Effect::empty(n);
+        h.set.set(3, true);
+        let hw = EffectWords::of(&h);
+        assert!(hw.holds_in(&Bits::from_indices(n, [3])));
+        assert!(!hw.holds_in(&Bits::from_indices(n, [4])));
+    }
 
     #[test]
     fn cube_distance_and_union() {

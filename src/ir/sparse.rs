@@ -14,7 +14,7 @@
 //! sorted by variable with each variable once, so equal cubes are equal
 //! lists and iteration order is the dense form's ascending order.
 
-use super::{Cube, State, VarId};
+use super::{Cube, CubeWords, State, VarId};
 
 /// A conjunction of literals, sorted by variable (each variable once).
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
@@ -28,6 +28,11 @@ impl SparseCube {
         SparseCube {
             lits: c.literals().collect(),
         }
+    }
+
+    /// The literals of a cube's nonzero words (ascending, as they are).
+    pub fn from_words(w: &CubeWords) -> SparseCube {
+        SparseCube::from_sorted(w.literals().collect())
     }
 
     /// From literals already sorted by variable, each variable once.
@@ -91,22 +96,34 @@ impl SparseCube {
 
     /// Whether every literal is in `outer` with the same value.
     pub fn within(&self, outer: &Cube) -> bool {
-        // On the raw words, read once: this runs for every node against
-        // every candidate's effect.
-        let (mask, values) = (outer.mask.words(), outer.values.words());
-        self.lits.iter().all(|&(v, b)| {
-            let (w, bit) = (v / 64, 1u64 << (v % 64));
-            mask.get(w).is_some_and(|&m| m & bit != 0) && (values[w] & bit != 0) == b
-        })
+        self.within_words(outer.mask.words(), outer.values.words())
+    }
+
+    /// [`SparseCube::within`] against the raw words of an outer cube's
+    /// mask and values, read once by a caller that tests many cubes
+    /// against one (refinement tests every node against each candidate's
+    /// effect).
+    #[inline]
+    pub fn within_words(&self, mask: &[u64], values: &[u64]) -> bool {
+        within_words(&self.lits, mask, values)
     }
 
     /// [`Cube::union_assign`]: the union of the literals, `self`'s value
     /// winning a conflict.
     pub fn union_assign(&mut self, other: &SparseCube) {
+        self.union_assign_using(other, &mut Vec::new());
+    }
+
+    /// [`SparseCube::union_assign`], merging into `scratch` (whose old
+    /// contents go) and keeping this cube's old list there: a caller that
+    /// unions many times passes the same one and allocates once.
+    pub fn union_assign_using(&mut self, other: &SparseCube, scratch: &mut Vec<(VarId, bool)>) {
         if other.lits.is_empty() {
             return;
         }
-        let mut out = Vec::with_capacity(self.lits.len() + other.lits.len());
+        let out = scratch;
+        out.clear();
+        out.reserve(self.lits.len() + other.lits.len());
         let (mut i, mut j) = (0, 0);
         let (a, b) = (&self.lits, &other.lits);
         while i < a.len() && j < b.len() {
@@ -128,7 +145,8 @@ impl SparseCube {
         }
         out.extend_from_slice(&a[i..]);
         out.extend_from_slice(&b[j..]);
-        *self = SparseCube::from_sorted(out);
+        debug_assert!(out.windows(2).all(|w| w[0].0 < w[1].0));
+        std::mem::swap(&mut self.lits, out);
     }
 
     /// [`Cube::remove_matching`]: drop the literals `other` has with the
@@ -166,6 +184,17 @@ impl SparseCube {
     }
 }
 
+/// [`SparseCube::within_words`] on sorted literals that need not be a
+/// [`SparseCube`] of their own.
+#[inline]
+pub fn within_words(lits: &[(VarId, bool)], mask: &[u64], values: &[u64]) -> bool {
+    lits.iter().all(|&(v, b)| {
+        let (w, bit) = (v / 64, 1u64 << (v % 64));
+        mask.get(w).is_some_and(|&m| m & bit != 0)
+            && values.get(w).is_some_and(|&x| (x & bit != 0) == b)
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -199,6 +228,7 @@ mod tests {
         for a in cubes() {
             let sa = SparseCube::from_cube(&a);
             assert_eq!(sa.to_cube(130), a);
+            assert_eq!(SparseCube::from_words(&CubeWords::of(&a)), sa);
             assert_eq!(sa.len(), a.len());
             for v in 0..130 {
                 assert_eq!(sa.value_of(v), a.value_of(v));
@@ -207,15 +237,18 @@ mod tests {
                 let sb = SparseCube::from_cube(&b);
                 let shares = a.literals().any(|(v, x)| b.value_of(v) == Some(x));
                 assert_eq!(sa.shares_literal(&sb), shares);
-                assert_eq!(
-                    sa.within(&b),
-                    a.literals().all(|(v, x)| b.value_of(v) == Some(x))
-                );
+                let within = a.literals().all(|(v, x)| b.value_of(v) == Some(x));
+                assert_eq!(sa.within(&b), within);
+                assert_eq!(sa.within_words(b.mask.words(), b.values.words()), within);
                 let mut u = a.clone();
                 u.union_assign(&b);
                 let mut su = sa.clone();
                 su.union_assign(&sb);
                 assert_eq!(su.to_cube(130), u);
+                let mut scratch = vec![(7, true)];
+                let mut sv = sa.clone();
+                sv.union_assign_using(&sb, &mut scratch);
+                assert_eq!(sv, su);
                 let mut r = a.clone();
                 r.remove_matching(&b);
                 let mut sr = sa.clone();

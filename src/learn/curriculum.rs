@@ -17,7 +17,7 @@ use crate::ir::{Cube, Domain};
 use crate::learn::experiments::Laboratory;
 use crate::learn::memo::{RefineMemo, Visible};
 use crate::learn::refine::{refine_detailed, FactsCache, RefineOutcome};
-use crate::library::{CompositeId, ConditionModel, LearnOutcome, Origin, SkillLibrary, SkillRef};
+use crate::library::{CompositeId, ConditionModel, LearnOutcome, SkillLibrary, SkillRef};
 use crate::plan::{run_episode, Agent, EpisodeResult, SuccessRule, REC_MAX};
 use crate::sim::{rng_for, stream, Environment, Rng64, SimError, Simulator};
 
@@ -398,44 +398,49 @@ pub fn refine_all_memo(
     // pass and, with a pure and fixed condition model, kept for the next
     // (`refine_detailed` forgets the ones a plan change affects).
     let mut cache = memo.take_facts();
-    let slot = |outcome: RefineOutcome| match outcome {
-        RefineOutcome::NotReady => 0,
-        RefineOutcome::Unchanged => 1,
-        RefineOutcome::Refined => 2,
-        RefineOutcome::Removed => 3,
-    };
-    for ki in 0..library.keys.len() {
-        let key = library.keys[ki];
-        let mut i = 0;
-        loop {
-            // Only a live refinement changes the list: walk it with one
-            // lookup, skipping what the memo holds, up to the next copy
-            // to refine live (this loop visits every copy every episode).
-            let mut live = None;
-            {
-                let list = library.skills_under(key);
-                while i < list.len() {
-                    if let SkillRef::Composite(c) = list[i] {
-                        // Only learned copies are ever kept, so the memo
-                        // (dense, small) is asked before the composite.
-                        if let Some(kept) = memo.lookup(c) {
-                            memo.skipped += 1;
-                            counts[slot(kept)] += 1;
-                        } else if library.composites[c].origin == Origin::Learned {
-                            live = Some(c);
-                            break;
-                        }
-                    }
-                    i += 1;
-                }
+    // The pass meets every copy in the index, key by key, and refines
+    // live the learned ones whose outcome the memo does not keep; the kept
+    // ones it reports as they are. Walking every list every episode cost
+    // a tenth of training on large domains, so only the pending copies are
+    // visited, in the same order, and the kept outcomes are counted from
+    // the memo's totals: those the pass meets are the ones kept at the
+    // start, less the ones a live refinement drops before the pass gets
+    // to them (they are refined live when it does) and the ones it steps
+    // over.
+    memo.sync(library);
+    let mut kept = memo.kept_counts();
+    let mut after = None;
+    while let Some(at) = memo.next_pending(after) {
+        let c = at.1;
+        let key = library.composites[c].key;
+        let me = SkillRef::Composite(c);
+        let list_at = key.and_then(|k| library.skills_under(k).iter().position(|&r| r == me));
+        let outcome = refine_live(domain, library, model, rng, &mut cache, memo, c);
+        counts[outcome.slot()] += 1;
+        memo.visited(at, outcome);
+        for (d, was) in memo.take_dropped(library) {
+            if RefineMemo::position(library, d) > Some(at) {
+                kept[was.slot()] -= 1;
             }
-            let Some(c) = live else {
-                break;
-            };
-            let outcome = refine_live(domain, library, model, rng, &mut cache, memo, c);
-            counts[slot(outcome)] += 1;
-            i += 1;
         }
+        after = Some(at);
+        // As in the reference, which removes from the list it iterates,
+        // the entry after a removed copy is not visited this time.
+        if outcome == RefineOutcome::Removed {
+            let next = key
+                .zip(list_at)
+                .and_then(|(k, i)| library.skills_under(k).get(i));
+            if let Some(&SkillRef::Composite(s)) = next {
+                if let Some(was) = memo.lookup(s) {
+                    kept[was.slot()] -= 1;
+                }
+                after = RefineMemo::position(library, s).or(after);
+            }
+        }
+    }
+    for (slot, n) in kept.into_iter().enumerate() {
+        counts[slot] += n;
+        memo.skipped += n;
     }
     memo.keep_facts(cache);
 }

@@ -43,6 +43,7 @@ use crate::learn::refine::{FactsCache, RefineOutcome};
 use crate::library::{
     CompositeId, CompositeSkill, ConditionModel, LearnOutcome, Origin, SkillLibrary, SkillRef,
 };
+use std::collections::BTreeSet;
 
 /// A dependent: a composite and the stamp its kept outcome had when it
 /// registered (a stale entry, from an outcome since dropped or replaced,
@@ -85,6 +86,18 @@ pub struct RefineMemo {
     /// Per composite: a refinement in this training once kept a refined
     /// plan for it, so other plans may name it.
     ever_settled: Vec<bool>,
+    /// The learned copies in the index whose outcome is not kept, by
+    /// (index key position, id): exactly the copies a pass refines live,
+    /// in the order it meets them (see [`RefineMemo::sync`]).
+    pending: BTreeSet<(usize, CompositeId)>,
+    /// Composites [`RefineMemo::sync`] has looked at (ids below this).
+    synced: usize,
+    /// Kept outcomes dropped since the last [`RefineMemo::take_dropped`],
+    /// with the outcome each had.
+    dropped: Vec<(CompositeId, RefineOutcome)>,
+    /// How many kept outcomes there are of each kind
+    /// ([`RefineOutcome::slot`]).
+    kept_count: [usize; 4],
 }
 
 /// What other refinements can see of a composite: whether it is settled
@@ -249,8 +262,10 @@ impl RefineMemo {
     /// Drop `c`'s kept outcome.
     fn drop_kept(&mut self, c: CompositeId) {
         self.grow(c);
-        if self.kept[c].take().is_some() {
+        if let Some(outcome) = self.kept[c].take() {
             self.stamp[c] = self.stamp[c].wrapping_add(1);
+            self.kept_count[outcome.slot()] -= 1;
+            self.dropped.push((c, outcome));
         }
     }
 
@@ -382,32 +397,37 @@ impl RefineMemo {
         if self.by_key.len() < 2 * n {
             self.by_key.resize_with(2 * n, Vec::new);
         }
+        // The index keys the steps' effects name, each once (a literal a
+        // trajectory sets again reads the same list), then the settled
+        // members of each list. Only the set of what is reached matters:
+        // every dependency is registered once, whatever the order.
         let mut keys: Vec<usize> = Vec::new();
         for &step in steps {
-            if let SkillRef::Composite(s) = step {
-                todo.push(s);
-            }
-            // A primitive's effect from its nonzero words: a dense scan per
-            // step made this a tenth of training on large domains.
-            let lits: Vec<(usize, bool)> = match step {
-                SkillRef::Primitive(k) => library.primitive_effect_words(k).literals().collect(),
-                SkillRef::Composite(_) => library.effect(step).literals().collect(),
-            };
-            for k in lits {
-                keys.push(slot(k));
-                for &r in library.skills_under(k) {
-                    if let SkillRef::Composite(m) = r {
-                        // An unsettled member is looked at for that alone
-                        // (the list reader sees it become settled).
-                        if library.composites.get(m).is_some_and(is_settled) {
-                            todo.push(m);
-                        }
-                    }
+            match step {
+                // A primitive's effect from its nonzero words: a dense scan
+                // per step made this a tenth of training on large domains.
+                SkillRef::Primitive(k) => {
+                    keys.extend(library.primitive_effect_words(k).literals().map(slot))
+                }
+                SkillRef::Composite(s) => {
+                    todo.push(s);
+                    keys.extend(library.effect(step).literals().map(slot));
                 }
             }
         }
         keys.sort_unstable();
         keys.dedup();
+        for &k in &keys {
+            for &r in library.skills_under((k / 2, k % 2 == 1)) {
+                if let SkillRef::Composite(m) = r {
+                    // An unsettled member is looked at for that alone
+                    // (the list reader sees it become settled).
+                    if library.composites.get(m).is_some_and(is_settled) {
+                        todo.push(m);
+                    }
+                }
+            }
+        }
         for k in keys {
             if let Some(list) = self.by_key.get_mut(k) {
                 push_dependent(list, me, &self.stamp);
@@ -428,6 +448,77 @@ impl RefineMemo {
                 }
             }
         }
-        self.kept[c] = Some(outcome);
+        if self.kept[c].replace(outcome).is_none() {
+            self.kept_count[outcome.slot()] += 1;
+        }
+    }
+
+    /// Where `c` is met by a pass: its index key's position, then its id
+    /// (an index list holds its composites in id order: each is appended
+    /// when it is made). `None` outside the index.
+    pub fn position(library: &SkillLibrary, c: CompositeId) -> Option<(usize, CompositeId)> {
+        let k = library.composites.get(c)?.key?;
+        Some((library.key_position(k)?, c))
+    }
+
+    /// Bring [`RefineMemo::pending`] up to date before a pass: the copies
+    /// made since the last pass (or, for a new memo, every learned copy in
+    /// the index), and the copies whose kept outcome was dropped since.
+    pub fn sync(&mut self, library: &SkillLibrary) {
+        for c in self.synced..library.composites.len() {
+            let k = &library.composites[c];
+            if k.origin != Origin::Learned || self.lookup(c).is_some() {
+                continue;
+            }
+            let me = SkillRef::Composite(c);
+            let in_index = k
+                .key
+                .is_some_and(|key| library.skills_under(key).iter().rev().any(|&r| r == me));
+            if let (true, Some(at)) = (in_index, RefineMemo::position(library, c)) {
+                self.pending.insert(at);
+            }
+        }
+        self.synced = library.composites.len();
+        self.take_dropped(library);
+    }
+
+    /// The kept outcomes dropped since last asked, each with the outcome
+    /// it had; their copies are pending again.
+    pub fn take_dropped(&mut self, library: &SkillLibrary) -> Vec<(CompositeId, RefineOutcome)> {
+        let dropped = std::mem::take(&mut self.dropped);
+        for &(c, _) in &dropped {
+            if let Some(at) = RefineMemo::position(library, c) {
+                self.pending.insert(at);
+            }
+        }
+        dropped
+    }
+
+    /// The first pending copy after `after` (from the start: `None`).
+    pub fn next_pending(
+        &self,
+        after: Option<(usize, CompositeId)>,
+    ) -> Option<(usize, CompositeId)> {
+        match after {
+            None => self.pending.first().copied(),
+            Some(a) => self
+                .pending
+                .range((std::ops::Bound::Excluded(a), std::ops::Bound::Unbounded))
+                .next()
+                .copied(),
+        }
+    }
+
+    /// The pass refined the pending copy at `at` live: it stops being
+    /// pending once its outcome is kept or it left the index.
+    pub fn visited(&mut self, at: (usize, CompositeId), outcome: RefineOutcome) {
+        if outcome == RefineOutcome::Removed || self.lookup(at.1).is_some() {
+            self.pending.remove(&at);
+        }
+    }
+
+    /// How many kept outcomes there are of each kind.
+    pub fn kept_counts(&self) -> [usize; 4] {
+        self.kept_count
     }
 }

@@ -21,8 +21,8 @@
 //! silent or specific to its all-false start state, the choices are written
 //! beside the code (search for "reference:").
 
-use crate::ir::hash::FastMap;
-use crate::ir::{Cube, Domain, Effect, SkillId, SkillKind, SparseCube, State, VarId};
+use crate::ir::hash::{FastMap, FastSet};
+use crate::ir::{Cube, Domain, Effect, EffectWords, SkillId, SkillKind, SparseCube, State, VarId};
 use crate::library::{CompositeId, ConditionModel, Origin, SkillLibrary, SkillRef};
 use crate::sim::Rng64;
 use petgraph::algo::is_cyclic_directed;
@@ -30,8 +30,8 @@ use petgraph::stable_graph::{NodeIndex, StableDiGraph};
 use petgraph::visit::{EdgeRef, NodeIndexable};
 use petgraph::Direction;
 use std::cmp::Reverse;
-use std::collections::btree_map::Entry;
-use std::collections::{BTreeMap, BTreeSet, BinaryHeap, VecDeque};
+use std::collections::hash_map::Entry;
+use std::collections::{BTreeSet, BinaryHeap, VecDeque};
 
 /// What refining one skill did.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -47,6 +47,19 @@ pub enum RefineOutcome {
     Refined,
     /// The skill refined to a single skill and was removed from the index.
     Removed,
+}
+
+impl RefineOutcome {
+    /// Its place in a table of counts (`Training::refine_counts`): the
+    /// order of the variants.
+    pub fn slot(self) -> usize {
+        match self {
+            RefineOutcome::NotReady => 0,
+            RefineOutcome::Unchanged => 1,
+            RefineOutcome::Refined => 2,
+            RefineOutcome::Removed => 3,
+        }
+    }
 }
 
 /// Upper bound on the skill expansions one top-level fact computation may
@@ -108,19 +121,27 @@ pub struct SkillFacts<'a> {
 /// trainer did before; tests compare both).
 #[derive(Default)]
 pub struct FactsCache {
-    flat_len: BTreeMap<CompositeId, usize>,
-    effect: BTreeMap<CompositeId, Effect>,
-    /// `(skill, target)` → whether `skill` expands to `target`.
-    uses: BTreeMap<(CompositeId, CompositeId), bool>,
+    // Every table here is only looked up, never iterated, so hashing
+    // cannot change a result.
+    flat_len: FastMap<CompositeId, usize>,
+    effect: FastMap<CompositeId, Effect>,
+    /// Per composite, per target: whether it expands to the target.
+    uses: FastMap<CompositeId, FastMap<CompositeId, bool>>,
     /// Composite → whether all its primitives are ready, for the one
     /// condition model these facts are asked with.
-    ready: BTreeMap<CompositeId, bool>,
+    ready: FastMap<CompositeId, bool>,
     condition_memo: FastMap<CompositeId, FastMap<Vec<u64>, (Cube, usize)>>,
+    /// With state-free conditions, in place of `condition_memo`: each
+    /// primitive's condition, and each composite's with the work it cost,
+    /// as the sparse cube refinement's graph holds
+    /// ([`SkillFacts::sparse_condition`]).
+    primitive_conditions: FastMap<SkillId, SparseCube>,
+    sparse_conditions: FastMap<CompositeId, (SparseCube, usize)>,
     /// Composite → the composites whose facts were computed from a plan
     /// naming it (possibly stale, which only forgets more than needed).
     users: FastMap<CompositeId, Vec<CompositeId>>,
     /// Composites registered in `users` under their current plan.
-    registered: BTreeSet<CompositeId>,
+    registered: FastSet<CompositeId>,
     /// Forget every fact on any plan change instead of the affected ones.
     clear_all: bool,
     /// [`ConditionModel::state_free_conditions`] of the one model these
@@ -186,14 +207,8 @@ impl FactsCache {
             self.effect.remove(&x);
             self.ready.remove(&x);
             self.condition_memo.remove(&x);
-            let targets: Vec<CompositeId> = self
-                .uses
-                .range((x, 0)..=(x, CompositeId::MAX))
-                .map(|(&(_, t), _)| t)
-                .collect();
-            for t in targets {
-                self.uses.remove(&(x, t));
-            }
+            self.sparse_conditions.remove(&x);
+            self.uses.remove(&x);
             self.registered.remove(&x);
             if let Some(list) = self.users.remove(&x) {
                 todo.extend(list);
@@ -508,7 +523,7 @@ impl<'a> SkillFacts<'a> {
         if c == target {
             return Ok(true);
         }
-        if let Some(&u) = self.cache.uses.get(&(c, target)) {
+        if let Some(&u) = self.cache.uses.get(&c).and_then(|m| m.get(&target)) {
             return Ok(u);
         }
         self.enter(c)?;
@@ -522,7 +537,7 @@ impl<'a> SkillFacts<'a> {
         self.in_progress.remove(&c);
         let u = result?;
         self.note_plan(c);
-        self.cache.uses.insert((c, target), u);
+        self.cache.uses.entry(c).or_default().insert(target, u);
         Ok(u)
     }
 
@@ -546,6 +561,11 @@ impl<'a> SkillFacts<'a> {
             }
             SkillRef::Composite(c) => c,
         };
+        if self.pure && self.state_free {
+            // One computation and one memo for both forms: the sparse one.
+            let n = self.domain.num_vars();
+            return Ok(self.sparse_condition(r, s, oracle)?.to_cube(n));
+        }
         if self.pure {
             if let Some((cube, cost)) = self
                 .cache
@@ -606,6 +626,89 @@ impl<'a> SkillFacts<'a> {
         result
     }
 
+    /// [`SkillFacts::condition`] as a sparse cube, the form refinement's
+    /// graph holds. With state-free conditions a primitive's condition is
+    /// the same in every state and a composite's is memoised once, so both
+    /// are kept sparse too: otherwise each ask clones a dense cube over
+    /// every variable and scans it for its few literals. Same cube, same
+    /// work counted, same errors as [`SkillFacts::condition`].
+    pub fn sparse_condition(
+        &mut self,
+        r: SkillRef,
+        s: &State,
+        oracle: &mut dyn FnMut(SkillId, &State) -> Cube,
+    ) -> Result<SparseCube, FactsError> {
+        if !(self.state_free && self.pure) {
+            return Ok(SparseCube::from_cube(&self.condition(r, s, oracle)?));
+        }
+        self.top();
+        match r {
+            SkillRef::Primitive(k) => {
+                self.primitive_effect(k)?;
+                if let Some(c) = self.cache.primitive_conditions.get(&k) {
+                    return Ok(c.clone());
+                }
+                let c = SparseCube::from_cube(&oracle(k, s));
+                self.cache.primitive_conditions.insert(k, c.clone());
+                Ok(c)
+            }
+            SkillRef::Composite(c) => {
+                // A memo hit costs the work the computation did, as in
+                // `condition`.
+                if let Some((cube, cost)) = self.cache.sparse_conditions.get(&c) {
+                    let (cube, cost) = (cube.clone(), *cost);
+                    self.work = self.work.saturating_add(cost);
+                    if self.work > WORK_BUDGET {
+                        return Err(FactsError::TooLarge);
+                    }
+                    return Ok(cube);
+                }
+                // `condition`'s computation step for step, on sparse cubes
+                // and without the states before each step (the answers do
+                // not depend on them): the same effects asked in the same
+                // order, the same work counted.
+                let plan = self.plan_of(c)?;
+                let mut effects = Vec::with_capacity(plan.len());
+                for &step in plan {
+                    effects.push(match step {
+                        SkillRef::Primitive(k) => {
+                            self.top();
+                            self.primitive_effect(k)?;
+                            SparseCube::from_words(self.library.primitive_effect_words(k))
+                        }
+                        SkillRef::Composite(_) => {
+                            SparseCube::from_cube(&self.effect(step)?.as_cube())
+                        }
+                    });
+                }
+                let work_before = self.work;
+                self.enter(c)?;
+                let result = (|| {
+                    let mut cond = SparseCube::default();
+                    let mut scratch = Vec::new();
+                    for (i, &step) in plan.iter().enumerate().rev() {
+                        self.tick()?;
+                        let step_cond = self.sparse_condition(step, s, oracle)?;
+                        if i + 1 == plan.len() {
+                            cond = step_cond;
+                        } else {
+                            cond.remove_matching(&effects[i]);
+                            cond.union_assign_using(&step_cond, &mut scratch);
+                        }
+                    }
+                    Ok(cond)
+                })();
+                self.in_progress.remove(&c);
+                if let Ok(cube) = &result {
+                    let cost = self.work.saturating_sub(work_before);
+                    self.note_plan(c);
+                    self.cache.sparse_conditions.insert(c, (cube.clone(), cost));
+                }
+                result
+            }
+        }
+    }
+
     /// Whether every primitive `r` expands to has a ready condition.
     /// Memoised per composite: one `SkillFacts` (and its [`FactsCache`])
     /// must only be asked with one, unchanging, condition model.
@@ -654,6 +757,14 @@ pub struct StepNode {
     pub original: bool,
 }
 
+/// A trajectory step's effect while [`TrajectoryGraph::build`] replays it:
+/// a primitive's as words (most steps; a dense pass would read every word
+/// of the state), a composite's composed.
+enum Step<'a> {
+    Primitive(&'a EffectWords),
+    Composite(Effect),
+}
+
 /// The trajectory DAG of Algorithm 2.
 #[derive(Debug, Clone)]
 pub struct TrajectoryGraph {
@@ -680,12 +791,30 @@ impl TrajectoryGraph {
         // instead of by testing every pair of nodes.
         let mut carriers: FastMap<usize, Vec<NodeIndex>> = FastMap::default();
         for (position, &step) in steps.iter().enumerate() {
-            let effect = facts.effect(step)?;
-            if effect.holds_in(&s) {
+            // A primitive's effect is borrowed, and its stated effect read
+            // from its nonzero words: most steps are primitives, and a
+            // dense copy of either is a cube over every variable.
+            let effect = match step {
+                SkillRef::Primitive(k) => {
+                    facts.primitive_effect(k)?;
+                    Step::Primitive(facts.library.primitive_effect_change(k))
+                }
+                SkillRef::Composite(_) => Step::Composite(facts.effect(step)?),
+            };
+            let holds = match &effect {
+                Step::Primitive(w) => w.holds_in(&s),
+                Step::Composite(e) => e.holds_in(&s),
+            };
+            if holds {
                 continue;
             }
-            let condition = SparseCube::from_cube(&facts.condition(step, &s, oracle)?);
-            let effect_cube = SparseCube::from_cube(&facts.stated_effect(step)?);
+            let condition = facts.sparse_condition(step, &s, oracle)?;
+            let effect_cube = match step {
+                SkillRef::Primitive(k) => {
+                    SparseCube::from_words(facts.library.primitive_effect_words(k))
+                }
+                SkillRef::Composite(_) => SparseCube::from_cube(&facts.stated_effect(step)?),
+            };
             // Ascending node index, each once: the order (and set) a scan of
             // `graph.node_indices()` with `shares_literal` gives. Looked up,
             // never iterated, so the hash map cannot change the result.
@@ -717,7 +846,10 @@ impl TrajectoryGraph {
                     .or_default()
                     .push(n);
             }
-            effect.apply(&mut s);
+            match &effect {
+                Step::Primitive(w) => w.apply(&mut s),
+                Step::Composite(e) => e.apply(&mut s),
+            }
         }
         Ok(TrajectoryGraph {
             graph,
@@ -728,28 +860,46 @@ impl TrajectoryGraph {
     /// Every node in topological order; among nodes ready at the same time,
     /// the one with the smaller position (trajectory order) first.
     pub fn topological(&self) -> Vec<NodeIndex> {
+        self.order(self.is_monotone())
+    }
+
+    /// Whether every edge goes to a larger position: always after `build`,
+    /// in every sub-graph of such a graph, and after most replacements.
+    pub fn is_monotone(&self) -> bool {
+        let g = &self.graph;
+        g.edge_indices().all(|e| {
+            g.edge_endpoints(e)
+                .is_some_and(|(a, b)| g[a].position < g[b].position)
+        })
+    }
+
+    /// Whether node `n`'s own edges go to larger positions: a graph stays
+    /// monotone through a replacement when its new node's do.
+    fn is_monotone_at(&self, n: NodeIndex) -> bool {
+        let g = &self.graph;
+        let p = g[n].position;
+        g.neighbors_directed(n, Direction::Incoming)
+            .all(|a| g[a].position < p)
+            && g.neighbors_directed(n, Direction::Outgoing)
+                .all(|b| p < g[b].position)
+    }
+
+    /// [`TrajectoryGraph::topological`], told whether the graph is
+    /// monotone ([`TrajectoryGraph::is_monotone`]): refinement keeps track
+    /// instead of testing every edge every round.
+    fn order(&self, monotone: bool) -> Vec<NodeIndex> {
         let g = &self.graph;
         // Positions are unique among the nodes (a replacement takes the
         // smallest position of the nodes it removes). When every edge goes
-        // to a larger position — always after `build`, and after most
-        // replacements — the smallest remaining position is always ready,
-        // so the order below is simply by position: placed in a table by
-        // position instead of going through the heap.
-        let monotone = g.edge_indices().all(|e| {
-            g.edge_endpoints(e)
-                .is_some_and(|(a, b)| g[a].position < g[b].position)
-        });
-        let max_position = g.node_weights().map(|w| w.position).max();
-        if let (true, Some(max)) = (monotone, max_position) {
-            if max < 4 * g.node_count() + 64 {
-                let mut by_position: Vec<Option<NodeIndex>> = vec![None; max + 1];
-                let mut unique = true;
-                for n in g.node_indices() {
-                    unique &= by_position[g[n].position].replace(n).is_none();
-                }
-                if unique {
-                    return by_position.into_iter().flatten().collect();
-                }
+        // to a larger position, the smallest remaining position is always
+        // ready, so the order is simply by position: sorted instead of
+        // going through the heap.
+        if monotone {
+            let mut by_position: Vec<(usize, NodeIndex)> =
+                g.node_indices().map(|n| (g[n].position, n)).collect();
+            by_position.sort_unstable();
+            if by_position.windows(2).all(|w| w[0].0 < w[1].0) {
+                return by_position.into_iter().map(|(_, n)| n).collect();
             }
         }
         // Dense by node index: this runs every round of every refinement.
@@ -792,57 +942,51 @@ impl TrajectoryGraph {
         seen
     }
 
-    /// For every node, the condition of the sub-graph ending in it: its own
-    /// condition plus, for each parent, the parent's sub-graph condition,
-    /// minus what the parent achieves (reference: `get_parent_conditions`,
-    /// memoised here instead of re-walking every path).
-    pub fn ancestor_conditions(&self) -> BTreeMap<NodeIndex, SparseCube> {
-        self.ancestor_conditions_in(&self.topological())
-    }
-
-    /// The sub-graph condition of `n` alone, memoised in `memo` (valid until
-    /// the graph changes): only `n`'s ancestors are visited.
-    fn sub_condition(
-        &self,
+    /// The sub-graph condition of `n` (reference: `get_parent_conditions`):
+    /// its own condition plus, for each parent, the parent's sub-graph
+    /// condition, minus what the parent achieves. Memoised in `memo`
+    /// (valid until the graph changes) instead of re-walking every path:
+    /// only `n`'s ancestors without a memoised condition are visited.
+    fn sub_condition<'a>(
+        &'a self,
         n: NodeIndex,
-        memo: &mut BTreeMap<NodeIndex, SparseCube>,
-    ) -> SparseCube {
-        if let Some(c) = memo.get(&n) {
-            return c.clone();
-        }
-        // Ancestors in an order where parents come first: a post-order
-        // walk (the graph is acyclic).
-        let mut post: Vec<NodeIndex> = Vec::new();
-        // Dense by node index, as in `topological`.
-        let mut seen = vec![false; self.graph.node_bound()];
-        let mut stack: Vec<(NodeIndex, bool)> = vec![(n, false)];
-        while let Some((m, done)) = stack.pop() {
-            if done {
-                post.push(m);
-                continue;
+        memo: &'a mut NodeMemo<SparseCube>,
+    ) -> &'a SparseCube {
+        if !memo.contains(n) {
+            // Ancestors in an order where parents come first: a post-order
+            // walk (the graph is acyclic).
+            let mut post: Vec<NodeIndex> = Vec::new();
+            // Dense by node index, as in `topological`.
+            let mut seen = vec![false; self.graph.node_bound()];
+            let mut stack: Vec<(NodeIndex, bool)> = vec![(n, false)];
+            while let Some((m, done)) = stack.pop() {
+                if done {
+                    post.push(m);
+                    continue;
+                }
+                if memo.contains(m) || std::mem::replace(&mut seen[m.index()], true) {
+                    continue;
+                }
+                stack.push((m, true));
+                for p in self.graph.neighbors_directed(m, Direction::Incoming) {
+                    stack.push((p, false));
+                }
             }
-            if memo.contains_key(&m) || std::mem::replace(&mut seen[m.index()], true) {
-                continue;
-            }
-            stack.push((m, true));
-            for p in self.graph.neighbors_directed(m, Direction::Incoming) {
-                stack.push((p, false));
+            let mut scratch = Vec::new();
+            for m in post {
+                let c = self.own_sub_condition(m, memo, &mut scratch);
+                memo.insert(m, c);
             }
         }
-        for m in post {
-            let c = self.own_sub_condition(m, memo);
-            memo.insert(m, c);
-        }
-        memo.get(&n)
-            .cloned()
-            .unwrap_or_else(|| self.graph[n].condition.clone())
+        memo.get(n).unwrap_or(&self.graph[n].condition)
     }
 
     /// One node's sub-graph condition from its parents' (in `memo`).
     fn own_sub_condition(
         &self,
         n: NodeIndex,
-        memo: &BTreeMap<NodeIndex, SparseCube>,
+        memo: &NodeMemo<SparseCube>,
+        scratch: &mut Vec<(VarId, bool)>,
     ) -> SparseCube {
         let mut cond = self.graph[n].condition.clone();
         let mut parents: Vec<NodeIndex> = self
@@ -852,22 +996,12 @@ impl TrajectoryGraph {
         parents.sort_by_key(|&p| (self.graph[p].position, p));
         parents.dedup();
         for p in parents {
-            if let Some(pc) = memo.get(&p) {
-                cond.union_assign(pc);
+            if let Some(pc) = memo.get(p) {
+                cond.union_assign_using(pc, scratch);
             }
             cond.remove_matching(&self.graph[p].effect);
         }
         cond
-    }
-
-    /// [`TrajectoryGraph::ancestor_conditions`] given the topological order.
-    fn ancestor_conditions_in(&self, order: &[NodeIndex]) -> BTreeMap<NodeIndex, SparseCube> {
-        let mut out: BTreeMap<NodeIndex, SparseCube> = BTreeMap::new();
-        for &n in order {
-            let c = self.own_sub_condition(n, &out);
-            out.insert(n, c);
-        }
-        out
     }
 
     /// The last node (in topological order) whose effect sets `v` to `val`.
@@ -979,11 +1113,14 @@ impl TrajectoryGraph {
         effect: Cube,
         condition: Cube,
     ) -> bool {
+        let covered: Vec<NodeIndex> = covered.iter().copied().collect();
+        let monotone = self.is_monotone();
         self.replace_at(
-            covered,
+            &covered,
             skill,
             SparseCube::from_cube(&effect),
             SparseCube::from_cube(&condition),
+            monotone,
         )
         .is_some()
     }
@@ -1004,44 +1141,72 @@ impl TrajectoryGraph {
     }
 
     /// [`TrajectoryGraph::replace_in_place`], returning the new node.
+    /// `covered` is ascending (the order a `BTreeSet` iterates in);
+    /// `monotone` says whether the graph is ([`Self::is_monotone`]).
     fn replace_at(
         &mut self,
-        covered: &BTreeSet<NodeIndex>,
+        covered: &[NodeIndex],
         skill: SkillRef,
         effect: SparseCube,
         condition: SparseCube,
+        monotone: bool,
     ) -> Option<NodeIndex> {
         let position = covered
             .iter()
             .filter_map(|&n| self.graph.node_weight(n).map(|w| w.position))
             .min()?;
-        let mut parents = BTreeSet::new();
-        let mut children = BTreeSet::new();
+        // Sorted and deduplicated below: edges are added in ascending node
+        // order, as a set would give them.
+        let mut parents: Vec<NodeIndex> = Vec::new();
+        let mut children: Vec<NodeIndex> = Vec::new();
         for &n in covered {
             for p in self.graph.neighbors_directed(n, Direction::Incoming) {
-                if !covered.contains(&p) && self.graph[p].effect.shares_literal(&condition) {
-                    parents.insert(p);
+                if covered.binary_search(&p).is_err()
+                    && self.graph[p].effect.shares_literal(&condition)
+                {
+                    parents.push(p);
                 }
             }
             for c in self.graph.neighbors_directed(n, Direction::Outgoing) {
-                if !covered.contains(&c) {
-                    children.insert(c);
+                if covered.binary_search(&c).is_err() {
+                    children.push(c);
                 }
             }
         }
+        parents.sort_unstable();
+        parents.dedup();
+        children.sort_unstable();
+        children.dedup();
         // Does some child reach some parent without passing covered nodes?
-        let mut seen: BTreeSet<NodeIndex> = BTreeSet::new();
-        let mut todo: Vec<NodeIndex> = children.iter().copied().collect();
-        while let Some(m) = todo.pop() {
-            if parents.contains(&m) {
-                return None;
-            }
-            if seen.insert(m) {
-                todo.extend(
-                    self.graph
-                        .neighbors_directed(m, Direction::Outgoing)
-                        .filter(|x| !covered.contains(x)),
-                );
+        // (Dense by node index, as in `topological`.) In a monotone graph
+        // positions grow along every path, so a node past the last
+        // parent's position reaches no parent and is not walked from.
+        let reach = match (monotone, parents.is_empty()) {
+            // No parent: nothing to close a cycle through.
+            (_, true) => None,
+            (true, false) => parents.iter().map(|&p| self.graph[p].position).max(),
+            (false, false) => Some(usize::MAX),
+        };
+        if let Some(last) = reach {
+            let mut seen = vec![false; self.graph.node_bound()];
+            let mut todo: Vec<NodeIndex> = children
+                .iter()
+                .copied()
+                .filter(|&c| self.graph[c].position <= last)
+                .collect();
+            while let Some(m) = todo.pop() {
+                if parents.binary_search(&m).is_ok() {
+                    return None;
+                }
+                if !std::mem::replace(&mut seen[m.index()], true) {
+                    todo.extend(
+                        self.graph
+                            .neighbors_directed(m, Direction::Outgoing)
+                            .filter(|x| {
+                                covered.binary_search(x).is_err() && self.graph[*x].position <= last
+                            }),
+                    );
+                }
             }
         }
         for &n in covered {
@@ -1062,6 +1227,43 @@ impl TrajectoryGraph {
         }
         debug_assert!(!is_cyclic_directed(&self.graph));
         Some(new)
+    }
+}
+
+/// A table by node index, for the per-node memos of one refinement: a
+/// graph's indices are small and dense (a stable graph reuses the slots
+/// of removed nodes), so a vector beats a map; a removed node's entry
+/// must be removed with it.
+struct NodeMemo<T> {
+    slots: Vec<Option<T>>,
+}
+
+impl<T> Default for NodeMemo<T> {
+    fn default() -> Self {
+        NodeMemo { slots: Vec::new() }
+    }
+}
+
+impl<T> NodeMemo<T> {
+    fn contains(&self, n: NodeIndex) -> bool {
+        self.get(n).is_some()
+    }
+
+    fn get(&self, n: NodeIndex) -> Option<&T> {
+        self.slots.get(n.index()).and_then(Option::as_ref)
+    }
+
+    fn insert(&mut self, n: NodeIndex, value: T) {
+        if self.slots.len() <= n.index() {
+            self.slots.resize_with(n.index() + 1, || None);
+        }
+        self.slots[n.index()] = Some(value);
+    }
+
+    fn remove(&mut self, n: NodeIndex) {
+        if let Some(slot) = self.slots.get_mut(n.index()) {
+            *slot = None;
+        }
     }
 }
 
@@ -1332,40 +1534,60 @@ fn decide(
     // (reference: `refined_seq is not None`), never expanding to this one.
     // Looked up only for the keys the graph's nodes carry (the rest of the
     // index cannot offer a candidate), once per key.
-    let mut indexed: BTreeMap<(VarId, bool), Vec<CompositeId>> = BTreeMap::new();
+    let mut indexed: FastMap<(VarId, bool), Vec<CompositeId>> = FastMap::default();
     // Per original node, the candidates whose stated effect contains the
     // node's: neither changes while the graph does, so this is asked once.
-    let mut containing: BTreeMap<NodeIndex, Vec<CompositeId>> = BTreeMap::new();
+    let mut containing: NodeMemo<Vec<CompositeId>> = NodeMemo::default();
 
     // Each accepted replacement removes its seed, an original node; the
     // bound is a second guard.
     let max_rounds = g.graph.node_count() + 1;
-    let mut known_conditions: BTreeMap<CompositeId, SparseCube> = BTreeMap::new();
+    let mut known_conditions: FastMap<CompositeId, SparseCube> = FastMap::default();
     // Sub-graph conditions, computed for the seeds that need them. A
     // replacement changes the sub-graph of its new node's descendants
     // only (every node that had a covered ancestor becomes one), so the
     // others are kept from one round to the next.
-    let mut sub_memo: BTreeMap<NodeIndex, SparseCube> = BTreeMap::new();
-    // Per seed (dense by node index): its candidates whose condition
-    // accepts its sub-graph condition, shortest first. They depend on that
-    // condition only, so they are kept while it is and forgotten with it.
-    let mut seed_candidates: Vec<Option<Vec<Candidate>>> = Vec::new();
+    let mut sub_memo: NodeMemo<SparseCube> = NodeMemo::default();
+    // Per seed: its candidates whose condition accepts its sub-graph
+    // condition, shortest first. They depend on that condition only, so
+    // they are kept while it is and forgotten with it.
+    let mut seed_candidates: NodeMemo<Vec<Candidate>> = NodeMemo::default();
+    // Per candidate tried: the nodes its stated effect covers, ascending.
+    // A node's effect never changes (a replacement removes nodes and adds
+    // one), so each set is brought up to date by the replacements instead
+    // of being found again, by testing every node, at every try.
+    let mut covers: FastMap<CompositeId, Vec<NodeIndex>> = FastMap::default();
     // Candidates tried and refused in this round. Whether a candidate's
     // replacement is accepted does not depend on the seed that offered it
     // (what it covers, its work and whether it closes a cycle depend on
     // the graph and the candidate alone), so within a round it is tried
     // once.
-    let mut refused: BTreeSet<CompositeId> = BTreeSet::new();
+    let mut refused: FastSet<CompositeId> = FastSet::default();
+    // Whether every edge goes to a larger position (see `order`), kept up
+    // to date through the replacements.
+    let mut monotone = g.is_monotone();
+    let mut literals: Vec<(VarId, bool)> = Vec::with_capacity(4 * g.graph.node_count());
+    let mut spans: Vec<(NodeIndex, usize, usize)> = Vec::with_capacity(g.graph.node_count());
     for _ in 0..max_rounds {
-        let order = g.topological();
+        let order = g.order(monotone);
         let mut replaced = false;
         refused.clear();
+        // Every node's effect literals in one list, in node order, for the
+        // coverage tests below (a stable graph's node walk skips vacant
+        // slots and unwraps each weight; this runs for every candidate).
+        literals.clear();
+        spans.clear();
+        for m in g.graph.node_indices() {
+            let from = literals.len();
+            literals.extend(g.graph[m].effect.literals());
+            spans.push((m, from, literals.len()));
+        }
         'seeds: for &n in &order {
             let node = &g.graph[n];
             if !node.original {
                 continue;
             }
-            if let Entry::Vacant(slot) = containing.entry(n) {
+            if !containing.contains(n) {
                 let mut ids: Vec<CompositeId> = Vec::new();
                 for key in node.effect.literals() {
                     if let Entry::Vacant(e) = indexed.entry(key) {
@@ -1382,56 +1604,53 @@ fn decide(
                         found.push(c);
                     }
                 }
-                slot.insert(found);
+                containing.insert(n, found);
             }
-            if seed_candidates.len() <= n.index() {
-                seed_candidates.resize_with(n.index() + 1, || None);
-            }
-            if seed_candidates[n.index()].is_none() {
+            if !seed_candidates.contains(n) {
                 let mut candidates: Vec<Candidate> = Vec::new();
-                let mut sub: Option<SparseCube> = None;
-                for &c in containing.get(&n).into_iter().flatten() {
-                    let r = SkillRef::Composite(c);
+                let ids = containing.get(n).map_or(&[][..], Vec::as_slice);
+                if !ids.is_empty() {
                     // The seed's sub-graph condition, once while it is valid.
-                    let sub = sub.get_or_insert_with(|| g.sub_condition(n, &mut sub_memo));
-                    // A candidate's condition is asked once per refinement
-                    // (with a learner: one sample), not once per round.
-                    if let Entry::Vacant(e) = known_conditions.entry(c) {
-                        e.insert(SparseCube::from_cube(&facts.condition(
-                            r,
-                            &g.start,
-                            &mut oracle,
-                        )?));
+                    let sub = g.sub_condition(n, &mut sub_memo);
+                    for &c in ids {
+                        let r = SkillRef::Composite(c);
+                        // A candidate's condition is asked once per
+                        // refinement (with a learner: one sample), not once
+                        // per round.
+                        if let Entry::Vacant(e) = known_conditions.entry(c) {
+                            e.insert(facts.sparse_condition(r, &g.start, &mut oracle)?);
+                        }
+                        if !known_conditions[&c].accepts(sub, &g.start) {
+                            continue;
+                        }
+                        candidates.push(Candidate {
+                            id: c,
+                            len: facts.flat_len(r)?,
+                        });
                     }
-                    let Some(condition) = known_conditions.get(&c) else {
-                        continue;
-                    };
-                    if !condition.accepts(sub, &g.start) {
-                        continue;
-                    }
-                    candidates.push(Candidate {
-                        id: c,
-                        len: facts.flat_len(r)?,
-                    });
                 }
                 // Shortest first; ties to the earliest learned.
                 candidates.sort_by_key(|c| (c.len, c.id));
-                seed_candidates[n.index()] = Some(candidates);
+                seed_candidates.insert(n, candidates);
             }
-            for cand in seed_candidates[n.index()].iter().flatten() {
+            for cand in seed_candidates.get(n).into_iter().flatten() {
                 if refused.contains(&cand.id) {
                     continue;
                 }
                 let cand_effect = stated_composite_effect(library, cand.id)?;
-                let mut covered: BTreeSet<NodeIndex> = BTreeSet::new();
-                for m in g.graph.node_indices() {
-                    if g.graph[m].effect.within(cand_effect) {
-                        covered.insert(m);
+                let covered = covers.entry(cand.id).or_insert_with(|| {
+                    let (mask, values) = (cand_effect.mask.words(), cand_effect.values.words());
+                    let mut set = Vec::with_capacity(spans.len());
+                    for &(m, from, to) in &spans {
+                        if crate::ir::sparse::within_words(&literals[from..to], mask, values) {
+                            set.push(m);
+                        }
                     }
-                }
+                    set
+                });
                 if library.tight_refinement {
                     let mut work = 0usize;
-                    for &m in &covered {
+                    for &m in covered.iter() {
                         work = work.saturating_add(facts.flat_len(g.graph[m].skill)?);
                     }
                     if cand.len > work {
@@ -1443,16 +1662,28 @@ fn decide(
                     continue;
                 };
                 if let Some(new) = g.replace_at(
-                    &covered,
+                    covered,
                     SkillRef::Composite(cand.id),
                     SparseCube::from_cube(cand_effect),
                     condition.clone(),
+                    monotone,
                 ) {
-                    for &m in covered.iter().chain([&new]).chain(&g.descendants(new)) {
-                        sub_memo.remove(&m);
-                        if let Some(slot) = seed_candidates.get_mut(m.index()) {
-                            *slot = None;
+                    monotone = monotone && g.is_monotone_at(new);
+                    let removed = std::mem::take(covered);
+                    for (&k, set) in covers.iter_mut() {
+                        set.retain(|m| removed.binary_search(m).is_err());
+                        if g.graph[new]
+                            .effect
+                            .within(stated_composite_effect(library, k)?)
+                        {
+                            if let Err(at) = set.binary_search(&new) {
+                                set.insert(at, new);
+                            }
                         }
+                    }
+                    for &m in removed.iter().chain([&new]).chain(&g.descendants(new)) {
+                        sub_memo.remove(m);
+                        seed_candidates.remove(m);
                     }
                     replaced = true;
                     break 'seeds;

@@ -12,10 +12,11 @@
 //! being learned (only a `ConditionModel` answers condition questions), or
 //! iterate in hash order (the index is a `BTreeMap` keyed by variable).
 
-use crate::ir::{Condition, Cube, CubeWords, Domain, SkillId, State, VarId};
+use crate::ir::hash::FastMap;
+use crate::ir::{Condition, Cube, CubeWords, Domain, EffectWords, SkillId, State, VarId};
 use crate::sim::Rng64;
 use serde::Serialize;
-use std::collections::{BTreeMap, HashMap};
+use std::collections::BTreeMap;
 use std::sync::Arc;
 
 /// Index of a composite in [`SkillLibrary::composites`].
@@ -133,6 +134,10 @@ pub struct SkillLibrary {
     /// state's many. Never changes after construction, so clones share it.
     #[serde(skip)]
     primitive_effect_words: std::sync::Arc<[CubeWords]>,
+    /// Each primitive's effect itself (set, then clear) as words, for
+    /// replaying a trajectory step by step (refinement's graphs).
+    #[serde(skip)]
+    primitive_effect_changes: std::sync::Arc<[EffectWords]>,
     /// The composite copy that the domain's written composite `SkillId`
     /// maps to in plans (its master copy).
     written: BTreeMap<SkillId, CompositeId>,
@@ -307,9 +312,9 @@ pub const MAX_DEPTH: usize = 64;
 /// effects, as words. Only looked up, never iterated.
 #[derive(Debug, Clone, Default)]
 pub struct ConditionMemo {
-    conditions: HashMap<CompositeId, MemoEntry>,
-    primitives: HashMap<SkillId, CubeWords>,
-    effects: HashMap<CompositeId, CubeWords>,
+    conditions: FastMap<CompositeId, MemoEntry>,
+    primitives: FastMap<SkillId, CubeWords>,
+    effects: FastMap<CompositeId, CubeWords>,
 }
 
 #[derive(Debug, Clone)]
@@ -363,6 +368,15 @@ impl SkillLibrary {
                 })
                 .collect(),
             primitive_effect_words: std::sync::Arc::from([]),
+            primitive_effect_changes: domain
+                .skills
+                .iter()
+                .map(|s| {
+                    s.as_primitive()
+                        .map(|p| EffectWords::of(&p.effect))
+                        .unwrap_or_default()
+                })
+                .collect(),
             written: BTreeMap::new(),
             num_vars: n,
             tight_refinement: false,
@@ -471,6 +485,12 @@ impl SkillLibrary {
         made
     }
 
+    /// Where key `k` is in [`SkillLibrary::keys`] (`None`: never used).
+    pub fn key_position(&self, k: (VarId, bool)) -> Option<usize> {
+        let p = *self.key_pos.get(2 * k.0 + usize::from(k.1))?;
+        (p != usize::MAX).then_some(p)
+    }
+
     /// The skills under one index key, in insertion order.
     pub fn skills_under(&self, k: (VarId, bool)) -> &[SkillRef] {
         self.index.get(&k).map_or(&[], Vec::as_slice)
@@ -501,6 +521,11 @@ impl SkillLibrary {
     /// Primitive `id`'s effect ([`SkillLibrary::effect`]) as words.
     pub fn primitive_effect_words(&self, id: SkillId) -> &CubeWords {
         &self.primitive_effect_words[id]
+    }
+
+    /// Primitive `id`'s effect as it applies (set, then clear), as words.
+    pub fn primitive_effect_change(&self, id: SkillId) -> &EffectWords {
+        &self.primitive_effect_changes[id]
     }
 
     /// The plan a skill expands to (a primitive expands to nothing).
@@ -601,6 +626,25 @@ impl SkillLibrary {
                         .entry(k)
                         .or_insert_with(|| CubeWords::of(&self.composites[k].effect)),
                 ),
+            }
+            // A primitive's words (height 0) and a usable memo entry are
+            // read in place: copying them was an allocation per step.
+            if let SkillRef::Primitive(id) = step {
+                let words = memo
+                    .primitives
+                    .entry(id)
+                    .or_insert_with(|| CubeWords::of(&model.condition(id, s, rng)));
+                cond.union_assign(words);
+                continue;
+            }
+            if let SkillRef::Composite(k) = step {
+                if let Some(e) = memo.conditions.get(&k) {
+                    if depth + 1 + e.height <= MAX_DEPTH {
+                        height = height.map(|a| a.max(e.height));
+                        cond.union_assign(&e.words);
+                        continue;
+                    }
+                }
             }
             let (sub, h) = self.condition_memo_at(step, s, model, rng, depth + 1, memo);
             height = height.zip(h).map(|(a, b)| a.max(b));

@@ -142,6 +142,11 @@ pub struct Agent {
     /// running, when the model's conditions do not depend on the state
     /// ([`ConditionModel::state_free_conditions`]); `None` outside it.
     episode_conditions: Option<crate::library::ConditionMemo>,
+    /// [`ConditionModel::state_free_conditions`] of the run's model, asked
+    /// once when its answers are fixed for the run
+    /// ([`ConditionModel::fixed_conditions`]): it looks at every
+    /// primitive, and an agent lives as long as one run with one model.
+    fixed_state_free: Option<bool>,
 }
 
 /// What [`Agent::expand_head_checked`] found at the head of the plan.
@@ -181,6 +186,7 @@ impl Agent {
             record: None,
             steps_taken: 0,
             episode_conditions: None,
+            fixed_state_free: None,
         }
     }
 
@@ -468,9 +474,17 @@ pub fn run_episode(
     // The library does not change during the episode: with conditions that
     // do not depend on the state either, composite conditions are computed
     // once for the whole episode instead of once per planning call.
-    agent.episode_conditions = model
-        .state_free_conditions()
-        .then(crate::library::ConditionMemo::default);
+    let state_free = match agent.fixed_state_free {
+        Some(known) => known,
+        None => {
+            let now = model.state_free_conditions();
+            if model.fixed_conditions() {
+                agent.fixed_state_free = Some(now);
+            }
+            now
+        }
+    };
+    agent.episode_conditions = state_free.then(crate::library::ConditionMemo::default);
     let start = env.reset();
     let mut state = start.clone();
     let mut executed = Vec::new();

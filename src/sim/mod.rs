@@ -10,7 +10,7 @@
 //! agent judges success by comparing states, as in the paper), draw from
 //! any randomness but its own seeded generator, or execute a composite.
 
-use crate::ir::{CubeWords, Domain, SkillId, SkillKind, State};
+use crate::ir::{CubeWords, Domain, EffectWords, SkillId, SkillKind, State};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::fmt;
@@ -117,8 +117,8 @@ pub struct Simulator<'d> {
 struct Compiled {
     /// The cubes of a `Known` precondition (empty for a composite or `?`).
     pre: Vec<CubeWords>,
-    /// `(word index, set word, clear word)` of the effect's nonzero words.
-    effect: Vec<(usize, u64, u64)>,
+    /// The effect's nonzero words.
+    effect: EffectWords,
     /// How many variables the effect touches.
     touched: usize,
 }
@@ -135,20 +135,8 @@ fn compile(domain: &Domain) -> Arc<[Compiled]> {
                     }
                     crate::ir::Precondition::Unknown => Vec::new(),
                 };
-                let effect: Vec<(usize, u64, u64)> = p
-                    .effect
-                    .set
-                    .words()
-                    .iter()
-                    .zip(p.effect.clear.words())
-                    .enumerate()
-                    .filter(|(_, (&a, &b))| a | b != 0)
-                    .map(|(i, (&a, &b))| (i, a, b))
-                    .collect();
-                let touched = effect
-                    .iter()
-                    .map(|&(_, a, b)| (a | b).count_ones() as usize)
-                    .sum();
+                let effect = EffectWords::of(&p.effect);
+                let touched = effect.touched();
                 Compiled {
                     pre,
                     effect,
@@ -241,11 +229,7 @@ impl<'d> Simulator<'d> {
         // domain without `fail` uses the same random stream as the reference.
         let failed = p.fail > 0.0 && self.rng.gen::<f64>() < p.fail;
         if holds && !failed {
-            // `Effect::apply`: set, then clear.
-            let sw = self.state.words_mut();
-            for &(i, set, clear) in &c.effect {
-                sw[i] = (sw[i] | set) & !clear;
-            }
+            c.effect.apply(&mut self.state);
         }
         // g: one uniformly random variable outside the effect flips.
         let noise = self.domain.noise;
@@ -257,7 +241,7 @@ impl<'d> Simulator<'d> {
                 // The k-th variable not in the effect; effects are tiny, so
                 // skipping over them is cheaper than building a list.
                 let mut idx = k;
-                'skip: for &(i, set, clear) in &c.effect {
+                'skip: for &(i, set, clear) in c.effect.words() {
                     let mut w = set | clear;
                     while w != 0 {
                         let t = i * 64 + w.trailing_zeros() as usize;
