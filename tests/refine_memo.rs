@@ -195,3 +195,67 @@ fn planning_with_a_kept_condition_memo_plans_the_same() {
     }
     assert!(planned > 0);
 }
+
+/// The end-of-episode pass (`curriculum::refine_all`, which visits only the
+/// copies it must refine, in the order it meets them) refines what the
+/// reference's loop refines, written out plainly here: every learned copy
+/// in the index, key by key in insertion order, list by list, skipping the
+/// entry after a removed copy (the reference removes from the list it
+/// iterates). Same outcomes, same library, over two passes on libraries
+/// trained without refinement (so there are many copies to refine).
+#[test]
+fn the_pass_refines_what_the_reference_loop_refines() {
+    use hpdc::learn::refine;
+    use hpdc::library::Origin;
+    use hpdc::sim::{rng_for, stream};
+    for (vars, seed, tight) in [(80, 0, false), (80, 1, true), (150, 2, true)] {
+        let g = gen::random(&RandomParams {
+            vars,
+            semantics: Semantics::All,
+            seed,
+            ..RandomParams::default()
+        })
+        .unwrap();
+        let domain = g.to_domain();
+        let mut cfg = TrainConfig::known_conditions(seed);
+        cfg.refine = false;
+        cfg.tight_refinement = tight;
+        let (trained, _) = run(&domain, &cfg, false);
+        let model = KnownConditions { domain: &domain };
+        let (mut pass, mut plain) = (trained.library.clone(), trained.library.clone());
+        let (mut rng_pass, mut rng_plain) =
+            (rng_for(seed, stream::AGENT), rng_for(seed, stream::AGENT));
+        let mut removed = 0;
+        for round in 0..2 {
+            let mut counts = [0usize; 4];
+            curriculum::refine_all(&domain, &mut pass, &model, &mut rng_pass, &mut counts);
+            let mut plain_counts = [0usize; 4];
+            for ki in 0..plain.keys.len() {
+                let key = plain.keys[ki];
+                let mut i = 0;
+                while i < plain.skills_under(key).len() {
+                    if let SkillRef::Composite(c) = plain.skills_under(key)[i] {
+                        if plain.composites[c].origin == Origin::Learned {
+                            let outcome =
+                                refine::refine(&mut plain, c, &domain, &model, &mut rng_plain);
+                            plain_counts[outcome.slot()] += 1;
+                        }
+                    }
+                    i += 1;
+                }
+            }
+            assert_eq!(counts, plain_counts, "{vars} vars seed {seed} pass {round}");
+            assert_eq!(
+                pass.composites, plain.composites,
+                "{vars} vars seed {seed} pass {round}"
+            );
+            assert_eq!(
+                pass.index, plain.index,
+                "{vars} vars seed {seed} pass {round}"
+            );
+            removed += counts[3];
+        }
+        // Copies were removed, so the skip after a removal was exercised.
+        assert!(removed > 0, "{vars} vars seed {seed}: nothing removed");
+    }
+}

@@ -134,6 +134,17 @@ impl Cube {
         }
     }
 
+    /// [`Cube::union_assign`] with a cube given by its nonzero words: only
+    /// those words are read and written (skill learning unions the effect
+    /// of every step of a trajectory).
+    pub fn union_assign_words(&mut self, other: &CubeWords) {
+        let (m, v) = (self.mask.words_mut(), self.values.words_mut());
+        for &(i, om, ov) in &other.words {
+            v[i] |= ov & om & !m[i];
+            m[i] |= om;
+        }
+    }
+
     /// Remove the literals that `other` also has with the same value (the
     /// reference's `SparseState.remove`), word by word without allocating.
     pub fn remove_matching(&mut self, other: &Cube) {
@@ -657,6 +668,22 @@ impl Domain {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn union_with_words_agrees_with_the_dense_union() {
+        let a = Cube::from_literals(130, [(0, true), (64, false), (129, true)]);
+        for b in [
+            Cube::from_literals(130, [(0, false), (1, true), (100, false), (129, true)]),
+            Cube::empty(130),
+            Cube::from_literals(130, [(64, true), (65, true)]),
+        ] {
+            let mut dense = a.clone();
+            dense.union_assign(&b);
+            let mut words = a.clone();
+            words.union_assign_words(&CubeWords::of(&b));
+            assert_eq!(words, dense);
+        }
+    }
 
     #[test]
     fn effect_words_agree_with_the_effect() {

@@ -464,7 +464,7 @@ fn refine_live(
             memo.refined(library, c, before, outcome == RefineOutcome::Removed);
         }
         if !errored {
-            memo.record(library, domain, c, outcome);
+            memo.record(library, domain, c, outcome, cache.read_keys());
         }
         outcome
     };

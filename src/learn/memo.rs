@@ -17,12 +17,16 @@
 //!
 //! What a refinement of copy `x` reads (`learn/refine.rs`): `x`'s origin,
 //! key, trajectories (and effect, for a copy outside the index); for each
-//! step of its shortest trajectory, the step's facts and the index list
-//! under each literal of the step's effect; for every composite in those
-//! lists, whether it is settled, its effect, and — through its plan,
-//! recursively — flattened lengths, composed effects and conditions. So the
-//! dependencies recorded are: those index lists, and every composite
-//! reachable from their members (and from composite steps) through plans.
+//! step of its shortest trajectory, the step's facts; the index list under
+//! each literal of the graph nodes it tries as seeds (at most the literals
+//! of the steps' effects; fewer when tight refinement pruned the graph:
+//! the refinement reports them, [`FactsCache::read_keys`]); for every
+//! composite in those lists, whether it is settled, its effect, and —
+//! through its plan, recursively — flattened lengths, composed effects and
+//! conditions. So the dependencies recorded are: those index lists, and
+//! every composite reachable from their members (and from composite steps)
+//! through plans. What a refinement reads follows from what it read before,
+//! so while none of it changes, it reads the same again.
 //! It does not read its own refined plan or effect (a learned copy is
 //! always under a key, and candidates exclude it), so its own refinement
 //! changing them does not invalidate it; it does invalidate every other
@@ -38,7 +42,7 @@
 //! work budget depends on what was memoised), nor are removals (the copy
 //! leaves the index and is not visited again).
 
-use crate::ir::{Cube, Domain};
+use crate::ir::{Cube, Domain, VarId};
 use crate::learn::refine::{FactsCache, RefineOutcome};
 use crate::library::{
     CompositeId, CompositeSkill, ConditionModel, LearnOutcome, Origin, SkillLibrary, SkillRef,
@@ -101,23 +105,28 @@ pub struct RefineMemo {
 }
 
 /// What other refinements can see of a composite: whether it is settled
-/// (refined, or hand-written: only those are candidates), its plan and its
-/// stated effect.
+/// (refined, or hand-written: only those are candidates), its plan and,
+/// when it is settled, its stated effect. An unsettled composite's effect
+/// is read by no other refinement, and [`RefineMemo::refined`] compares
+/// effects only when the composite is settled before and after (otherwise
+/// settledness alone decides), so it is not copied: it is a cube over
+/// every variable.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Visible {
     settled: bool,
     plan: Vec<SkillRef>,
-    effect: Cube,
+    effect: Option<Cube>,
 }
 
 impl Visible {
     /// What others see of `c` now (`None`: no such composite).
     pub fn of(library: &SkillLibrary, c: CompositeId) -> Option<Visible> {
         let k = library.composites.get(c)?;
+        let settled = is_settled(k);
         Some(Visible {
-            settled: is_settled(k),
+            settled,
             plan: k.plan().to_vec(),
-            effect: k.effect.clone(),
+            effect: settled.then(|| k.effect.clone()),
         })
     }
 }
@@ -365,6 +374,7 @@ impl RefineMemo {
         domain: &Domain,
         c: CompositeId,
         outcome: RefineOutcome,
+        read_keys: &[(VarId, bool)],
     ) {
         if !self.enabled || outcome == RefineOutcome::Removed {
             return;
@@ -397,24 +407,17 @@ impl RefineMemo {
         if self.by_key.len() < 2 * n {
             self.by_key.resize_with(2 * n, Vec::new);
         }
-        // The index keys the steps' effects name, each once (a literal a
-        // trajectory sets again reads the same list), then the settled
-        // members of each list. Only the set of what is reached matters:
-        // every dependency is registered once, whatever the order.
-        let mut keys: Vec<usize> = Vec::new();
+        // The index lists the refinement read (`FactsCache::read_keys`:
+        // those under the literals of the graph's nodes it looked at as
+        // seeds, fewer than the trajectory's when the graph was pruned),
+        // then the settled members of each. Only the set of what is reached
+        // matters: every dependency is registered once, whatever the order.
         for &step in steps {
-            match step {
-                // A primitive's effect from its nonzero words: a dense scan
-                // per step made this a tenth of training on large domains.
-                SkillRef::Primitive(k) => {
-                    keys.extend(library.primitive_effect_words(k).literals().map(slot))
-                }
-                SkillRef::Composite(s) => {
-                    todo.push(s);
-                    keys.extend(library.effect(step).literals().map(slot));
-                }
+            if let SkillRef::Composite(s) = step {
+                todo.push(s);
             }
         }
+        let mut keys: Vec<usize> = read_keys.iter().map(|&k| slot(k)).collect();
         keys.sort_unstable();
         keys.dedup();
         for &k in &keys {

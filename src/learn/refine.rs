@@ -32,6 +32,7 @@ use petgraph::Direction;
 use std::cmp::Reverse;
 use std::collections::hash_map::Entry;
 use std::collections::{BTreeSet, BinaryHeap, VecDeque};
+use std::sync::Arc;
 
 /// What refining one skill did.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -148,6 +149,9 @@ pub struct FactsCache {
     /// facts are asked with, once: it looks at every primitive.
     state_free: Option<bool>,
     graphs: GraphStore,
+    /// The index keys whose lists the last refinement read (in no order):
+    /// what a memo across episodes depends on (`learn::memo`).
+    read_keys: Vec<(VarId, bool)>,
 }
 
 impl std::fmt::Debug for FactsCache {
@@ -165,12 +169,20 @@ impl FactsCache {
     /// graphs stay: they depend on primitives only.
     pub fn clear(&mut self) {
         let graphs = std::mem::take(&mut self.graphs);
+        let read_keys = std::mem::take(&mut self.read_keys);
         *self = FactsCache {
             graphs,
+            read_keys,
             clear_all: self.clear_all,
             state_free: self.state_free,
             ..FactsCache::default()
         };
+    }
+
+    /// The index keys whose lists the last refinement through this cache
+    /// read, in no order.
+    pub fn read_keys(&self) -> &[(VarId, bool)] {
+        &self.read_keys
     }
 
     /// Whether `conditions` (the one model this cache serves) is
@@ -280,12 +292,18 @@ impl SharedGraph {
 
     /// [`TrajectoryGraph::pruned`], from the precomputed carriers.
     fn pruned(&self, desired: &Cube) -> Option<TrajectoryGraph> {
-        let mut keep = BTreeSet::new();
+        let mut keep = vec![false; self.graph.graph.node_bound()];
         for (v, val) in desired.literals() {
             let carrier = *self.last_carrier.get(&(2 * v + usize::from(val)))?;
-            keep.extend(self.graph.ancestors(carrier));
+            self.graph.mark_ancestors(carrier, &mut keep);
         }
-        Some(self.graph.subgraph(&keep))
+        let kept: Vec<NodeIndex> = self
+            .graph
+            .graph
+            .node_indices()
+            .filter(|n| keep[n.index()])
+            .collect();
+        Some(self.graph.subgraph(&kept))
     }
 }
 
@@ -745,9 +763,13 @@ pub struct StepNode {
     /// What the step achieves, as the target values of the variables it
     /// writes. Sparse, as every cube of the graph: a node names a few
     /// variables of a domain that may have thousands.
-    pub effect: SparseCube,
+    ///
+    /// Shared: a node's cubes never change (a replacement makes a new
+    /// node), and every copy refined from one trajectory starts from a
+    /// sub-graph of its graph, so copying a node copies two pointers.
+    pub effect: Arc<SparseCube>,
     /// The step's condition, as the condition model gave it.
-    pub condition: SparseCube,
+    pub condition: Arc<SparseCube>,
     /// Index of the first trajectory step it stands for: the tie-break of
     /// the topological order, so plans keep the trajectory's order.
     pub position: usize,
@@ -831,8 +853,8 @@ impl TrajectoryGraph {
                 .all(|&m| graph[m].effect.shares_literal(&condition)));
             let n = graph.add_node(StepNode {
                 skill: step,
-                effect: effect_cube,
-                condition,
+                effect: Arc::new(effect_cube),
+                condition: Arc::new(condition),
                 position,
                 original: true,
             });
@@ -951,14 +973,25 @@ impl TrajectoryGraph {
         &'a self,
         n: NodeIndex,
         memo: &'a mut NodeMemo<SparseCube>,
+        walk: &mut Walk,
     ) -> &'a SparseCube {
         if !memo.contains(n) {
             // Ancestors in an order where parents come first: a post-order
             // walk (the graph is acyclic).
-            let mut post: Vec<NodeIndex> = Vec::new();
-            // Dense by node index, as in `topological`.
-            let mut seen = vec![false; self.graph.node_bound()];
-            let mut stack: Vec<(NodeIndex, bool)> = vec![(n, false)];
+            let Walk {
+                seen,
+                post,
+                stack,
+                scratch,
+            } = walk;
+            post.clear();
+            stack.clear();
+            // Dense by node index, as in `topological`; every node marked
+            // ends in `post`, which unmarks it below.
+            if seen.len() < self.graph.node_bound() {
+                seen.resize(self.graph.node_bound(), false);
+            }
+            stack.push((n, false));
             while let Some((m, done)) = stack.pop() {
                 if done {
                     post.push(m);
@@ -972,13 +1005,13 @@ impl TrajectoryGraph {
                     stack.push((p, false));
                 }
             }
-            let mut scratch = Vec::new();
-            for m in post {
-                let c = self.own_sub_condition(m, memo, &mut scratch);
+            for &m in post.iter() {
+                seen[m.index()] = false;
+                let c = self.own_sub_condition(m, memo, scratch);
                 memo.insert(m, c);
             }
         }
-        memo.get(n).unwrap_or(&self.graph[n].condition)
+        memo.get(n).unwrap_or(&*self.graph[n].condition)
     }
 
     /// One node's sub-graph condition from its parents' (in `memo`).
@@ -988,7 +1021,7 @@ impl TrajectoryGraph {
         memo: &NodeMemo<SparseCube>,
         scratch: &mut Vec<(VarId, bool)>,
     ) -> SparseCube {
-        let mut cond = self.graph[n].condition.clone();
+        let mut cond = SparseCube::clone(&self.graph[n].condition);
         let mut parents: Vec<NodeIndex> = self
             .graph
             .neighbors_directed(n, Direction::Incoming)
@@ -1018,12 +1051,23 @@ impl TrajectoryGraph {
     /// when some literal is carried by no node (the reference raises).
     pub fn plan_for(&self, desired: &Cube) -> Option<Vec<NodeIndex>> {
         let order = self.topological();
-        let mut keep = BTreeSet::new();
+        let mut keep = vec![false; self.graph.node_bound()];
         for (v, val) in desired.literals() {
             let carrier = self.last_carrier(&order, v, val)?;
-            keep.extend(self.ancestors(carrier));
+            self.mark_ancestors(carrier, &mut keep);
         }
-        Some(order.into_iter().filter(|n| keep.contains(n)).collect())
+        Some(order.into_iter().filter(|n| keep[n.index()]).collect())
+    }
+
+    /// Mark `n` and all of its ancestors in `seen` (dense by node index):
+    /// [`TrajectoryGraph::ancestors`] without a set.
+    fn mark_ancestors(&self, n: NodeIndex, seen: &mut [bool]) {
+        let mut todo = vec![n];
+        while let Some(m) = todo.pop() {
+            if !std::mem::replace(&mut seen[m.index()], true) {
+                todo.extend(self.graph.neighbors_directed(m, Direction::Incoming));
+            }
+        }
     }
 
     /// Keep only the nodes the desired effect needs ([`Self::plan_for`]);
@@ -1051,13 +1095,14 @@ impl TrajectoryGraph {
     /// Node indices differ from `prune_to`'s, but nothing reads them
     /// beyond identity: orders go by position, which is unique.
     pub fn pruned(&self, desired: &Cube) -> Option<TrajectoryGraph> {
-        let keep: BTreeSet<NodeIndex> = self.plan_for(desired)?.into_iter().collect();
+        let mut keep = self.plan_for(desired)?;
+        keep.sort_unstable();
         Some(self.subgraph(&keep))
     }
 
-    /// The nodes `keep` (in their relative node order) and the edges among
-    /// them (in edge order).
-    fn subgraph(&self, keep: &BTreeSet<NodeIndex>) -> TrajectoryGraph {
+    /// The nodes `keep` (ascending: their relative node order) and the
+    /// edges among them (in edge order).
+    fn subgraph(&self, keep: &[NodeIndex]) -> TrajectoryGraph {
         let mut graph: StableDiGraph<StepNode, ()> = StableDiGraph::with_capacity(keep.len(), 0);
         // Dense by node index. The edges among kept nodes are found from
         // the kept nodes' own incoming edges (not by scanning every edge of
@@ -1118,8 +1163,8 @@ impl TrajectoryGraph {
         self.replace_at(
             &covered,
             skill,
-            SparseCube::from_cube(&effect),
-            SparseCube::from_cube(&condition),
+            Arc::new(SparseCube::from_cube(&effect)),
+            Arc::new(SparseCube::from_cube(&condition)),
             monotone,
         )
         .is_some()
@@ -1147,8 +1192,8 @@ impl TrajectoryGraph {
         &mut self,
         covered: &[NodeIndex],
         skill: SkillRef,
-        effect: SparseCube,
-        condition: SparseCube,
+        effect: Arc<SparseCube>,
+        condition: Arc<SparseCube>,
         monotone: bool,
     ) -> Option<NodeIndex> {
         let position = covered
@@ -1228,6 +1273,16 @@ impl TrajectoryGraph {
         debug_assert!(!is_cyclic_directed(&self.graph));
         Some(new)
     }
+}
+
+/// Buffers for [`TrajectoryGraph::sub_condition`]'s walks, kept for a
+/// whole refinement (it walks once per seed whose condition is not known).
+#[derive(Default)]
+struct Walk {
+    seen: Vec<bool>,
+    post: Vec<NodeIndex>,
+    stack: Vec<(NodeIndex, bool)>,
+    scratch: Vec<(VarId, bool)>,
 }
 
 /// A table by node index, for the per-node memos of one refinement: a
@@ -1445,6 +1500,7 @@ fn refined_plan(
     rng: &mut Rng64,
     cache: &mut FactsCache,
 ) -> Result<Decision, FactsError> {
+    cache.read_keys.clear();
     let Some(skill) = library.composites.get(id) else {
         return Ok(Decision::Keep);
     };
@@ -1469,10 +1525,20 @@ fn refined_plan(
     let mut facts = SkillFacts::from_cache(library, domain, std::mem::take(cache))
         .with_pure_oracle(conditions.pure_conditions())
         .with_state_free_oracle(state_free);
+    let mut indexed = FastMap::default();
     let result = decide(
-        library, id, domain, trajectory, desired, &mut facts, conditions, rng,
+        library,
+        id,
+        domain,
+        trajectory,
+        desired,
+        &mut facts,
+        conditions,
+        rng,
+        &mut indexed,
     );
     *cache = facts.into_cache();
+    cache.read_keys.extend(indexed.into_keys());
     result
 }
 
@@ -1488,6 +1554,7 @@ fn decide(
     facts: &mut SkillFacts<'_>,
     conditions: &dyn ConditionModel,
     rng: &mut Rng64,
+    indexed: &mut FastMap<(VarId, bool), Vec<CompositeId>>,
 ) -> Result<Decision, FactsError> {
     for &step in &trajectory.steps {
         if !facts.ready(step, conditions)? {
@@ -1534,7 +1601,9 @@ fn decide(
     // (reference: `refined_seq is not None`), never expanding to this one.
     // Looked up only for the keys the graph's nodes carry (the rest of the
     // index cannot offer a candidate), once per key.
-    let mut indexed: FastMap<(VarId, bool), Vec<CompositeId>> = FastMap::default();
+    // (`indexed` comes from the caller: the keys whose lists it holds are
+    // the ones this refinement read, which the memo across episodes
+    // registers as its dependencies.)
     // Per original node, the candidates whose stated effect contains the
     // node's: neither changes while the graph does, so this is asked once.
     let mut containing: NodeMemo<Vec<CompositeId>> = NodeMemo::default();
@@ -1542,12 +1611,13 @@ fn decide(
     // Each accepted replacement removes its seed, an original node; the
     // bound is a second guard.
     let max_rounds = g.graph.node_count() + 1;
-    let mut known_conditions: FastMap<CompositeId, SparseCube> = FastMap::default();
+    let mut known_conditions: FastMap<CompositeId, Arc<SparseCube>> = FastMap::default();
     // Sub-graph conditions, computed for the seeds that need them. A
     // replacement changes the sub-graph of its new node's descendants
     // only (every node that had a covered ancestor becomes one), so the
     // others are kept from one round to the next.
     let mut sub_memo: NodeMemo<SparseCube> = NodeMemo::default();
+    let mut walk = Walk::default();
     // Per seed: its candidates whose condition accepts its sub-graph
     // condition, shortest first. They depend on that condition only, so
     // they are kept while it is and forgotten with it.
@@ -1611,14 +1681,18 @@ fn decide(
                 let ids = containing.get(n).map_or(&[][..], Vec::as_slice);
                 if !ids.is_empty() {
                     // The seed's sub-graph condition, once while it is valid.
-                    let sub = g.sub_condition(n, &mut sub_memo);
+                    let sub = g.sub_condition(n, &mut sub_memo, &mut walk);
                     for &c in ids {
                         let r = SkillRef::Composite(c);
                         // A candidate's condition is asked once per
                         // refinement (with a learner: one sample), not once
                         // per round.
                         if let Entry::Vacant(e) = known_conditions.entry(c) {
-                            e.insert(facts.sparse_condition(r, &g.start, &mut oracle)?);
+                            e.insert(Arc::new(facts.sparse_condition(
+                                r,
+                                &g.start,
+                                &mut oracle,
+                            )?));
                         }
                         if !known_conditions[&c].accepts(sub, &g.start) {
                             continue;
@@ -1664,8 +1738,8 @@ fn decide(
                 if let Some(new) = g.replace_at(
                     covered,
                     SkillRef::Composite(cand.id),
-                    SparseCube::from_cube(cand_effect),
-                    condition.clone(),
+                    Arc::new(SparseCube::from_cube(cand_effect)),
+                    Arc::clone(condition),
                     monotone,
                 ) {
                     monotone = monotone && g.is_monotone_at(new);

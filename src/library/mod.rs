@@ -953,7 +953,7 @@ impl SkillLibrary {
         let refs: Vec<SkillRef> = steps.iter().map(|&id| SkillRef::Primitive(id)).collect();
         let mut effect = Cube::empty(self.num_vars);
         for &id in steps {
-            effect.union_assign(&self.primitive_effects[id]);
+            effect.union_assign_words(&self.primitive_effect_words[id]);
         }
         if candidates.is_empty() {
             let skill = CompositeSkill {
