@@ -12,6 +12,18 @@ use hpdc::learn::memo::RefineMemo;
 use hpdc::library::{ConditionMemo, ConditionModel, KnownConditions, SkillLibrary, SkillRef};
 use hpdc::plan;
 
+/// A generated conjunctive domain (`hpdc gen random --semantics all`).
+fn conjunctive(vars: usize, seed: u64) -> Domain {
+    gen::random(&RandomParams {
+        vars,
+        semantics: Semantics::All,
+        seed,
+        ..RandomParams::default()
+    })
+    .unwrap()
+    .to_domain()
+}
+
 fn run(domain: &Domain, cfg: &TrainConfig, memo: bool) -> (RunOutcome, usize) {
     run_with(domain, cfg, RefineMemo::new(memo))
 }
@@ -68,14 +80,7 @@ fn assert_same(domain: &Domain, live: &RunOutcome, memo: &RunOutcome) {
 #[test]
 fn generated_domains_train_identically_with_the_memo() {
     for (vars, seed) in [(60, 0), (60, 1), (120, 2), (120, 3)] {
-        let g = gen::random(&RandomParams {
-            vars,
-            semantics: Semantics::All,
-            seed,
-            ..RandomParams::default()
-        })
-        .unwrap();
-        let domain = g.to_domain();
+        let domain = conjunctive(vars, seed);
         for (steps, tight) in [(100, false), (300, false), (300, true)] {
             let mut cfg = TrainConfig::known_conditions(seed);
             cfg.train_steps = steps;
@@ -123,14 +128,7 @@ fn the_memo_is_only_on_for_fixed_pure_conditions() {
 /// (which would change what those plans flatten to), and it did happen.
 #[test]
 fn emptied_copies_are_unreachable() {
-    let g = gen::random(&RandomParams {
-        vars: 120,
-        semantics: Semantics::All,
-        seed: 2,
-        ..RandomParams::default()
-    })
-    .unwrap();
-    let domain = g.to_domain();
+    let domain = conjunctive(120, 2);
     for tight in [false, true] {
         let mut cfg = TrainConfig::known_conditions(2);
         cfg.train_steps = 300;
@@ -165,14 +163,7 @@ fn emptied_copies_are_unreachable() {
 /// it, in every state of a trained agent's test episode.
 #[test]
 fn planning_with_a_kept_condition_memo_plans_the_same() {
-    let g = gen::random(&RandomParams {
-        vars: 120,
-        semantics: Semantics::All,
-        seed: 3,
-        ..RandomParams::default()
-    })
-    .unwrap();
-    let domain = g.to_domain();
+    let domain = conjunctive(120, 3);
     let mut cfg = TrainConfig::known_conditions(3);
     cfg.train_steps = 300;
     let (out, _) = run(&domain, &cfg, true);
@@ -209,14 +200,7 @@ fn the_pass_refines_what_the_reference_loop_refines() {
     use hpdc::library::Origin;
     use hpdc::sim::{rng_for, stream};
     for (vars, seed, tight) in [(80, 0, false), (80, 1, true), (150, 2, true)] {
-        let g = gen::random(&RandomParams {
-            vars,
-            semantics: Semantics::All,
-            seed,
-            ..RandomParams::default()
-        })
-        .unwrap();
-        let domain = g.to_domain();
+        let domain = conjunctive(vars, seed);
         let mut cfg = TrainConfig::known_conditions(seed);
         cfg.refine = false;
         cfg.tight_refinement = tight;

@@ -952,18 +952,6 @@ impl TrajectoryGraph {
         order
     }
 
-    /// `n` and all of its ancestors.
-    pub fn ancestors(&self, n: NodeIndex) -> BTreeSet<NodeIndex> {
-        let mut seen = BTreeSet::new();
-        let mut todo = vec![n];
-        while let Some(m) = todo.pop() {
-            if seen.insert(m) {
-                todo.extend(self.graph.neighbors_directed(m, Direction::Incoming));
-            }
-        }
-        seen
-    }
-
     /// The sub-graph condition of `n` (reference: `get_parent_conditions`):
     /// its own condition plus, for each parent, the parent's sub-graph
     /// condition, minus what the parent achieves. Memoised in `memo`
@@ -1059,8 +1047,7 @@ impl TrajectoryGraph {
         Some(order.into_iter().filter(|n| keep[n.index()]).collect())
     }
 
-    /// Mark `n` and all of its ancestors in `seen` (dense by node index):
-    /// [`TrajectoryGraph::ancestors`] without a set.
+    /// Mark `n` and all of its ancestors in `seen` (dense by node index).
     fn mark_ancestors(&self, n: NodeIndex, seen: &mut [bool]) {
         let mut todo = vec![n];
         while let Some(m) = todo.pop() {
