@@ -82,12 +82,12 @@ pub(crate) fn episode<E: Environment>(
     let mut policy_s = 0.0;
     for step in 0..max_steps {
         let t = Instant::now();
-        let a = act(state.words());
+        let a = act(&state.words());
         policy_s += t.elapsed().as_secs_f64();
         let next = env.step(actions[a])?;
         let done = goal.holds(&next);
         let r = if done { 0.0 } else { -1.0 };
-        learn(state.words(), a, r, next.words(), done);
+        learn(&state.words(), a, r, &next.words(), done);
         state = next;
         if done {
             return Ok((true, step + 1, policy_s));

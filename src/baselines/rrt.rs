@@ -231,7 +231,7 @@ impl Method for Rrt {
         let mut agent = FnAgent(|s: &State| {
             self.choose(
                 s,
-                goal_point.words(),
+                &goal_point.words(),
                 &moves,
                 &actions,
                 &mut model,

@@ -46,9 +46,25 @@ impl Cube {
     /// The always-true cube over `n` variables.
     pub fn empty(n: usize) -> Cube {
         Cube {
+            mask: Bits::new_sparse(n),
+            values: Bits::new_sparse(n),
+        }
+    }
+
+    /// The always-true cube on dense words, to build a union of many cubes
+    /// in (each union a word loop, not a merge of sparse lists); then
+    /// [`Cube::compact`] it for keeping.
+    pub fn empty_dense(n: usize) -> Cube {
+        Cube {
             mask: Bits::zeros(n),
             values: Bits::zeros(n),
         }
+    }
+
+    /// Sparse again if it holds few words ([`Bits::compact`]).
+    pub fn compact(&mut self) {
+        self.mask.compact();
+        self.values.compact();
     }
 
     /// From `(variable, value)` pairs; a later pair for the same variable
@@ -122,22 +138,40 @@ impl Cube {
     /// `*self = self.union(other)`, word by word without allocating (this
     /// runs for every step of every composite condition derived).
     pub fn union_assign(&mut self, other: &Cube) {
-        let Cube { mask, values } = self;
-        for ((m, v), (om, ov)) in mask
-            .words_mut()
-            .iter_mut()
-            .zip(values.words_mut().iter_mut())
-            .zip(other.mask.words().iter().zip(other.values.words()))
-        {
-            *v |= ov & om & !*m;
-            *m |= om;
+        if let Some((m, v)) = self.dense_words_mut() {
+            let mut ov = other.values.cursor();
+            for (i, om) in other.mask.nonzero_words() {
+                v[i] |= ov.at(i) & om & !m[i];
+                m[i] |= om;
+            }
+            return;
         }
+        // Values are zero outside the mask: `other`'s values where `self`
+        // has no literal.
+        let added = other.values.and_not(&self.mask);
+        self.values.or_assign(&added);
+        self.mask.or_assign(&other.mask);
+    }
+
+    /// The mask's and values' words, when both are dense (small domains,
+    /// accumulators, cubes that grew past sparse): the cube operations'
+    /// word loops then visit only the other cube's nonzero words.
+    fn dense_words_mut(&mut self) -> Option<(&mut [u64], &mut [u64])> {
+        if self.mask.is_sparse() || self.values.is_sparse() {
+            return None;
+        }
+        let Cube { mask, values } = self;
+        Some((mask.words_mut(), values.words_mut()))
     }
 
     /// [`Cube::union_assign`] with a cube given by its nonzero words: only
     /// those words are read and written (skill learning unions the effect
     /// of every step of a trajectory).
     pub fn union_assign_words(&mut self, other: &CubeWords) {
+        if self.mask.is_sparse() || self.values.is_sparse() {
+            self.union_assign(&other.to_cube(self.num_vars()));
+            return;
+        }
         let (m, v) = (self.mask.words_mut(), self.values.words_mut());
         for &(i, om, ov) in &other.words {
             v[i] |= ov & om & !m[i];
@@ -148,18 +182,20 @@ impl Cube {
     /// Remove the literals that `other` also has with the same value (the
     /// reference's `SparseState.remove`), word by word without allocating.
     pub fn remove_matching(&mut self, other: &Cube) {
-        let Cube { mask, values } = self;
-        for ((m, v), (om, ov)) in mask
-            .words_mut()
-            .iter_mut()
-            .zip(values.words_mut().iter_mut())
-            .zip(other.mask.words().iter().zip(other.values.words()))
-        {
-            // In both masks with the same value: dropped.
-            let same = *m & om & !(*v ^ ov);
-            *m &= !same;
-            *v &= !same;
+        if let Some((m, v)) = self.dense_words_mut() {
+            let mut ov = other.values.cursor();
+            for (i, om) in other.mask.nonzero_words() {
+                // In both masks with the same value: dropped.
+                let same = m[i] & om & !(v[i] ^ ov.at(i));
+                m[i] &= !same;
+                v[i] &= !same;
+            }
+            return;
         }
+        let mut same = self.mask.and(&other.mask);
+        same.and_not_assign(&self.values.xor(&other.values));
+        self.mask.and_not_assign(&same);
+        self.values.and_not_assign(&same);
     }
 
     /// Apply this cube to a state, as if it were an effect.
@@ -194,13 +230,9 @@ pub struct EffectWords {
 impl EffectWords {
     pub fn of(e: &Effect) -> EffectWords {
         let words = e
-            .set
-            .words()
-            .iter()
-            .zip(e.clear.words())
-            .enumerate()
-            .filter(|(_, (&a, &b))| a | b != 0)
-            .map(|(i, (&a, &b))| (i, a, b))
+            .mask()
+            .nonzero_words()
+            .map(|(i, _)| (i, e.set.word(i), e.clear.word(i)))
             .collect();
         EffectWords { words }
     }
@@ -221,6 +253,7 @@ impl EffectWords {
     /// [`Effect::apply`]: set, then clear.
     #[inline]
     pub fn apply(&self, s: &mut State) {
+        // A state is dense (`words_mut` makes it so, once, if it is not).
         let sw = s.words_mut();
         for &(i, set, clear) in &self.words {
             sw[i] = (sw[i] | set) & !clear;
@@ -230,7 +263,12 @@ impl EffectWords {
     /// [`Effect::holds_in`].
     #[inline]
     pub fn holds_in(&self, s: &State) -> bool {
-        let sw = s.words();
+        let Some(sw) = s.dense_words() else {
+            return self
+                .words
+                .iter()
+                .all(|&(i, set, clear)| set & !s.word(i) == 0 && clear & s.word(i) == 0);
+        };
         self.words
             .iter()
             .all(|&(i, set, clear)| set & !sw[i] == 0 && clear & sw[i] == 0)
@@ -241,12 +279,8 @@ impl CubeWords {
     pub fn of(c: &Cube) -> CubeWords {
         let words = c
             .mask
-            .words()
-            .iter()
-            .zip(c.values.words())
-            .enumerate()
-            .filter(|(_, (&m, _))| m != 0)
-            .map(|(i, (&m, &v))| (i, m, v))
+            .nonzero_words()
+            .map(|(i, m)| (i, m, c.values.word(i)))
             .collect();
         CubeWords { words }
     }
@@ -270,14 +304,22 @@ impl CubeWords {
     /// [`Cube::holds`].
     #[inline]
     pub fn holds(&self, s: &State) -> bool {
-        let sw = s.words();
+        let Some(sw) = s.dense_words() else {
+            return self.words.iter().all(|&(i, m, v)| (s.word(i) ^ v) & m == 0);
+        };
         self.words.iter().all(|&(i, m, v)| (sw[i] ^ v) & m == 0)
     }
 
     /// [`Cube::distance`].
     #[inline]
     pub fn distance(&self, s: &State) -> usize {
-        let sw = s.words();
+        let Some(sw) = s.dense_words() else {
+            return self
+                .words
+                .iter()
+                .map(|&(i, m, v)| ((s.word(i) ^ v) & m).count_ones() as usize)
+                .sum();
+        };
         self.words
             .iter()
             .map(|&(i, m, v)| ((sw[i] ^ v) & m).count_ones() as usize)
@@ -350,16 +392,10 @@ impl CubeWords {
 
     /// The dense cube over `n` variables.
     pub fn to_cube(&self, n: usize) -> Cube {
-        let mut c = Cube::empty(n);
-        let mw = c.mask.words_mut();
-        for &(i, m, _) in &self.words {
-            mw[i] = m;
+        Cube {
+            mask: Bits::from_words(n, self.words.iter().map(|&(i, m, _)| (i, m))),
+            values: Bits::from_words(n, self.words.iter().map(|&(i, _, v)| (i, v))),
         }
-        let vw = c.values.words_mut();
-        for &(i, _, v) in &self.words {
-            vw[i] = v;
-        }
-        c
     }
 }
 
@@ -422,8 +458,8 @@ pub struct Effect {
 impl Effect {
     pub fn empty(n: usize) -> Effect {
         Effect {
-            set: Bits::zeros(n),
-            clear: Bits::zeros(n),
+            set: Bits::new_sparse(n),
+            clear: Bits::new_sparse(n),
         }
     }
 
@@ -534,7 +570,9 @@ impl Composite {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub enum SkillKind {
     Primitive(Primitive),
-    Composite(Composite),
+    /// Boxed: a composite holds several cubes and effects, and a domain of
+    /// many primitives should not pay a composite's size for each.
+    Composite(Box<Composite>),
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -772,5 +810,121 @@ mod tests {
         words.union_assign(&CubeWords::of(&b));
         assert_eq!(words.to_cube(n), dense);
         assert_eq!(words, CubeWords::of(&dense));
+    }
+
+    /// Cube and effect operations answer as their literals, whatever the
+    /// representation of each side (dense accumulators, sparse cubes,
+    /// compacted ones) on a domain large enough to be sparse.
+    mod representations {
+        use super::*;
+        use proptest::prelude::*;
+        use std::collections::BTreeMap;
+
+        const N: usize = 64 * 40;
+
+        fn lits() -> impl Strategy<Value = BTreeMap<VarId, bool>> {
+            // Few literals (sparse) to many (past a quarter of the words).
+            // Variables from 80 spread over all the words, so that two
+            // cubes often share some (conflicts, matches).
+            let var = || (0..80usize).prop_map(|k| k * 31 + k % 3);
+            prop_oneof![
+                proptest::collection::btree_map(var(), any::<bool>(), 0..6),
+                proptest::collection::btree_map(var(), any::<bool>(), 0..40),
+            ]
+        }
+
+        /// The cube in one of three forms: sparse, dense, or built dense
+        /// and compacted.
+        fn cube(l: &BTreeMap<VarId, bool>, form: u8) -> Cube {
+            match form % 3 {
+                0 => Cube::from_literals(N, l.iter().map(|(&v, &b)| (v, b))),
+                1 => {
+                    let mut c = Cube::empty_dense(N);
+                    for (&v, &b) in l {
+                        c.mask.set(v, true);
+                        c.values.set(v, b);
+                    }
+                    c
+                }
+                _ => {
+                    let mut c = cube(l, 1);
+                    c.compact();
+                    c
+                }
+            }
+        }
+
+        fn literals(c: &Cube) -> BTreeMap<VarId, bool> {
+            c.literals().collect()
+        }
+
+        proptest! {
+            #![proptest_config(ProptestConfig::with_cases(200))]
+
+            #[test]
+            fn cube_operations_answer_as_their_literals(
+                a in lits(), b in lits(), fa in 0u8..3, fb in 0u8..3,
+                state in proptest::collection::btree_set(0..N, 0..300),
+            ) {
+                let (x, y) = (cube(&a, fa), cube(&b, fb));
+                prop_assert_eq!(literals(&x), a.clone());
+                // Union: `self`'s value wins a conflict.
+                let mut want = b.clone();
+                want.extend(a.iter().map(|(&v, &val)| (v, val)));
+                let mut u = x.clone();
+                u.union_assign(&y);
+                prop_assert_eq!(literals(&u), want.clone());
+                let mut uw = x.clone();
+                uw.union_assign_words(&CubeWords::of(&y));
+                prop_assert_eq!(literals(&uw), want.clone());
+                prop_assert_eq!(&CubeWords::of(&u), &{
+                    let mut w = CubeWords::of(&x);
+                    w.union_assign(&CubeWords::of(&y));
+                    w
+                });
+                // Remove matching: drop literals `other` has with the same value.
+                let kept: BTreeMap<VarId, bool> = a
+                    .iter()
+                    .filter(|(v, val)| b.get(v) != Some(val))
+                    .map(|(&v, &val)| (v, val))
+                    .collect();
+                let mut r = x.clone();
+                r.remove_matching(&y);
+                prop_assert_eq!(literals(&r), kept.clone());
+                let mut rw = CubeWords::of(&x);
+                rw.remove_matching(&CubeWords::of(&y));
+                prop_assert_eq!(literals(&rw.to_cube(N)), kept);
+                prop_assert_eq!(
+                    x.conflicts_with(&y),
+                    a.iter().any(|(v, val)| b.get(v).is_some_and(|w| w != val))
+                );
+                // Against a dense state.
+                let s = Bits::from_indices(N, state.iter().copied());
+                let unsat: BTreeMap<VarId, bool> = a
+                    .iter()
+                    .filter(|(&v, &val)| state.contains(&v) != val)
+                    .map(|(&v, &val)| (v, val))
+                    .collect();
+                prop_assert_eq!(x.holds(&s), unsat.is_empty());
+                prop_assert_eq!(x.distance(&s), unsat.len());
+                prop_assert_eq!(literals(&x.unsatisfied_in(&s)), unsat.clone());
+                let words = CubeWords::of(&x);
+                prop_assert_eq!(words.holds(&s), unsat.is_empty());
+                prop_assert_eq!(words.distance(&s), unsat.len());
+                // Ordered and equal as their literals, not their storage.
+                prop_assert_eq!(x == cube(&a, fa + 1), true);
+                prop_assert_eq!(x.cmp(&y), cube(&a, 1).cmp(&cube(&b, 1)));
+                // The same literals as an effect.
+                let e = Effect::from_literals(N, a.iter().map(|(&v, &val)| (v, val)));
+                let mut applied = s.clone();
+                e.apply(&mut applied);
+                let mut by_words = s.clone();
+                EffectWords::of(&e).apply(&mut by_words);
+                prop_assert_eq!(&applied, &by_words);
+                prop_assert!(x.holds(&applied));
+                prop_assert_eq!(EffectWords::of(&e).holds_in(&s), unsat.is_empty());
+                prop_assert_eq!(e.holds_in(&s), unsat.is_empty());
+            }
+        }
     }
 }

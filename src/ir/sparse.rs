@@ -96,16 +96,7 @@ impl SparseCube {
 
     /// Whether every literal is in `outer` with the same value.
     pub fn within(&self, outer: &Cube) -> bool {
-        self.within_words(outer.mask.words(), outer.values.words())
-    }
-
-    /// [`SparseCube::within`] against the raw words of an outer cube's
-    /// mask and values, read once by a caller that tests many cubes
-    /// against one (refinement tests every node against each candidate's
-    /// effect).
-    #[inline]
-    pub fn within_words(&self, mask: &[u64], values: &[u64]) -> bool {
-        within_words(&self.lits, mask, values)
+        within(&self.lits, outer)
     }
 
     /// [`Cube::union_assign`]: the union of the literals, `self`'s value
@@ -184,8 +175,23 @@ impl SparseCube {
     }
 }
 
-/// [`SparseCube::within_words`] on sorted literals that need not be a
-/// [`SparseCube`] of their own.
+/// [`SparseCube::within`] on sorted literals that need not be a
+/// [`SparseCube`] of their own (refinement tests slices of one list of every
+/// node's literals against each candidate's effect).
+#[inline]
+pub fn within(lits: &[(VarId, bool)], outer: &Cube) -> bool {
+    match (outer.mask.dense_words(), outer.values.dense_words()) {
+        (Some(mask), Some(values)) => within_words(lits, mask, values),
+        // A sparse cube: a search of its few words per literal.
+        _ => lits
+            .iter()
+            .all(|&(v, b)| outer.mask.get(v) && outer.values.get(v) == b),
+    }
+}
+
+/// [`within`] against an outer cube's words, read once by a caller that
+/// tests many literal lists against one cube: each literal is then one
+/// word lookup, where a sparse cube would search its entries.
 #[inline]
 pub fn within_words(lits: &[(VarId, bool)], mask: &[u64], values: &[u64]) -> bool {
     lits.iter().all(|&(v, b)| {
@@ -237,9 +243,9 @@ mod tests {
                 let sb = SparseCube::from_cube(&b);
                 let shares = a.literals().any(|(v, x)| b.value_of(v) == Some(x));
                 assert_eq!(sa.shares_literal(&sb), shares);
-                let within = a.literals().all(|(v, x)| b.value_of(v) == Some(x));
-                assert_eq!(sa.within(&b), within);
-                assert_eq!(sa.within_words(b.mask.words(), b.values.words()), within);
+                let inside = a.literals().all(|(v, x)| b.value_of(v) == Some(x));
+                assert_eq!(sa.within(&b), inside);
+                assert_eq!(within(sa.as_slice(), &b), inside);
                 let mut u = a.clone();
                 u.union_assign(&b);
                 let mut su = sa.clone();

@@ -365,9 +365,9 @@ impl<'a> SkillFacts<'a> {
     }
 
     /// The memo key of a composite condition asked from `s`.
-    fn condition_key<'s>(&self, s: &'s State) -> &'s [u64] {
+    fn condition_key<'s>(&self, s: &'s State) -> std::borrow::Cow<'s, [u64]> {
         match self.state_free {
-            true => &[],
+            true => std::borrow::Cow::Borrowed(&[]),
             false => s.words(),
         }
     }
@@ -589,7 +589,7 @@ impl<'a> SkillFacts<'a> {
                 .cache
                 .condition_memo
                 .get(&c)
-                .and_then(|m| m.get(self.condition_key(s)))
+                .and_then(|m| m.get(&*self.condition_key(s)))
             {
                 let cube = cube.clone();
                 self.work = self.work.saturating_add(*cost);
@@ -1700,10 +1700,12 @@ fn decide(
                 }
                 let cand_effect = stated_composite_effect(library, cand.id)?;
                 let covered = covers.entry(cand.id).or_insert_with(|| {
+                    // Every word of the effect, once per candidate: each
+                    // node's literals are then direct lookups.
                     let (mask, values) = (cand_effect.mask.words(), cand_effect.values.words());
                     let mut set = Vec::with_capacity(spans.len());
                     for &(m, from, to) in &spans {
-                        if crate::ir::sparse::within_words(&literals[from..to], mask, values) {
+                        if crate::ir::sparse::within_words(&literals[from..to], &mask, &values) {
                             set.push(m);
                         }
                     }
@@ -1767,10 +1769,11 @@ fn decide(
     if facts.seq_len(&plan)? <= facts.seq_len(&trajectory.steps)? {
         // Reference: the skill's effect becomes what its new plan's steps
         // state, first step winning a conflict.
-        let mut effect = Cube::empty(domain.num_vars());
+        let mut effect = Cube::empty_dense(domain.num_vars());
         for &r in &plan {
             effect.union_assign(&facts.stated_effect(r)?);
         }
+        effect.compact();
         Ok(Decision::Refine { plan, effect })
     } else {
         Ok(Decision::Drop)

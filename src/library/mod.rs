@@ -835,14 +835,8 @@ impl SkillLibrary {
         memo: &mut ConditionMemo,
     ) -> Option<SkillRef> {
         let mut positions: Vec<usize> = Vec::new();
-        for (wi, ((&m, &gv), &sv)) in g
-            .mask
-            .words()
-            .iter()
-            .zip(g.values.words())
-            .zip(s.words())
-            .enumerate()
-        {
+        for (wi, m) in g.mask.nonzero_words() {
+            let (gv, sv) = (g.values.word(wi), s.word(wi));
             let mut diff = (gv ^ sv) & m;
             while diff != 0 {
                 let t = diff.trailing_zeros() as usize;
@@ -951,10 +945,11 @@ impl SkillLibrary {
             }
         }
         let refs: Vec<SkillRef> = steps.iter().map(|&id| SkillRef::Primitive(id)).collect();
-        let mut effect = Cube::empty(self.num_vars);
+        let mut effect = Cube::empty_dense(self.num_vars);
         for &id in steps {
             effect.union_assign_words(&self.primitive_effect_words[id]);
         }
+        effect.compact();
         if candidates.is_empty() {
             let skill = CompositeSkill {
                 name: None,

@@ -136,14 +136,14 @@ pub fn lower(m: &model::Model) -> ir::Domain {
                 }),
                 model::Body::Composite(c) => {
                     let d = c.derived.clone().unwrap_or_default();
-                    ir::SkillKind::Composite(ir::Composite {
+                    ir::SkillKind::Composite(Box::new(ir::Composite {
                         plan: c.plan.iter().map(|&p| new_id[p]).collect(),
                         stated_pre: c.stated_pre.as_ref().map(|d| condition(n, d)),
                         stated_effect: c.stated_effect.as_ref().map(|e| effect(n, e)),
                         derived_pre: cube(n, &d.pre),
                         derived_effect: effect(n, &d.effect),
                         side_effects: effect(n, &d.side_effects),
-                    })
+                    }))
                 }
             };
             ir::Skill {

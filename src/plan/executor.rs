@@ -46,12 +46,16 @@ pub fn step_succeeded(effect: &Cube, before: &State, after: &State, rule: Succes
         SuccessRule::Contains => true,
         SuccessRule::Exact => {
             // Variables that went false → true, outside the effect.
-            let became_true = after
-                .words()
-                .iter()
-                .zip(before.words())
-                .zip(effect.mask.words())
-                .any(|((a, b), m)| a & !b & !m != 0);
+            let became_true = match (after.dense_words(), before.dense_words()) {
+                (Some(a), Some(b)) if !effect.mask.is_sparse() => a
+                    .iter()
+                    .zip(b)
+                    .zip(&*effect.mask.words())
+                    .any(|((a, b), m)| a & !b & !m != 0),
+                _ => after
+                    .support()
+                    .any(|(i, a)| a & !before.word(i) & !effect.mask.word(i) != 0),
+            };
             !became_true
         }
     }

@@ -230,12 +230,12 @@ pub fn push_composite(
 /// Turn a domain composite into an IR composite skill (for export tests
 /// that need a written composite).
 pub fn written_composite(plan: Vec<SkillId>, n: usize) -> SkillKind {
-    SkillKind::Composite(Composite {
+    SkillKind::Composite(Box::new(Composite {
         plan,
         stated_pre: None,
         stated_effect: None,
         derived_pre: Cube::empty(n),
         derived_effect: Effect::empty(n),
         side_effects: Effect::empty(n),
-    })
+    }))
 }
