@@ -114,7 +114,7 @@ fn one(n: usize) {
         &mut |_| {},
     );
     let total_s = t.elapsed().as_secs_f64();
-    let (reached, n_train, len, test_s, failed, useful) = match &out {
+    let (reached, n_train, len, test_s, failed, useful, copies) = match &out {
         Ok(o) => (
             o.test.reached,
             o.training.episodes,
@@ -124,6 +124,8 @@ fn one(n: usize) {
             // changed the state as intended (its trajectory).
             o.test.succeeded.iter().filter(|&&ok| !ok).count(),
             o.test.trajectory.len(),
+            // Learned copies in the library: what memory grows with.
+            o.library.composites.len(),
         ),
         Err(e) => {
             eprintln!("run: {e}");
@@ -133,7 +135,7 @@ fn one(n: usize) {
     let fmt = |x: Option<f64>| x.map_or("null".to_string(), |x| format!("{x:.6}"));
     println!(
         "{{\"vars\":{n},\"ancestors\":{ancestors},\"gen_s\":{gen_s:.6},\"compile_s\":{},\"train_s\":{:.6},\"test_s\":{test_s:.6},\
-         \"n_train\":{n_train},\"plan_length\":{len},\"reached\":{reached},\"test_failed\":{failed},\"test_effective\":{useful},\"peak_rss_kib\":{}}}",
+         \"n_train\":{n_train},\"plan_length\":{len},\"reached\":{reached},\"test_failed\":{failed},\"test_effective\":{useful},\"composites\":{copies},\"peak_rss_kib\":{}}}",
         fmt(compile_s),
         total_s - test_s,
         peak_rss_kib().map_or("null".to_string(), |k| k.to_string()),
