@@ -6,7 +6,9 @@
 //! process (this same binary with `--one N`) so that its peak resident
 //! memory (VmHWM) is its own. Per size it reports the time to generate the
 //! source, to compile it (`lower::load`: parse, check, lower), to train on
-//! the curriculum and to run the test episode, and the peak memory.
+//! the curriculum and to run the test episode, the peak memory, and the
+//! learned copies in the library (`composites`; `live`: those still holding
+//! a trajectory), which is what memory grows with.
 //!
 //! Run: `cargo bench --bench scale` (sizes 100, 1,000, 10,000), or
 //! `HPDC_SCALE_SIZES=100,1000,10000,100000 cargo bench --bench scale`.
@@ -114,7 +116,7 @@ fn one(n: usize) {
         &mut |_| {},
     );
     let total_s = t.elapsed().as_secs_f64();
-    let (reached, n_train, len, test_s, failed, useful, copies) = match &out {
+    let (reached, n_train, len, test_s, failed, useful, copies, live) = match &out {
         Ok(o) => (
             o.test.reached,
             o.training.episodes,
@@ -124,8 +126,14 @@ fn one(n: usize) {
             // changed the state as intended (its trajectory).
             o.test.succeeded.iter().filter(|&&ok| !ok).count(),
             o.test.trajectory.len(),
-            // Learned copies in the library: what memory grows with.
+            // Learned copies in the library, and those refinement has not
+            // taken out for good: what memory grows with.
             o.library.composites.len(),
+            o.library
+                .composites
+                .iter()
+                .filter(|c| !c.trajectories.is_empty())
+                .count(),
         ),
         Err(e) => {
             eprintln!("run: {e}");
@@ -135,7 +143,7 @@ fn one(n: usize) {
     let fmt = |x: Option<f64>| x.map_or("null".to_string(), |x| format!("{x:.6}"));
     println!(
         "{{\"vars\":{n},\"ancestors\":{ancestors},\"gen_s\":{gen_s:.6},\"compile_s\":{},\"train_s\":{:.6},\"test_s\":{test_s:.6},\
-         \"n_train\":{n_train},\"plan_length\":{len},\"reached\":{reached},\"test_failed\":{failed},\"test_effective\":{useful},\"composites\":{copies},\"peak_rss_kib\":{}}}",
+         \"n_train\":{n_train},\"plan_length\":{len},\"reached\":{reached},\"test_failed\":{failed},\"test_effective\":{useful},\"composites\":{copies},\"live\":{live},\"peak_rss_kib\":{}}}",
         fmt(compile_s),
         total_s - test_s,
         peak_rss_kib().map_or("null".to_string(), |k| k.to_string()),
