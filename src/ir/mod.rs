@@ -135,8 +135,9 @@ impl Cube {
         out
     }
 
-    /// `*self = self.union(other)`, word by word without allocating (this
-    /// runs for every step of every composite condition derived).
+    /// `*self = self.union(other)`: on a dense `self`, word by word over
+    /// `other`'s words without allocating (this runs for every step of
+    /// every composite condition derived); on a sparse one, a merge.
     pub fn union_assign(&mut self, other: &Cube) {
         if let Some((m, v)) = self.dense_words_mut() {
             let mut ov = other.values.cursor();
@@ -168,6 +169,8 @@ impl Cube {
     /// those words are read and written (skill learning unions the effect
     /// of every step of a trajectory).
     pub fn union_assign_words(&mut self, other: &CubeWords) {
+        // A sparse `self` merges; callers that union many build on
+        // `Cube::empty_dense` instead.
         if self.mask.is_sparse() || self.values.is_sparse() {
             self.union_assign(&other.to_cube(self.num_vars()));
             return;
@@ -180,7 +183,8 @@ impl Cube {
     }
 
     /// Remove the literals that `other` also has with the same value (the
-    /// reference's `SparseState.remove`), word by word without allocating.
+    /// reference's `SparseState.remove`): on a dense `self`, word by word
+    /// without allocating.
     pub fn remove_matching(&mut self, other: &Cube) {
         if let Some((m, v)) = self.dense_words_mut() {
             let mut ov = other.values.cursor();
@@ -390,7 +394,7 @@ impl CubeWords {
         self.words = out;
     }
 
-    /// The dense cube over `n` variables.
+    /// The cube over `n` variables (sparse unless small or full).
     pub fn to_cube(&self, n: usize) -> Cube {
         Cube {
             mask: Bits::from_words(n, self.words.iter().map(|&(i, m, _)| (i, m))),
@@ -912,7 +916,7 @@ mod tests {
                 prop_assert_eq!(words.holds(&s), unsat.is_empty());
                 prop_assert_eq!(words.distance(&s), unsat.len());
                 // Ordered and equal as their literals, not their storage.
-                prop_assert_eq!(x == cube(&a, fa + 1), true);
+                prop_assert!(x == cube(&a, fa + 1));
                 prop_assert_eq!(x.cmp(&y), cube(&a, 1).cmp(&cube(&b, 1)));
                 // The same literals as an effect.
                 let e = Effect::from_literals(N, a.iter().map(|(&v, &val)| (v, val)));
