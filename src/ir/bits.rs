@@ -268,7 +268,13 @@ impl Bits {
             }
             match &mut b.repr {
                 Repr::Dense(d) => d.as_raw_mut_slice()[i] |= w,
-                Repr::Sparse(_) => entries.push((i as u32, w)),
+                Repr::Sparse(_) => {
+                    debug_assert!(
+                        entries.last().map_or(true, |&(j, _)| (j as usize) < i),
+                        "from_words: word indices must ascend"
+                    );
+                    entries.push((i as u32, w))
+                }
             }
         }
         if let Repr::Sparse(e) = &mut b.repr {
@@ -293,11 +299,8 @@ impl Bits {
         // word-wide equality and popcount are exact.
         let len = self.len;
         if let Repr::Dense(b) = &mut self.repr {
-            let rem = len % 64;
-            if rem != 0 {
-                if let Some(last) = b.as_raw_mut_slice().last_mut() {
-                    *last &= (1u64 << rem) - 1;
-                }
+            if let Some(last) = b.as_raw_mut_slice().last_mut() {
+                *last &= Bits::word_mask(len, word_count(len) - 1);
             }
         }
         self

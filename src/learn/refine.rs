@@ -253,7 +253,7 @@ impl GraphStore {
     fn position(&self, steps: &[SkillRef], start: &State) -> Option<usize> {
         self.graphs
             .iter()
-            .position(|(k, s, _)| k.as_slice() == steps && s.words() == start.words())
+            .position(|(k, s, _)| k.as_slice() == steps && s == start)
     }
 
     /// Store a graph, forgetting the oldest when full; its place.
