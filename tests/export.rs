@@ -200,7 +200,7 @@ fn negative_and_multi_variable_names() {
         effect,
         trajectories: vec![std::sync::Arc::new(Trajectory {
             steps,
-            start: d.start.clone(),
+            start: d.start.clone().into(),
         })],
         refined: None,
         origin: Origin::Learned,

@@ -511,7 +511,7 @@ fn known_conditions_keep_plans_valid() {
     assert!(lib.learned().len() >= 3);
     for c in lib.learned() {
         let skill = &lib.composites[c];
-        let mut s = skill.shortest_trajectory().unwrap().start.clone();
+        let mut s = skill.shortest_trajectory().unwrap().start.as_ref().clone();
         for k in lib.flatten(SkillRef::Composite(c)) {
             let p = d.skills[k].as_primitive().unwrap();
             if let hpdc::ir::Precondition::Known(cond) = &p.pre {

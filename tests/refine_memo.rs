@@ -138,6 +138,10 @@ fn emptied_copies_are_unreachable() {
         let emptied: Vec<usize> = (0..lib.composites.len())
             .filter(|&c| lib.composites[c].trajectories.is_empty())
             .collect();
+        assert!(
+            emptied.iter().all(|&c| lib.composites.is_retired(c)),
+            "an emptied copy still holds its slot"
+        );
         assert!(!emptied.is_empty(), "nothing emptied");
         let mut todo: Vec<usize> = lib.indexed_composites();
         let mut seen = std::collections::BTreeSet::new();
@@ -156,6 +160,28 @@ fn emptied_copies_are_unreachable() {
             }
         }
     }
+}
+
+/// Every training episode starts from the domain's start state, and the
+/// trajectories learned from them share one copy of it (a dense state is
+/// a bit per variable; `library::Trajectory::start`).
+#[test]
+fn trajectories_share_their_start_state() {
+    let domain = conjunctive(120, 2);
+    let cfg = TrainConfig::known_conditions(2);
+    let (out, _) = run(&domain, &cfg, true);
+    let starts: Vec<_> = out
+        .library
+        .composites
+        .iter()
+        .flat_map(|c| c.trajectories.iter().map(|t| t.start.clone()))
+        .collect();
+    assert!(starts.len() > 10, "{} trajectories", starts.len());
+    assert!(starts.iter().all(|s| **s == domain.start));
+    assert!(
+        starts.iter().all(|s| std::sync::Arc::ptr_eq(s, &starts[0])),
+        "a trajectory owns its own copy of the start state"
+    );
 }
 
 /// The planner's condition memo (per call, or kept for a whole episode

@@ -42,6 +42,7 @@
 //! work budget depends on what was memoised), nor are removals (the copy
 //! leaves the index and is not visited again).
 
+use crate::ir::hash::FastMap;
 use crate::ir::{Cube, Domain, VarId};
 use crate::learn::refine::{FactsCache, RefineOutcome};
 use crate::library::{
@@ -66,8 +67,11 @@ pub struct RefineMemo {
     /// replaced.
     stamp: Vec<u32>,
     /// Per composite: the kept outcomes that read its plan (it is reachable
-    /// through plans from a settled member of a list they read).
-    by_plan: Vec<Vec<Dependent>>,
+    /// through plans from a settled member of a list they read). A map, not
+    /// a list per id: few composites are ever read this way (settled ones
+    /// and the steps of their plans), and most ids are copies retired
+    /// unread. Only looked up, never iterated.
+    by_plan: FastMap<CompositeId, Vec<Dependent>>,
     /// Per index key (slot `2 * var + value`): the kept outcomes that read
     /// its list (which members are settled, and their plans and effects).
     by_key: Vec<Vec<Dependent>>,
@@ -85,7 +89,7 @@ pub struct RefineMemo {
     /// everything on any plan change (the trainer's earlier behaviour).
     clear_facts: bool,
     /// Composites from this id on were made during this training (see
-    /// [`RefineMemo::begin`]); earlier ones are never emptied.
+    /// [`RefineMemo::begin`]); earlier ones are never retired.
     first_new: Option<CompositeId>,
     /// Per composite: a refinement in this training once kept a refined
     /// plan for it, so other plans may name it.
@@ -201,11 +205,11 @@ impl RefineMemo {
     /// settled can never be reached again: the index no longer holds it,
     /// and only settled composites become steps of other plans (refined
     /// plans name candidates, which are settled; learned trajectories are
-    /// primitive steps). Its trajectories and its effect — most of what
-    /// the library holds, since most copies end this way, and the effect
-    /// is a cube over every variable — are dropped (the effect becomes a
-    /// cube over no variables). Returns whether it was emptied (its plan
-    /// changed).
+    /// primitive steps). It is retired
+    /// ([`crate::library::Composites::retire`]): its slot frees the skill
+    /// — most of what the library holds, since most copies end this way —
+    /// and reads as a skill with no effect, trajectory, plan or key.
+    /// Returns whether it was retired (its plan changed).
     pub fn after_refinement(
         &mut self,
         library: &mut SkillLibrary,
@@ -220,10 +224,9 @@ impl RefineMemo {
             RefineOutcome::Removed
                 if self.first_new.is_some_and(|f| c >= f) && !self.ever_settled[c] =>
             {
-                if let Some(k) = library.composites.get_mut(c) {
+                if let Some(k) = library.composites.get(c) {
                     debug_assert!(k.refined.is_none() && k.origin == Origin::Learned);
-                    k.trajectories = Vec::new();
-                    k.effect = Cube::empty(0);
+                    library.composites.retire(c);
                     return true;
                 }
             }
@@ -255,7 +258,6 @@ impl RefineMemo {
         if c >= self.kept.len() {
             self.kept.resize(c + 1, None);
             self.stamp.resize(c + 1, 0);
-            self.by_plan.resize_with(c + 1, Vec::new);
             self.seen.resize(c + 1, 0);
         }
     }
@@ -280,7 +282,7 @@ impl RefineMemo {
 
     fn drop_plan_readers(&mut self, c: CompositeId) {
         self.grow(c);
-        let list = std::mem::take(&mut self.by_plan[c]);
+        let list = self.by_plan.remove(&c).unwrap_or_default();
         self.drop_all(list);
     }
 
@@ -442,7 +444,7 @@ impl RefineMemo {
                 continue;
             }
             self.seen[m] = mark;
-            push_dependent(&mut self.by_plan[m], me, &self.stamp);
+            push_dependent(self.by_plan.entry(m).or_default(), me, &self.stamp);
             if let Some(k) = library.composites.get(m) {
                 for &r in k.plan() {
                     if let SkillRef::Composite(x) = r {

@@ -126,8 +126,11 @@ pub struct FactsCache {
     // cannot change a result.
     flat_len: FastMap<CompositeId, usize>,
     effect: FastMap<CompositeId, Effect>,
-    /// Per composite, per target: whether it expands to the target.
-    uses: FastMap<CompositeId, FastMap<CompositeId, bool>>,
+    /// Per composite, per target: whether it expands to the target. The
+    /// target is stored as a `u32` (a target beyond is not cached): there
+    /// is an entry per composite a refinement's candidates reach, for every
+    /// copy refined, the cache's bulk on large libraries.
+    uses: FastMap<CompositeId, FastMap<u32, bool>>,
     /// Composite → whether all its primitives are ready, for the one
     /// condition model these facts are asked with.
     ready: FastMap<CompositeId, bool>,
@@ -541,7 +544,8 @@ impl<'a> SkillFacts<'a> {
         if c == target {
             return Ok(true);
         }
-        if let Some(&u) = self.cache.uses.get(&c).and_then(|m| m.get(&target)) {
+        let short = u32::try_from(target).ok();
+        if let Some(&u) = short.and_then(|t| self.cache.uses.get(&c)?.get(&t)) {
             return Ok(u);
         }
         self.enter(c)?;
@@ -555,7 +559,9 @@ impl<'a> SkillFacts<'a> {
         self.in_progress.remove(&c);
         let u = result?;
         self.note_plan(c);
-        self.cache.uses.entry(c).or_default().insert(target, u);
+        if let Some(t) = short {
+            self.cache.uses.entry(c).or_default().insert(t, u);
+        }
         Ok(u)
     }
 

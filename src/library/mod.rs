@@ -46,7 +46,21 @@ pub enum Origin {
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
 pub struct Trajectory {
     pub steps: Vec<SkillRef>,
-    pub start: State,
+    /// Shared: every training episode starts from the domain's start state
+    /// unless starts are drawn at random, and a dense state costs a bit per
+    /// variable, so the trajectories of one run share one copy of each
+    /// start they have in a row (see [`SkillLibrary::learn_trajectory`]).
+    /// Serialised as the state itself.
+    #[serde(serialize_with = "serialize_state")]
+    pub start: Arc<State>,
+}
+
+/// Serialise a shared state exactly as an unshared one would be.
+fn serialize_state<S: serde::Serializer>(
+    state: &Arc<State>,
+    serializer: S,
+) -> Result<S::Ok, S::Error> {
+    state.serialize(serializer)
 }
 
 /// A composite skill: intended effect, the trajectories that achieved it,
@@ -57,8 +71,9 @@ pub struct CompositeSkill {
     pub name: Option<String>,
     /// The intended effect `e`, as the target values of the variables it
     /// changes (a learned skill's effect is "from s₀ to g"). A learned copy
-    /// that refinement took out of the index for good has neither effect
-    /// (a cube over no variables) nor trajectories left: nothing can reach
+    /// that refinement took out of the index for good is retired
+    /// ([`Composites::retire`]): it reads as a skill with no effect (a cube
+    /// over no variables), no trajectory and no key, and nothing can reach
     /// it again (`learn::memo`, `RefineMemo::after_refinement`).
     pub effect: Cube,
     /// Every trajectory recorded for it; the shortest is its plan until
@@ -111,10 +126,139 @@ impl CompositeSkill {
     }
 }
 
+/// The library's composite skills, by [`CompositeId`].
+///
+/// A slot holds its skill boxed, so that a learned copy refinement took out
+/// of the index for good can be *retired*: its slot then holds nothing (a
+/// null pointer, 8 bytes) and reads as [`Composites::retired`], a skill
+/// with no effect, no trajectory, no plan and no key. Most copies end that
+/// way (98% of them at 100,000 variables), and each kept its whole
+/// `CompositeSkill` before (184 bytes, plus the list's doubling). Ids
+/// never move: plans, index lists and memos name copies by id.
+///
+/// A retired copy can never be reached again (`learn::memo`,
+/// `RefineMemo::after_refinement`), so it is never changed:
+/// [`Composites::get_mut`] answers `None` for it.
+#[derive(Debug, Clone)]
+pub struct Composites {
+    slots: Vec<Option<Box<CompositeSkill>>>,
+    /// What a retired slot reads as.
+    retired: CompositeSkill,
+}
+
+impl Default for Composites {
+    fn default() -> Composites {
+        Composites {
+            slots: Vec::new(),
+            retired: CompositeSkill {
+                name: None,
+                effect: Cube::empty(0),
+                trajectories: Vec::new(),
+                refined: None,
+                origin: Origin::Learned,
+                key: None,
+            },
+        }
+    }
+}
+
+impl Composites {
+    /// How many ids there are, retired ones included.
+    pub fn len(&self) -> usize {
+        self.slots.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.slots.is_empty()
+    }
+
+    /// Append `skill` under the next id.
+    pub fn push(&mut self, skill: CompositeSkill) {
+        self.slots.push(Some(Box::new(skill)));
+    }
+
+    /// The skill under `c` (a retired one reads as [`Composites::retired`]);
+    /// `None`: no such id.
+    pub fn get(&self, c: CompositeId) -> Option<&CompositeSkill> {
+        self.slots
+            .get(c)
+            .map(|s| s.as_deref().unwrap_or(&self.retired))
+    }
+
+    /// The skill under `c`, to change; `None` for no such id or a retired
+    /// copy.
+    pub fn get_mut(&mut self, c: CompositeId) -> Option<&mut CompositeSkill> {
+        self.slots.get_mut(c)?.as_deref_mut()
+    }
+
+    /// What a retired copy reads as: no name, effect, trajectory, plan or
+    /// key.
+    pub fn retired(&self) -> &CompositeSkill {
+        &self.retired
+    }
+
+    /// Free `c`'s skill for good (see the type's documentation).
+    pub fn retire(&mut self, c: CompositeId) {
+        if let Some(s) = self.slots.get_mut(c) {
+            *s = None;
+        }
+    }
+
+    /// Whether `c` was retired.
+    pub fn is_retired(&self, c: CompositeId) -> bool {
+        matches!(self.slots.get(c), Some(None))
+    }
+
+    /// Every id's skill, in id order (retired ones as
+    /// [`Composites::retired`]).
+    pub fn iter(&self) -> impl Iterator<Item = &CompositeSkill> + '_ {
+        self.slots
+            .iter()
+            .map(|s| s.as_deref().unwrap_or(&self.retired))
+    }
+}
+
+impl std::ops::Index<CompositeId> for Composites {
+    type Output = CompositeSkill;
+
+    fn index(&self, c: CompositeId) -> &CompositeSkill {
+        match self.get(c) {
+            Some(s) => s,
+            None => panic!("composite #{c} out of range ({} ids)", self.len()),
+        }
+    }
+}
+
+impl std::ops::IndexMut<CompositeId> for Composites {
+    /// Panics for a retired copy, which nothing may change.
+    fn index_mut(&mut self, c: CompositeId) -> &mut CompositeSkill {
+        let n = self.len();
+        match self.slots.get_mut(c) {
+            Some(Some(s)) => s,
+            Some(None) => panic!("composite #{c} was retired and cannot change"),
+            None => panic!("composite #{c} out of range ({n} ids)"),
+        }
+    }
+}
+
+/// Equal when every id reads as the same skill (a retired slot equals a
+/// skill emptied by hand).
+impl PartialEq for Composites {
+    fn eq(&self, other: &Composites) -> bool {
+        self.len() == other.len() && self.iter().eq(other.iter())
+    }
+}
+
+impl Serialize for Composites {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.collect_seq(self.iter())
+    }
+}
+
 /// The skills the planner may use, and the effect index over them.
 #[derive(Debug, Clone, Default, Serialize)]
 pub struct SkillLibrary {
-    pub composites: Vec<CompositeSkill>,
+    pub composites: Composites,
     /// `(variable, target value)` → skills with that unit effect, in
     /// insertion order. Primitives are inserted first, at construction.
     pub index: BTreeMap<(VarId, bool), Vec<SkillRef>>,
@@ -147,6 +291,10 @@ pub struct SkillLibrary {
     /// its flattened plan is no longer than theirs, so a replacement never
     /// brings in work (side effects) the trajectory did not do.
     pub tight_refinement: bool,
+    /// The start state of the trajectory recorded last, for the next one
+    /// to share when it starts from the same state ([`Trajectory::start`]).
+    #[serde(skip)]
+    last_start: Option<Arc<State>>,
 }
 
 /// What the agent believes about primitive skills' success conditions.
@@ -355,7 +503,7 @@ impl SkillLibrary {
     fn build(domain: &Domain, with_composites: bool) -> SkillLibrary {
         let n = domain.num_vars();
         let mut lib = SkillLibrary {
-            composites: Vec::new(),
+            composites: Composites::default(),
             index: BTreeMap::new(),
             keys: Vec::new(),
             key_pos: vec![usize::MAX; 2 * n],
@@ -380,6 +528,7 @@ impl SkillLibrary {
             written: BTreeMap::new(),
             num_vars: n,
             tight_refinement: false,
+            last_start: None,
         };
         lib.primitive_effect_words = lib.primitive_effects.iter().map(CubeWords::of).collect();
         for id in domain.primitives() {
@@ -407,7 +556,7 @@ impl SkillLibrary {
                 effect: c.derived_effect.as_cube(),
                 trajectories: vec![Arc::new(Trajectory {
                     steps,
-                    start: domain.start.clone(),
+                    start: lib.shared_start(&domain.start),
                 })],
                 refined: None,
                 origin: Origin::Written(id),
@@ -422,6 +571,16 @@ impl SkillLibrary {
 
     pub fn num_vars(&self) -> usize {
         self.num_vars
+    }
+
+    /// `start` as a trajectory's start state: the last one recorded when
+    /// equal (a state comparison costs what a copy would, once per
+    /// recorded episode), else a new shared copy.
+    fn shared_start(&mut self, start: &State) -> Arc<State> {
+        match &self.last_start {
+            Some(s) if **s == *start => s.clone(),
+            _ => self.last_start.insert(Arc::new(start.clone())).clone(),
+        }
     }
 
     /// How a domain skill appears in plans: a primitive, or the master copy
@@ -950,14 +1109,12 @@ impl SkillLibrary {
             effect.union_assign_words(&self.primitive_effect_words[id]);
         }
         effect.compact();
+        let start = self.shared_start(start);
         if candidates.is_empty() {
             let skill = CompositeSkill {
                 name: None,
                 effect,
-                trajectories: vec![Arc::new(Trajectory {
-                    steps: refs,
-                    start: start.clone(),
-                })],
+                trajectories: vec![Arc::new(Trajectory { steps: refs, start })],
                 refined: None,
                 origin: Origin::Learned,
                 key: None,

@@ -218,7 +218,7 @@ pub fn push_composite(
         effect,
         trajectories: vec![std::sync::Arc::new(Trajectory {
             steps,
-            start: domain.start.clone(),
+            start: domain.start.clone().into(),
         })],
         refined: None,
         origin: Origin::Learned,
