@@ -8,7 +8,9 @@
 //! source, to compile it (`lower::load`: parse, check, lower), to train on
 //! the curriculum and to run the test episode, the peak memory, and the
 //! learned copies in the library (`composites`; `live`: those still holding
-//! a trajectory), which is what memory grows with.
+//! a trajectory) and the library's size in steps (`library_steps`: the
+//! steps of its distinct trajectories and of its refined plans), which is
+//! what memory grows with.
 //!
 //! Run: `cargo bench --bench scale` (sizes 100, 1,000, 10,000), or
 //! `HPDC_SCALE_SIZES=100,1000,10000,100000 cargo bench --bench scale`.
@@ -51,6 +53,22 @@ fn distinct_ancestors(parents: &[Vec<usize>], v: usize) -> usize {
         }
     }
     count
+}
+
+/// The steps the library holds: those of its distinct trajectories (the
+/// copies of a skill share theirs) and of its refined plans.
+fn library_steps(library: &SkillLibrary) -> usize {
+    let mut seen = std::collections::BTreeSet::new();
+    let mut steps = 0;
+    for c in library.composites.iter() {
+        for t in &c.trajectories {
+            if seen.insert(std::sync::Arc::as_ptr(t)) {
+                steps += t.steps.len();
+            }
+        }
+        steps += c.refined.as_ref().map_or(0, Vec::len);
+    }
+    steps
 }
 
 fn one(n: usize) {
@@ -116,7 +134,7 @@ fn one(n: usize) {
         &mut |_| {},
     );
     let total_s = t.elapsed().as_secs_f64();
-    let (reached, n_train, len, test_s, failed, useful, copies, live) = match &out {
+    let (reached, n_train, len, test_s, failed, useful, copies, live, steps) = match &out {
         Ok(o) => (
             o.test.reached,
             o.training.episodes,
@@ -134,6 +152,7 @@ fn one(n: usize) {
                 .iter()
                 .filter(|c| !c.trajectories.is_empty())
                 .count(),
+            library_steps(&o.library),
         ),
         Err(e) => {
             eprintln!("run: {e}");
@@ -143,7 +162,7 @@ fn one(n: usize) {
     let fmt = |x: Option<f64>| x.map_or("null".to_string(), |x| format!("{x:.6}"));
     println!(
         "{{\"vars\":{n},\"ancestors\":{ancestors},\"gen_s\":{gen_s:.6},\"compile_s\":{},\"train_s\":{:.6},\"test_s\":{test_s:.6},\
-         \"n_train\":{n_train},\"plan_length\":{len},\"reached\":{reached},\"test_failed\":{failed},\"test_effective\":{useful},\"composites\":{copies},\"live\":{live},\"peak_rss_kib\":{}}}",
+         \"n_train\":{n_train},\"plan_length\":{len},\"reached\":{reached},\"test_failed\":{failed},\"test_effective\":{useful},\"composites\":{copies},\"live\":{live},\"library_steps\":{steps},\"peak_rss_kib\":{}}}",
         fmt(compile_s),
         total_s - test_s,
         peak_rss_kib().map_or("null".to_string(), |k| k.to_string()),
@@ -190,7 +209,7 @@ fn main() {
         return;
     };
     println!(
-        "{:>8} {:>9} {:>9} {:>10} {:>9} {:>9} {:>8} {:>5} {:>8} {:>11}",
+        "{:>8} {:>9} {:>9} {:>10} {:>9} {:>9} {:>8} {:>5} {:>8} {:>11} {:>13}",
         "vars",
         "ancestors",
         "gen (s)",
@@ -200,7 +219,8 @@ fn main() {
         "n_train",
         "|π|",
         "reached",
-        "peak (MiB)"
+        "peak (MiB)",
+        "library steps"
     );
     let limit = std::env::var("HPDC_SCALE_TIMEOUT")
         .ok()
@@ -227,7 +247,7 @@ fn main() {
             .as_f64()
             .map_or("n/a".to_string(), |k| format!("{:.1}", k / 1024.0));
         println!(
-            "{:>8} {:>9} {:>9} {:>10} {:>9} {:>9} {:>8} {:>5} {:>8} {:>11}",
+            "{:>8} {:>9} {:>9} {:>10} {:>9} {:>9} {:>8} {:>5} {:>8} {:>11} {:>13}",
             n,
             v["ancestors"].to_string(),
             f("gen_s"),
@@ -237,7 +257,8 @@ fn main() {
             v["n_train"].to_string(),
             v["plan_length"].to_string(),
             v["reached"].to_string(),
-            mib
+            mib,
+            v["library_steps"].to_string()
         );
     }
 }

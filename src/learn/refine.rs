@@ -1631,8 +1631,20 @@ fn decide(
     let mut monotone = g.is_monotone();
     let mut literals: Vec<(VarId, bool)> = Vec::with_capacity(4 * g.graph.node_count());
     let mut spans: Vec<(NodeIndex, usize, usize)> = Vec::with_capacity(g.graph.node_count());
+    // The seeds' order, kept from one round to the next while the graph is
+    // monotone: it is then the nodes by position, and a replacement only
+    // removes the nodes it covers and adds one at the smallest of their
+    // positions, so sorting every node again each round (a third of the
+    // faithful mode's time at 1,000 variables) is not needed.
+    let mut order: Vec<NodeIndex> = Vec::new();
+    let mut order_kept = false;
     for _ in 0..max_rounds {
-        let order = g.order(monotone);
+        if !order_kept {
+            order = g.order(monotone);
+            order_kept = monotone;
+        }
+        debug_assert_eq!(order, g.order(monotone));
+        let mut last: Option<(Vec<NodeIndex>, NodeIndex)> = None;
         let mut replaced = false;
         refused.clear();
         // Every node's effect literals in one list, in node order, for the
@@ -1754,6 +1766,7 @@ fn decide(
                         sub_memo.remove(m);
                         seed_candidates.remove(m);
                     }
+                    last = Some((removed, new));
                     replaced = true;
                     break 'seeds;
                 }
@@ -1762,6 +1775,18 @@ fn decide(
         }
         if !replaced {
             break;
+        }
+        match last {
+            Some((removed, new)) if monotone && order_kept => {
+                order.retain(|m| removed.binary_search(m).is_err());
+                let p = g.graph[new].position;
+                match order.binary_search_by_key(&p, |&m| g.graph[m].position) {
+                    Err(at) => order.insert(at, new),
+                    // Positions are unique; were they not, `order` decides.
+                    Ok(_) => order_kept = false,
+                }
+            }
+            _ => order_kept = false,
         }
     }
 
