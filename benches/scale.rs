@@ -12,11 +12,14 @@
 //! steps of its distinct trajectories and of its refined plans), which is
 //! what memory grows with.
 //!
-//! Run: `cargo bench --bench scale` (sizes 100, 1,000, 10,000), or
-//! `HPDC_SCALE_SIZES=100,1000,10000,100000 cargo bench --bench scale`.
-//! Each size is stopped after `HPDC_SCALE_TIMEOUT` seconds (default 120).
-//! `HPDC_SCALE_OPTIONS=tight,check` runs with `--tight-refinement` and
-//! `--check-conditions`.
+//! Run: `cargo bench --bench scale`. By default it runs the faithful mode
+//! at 100, 1,000 and 2,000 variables (it grows too fast for more within the
+//! timeout) and `--tight-refinement` at 100, 1,000 and 10,000.
+//! `HPDC_SCALE_OPTIONS` picks one mode for every size instead: empty for
+//! the faithful mode, `tight`, or `tight,check` (with
+//! `--check-conditions`); `HPDC_SCALE_SIZES=100,1000,10000,100000` sets the
+//! sizes of every mode. Each size is stopped after `HPDC_SCALE_TIMEOUT`
+//! seconds (default 120).
 //! Targets: 10,000 variables trains and solves in under 10 s; memory grows
 //! linearly.
 
@@ -170,9 +173,15 @@ fn one(n: usize) {
 }
 
 /// Run `exe --one n`, killing it after `limit` seconds.
-fn run_child(exe: &std::path::Path, n: usize, limit: f64) -> Option<std::process::Output> {
+fn run_child(
+    exe: &std::path::Path,
+    n: usize,
+    options: &str,
+    limit: f64,
+) -> Option<std::process::Output> {
     let mut child = Command::new(exe)
         .args(["--one", &n.to_string()])
+        .env("HPDC_SCALE_OPTIONS", options)
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::piped())
         .spawn()
@@ -200,16 +209,24 @@ fn main() {
         one(n);
         return;
     }
-    let sizes: Vec<usize> = std::env::var("HPDC_SCALE_SIZES")
+    let sizes: Option<Vec<usize>> = std::env::var("HPDC_SCALE_SIZES")
         .ok()
-        .map(|s| s.split(',').filter_map(|x| x.trim().parse().ok()).collect())
-        .unwrap_or_else(|| vec![100, 1_000, 10_000]);
+        .map(|s| s.split(',').filter_map(|x| x.trim().parse().ok()).collect());
+    // (options, default sizes) per mode.
+    let modes: Vec<(String, Vec<usize>)> = match std::env::var("HPDC_SCALE_OPTIONS") {
+        Ok(options) => vec![(options, vec![100, 1_000, 10_000])],
+        Err(_) => vec![
+            (String::new(), vec![100, 1_000, 2_000]),
+            ("tight".to_string(), vec![100, 1_000, 10_000]),
+        ],
+    };
     let Ok(exe) = std::env::current_exe() else {
         eprintln!("cannot find the bench executable");
         return;
     };
     println!(
-        "{:>8} {:>9} {:>9} {:>10} {:>9} {:>9} {:>8} {:>5} {:>8} {:>11} {:>13}",
+        "{:>9} {:>8} {:>9} {:>9} {:>10} {:>9} {:>9} {:>8} {:>5} {:>8} {:>11} {:>13}",
+        "mode",
         "vars",
         "ancestors",
         "gen (s)",
@@ -226,39 +243,47 @@ fn main() {
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(120.0);
-    for n in sizes {
-        let Some(out) = run_child(&exe, n, limit) else {
-            println!("{n:>8} did not finish within {limit} s (HPDC_SCALE_TIMEOUT)");
-            continue;
+    for (options, default_sizes) in &modes {
+        let mode = if options.is_empty() {
+            "faithful"
+        } else {
+            options
         };
-        let line = String::from_utf8_lossy(&out.stdout);
-        let Ok(v) = serde_json::from_str::<serde_json::Value>(line.trim()) else {
+        for &n in sizes.as_ref().unwrap_or(default_sizes) {
+            let Some(out) = run_child(&exe, n, options, limit) else {
+                println!("{mode:>9} {n:>8} did not finish within {limit} s (HPDC_SCALE_TIMEOUT)");
+                continue;
+            };
+            let line = String::from_utf8_lossy(&out.stdout);
+            let Ok(v) = serde_json::from_str::<serde_json::Value>(line.trim()) else {
+                println!(
+                    "{mode:>9} {n:>8} failed: {}",
+                    String::from_utf8_lossy(&out.stderr).trim()
+                );
+                continue;
+            };
+            let f = |k: &str| {
+                v[k].as_f64()
+                    .map_or("n/a".to_string(), |x| format!("{x:.3}"))
+            };
+            let mib = v["peak_rss_kib"]
+                .as_f64()
+                .map_or("n/a".to_string(), |k| format!("{:.1}", k / 1024.0));
             println!(
-                "{n:>8} failed: {}",
-                String::from_utf8_lossy(&out.stderr).trim()
+                "{:>9} {:>8} {:>9} {:>9} {:>10} {:>9} {:>9} {:>8} {:>5} {:>8} {:>11} {:>13}",
+                mode,
+                n,
+                v["ancestors"].to_string(),
+                f("gen_s"),
+                f("compile_s"),
+                f("train_s"),
+                f("test_s"),
+                v["n_train"].to_string(),
+                v["plan_length"].to_string(),
+                v["reached"].to_string(),
+                mib,
+                v["library_steps"].to_string()
             );
-            continue;
-        };
-        let f = |k: &str| {
-            v[k].as_f64()
-                .map_or("n/a".to_string(), |x| format!("{x:.3}"))
-        };
-        let mib = v["peak_rss_kib"]
-            .as_f64()
-            .map_or("n/a".to_string(), |k| format!("{:.1}", k / 1024.0));
-        println!(
-            "{:>8} {:>9} {:>9} {:>10} {:>9} {:>9} {:>8} {:>5} {:>8} {:>11} {:>13}",
-            n,
-            v["ancestors"].to_string(),
-            f("gen_s"),
-            f("compile_s"),
-            f("train_s"),
-            f("test_s"),
-            v["n_train"].to_string(),
-            v["plan_length"].to_string(),
-            v["reached"].to_string(),
-            mib,
-            v["library_steps"].to_string()
-        );
+        }
     }
 }
