@@ -538,3 +538,32 @@ fn a_composite_that_fails_plans_for_a_fresh_draw_of_its_condition() {
     assert_eq!(p, vec![SkillRef::Primitive(1), composite]);
     assert_eq!(m.draws.get(), 4);
 }
+
+/// A retired copy frees its skill and reads as an empty one, under the
+/// same id; the others keep theirs, and nothing may change it.
+#[test]
+fn a_retired_copy_reads_as_an_empty_skill() {
+    let d = chain();
+    let mut lib = SkillLibrary::from_domain(&d);
+    let m = KnownConditions { domain: &d };
+    let mut rng = rng_for(0, 2);
+    let LearnOutcome::NewSkill(ids) =
+        lib.learn_trajectory(&d.start, &goal(4, &[1]), &[0, 1], &m, &mut rng)
+    else {
+        panic!()
+    };
+    let (gone, kept) = (ids[0], ids[1]);
+    let before = lib.composites[kept].clone();
+    let n = lib.composites.len();
+    lib.composites.retire(gone);
+    assert_eq!(lib.composites.len(), n, "ids do not move");
+    assert!(lib.composites.is_retired(gone) && !lib.composites.is_retired(kept));
+    let r = &lib.composites[gone];
+    assert!(r.trajectories.is_empty() && r.refined.is_none() && r.key.is_none());
+    assert!(r.plan().is_empty() && r.effect.literals().next().is_none());
+    assert_eq!(r, lib.composites.retired());
+    assert!(lib.composites.get_mut(gone).is_none());
+    assert_eq!(lib.composites[kept], before);
+    assert_eq!(lib.composites.iter().count(), n);
+    assert!(lib.composites.get(n).is_none());
+}
