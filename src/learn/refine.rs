@@ -1644,8 +1644,9 @@ fn decide(
             order_kept = monotone;
         }
         debug_assert_eq!(order, g.order(monotone));
+        // The replacement this round made: the nodes it removed, and the
+        // one it added.
         let mut last: Option<(Vec<NodeIndex>, NodeIndex)> = None;
-        let mut replaced = false;
         refused.clear();
         // Every node's effect literals in one list, in node order, for the
         // coverage tests below (a stable graph's node walk skips vacant
@@ -1767,26 +1768,24 @@ fn decide(
                         seed_candidates.remove(m);
                     }
                     last = Some((removed, new));
-                    replaced = true;
                     break 'seeds;
                 }
                 refused.insert(cand.id);
             }
         }
-        if !replaced {
+        let Some((removed, new)) = last else {
             break;
-        }
-        match last {
-            Some((removed, new)) if monotone && order_kept => {
-                order.retain(|m| removed.binary_search(m).is_err());
-                let p = g.graph[new].position;
-                match order.binary_search_by_key(&p, |&m| g.graph[m].position) {
-                    Err(at) => order.insert(at, new),
-                    // Positions are unique; were they not, `order` decides.
-                    Ok(_) => order_kept = false,
-                }
+        };
+        if monotone && order_kept {
+            order.retain(|m| removed.binary_search(m).is_err());
+            let p = g.graph[new].position;
+            match order.binary_search_by_key(&p, |&m| g.graph[m].position) {
+                Err(at) => order.insert(at, new),
+                // Positions are unique; were they not, `order` decides.
+                Ok(_) => order_kept = false,
             }
-            _ => order_kept = false,
+        } else {
+            order_kept = false;
         }
     }
 
