@@ -241,8 +241,8 @@ impl std::ops::IndexMut<CompositeId> for Composites {
     }
 }
 
-/// Equal when every id reads as the same skill (a retired slot equals a
-/// skill emptied by hand).
+/// Equal when every id reads as the same skill (a retired slot equals any
+/// slot holding [`Composites::retired`]'s empty skill).
 impl PartialEq for Composites {
     fn eq(&self, other: &Composites) -> bool {
         self.len() == other.len() && self.iter().eq(other.iter())

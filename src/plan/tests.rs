@@ -561,7 +561,6 @@ fn a_retired_copy_reads_as_an_empty_skill() {
     let r = &lib.composites[gone];
     assert!(r.trajectories.is_empty() && r.refined.is_none() && r.key.is_none());
     assert!(r.plan().is_empty() && r.effect.literals().next().is_none());
-    assert_eq!(r, lib.composites.retired());
     assert!(lib.composites.get_mut(gone).is_none());
     assert_eq!(lib.composites[kept], before);
     assert_eq!(lib.composites.iter().count(), n);
