@@ -25,9 +25,15 @@ pub mod learn;
 pub mod library;
 /// Checked AST → IR.
 pub mod lower;
+/// Writing output files atomically, safely (fmt, export, gen -o).
+pub mod outfile;
 /// Algorithm 1: hierarchical goal regression, lazy plans, the executor.
 pub mod plan;
 /// The environment: the paper's transition `T = g ∘ f`.
 pub mod sim;
+/// Mean and sample standard deviation of a series, for reports.
+pub mod stats;
 /// Source text → AST, with every syntax error (never fails).
 pub mod syntax;
+/// Plain-text tables for reports.
+pub mod table;

@@ -246,6 +246,8 @@ pub mod codes {
     pub const LIBRARY_OTHER_DOMAIN: &str = "hpd::library_other_domain";
     pub const LIBRARY_ITEM: &str = "hpd::library_item";
     pub const EMPTY_GOAL: &str = "hpd::empty_goal";
+    pub const NO_GOAL: &str = "hpd::no_goal";
+    pub const UNKNOWN_PRECONDITION: &str = "hpd::unknown_precondition";
     pub const EFFECT_ALWAYS_HOLDS: &str = "hpd::effect_always_holds";
     pub const CONSTANT_VARIABLE: &str = "hpd::constant_variable";
     pub const UNUSED_COMPOSITE: &str = "hpd::unused_composite";
@@ -279,6 +281,8 @@ pub mod codes {
         (LIBRARY_OTHER_DOMAIN, "error", "a `--skills` library is for another domain"),
         (LIBRARY_ITEM, "error", "a `--skills` library holds something other than composite skills and beliefs"),
         (EMPTY_GOAL, "error", "a `--goal` argument has no literals"),
+        (NO_GOAL, "error", "a command that needs a goal (`run`, `plan`) was given a file with no `goal` and no `--goal`"),
+        (UNKNOWN_PRECONDITION, "error", "a command that simulates the domain (`run`, `plan`, `bench`) meets a primitive with `pre ?`"),
         (EFFECT_ALWAYS_HOLDS, "warning", "a skill's effect already holds wherever its precondition holds, so it never changes anything"),
         (CONSTANT_VARIABLE, "warning", "no skill can change a variable"),
         (UNUSED_COMPOSITE, "warning", "a composite of a domain file is in no plan and its effect helps no curriculum entry or goal"),

@@ -241,12 +241,26 @@ pub fn colour_wanted() -> bool {
 /// stdout. Write errors (a closed pipe) are ignored: there is nobody left
 /// to tell.
 pub fn emit(diagnostics: &[Diagnostic], sources: &SourceMap, format: MessageFormat) {
+    let _ = match format {
+        MessageFormat::Json => emit_to(&mut std::io::stdout().lock(), diagnostics, sources, format),
+        MessageFormat::Human => {
+            emit_to(&mut std::io::stderr().lock(), diagnostics, sources, format)
+        }
+    };
+}
+
+/// [`emit`] onto `out` (the caller picks stdout for JSON, stderr for human
+/// reports), saying whether the write failed.
+pub fn emit_to(
+    out: &mut dyn Write,
+    diagnostics: &[Diagnostic],
+    sources: &SourceMap,
+    format: MessageFormat,
+) -> std::io::Result<()> {
     match format {
         MessageFormat::Json => {
-            let stdout = std::io::stdout();
-            let mut out = stdout.lock();
             for d in diagnostics {
-                let _ = writeln!(out, "{}", to_json(d, sources));
+                writeln!(out, "{}", to_json(d, sources))?;
             }
         }
         MessageFormat::Human => {
@@ -262,14 +276,13 @@ pub fn emit(diagnostics: &[Diagnostic], sources: &SourceMap, format: MessageForm
                 .filter(|&w| w >= 40)
                 .unwrap_or(100);
             let handler = GraphicalReportHandler::new_themed(theme).with_width(width);
-            let mut text = String::new();
             for (i, d) in diagnostics.iter().enumerate() {
                 if i > 0 {
-                    text.push('\n');
+                    out.write_all(b"\n")?;
                 }
-                text.push_str(&render_with(&handler, d, sources));
+                out.write_all(render_with(&handler, d, sources).as_bytes())?;
             }
-            let _ = std::io::stderr().lock().write_all(text.as_bytes());
         }
     }
+    out.flush()
 }

@@ -1,9 +1,11 @@
 //! `hpdc bench` (shared/design/cli.md): the paper's comparison table,
 //! methods × domains × seeds.
 
+use super::args::{self, Diagnostics};
+use super::error::CliError;
+use super::out;
 use crate::baselines::{self, Config};
 use crate::compare::{self, DomainError};
-use std::io::IsTerminal as _;
 use std::path::PathBuf;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -34,12 +36,13 @@ pub struct Args {
     /// hierarchical-learn-skills, hierarchical-learn-all.
     #[arg(long, value_delimiter = ',')]
     pub methods: Vec<String>,
-    /// Runs per (method, domain), with seeds S, S+1, … [default: 10, or 2
-    /// with --quick]
-    #[arg(long)]
+    /// Runs per (method, domain), with seeds S, S+1, …, 1 to 10000
+    /// [default: 10, or 2 with --quick]
+    #[arg(long, value_parser = args::usize_in::<1, 10_000>)]
     pub runs: Option<usize>,
-    /// Parallel jobs; results are identical whatever the number.
-    #[arg(long, default_value_t = 1)]
+    /// Parallel jobs, 1 to 256 (never more threads than cells); results are
+    /// identical whatever the number.
+    #[arg(long, default_value_t = 1, value_parser = args::usize_in::<1, 256>)]
     pub jobs: usize,
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
@@ -57,12 +60,15 @@ pub struct Args {
     /// paper's 0.1 and 0.2.
     #[arg(long)]
     pub reference_q: bool,
-    /// Cap on an MCTS rollout's steps [default: 2000, or 200 with --quick].
-    #[arg(long)]
+    /// Cap on an MCTS rollout's steps, 1 to 1000000 [default: 2000, or 200
+    /// with --quick].
+    #[arg(long, value_parser = args::usize_in::<1, 1_000_000>)]
     pub rollout_cap: Option<usize>,
+    #[command(flatten)]
+    pub diagnostics: Diagnostics,
 }
 
-pub fn run(args: Args) -> u8 {
+pub fn run(args: Args) -> Result<(), CliError> {
     let methods: Vec<String> = if args.methods.is_empty() {
         baselines::NAMES.iter().map(|s| s.to_string()).collect()
     } else {
@@ -70,33 +76,37 @@ pub fn run(args: Args) -> u8 {
     };
     for m in &methods {
         if !baselines::NAMES.contains(&m.as_str()) {
-            return super::usage_error(format!(
+            return Err(CliError::usage(format!(
                 "unknown method `{m}`; valid methods: {}",
                 baselines::NAMES.join(", ")
-            ));
+            )));
         }
     }
-    if args.jobs == 0 {
-        return super::usage_error("--jobs must be at least 1");
-    }
     let runs = args.runs.unwrap_or(if args.quick { 2 } else { 10 });
-    if runs == 0 {
-        return super::usage_error("--runs must be at least 1");
-    }
     let mut domains = Vec::new();
     for name in &args.domains {
         match compare::resolve_domain(name, args.examples.as_deref()) {
             Ok(d) => domains.push(d),
             Err(DomainError::Unknown(n)) => {
-                return super::usage_error(format!(
+                return Err(CliError::usage(format!(
                     "unknown domain `{n}`; valid domains: {}, or a path to a .hpd file",
                     compare::domain_names().join(", ")
-                ))
+                )))
             }
-            Err(DomainError::Load(failure)) => {
-                failure.emit(crate::check::MessageFormat::Human);
-                return super::exit::INPUT;
-            }
+            Err(DomainError::Load(failure)) => return Err(CliError::diagnostics(*failure)),
+        }
+    }
+    for d in &domains {
+        // A domain the simulator cannot run is the same error as in `run`.
+        let input = super::load::Input {
+            domain: d.domain.clone(),
+            sources: crate::check::SourceMap::new(),
+            root: crate::check::FileId(0),
+        };
+        if super::load::check_simulable(&input).is_err() {
+            let path = compare::domain_path(&d.name, args.examples.as_deref());
+            let loaded = super::load::load(&path, &[], args.diagnostics.format())?;
+            super::load::check_simulable(&loaded)?;
         }
     }
     let mut config = if args.quick {
@@ -111,19 +121,15 @@ pub fn run(args: Args) -> u8 {
         config.rollout_cap = cap;
     }
 
-    let total = (methods.len() * domains.len() * runs) as u64;
-    let bar = if std::io::stderr().is_terminal() {
-        indicatif::ProgressBar::new(total)
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
+    let cells_count = methods.len() * domains.len() * runs;
+    let bar = out::bar(cells_count as u64, "{bar:40} {pos}/{len} runs {msg}");
     let cells = compare::run_cells(
         &methods,
         &domains,
         runs,
         args.seed,
         &config,
-        args.jobs,
+        args.jobs.min(cells_count.max(1)),
         &|| bar.inc(1),
     );
     bar.finish_and_clear();
@@ -140,15 +146,10 @@ pub fn run(args: Args) -> u8 {
                 results: &summaries,
                 cells: compare::json_cells(&cells),
             };
-            match serde_json::to_string_pretty(&report) {
-                Ok(s) => s + "\n",
-                Err(e) => {
-                    eprintln!("error: cannot write JSON: {e}");
-                    return super::exit::INPUT;
-                }
-            }
+            serde_json::to_string_pretty(&report)
+                .map(|s| s + "\n")
+                .map_err(|e| CliError::input("hpd::internal", format!("cannot write JSON: {e}")))?
         }
     };
-    print!("{text}");
-    super::exit::OK
+    out::stdout(&text)
 }

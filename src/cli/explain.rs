@@ -2,8 +2,9 @@
 //! chain of conditions from the start state, from known conditions (or a
 //! library's beliefs).
 
-use super::exit;
-use super::run::{goal_of, load_domain};
+use super::args::Diagnostics;
+use super::error::CliError;
+use super::{load, out};
 use std::path::PathBuf;
 
 /// Arguments of `hpdc explain`.
@@ -19,17 +20,12 @@ pub struct Args {
     /// Skill libraries (their beliefs about conditions count); repeatable.
     #[arg(long = "skills", value_name = "LIB")]
     pub skills: Vec<PathBuf>,
+    #[command(flatten)]
+    pub diagnostics: Diagnostics,
 }
 
-pub fn run(a: Args) -> u8 {
-    let domain = match load_domain(&a.file, &a.skills) {
-        Ok(d) => d,
-        Err(code) => return code,
-    };
-    let goal = match goal_of(&domain, Some(&a.goal)) {
-        Ok(g) => g,
-        Err(code) => return code,
-    };
-    print!("{}", crate::plan::explain::explain(&domain, &goal));
-    exit::OK
+pub fn run(a: Args) -> Result<(), CliError> {
+    let mut input = load::load(&a.file, &a.skills, a.diagnostics.format())?;
+    let (goal, _) = load::goal(&mut input, Some(&a.goal))?;
+    out::stdout(&crate::plan::explain::explain(&input.domain, &goal))
 }

@@ -1,177 +1,190 @@
 //! `hpdc fmt` (shared/design/cli.md): rewrite files in canonical form.
 //!
 //! What it is for: glue between the command line and
-//! [`crate::format::format_source`]: read, format, write back atomically,
-//! or only report (`--check`), or filter stdin to stdout (`-`).
+//! [`crate::format::format_source`]: read, format, write back through
+//! [`crate::outfile`] (atomic; a symbolic link's target is formatted and
+//! the link kept; owner and mode kept; read-only and hard-linked files
+//! refused), or only report with a unified diff (`--check`), or filter
+//! stdin to stdout (`-`).
 //!
-//! What it must never do: lose a user's file (writes go to a temporary
-//! file in the same directory, then rename over the original, keeping its
-//! permissions), write a file that has syntax errors, or panic on input.
+//! What it must never do: lose a user's file, write a file that has syntax
+//! errors or that is not a regular file (`/dev/stdin` is formatted with
+//! `-`), or stop at the first file with an error.
 
+use super::args::Diagnostics;
+use super::error::CliError;
+use super::out;
+use crate::check::{codes, Diagnostic, FileId, SourceMap};
 use crate::format;
-use crate::syntax::SyntaxError;
-use std::io::{IsTerminal, Read, Write};
+use crate::lower::Failure;
+use crate::syntax::ast::Span;
+use std::io::Read;
 use std::path::{Path, PathBuf};
 
 /// Arguments of `hpdc fmt`.
 #[derive(clap::Args, Debug)]
 #[command(after_help = "Examples:\n  \
     hpdc fmt examples/*.hpd          rewrite the files in canonical form\n  \
-    hpdc fmt --check examples/*.hpd  list the files that are not canonical (exit 1)\n  \
-    hpdc fmt - < in.hpd > out.hpd    format stdin to stdout")]
+    hpdc fmt --check examples/*.hpd  print a unified diff of each file that is not canonical (exit 1)\n  \
+    hpdc fmt - < in.hpd > out.hpd    format stdin to stdout\n\n\
+    A file is replaced atomically (a new file renamed over it), keeping its mode and owner; \
+    a symbolic link's target is formatted and the link kept. Read-only files, files with \
+    more than one hard link (a rename would break the link) and files that are not regular \
+    (devices, FIFOs: use `-`) are refused, and nothing is written to them.")]
 pub struct Args {
     /// Input files; `-` reads stdin and writes the result to stdout.
     #[arg(required = true, value_name = "FILE")]
     pub files: Vec<PathBuf>,
-    /// Do not write anything: print the files that are not in canonical
-    /// form and exit with 1 if there are any.
+    /// Do not write anything: print a unified diff of each file that is not
+    /// in canonical form and exit with 1 if there are any.
     #[arg(long)]
     pub check: bool,
+    #[command(flatten)]
+    pub diagnostics: Diagnostics,
 }
 
-pub fn run(args: Args) -> u8 {
-    let mut code = super::exit::OK;
+pub fn run(args: Args) -> Result<(), CliError> {
+    let mut errors = Vec::new();
     for path in &args.files {
         let result = if path.as_os_str() == "-" {
             stdin(args.check)
         } else {
             file(path, args.check)
         };
-        if let Err(()) = result {
-            code = super::exit::INPUT;
+        match result {
+            Ok(()) => {}
+            // Nobody is left to read the rest.
+            Err(CliError::ClosedPipe) => return Err(CliError::ClosedPipe),
+            Err(e) => errors.push(e),
         }
     }
-    code
+    match errors.len() {
+        0 => Ok(()),
+        1 => Err(errors.remove(0)),
+        _ => Err(CliError::Several(errors)),
+    }
 }
 
-/// `Err(())`: the file had errors or differs under `--check`; the reason
-/// has been printed.
-fn stdin(check: bool) -> Result<(), ()> {
+fn stdin(check: bool) -> Result<(), CliError> {
     let mut bytes = Vec::new();
-    if let Err(e) = std::io::stdin().read_to_end(&mut bytes) {
-        eprintln!("error: cannot read stdin: {e}");
-        return Err(());
-    }
+    std::io::stdin().read_to_end(&mut bytes).map_err(|e| {
+        CliError::input(
+            codes::UNREADABLE,
+            format!("cannot read standard input: {e}"),
+        )
+    })?;
     let src = decode("<stdin>", &bytes)?;
-    let out = formatted("<stdin>", &src)?;
+    let formatted = formatted("<stdin>", &src)?;
     if check {
-        if out != src {
-            println!("<stdin>");
-            return Err(());
-        }
-        return Ok(());
+        return report_difference("<stdin>", &src, &formatted);
     }
-    let mut stdout = std::io::stdout().lock();
-    if let Err(e) = stdout
-        .write_all(out.as_bytes())
-        .and_then(|_| stdout.flush())
-    {
-        eprintln!("error: cannot write stdout: {e}");
-        return Err(());
-    }
-    Ok(())
+    out::stdout(&formatted)
 }
 
-fn file(path: &Path, check: bool) -> Result<(), ()> {
+fn unreadable(name: &str, why: &str) -> CliError {
+    CliError::input(codes::UNREADABLE, format!("cannot read `{name}`: {why}"))
+}
+
+fn file(path: &Path, check: bool) -> Result<(), CliError> {
     let name = path.display().to_string();
-    if path.is_dir() {
-        eprintln!("error: {name} is a directory; give the .hpd files in it");
-        return Err(());
+    let meta = std::fs::metadata(path).map_err(|e| {
+        let why = match e.kind() {
+            std::io::ErrorKind::NotFound => "no such file".to_string(),
+            std::io::ErrorKind::PermissionDenied => "permission denied".to_string(),
+            _ => e.to_string(),
+        };
+        unreadable(&name, &why)
+    })?;
+    if meta.is_dir() {
+        return Err(unreadable(&name, "it is a directory").with_help("give the .hpd files in it"));
     }
-    let bytes = match std::fs::read(path) {
-        Ok(b) => b,
-        Err(e) => {
-            eprintln!("error: cannot read {name}: {e}");
-            return Err(());
-        }
-    };
+    if !meta.is_file() {
+        // Reading a device or FIFO may never end, and writing one back in
+        // place means nothing.
+        return Err(unreadable(&name, "it is not a regular file")
+            .with_help("to format a stream, use `hpdc fmt - < FILE`"));
+    }
+    let bytes = std::fs::read(path).map_err(|e| unreadable(&name, &e.to_string()))?;
     let src = decode(&name, &bytes)?;
-    let out = formatted(&name, &src)?;
-    if out == src {
+    let formatted = formatted(&name, &src)?;
+    if formatted == src {
         return Ok(());
     }
     if check {
-        println!("{name}");
-        return Err(());
+        return report_difference(&name, &src, &formatted);
     }
-    if let Err(e) = write_atomically(path, out.as_bytes()) {
-        eprintln!("error: cannot write {name}: {e}");
-        return Err(());
-    }
-    Ok(())
+    crate::outfile::write(path, formatted.as_bytes())?;
+    out::note(&format!("formatted {name}"))
 }
 
-fn decode(name: &str, bytes: &[u8]) -> Result<String, ()> {
-    match std::str::from_utf8(bytes) {
-        Ok(s) => Ok(s.to_string()),
-        Err(e) => {
-            eprintln!(
-                "error: {name} is not UTF-8 (invalid byte at offset {}); .hpd files are UTF-8",
-                e.valid_up_to()
-            );
-            Err(())
-        }
+/// `--check`: the unified diff from the file to its canonical form.
+fn report_difference(name: &str, src: &str, formatted: &str) -> Result<(), CliError> {
+    if src == formatted {
+        return Ok(());
     }
+    let diff = similar::TextDiff::from_lines(src, formatted)
+        .unified_diff()
+        .context_radius(3)
+        .header(name, &format!("{name} (formatted)"))
+        .to_string();
+    out::stdout(&diff)?;
+    Err(CliError::Differences)
 }
 
-fn formatted(name: &str, src: &str) -> Result<String, ()> {
-    format::format_source(src).map_err(|errors| {
-        eprint!("{}", render(name, src, &errors));
-        eprintln!(
-            "error: {name} has {} syntax error{}; not formatted",
-            errors.len(),
-            if errors.len() == 1 { "" } else { "s" }
-        );
+/// One diagnostic about `text`, shown as the file `name`.
+fn single(name: &str, text: &str, d: impl FnOnce(FileId) -> Diagnostic) -> CliError {
+    let mut sources = SourceMap::new();
+    let id = sources.add_virtual(name, text);
+    let mut diagnostics = crate::check::Diagnostics::new();
+    diagnostics.push(d(id));
+    CliError::diagnostics(Failure {
+        diagnostics,
+        sources,
     })
 }
 
-/// Render syntax errors as miette reports; colour only on a terminal
-/// without `NO_COLOR`.
-pub fn render(name: &str, src: &str, errors: &[SyntaxError]) -> String {
-    use miette::{GraphicalReportHandler, GraphicalTheme};
-    let colour = std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none();
-    let theme = if colour {
-        GraphicalTheme::unicode()
-    } else {
-        GraphicalTheme::unicode_nocolor()
-    };
-    let handler = GraphicalReportHandler::new_themed(theme);
-    let mut out = String::new();
-    for e in errors {
-        let report = miette::Report::new(e.clone())
-            .with_source_code(miette::NamedSource::new(name, src.to_string()));
-        if handler.render_report(&mut out, report.as_ref()).is_err() {
-            out.push_str(&format!("{}: {}\n", e.code_str(), e.message));
+fn decode(name: &str, bytes: &[u8]) -> Result<String, CliError> {
+    match std::str::from_utf8(bytes) {
+        Ok(s) => Ok(s.to_string()),
+        Err(e) => {
+            let offset = e.valid_up_to();
+            let byte = bytes.get(offset).copied().unwrap_or(0);
+            // The lossy text equals the file up to the first bad byte,
+            // where it holds the three-byte U+FFFD.
+            let lossy = String::from_utf8_lossy(bytes);
+            let end = (offset + 3).min(lossy.len());
+            Err(single(name, &lossy, |id| {
+                Diagnostic::error(
+                    codes::NOT_UTF8,
+                    id,
+                    Span::new(offset, end),
+                    format!("`{name}` is not UTF-8: byte 0x{byte:02X} at offset {offset}"),
+                )
+                .with_label("not UTF-8")
+                .with_help("save the file as UTF-8; .hpd files are UTF-8")
+            }))
         }
-        out.push('\n');
     }
-    out
 }
 
-/// Write `bytes` to `path` through a temporary file in the same directory
-/// and a rename, so the file is either the old or the new text, never a
-/// mix; the original's permissions are kept.
-pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let file_name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "file".into());
-    let tmp = dir.join(format!(".{file_name}.hpdc-fmt-{}.tmp", std::process::id()));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        if let Ok(meta) = std::fs::metadata(path) {
-            std::fs::set_permissions(&tmp, meta.permissions())?;
+fn formatted(name: &str, src: &str) -> Result<String, CliError> {
+    format::format_source(src).map_err(|errors| {
+        let mut sources = SourceMap::new();
+        let id = sources.add_virtual(name, src);
+        let mut diagnostics = crate::check::Diagnostics::new();
+        for e in &errors {
+            diagnostics.push(Diagnostic::from_miette(id, e));
         }
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
+        CliError::Diagnostics {
+            failure: Box::new(Failure {
+                diagnostics,
+                sources,
+            }),
+            then: Some(format!(
+                "{name} has {} syntax error{}; not formatted",
+                errors.len(),
+                if errors.len() == 1 { "" } else { "s" }
+            )),
+        }
+    })
 }

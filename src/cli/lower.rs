@@ -2,7 +2,9 @@
 //!
 //! What it must never do: print an IR for a file with errors.
 
-use crate::check::MessageFormat;
+use super::args::Diagnostics;
+use super::error::CliError;
+use super::{load, out};
 use std::path::PathBuf;
 
 /// What `--emit` prints.
@@ -33,31 +35,18 @@ pub struct Args {
     /// What to print.
     #[arg(long, value_enum, default_value_t = Emit::Json)]
     pub emit: Emit,
-    /// How to print diagnostics.
-    #[arg(long, value_enum, default_value_t = MessageFormat::Human)]
-    pub message_format: MessageFormat,
+    #[command(flatten)]
+    pub diagnostics: Diagnostics,
 }
 
-pub fn run(args: Args) -> u8 {
-    let loaded = match crate::lower::load(&args.file, &args.skills) {
-        Ok(l) => l,
-        Err(f) => {
-            f.emit(args.message_format);
-            return super::exit::INPUT;
-        }
-    };
-    loaded.emit_warnings(args.message_format);
+pub fn run(args: Args) -> Result<(), CliError> {
+    let input = load::load(&args.file, &args.skills, args.diagnostics.format())?;
     match args.emit {
-        Emit::Json => match serde_json::to_string_pretty(&loaded.domain) {
-            Ok(s) => {
-                use std::io::Write;
-                let _ = writeln!(std::io::stdout().lock(), "{s}");
-                super::exit::OK
-            }
-            Err(e) => {
-                eprintln!("error: cannot serialise the IR: {e}");
-                super::exit::INPUT
-            }
-        },
+        Emit::Json => {
+            let text = serde_json::to_string_pretty(&input.domain).map_err(|e| {
+                CliError::input("hpd::internal", format!("cannot serialise the IR: {e}"))
+            })?;
+            out::stdout(&(text + "\n"))
+        }
     }
 }

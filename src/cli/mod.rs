@@ -2,35 +2,33 @@
 //!
 //! What it is for: turning arguments into calls on the library and results
 //! into reports and exit codes. Each subcommand lives in its own file with
-//! its own `Args`.
+//! its own `Args` and returns `Result<(), CliError>`; [`main`] renders the
+//! error once and exits with its code. Output goes through [`out`], files
+//! are written through [`crate::outfile`].
 //!
-//! What it must never do: panic on user input, print in hash order, or hold
-//! logic the library should own (a command is glue: load, call, report).
+//! What it must never do: panic on user input or on a closed or full
+//! output, print in hash order, or hold logic the library should own (a
+//! command is glue: load, call, report).
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory as _, Parser, Subcommand};
 use std::process::ExitCode;
 
+pub mod args;
 pub mod bench;
 pub mod check;
+pub mod docs;
+pub mod error;
 pub mod explain;
 pub mod fmt;
 pub mod gen;
 pub mod graph;
+pub mod load;
 pub mod lower;
+pub mod out;
 pub mod plan;
 pub mod run;
 
-/// Exit codes of every subcommand (shared/design/cli.md).
-pub mod exit {
-    /// Success (for `run`: the goal was reached).
-    pub const OK: u8 = 0;
-    /// The input has errors, or `fmt --check` found differences.
-    pub const INPUT: u8 = 1;
-    /// Usage error.
-    pub const USAGE: u8 = 2;
-    /// `run` finished but did not reach the goal.
-    pub const GOAL_NOT_REACHED: u8 = 3;
-}
+pub use error::{exit, CliError};
 
 #[derive(Parser, Debug)]
 #[command(
@@ -38,9 +36,20 @@ pub mod exit {
     version,
     about = "Compile, check and run .hpd planning domains: hierarchical planning and \
              skill learning from curriculum (Morere, Ott, Ramos, RA-L 2019)",
-    propagate_version = true
+    propagate_version = true,
+    after_help = "Exit status: 0 success; 1 the input has errors (or `fmt --check` found \
+                  differences, or output could not be written); 2 usage error; 3 `run` or \
+                  `plan` did not reach the goal; 4 the external environment failed; 141 a \
+                  closed output pipe ended the program."
 )]
 pub struct Cli {
+    /// Print only results and errors: no warnings, no progress.
+    #[arg(long, short, global = true, conflicts_with = "verbose")]
+    pub quiet: bool,
+    /// Also print progress when not on a terminal, and notes on what was
+    /// done.
+    #[arg(long, short, global = true)]
+    pub verbose: bool,
     #[command(subcommand)]
     pub command: Command,
 }
@@ -65,23 +74,76 @@ pub enum Command {
     Gen(gen::Args),
     /// The paper's comparison table: methods × domains × seeds.
     Bench(bench::Args),
+    /// Print a shell completion script.
+    Completions(docs::CompletionsArgs),
+    /// Print the manual page (roff), or write one per command.
+    Man(docs::ManArgs),
+}
+
+impl Command {
+    /// The diagnostics format the command was asked for (human for the
+    /// commands that read no files).
+    fn message_format(&self) -> crate::check::MessageFormat {
+        use crate::check::MessageFormat;
+        match self {
+            Command::Check(a) => a.message_format,
+            Command::Fmt(a) => a.diagnostics.format(),
+            Command::Lower(a) => a.diagnostics.format(),
+            Command::Plan(a) => a.diagnostics.format(),
+            Command::Run(a) => a.diagnostics.format(),
+            Command::Explain(a) => a.diagnostics.format(),
+            Command::Graph(a) => a.diagnostics.format(),
+            Command::Bench(a) => a.diagnostics.format(),
+            Command::Gen(_) | Command::Completions(_) | Command::Man(_) => MessageFormat::Human,
+        }
+    }
+}
+
+/// The clap command, for completions and the manual.
+pub fn command() -> clap::Command {
+    Cli::command()
 }
 
 pub fn main() -> ExitCode {
-    let cli = match Cli::try_parse() {
+    let cli = match Cli::try_parse_from(std::env::args_os()) {
         Ok(c) => c,
         Err(e) => {
-            let code = if e.use_stderr() {
-                exit::USAGE
+            // --help and --version are "errors" that print to stdout.
+            let (stream, code) = if e.use_stderr() {
+                (out::Stream::Stderr, exit::USAGE)
             } else {
-                exit::OK
+                (out::Stream::Stdout, exit::OK)
             };
-            let _ = e.print();
-            return ExitCode::from(code);
+            let styled = e.render();
+            let colour = match stream {
+                out::Stream::Stderr => crate::check::report::colour_wanted(),
+                out::Stream::Stdout => {
+                    use std::io::IsTerminal as _;
+                    !std::env::var_os("NO_COLOR").is_some_and(|v| !v.is_empty())
+                        && std::io::stdout().is_terminal()
+                }
+            };
+            let text = if colour {
+                styled.ansi().to_string()
+            } else {
+                styled.to_string()
+            };
+            return ExitCode::from(match out::write(stream, text.as_bytes()) {
+                Ok(()) => code,
+                Err(err) => code.max(err.code()),
+            });
         }
     };
-    let code = match cli.command {
-        Command::Check(a) => check::run(a),
+    out::set_verbosity(if cli.quiet {
+        out::Verbosity::Quiet
+    } else if cli.verbose {
+        out::Verbosity::Verbose
+    } else {
+        out::Verbosity::Normal
+    });
+    let format = cli.command.message_format();
+    let result = match cli.command {
+        Command::Check(a) => return ExitCode::from(check::run(a)),
         Command::Fmt(a) => fmt::run(a),
         Command::Lower(a) => lower::run(a),
         Command::Plan(a) => plan::run(a),
@@ -90,12 +152,11 @@ pub fn main() -> ExitCode {
         Command::Graph(a) => graph::run(a),
         Command::Gen(a) => gen::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::Completions(a) => docs::completions(a),
+        Command::Man(a) => docs::man(a),
     };
-    ExitCode::from(code)
-}
-
-/// Print a usage error the way clap does and return the usage exit code.
-pub fn usage_error(msg: impl std::fmt::Display) -> u8 {
-    eprintln!("error: {msg}");
-    exit::USAGE
+    ExitCode::from(match result {
+        Ok(()) => exit::OK,
+        Err(e) => error::render(&e, format),
+    })
 }

@@ -5,15 +5,26 @@
 //! Algorithm 1 returns only a first chunk when `rec_max` cuts the
 //! regression, so the command simulates the plan noise-free from the start
 //! state, replanning exactly as the executor would, and prints every
-//! planner call's lazy plan (expanded for display only) and the flattened
-//! sequence of primitive steps.
+//! planner call's lazy plan and the flattened sequence of primitive steps.
+//! A lazy plan is printed as a DAG: each composite is expanded the first
+//! time it appears in the output and referred to afterwards ("expanded
+//! above"), so the output is at most the sum of the composites' plan
+//! lengths plus a line per lazy-plan element, however often composites
+//! share sub-skills (a tree of 63 composites each `plan cK, cK` over the
+//! previous would be 2⁶³ lines).
+//!
+//! What it must never do: expand a composite twice, recurse over the
+//! hierarchy (a chain of 100,000 composites must not overflow the stack),
+//! or print more flattened steps than `--max-steps`.
 
-use super::exit;
-use super::run::{check_reachable, goal_of, load_domain};
+use super::args::{self, Diagnostics};
+use super::error::CliError;
+use super::{load, out};
 use crate::ir::{Domain, SkillKind};
-use crate::library::{KnownConditions, SkillLibrary, SkillRef};
-use crate::plan::{plan_tree, run_episode, Agent, PlanEvent, PlanTree};
+use crate::library::{CompositeId, KnownConditions, SkillLibrary, SkillRef, MAX_DEPTH};
+use crate::plan::{run_episode, Agent, PlanEvent};
 use crate::sim::{rng_for, stream, Simulator};
+use std::collections::BTreeSet;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -21,7 +32,11 @@ use std::path::PathBuf;
 #[derive(clap::Args, Debug)]
 #[command(after_help = "Examples:
   hpdc plan examples/crafting.hpd
-  hpdc plan examples/crafting.hpd --skills examples/crafting-expert.hpd --goal stone_pickaxe")]
+  hpdc plan examples/crafting.hpd --skills examples/crafting-expert.hpd --goal stone_pickaxe
+
+Exit status: 0 when the simulated plan reaches the goal, 3 when it does not
+(within --max-steps, or the recursion limit keeps it from getting there),
+1 for errors in the files, 2 for usage errors.")]
 pub struct Args {
     /// The domain file.
     pub file: PathBuf,
@@ -31,35 +46,51 @@ pub struct Args {
     /// Skill libraries whose composites the planner may use; repeatable.
     #[arg(long = "skills", value_name = "LIB")]
     pub skills: Vec<PathBuf>,
-    /// Planner recursion limit.
-    #[arg(long, default_value_t = crate::plan::REC_MAX)]
+    /// Planner recursion limit (1 to 10000).
+    #[arg(long, default_value_t = crate::plan::REC_MAX, value_parser = args::usize_in::<1, 10_000>)]
     pub rec_max: usize,
     /// Seed of the planner's random choices (after a failed planner call).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Step limit of the simulated plan.
-    #[arg(long, default_value_t = 100)]
+    /// Step limit of the simulated plan (0 to 10⁶).
+    #[arg(long, default_value_t = 100, value_parser = args::usize_in::<0, 1_000_000>)]
     pub max_steps: usize,
+    #[command(flatten)]
+    pub diagnostics: Diagnostics,
 }
 
-fn tree_lines(
+/// Print a lazy plan as a DAG (see the module doc), without recursion.
+fn dag_lines(
     domain: &Domain,
     library: &SkillLibrary,
-    trees: &[PlanTree],
-    depth: usize,
+    plan: &[SkillRef],
+    expanded: &mut BTreeSet<CompositeId>,
     out: &mut String,
 ) {
-    for t in trees {
-        let name = library.display_name(domain, t.skill);
-        let kind = match t.skill {
+    let mut stack: Vec<(SkillRef, usize)> = plan.iter().rev().map(|&r| (r, 0)).collect();
+    while let Some((r, depth)) = stack.pop() {
+        let name = library.display_name(domain, r);
+        // Depth is at most MAX_DEPTH, so indentation stays bounded.
+        let indent = "    ".repeat(depth + 1);
+        let kind = match r {
             SkillRef::Primitive(_) => String::new(),
-            SkillRef::Composite(c) => format!(
-                "  [composite: {}]",
-                domain.cube_to_string(&library.composites[c].effect)
-            ),
+            SkillRef::Composite(c) => {
+                let effect = domain.cube_to_string(&library.composites[c].effect);
+                // The depth cut-off of the library (a composite deeper than
+                // MAX_DEPTH is not expanded there either).
+                if depth >= MAX_DEPTH {
+                    format!("  [composite: {effect}]")
+                } else if expanded.insert(c) {
+                    for &child in library.plan_of(r).iter().rev() {
+                        stack.push((child, depth + 1));
+                    }
+                    format!("  [composite: {effect}]")
+                } else {
+                    format!("  [composite: {effect}; expanded above]")
+                }
+            }
         };
-        let _ = writeln!(out, "{}{}{}", "    ".repeat(depth + 1), name, kind);
-        tree_lines(domain, library, &t.children, depth + 1, out);
+        let _ = writeln!(out, "{indent}{name}{kind}");
     }
 }
 
@@ -92,6 +123,7 @@ pub fn render(
     )
     .map_err(|e| e.to_string())?;
     let mut out = String::new();
+    let mut expanded = BTreeSet::new();
     let _ = writeln!(
         out,
         "Plan for `{}` from the start state of `{}` (known conditions, rec_max {rec_max}):",
@@ -119,7 +151,7 @@ pub fn render(
                     plan.len(),
                     if plan.len() == 1 { "" } else { "s" }
                 );
-                tree_lines(domain, &library, &plan_tree(&library, plan), 0, &mut out);
+                dag_lines(domain, &library, plan, &mut expanded, &mut out);
             }
             PlanEvent::Failed { step, random } => {
                 let _ = writeln!(
@@ -166,33 +198,17 @@ pub fn render(
     Ok((out, ep.reached))
 }
 
-pub fn run(a: Args) -> u8 {
-    if a.rec_max == 0 {
-        return super::usage_error("--rec-max must be at least 1");
-    }
-    let domain = match load_domain(&a.file, &a.skills) {
-        Ok(d) => d,
-        Err(code) => return code,
-    };
-    let goal = match goal_of(&domain, a.goal.as_deref()) {
-        Ok(g) => g,
-        Err(code) => return code,
-    };
-    if let Err(code) = check_reachable(&domain, &goal) {
-        return code;
-    }
-    match render(&domain, &goal, a.rec_max, a.seed, a.max_steps) {
-        Ok((text, reached)) => {
-            print!("{text}");
-            if reached {
-                exit::OK
-            } else {
-                exit::GOAL_NOT_REACHED
-            }
-        }
-        Err(e) => {
-            eprintln!("error: {e}");
-            exit::INPUT
-        }
+pub fn run(a: Args) -> Result<(), CliError> {
+    let mut input = load::load(&a.file, &a.skills, a.diagnostics.format())?;
+    let (goal, source) = load::goal(&mut input, a.goal.as_deref())?;
+    load::check_simulable(&input)?;
+    load::check_reachable(&input, &goal, source)?;
+    let (text, reached) = render(&input.domain, &goal, a.rec_max, a.seed, a.max_steps)
+        .map_err(|e| CliError::input("hpd::simulation_failed", e))?;
+    out::stdout(&text)?;
+    if reached {
+        Ok(())
+    } else {
+        Err(CliError::GoalNotReached)
     }
 }

@@ -1,22 +1,24 @@
 //! `hpdc run` (shared/design/cli.md): the paper's loop — train on the
 //! curriculum, then solve the goal in a test episode.
 //!
-//! Also the loading glue the planner's other commands share (`plan`,
-//! `explain`, `graph`): load a file with its `--skills` libraries, read a
-//! `--goal`, refuse an unreachable goal before any episode starts.
+//! What it must never do: start training before every check that could
+//! refuse the run (flags, the file, the goal, the `--export` path) has
+//! passed, or overwrite an input with `--export`.
 
-use super::exit;
-use crate::check::MessageFormat;
+use super::args::{self, Diagnostics, Learner, SuccessRule};
+use super::error::CliError;
+use super::load::{self, Input};
+use super::out;
 use crate::ir::{Cube, Domain};
 use crate::learn::conditions::{new_learner, LearnerKind, LearnerParams};
 use crate::learn::curriculum::{self, Progress, TrainConfig, DEFAULT_TRAIN_STEPS};
 use crate::learn::report::{self, RunResult};
 use crate::library::{ConditionModel, KnownConditions, SkillLibrary};
-use crate::plan::SuccessRule;
-use crate::sim::Simulator;
+use crate::sim::SimError;
 use rayon::prelude::*;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 
 /// Arguments of `hpdc run`.
 #[derive(clap::Args, Debug)]
@@ -45,17 +47,18 @@ pub struct Args {
     pub learn_conditions: bool,
     /// The condition learner used with --learn-conditions.
     #[arg(long, value_enum, default_value = "omp-gmm")]
-    pub condition_learner: LearnerKind,
-    /// Gaussian mixture components K of the omp-gmm learner (paper: 3).
-    #[arg(long, default_value_t = 3)]
+    pub condition_learner: Learner,
+    /// Gaussian mixture components K of the omp-gmm learner (paper: 3;
+    /// 1 to 64).
+    #[arg(long, default_value_t = 3, value_parser = args::usize_in::<1, 64>)]
     pub gmm_components: usize,
-    /// OMP residual tolerance of the omp-gmm learner (paper: 3).
-    #[arg(long, default_value_t = 3.0, allow_negative_numbers = true)]
+    /// OMP residual tolerance of the omp-gmm learner (paper: 3; 0 to 10⁶).
+    #[arg(long, default_value_t = 3.0, allow_negative_numbers = true, value_parser = args::tolerance)]
     pub omp_tolerance: f64,
     /// Distinct successes a skill needs before omp-gmm fits its mixture
     /// (the reference: 2). Option: 1, where a single success restricted to
-    /// the OMP support becomes the condition instead of none.
-    #[arg(long, default_value_t = 2)]
+    /// the OMP support becomes the condition instead of none. 1 to 10⁶.
+    #[arg(long, default_value_t = 2, value_parser = args::usize_in::<1, 1_000_000>)]
     pub gmm_min_successes: usize,
     /// Option (not the reference's behaviour): omp-gmm learns from every
     /// executed step, repeated states included (the paper's data set of a
@@ -66,7 +69,7 @@ pub struct Args {
     /// Probability of dropping one random element of a learned skill's plan
     /// when expanding it (the reference's exploration rule, dead code
     /// there; 0 is the faithful mode).
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true, value_parser = args::probability)]
     pub explore_drop: f64,
     /// When a step counts as successful: `contains` (the observed change
     /// contains the effect) or `exact` (also: no other variable became
@@ -113,15 +116,15 @@ pub struct Args {
     /// Start training episodes from the file's start with Poisson(λ)
     /// random variables set (the reference's optional random start; λ 2
     /// when given without a value). The test episode starts from the file's
-    /// start.
-    #[arg(long, value_name = "LAMBDA", num_args = 0..=1, default_missing_value = "2")]
+    /// start. λ above 0, at most 1000.
+    #[arg(long, value_name = "LAMBDA", num_args = 0..=1, default_missing_value = "2", value_parser = args::random_start)]
     pub random_start: Option<f64>,
     /// Option (a stronger assumption than the paper's): after every
     /// training episode, run up to N single-step experiments, each in a
     /// state the condition learner designs (the simulator is put in that
     /// state), to settle what the states training reaches cannot show.
-    /// version-space only. Reported as `experiments`.
-    #[arg(long, value_name = "N", default_value_t = 0)]
+    /// version-space only. Reported as `experiments`. 0 to 100000.
+    #[arg(long, value_name = "N", default_value_t = 0, value_parser = args::usize_in::<0, 100_000>)]
     pub experiments: usize,
     /// Write the learned skills and conditions as a `.hpd` library.
     #[arg(long, value_name = "LIB")]
@@ -132,118 +135,42 @@ pub struct Args {
     /// Planner recursion limit (the paper's rec_max, 3): planning fails
     /// beyond it (`rec > rec_max`, as the paper's Algorithm 1 writes it, so
     /// a plan chains up to rec_max + 1 skills). The reference code stops one
-    /// level earlier: `--rec-max 2` reproduces it.
-    #[arg(long, default_value_t = crate::plan::REC_MAX)]
+    /// level earlier: `--rec-max 2` reproduces it. 1 to 10000.
+    #[arg(long, default_value_t = crate::plan::REC_MAX, value_parser = args::usize_in::<1, 10_000>)]
     pub rec_max: usize,
-    /// Step limit of the test episode.
-    #[arg(long, default_value_t = 100)]
+    /// Step limit of the test episode (0 to 10⁶).
+    #[arg(long, default_value_t = 100, value_parser = args::usize_in::<0, 1_000_000>)]
     pub max_steps: usize,
     /// Step limit of each training episode (the reference used 20 for
-    /// crafting, 40 baking, 10 drawer, 100 random).
-    #[arg(long, default_value_t = DEFAULT_TRAIN_STEPS)]
+    /// crafting, 40 baking, 10 drawer, 100 random; 0 to 10⁶).
+    #[arg(long, default_value_t = DEFAULT_TRAIN_STEPS, value_parser = args::usize_in::<0, 1_000_000>)]
     pub train_steps: usize,
-    /// Independent runs with seeds S..S+N-1, each from nothing learned.
-    #[arg(long, default_value_t = 1)]
+    /// Independent runs with seeds S..S+N-1, each from nothing learned
+    /// (1 to 100000).
+    #[arg(long, default_value_t = 1, value_parser = args::int_in::<1, 100_000>)]
     pub runs: u64,
     /// Print one JSON object instead of the human report.
     #[arg(long)]
     pub json: bool,
+    #[command(flatten)]
+    pub diagnostics: Diagnostics,
 }
 
-/// Load `file` with its `--skills` libraries; errors (and warnings) are
-/// reported the way `hpdc check` reports them.
-pub(crate) fn load_domain(file: &Path, skills: &[PathBuf]) -> Result<Domain, u8> {
-    match crate::lower::load(file, skills) {
-        Ok(loaded) => {
-            loaded.emit_warnings(MessageFormat::Human);
-            Ok(loaded.domain)
-        }
-        Err(failure) => {
-            failure.emit(MessageFormat::Human);
-            Err(exit::INPUT)
-        }
-    }
-}
-
-/// The goal from `--goal` (a diagnostic when it names an unknown variable
-/// or is written wrongly), else the file's goal.
-pub(crate) fn goal_of(domain: &Domain, goal: Option<&str>) -> Result<Cube, u8> {
-    match goal {
-        Some(text) => crate::lower::parse_goal(domain, text).map_err(|failure| {
-            failure.emit(MessageFormat::Human);
-            exit::INPUT
-        }),
-        None => domain.goal.clone().ok_or_else(|| {
-            eprintln!(
-                "error: `{}` has no `goal`; give one with --goal",
-                domain.name
-            );
-            exit::INPUT
-        }),
-    }
-}
-
-/// Refuse a goal no sequence of skills can reach from the start state
-/// (relaxed reachability), before an episode is run.
-pub(crate) fn check_reachable(domain: &Domain, goal: &Cube) -> Result<(), u8> {
-    let missing = crate::plan::explain::unreachable_literals(domain, &domain.start, goal);
-    if missing.is_empty() {
-        return Ok(());
-    }
-    let names: Vec<String> = missing
-        .iter()
-        .map(|&(v, val)| {
-            if val {
-                format!("`{}`", domain.vars[v])
-            } else {
-                format!("`!{}`", domain.vars[v])
-            }
-        })
-        .collect();
-    eprintln!(
-        "error[hpd::unreachable_goal]: the goal `{}` cannot be reached from the start state: \
-         no sequence of skills makes {} hold\n  help: `hpdc explain` shows what each skill needs",
-        domain.cube_to_string(goal),
-        names.join(", ")
-    );
-    Err(exit::INPUT)
-}
-
-fn usage_checks(a: &Args) -> Result<(), u8> {
-    let bad = |m: &str| Err(super::usage_error(m));
-    if a.gmm_components == 0 {
-        return bad("--gmm-components must be at least 1");
-    }
-    if a.omp_tolerance.is_nan() || a.omp_tolerance < 0.0 {
-        return bad("--omp-tolerance must be a non-negative number");
-    }
-    if a.gmm_min_successes == 0 {
-        return bad("--gmm-min-successes must be at least 1");
-    }
-    if a.random_start
-        .is_some_and(|l| !(l.is_finite() && l > 0.0 && l <= 1000.0))
-    {
-        return bad("--random-start takes a mean number of variables in (0, 1000]");
-    }
-    if a.experiments > 0
-        && !(a.learn_conditions && a.condition_learner == LearnerKind::VersionSpace)
-    {
-        return bad("--experiments needs --learn-conditions --condition-learner version-space (omp-gmm designs no experiments)");
-    }
-    if a.experiments > 100_000 {
-        return bad("--experiments takes at most 100000 per episode");
-    }
-    if !(0.0..=1.0).contains(&a.explore_drop) {
-        return bad("--explore-drop is a probability in [0, 1]");
-    }
-    if a.runs == 0 {
-        return bad("--runs must be at least 1");
-    }
-    if a.rec_max == 0 {
-        return bad("--rec-max must be at least 1");
+/// The checks clap cannot make: combinations of flags.
+fn usage_checks(a: &Args) -> Result<(), CliError> {
+    if a.experiments > 0 && !(a.learn_conditions && a.condition_learner == Learner::VersionSpace) {
+        return Err(CliError::usage(
+            "--experiments needs --learn-conditions --condition-learner version-space \
+             (omp-gmm designs no experiments)",
+        ));
     }
     if a.seed.checked_add(a.runs - 1).is_none() {
-        return bad("--seed + --runs overflows");
+        return Err(CliError::usage(format!(
+            "--seed {} + --runs {} overflows: the last seed would pass {}",
+            a.seed,
+            a.runs,
+            u64::MAX
+        )));
     }
     Ok(())
 }
@@ -260,7 +187,7 @@ pub fn config_of(a: &Args, seed: u64) -> TrainConfig {
     cfg.train_steps = a.train_steps;
     cfg.test_steps = a.max_steps;
     cfg.explore_drop = a.explore_drop;
-    cfg.success_rule = a.success_rule;
+    cfg.success_rule = a.success_rule.into();
     cfg.keep_plan_between_episodes = !a.fresh_plan;
     cfg.self_sufficient = a.self_sufficient;
     cfg.check_conditions = a.check_conditions;
@@ -272,14 +199,21 @@ pub fn config_of(a: &Args, seed: u64) -> TrainConfig {
     cfg
 }
 
+/// A simulator error after the checks (which refuse `pre ?` with a
+/// diagnostic): a bug, reported as an input error rather than a panic.
+fn sim_failed(e: SimError) -> CliError {
+    CliError::input("hpd::simulation_failed", e.to_string())
+}
+
 /// One run from nothing learned.
 fn one_run(
     a: &Args,
-    domain: &Domain,
+    input: &Input,
     goal: &Cube,
     seed: u64,
     progress: &mut dyn FnMut(Progress),
-) -> Result<RunResult, String> {
+) -> Result<RunResult, CliError> {
+    let domain = &input.domain;
     let cfg = config_of(a, seed);
     let library = SkillLibrary::from_domain(domain);
     let mut known = KnownConditions { domain };
@@ -294,13 +228,13 @@ fn one_run(
             seed,
             ..LearnerParams::default()
         };
-        learner = new_learner(a.condition_learner, domain, &params);
+        learner = new_learner(LearnerKind::from(a.condition_learner), domain, &params);
         learner.as_mut()
     } else {
         &mut known
     };
     let outcome =
-        curriculum::run(domain, library, model, &cfg, goal, progress).map_err(|e| e.to_string())?;
+        curriculum::run(domain, library, model, &cfg, goal, progress).map_err(sim_failed)?;
     let conds: Option<&dyn ConditionModel> = if a.learn_conditions {
         Some(&*model)
     } else {
@@ -310,9 +244,38 @@ fn one_run(
         // With --runs, the first run's library is the one written.
         if seed == a.seed {
             export(a, path, domain, &outcome.library, conds)?;
+            out::note(&format!("wrote {}", path.display()))?;
         }
     }
     Ok(report::run_result(domain, goal, seed, &outcome, conds))
+}
+
+/// The command line as the export header shows it: `hpdc` whatever path
+/// the binary was started by (so the header does not depend on where it
+/// lives), arguments with white space quoted, control characters escaped
+/// (a line break would end the comment), non-UTF-8 bytes shown lossily.
+pub fn command_line(args: impl Iterator<Item = std::ffi::OsString>) -> String {
+    std::iter::once("hpdc".to_string())
+        .chain(args.skip(1).map(|x| {
+            let x = x.to_string_lossy();
+            let escaped: String = x
+                .chars()
+                .map(|c| {
+                    if c.is_control() {
+                        c.escape_default().to_string()
+                    } else {
+                        c.to_string()
+                    }
+                })
+                .collect();
+            if x.contains(' ') {
+                format!("'{escaped}'")
+            } else {
+                escaped
+            }
+        }))
+        .collect::<Vec<_>>()
+        .join(" ")
 }
 
 fn export(
@@ -321,93 +284,130 @@ fn export(
     domain: &Domain,
     library: &SkillLibrary,
     conds: Option<&dyn ConditionModel>,
-) -> Result<(), String> {
-    // The program is written as `hpdc` whatever path it was started by, so
-    // the header does not depend on where the binary lives.
-    let command = std::iter::once("hpdc".to_string())
-        .chain(std::env::args().skip(1))
-        .map(|x| if x.contains(' ') { format!("'{x}'") } else { x })
-        .collect::<Vec<_>>()
-        .join(" ");
+) -> Result<(), CliError> {
+    let command = command_line(std::env::args_os());
     let mut opts = crate::export::ExportOptions::new(&a.file, path, Some(command));
     if !a.skills.is_empty() {
         // The loader puts `--skills` libraries' skills last: they start
         // where the domain's own skills end.
-        let own = crate::lower::load(&a.file, &[]).map_err(|f| f.render_plain())?;
+        let own = crate::lower::load(&a.file, &[]).map_err(CliError::diagnostics)?;
         opts.library_skills_from = Some(own.domain.skills.len());
     }
-    crate::export::write_library(path, domain, library, conds, &opts)
-        .map_err(|e| format!("{e}\n  help: {}", e.help()))
+    crate::export::write_library(path, domain, library, conds, &opts).map_err(|e| match e {
+        crate::export::ExportError::Write(w) => CliError::Write(w),
+        other => CliError::input("hpd::export_failed", other.to_string()).with_help(other.help()),
+    })
 }
 
-pub fn run(a: Args) -> u8 {
-    if let Err(code) = usage_checks(&a) {
-        return code;
-    }
-    let domain = match load_domain(&a.file, &a.skills) {
-        Ok(d) => d,
-        Err(code) => return code,
-    };
-    let goal = match goal_of(&domain, a.goal.as_deref()) {
-        Ok(g) => g,
-        Err(code) => return code,
-    };
-    if let Err(e) = Simulator::validate(&domain) {
-        eprintln!("error: {e}");
-        return exit::INPUT;
-    }
-    if let Err(code) = check_reachable(&domain, &goal) {
-        return code;
-    }
-    if a.learn_conditions && !a.no_learn_skills && domain.curriculum.is_empty() {
+pub fn run(a: Args) -> Result<(), CliError> {
+    usage_checks(&a)?;
+    let format = a.diagnostics.format();
+    let mut input = load::load(&a.file, &a.skills, format)?;
+    let (goal, source) = load::goal(&mut input, a.goal.as_deref())?;
+    load::check_simulable(&input)?;
+    load::check_reachable(&input, &goal, source)?;
+    if a.learn_conditions && !a.no_learn_skills && input.domain.curriculum.is_empty() {
         // Conditions are learned while training on the curriculum; without
         // one the agent would face the test goal knowing nothing.
-        return super::usage_error(format!(
+        return Err(CliError::usage(format!(
             "--learn-conditions needs a curriculum, and `{}` has none\n  \
              help: add a `curriculum {{ ... }}` block of goals to the file, or run \
              without --learn-conditions",
             a.file.display()
-        ));
+        )));
     }
+    if let Some(path) = &a.export {
+        load::check_output("--export", path, &load::input_paths(&input))?;
+    }
+    let results = train_all(&a, &input, &goal)?;
+    let all_reached = results.iter().all(|r| r.goal_reached);
+    let text = if a.runs == 1 {
+        let r = &results[0];
+        if a.json {
+            json(r)?
+        } else {
+            report::human(r)
+        }
+    } else {
+        let m = report::summarise(results);
+        if a.json {
+            json(&m)?
+        } else {
+            report::human_multi(&m)
+        }
+    };
+    out::stdout(&text)?;
+    if all_reached {
+        Ok(())
+    } else {
+        Err(CliError::GoalNotReached)
+    }
+}
+
+fn json(value: &impl serde::Serialize) -> Result<String, CliError> {
+    serde_json::to_string_pretty(value)
+        .map(|s| s + "\n")
+        .map_err(|e| CliError::input("hpd::internal", format!("cannot write JSON: {e}")))
+}
+
+/// Every run (in parallel with --runs), with progress on stderr: a bar on
+/// a terminal, else a line per curriculum goal for a single run and one
+/// per finished run with --runs (every goal of every run with
+/// --verbose, nothing with --quiet).
+fn train_all(a: &Args, input: &Input, goal: &Cube) -> Result<Vec<RunResult>, CliError> {
     let seeds: Vec<u64> = (0..a.runs).map(|i| a.seed + i).collect();
-    let per_run = domain.curriculum.len() as u64 + 1;
-    let terminal = std::io::stderr().is_terminal() && !a.json;
-    let bar = terminal.then(|| {
-        let b = indicatif::ProgressBar::new(per_run * a.runs);
-        b.set_style(
-            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} goals {msg}")
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        b
-    });
-    let plain = !terminal && !a.json;
-    let results: Vec<Result<RunResult, String>> = seeds
+    let per_run = input.domain.curriculum.len() as u64 + 1;
+    let verbose = out::verbosity() == out::Verbosity::Verbose;
+    let terminal = std::io::stderr().is_terminal() && !a.json && !verbose;
+    let bar = (terminal && out::bar_wanted())
+        .then(|| out::bar(per_run * a.runs, "{bar:40} {pos}/{len} goals {msg}"));
+    let plain = (!terminal && !a.json) || verbose;
+    // The first failure to write progress; training goes on, the error is
+    // reported at the end.
+    let failed: Mutex<Option<CliError>> = Mutex::new(None);
+    let say = |text: String| {
+        if let Err(e) = out::progress_line(&text) {
+            if let Ok(mut f) = failed.lock() {
+                f.get_or_insert(e);
+            }
+        }
+    };
+    let results: Vec<Result<RunResult, CliError>> = seeds
         .par_iter()
         .map(|&seed| {
             let mut last_goal = usize::MAX;
             let mut progress = |p: Progress| {
-                if p.goal != last_goal {
-                    if last_goal != usize::MAX {
-                        if let Some(b) = &bar {
-                            b.inc(1);
-                        }
+                if p.goal == last_goal {
+                    return;
+                }
+                if last_goal != usize::MAX {
+                    if let Some(b) = &bar {
+                        b.inc(1);
                     }
-                    last_goal = p.goal;
-                    if plain && a.runs == 1 {
-                        if p.goal < p.goals {
-                            eprintln!(
-                                "training: curriculum goal {}/{} ({} episodes so far)",
-                                p.goal + 1,
-                                p.goals,
-                                p.episodes
-                            );
-                        } else {
-                            eprintln!("training done after {} episodes; test episode", p.episodes);
-                        }
+                }
+                last_goal = p.goal;
+                if plain && (a.runs == 1 || verbose) {
+                    let prefix = if a.runs == 1 {
+                        String::new()
+                    } else {
+                        format!("seed {seed}: ")
+                    };
+                    if p.goal < p.goals {
+                        say(format!(
+                            "{prefix}training: curriculum goal {}/{} ({} episodes so far)",
+                            p.goal + 1,
+                            p.goals,
+                            p.episodes
+                        ));
+                    } else {
+                        say(format!(
+                            "{prefix}training done after {} episodes; test episode",
+                            p.episodes
+                        ));
                     }
                 }
             };
-            let r = one_run(&a, &domain, &goal, seed, &mut progress);
+            let r = one_run(a, input, goal, seed, &mut progress);
             if let Some(b) = &bar {
                 // Whatever was not counted (no curriculum, goals skipped).
                 let done = if last_goal == usize::MAX {
@@ -418,7 +418,7 @@ pub fn run(a: Args) -> u8 {
                 b.inc(per_run.saturating_sub(done));
             }
             if plain && a.runs > 1 {
-                eprintln!("run with seed {seed} done");
+                say(format!("run with seed {seed} done"));
             }
             r
         })
@@ -426,48 +426,10 @@ pub fn run(a: Args) -> u8 {
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
-    let mut runs = Vec::new();
-    for r in results {
-        match r {
-            Ok(r) => runs.push(r),
-            Err(e) => {
-                eprintln!("error: {e}");
-                return exit::INPUT;
-            }
-        }
-    }
-    let all_reached = runs.iter().all(|r| r.goal_reached);
-    if a.runs == 1 {
-        let r = &runs[0];
-        if a.json {
-            match serde_json::to_string_pretty(r) {
-                Ok(s) => println!("{s}"),
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    return exit::INPUT;
-                }
-            }
-        } else {
-            print!("{}", report::human(r));
-        }
-    } else {
-        let m = report::summarise(runs);
-        if a.json {
-            match serde_json::to_string_pretty(&m) {
-                Ok(s) => println!("{s}"),
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    return exit::INPUT;
-                }
-            }
-        } else {
-            print!("{}", report::human_multi(&m));
-        }
-    }
-    if all_reached {
-        exit::OK
-    } else {
-        exit::GOAL_NOT_REACHED
+    let runs = results.into_iter().collect::<Result<Vec<_>, _>>()?;
+    match failed.into_inner() {
+        Ok(Some(e)) => Err(e),
+        _ => Ok(runs),
     }
 }
 

@@ -51,6 +51,9 @@ pub struct BenchDomain {
     /// file, loaded as `--skills`), for `hierarchical-given`; `None` when
     /// there is no such file.
     pub with_expert: Option<Domain>,
+    /// The expert library's file name (`bike2-expert.hpd` for
+    /// `bike2.hpd`), for the message when it is missing.
+    pub expert_file: String,
 }
 
 /// Why a domain name could not be turned into a domain.
@@ -82,24 +85,36 @@ pub fn example_path(file: &str, examples: Option<&Path>) -> PathBuf {
         .join(file)
 }
 
+/// Whether a `--domains` entry is a known name or a path to a `.hpd` file.
+pub fn is_domain_name(name: &str) -> bool {
+    DOMAINS.iter().any(|d| d.0 == name)
+        || name.ends_with(".hpd")
+        || name.contains(std::path::MAIN_SEPARATOR)
+}
+
+/// The file a `--domains` entry names (a known name's example, else the
+/// path itself).
+pub fn domain_path(name: &str, examples: Option<&Path>) -> PathBuf {
+    match DOMAINS.iter().find(|d| d.0 == name) {
+        Some(&(_, file, _)) => example_path(file, examples),
+        None => PathBuf::from(name),
+    }
+}
+
 /// Resolve a `--domains` entry: a known name or a path to a `.hpd` file.
 pub fn resolve_domain(name: &str, examples: Option<&Path>) -> Result<BenchDomain, DomainError> {
-    let (path, column) = if let Some(&(_, file, column)) = DOMAINS.iter().find(|d| d.0 == name) {
-        (example_path(file, examples), column)
-    } else if name.ends_with(".hpd") || name.contains(std::path::MAIN_SEPARATOR) {
-        (PathBuf::from(name), None)
-    } else {
+    if !is_domain_name(name) {
         return Err(DomainError::Unknown(name.to_string()));
-    };
+    }
+    let path = domain_path(name, examples);
+    let column = DOMAINS.iter().find(|d| d.0 == name).and_then(|d| d.2);
     let mut domain = load_domain(&path)?;
     if name == "random100" {
         let believed = load_domain(&example_path("random100-all.hpd", examples))?;
         domain = with_beliefs(domain, &believed);
     }
-    let expert = path
-        .file_stem()
-        .map(|s| path.with_file_name(format!("{}-expert.hpd", s.to_string_lossy())))
-        .filter(|p| p.exists() && path.exists());
+    let expert_file = expert_file_name(&path);
+    let expert = Some(path.with_file_name(&expert_file)).filter(|p| p.exists() && path.exists());
     let with_expert = match expert {
         Some(lib) => Some(
             crate::lower::load(&path, &[lib])
@@ -113,7 +128,16 @@ pub fn resolve_domain(name: &str, examples: Option<&Path>) -> Result<BenchDomain
         paper_column: column,
         domain,
         with_expert,
+        expert_file,
     })
+}
+
+/// `<stem>-expert.hpd` for the domain file `<stem>.hpd`.
+pub fn expert_file_name(domain_file: &Path) -> String {
+    let stem = domain_file
+        .file_stem()
+        .map_or_else(|| "domain".into(), |s| s.to_string_lossy());
+    format!("{stem}-expert.hpd")
 }
 
 /// Load a `.hpd` file as IR with `lower::load`.
@@ -198,8 +222,8 @@ pub fn run_cells(
         let result = match (baselines::by_name(m, config), domain) {
             (Some(method), Some(domain)) => method.run(domain, s).map_err(|e| e.to_string()),
             (Some(_), None) => Err(format!(
-                "no expert library ({}-expert.hpd) for `{}`",
-                d.name, d.name
+                "no expert library ({}) for `{}`",
+                d.expert_file, d.name
             )),
             (None, _) => Err(format!("unknown method `{m}`")),
         };
@@ -220,28 +244,7 @@ pub fn run_cells(
     }
 }
 
-/// Mean and sample standard deviation.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Stat {
-    pub mean: f64,
-    pub sd: f64,
-}
-
-impl Stat {
-    pub fn of(xs: &[f64]) -> Option<Stat> {
-        if xs.is_empty() {
-            return None;
-        }
-        let n = xs.len() as f64;
-        let mean = xs.iter().sum::<f64>() / n;
-        let sd = if xs.len() > 1 {
-            (xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt()
-        } else {
-            0.0
-        };
-        Some(Stat { mean, sd })
-    }
-}
+pub use crate::stats::Stat;
 
 /// The paper's figures for a summary row.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -360,7 +363,7 @@ pub fn table(summaries: &[Summary]) -> String {
         "t_plan (s)",
         "paper",
     ];
-    let mut rows: Vec<Vec<String>> = vec![header.iter().map(|s| s.to_string()).collect()];
+    let mut rows: Vec<Vec<String>> = Vec::new();
     let mut notes = Vec::new();
     for s in summaries {
         let p = s.paper;
@@ -381,20 +384,7 @@ pub fn table(summaries: &[Summary]) -> String {
             fmt_paper(p.and_then(|p| p.t_plan_s)),
         ]);
     }
-    let cols = header.len();
-    let widths: Vec<usize> = (0..cols)
-        .map(|c| rows.iter().map(|r| r[c].chars().count()).max().unwrap_or(0))
-        .collect();
-    let mut out = String::new();
-    for r in &rows {
-        let line: Vec<String> = r
-            .iter()
-            .enumerate()
-            .map(|(c, x)| format!("{x}{}", " ".repeat(widths[c] - x.chars().count())))
-            .collect();
-        out.push_str(line.join("  ").trim_end());
-        out.push('\n');
-    }
+    let mut out = crate::table::render(&header, &rows, crate::table::Style::default());
     if !notes.is_empty() {
         out.push('\n');
         for n in notes {
@@ -483,13 +473,6 @@ pub fn json_cells(cells: &[Cell]) -> Vec<JsonCell<'_>> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn stat_is_mean_and_sample_sd() {
-        let s = Stat::of(&[1.0, 2.0, 3.0]).unwrap();
-        assert!((s.mean - 2.0).abs() < 1e-12 && (s.sd - 1.0).abs() < 1e-12);
-        assert_eq!(Stat::of(&[]), None);
-    }
 
     #[test]
     fn reference_domains_build() {

@@ -21,8 +21,7 @@ use crate::library::{CompositeId, ConditionModel, Origin, SkillLibrary, SkillRef
 use crate::syntax::{self, ast};
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
-use std::io::Write as _;
-use std::path::{Component, Path, PathBuf};
+use std::path::{Component, Path};
 
 /// What the exported file says about where it came from.
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
@@ -56,12 +55,8 @@ impl ExportOptions {
 /// Why a library could not be written.
 #[derive(Debug, thiserror::Error)]
 pub enum ExportError {
-    #[error("cannot write skill library `{}`: {source}", path.display())]
-    Write {
-        path: PathBuf,
-        #[source]
-        source: std::io::Error,
-    },
+    #[error("cannot write the skill library: {0}")]
+    Write(#[from] crate::outfile::WriteError),
     #[error("the domain's path `{0}` cannot be written in a `use` (a `.hpd` string has no escapes for `\"` or line breaks)")]
     UnwritablePath(String),
 }
@@ -70,9 +65,7 @@ pub enum ExportError {
 impl ExportError {
     pub fn help(&self) -> &'static str {
         match self {
-            ExportError::Write { .. } => {
-                "check that the directory exists and is writable; nothing was written"
-            }
+            ExportError::Write(e) => e.help(),
             ExportError::UnwritablePath(_) => {
                 "rename the domain file or its directories; nothing was written"
             }
@@ -165,43 +158,10 @@ pub fn write_library(
     write_atomically(path, text.as_bytes())
 }
 
-/// Write `bytes` to `path` through a temporary sibling and a rename.
+/// Write `bytes` to `path` the one way hpdc writes files
+/// ([`crate::outfile::write`]: a temporary sibling and a rename).
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), ExportError> {
-    let err = |source: std::io::Error| ExportError::Write {
-        path: path.to_path_buf(),
-        source,
-    };
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let file_name = path.file_name().ok_or_else(|| {
-        err(std::io::Error::new(
-            std::io::ErrorKind::InvalidInput,
-            "not a file name",
-        ))
-    })?;
-    let mut tmp_name = std::ffi::OsString::from(".");
-    tmp_name.push(file_name);
-    tmp_name.push(format!(".tmp-{}", std::process::id()));
-    let tmp = dir.join(tmp_name);
-    let result = (|| {
-        let mut f = std::fs::OpenOptions::new()
-            .write(true)
-            .create_new(true)
-            .open(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        drop(f);
-        std::fs::rename(&tmp, path)
-    })();
-    if let Err(e) = result {
-        // Only our own temporary file is removed; a failure to remove it
-        // changes nothing about the error reported.
-        let _ = std::fs::remove_file(&tmp);
-        return Err(err(e));
-    }
-    Ok(())
+    Ok(crate::outfile::write(path, bytes)?)
 }
 
 /// One exported composite.

@@ -23,7 +23,7 @@ use std::fmt;
 use std::fmt::Write as _;
 
 /// How a variable's condition combines its parents.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Semantics {
     /// Every parent must be true (a conjunction): the paper's text.
     All,
@@ -64,10 +64,19 @@ impl Default for RandomParams {
     }
 }
 
+/// The largest mean number of parents: Poisson sampling slows down with
+/// λ (and never ends near `f64::MAX`), and a variable cannot have more
+/// parents than there are variables before it anyway.
+pub const MAX_LAMBDA: f64 = 1000.0;
+
+/// The most variables: a 1,000,000-variable file is about 60 MB.
+pub const MAX_VARS: usize = 1_000_000;
+
 /// Parameters that describe no domain.
 #[derive(Debug, Clone, PartialEq)]
 pub enum GenError {
     NoVariables,
+    TooManyVariables(usize),
     BadLambda(f64),
     BadNoise(f64),
 }
@@ -76,8 +85,14 @@ impl fmt::Display for GenError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             GenError::NoVariables => write!(f, "--vars must be at least 1"),
+            GenError::TooManyVariables(n) => {
+                write!(f, "--vars must be at most {MAX_VARS} (got {n})")
+            }
             GenError::BadLambda(l) => {
-                write!(f, "--lambda must be a finite number >= 0 (got {l})")
+                write!(
+                    f,
+                    "--lambda must be a number from 0 to {MAX_LAMBDA} (got {l})"
+                )
             }
             GenError::BadNoise(p) => write!(f, "--noise must be a probability in [0, 1] (got {p})"),
         }
@@ -100,7 +115,10 @@ pub fn random(params: &RandomParams) -> Result<RandomDomain, GenError> {
     if params.vars == 0 {
         return Err(GenError::NoVariables);
     }
-    if !(params.lambda.is_finite() && params.lambda >= 0.0) {
+    if params.vars > MAX_VARS {
+        return Err(GenError::TooManyVariables(params.vars));
+    }
+    if !(params.lambda.is_finite() && (0.0..=MAX_LAMBDA).contains(&params.lambda)) {
         return Err(GenError::BadLambda(params.lambda));
     }
     if !(0.0..=1.0).contains(&params.noise) {

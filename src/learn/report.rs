@@ -213,17 +213,6 @@ impl Figures {
             learned_skills: r.learned_skills as f64,
         }
     }
-    fn map2(a: Figures, b: Figures, f: impl Fn(f64, f64) -> f64) -> Figures {
-        Figures {
-            goal_reached: f(a.goal_reached, b.goal_reached),
-            plan_length: f(a.plan_length, b.plan_length),
-            train_episodes: f(a.train_episodes, b.train_episodes),
-            experiments: f(a.experiments, b.experiments),
-            plan_time_s: f(a.plan_time_s, b.plan_time_s),
-            episode_time_s: f(a.episode_time_s, b.episode_time_s),
-            learned_skills: f(a.learned_skills, b.learned_skills),
-        }
-    }
 }
 
 /// `hpdc run --runs N --json`: every run, and the mean and (sample)
@@ -239,62 +228,46 @@ pub struct MultiRun {
 }
 
 pub fn summarise(runs: Vec<RunResult>) -> MultiRun {
-    let n = runs.len().max(1) as f64;
-    let zero = Figures::default();
-    let sum = runs
-        .iter()
-        .map(Figures::of)
-        .fold(zero, |a, b| Figures::map2(a, b, |x, y| x + y));
-    let mean = Figures::map2(sum, zero, |x, _| x / n);
-    let sq = runs.iter().map(Figures::of).fold(zero, |a, b| {
-        Figures::map2(
-            a,
-            Figures::map2(b, mean, |x, m| (x - m) * (x - m)),
-            |x, y| x + y,
-        )
-    });
-    let sd = if runs.len() > 1 {
-        Figures::map2(sq, zero, |x, _| (x / (n - 1.0)).sqrt())
-    } else {
-        zero
+    let figures: Vec<Figures> = runs.iter().map(Figures::of).collect();
+    let stat = |f: fn(&Figures) -> f64| {
+        crate::stats::Stat::of(&figures.iter().map(f).collect::<Vec<_>>())
+            .unwrap_or(crate::stats::Stat { mean: 0.0, sd: 0.0 })
+    };
+    let fields: [fn(&Figures) -> f64; 7] = [
+        |f| f.goal_reached,
+        |f| f.plan_length,
+        |f| f.train_episodes,
+        |f| f.experiments,
+        |f| f.plan_time_s,
+        |f| f.episode_time_s,
+        |f| f.learned_skills,
+    ];
+    let s = fields.map(stat);
+    let pick = |g: fn(&crate::stats::Stat) -> f64| Figures {
+        goal_reached: g(&s[0]),
+        plan_length: g(&s[1]),
+        train_episodes: g(&s[2]),
+        experiments: g(&s[3]),
+        plan_time_s: g(&s[4]),
+        episode_time_s: g(&s[5]),
+        learned_skills: g(&s[6]),
     };
     MultiRun {
         domain: runs.first().map(|r| r.domain.clone()).unwrap_or_default(),
         goal: runs.first().map(|r| r.goal.clone()).unwrap_or_default(),
+        mean: pick(|s| s.mean),
+        sd: pick(|s| s.sd),
         runs,
-        mean,
-        sd,
     }
 }
 
-/// Columns padded to their widest cell, separated by two spaces.
+/// Columns padded to their widest cell, indented, under a rule.
 fn table(header: &[&str], rows: &[Vec<String>]) -> String {
-    let mut widths: Vec<usize> = header.iter().map(|h| h.chars().count()).collect();
-    for r in rows {
-        for (i, c) in r.iter().enumerate() {
-            widths[i] = widths[i].max(c.chars().count());
-        }
-    }
-    let mut out = String::new();
-    let line = |cells: Vec<&str>, out: &mut String| {
-        let mut l = String::from("  ");
-        for (i, c) in cells.iter().enumerate() {
-            if i + 1 == cells.len() {
-                l.push_str(c);
-            } else {
-                let _ = write!(l, "{:w$}  ", c, w = widths[i]);
-            }
-        }
-        out.push_str(l.trim_end());
-        out.push('\n');
+    let style = crate::table::Style {
+        indent: "  ",
+        rule: true,
     };
-    line(header.to_vec(), &mut out);
-    let rule: Vec<String> = widths.iter().map(|w| "-".repeat(*w)).collect();
-    line(rule.iter().map(String::as_str).collect(), &mut out);
-    for r in rows {
-        line(r.iter().map(String::as_str).collect(), &mut out);
-    }
-    out
+    crate::table::render(header, rows, style)
 }
 
 /// The human report of one run.

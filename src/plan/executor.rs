@@ -22,7 +22,7 @@ use rand::Rng;
 use std::time::{Duration, Instant};
 
 /// When a step counts as successful.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
 pub enum SuccessRule {
     /// The observed change contains the skill's effect: every effect
     /// literal holds afterwards and at least one of them changed (the

@@ -4,7 +4,8 @@
 //! per condition literal from the skill that achieves the variable to the
 //! skill that needs it (labelled by the literal), curriculum goals in bold,
 //! the test goal with a double border; composite skills (written or from a
-//! `--skills` library) as clusters holding their plan.
+//! `--skills` library) as clusters holding their plan, each step joined by
+//! a dashed edge to the skill it uses, and then a legend.
 //!
 //! What it must never do: depend on hash order: nodes and edges are emitted
 //! in skill order, so the output is byte-identical for the same input.
@@ -112,6 +113,22 @@ pub fn to_dot(domain: &Domain) -> String {
         let _ = writeln!(out, "    }}");
         let _ = id;
     }
+    // Each plan step uses a skill: a primitive's node, or a composite's box.
+    let mut any_composite = false;
+    for skill in &domain.skills {
+        let Some(c) = skill.as_composite() else {
+            continue;
+        };
+        any_composite = true;
+        for (i, &step) in c.plan.iter().enumerate() {
+            let _ = writeln!(
+                out,
+                "    {} -> {} [style=dashed, color=gray50, arrowhead=open, constraint=false];",
+                quote(&format!("{}/{}", skill.name, i + 1)),
+                quote(&domain.skills[step].name)
+            );
+        }
+    }
     for e in g.edge_indices() {
         let Some((a, b)) = g.edge_endpoints(e) else {
             continue;
@@ -130,6 +147,31 @@ pub fn to_dot(domain: &Domain) -> String {
             quote(&label)
         );
     }
+    if any_composite {
+        legend(&mut out);
+    }
     let _ = writeln!(out, "}}");
     out
+}
+
+/// What the shapes and edges mean (node names hold a `/`, which no skill
+/// name can, so they never clash).
+fn legend(out: &mut String) {
+    let lines = [
+        "    subgraph \"cluster_legend\" {",
+        "        label=\"legend\";",
+        "        style=solid;",
+        "        \"legend/primitive\" [shape=ellipse, label=\"primitive skill\"];",
+        "        \"legend/curriculum\" [shape=ellipse, style=bold, label=\"achieves a curriculum goal\"];",
+        "        \"legend/goal\" [shape=ellipse, peripheries=2, label=\"achieves the test goal\"];",
+        "        \"legend/composite\" [shape=box, label=\"composite ⇒ its effect\"];",
+        "        \"legend/step\" [shape=plaintext, label=\"1. a plan step\"];",
+        "        \"legend/primitive\" -> \"legend/goal\" [label=\"condition literal\"];",
+        "        \"legend/step\" -> \"legend/primitive\" [style=dashed, color=gray50, arrowhead=open, label=\"step uses skill\"];",
+        "    }",
+    ];
+    for l in lines {
+        out.push_str(l);
+        out.push('\n');
+    }
 }

@@ -25,7 +25,7 @@ use crate::ir::Domain;
 use crate::library::ConditionModel;
 
 /// Which learner `--condition-learner` selects.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 pub enum LearnerKind {
     /// The paper's: orthogonal matching pursuit + Gaussian mixture.
     OmpGmm,

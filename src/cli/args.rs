@@ -1,0 +1,177 @@
+//! Argument pieces several commands share: `--message-format`, the
+//! command line's own value enums (mapped onto the library's types, which
+//! know nothing of clap), and range-checked number parsers.
+//!
+//! What it is for: every numeric flag is parsed by one of the parsers
+//! here, so that a value out of range is a usage error (exit 2) naming the
+//! flag and the range before any work starts, and no command allocates in
+//! proportion to a number the user typed before it is known to fit.
+//!
+//! What it must never do: accept NaN, infinities or a value whose use
+//! could not finish (a 10¹² run count, a λ of 10³⁰⁷).
+
+use crate::check::MessageFormat;
+
+/// `--message-format`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum MessageFormatArg {
+    /// miette's graphical reports on stderr.
+    #[default]
+    Human,
+    /// One JSON object per diagnostic per line, on stdout.
+    Json,
+}
+
+impl From<MessageFormatArg> for MessageFormat {
+    fn from(m: MessageFormatArg) -> MessageFormat {
+        match m {
+            MessageFormatArg::Human => MessageFormat::Human,
+            MessageFormatArg::Json => MessageFormat::Json,
+        }
+    }
+}
+
+/// How diagnostics are printed: every command that reads files has it.
+#[derive(clap::Args, Debug, Clone, Copy, Default)]
+pub struct Diagnostics {
+    /// How to print diagnostics (errors and warnings from the files).
+    #[arg(long, value_enum, default_value_t = MessageFormatArg::Human)]
+    pub message_format: MessageFormatArg,
+}
+
+impl Diagnostics {
+    pub fn format(&self) -> MessageFormat {
+        self.message_format.into()
+    }
+}
+
+/// `--condition-learner`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Learner {
+    /// The paper's: orthogonal matching pursuit + Gaussian mixture.
+    OmpGmm,
+    /// Most specific conjunction, refuted by counted evidence.
+    VersionSpace,
+}
+
+impl From<Learner> for crate::learn::conditions::LearnerKind {
+    fn from(l: Learner) -> Self {
+        match l {
+            Learner::OmpGmm => Self::OmpGmm,
+            Learner::VersionSpace => Self::VersionSpace,
+        }
+    }
+}
+
+/// `--success-rule`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SuccessRule {
+    /// The observed change contains the skill's effect (the contract).
+    Contains,
+    /// Also no other variable became true (the reference's comparison).
+    Exact,
+}
+
+impl From<SuccessRule> for crate::plan::SuccessRule {
+    fn from(r: SuccessRule) -> Self {
+        match r {
+            SuccessRule::Contains => Self::Contains,
+            SuccessRule::Exact => Self::Exact,
+        }
+    }
+}
+
+/// `gen random --semantics`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Semantics {
+    /// Every parent must be true (a conjunction): the paper's text.
+    All,
+    /// At least one parent must be true (a disjunction): what the reference
+    /// environment evaluates.
+    Any,
+}
+
+impl From<Semantics> for crate::gen::Semantics {
+    fn from(s: Semantics) -> Self {
+        match s {
+            Semantics::All => Self::All,
+            Semantics::Any => Self::Any,
+        }
+    }
+}
+
+/// A whole number in `LO..=HI`.
+pub fn int_in<const LO: u64, const HI: u64>(s: &str) -> Result<u64, String> {
+    match s.trim().parse::<u64>() {
+        Ok(n) if (LO..=HI).contains(&n) => Ok(n),
+        _ => Err(format!("expected a whole number from {LO} to {HI}")),
+    }
+}
+
+/// A whole number in `LO..=HI`, as a `usize` (every bound here fits).
+pub fn usize_in<const LO: u64, const HI: u64>(s: &str) -> Result<usize, String> {
+    let n = int_in::<LO, HI>(s)?;
+    usize::try_from(n).map_err(|_| format!("expected a whole number from {LO} to {HI}"))
+}
+
+fn float_in(s: &str, lo: f64, hi: f64, open_lo: bool, what: &str) -> Result<f64, String> {
+    let x: f64 = s.trim().parse().map_err(|_| format!("expected {what}"))?;
+    let above = if open_lo { x > lo } else { x >= lo };
+    if x.is_finite() && above && x <= hi {
+        Ok(x)
+    } else {
+        Err(format!("expected {what}"))
+    }
+}
+
+/// A probability in [0, 1].
+pub fn probability(s: &str) -> Result<f64, String> {
+    float_in(s, 0.0, 1.0, false, "a probability from 0 to 1")
+}
+
+/// A Poisson mean for `gen random --lambda`: parents per variable.
+pub fn lambda(s: &str) -> Result<f64, String> {
+    float_in(
+        s,
+        0.0,
+        1000.0,
+        false,
+        "a mean number of parents from 0 to 1000",
+    )
+}
+
+/// A mean number of random variables for `--random-start`.
+pub fn random_start(s: &str) -> Result<f64, String> {
+    float_in(
+        s,
+        0.0,
+        1000.0,
+        true,
+        "a mean number of variables above 0 and at most 1000",
+    )
+}
+
+/// OMP's residual tolerance.
+pub fn tolerance(s: &str) -> Result<f64, String> {
+    float_in(s, 0.0, 1e6, false, "a number from 0 to 1000000")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ranges_are_inclusive_and_refuse_the_rest() {
+        assert_eq!(int_in::<1, 10>("1"), Ok(1));
+        assert_eq!(int_in::<1, 10>("10"), Ok(10));
+        for bad in ["0", "11", "-1", "x", "", "1e3", "18446744073709551616"] {
+            assert!(int_in::<1, 10>(bad).is_err(), "{bad}");
+        }
+        assert!(probability("1").is_ok() && probability("0").is_ok());
+        for bad in ["NaN", "inf", "-0.1", "1.5", "1e307"] {
+            assert!(probability(bad).is_err(), "{bad}");
+        }
+        assert!(lambda("1e307").is_err() && lambda("2").is_ok());
+        assert!(random_start("0").is_err() && random_start("2").is_ok());
+    }
+}

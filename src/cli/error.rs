@@ -1,0 +1,195 @@
+//! The command line's one error type, and its exit codes
+//! (shared/design/cli.md).
+//!
+//! What it is for: every command returns `Result<(), CliError>`; `main`
+//! renders the error once ([`render`]) and exits with [`CliError::code`].
+//! Errors that come from a file are diagnostics (code, span, help) and
+//! render as `hpdc check` renders them, as JSON lines with
+//! `--message-format json`.
+//!
+//! What it must never do: print anything itself before `main` asks, or
+//! give two errors the same exit code when the contract tells them apart.
+
+use super::out::{self, Stream};
+use crate::check::MessageFormat;
+use crate::lower::Failure;
+use crate::outfile::WriteError;
+use std::io;
+
+/// Exit codes of every subcommand (shared/design/cli.md).
+pub mod exit {
+    /// Success (for `run` and `plan`: the goal was reached).
+    pub const OK: u8 = 0;
+    /// The input has errors, `fmt --check` found differences, or output
+    /// could not be written.
+    pub const INPUT: u8 = 1;
+    /// Usage error.
+    pub const USAGE: u8 = 2;
+    /// `run` or `plan` finished but did not reach the goal.
+    pub const GOAL_NOT_REACHED: u8 = 3;
+    /// The external environment failed (reserved for `--env`).
+    pub const ENVIRONMENT: u8 = 4;
+    /// A closed output pipe ended the program: 128 + SIGPIPE, the status a
+    /// shell reports for `cat` in the same place.
+    pub const CLOSED_PIPE: u8 = 141;
+}
+
+/// Why a command did not succeed.
+#[derive(Debug)]
+pub enum CliError {
+    /// Diagnostics from files (errors, and any warnings with them); `then`
+    /// is a closing line for human output ("not formatted").
+    Diagnostics {
+        failure: Box<Failure>,
+        then: Option<String>,
+    },
+    /// The input is wrong where no file position says so (a file that
+    /// cannot be read at all, a domain with no goal given none).
+    Input {
+        code: &'static str,
+        message: String,
+        help: Option<String>,
+    },
+    /// The command line asks for something that cannot be done.
+    Usage(String),
+    /// The command ran to the end and its report is printed, but the goal
+    /// was not reached.
+    GoalNotReached,
+    /// The external environment failed (reserved for `--env`).
+    Environment(String),
+    /// `fmt --check` found files that differ (their diffs are printed).
+    Differences,
+    /// A file could not be written; nothing was.
+    Write(WriteError),
+    /// stdout or stderr could not be written (not a closed pipe).
+    Output { stream: Stream, source: io::Error },
+    /// stdout or stderr is a closed pipe: end quietly.
+    ClosedPipe,
+    /// Several files' errors, in order (`fmt A B C`).
+    Several(Vec<CliError>),
+}
+
+impl CliError {
+    pub fn usage(message: impl Into<String>) -> CliError {
+        CliError::Usage(message.into())
+    }
+
+    pub fn input(code: &'static str, message: impl Into<String>) -> CliError {
+        CliError::Input {
+            code,
+            message: message.into(),
+            help: None,
+        }
+    }
+
+    pub fn with_help(self, text: impl Into<String>) -> CliError {
+        match self {
+            CliError::Input { code, message, .. } => CliError::Input {
+                code,
+                message,
+                help: Some(text.into()),
+            },
+            other => other,
+        }
+    }
+
+    pub fn diagnostics(failure: Failure) -> CliError {
+        CliError::Diagnostics {
+            failure: Box::new(failure),
+            then: None,
+        }
+    }
+
+    /// The exit code (shared/design/cli.md, "Exit codes").
+    pub fn code(&self) -> u8 {
+        match self {
+            CliError::Diagnostics { .. }
+            | CliError::Input { .. }
+            | CliError::Differences
+            | CliError::Write(_)
+            | CliError::Output { .. } => exit::INPUT,
+            CliError::Usage(_) => exit::USAGE,
+            CliError::GoalNotReached => exit::GOAL_NOT_REACHED,
+            CliError::Environment(_) => exit::ENVIRONMENT,
+            CliError::ClosedPipe => exit::CLOSED_PIPE,
+            CliError::Several(all) => all.iter().map(CliError::code).max().unwrap_or(exit::OK),
+        }
+    }
+}
+
+impl From<WriteError> for CliError {
+    fn from(e: WriteError) -> CliError {
+        CliError::Write(e)
+    }
+}
+
+/// Print `e` the one way: diagnostics as `check` prints them (JSON lines on
+/// stdout with `--message-format json`), everything else as one `error:`
+/// line with its help on stderr. Returns the exit code; a failure to print
+/// the error cannot be reported and changes nothing but a closed pipe.
+pub fn render(e: &CliError, format: MessageFormat) -> u8 {
+    let _ = render_inner(e, format);
+    e.code()
+}
+
+fn line(message: &str, help: Option<&str>) -> Result<(), CliError> {
+    let mut text = format!("error: {message}\n");
+    if let Some(h) = help {
+        text.push_str(&format!("  help: {h}\n"));
+    }
+    out::write(Stream::Stderr, text.as_bytes())
+}
+
+fn render_inner(e: &CliError, format: MessageFormat) -> Result<(), CliError> {
+    match e {
+        CliError::Diagnostics { failure, then } => {
+            out::diagnostics(&failure.diagnostics.0, &failure.sources, format)?;
+            match then {
+                Some(t) if format == MessageFormat::Human => line(t, None),
+                _ => Ok(()),
+            }
+        }
+        CliError::Input {
+            code,
+            message,
+            help,
+        } => match format {
+            MessageFormat::Json => {
+                let v = serde_json::json!({
+                    "code": code,
+                    "severity": "error",
+                    "message": message,
+                    "file": null,
+                    "line": null,
+                    "column": null,
+                    "span": null,
+                    "help": help,
+                    "labels": [],
+                });
+                out::stdout(&format!("{v}\n"))
+            }
+            MessageFormat::Human => {
+                let mut text = format!("error[{code}]: {message}\n");
+                if let Some(h) = help {
+                    text.push_str(&format!("  help: {h}\n"));
+                }
+                out::write(Stream::Stderr, text.as_bytes())
+            }
+        },
+        CliError::Usage(m) => line(m, None),
+        CliError::Environment(m) => line(&format!("the environment failed: {m}"), None),
+        CliError::Write(w) => line(&w.to_string(), Some(w.help())),
+        CliError::Output { stream, source } => {
+            // Saying so on the stream that failed may fail again; stderr is
+            // the only place left either way.
+            line(&format!("cannot write {}: {source}", stream.name()), None)
+        }
+        CliError::GoalNotReached | CliError::Differences | CliError::ClosedPipe => Ok(()),
+        CliError::Several(all) => {
+            for e in all {
+                render_inner(e, format)?;
+            }
+            Ok(())
+        }
+    }
+}
