@@ -141,6 +141,13 @@ fn graph_snapshots_and_determinism() {
         "examples/crafting-expert.hpd",
     ]);
     assert!(out.contains("subgraph \"cluster_make_stick_kit\""));
+    // Each plan step is joined to the skill it uses (a primitive, or a
+    // composite's box), and a legend says what shapes and edges mean.
+    assert!(out.contains("\"make_stick_kit/1\" -> \"get_wood\" [style=dashed"));
+    assert!(out.contains("\"make_stone_pickaxe_kit/1\" -> \"make_stick_kit\" [style=dashed"));
+    assert!(out.contains("subgraph \"cluster_legend\""));
+    let (_, plain, _) = hpdc(&["graph", "examples/crafting.hpd"]);
+    assert!(!plain.contains("legend"), "no composites, no legend");
     // Curriculum goals in bold; an edge per condition literal.
     assert!(
         out.contains("\"make_stick\" [label=\"make_stick\", style=bold]"),
