@@ -38,11 +38,11 @@ pub struct Args {
     pub methods: Vec<String>,
     /// Runs per (method, domain), with seeds S, S+1, …, 1 to 10000
     /// [default: 10, or 2 with --quick]
-    #[arg(long, value_parser = args::usize_in::<1, 10_000>)]
+    #[arg(long, allow_negative_numbers = true, value_parser = args::usize_in::<1, 10_000>)]
     pub runs: Option<usize>,
     /// Parallel jobs, 1 to 256 (never more threads than cells); results are
     /// identical whatever the number.
-    #[arg(long, default_value_t = 1, value_parser = args::usize_in::<1, 256>)]
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true, value_parser = args::usize_in::<1, 256>)]
     pub jobs: usize,
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
@@ -50,7 +50,7 @@ pub struct Args {
     #[arg(long)]
     pub quick: bool,
     /// The first run's seed.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true)]
     pub seed: u64,
     /// Where the shipped example domains are [default: ./examples, else the
     /// crate's examples/].
@@ -62,7 +62,7 @@ pub struct Args {
     pub reference_q: bool,
     /// Cap on an MCTS rollout's steps, 1 to 1000000 [default: 2000, or 200
     /// with --quick].
-    #[arg(long, value_parser = args::usize_in::<1, 1_000_000>)]
+    #[arg(long, allow_negative_numbers = true, value_parser = args::usize_in::<1, 1_000_000>)]
     pub rollout_cap: Option<usize>,
     #[command(flatten)]
     pub diagnostics: Diagnostics,

@@ -29,7 +29,7 @@ pub enum Kind {
 )]
 pub struct RandomArgs {
     /// Number of variables (and skills), 1 to 1000000.
-    #[arg(long, value_parser = args::usize_in::<1, { gen::MAX_VARS as u64 }>)]
+    #[arg(long, allow_negative_numbers = true, value_parser = args::usize_in::<1, { gen::MAX_VARS as u64 }>)]
     pub vars: usize,
     /// Mean number of parents of a variable (Poisson), 0 to 1000.
     #[arg(long, default_value_t = 2.0, allow_negative_numbers = true, value_parser = args::lambda)]
@@ -42,7 +42,7 @@ pub struct RandomArgs {
     #[arg(long, value_enum, default_value_t = Semantics::All)]
     pub semantics: Semantics,
     /// Every random choice derives from it.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true)]
     pub seed: u64,
     /// Write here (atomically) instead of stdout.
     #[arg(short, long)]

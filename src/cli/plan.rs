@@ -47,13 +47,13 @@ pub struct Args {
     #[arg(long = "skills", value_name = "LIB")]
     pub skills: Vec<PathBuf>,
     /// Planner recursion limit (1 to 10000).
-    #[arg(long, default_value_t = crate::plan::REC_MAX, value_parser = args::usize_in::<1, 10_000>)]
+    #[arg(long, default_value_t = crate::plan::REC_MAX, allow_negative_numbers = true, value_parser = args::usize_in::<1, 10_000>)]
     pub rec_max: usize,
     /// Seed of the planner's random choices (after a failed planner call).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true)]
     pub seed: u64,
     /// Step limit of the simulated plan (0 to 10⁶).
-    #[arg(long, default_value_t = 100, value_parser = args::usize_in::<0, 1_000_000>)]
+    #[arg(long, default_value_t = 100, allow_negative_numbers = true, value_parser = args::usize_in::<0, 1_000_000>)]
     pub max_steps: usize,
     #[command(flatten)]
     pub diagnostics: Diagnostics,

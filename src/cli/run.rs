@@ -50,7 +50,7 @@ pub struct Args {
     pub condition_learner: Learner,
     /// Gaussian mixture components K of the omp-gmm learner (paper: 3;
     /// 1 to 64).
-    #[arg(long, default_value_t = 3, value_parser = args::usize_in::<1, 64>)]
+    #[arg(long, default_value_t = 3, allow_negative_numbers = true, value_parser = args::usize_in::<1, 64>)]
     pub gmm_components: usize,
     /// OMP residual tolerance of the omp-gmm learner (paper: 3; 0 to 10⁶).
     #[arg(long, default_value_t = 3.0, allow_negative_numbers = true, value_parser = args::tolerance)]
@@ -58,7 +58,7 @@ pub struct Args {
     /// Distinct successes a skill needs before omp-gmm fits its mixture
     /// (the reference: 2). Option: 1, where a single success restricted to
     /// the OMP support becomes the condition instead of none. 1 to 10⁶.
-    #[arg(long, default_value_t = 2, value_parser = args::usize_in::<1, 1_000_000>)]
+    #[arg(long, default_value_t = 2, allow_negative_numbers = true, value_parser = args::usize_in::<1, 1_000_000>)]
     pub gmm_min_successes: usize,
     /// Option (not the reference's behaviour): omp-gmm learns from every
     /// executed step, repeated states included (the paper's data set of a
@@ -117,37 +117,37 @@ pub struct Args {
     /// random variables set (the reference's optional random start; λ 2
     /// when given without a value). The test episode starts from the file's
     /// start. λ above 0, at most 1000.
-    #[arg(long, value_name = "LAMBDA", num_args = 0..=1, default_missing_value = "2", value_parser = args::random_start)]
+    #[arg(long, value_name = "LAMBDA", num_args = 0..=1, allow_negative_numbers = true, default_missing_value = "2", value_parser = args::random_start)]
     pub random_start: Option<f64>,
     /// Option (a stronger assumption than the paper's): after every
     /// training episode, run up to N single-step experiments, each in a
     /// state the condition learner designs (the simulator is put in that
     /// state), to settle what the states training reaches cannot show.
     /// version-space only. Reported as `experiments`. 0 to 100000.
-    #[arg(long, value_name = "N", default_value_t = 0, value_parser = args::usize_in::<0, 100_000>)]
+    #[arg(long, value_name = "N", default_value_t = 0, allow_negative_numbers = true, value_parser = args::usize_in::<0, 100_000>)]
     pub experiments: usize,
     /// Write the learned skills and conditions as a `.hpd` library.
     #[arg(long, value_name = "LIB")]
     pub export: Option<PathBuf>,
     /// Seed of every random choice (with --runs: the first seed).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true)]
     pub seed: u64,
     /// Planner recursion limit (the paper's rec_max, 3): planning fails
     /// beyond it (`rec > rec_max`, as the paper's Algorithm 1 writes it, so
     /// a plan chains up to rec_max + 1 skills). The reference code stops one
     /// level earlier: `--rec-max 2` reproduces it. 1 to 10000.
-    #[arg(long, default_value_t = crate::plan::REC_MAX, value_parser = args::usize_in::<1, 10_000>)]
+    #[arg(long, default_value_t = crate::plan::REC_MAX, allow_negative_numbers = true, value_parser = args::usize_in::<1, 10_000>)]
     pub rec_max: usize,
     /// Step limit of the test episode (0 to 10⁶).
-    #[arg(long, default_value_t = 100, value_parser = args::usize_in::<0, 1_000_000>)]
+    #[arg(long, default_value_t = 100, allow_negative_numbers = true, value_parser = args::usize_in::<0, 1_000_000>)]
     pub max_steps: usize,
     /// Step limit of each training episode (the reference used 20 for
     /// crafting, 40 baking, 10 drawer, 100 random; 0 to 10⁶).
-    #[arg(long, default_value_t = DEFAULT_TRAIN_STEPS, value_parser = args::usize_in::<0, 1_000_000>)]
+    #[arg(long, default_value_t = DEFAULT_TRAIN_STEPS, allow_negative_numbers = true, value_parser = args::usize_in::<0, 1_000_000>)]
     pub train_steps: usize,
     /// Independent runs with seeds S..S+N-1, each from nothing learned
     /// (1 to 100000).
-    #[arg(long, default_value_t = 1, value_parser = args::int_in::<1, 100_000>)]
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true, value_parser = args::int_in::<1, 100_000>)]
     pub runs: u64,
     /// Print one JSON object instead of the human report.
     #[arg(long)]
