@@ -163,6 +163,14 @@ fn read_text(path: &Path) -> Result<String, (ReadError, String)> {
     if path.is_dir() {
         return Err((ReadError::Directory, String::new()));
     }
+    // A device or FIFO may never end (`/dev/zero`) or never start
+    // (`/dev/stdin`, a FIFO without a writer): only regular files are read.
+    if std::fs::metadata(path).is_ok_and(|m| !m.is_file()) {
+        return Err((
+            ReadError::Io("not a regular file".to_string()),
+            String::new(),
+        ));
+    }
     let bytes = std::fs::read(path).map_err(|e| (ReadError::Io(io_reason(&e)), String::new()))?;
     match String::from_utf8(bytes) {
         Ok(s) => Ok(s),
