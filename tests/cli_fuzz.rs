@@ -65,8 +65,11 @@ enum Kind {
 
 use Kind::*;
 
-/// Every subcommand, its positionals and its flags.
-fn spec() -> Vec<(&'static str, Vec<Kind>, Vec<(&'static str, Kind)>)> {
+/// A subcommand, its positionals and its flags.
+type Spec = (&'static str, Vec<Kind>, Vec<(&'static str, Kind)>);
+
+/// Every subcommand.
+fn spec() -> Vec<Spec> {
     let common = |mut v: Vec<(&'static str, Kind)>| {
         v.extend([
             ("--quiet", Bool),
@@ -187,8 +190,8 @@ fn always_prints(args: &[OsString]) -> bool {
     }
 }
 
-fn bytes(s: &str) -> OsString {
-    OsString::from(s)
+fn bytes(s: impl AsRef<std::ffi::OsStr>) -> OsString {
+    s.as_ref().to_owned()
 }
 
 fn int(rng: &mut Rng) -> OsString {
@@ -211,11 +214,11 @@ fn int(rng: &mut Rng) -> OsString {
         "0x10",
     ];
     if rng.chance(40) {
-        bytes(&(rng.below(6)).to_string())
+        bytes(rng.below(6).to_string())
     } else if rng.chance(5) {
         OsString::from_vec(b"1\xff".to_vec())
     } else {
-        bytes(*rng.pick(v))
+        bytes(rng.pick(v))
     }
 }
 
@@ -227,7 +230,7 @@ fn float(rng: &mut Rng) -> OsString {
     if rng.chance(5) {
         OsString::from_vec(b"0.\xff".to_vec())
     } else {
-        bytes(*rng.pick(v))
+        bytes(rng.pick(v))
     }
 }
 
@@ -248,7 +251,7 @@ fn goal(rng: &mut Rng) -> OsString {
     if rng.chance(5) {
         OsString::from_vec(b"wo\xffod".to_vec())
     } else {
-        bytes(*rng.pick(v))
+        bytes(rng.pick(v))
     }
 }
 
@@ -279,7 +282,7 @@ fn file(rng: &mut Rng, dir: &Path) -> OsString {
         p.extend_from_slice(b"/out\xff.hpd");
         return OsString::from_vec(p);
     }
-    bytes(*rng.pick(v))
+    bytes(rng.pick(v))
 }
 
 fn value(rng: &mut Rng, kind: Kind, dir: &Path) -> Option<OsString> {
@@ -289,7 +292,7 @@ fn value(rng: &mut Rng, kind: Kind, dir: &Path) -> Option<OsString> {
         Float => float(rng),
         File => file(rng, dir),
         Goal => goal(rng),
-        Word(ws) => bytes(*rng.pick(ws)),
+        Word(ws) => bytes(rng.pick(ws)),
     })
 }
 
@@ -463,8 +466,12 @@ fn fuzz(secs: u64, seed: u64) -> (usize, Vec<String>) {
     let _ = fs::remove_dir_all(&dir);
     fs::create_dir_all(&dir).unwrap();
     set_up(&dir);
+    // Big enough that its graph and IR overflow a pipe's buffer (so a
+    // closed pipe is met mid-write); small enough that omp-gmm's dense
+    // variables² tables per primitive (a known limit, ARCHITECTURE.md)
+    // stay within memory.
     let big = Command::new(&bin)
-        .args(["gen", "random", "--vars", "2000", "--seed", "5"])
+        .args(["gen", "random", "--vars", "500", "--seed", "5"])
         .output()
         .unwrap()
         .stdout;

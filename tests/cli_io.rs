@@ -797,3 +797,33 @@ fn unreachable_goal_is_a_diagnostic_on_the_goal_argument() {
     );
     let _ = fs::remove_dir_all(&dir);
 }
+
+/// `println!` and friends panic on a closed or full output: nothing in the
+/// crate uses them (tests and benchmarks may).
+#[test]
+fn no_print_macros_in_the_crate() {
+    let mut todo = vec![Path::new(env!("CARGO_MANIFEST_DIR")).join("src")];
+    let mut offenders = Vec::new();
+    while let Some(dir) = todo.pop() {
+        for entry in fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                todo.push(path);
+                continue;
+            }
+            if path.extension().is_none_or(|e| e != "rs") {
+                continue;
+            }
+            for (i, line) in fs::read_to_string(&path).unwrap().lines().enumerate() {
+                let code = line.split("//").next().unwrap_or("");
+                if ["println!", "eprintln!", "print!(", "eprint!(", "dbg!("]
+                    .iter()
+                    .any(|m| code.contains(m))
+                {
+                    offenders.push(format!("{}:{}: {line}", path.display(), i + 1));
+                }
+            }
+        }
+    }
+    assert!(offenders.is_empty(), "{}", offenders.join("\n"));
+}
