@@ -325,6 +325,14 @@ fn invocation(rng: &mut Rng, dir: &Path) -> Vec<OsString> {
         args.push(bytes(flag));
         args.extend(value(rng, kind, dir));
     }
+    if *name == "run" {
+        // Training on the 500-variable domain is valid and takes minutes
+        // (omp-gmm's refits cost variables², version-space's curriculum
+        // has 216 goals): a timeout there would be no finding.
+        for a in args.iter_mut().filter(|a| *a == "big.hpd") {
+            *a = bytes("drawer.hpd");
+        }
+    }
     args
 }
 
@@ -358,10 +366,10 @@ fn set_up(dir: &Path) {
     let _ = std::os::unix::fs::symlink("crafting.hpd", dir.join("link.hpd"));
 }
 
-/// Restore the files an invocation may legitimately have changed.
+/// Restore the files an invocation may legitimately have changed (an
+/// `--export` or `-o` may name any of them).
 fn restore(dir: &Path, big: &[u8]) {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
-    fs::copy(root.join("crafting.hpd"), dir.join("crafting.hpd")).unwrap();
+    set_up(dir);
     fs::write(dir.join("big.hpd"), big).unwrap();
     let ro = dir.join("ro.hpd");
     let _ = fs::remove_file(&ro);
