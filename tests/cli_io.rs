@@ -499,7 +499,9 @@ fn plan_prints_shared_composites_once() {
     assert!(o.stdout.len() < 1_000_000, "{} bytes", o.stdout.len());
     let _ = fs::remove_dir_all(&dir);
 
-    // With a library of such composites the expansion is shared.
+    // With a library of such composites the expansion is shared: the
+    // planner picks k62 (the most recent skill with the goal's effect),
+    // each composite is expanded once and its second use refers back.
     let dir = scratch("plan-dag-lib");
     let mut lib = String::from(
         "domain crafting\nuse \"crafting.hpd\"\nskill k0 { plan get_wood, make_stick }\n",
@@ -517,16 +519,20 @@ fn plan_prints_shared_composites_once() {
             "--skills",
             "lib.hpd",
             "--goal",
-            "stick",
+            "wood & stick",
         ],
     );
     no_panic(&o);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
     assert!(start.elapsed() < Duration::from_secs(20));
     let out = text(&o.stdout);
-    assert!(out.len() < 1_000_000, "{} bytes", out.len());
-    if out.contains("k62") {
-        assert!(out.contains("expanded above"), "{out}");
-    }
+    assert!(
+        out.contains("    k62  [composite: wood & stick]\n"),
+        "{out}"
+    );
+    assert_eq!(out.matches("expanded above").count(), 62, "{out}");
+    assert!(out.lines().count() < 200, "{} lines", out.lines().count());
+    assert!(out.contains("Flattened plan (2 steps)"), "{out}");
     let _ = fs::remove_dir_all(&dir);
 }
 
@@ -712,6 +718,14 @@ fn message_format_json_on_every_command_that_reads_files() {
             text(&o.stdout)
         );
     }
+    // A file that cannot be read at all is named in the JSON.
+    let o = run(&dir, &["fmt", "missing.hpd", "--message-format", "json"]);
+    assert_eq!(o.status.code(), Some(1));
+    let v = &json_lines(&o)[0];
+    assert_eq!(
+        (v["code"].as_str(), v["file"].as_str()),
+        (Some("hpd::unreadable"), Some("missing.hpd"))
+    );
     // Errors about the goal and `pre ?` are diagnostics too.
     let o = run(
         &dir,

@@ -49,6 +49,8 @@ pub enum CliError {
         code: &'static str,
         message: String,
         help: Option<String>,
+        /// The file it is about, when there is one (for JSON's `file`).
+        file: Option<String>,
     },
     /// The command line asks for something that cannot be done.
     Usage(String),
@@ -79,18 +81,23 @@ impl CliError {
             code,
             message: message.into(),
             help: None,
+            file: None,
         }
     }
 
-    pub fn with_help(self, text: impl Into<String>) -> CliError {
-        match self {
-            CliError::Input { code, message, .. } => CliError::Input {
-                code,
-                message,
-                help: Some(text.into()),
-            },
-            other => other,
+    pub fn with_help(mut self, text: impl Into<String>) -> CliError {
+        if let CliError::Input { help, .. } = &mut self {
+            *help = Some(text.into());
         }
+        self
+    }
+
+    /// Name the file an input error is about.
+    pub fn in_file(mut self, name: &str) -> CliError {
+        if let CliError::Input { file, .. } = &mut self {
+            *file = Some(name.to_string());
+        }
+        self
     }
 
     pub fn diagnostics(failure: Failure) -> CliError {
@@ -153,13 +160,14 @@ fn render_inner(e: &CliError, format: MessageFormat) -> Result<(), CliError> {
             code,
             message,
             help,
+            file,
         } => match format {
             MessageFormat::Json => {
                 let v = serde_json::json!({
                     "code": code,
                     "severity": "error",
                     "message": message,
-                    "file": null,
+                    "file": file,
                     "line": null,
                     "column": null,
                     "span": null,

@@ -82,7 +82,7 @@ fn stdin(check: bool) -> Result<(), CliError> {
 }
 
 fn unreadable(name: &str, why: &str) -> CliError {
-    CliError::input(codes::UNREADABLE, format!("cannot read `{name}`: {why}"))
+    CliError::input(codes::UNREADABLE, format!("cannot read `{name}`: {why}")).in_file(name)
 }
 
 fn file(path: &Path, check: bool) -> Result<(), CliError> {
