@@ -29,7 +29,8 @@ pub mod reach;
 pub mod report;
 mod resolve;
 pub mod source;
-pub mod suggest;
+/// The typo finder lives with the parser, which needs it for keywords.
+pub use crate::syntax::suggest;
 
 pub use diagnostic::{codes, Diagnostic, Diagnostics, Label, Severity};
 pub use model::Model;

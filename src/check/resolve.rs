@@ -17,9 +17,9 @@ use super::model::{
 };
 use super::reach;
 use super::source::FileId;
-use super::suggest::closest;
 use crate::ir::hash::FastMap;
 use crate::syntax::ast::{self, ClauseKind, Cond, Ident, ItemKind, Literal, Pre, Span};
+use crate::syntax::suggest::closest;
 use std::collections::HashMap;
 
 /// Names come from the user's own file, so hash flooding is not a concern

@@ -14,7 +14,7 @@
 //! check that both paths build the same tree, spans and comments included.
 
 use super::ast::*;
-use super::parse::NESTING_LIMIT;
+use super::{KEYWORDS, NESTING_LIMIT};
 
 /// The AST of `src` if it is a file without syntax errors (and without
 /// anything else the fast path leaves to pest), else `None`.
@@ -22,7 +22,7 @@ pub fn parse_fast(src: &str) -> Option<File> {
     let mut p = Reader {
         src,
         s: src.as_bytes(),
-        i: 0,
+        i: super::bom_len(src),
         comments: Vec::new(),
         depth: 0,
     };
@@ -48,7 +48,7 @@ fn is_ident_char(b: u8) -> bool {
 }
 
 fn is_keyword(w: &str) -> bool {
-    super::parse::KEYWORDS.contains(&w)
+    KEYWORDS.contains(&w)
 }
 
 struct Reader<'a> {

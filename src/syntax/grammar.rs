@@ -1,15 +1,17 @@
-//! Source text → [`ast::File`] plus every syntax error.
+//! The pest grammar of record (grammar/hpd.pest): source text → [`File`]
+//! plus every syntax error.
 //!
-//! What it is for: running the pest grammar of record (grammar/hpd.pest),
-//! turning its tree into the AST, and turning each recovery node into one
-//! diagnostic worded "expected X, found Y".
+//! What it is for: running the grammar, turning its tree into the AST, and
+//! turning each recovery node into one diagnostic worded "expected X, found
+//! Y". [`super::parse`] calls it for every file the fast path refuses.
 //!
 //! What it must never do: fail, panic, recurse without bound or take more
 //! than linear time on valid input. Errors go into the returned list; the
-//! AST holds whatever could be parsed.
+//! AST holds whatever could be parsed. It knows nothing of the fast path.
 
 use super::ast::*;
 use super::error::{SyntaxCode, SyntaxError};
+use super::{Parsed, KEYWORDS, NESTING_LIMIT};
 use pest::iterators::Pair;
 use pest::Parser as _;
 
@@ -17,63 +19,11 @@ use pest::Parser as _;
 #[grammar = "../grammar/hpd.pest"]
 pub(crate) struct HpdParser;
 
-/// Parentheses may nest this deep in a condition. Deeper groups are
-/// diagnosed (`hpd::nesting_too_deep`) and their extra parentheses ignored,
-/// so the recursive grammar can never exhaust the stack (a test thread
-/// has 2 MiB, and debug builds use big frames).
-pub const NESTING_LIMIT: usize = 64;
-
-/// The reserved words of the language, in the contract's order.
-pub const KEYWORDS: [&str; 14] = [
-    "domain",
-    "state",
-    "skill",
-    "pre",
-    "effect",
-    "plan",
-    "fail",
-    "noise",
-    "flip",
-    "start",
-    "curriculum",
-    "goal",
-    "use",
-    "none",
-];
-
-/// The result of parsing: the tree and every syntax error, in source order.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Parsed {
-    pub file: File,
-    pub errors: Vec<SyntaxError>,
-}
-
-impl Parsed {
-    pub fn has_errors(&self) -> bool {
-        !self.errors.is_empty()
-    }
-}
-
-/// Parse a whole file. Never fails: see [`Parsed`].
-///
-/// Error-free files take the fast path (src/syntax/fast.rs); anything
-/// else, and every diagnostic, comes from the pest grammar of record.
-pub fn parse(source: &str) -> Parsed {
-    if let Some(file) = super::fast::parse_fast(source) {
-        return Parsed {
-            file,
-            errors: Vec::new(),
-        };
-    }
-    parse_with_pest(source)
-}
-
 /// Parse with the pest grammar only (no fast path). Same result as
-/// [`parse`]; public so tests can check that the two paths agree.
-#[doc(hidden)]
+/// [`super::parse`]; public so tests can check that the two paths agree.
 pub fn parse_with_pest(source: &str) -> Parsed {
     let mut errors = Vec::new();
-    let text = limit_nesting(source, &mut errors);
+    let text = prepare(source, &mut errors);
     let text: &str = &text;
     let mut cx = Cx { src: text, errors };
     let file = match HpdParser::parse(Rule::file, text) {
@@ -105,13 +55,15 @@ pub fn parse_with_pest(source: &str) -> Parsed {
     Parsed { file, errors }
 }
 
-/// Blank out parentheses nested deeper than [`NESTING_LIMIT`] (same byte
-/// length, so spans stay right), with one error per excursion.
-fn limit_nesting<'a>(source: &'a str, errors: &mut Vec<SyntaxError>) -> std::borrow::Cow<'a, str> {
+/// Blank out a leading byte-order mark and parentheses nested deeper than
+/// [`NESTING_LIMIT`] (same byte length, so spans stay right), with one
+/// error per excursion.
+fn prepare<'a>(source: &'a str, errors: &mut Vec<SyntaxError>) -> std::borrow::Cow<'a, str> {
     let bytes = source.as_bytes();
     let mut depth = 0usize;
-    let mut blank: Vec<usize> = Vec::new();
-    let mut i = 0;
+    let bom = super::bom_len(source);
+    let mut blank: Vec<usize> = (0..bom).collect();
+    let mut i = bom;
     while i < bytes.len() {
         match bytes[i] {
             b'/' if bytes.get(i + 1) == Some(&b'/') => {
@@ -163,7 +115,8 @@ fn limit_nesting<'a>(source: &'a str, errors: &mut Vec<SyntaxError>) -> std::bor
     for b in blank {
         out[b] = b' ';
     }
-    // Only ASCII bytes were replaced by ASCII, so this stays UTF-8.
+    // A whole character (the mark) or ASCII bytes were replaced by ASCII,
+    // so this stays UTF-8.
     std::borrow::Cow::Owned(String::from_utf8(out).unwrap_or_else(|_| source.to_owned()))
 }
 
@@ -508,7 +461,10 @@ impl<'a> Cx<'a> {
                 ));
             }
         }
-        let help = help_for(ctx, expected, code);
+        let mut help = help_for(ctx, expected, code);
+        if let Some(keyword) = misspelt_keyword(self.text(span), expected) {
+            help = format!("did you mean `{keyword}`? {help}");
+        }
         let label = format!("expected {} here", join_or(expected));
         self.errors.push(SyntaxError {
             code,
@@ -983,6 +939,29 @@ fn unmatched_paren_before(src: &str, pos: usize) -> Option<usize> {
         }
     }
     None
+}
+
+/// The keyword a word found where keywords were expected is most likely
+/// a typo of (`efect` for `effect`, `curriculm` for `curriculum`).
+fn misspelt_keyword(word: &str, expected: &[String]) -> Option<&'static str> {
+    if word.is_empty() || !word.chars().all(is_ident_char) || KEYWORDS.contains(&word) {
+        return None;
+    }
+    let unquote = |w: &&'static str| w.trim_matches('`');
+    let mut candidates: Vec<&'static str> = Vec::new();
+    for e in expected {
+        match e.as_str() {
+            "an item" => candidates.extend(ITEM_WORDS.iter().map(unquote)),
+            "a clause" | "a clause or `}`" => candidates.extend(CLAUSE_WORDS.iter().map(unquote)),
+            "`pre SKILL: COND` or `}`" => candidates.push("pre"),
+            other => {
+                if let Some(k) = KEYWORDS.iter().find(|k| other == format!("`{k}`")) {
+                    candidates.push(k);
+                }
+            }
+        }
+    }
+    super::suggest::closest(word, candidates.iter().copied())
 }
 
 fn help_for(ctx: Ctx, expected: &[String], code: SyntaxCode) -> String {
