@@ -3,20 +3,22 @@
 //! `----- SOURCE CODE` / `----- ERROR` layout). Also: the fast path and the
 //! pest grammar of record agree on every example and fixture.
 
+use hpdc::check::{report, Diagnostic, SourceMap};
 use hpdc::syntax::{self, SyntaxCode};
-use miette::{GraphicalReportHandler, GraphicalTheme};
 
+/// The syntax errors as every command renders them (the one renderer),
+/// without colour at width 80, each followed by a blank line.
 fn render(name: &str, src: &str) -> String {
     let parsed = syntax::parse(src);
-    let handler =
-        GraphicalReportHandler::new_themed(GraphicalTheme::unicode_nocolor()).with_width(80);
-    let mut out = String::new();
-    for e in &parsed.errors {
-        let report = miette::Report::new(e.clone())
-            .with_source_code(miette::NamedSource::new(name, src.to_string()));
-        handler
-            .render_report(&mut out, report.as_ref())
-            .expect("rendering to a String cannot fail");
+    let mut sources = SourceMap::new();
+    let file = sources.add_virtual(name, src);
+    let diagnostics: Vec<Diagnostic> = parsed
+        .errors
+        .iter()
+        .map(|e| Diagnostic::from_miette(file, e))
+        .collect();
+    let mut out = report::render_plain(&diagnostics, &sources);
+    if !out.is_empty() {
         out.push('\n');
     }
     out

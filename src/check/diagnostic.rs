@@ -241,6 +241,8 @@ pub mod codes {
     pub const USE_UNREADABLE: &str = "hpd::use_unreadable";
     pub const USE_OTHER_DOMAIN: &str = "hpd::use_other_domain";
     pub const USE_CYCLE: &str = "hpd::use_cycle";
+    pub const USE_OUTSIDE_ROOT: &str = "hpd::use_outside_root";
+    pub const USE_NOT_HPD: &str = "hpd::use_not_hpd";
     pub const BELIEF_NOT_PRIMITIVE: &str = "hpd::belief_not_primitive";
     pub const DUPLICATE_BELIEF: &str = "hpd::duplicate_belief";
     pub const LIBRARY_OTHER_DOMAIN: &str = "hpd::library_other_domain";
@@ -253,7 +255,7 @@ pub mod codes {
     /// (code, severity, one line saying what it means).
     pub const ALL: &[(&str, &str, &str)] = &[
         (NOT_UTF8, "error", "the file is not UTF-8; the report gives the byte offset"),
-        (UNREADABLE, "error", "a file named on the command line cannot be read (missing, a directory, no permission)"),
+        (UNREADABLE, "error", "a file named on the command line cannot be read (missing, a directory, a device or pipe, larger than 64 MiB, no permission)"),
         (MISSING_DOMAIN, "error", "the file has no `domain NAME` item"),
         (DOMAIN_NOT_FIRST, "error", "`domain NAME` is not the first item"),
         (DUPLICATE_ITEM, "error", "an item that may appear once (`domain`, `state`, `noise`, `start`, `curriculum`, `goal`) appears twice"),
@@ -271,9 +273,11 @@ pub mod codes {
         (UNSATISFIABLE_CONDITION, "error", "a precondition can never hold (every alternative needs `v` and `!v`)"),
         (CONDITION_TOO_COMPLEX, "error", "a condition is nested too deeply or has more than 1024 alternatives in disjunctive normal form"),
         (UNREACHABLE_GOAL, "error", "no sequence of skills reaches a curriculum entry or the goal from the start state; the report names the first missing step"),
-        (USE_UNREADABLE, "error", "a `use` path cannot be read"),
+        (USE_UNREADABLE, "error", "a `use` path cannot be read (missing, a directory, a device or pipe, larger than 64 MiB)"),
         (USE_OTHER_DOMAIN, "error", "a `use`d file declares a different domain"),
         (USE_CYCLE, "error", "files `use` each other in a cycle; the report shows the chain"),
+        (USE_OUTSIDE_ROOT, "error", "a `use` path leads outside the project root (`--root`, `hpdc.toml`); the file is not read"),
+        (USE_NOT_HPD, "error", "a `use` path names a file that is not a `.hpd` file; it is not read, so nothing of it is shown"),
         (BELIEF_NOT_PRIMITIVE, "error", "a `use` block belief (`pre SKILL: COND`) names a composite, or a skill the used file does not have"),
         (DUPLICATE_BELIEF, "error", "two beliefs about the same primitive skill"),
         (LIBRARY_OTHER_DOMAIN, "error", "a `--skills` library is for another domain"),

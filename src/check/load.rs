@@ -1,14 +1,74 @@
 //! Reading a file and everything it `use`s: bytes → text → AST, the `use`
 //! graph, and the diagnostics of that stage (unreadable files, not UTF-8,
-//! syntax errors, `use` cycles).
+//! syntax errors, `use` cycles, `use` paths that leave the project).
 //!
 //! What it must never do: read a file twice, follow a `use` cycle forever,
-//! or panic on a path (missing, a folder, not UTF-8).
+//! recurse along a `use` chain (a chain of 8,000 files is walked with a
+//! stack of its own), read a file a `use` names outside the project root
+//! (unless [`LoadOptions::allow_outside_root`]) or that is not a `.hpd`
+//! file, read anything but a regular file of at most
+//! [`LoadOptions::max_file_bytes`], or panic on a path (missing, a folder,
+//! not UTF-8).
 
 use super::diagnostic::{codes, Diagnostic, Diagnostics};
-use super::source::{FileId, ReadError, SourceMap};
+use super::source::{human_bytes, FileId, ReadError, SourceMap};
 use crate::syntax::ast::{self, Ident, ItemKind, Span};
+use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
+
+/// A folder holding a file of this name is a project root: `use` paths of
+/// the files below it may name any file below it (docs/language.md).
+pub const ROOT_MARKER: &str = "hpdc.toml";
+
+/// The default cap on the size of a file read: far above any domain a
+/// person writes (a 100,000-skill domain is a few megabytes), far below
+/// what `use "/dev/zero"` would allocate.
+pub const MAX_FILE_BYTES: u64 = 64 << 20;
+
+/// How files are found and read. The default is the safe behaviour: a
+/// `use` stays inside the project root found from each file named on the
+/// command line, and only regular files up to [`MAX_FILE_BYTES`] are read.
+/// Every command that loads files takes one (`hpdc check --root DIR
+/// --allow-outside-root`).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct LoadOptions {
+    /// The project root. `None`: for each file named on the command line,
+    /// the nearest folder at or above its own that holds [`ROOT_MARKER`],
+    /// else the file's own folder.
+    pub root: Option<PathBuf>,
+    /// Let `use` name files outside the project root.
+    pub allow_outside_root: bool,
+    /// Files larger than this are not read (`hpd::unreadable`,
+    /// `hpd::use_unreadable` say the limit).
+    pub max_file_bytes: u64,
+}
+
+impl Default for LoadOptions {
+    fn default() -> LoadOptions {
+        LoadOptions {
+            root: None,
+            allow_outside_root: false,
+            max_file_bytes: MAX_FILE_BYTES,
+        }
+    }
+}
+
+/// The project root of a file named on the command line: the nearest
+/// folder at or above its own with a [`ROOT_MARKER`], else its folder.
+/// Canonical (symbolic links resolved), or `None` when the folder does not
+/// exist.
+pub fn project_root(file: &Path) -> Option<PathBuf> {
+    let canon = std::fs::canonicalize(file).ok()?;
+    let folder = canon.parent()?.to_path_buf();
+    let mut at = Some(folder.as_path());
+    while let Some(dir) = at {
+        if dir.join(ROOT_MARKER).is_file() {
+            return Some(dir.to_path_buf());
+        }
+        at = dir.parent();
+    }
+    Some(folder)
+}
 
 /// One `use` item of a file, and the file it names once read.
 #[derive(Debug, Clone)]
@@ -75,11 +135,47 @@ pub struct Loader {
     pub sources: SourceMap,
     pub files: Vec<Option<FileInfo>>,
     pub diagnostics: Diagnostics,
+    options: LoadOptions,
+    /// Canonical paths of the files named on the command line: a `use` of
+    /// one of them is never outside the root (a library's `use` of its
+    /// domain, given too).
+    named: BTreeSet<PathBuf>,
+    /// The root of the tree being loaded (canonical); `None` while loading
+    /// text that is not a file, whose `use`s are relative to the current
+    /// folder and bounded by it.
+    root: Option<PathBuf>,
+}
+
+/// One file on the walk's stack: its edges and the next one to follow.
+struct Frame {
+    id: FileId,
+    edges: Vec<UseEdge>,
+    next: usize,
 }
 
 impl Loader {
-    pub fn new() -> Loader {
-        Loader::default()
+    pub fn new(options: &LoadOptions) -> Loader {
+        Loader {
+            options: options.clone(),
+            ..Loader::default()
+        }
+    }
+
+    /// Note files named on the command line before loading any tree, so
+    /// that one tree's `use` of another's file is not outside the root.
+    pub fn name_files(&mut self, paths: &[PathBuf]) {
+        for p in paths {
+            if let Ok(c) = std::fs::canonicalize(p) {
+                self.named.insert(c);
+            }
+        }
+    }
+
+    fn root_for(&self, file: &Path) -> Option<PathBuf> {
+        match &self.options.root {
+            Some(r) => std::fs::canonicalize(r).ok().or_else(|| Some(r.clone())),
+            None => project_root(file),
+        }
     }
 
     pub fn info(&self, id: FileId) -> Option<&FileInfo> {
@@ -90,15 +186,16 @@ impl Loader {
     /// uses. Returns its id and the files of its tree in `use` order
     /// (used files before their users, the root last).
     pub fn load_tree(&mut self, path: &Path) -> (FileId, Vec<FileId>) {
+        if let Ok(c) = std::fs::canonicalize(path) {
+            self.named.insert(c);
+        }
+        self.root = self.root_for(path);
         let (id, err) = self.open(path);
         if let Some(e) = err {
             let d = self.unreadable(id, path, &e);
             self.diagnostics.push(d);
         }
-        let mut order = Vec::new();
-        let mut state = vec![0u8; self.files.len()];
-        let mut stack = Vec::new();
-        self.visit(id, &mut stack, &mut state, &mut order);
+        let order = self.walk(id);
         (id, order)
     }
 
@@ -125,17 +222,20 @@ impl Loader {
             syntax_errors,
             uses: Vec::new(),
         });
-        let mut order = Vec::new();
-        let mut state = vec![0u8; self.files.len()];
-        let mut stack = Vec::new();
-        self.visit(id, &mut stack, &mut state, &mut order);
+        self.root = match &self.options.root {
+            Some(r) => std::fs::canonicalize(r).ok(),
+            None => std::env::current_dir()
+                .ok()
+                .and_then(|d| std::fs::canonicalize(d).ok()),
+        };
+        let order = self.walk(id);
         (id, order)
     }
 
     /// Open a file, parsing it the first time. Returns its id and, the
     /// first time only, why it could not be read.
     fn open(&mut self, path: &Path) -> (FileId, Option<ReadError>) {
-        let (id, result) = self.sources.load(path);
+        let (id, result) = self.sources.load(path, self.options.max_file_bytes);
         let idx = id.0 as usize;
         if self.files.len() <= idx {
             self.files.resize(idx + 1, None);
@@ -180,7 +280,17 @@ impl Loader {
     fn unreadable(&self, id: FileId, path: &Path, e: &ReadError) -> Diagnostic {
         match e {
             ReadError::NotUtf8 { offset, .. } => not_utf8(id, &self.sources, *offset, e),
-            ReadError::Directory => Diagnostic::error(
+            ReadError::TooLarge { limit } => Diagnostic::error(
+                codes::UNREADABLE,
+                id,
+                Span::DUMMY,
+                format!("cannot read `{}`: {e}", path.display()),
+            )
+            .with_help(format!(
+                "files over {} are not read; a domain is far smaller",
+                human_bytes(*limit)
+            )),
+            ReadError::Directory | ReadError::NotRegular => Diagnostic::error(
                 codes::UNREADABLE,
                 id,
                 Span::DUMMY,
@@ -197,42 +307,69 @@ impl Loader {
         }
     }
 
-    /// Depth-first over `use` edges; `state` is 0 unseen, 1 on the stack,
-    /// 2 done. `stack` holds (file, span of the `use` that entered it).
-    fn visit(
-        &mut self,
-        id: FileId,
-        stack: &mut Vec<(FileId, Span)>,
-        state: &mut Vec<u8>,
-        order: &mut Vec<FileId>,
-    ) {
-        let idx = id.0 as usize;
-        if state.len() <= idx {
-            state.resize(self.files.len().max(idx + 1), 0);
-        }
-        state[idx] = 1;
-        let edges = self.resolve_uses(id);
-        for e in &edges {
+    /// Depth-first over `use` edges from `root`, on a stack of its own
+    /// (a chain of thousands of files must not exhaust the thread's).
+    /// Returns the files in `use` order: used files before their users.
+    fn walk(&mut self, root: FileId) -> Vec<FileId> {
+        // 0 unseen, 1 on the stack, 2 done.
+        let mut state = vec![0u8; self.files.len()];
+        let mut order = Vec::new();
+        let edges = self.resolve_uses(root);
+        let mut stack = vec![Frame {
+            id: root,
+            edges,
+            next: 0,
+        }];
+        grow(&mut state, root.0 as usize)[root.0 as usize] = 1;
+        while let Some(top) = stack.last_mut() {
+            let Some(e) = top.edges.get(top.next).cloned() else {
+                let id = top.id;
+                stack.pop();
+                state[id.0 as usize] = 2;
+                order.push(id);
+                continue;
+            };
+            top.next += 1;
+            let from = top.id;
             let Some(t) = e.target else { continue };
             let ti = t.0 as usize;
-            if state.len() <= ti {
-                state.resize(self.files.len().max(ti + 1), 0);
-            }
-            match state[ti] {
+            match grow(&mut state, ti)[ti] {
                 0 => {
-                    stack.push((id, e.span));
-                    self.visit(t, stack, state, order);
-                    stack.pop();
+                    state[ti] = 1;
+                    let edges = self.resolve_uses(t);
+                    stack.push(Frame {
+                        id: t,
+                        edges,
+                        next: 0,
+                    });
                 }
                 1 => {
-                    let d = self.use_cycle(id, e.span, t, stack);
+                    // The chain of `use`s that led here: each frame below
+                    // the top entered the next one through its last edge.
+                    let chain: Vec<(FileId, Span)> = stack[..stack.len() - 1]
+                        .iter()
+                        .map(|f| (f.id, f.edges[f.next - 1].span))
+                        .collect();
+                    let d = self.use_cycle(from, e.span, t, &chain);
                     self.diagnostics.push(d);
                 }
                 _ => {}
             }
         }
-        state[idx] = 2;
-        order.push(id);
+        order
+    }
+
+    /// Whether a `use` may read `path`: it lies inside the project root,
+    /// or is a file named on the command line, or the options allow it.
+    fn inside_root(&self, path: &Path) -> bool {
+        if self.options.allow_outside_root {
+            return true;
+        }
+        let Ok(canon) = std::fs::canonicalize(path) else {
+            // Not there: reading it fails with the reason, leaking nothing.
+            return true;
+        };
+        self.named.contains(&canon) || self.root.as_ref().is_some_and(|r| canon.starts_with(r))
     }
 
     /// Read the files a file's `use` items name (once per file; later
@@ -264,6 +401,15 @@ impl Loader {
         let mut edges = Vec::new();
         for (item, rel, span) in uses {
             let path = base.join(&rel);
+            if let Some(d) = self.refuse_use(id, &path, span) {
+                self.diagnostics.push(d);
+                edges.push(UseEdge {
+                    item,
+                    span,
+                    target: None,
+                });
+                continue;
+            }
             let (t, err) = self.open(&path);
             let readable = self.info(t).is_some_and(|i| i.readable);
             match err {
@@ -274,6 +420,18 @@ impl Loader {
                 }
                 Some(e) => {
                     let user = self.sources.get(id).name.clone();
+                    let help = match e {
+                        ReadError::TooLarge { limit } => format!(
+                            "files over {} are not read; a domain is far smaller",
+                            human_bytes(limit)
+                        ),
+                        ReadError::NotRegular => {
+                            "`use` reads .hpd files, not devices or pipes".to_string()
+                        }
+                        _ => format!(
+                            "a `use` path is relative to the folder of the file that uses it (`{user}`)"
+                        ),
+                    };
                     let d = Diagnostic::error(
                         codes::USE_UNREADABLE,
                         id,
@@ -281,9 +439,7 @@ impl Loader {
                         format!("cannot read `{}`: {e}", path.display()),
                     )
                     .with_label("this `use`")
-                    .with_help(format!(
-                        "a `use` path is relative to the folder of the file that uses it (`{user}`)"
-                    ));
+                    .with_help(help);
                     self.diagnostics.push(d);
                 }
                 None => {}
@@ -298,6 +454,50 @@ impl Loader {
             info.uses = edges.clone();
         }
         edges
+    }
+
+    /// Why a `use` of `path` must not be read, if it must not: it leaves
+    /// the project root, or names something that is not a `.hpd` file
+    /// (whose content a syntax error would quote). Directories and missing
+    /// files are left to the read, which says so.
+    fn refuse_use(&self, user: FileId, path: &Path, span: Span) -> Option<Diagnostic> {
+        if !self.inside_root(path) {
+            let root = self.root.as_ref().map_or_else(
+                || "the current folder".to_string(),
+                |r| format!("`{}`", r.display()),
+            );
+            return Some(
+                Diagnostic::error(
+                    codes::USE_OUTSIDE_ROOT,
+                    user,
+                    span,
+                    format!(
+                        "`use` of `{}` leaves the project root {root}",
+                        path.display()
+                    ),
+                )
+                .with_label("outside the project")
+                .with_help(format!(
+                    "`use` may name files below the project root: the folder of the file checked, or the nearest folder above it with an `{ROOT_MARKER}`; widen it with `--root DIR`, or allow this with `--allow-outside-root`"
+                )),
+            );
+        }
+        let canon = std::fs::canonicalize(path).ok();
+        let is_hpd = |p: &Path| p.extension().is_some_and(|x| x == "hpd");
+        let regular_file = canon.as_ref().is_some_and(|c| c.is_file());
+        if regular_file && !(is_hpd(path) && canon.as_deref().is_some_and(is_hpd)) {
+            return Some(
+                Diagnostic::error(
+                    codes::USE_NOT_HPD,
+                    user,
+                    span,
+                    format!("`use` of `{}`, which is not a `.hpd` file", path.display()),
+                )
+                .with_label("not a .hpd file")
+                .with_help("`use` reads .hpd source files only (a link must lead to one); the file was not read"),
+            );
+        }
+        None
     }
 
     fn use_cycle(
@@ -350,4 +550,12 @@ fn not_utf8(id: FileId, sources: &SourceMap, offset: usize, e: &ReadError) -> Di
     )
     .with_label("not UTF-8")
     .with_help("save the file as UTF-8")
+}
+
+/// `v`, long enough to index `i`.
+fn grow(v: &mut Vec<u8>, i: usize) -> &mut Vec<u8> {
+    if v.len() <= i {
+        v.resize(i + 1, 0);
+    }
+    v
 }

@@ -33,6 +33,7 @@ pub mod source;
 pub use crate::syntax::suggest;
 
 pub use diagnostic::{codes, Diagnostic, Diagnostics, Label, Severity};
+pub use load::{project_root, LoadOptions, MAX_FILE_BYTES, ROOT_MARKER};
 pub use model::Model;
 pub use report::{emit, MessageFormat};
 pub use source::{FileId, SourceMap};
@@ -54,14 +55,19 @@ pub struct Checked {
 /// Check each file as its own root (`hpdc check FILE...`). Files shared
 /// between roots are read once and their diagnostics reported once.
 pub fn check_paths(paths: &[PathBuf]) -> (SourceMap, Diagnostics) {
-    check_paths_inner(paths, false)
+    check_paths_inner(paths, &LoadOptions::default(), false)
+}
+
+/// [`check_paths`] with options (`--root`, `--allow-outside-root`).
+pub fn check_paths_with(paths: &[PathBuf], options: &LoadOptions) -> (SourceMap, Diagnostics) {
+    check_paths_inner(paths, options, false)
 }
 
 /// Check source text that is not a file (an editor buffer, a property
 /// test), as a root named `name`; `use` paths resolve from the current
 /// directory.
 pub fn check_text(name: &str, text: &str) -> (SourceMap, Diagnostics) {
-    let mut loader = Loader::new();
+    let mut loader = Loader::new(&LoadOptions::default());
     let (root, domain_files) = loader.load_text(name, text);
     let (_, mut all) = resolve_root(&loader, root, domain_files, &[]);
     all.extend(std::mem::take(&mut loader.diagnostics));
@@ -73,12 +79,17 @@ pub fn check_text(name: &str, text: &str) -> (SourceMap, Diagnostics) {
 /// check`): the syntax trees and models are not freed, the operating
 /// system takes them back. Freeing a 100,000-skill tree node by node is a
 /// sixth of the whole check.
-pub fn check_paths_then_exit(paths: &[PathBuf]) -> (SourceMap, Diagnostics) {
-    check_paths_inner(paths, true)
+pub fn check_paths_then_exit(paths: &[PathBuf], options: &LoadOptions) -> (SourceMap, Diagnostics) {
+    check_paths_inner(paths, options, true)
 }
 
-fn check_paths_inner(paths: &[PathBuf], leak: bool) -> (SourceMap, Diagnostics) {
-    let mut loader = Loader::new();
+fn check_paths_inner(
+    paths: &[PathBuf],
+    options: &LoadOptions,
+    leak: bool,
+) -> (SourceMap, Diagnostics) {
+    let mut loader = Loader::new(options);
+    loader.name_files(paths);
     let mut all = Diagnostics::new();
     for p in paths {
         let (_, model, d) = check_root(&mut loader, p, &[]);
@@ -100,7 +111,14 @@ fn check_paths_inner(paths: &[PathBuf], leak: bool) -> (SourceMap, Diagnostics) 
 /// domain file or of a file with that domain name); its composites are
 /// appended to the domain's skills, resolved against the domain's names.
 pub fn check(path: &Path, libraries: &[PathBuf]) -> Checked {
-    let mut loader = Loader::new();
+    check_with(path, libraries, &LoadOptions::default())
+}
+
+/// [`check`] with options (`--root`, `--allow-outside-root`).
+pub fn check_with(path: &Path, libraries: &[PathBuf], options: &LoadOptions) -> Checked {
+    let mut loader = Loader::new(options);
+    loader.name_files(std::slice::from_ref(&path.to_path_buf()));
+    loader.name_files(libraries);
     let (root, model, mut diagnostics) = check_root(&mut loader, path, libraries);
     diagnostics.extend(std::mem::take(&mut loader.diagnostics));
     diagnostics.sort();

@@ -30,7 +30,14 @@ pub struct SourceFile {
     pub text: Arc<str>,
     /// Byte offset of the start of every line.
     line_starts: Vec<usize>,
+    /// Characters before byte `k * CHECKPOINT` (rounded down to a character
+    /// boundary), so a column on a long line costs at most `CHECKPOINT`
+    /// bytes of counting, not the line's length.
+    checkpoints: Vec<(usize, usize)>,
 }
+
+/// Bytes between two character-count checkpoints.
+const CHECKPOINT: usize = 4096;
 
 impl SourceFile {
     fn new(name: String, path: Option<PathBuf>, text: Arc<str>) -> SourceFile {
@@ -41,27 +48,74 @@ impl SourceFile {
                 .filter(|&(_, b)| b == b'\n')
                 .map(|(i, _)| i + 1),
         );
+        let mut checkpoints = vec![(0, 0)];
+        let mut chars = 0;
+        let mut at = 0;
+        while at + CHECKPOINT < text.len() {
+            let mut next = at + CHECKPOINT;
+            while !text.is_char_boundary(next) {
+                next -= 1;
+            }
+            chars += text[at..next].chars().count();
+            checkpoints.push((next, chars));
+            at = next;
+        }
         SourceFile {
             name,
             path,
             text,
             line_starts,
+            checkpoints,
         }
+    }
+
+    /// Characters before byte `offset` (a character boundary).
+    fn chars_before(&self, offset: usize) -> usize {
+        let k = match self.checkpoints.binary_search_by_key(&offset, |c| c.0) {
+            Ok(k) => k,
+            Err(k) => k - 1,
+        };
+        let (at, chars) = self.checkpoints[k];
+        chars + self.text.get(at..offset).map_or(0, |s| s.chars().count())
+    }
+
+    /// 0-based index of the line holding byte `offset`.
+    pub fn line_of(&self, offset: usize) -> usize {
+        let offset = offset.min(self.text.len());
+        match self.line_starts.binary_search(&offset) {
+            Ok(i) => i,
+            Err(i) => i - 1,
+        }
+    }
+
+    /// Number of lines (a file without a final newline still ends a line).
+    pub fn line_count(&self) -> usize {
+        self.line_starts.len()
+    }
+
+    /// Byte range of 0-based line `line`, without its `\n` (and `\r`).
+    pub fn line_range(&self, line: usize) -> (usize, usize) {
+        let start = self.line_starts[line.min(self.line_starts.len() - 1)];
+        let mut end = self
+            .line_starts
+            .get(line + 1)
+            .map_or(self.text.len(), |&next| next - 1);
+        if end > start && self.text.as_bytes()[end - 1] == b'\r' {
+            end -= 1;
+        }
+        (start, end)
     }
 
     /// 1-based line and column of a byte offset. Columns count characters
     /// (Unicode scalar values), not bytes.
     pub fn line_col(&self, offset: usize) -> (usize, usize) {
-        let offset = offset.min(self.text.len());
-        let line = match self.line_starts.binary_search(&offset) {
-            Ok(i) => i,
-            Err(i) => i - 1,
-        };
+        let mut offset = offset.min(self.text.len());
+        while !self.text.is_char_boundary(offset) {
+            offset -= 1;
+        }
+        let line = self.line_of(offset);
         let start = self.line_starts[line];
-        let col = self
-            .text
-            .get(start..offset)
-            .map_or(offset - start, |s| s.chars().count());
+        let col = self.chars_before(offset) - self.chars_before(start);
         (line + 1, col + 1)
     }
 }
@@ -71,6 +125,11 @@ impl SourceFile {
 pub enum ReadError {
     /// The path names a folder.
     Directory,
+    /// The path names a device, a pipe or a socket: reading it could
+    /// block forever (`/dev/stdin`, a FIFO) or never end (`/dev/zero`).
+    NotRegular,
+    /// The file is larger than the limit (bytes).
+    TooLarge { limit: u64 },
     /// The operating system's reason (not found, permission denied, ...).
     Io(String),
     /// The bytes are not UTF-8; the offset of the first bad byte and its value.
@@ -81,11 +140,36 @@ impl std::fmt::Display for ReadError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             ReadError::Directory => write!(f, "it is a directory, not a file"),
+            ReadError::NotRegular => {
+                write!(f, "it is not a regular file (a device, pipe or socket)")
+            }
+            ReadError::TooLarge { limit } => {
+                write!(f, "it is larger than the limit of {}", human_bytes(*limit))
+            }
             ReadError::Io(e) => write!(f, "{e}"),
             ReadError::NotUtf8 { offset, byte } => {
                 write!(f, "byte 0x{byte:02X} at offset {offset} is not UTF-8")
             }
         }
+    }
+}
+
+/// `64 MiB`, `1.5 KiB`, `12 bytes`.
+pub fn human_bytes(n: u64) -> String {
+    const UNITS: [&str; 4] = ["KiB", "MiB", "GiB", "TiB"];
+    if n < 1024 {
+        return format!("{n} bytes");
+    }
+    let mut v = n as f64 / 1024.0;
+    let mut u = 0;
+    while v >= 1024.0 && u + 1 < UNITS.len() {
+        v /= 1024.0;
+        u += 1;
+    }
+    if v.fract() == 0.0 {
+        format!("{v} {}", UNITS[u])
+    } else {
+        format!("{v:.1} {}", UNITS[u])
     }
 }
 
@@ -135,17 +219,17 @@ impl SourceMap {
         self.by_path.get(&canon).copied()
     }
 
-    /// Read a file, or return the id it already has. The file always gets an
-    /// id, even when it cannot be read (then with empty text), so that the
-    /// diagnostic saying so can name it.
-    pub fn load(&mut self, path: &Path) -> (FileId, Result<(), ReadError>) {
+    /// Read a regular file of at most `max_bytes`, or return the id it
+    /// already has. The file always gets an id, even when it cannot be read
+    /// (then with empty text), so that the diagnostic saying so can name it.
+    pub fn load(&mut self, path: &Path, max_bytes: u64) -> (FileId, Result<(), ReadError>) {
         let canon = std::fs::canonicalize(path).ok();
         if let Some(id) = canon.as_ref().and_then(|c| self.by_path.get(c)) {
             // Already read; its read error (if any) was reported then.
             return (*id, Ok(()));
         }
         let name = path.display().to_string();
-        let (text, result): (Arc<str>, Result<(), ReadError>) = match read_text(path) {
+        let (text, result): (Arc<str>, Result<(), ReadError>) = match read_text(path, max_bytes) {
             Ok(t) => (Arc::from(t), Ok(())),
             Err((e, lossy)) => (Arc::from(lossy), Err(e)),
         };
@@ -158,12 +242,36 @@ impl SourceMap {
 }
 
 /// Read a file's bytes and decode them. On failure, also the text to show
-/// (the lossy decoding for a non-UTF-8 file, else nothing).
-fn read_text(path: &Path) -> Result<String, (ReadError, String)> {
-    if path.is_dir() {
-        return Err((ReadError::Directory, String::new()));
+/// (the lossy decoding for a non-UTF-8 file, else nothing). Only regular
+/// files are read, and at most `max_bytes` of them: the type is looked at
+/// before opening (opening a FIFO blocks) and again on the open file.
+fn read_text(path: &Path, max_bytes: u64) -> Result<String, (ReadError, String)> {
+    use std::io::Read;
+    let fail = |e: ReadError| (e, String::new());
+    let io = |e: std::io::Error| fail(ReadError::Io(io_reason(&e)));
+    let meta = std::fs::metadata(path).map_err(io)?;
+    if meta.is_dir() {
+        return Err(fail(ReadError::Directory));
     }
-    let bytes = std::fs::read(path).map_err(|e| (ReadError::Io(io_reason(&e)), String::new()))?;
+    if !meta.is_file() {
+        return Err(fail(ReadError::NotRegular));
+    }
+    if meta.len() > max_bytes {
+        return Err(fail(ReadError::TooLarge { limit: max_bytes }));
+    }
+    let file = std::fs::File::open(path).map_err(io)?;
+    let meta = file.metadata().map_err(io)?;
+    if !meta.is_file() {
+        return Err(fail(ReadError::NotRegular));
+    }
+    let mut bytes = Vec::with_capacity(meta.len().min(max_bytes) as usize);
+    file.take(max_bytes.saturating_add(1))
+        .read_to_end(&mut bytes)
+        .map_err(io)?;
+    if bytes.len() as u64 > max_bytes {
+        // It grew between the look and the read.
+        return Err(fail(ReadError::TooLarge { limit: max_bytes }));
+    }
     match String::from_utf8(bytes) {
         Ok(s) => Ok(s),
         Err(e) => {
@@ -206,5 +314,52 @@ mod tests {
         // `d` is after the two-byte `ç`.
         assert_eq!(f.line_col(5), (2, 2));
         assert_eq!(f.line_col(100), (3, 1));
+    }
+
+    #[test]
+    fn columns_on_long_lines_agree_with_counting() {
+        // Multi-byte characters across several checkpoints.
+        let line: String = (0..20_000)
+            .map(|i| if i % 7 == 0 { 'é' } else { 'a' })
+            .collect();
+        let text = format!("x\n{line}\ny");
+        let mut m = SourceMap::new();
+        let id = m.add_virtual("x", &text);
+        let f = m.get(id);
+        for offset in [2, 3, 4095, 4096, 4097, 9000, 20_001, text.len() - 2] {
+            let mut o = offset;
+            while !text.is_char_boundary(o) {
+                o -= 1;
+            }
+            let col = text[2..o].chars().count() + 1;
+            assert_eq!(f.line_col(o), (2, col), "offset {o}");
+        }
+        assert_eq!(f.line_range(1), (2, 2 + line.len()));
+        assert_eq!(f.line_count(), 3);
+    }
+
+    #[test]
+    fn only_regular_files_under_the_limit_are_read() {
+        let dir = std::env::temp_dir().join(format!("hpdc-source-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("big.hpd");
+        std::fs::write(&p, "domain d\n").unwrap();
+        let mut m = SourceMap::new();
+        assert_eq!(m.load(&p, 9).1, Ok(()));
+        let mut m = SourceMap::new();
+        assert_eq!(m.load(&p, 8).1, Err(ReadError::TooLarge { limit: 8 }));
+        let mut m = SourceMap::new();
+        assert_eq!(m.load(&dir, 100).1, Err(ReadError::Directory));
+        #[cfg(unix)]
+        {
+            let mut m = SourceMap::new();
+            assert_eq!(
+                m.load(Path::new("/dev/zero"), 100).1,
+                Err(ReadError::NotRegular)
+            );
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+        assert_eq!(human_bytes(64 << 20), "64 MiB");
+        assert_eq!(human_bytes(1536), "1.5 KiB");
     }
 }

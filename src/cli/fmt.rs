@@ -10,7 +10,7 @@
 
 use crate::format;
 use crate::syntax::SyntaxError;
-use std::io::{IsTerminal, Read, Write};
+use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
 /// Arguments of `hpdc fmt`.
@@ -125,27 +125,19 @@ fn formatted(name: &str, src: &str) -> Result<String, ()> {
     })
 }
 
-/// Render syntax errors as miette reports; colour only on a terminal
-/// without `NO_COLOR`.
+/// Render syntax errors with the one renderer (`check::report`), the way
+/// `hpdc check` shows them.
 pub fn render(name: &str, src: &str, errors: &[SyntaxError]) -> String {
-    use miette::{GraphicalReportHandler, GraphicalTheme};
-    let colour = std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none();
-    let theme = if colour {
-        GraphicalTheme::unicode()
-    } else {
-        GraphicalTheme::unicode_nocolor()
-    };
-    let handler = GraphicalReportHandler::new_themed(theme);
-    let mut out = String::new();
-    for e in errors {
-        let report = miette::Report::new(e.clone())
-            .with_source_code(miette::NamedSource::new(name, src.to_string()));
-        if handler.render_report(&mut out, report.as_ref()).is_err() {
-            out.push_str(&format!("{}: {}\n", e.code_str(), e.message));
-        }
-        out.push('\n');
-    }
-    out
+    let mut sources = crate::check::SourceMap::new();
+    let file = sources.add_virtual(name, src);
+    let diagnostics: Vec<crate::check::Diagnostic> = errors
+        .iter()
+        .map(|e| crate::check::Diagnostic::from_miette(file, e))
+        .collect();
+    let emitter = crate::check::report::Emitter::new(crate::check::MessageFormat::Human);
+    let mut out = Vec::new();
+    let _ = emitter.write(&mut out, &diagnostics, &sources);
+    String::from_utf8_lossy(&out).into_owned() + "\n"
 }
 
 /// Write `bytes` to `path` through a temporary file in the same directory

@@ -46,8 +46,9 @@ pub struct Loaded {
 
 impl Loaded {
     /// Print the warnings the way `check` does (nothing when there are none).
+    /// A write error is dropped: see [`check::report::Emitter`] to handle it.
     pub fn emit_warnings(&self, format: MessageFormat) {
-        check::emit(&self.warnings.0, &self.sources, format);
+        let _ = check::emit(&self.warnings.0, &self.sources, format);
     }
 }
 
@@ -61,8 +62,9 @@ pub struct Failure {
 
 impl Failure {
     /// Print every diagnostic to stderr (human) or stdout (JSON lines).
+    /// A write error is dropped: see [`check::report::Emitter`] to handle it.
     pub fn emit(&self, format: MessageFormat) {
-        check::emit(&self.diagnostics.0, &self.sources, format);
+        let _ = check::emit(&self.diagnostics.0, &self.sources, format);
     }
 
     /// The reports without colour at width 80 (tests, logs).
