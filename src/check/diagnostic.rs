@@ -247,6 +247,8 @@ pub mod codes {
     pub const DUPLICATE_BELIEF: &str = "hpd::duplicate_belief";
     pub const LIBRARY_OTHER_DOMAIN: &str = "hpd::library_other_domain";
     pub const LIBRARY_ITEM: &str = "hpd::library_item";
+    pub const LIBRARY_IS_DOMAIN: &str = "hpd::library_is_domain";
+    pub const LIBRARY_CONFLICT: &str = "hpd::library_conflict";
     pub const EMPTY_GOAL: &str = "hpd::empty_goal";
     pub const EFFECT_ALWAYS_HOLDS: &str = "hpd::effect_always_holds";
     pub const CONSTANT_VARIABLE: &str = "hpd::constant_variable";
@@ -282,6 +284,8 @@ pub mod codes {
         (DUPLICATE_BELIEF, "error", "two beliefs about the same primitive skill"),
         (LIBRARY_OTHER_DOMAIN, "error", "a `--skills` library is for another domain"),
         (LIBRARY_ITEM, "error", "a `--skills` library holds something other than composite skills and beliefs"),
+        (LIBRARY_IS_DOMAIN, "error", "a file passed with `--skills` is a domain (it declares `state`), not a skill library; it is not loaded"),
+        (LIBRARY_CONFLICT, "error", "a `--skills` library declares a skill the domain or an earlier library declares already (a library loaded twice); it is not loaded"),
         (EMPTY_GOAL, "error", "a `--goal` argument has no literals"),
         (EFFECT_ALWAYS_HOLDS, "warning", "a skill's effect already holds wherever its precondition holds, so it never changes anything"),
         (CONSTANT_VARIABLE, "warning", "no skill can change a variable"),

@@ -22,7 +22,9 @@
 pub mod derive;
 pub mod diagnostic;
 pub mod dnf;
+pub mod lints;
 mod load;
+mod merge;
 pub mod model;
 mod parse;
 pub mod reach;
@@ -34,6 +36,7 @@ pub use crate::syntax::suggest;
 
 pub use diagnostic::{codes, Diagnostic, Diagnostics, Label, Severity};
 pub use load::{project_root, LoadOptions, MAX_FILE_BYTES, ROOT_MARKER};
+pub use merge::FileSet;
 pub use model::Model;
 pub use report::{emit, MessageFormat};
 pub use source::{FileId, SourceMap};
@@ -69,7 +72,7 @@ pub fn check_paths_with(paths: &[PathBuf], options: &LoadOptions) -> (SourceMap,
 pub fn check_text(name: &str, text: &str) -> (SourceMap, Diagnostics) {
     let mut loader = Loader::new(&LoadOptions::default());
     let (root, domain_files) = loader.load_text(name, text);
-    let (_, mut all) = resolve_root(&loader, root, domain_files, &[]);
+    let (_, mut all) = merge::resolve_root(&loader, root, domain_files, &[]);
     all.extend(std::mem::take(&mut loader.diagnostics));
     all.sort();
     (loader.sources, all)
@@ -141,128 +144,6 @@ fn check_root(
     for l in libraries {
         libs.push(loader.load_tree(l));
     }
-    let (model, diags) = resolve_root(loader, root, domain_files, &libs);
+    let (model, diags) = merge::resolve_root(loader, root, domain_files, &libs);
     (root, model, diags)
-}
-
-fn resolve_root(
-    loader: &Loader,
-    root: FileId,
-    domain_files: Vec<FileId>,
-    libs: &[(FileId, Vec<FileId>)],
-) -> (Model, Diagnostics) {
-    let mut extra = Diagnostics::new();
-    let n = loader.files.len();
-    let mut in_domain = vec![false; n];
-    for f in &domain_files {
-        in_domain[f.0 as usize] = true;
-    }
-    let root_name = loader.info(root).and_then(|i| i.domain()).cloned();
-    let mut files = domain_files.clone();
-    let mut skills_library = vec![false; n];
-    let mut alias = vec![false; n];
-    let mut merged = in_domain.clone();
-    for (lid, lfiles) in libs {
-        if in_domain[lid.0 as usize] || merged[lid.0 as usize] {
-            // The library is part of the domain already (or given twice).
-            continue;
-        }
-        let info = loader.info(*lid);
-        let lib_name = info.and_then(|i| i.domain());
-        if let (Some(ln), Some(rn)) = (lib_name, root_name.as_ref()) {
-            if ln.name != rn.name {
-                extra.push(
-                    Diagnostic::error(
-                        codes::LIBRARY_OTHER_DOMAIN,
-                        *lid,
-                        ln.span,
-                        format!(
-                            "skills for another domain: this library is for `{}`, the domain is `{}`",
-                            ln.name, rn.name
-                        ),
-                    )
-                    .with_label(format!("domain `{}`", ln.name))
-                    .with_secondary(root, rn.span, "the domain being run")
-                    .with_help(format!(
-                        "a `--skills` library must be for the same domain: `domain {}` and `use` of its file",
-                        rn.name
-                    )),
-                );
-                continue;
-            }
-        }
-        // Files of the library's tree that the domain does not have: a
-        // copy of the domain file elsewhere (same domain name, declares
-        // `state`) stands for the domain itself; other files are merged.
-        for f in lfiles {
-            let i = f.0 as usize;
-            if in_domain[i] || merged[i] {
-                continue;
-            }
-            let finfo = loader.info(*f);
-            let same_name = finfo
-                .and_then(|x| x.domain())
-                .zip(root_name.as_ref())
-                .is_some_and(|(a, b)| a.name == b.name);
-            let declares_state = finfo.is_some_and(|x| {
-                x.ast
-                    .items
-                    .iter()
-                    .any(|it| matches!(it.kind, crate::syntax::ast::ItemKind::State(_)))
-            });
-            if *f != *lid && same_name && declares_state {
-                alias[i] = true;
-                continue;
-            }
-            merged[i] = true;
-            skills_library[i] = true;
-            files.push(*f);
-        }
-    }
-    // Visibility: a file sees itself and what it uses, transitively; an
-    // alias of the domain stands for every domain file.
-    let mut visible = vec![Vec::new(); n];
-    for &f in &files {
-        visible[f.0 as usize] = reachable_files(loader, f, &alias, &in_domain);
-    }
-    for i in 0..n {
-        if alias[i] {
-            visible[i] = in_domain.clone();
-        }
-    }
-    let input = resolve::Input {
-        loader,
-        files,
-        skills_library,
-        visible,
-        domain_files,
-    };
-    let (model, mut diags) = resolve::resolve(&input);
-    diags.extend(extra);
-    (model, diags)
-}
-
-fn reachable_files(loader: &Loader, from: FileId, alias: &[bool], domain: &[bool]) -> Vec<bool> {
-    let n = loader.files.len();
-    let mut seen = vec![false; n];
-    let mut stack = vec![from];
-    seen[from.0 as usize] = true;
-    while let Some(f) = stack.pop() {
-        let Some(info) = loader.info(f) else { continue };
-        for e in &info.uses {
-            let Some(t) = e.target else { continue };
-            let ti = t.0 as usize;
-            if alias[ti] {
-                for (j, &d) in domain.iter().enumerate() {
-                    seen[j] |= d;
-                }
-                continue;
-            }
-            if !seen[ti] {
-                seen[ti] = true;
-                stack.push(t);
-            }
-        }
-    }
-    seen
 }

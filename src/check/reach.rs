@@ -1,23 +1,56 @@
-//! Relaxed reachability: which literals some sequence of primitive skills
-//! could make true from the start state, ignoring that effects also undo
-//! things (deletes). Used for `hpd::unreachable_goal` and its explanation,
-//! and (backwards) for which skills matter to the curriculum.
+//! Relaxed reachability: the one answer to "can any sequence of skills
+//! reach this goal from the start state?" that `check`
+//! (`hpd::unreachable_goal` for curriculum entries and the goal), `run`,
+//! `plan` and `explain` (for a `--goal`) all give. Also (backwards) which
+//! literals matter to the curriculum, for the warnings.
 //!
-//! A literal `v` is reachable when some primitive sets it and one cube of
-//! its precondition is reachable; `!v` when `v` starts false or some such
-//! primitive clears it. `pre ?` counts as reachable (unknown). Composites
-//! add nothing: they only chain primitives.
+//! The test, and why it is sound (it never calls a reachable goal
+//! unreachable; docs/diagnostics.md says the same for users):
+//!
+//! 1. *Relaxed forward pass.* A literal `v` is reachable when some
+//!    primitive sets it and one cube of its precondition is all reachable;
+//!    `!v` likewise, or when `v` starts false. Effects are only ever added
+//!    (deletes ignored), so the set of reachable literals contains every
+//!    literal that holds in any state a real sequence of steps reaches,
+//!    and every primitive that can ever succeed is among the ones that
+//!    "fire". `pre ?` counts as always true; composites add nothing (they
+//!    only chain primitives); noise and `fail` are ignored, as everywhere
+//!    in the checker ("no sequence of skills").
+//! 2. *Goal literals that can only be kept, never restored.* A literal `l`
+//!    of the goal that holds at the start and that no firing primitive
+//!    sets must hold in every state of a plan that reaches the goal: once
+//!    lost it could not come back. So no primitive whose effect has `¬l`
+//!    can succeed in such a plan; they are left out and the pass runs
+//!    again (which may protect more literals). Each round only removes
+//!    primitives no goal-reaching plan uses successfully, so the pass
+//!    still over-approximates every such plan.
+//! 3. A goal literal unreachable in the final pass cannot hold at the end
+//!    of any plan: the goal is unreachable, and the explanation follows the
+//!    first missing step (the first primitive, in source order, that could
+//!    set the literal; its cube with the fewest unreachable literals).
+//!
+//! This is what makes `ready & !box_open` unreachable when the only way
+//! to `ready` sets `box_open` and no skill clears it. The test is not
+//! complete (a goal that passes may still be unreachable: ordering
+//! constraints beyond step 2 are not looked at); `run` then reports after
+//! its episodes.
 //!
 //! What it must never do: take more than linear time in the size of the
-//! domain (one counter per cube, one pass per literal reached).
+//! domain per round (one counter per cube, one visit per literal reached),
+//! or more than [`MAX_ROUNDS`] rounds.
 
 use super::model::{Body, Lit, Model, Precondition, SkillId, VarId};
+use crate::ir;
 
 fn fact((v, val): Lit) -> usize {
     2 * v + usize::from(val)
 }
 
-/// Compressed adjacency: for each fact, a list of ids.
+/// At most this many rounds of step 2; stopping earlier only makes the
+/// test weaker, never wrong.
+pub const MAX_ROUNDS: usize = 16;
+
+/// Compressed adjacency: for each key, a list of ids.
 struct Csr {
     starts: Vec<usize>,
     items: Vec<usize>,
@@ -46,177 +79,412 @@ impl Csr {
     }
 }
 
-/// The result of the forward pass.
-pub struct Reach {
-    reached: Vec<bool>,
+/// The noise-free dynamics reachability reads, from a checked [`Model`]
+/// or a lowered [`ir::Domain`]: primitives (their preconditions as cubes
+/// of literals, or unknown, and their effects) and the start state.
+pub struct Problem {
+    n_vars: usize,
+    start: Vec<bool>,
+    /// Per primitive: the skill id it reports as, in source order.
+    skills: Vec<SkillId>,
+    /// Per primitive: its effect literals (as facts).
+    effects: Vec<Vec<usize>>,
+    /// Per primitive: its precondition cubes (as facts); `None` for `pre ?`.
+    pres: Vec<Option<Vec<Vec<usize>>>>,
+}
+
+impl Problem {
+    fn new(n_vars: usize, start: Vec<bool>) -> Problem {
+        Problem {
+            n_vars,
+            start,
+            skills: Vec::new(),
+            effects: Vec::new(),
+            pres: Vec::new(),
+        }
+    }
+
+    fn push(
+        &mut self,
+        skill: SkillId,
+        pre: Option<Vec<Vec<usize>>>,
+        effect: impl Iterator<Item = Lit>,
+    ) {
+        self.skills.push(skill);
+        self.effects.push(effect.map(fact).collect());
+        self.pres.push(pre);
+    }
+
+    /// The primitives of a checked model, with their stated `pre`.
+    pub fn from_model(m: &Model) -> Problem {
+        let mut p = Problem::new(m.vars.len(), m.start_values());
+        for (id, s) in m.skills.iter().enumerate() {
+            let Body::Primitive(prim) = &s.body else {
+                continue;
+            };
+            let pre = match &prim.pre {
+                Precondition::Unknown => None,
+                Precondition::Known(d) => Some(
+                    d.cubes
+                        .iter()
+                        .map(|c| c.iter().map(|&l| fact(l)).collect())
+                        .collect(),
+                ),
+            };
+            p.push(id, pre, prim.effect.iter().copied());
+        }
+        p
+    }
+
+    /// The primitives of a lowered domain, with their true preconditions
+    /// (what the simulator runs), from the domain's start state.
+    pub fn from_domain(d: &ir::Domain) -> Problem {
+        let start = (0..d.num_vars()).map(|v| d.start.get(v)).collect();
+        let mut p = Problem::new(d.num_vars(), start);
+        for id in d.primitives() {
+            let Some(prim) = d.skills[id].as_primitive() else {
+                continue;
+            };
+            let pre = match &prim.pre {
+                ir::Precondition::Unknown => None,
+                ir::Precondition::Known(c) => Some(
+                    c.cubes
+                        .iter()
+                        .map(|k| k.literals().map(fact).collect())
+                        .collect(),
+                ),
+            };
+            p.push(id, pre, prim.effect.literals());
+        }
+        p
+    }
+
+    /// The relaxed forward pass over the primitives not `excluded`.
+    fn forward(&self, excluded: &[bool]) -> Reach {
+        let nf = 2 * self.n_vars;
+        let mut cube_prim: Vec<usize> = Vec::new();
+        let mut missing: Vec<usize> = Vec::new();
+        let mut occurs: Vec<(usize, usize)> = Vec::new();
+        let mut ready: Vec<usize> = Vec::new();
+        for (p, pre) in self.pres.iter().enumerate() {
+            if excluded[p] {
+                continue;
+            }
+            match pre {
+                None => ready.push(p),
+                Some(cubes) => {
+                    for c in cubes {
+                        if c.is_empty() {
+                            ready.push(p);
+                        }
+                        let ci = cube_prim.len();
+                        cube_prim.push(p);
+                        missing.push(c.len());
+                        for &f in c {
+                            occurs.push((f, ci));
+                        }
+                    }
+                }
+            }
+        }
+        let occurs = Csr::build(nf, &occurs);
+        let mut reached = vec![false; nf];
+        let mut fired = vec![false; self.pres.len()];
+        let mut queue: Vec<usize> = Vec::new();
+        for (v, &val) in self.start.iter().enumerate() {
+            reached[fact((v, val))] = true;
+            queue.push(fact((v, val)));
+        }
+        let fire =
+            |p: usize, reached: &mut Vec<bool>, queue: &mut Vec<usize>, fired: &mut Vec<bool>| {
+                if std::mem::replace(&mut fired[p], true) {
+                    return;
+                }
+                for &f in &self.effects[p] {
+                    if !reached[f] {
+                        reached[f] = true;
+                        queue.push(f);
+                    }
+                }
+            };
+        for p in ready {
+            fire(p, &mut reached, &mut queue, &mut fired);
+        }
+        while let Some(f) = queue.pop() {
+            for &ci in occurs.get(f) {
+                missing[ci] -= 1;
+                if missing[ci] == 0 {
+                    fire(cube_prim[ci], &mut reached, &mut queue, &mut fired);
+                }
+            }
+        }
+        Reach { reached, fired }
+    }
+
     /// For each fact, the primitives whose effect has it, in source order.
-    setters: Csr,
-}
-
-impl Reach {
-    pub fn reachable(&self, l: Lit) -> bool {
-        self.reached[fact(l)]
-    }
-
-    pub fn setters(&self, l: Lit) -> &[SkillId] {
-        self.setters.get(fact(l))
-    }
-}
-
-pub fn forward(model: &Model) -> Reach {
-    let nf = 2 * model.vars.len();
-    // Every cube of every primitive gets a counter of unreached literals.
-    let mut cube_skill: Vec<SkillId> = Vec::new();
-    let mut missing: Vec<usize> = Vec::new();
-    let mut occurs: Vec<(usize, usize)> = Vec::new();
-    let mut set_pairs: Vec<(usize, usize)> = Vec::new();
-    let mut ready: Vec<SkillId> = Vec::new();
-    for (id, s) in model.skills.iter().enumerate() {
-        let Body::Primitive(p) = &s.body else {
-            continue;
-        };
-        for &l in &p.effect {
-            set_pairs.push((fact(l), id));
-        }
-        match &p.pre {
-            Precondition::Unknown => ready.push(id),
-            Precondition::Known(d) => {
-                for c in &d.cubes {
-                    if c.is_empty() {
-                        ready.push(id);
-                    }
-                    let ci = cube_skill.len();
-                    cube_skill.push(id);
-                    missing.push(c.len());
-                    for &l in c {
-                        occurs.push((fact(l), ci));
-                    }
-                }
+    fn setters(&self) -> Csr {
+        let mut pairs = Vec::new();
+        for (p, e) in self.effects.iter().enumerate() {
+            for &f in e {
+                pairs.push((f, p));
             }
         }
+        Csr::build(2 * self.n_vars, &pairs)
     }
-    let occurs = Csr::build(nf, &occurs);
-    let setters = Csr::build(nf, &set_pairs);
-    let mut reached = vec![false; nf];
-    let mut fired = vec![false; model.skills.len()];
-    let mut queue: Vec<usize> = Vec::new();
-    for (v, val) in model.start_values().into_iter().enumerate() {
-        reached[fact((v, val))] = true;
-        queue.push(fact((v, val)));
-    }
-    let fire =
-        |id: SkillId, reached: &mut Vec<bool>, queue: &mut Vec<usize>, fired: &mut Vec<bool>| {
-            if fired[id] {
-                return;
+
+    /// Whether the conjunction `goal` can be reached from the start state
+    /// by some sequence of primitives (as far as the test above can tell),
+    /// and if not, why.
+    pub fn unreachable(&self, goal: &[Lit]) -> Option<Unreachable> {
+        let mut excluded = vec![false; self.pres.len()];
+        // Per primitive left out: the goal literal it would destroy.
+        let mut breaks: Vec<Option<Lit>> = vec![None; self.pres.len()];
+        let mut protected: Vec<Lit> = Vec::new();
+        let setters = self.setters();
+        for _ in 0..MAX_ROUNDS {
+            let r = self.forward(&excluded);
+            let bad: Vec<usize> = (0..goal.len())
+                .filter(|&i| !r.reached[fact(goal[i])])
+                .collect();
+            if let Some(&first) = bad.first() {
+                let (steps, end) = self.explain(&r, &setters, &excluded, &breaks, goal[first]);
+                return Some(Unreachable {
+                    literal: first,
+                    more: bad.len() - 1,
+                    steps,
+                    end,
+                });
             }
-            fired[id] = true;
-            if let Body::Primitive(p) = &model.skills[id].body {
-                for &l in &p.effect {
-                    if !reached[fact(l)] {
-                        reached[fact(l)] = true;
-                        queue.push(fact(l));
+            // Goal literals that hold at the start and that nothing that
+            // can fire sets again.
+            let new: Vec<Lit> = goal
+                .iter()
+                .copied()
+                .filter(|&(v, val)| self.start[v] == val && !protected.contains(&(v, val)))
+                .filter(|&l| !setters.get(fact(l)).iter().any(|&p| r.fired[p]))
+                .collect();
+            if new.is_empty() {
+                return None;
+            }
+            let mut changed = false;
+            for &l in &new {
+                protected.push(l);
+                let (v, val) = l;
+                for &p in setters.get(fact((v, !val))) {
+                    if !excluded[p] {
+                        excluded[p] = true;
+                        breaks[p] = Some(l);
+                        changed = true;
                     }
                 }
             }
-        };
-    for id in ready {
-        fire(id, &mut reached, &mut queue, &mut fired);
-    }
-    while let Some(f) = queue.pop() {
-        for &ci in occurs.get(f) {
-            missing[ci] -= 1;
-            if missing[ci] == 0 {
-                fire(cube_skill[ci], &mut reached, &mut queue, &mut fired);
+            if !changed {
+                return None;
             }
         }
+        None
     }
-    Reach { reached, setters }
+
+    /// Follow the first missing step from `lit`.
+    fn explain(
+        &self,
+        r: &Reach,
+        setters: &Csr,
+        excluded: &[bool],
+        breaks: &[Option<Lit>],
+        lit: Lit,
+    ) -> (Vec<Step>, End) {
+        let mut steps = Vec::new();
+        let mut cur = lit;
+        let mut seen: Vec<Lit> = vec![lit];
+        loop {
+            let all = setters.get(fact(cur));
+            let Some(&p) = all.iter().find(|&&p| !excluded[p]) else {
+                let end = match all.first() {
+                    Some(&p) => End::Breaks {
+                        lit: cur,
+                        skill: self.skills[p],
+                        breaks: breaks[p].unwrap_or(cur),
+                    },
+                    None => End::NoSetter(cur),
+                };
+                return (steps, end);
+            };
+            let needs = self.pres[p].as_ref().and_then(|cubes| {
+                cubes
+                    .iter()
+                    .map(|c| {
+                        c.iter()
+                            .copied()
+                            .filter(|&f| !r.reached[f])
+                            .collect::<Vec<_>>()
+                    })
+                    .filter(|m| !m.is_empty())
+                    .min_by_key(Vec::len)
+                    .and_then(|m| m.first().copied())
+            });
+            // A setter with a reachable precondition would have made `cur`
+            // reachable; `None` here cannot happen for an unreachable literal.
+            let Some(needs) = needs else {
+                return (steps, End::NoSetter(cur));
+            };
+            let needs = (needs / 2, needs % 2 == 1);
+            steps.push(Step {
+                lit: cur,
+                skill: self.skills[p],
+                needs,
+            });
+            if seen.contains(&needs) {
+                return (steps, End::Circular(needs));
+            }
+            if steps.len() >= MAX_STEPS {
+                return (steps, End::Truncated);
+            }
+            seen.push(needs);
+            cur = needs;
+        }
+    }
 }
 
-/// One step of an explanation: `lit` needs `skill`, which needs `next`.
+/// The result of a forward pass.
+struct Reach {
+    reached: Vec<bool>,
+    fired: Vec<bool>,
+}
+
+/// One step of an explanation: `lit` needs `skill`, which needs `needs`.
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Step {
     pub lit: Lit,
     pub skill: SkillId,
     pub needs: Lit,
 }
 
-/// Why `lit` is unreachable: a chain of first missing steps, and how it
-/// ends.
-pub struct Explanation {
-    pub steps: Vec<Step>,
-    pub end: End,
-}
-
+/// How an explanation ends.
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub enum End {
     /// No primitive sets (or clears) this literal.
     NoSetter(Lit),
+    /// Only `skill` could set `lit`, and it would destroy the goal literal
+    /// `breaks` for good: that literal holds at the start and nothing
+    /// makes it hold again.
+    Breaks {
+        lit: Lit,
+        skill: SkillId,
+        breaks: Lit,
+    },
     /// The chain came back to a literal already on it.
     Circular(Lit),
-    /// Stopped after this many steps to keep the message short.
+    /// Stopped after [`MAX_STEPS`] steps to keep the message short.
     Truncated,
 }
 
 const MAX_STEPS: usize = 6;
 
-/// Follow the first missing step: the first primitive (source order) that
-/// sets the literal, its cube with the fewest unreachable literals, the
-/// first of those.
-pub fn explain(model: &Model, reach: &Reach, lit: Lit) -> Explanation {
-    let mut steps = Vec::new();
-    let mut cur = lit;
-    let mut seen: Vec<Lit> = vec![lit];
-    loop {
-        let Some(&skill) = reach.setters(cur).first() else {
-            return Explanation {
-                steps,
-                end: End::NoSetter(cur),
-            };
+/// Why a goal cannot be reached: its first unreachable literal (index
+/// into the goal's literals), how many more there are, and the chain of
+/// first missing steps from it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Unreachable {
+    pub literal: usize,
+    pub more: usize,
+    pub steps: Vec<Step>,
+    pub end: End,
+}
+
+impl Unreachable {
+    /// The reason in words ("`necklace` needs `make_necklace`, which needs
+    /// `diamond`; no skill sets `diamond`") and the help, given how to
+    /// name literals, variables and skills.
+    pub fn describe(
+        &self,
+        lit: &dyn Fn(Lit) -> String,
+        var: &dyn Fn(VarId) -> String,
+        skill: &dyn Fn(SkillId) -> String,
+    ) -> (String, String) {
+        let mut parts: Vec<String> = self
+            .steps
+            .iter()
+            .map(|s| {
+                format!(
+                    "`{}` needs `{}`, which needs `{}`",
+                    lit(s.lit),
+                    skill(s.skill),
+                    lit(s.needs)
+                )
+            })
+            .collect();
+        let (end, help) = match &self.end {
+            End::NoSetter((v, true)) => (
+                format!("no skill sets `{}`", var(*v)),
+                format!(
+                    "add a skill whose effect sets `{0}`, or put `{0}` in `start`",
+                    var(*v)
+                ),
+            ),
+            End::NoSetter((v, false)) => (
+                format!("`{}` starts true and no skill clears it", var(*v)),
+                format!(
+                    "add a skill with `effect !{0}`, or take `{0}` out of `start`",
+                    var(*v)
+                ),
+            ),
+            End::Breaks {
+                lit: l,
+                skill: s,
+                breaks: (bv, bval),
+            } => {
+                let (does, undo) = if *bval {
+                    ("clears", "sets")
+                } else {
+                    ("sets", "clears")
+                };
+                let broken = lit((*bv, *bval));
+                let by = if *l == (*bv, !*bval) {
+                    format!("`{}` is set only by `{}`", lit(*l), skill(*s))
+                } else {
+                    format!(
+                        "`{}` is set only by `{}`, which also {does} `{}`",
+                        lit(*l),
+                        skill(*s),
+                        var(*bv)
+                    )
+                };
+                (
+                    format!(
+                        "{by}, and then `{broken}` never holds again: no skill {undo} `{}`",
+                        var(*bv)
+                    ),
+                    format!(
+                        "add a skill whose effect is `{broken}`, or a way to `{}` that keeps `{broken}`",
+                        lit(*l)
+                    ),
+                )
+            }
+            End::Circular(l) => (
+                format!("`{}` is only reachable through itself", lit(*l)),
+                format!(
+                    "give one skill on this chain a way to run without `{}`, or set it in `start`",
+                    lit(*l)
+                ),
+            ),
+            End::Truncated => (
+                "…".to_string(),
+                "follow the chain: each step needs the next".to_string(),
+            ),
         };
-        let needs = match &model.skills[skill].body {
-            Body::Primitive(p) => match &p.pre {
-                Precondition::Known(d) => d
-                    .cubes
-                    .iter()
-                    .map(|c| {
-                        c.iter()
-                            .copied()
-                            .filter(|&l| !reach.reachable(l))
-                            .collect::<Vec<_>>()
-                    })
-                    .filter(|m| !m.is_empty())
-                    .min_by_key(Vec::len)
-                    .and_then(|m| m.first().copied()),
-                Precondition::Unknown => None,
-            },
-            Body::Composite(_) => None,
-        };
-        // A setter with a reachable precondition would have made `cur`
-        // reachable; `None` here cannot happen for an unreachable literal.
-        let Some(needs) = needs else {
-            return Explanation {
-                steps,
-                end: End::NoSetter(cur),
-            };
-        };
-        steps.push(Step {
-            lit: cur,
-            skill,
-            needs,
-        });
-        if seen.contains(&needs) {
-            return Explanation {
-                steps,
-                end: End::Circular(needs),
-            };
+        parts.push(end);
+        (parts.join("; "), help)
+    }
+
+    /// The skills the explanation names, with what each needs (for
+    /// secondary labels).
+    pub fn named_skills(&self) -> Vec<(SkillId, Lit)> {
+        let mut out: Vec<(SkillId, Lit)> = self.steps.iter().map(|s| (s.skill, s.needs)).collect();
+        if let End::Breaks { lit, skill, .. } = &self.end {
+            out.push((*skill, *lit));
         }
-        if steps.len() >= MAX_STEPS {
-            return Explanation {
-                steps,
-                end: End::Truncated,
-            };
-        }
-        seen.push(needs);
-        cur = needs;
+        out
     }
 }
 

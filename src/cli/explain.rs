@@ -3,7 +3,7 @@
 //! library's beliefs).
 
 use super::exit;
-use super::run::{goal_of, load_domain};
+use super::run::{check_reachable, goal_of, load_domain};
 use std::path::PathBuf;
 
 /// Arguments of `hpdc explain`.
@@ -30,6 +30,9 @@ pub fn run(a: Args) -> u8 {
         Ok(g) => g,
         Err(code) => return code,
     };
+    if let Err(code) = check_reachable(&domain, &goal) {
+        return code;
+    }
     print!("{}", crate::plan::explain::explain(&domain, &goal));
     exit::OK
 }

@@ -184,29 +184,16 @@ pub(crate) fn goal_of(domain: &Domain, goal: Option<&str>) -> Result<Cube, u8> {
 }
 
 /// Refuse a goal no sequence of skills can reach from the start state
-/// (relaxed reachability), before an episode is run.
+/// (`check::reach`, the test `hpdc check` applies to the file's goals),
+/// before an episode is run.
 pub(crate) fn check_reachable(domain: &Domain, goal: &Cube) -> Result<(), u8> {
-    let missing = crate::plan::explain::unreachable_literals(domain, &domain.start, goal);
-    if missing.is_empty() {
-        return Ok(());
+    match crate::check::lints::unreachable_goal::for_domain(domain, goal) {
+        None => Ok(()),
+        Some((sources, diagnostics)) => {
+            let _ = crate::check::emit(&diagnostics.0, &sources, MessageFormat::Human);
+            Err(exit::INPUT)
+        }
     }
-    let names: Vec<String> = missing
-        .iter()
-        .map(|&(v, val)| {
-            if val {
-                format!("`{}`", domain.vars[v])
-            } else {
-                format!("`!{}`", domain.vars[v])
-            }
-        })
-        .collect();
-    eprintln!(
-        "error[hpd::unreachable_goal]: the goal `{}` cannot be reached from the start state: \
-         no sequence of skills makes {} hold\n  help: `hpdc explain` shows what each skill needs",
-        domain.cube_to_string(goal),
-        names.join(", ")
-    );
-    Err(exit::INPUT)
 }
 
 fn usage_checks(a: &Args) -> Result<(), u8> {

@@ -6,6 +6,10 @@
 //! state lacks; from what the agent believes (the file's `pre`, or a
 //! library's beliefs).
 //!
+//! Whether the goal can be reached at all is not its question:
+//! `check::reach` answers that for every command (`hpdc explain` asks it
+//! first and reports an unreachable goal as `hpd::unreachable_goal`).
+//!
 //! What it must never do: recurse without bound (every literal is explained
 //! once; later mentions say "see above"), or print in hash order.
 
@@ -58,44 +62,6 @@ fn and_list(items: &[String]) -> String {
             items[items.len() - 1]
         ),
     }
-}
-
-/// Relaxed reachability (delete effects ignored) from `start` with the true
-/// preconditions: the goal literals no sequence of skills can make hold.
-/// Empty means the goal is reachable in the relaxed sense.
-pub fn unreachable_literals(domain: &Domain, start: &State, goal: &Cube) -> Vec<(VarId, bool)> {
-    let n = domain.num_vars();
-    // Literals that can hold: positive in `pos`, negative in `neg`.
-    let mut pos = start.clone();
-    let mut neg = start.xor(&crate::ir::Bits::ones(n));
-    let holds_relaxed = |c: &Cube, pos: &State, neg: &State| {
-        let need_pos = c.mask.and(&c.values);
-        let need_neg = c.mask.and_not(&c.values);
-        need_pos.is_subset(pos) && need_neg.is_subset(neg)
-    };
-    loop {
-        let mut changed = false;
-        for id in domain.primitives() {
-            let Some(p) = domain.skills[id].as_primitive() else {
-                continue;
-            };
-            let ok = match &p.pre {
-                Precondition::Known(c) => c.cubes.iter().any(|k| holds_relaxed(k, &pos, &neg)),
-                Precondition::Unknown => true,
-            };
-            if ok && !(p.effect.set.is_subset(&pos) && p.effect.clear.is_subset(&neg)) {
-                pos.or_assign(&p.effect.set);
-                neg.or_assign(&p.effect.clear);
-                changed = true;
-            }
-        }
-        if !changed {
-            break;
-        }
-    }
-    goal.literals()
-        .filter(|&(v, val)| if val { !pos.get(v) } else { !neg.get(v) })
-        .collect()
 }
 
 /// The explanation of `goal` from the domain's start state.
