@@ -383,3 +383,224 @@ fn cli_refuses_bad_input() {
     assert!(String::from_utf8_lossy(&out.stdout).contains("Examples:"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+// ------------------------------------------- generated files, every comment
+
+/// Generated files: every kind of item, clause, condition and list, with a
+/// comment (on its own line or at the end of one) or a line break in any
+/// place between two tokens. `fmt` must parse its own output to the same
+/// tree, keep every comment, and be idempotent: fmt(fmt(x)) == fmt(x).
+mod generated {
+    use super::{canonical_tree, format, syntax};
+    use proptest::prelude::*;
+
+    fn name() -> impl Strategy<Value = String> {
+        prop_oneof![Just("a"), Just("b"), Just("c"), Just("s1"), Just("s2")].prop_map(String::from)
+    }
+
+    fn literal() -> impl Strategy<Value = Vec<String>> {
+        (any::<bool>(), name()).prop_map(|(neg, n)| if neg { vec!["!".into(), n] } else { vec![n] })
+    }
+
+    /// `sep`-separated list of `item`s, optionally with a trailing `,`.
+    fn list(
+        item: impl Strategy<Value = Vec<String>>,
+        sep: &'static str,
+        max: usize,
+        trailing: bool,
+    ) -> impl Strategy<Value = Vec<String>> {
+        (proptest::collection::vec(item, 1..max), any::<bool>()).prop_map(move |(xs, comma)| {
+            let mut out = Vec::new();
+            for (i, x) in xs.into_iter().enumerate() {
+                if i > 0 {
+                    out.push(sep.to_string());
+                }
+                out.extend(x);
+            }
+            if trailing && comma {
+                out.push(",".into());
+            }
+            out
+        })
+    }
+
+    fn cond() -> impl Strategy<Value = Vec<String>> {
+        let atom = prop_oneof![
+            3 => literal(),
+            1 => Just(vec!["none".to_string()]),
+        ];
+        atom.prop_recursive(3, 12, 3, |inner| {
+            prop_oneof![
+                list(inner.clone(), "&", 3, false),
+                list(inner.clone(), "|", 3, false),
+                inner.prop_map(|c| {
+                    let mut v = vec!["(".to_string()];
+                    v.extend(c);
+                    v.push(")".into());
+                    v
+                }),
+            ]
+        })
+    }
+
+    fn words(ws: &[&str]) -> Vec<String> {
+        ws.iter().map(|w| w.to_string()).collect()
+    }
+
+    fn clause() -> impl Strategy<Value = Vec<String>> {
+        prop_oneof![
+            cond().prop_map(|c| [words(&["pre"]), c].concat()),
+            Just(words(&["pre", "?"])),
+            list(literal(), ",", 4, true).prop_map(|l| [words(&["effect"]), l].concat()),
+            Just(words(&["fail", "0.25"])),
+            list(name().prop_map(|n| vec![n]), ",", 4, true)
+                .prop_map(|l| [words(&["plan"]), l].concat()),
+        ]
+    }
+
+    fn item() -> impl Strategy<Value = Vec<String>> {
+        prop_oneof![
+            Just(words(&["use", "\"x.hpd\""])),
+            proptest::collection::vec((name(), cond()), 0..3).prop_map(|bs| {
+                let mut v = words(&["use", "\"lib.hpd\"", "{"]);
+                for (s, c) in bs {
+                    v.extend([words(&["pre", &s, ":"]), c].concat());
+                }
+                v.push("}".into());
+                v
+            }),
+            list(name().prop_map(|n| vec![n]), ",", 5, true).prop_map(|l| [
+                words(&["state", "{"]),
+                l,
+                words(&["}"])
+            ]
+            .concat()),
+            (name(), proptest::collection::vec(clause(), 0..4)).prop_map(|(n, cs)| {
+                let mut v = words(&["skill", &n, "{"]);
+                v.extend(cs.concat());
+                v.push("}".into());
+                v
+            }),
+            Just(words(&["noise", "flip", "0.1"])),
+            list(literal(), ",", 4, true)
+                .prop_map(|l| [words(&["start", "{"]), l, words(&["}"])].concat()),
+            list(list(literal(), "&", 3, false), ",", 3, true).prop_map(|l| [
+                words(&["curriculum", "{"]),
+                l,
+                words(&["}"])
+            ]
+            .concat()),
+            list(literal(), "&", 3, false).prop_map(|l| [words(&["goal"]), l].concat()),
+        ]
+    }
+
+    /// What goes between two tokens: a space, a line break, a blank line, a
+    /// comment at the end of the line, or a comment on a line of its own.
+    fn gap() -> impl Strategy<Value = u8> {
+        prop_oneof![6 => Just(0u8), 2 => Just(1u8), 1 => Just(2u8), 2 => Just(3u8), 2 => Just(4u8)]
+    }
+
+    fn file() -> impl Strategy<Value = String> {
+        (proptest::collection::vec(item(), 0..6), any::<bool>())
+            .prop_flat_map(|(items, leading)| {
+                let mut tokens = words(&["domain", "d"]);
+                tokens.extend(items.concat());
+                let n = tokens.len();
+                (
+                    Just(tokens),
+                    proptest::collection::vec(gap(), n),
+                    Just(leading),
+                )
+            })
+            .prop_map(|(tokens, gaps, leading)| {
+                let mut s = String::new();
+                if leading {
+                    s.push_str("// head\n");
+                }
+                for (i, (t, g)) in tokens.iter().zip(gaps).enumerate() {
+                    s.push_str(t);
+                    match g {
+                        0 => s.push(' '),
+                        1 => s.push('\n'),
+                        2 => s.push_str("\n\n"),
+                        3 => s.push_str(&format!(" // c{i}\n")),
+                        _ => s.push_str(&format!("\n// c{i}\n")),
+                    }
+                }
+                s
+            })
+    }
+
+    fn comments(src: &str) -> Vec<String> {
+        let mut c: Vec<String> = syntax::parse(src)
+            .file
+            .comments
+            .iter()
+            .map(|c| c.text.trim().to_string())
+            .collect();
+        c.sort();
+        c
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 3000, ..ProptestConfig::default() })]
+
+        #[test]
+        fn fmt_is_idempotent_with_comments_everywhere(src in file()) {
+            let parsed = syntax::parse(&src);
+            prop_assert!(parsed.errors.is_empty(), "generated file does not parse:\n{src}\n{:?}", parsed.errors);
+            let once = format::format_source(&src).expect("parses");
+            let twice = format::format_source(&once);
+            prop_assert_eq!(twice.as_deref(), Ok(once.as_str()), "not idempotent:\n{}\n--- once:\n{}", src, once);
+            let again = syntax::parse(&once);
+            prop_assert!(again.errors.is_empty(), "output does not parse:\n{once}");
+            prop_assert_eq!(canonical_tree(&again.file), canonical_tree(&parsed.file), "tree changed:\n{}\n--- once:\n{}", src, once);
+            prop_assert_eq!(comments(&once), comments(&src), "comments changed:\n{}\n--- once:\n{}", src, once);
+        }
+    }
+}
+
+/// Every ```hpd block of README.md and docs/*.md is in canonical form:
+/// what the documentation shows is what `hpdc fmt` writes. A block inside
+/// a list item is taken without the list's indent.
+#[test]
+fn documented_examples_are_canonical() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut files = vec![root.join("README.md")];
+    for e in std::fs::read_dir(root.join("docs")).expect("docs/") {
+        let p = e.expect("entry").path();
+        if p.extension().is_some_and(|x| x == "md") {
+            files.push(p);
+        }
+    }
+    files.sort();
+    let mut blocks = 0;
+    for f in files {
+        let text = std::fs::read_to_string(&f).expect("readable");
+        let mut lines = text.lines().enumerate();
+        while let Some((at, line)) = lines.next() {
+            let Some(indent) = line.strip_suffix("```hpd").filter(|i| i.trim().is_empty()) else {
+                continue;
+            };
+            let mut block = String::new();
+            for (_, l) in lines.by_ref() {
+                if l.trim() == "```" {
+                    break;
+                }
+                block.push_str(l.strip_prefix(indent).unwrap_or(l));
+                block.push('\n');
+            }
+            let out = format::format_source(&block)
+                .unwrap_or_else(|e| panic!("{}:{}: does not parse: {e:?}", f.display(), at + 1));
+            assert_eq!(
+                out,
+                block,
+                "{}:{}: not in canonical form (hpdc fmt writes the left side)",
+                f.display(),
+                at + 1
+            );
+            blocks += 1;
+        }
+    }
+    assert!(blocks >= 3, "found {blocks} hpd blocks");
+}

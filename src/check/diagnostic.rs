@@ -250,6 +250,7 @@ pub mod codes {
     pub const LIBRARY_IS_DOMAIN: &str = "hpd::library_is_domain";
     pub const LIBRARY_CONFLICT: &str = "hpd::library_conflict";
     pub const EMPTY_GOAL: &str = "hpd::empty_goal";
+    pub const UNKNOWN_CONDITION_NEEDS_ENV: &str = "hpd::unknown_condition_needs_env";
     pub const EFFECT_ALWAYS_HOLDS: &str = "hpd::effect_always_holds";
     pub const CONSTANT_VARIABLE: &str = "hpd::constant_variable";
     pub const UNUSED_COMPOSITE: &str = "hpd::unused_composite";
@@ -287,6 +288,7 @@ pub mod codes {
         (LIBRARY_IS_DOMAIN, "error", "a file passed with `--skills` is a domain (it declares `state`), not a skill library; it is not loaded"),
         (LIBRARY_CONFLICT, "error", "a `--skills` library declares a skill the domain or an earlier library declares already (a library loaded twice); it is not loaded"),
         (EMPTY_GOAL, "error", "a `--goal` argument has no literals"),
+        (UNKNOWN_CONDITION_NEEDS_ENV, "error", "`run`, `plan` or `bench` would simulate a primitive with `pre ?`, whose truth only an external environment knows (`hpdc check` accepts `pre ?`)"),
         (EFFECT_ALWAYS_HOLDS, "warning", "a skill's effect already holds wherever its precondition holds, so it never changes anything"),
         (CONSTANT_VARIABLE, "warning", "no skill can change a variable"),
         (UNUSED_COMPOSITE, "warning", "a composite of a domain file is in no plan and its effect helps no curriculum entry or goal"),

@@ -16,7 +16,6 @@
 
 use super::diagnostic::{codes, Diagnostic, Diagnostics};
 use super::load::Loader;
-use super::model::Model;
 use super::resolve;
 use super::source::FileId;
 use crate::syntax::ast::{Ident, ItemKind, Span};
@@ -108,7 +107,7 @@ pub(super) fn resolve_root(
     root: FileId,
     domain_files: Vec<FileId>,
     libs: &[(FileId, Vec<FileId>)],
-) -> (Model, Diagnostics) {
+) -> resolve::Resolved {
     let mut extra = Diagnostics::new();
     let n = loader.files.len();
     let mut in_domain = vec![false; n];
@@ -215,9 +214,9 @@ pub(super) fn resolve_root(
         visible,
         domain_files,
     };
-    let (model, mut diags) = resolve::resolve(&input);
-    diags.extend(extra);
-    (model, diags)
+    let mut resolved = resolve::resolve(&input);
+    resolved.diagnostics.extend(extra);
+    resolved
 }
 
 /// `state {` of a `state` item: a short span to point at.

@@ -41,6 +41,7 @@ pub use model::Model;
 pub use report::{emit, MessageFormat};
 pub use source::{FileId, SourceMap};
 
+use crate::syntax::ast::Span;
 use load::Loader;
 use std::path::{Path, PathBuf};
 
@@ -53,6 +54,44 @@ pub struct Checked {
     pub model: Model,
     /// The root file's id.
     pub root: FileId,
+    /// Every primitive with `pre ?` (see [`needs_env`]).
+    pub unknown_conditions: Vec<UnknownCondition>,
+}
+
+/// A primitive whose condition is `pre ?`: nobody knows when it
+/// succeeds. `check` accepts it; only an environment can run it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct UnknownCondition {
+    pub skill: String,
+    pub file: FileId,
+    /// The `?`.
+    pub span: Span,
+}
+
+/// The errors of a domain that is to be simulated by the built-in
+/// simulator (no external environment): one `hpd::unknown_condition_needs_env`
+/// per primitive with `pre ?`, at its `?`. `hpdc check` does not call it
+/// (`pre ?` is valid source); `run`, `plan` and `bench` do.
+pub fn needs_env(unknown: &[UnknownCondition]) -> Diagnostics {
+    let mut out = Diagnostics::new();
+    for u in unknown {
+        out.push(
+            Diagnostic::error(
+                codes::UNKNOWN_CONDITION_NEEDS_ENV,
+                u.file,
+                u.span,
+                format!(
+                    "skill `{}` has `pre ?`: the built-in simulator has no truth for when it succeeds",
+                    u.skill
+                ),
+            )
+            .with_label("unknown condition")
+            .with_help(
+                "run it against an environment that knows (`--env CMD`), or write its precondition (`pre none` if it always succeeds)",
+            ),
+        );
+    }
+    out
 }
 
 /// Check each file as its own root (`hpdc check FILE...`). Files shared
@@ -72,7 +111,7 @@ pub fn check_paths_with(paths: &[PathBuf], options: &LoadOptions) -> (SourceMap,
 pub fn check_text(name: &str, text: &str) -> (SourceMap, Diagnostics) {
     let mut loader = Loader::new(&LoadOptions::default());
     let (root, domain_files) = loader.load_text(name, text);
-    let (_, mut all) = merge::resolve_root(&loader, root, domain_files, &[]);
+    let mut all = merge::resolve_root(&loader, root, domain_files, &[]).diagnostics;
     all.extend(std::mem::take(&mut loader.diagnostics));
     all.sort();
     (loader.sources, all)
@@ -95,10 +134,10 @@ fn check_paths_inner(
     loader.name_files(paths);
     let mut all = Diagnostics::new();
     for p in paths {
-        let (_, model, d) = check_root(&mut loader, p, &[]);
-        all.extend(d);
+        let (_, resolved) = check_root(&mut loader, p, &[]);
+        all.extend(resolved.diagnostics);
         if leak {
-            std::mem::forget(model);
+            std::mem::forget(resolved.model);
         }
     }
     all.extend(std::mem::take(&mut loader.diagnostics));
@@ -122,14 +161,16 @@ pub fn check_with(path: &Path, libraries: &[PathBuf], options: &LoadOptions) -> 
     let mut loader = Loader::new(options);
     loader.name_files(std::slice::from_ref(&path.to_path_buf()));
     loader.name_files(libraries);
-    let (root, model, mut diagnostics) = check_root(&mut loader, path, libraries);
+    let (root, resolved) = check_root(&mut loader, path, libraries);
+    let mut diagnostics = resolved.diagnostics;
     diagnostics.extend(std::mem::take(&mut loader.diagnostics));
     diagnostics.sort();
     Checked {
         sources: loader.sources,
         diagnostics,
-        model,
+        model: resolved.model,
         root,
+        unknown_conditions: resolved.unknown,
     }
 }
 
@@ -137,13 +178,12 @@ fn check_root(
     loader: &mut Loader,
     path: &Path,
     libraries: &[PathBuf],
-) -> (FileId, Model, Diagnostics) {
+) -> (FileId, resolve::Resolved) {
     let (root, domain_files) = loader.load_tree(path);
     // Library trees: read them all first, so every file has an id.
     let mut libs: Vec<(FileId, Vec<FileId>)> = Vec::new();
     for l in libraries {
         libs.push(loader.load_tree(l));
     }
-    let (model, diags) = merge::resolve_root(loader, root, domain_files, &libs);
-    (root, model, diags)
+    (root, merge::resolve_root(loader, root, domain_files, &libs))
 }

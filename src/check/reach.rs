@@ -450,15 +450,23 @@ impl Unreachable {
                         var(*bv)
                     )
                 };
+                let help = match self.steps.last() {
+                    Some(step) => format!(
+                        "add a skill with `effect {broken}` (so that it can hold again), or a way to `{}` that does not need `{}`",
+                        lit(step.lit),
+                        lit(*l)
+                    ),
+                    None => format!(
+                        "add a skill with `effect {broken}` (so that it can hold again), or another way to `{}`",
+                        lit(*l)
+                    ),
+                };
                 (
                     format!(
                         "{by}, and then `{broken}` never holds again: no skill {undo} `{}`",
                         var(*bv)
                     ),
-                    format!(
-                        "add a skill whose effect is `{broken}`, or a way to `{}` that keeps `{broken}`",
-                        lit(*l)
-                    ),
+                    help,
                 )
             }
             End::Circular(l) => (

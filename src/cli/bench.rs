@@ -94,7 +94,11 @@ pub fn run(args: Args) -> u8 {
                 ))
             }
             Err(DomainError::Load(failure)) => {
-                failure.emit(crate::check::MessageFormat::Human);
+                failure.emit(if args.format == Format::Json {
+                    crate::check::MessageFormat::Json
+                } else {
+                    crate::check::MessageFormat::Human
+                });
                 return super::exit::INPUT;
             }
         }

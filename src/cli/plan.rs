@@ -9,7 +9,7 @@
 //! sequence of primitive steps.
 
 use super::exit;
-use super::run::{check_reachable, goal_of, load_domain};
+use super::run::{check_reachable, goal_of, load_simulated};
 use crate::ir::{Domain, SkillKind};
 use crate::library::{KnownConditions, SkillLibrary, SkillRef};
 use crate::plan::{plan_tree, run_episode, Agent, PlanEvent, PlanTree};
@@ -170,7 +170,7 @@ pub fn run(a: Args) -> u8 {
     if a.rec_max == 0 {
         return super::usage_error("--rec-max must be at least 1");
     }
-    let domain = match load_domain(&a.file, &a.skills) {
+    let domain = match load_simulated(&a.file, &a.skills, crate::check::MessageFormat::Human) {
         Ok(d) => d,
         Err(code) => return code,
     };

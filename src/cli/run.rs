@@ -165,6 +165,26 @@ pub(crate) fn load_domain(file: &Path, skills: &[PathBuf]) -> Result<Domain, u8>
     }
 }
 
+/// [`load_domain`] for a command that runs the built-in simulator (`run`,
+/// `plan`): a primitive with `pre ?` is an error there
+/// (`hpd::unknown_condition_needs_env`), reported in `format`.
+pub(crate) fn load_simulated(
+    file: &Path,
+    skills: &[PathBuf],
+    format: MessageFormat,
+) -> Result<Domain, u8> {
+    match crate::lower::load(file, skills).and_then(crate::lower::Loaded::for_simulation) {
+        Ok(loaded) => {
+            loaded.emit_warnings(MessageFormat::Human);
+            Ok(loaded.domain)
+        }
+        Err(failure) => {
+            failure.emit(format);
+            Err(exit::INPUT)
+        }
+    }
+}
+
 /// The goal from `--goal` (a diagnostic when it names an unknown variable
 /// or is written wrongly), else the file's goal.
 pub(crate) fn goal_of(domain: &Domain, goal: Option<&str>) -> Result<Cube, u8> {
@@ -331,7 +351,12 @@ pub fn run(a: Args) -> u8 {
     if let Err(code) = usage_checks(&a) {
         return code;
     }
-    let domain = match load_domain(&a.file, &a.skills) {
+    let format = if a.json {
+        MessageFormat::Json
+    } else {
+        MessageFormat::Human
+    };
+    let domain = match load_simulated(&a.file, &a.skills, format) {
         Ok(d) => d,
         Err(code) => return code,
     };

@@ -103,6 +103,7 @@ pub fn resolve_domain(name: &str, examples: Option<&Path>) -> Result<BenchDomain
     let with_expert = match expert {
         Some(lib) => Some(
             crate::lower::load(&path, &[lib])
+                .and_then(crate::lower::Loaded::for_simulation)
                 .map(|l| l.domain)
                 .map_err(|f| DomainError::Load(Box::new(f)))?,
         ),
@@ -116,9 +117,11 @@ pub fn resolve_domain(name: &str, examples: Option<&Path>) -> Result<BenchDomain
     })
 }
 
-/// Load a `.hpd` file as IR with `lower::load`.
+/// Load a `.hpd` file as IR with `lower::load`, for the simulator (a
+/// `pre ?` is an error).
 fn load_domain(path: &Path) -> Result<Domain, DomainError> {
     crate::lower::load(path, &[])
+        .and_then(crate::lower::Loaded::for_simulation)
         .map(|l| l.domain)
         .map_err(|f| DomainError::Load(Box::new(f)))
 }

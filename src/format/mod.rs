@@ -315,7 +315,12 @@ impl<'a> Printer<'a> {
                 self.out.push('"');
                 if !u.beliefs.is_empty() {
                     self.out.push_str(" {");
-                    self.trailing_comment(u.span.end);
+                    // A comment at the end of the path's line, or of the
+                    // `{` line, ends the `{` line: canonical either way, so
+                    // a second pass leaves it there.
+                    if !self.trailing_comment(u.span.end) {
+                        self.trailing_comment_after_open(u.span.end);
+                    }
                     self.out.push('\n');
                     for b in &u.beliefs {
                         self.leading_comments(b.span.start, INDENT, true);

@@ -42,9 +42,28 @@ pub struct Loaded {
     pub domain: ir::Domain,
     pub warnings: Diagnostics,
     pub sources: SourceMap,
+    /// The errors simulating this domain would be (`check::needs_env`: a
+    /// primitive with `pre ?`); see [`Loaded::for_simulation`].
+    pub needs_env: Diagnostics,
 }
 
 impl Loaded {
+    /// This domain, for the built-in simulator: a [`Failure`] when a
+    /// primitive has `pre ?` (`hpd::unknown_condition_needs_env`, at the
+    /// `?`), which only an external environment could run.
+    pub fn for_simulation(self) -> Result<Loaded, Failure> {
+        if self.needs_env.is_empty() {
+            return Ok(self);
+        }
+        let mut diagnostics = self.needs_env;
+        diagnostics.extend(self.warnings);
+        diagnostics.sort();
+        Err(Failure {
+            diagnostics,
+            sources: self.sources,
+        })
+    }
+
     /// Print the warnings the way `check` does (nothing when there are none).
     /// A write error is dropped: see [`check::report::Emitter`] to handle it.
     pub fn emit_warnings(&self, format: MessageFormat) {
@@ -84,7 +103,16 @@ impl std::error::Error for Failure {}
 /// Read, check and lower `path` with `--skills` libraries. Errors of any
 /// file give a [`Failure`] holding every diagnostic.
 pub fn load(path: &Path, libraries: &[PathBuf]) -> Result<Loaded, Failure> {
-    let checked = check::check(path, libraries);
+    load_with(path, libraries, &check::LoadOptions::default())
+}
+
+/// [`load`] with the loader's options (`--root`, `--allow-outside-root`).
+pub fn load_with(
+    path: &Path,
+    libraries: &[PathBuf],
+    options: &check::LoadOptions,
+) -> Result<Loaded, Failure> {
+    let checked = check::check_with(path, libraries, options);
     if checked.diagnostics.has_errors() {
         return Err(Failure {
             diagnostics: checked.diagnostics,
@@ -96,6 +124,7 @@ pub fn load(path: &Path, libraries: &[PathBuf]) -> Result<Loaded, Failure> {
         domain,
         warnings: checked.diagnostics,
         sources: checked.sources,
+        needs_env: check::needs_env(&checked.unknown_conditions),
     })
 }
 

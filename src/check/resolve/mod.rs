@@ -23,7 +23,7 @@ use super::lints;
 use super::load::Loader;
 use super::model::{Body, Model, SkillId, VarId};
 use super::source::FileId;
-use super::FileSet;
+use super::{FileSet, UnknownCondition};
 use crate::ir::hash::FastMap;
 use crate::syntax::ast::{self, ClauseKind, ItemKind, Span};
 
@@ -65,9 +65,19 @@ struct Resolver<'a> {
     /// Every merged file sees every other (one file, or a chain of
     /// uses): visibility checks can be skipped on the hot path.
     all_visible: bool,
+    /// Primitives with `pre ?`, in source order.
+    unknown: Vec<UnknownCondition>,
 }
 
-pub fn resolve(input: &Input<'_>) -> (Model, Diagnostics) {
+/// What resolving gives: the model, every diagnostic, and where the
+/// `pre ?` of each primitive is (for [`super::needs_env`]).
+pub struct Resolved {
+    pub model: Model,
+    pub diagnostics: Diagnostics,
+    pub unknown: Vec<UnknownCondition>,
+}
+
+pub fn resolve(input: &Input<'_>) -> Resolved {
     let n = input.loader.files.len();
     let broken: Vec<bool> = (0..n)
         .map(|i| {
@@ -118,9 +128,14 @@ pub fn resolve(input: &Input<'_>) -> (Model, Diagnostics) {
         scope_broken,
         any_broken,
         all_visible,
+        unknown: Vec::new(),
     };
     r.run();
-    (r.model, r.diags)
+    Resolved {
+        model: r.model,
+        diagnostics: r.diags,
+        unknown: r.unknown,
+    }
 }
 
 /// The items of a file that must appear at most once.

@@ -6,6 +6,7 @@ use super::{clause_name, Resolver};
 use crate::check::diagnostic::{codes, Diagnostic};
 use crate::check::model::{Body, Composite, Dnf, GoalDef, Precondition, Primitive, SkillId};
 use crate::check::source::FileId;
+use crate::check::UnknownCondition;
 use crate::syntax::ast::{self, ClauseKind, ItemKind, Pre, Span};
 use std::collections::HashMap;
 
@@ -144,6 +145,13 @@ impl<'a> Resolver<'a> {
                 .with_label("no `plan`: a primitive")
                 .with_help("a library adds composite skills (with `plan`); primitives belong in the domain file"),
             );
+        }
+        if let Some(Pre::Unknown(sp)) = s.pre() {
+            self.unknown.push(UnknownCondition {
+                skill: name.clone(),
+                file: f,
+                span: *sp,
+            });
         }
         let effect = match effect {
             Some((e, _)) => e,
