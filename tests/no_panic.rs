@@ -183,3 +183,44 @@ fn hundred_thousand_skills_parse() {
     );
     assert_eq!(p.file.items.len(), n + 2);
 }
+
+/// Every diagnostic renders, whatever its column: mutated examples squashed
+/// onto one line and repeated past 65,535 columns (where miette panicked),
+/// with control bytes mixed in, go through check and the one renderer.
+#[test]
+fn diagnostics_on_long_mutated_lines_render() {
+    let mut rng = hpdc::sim::rng_for(13, 102);
+    let src = std::fs::read_to_string("examples/crafting.hpd").unwrap();
+    // Without its comments, which would run to the end of the one line.
+    let flat: String = src
+        .lines()
+        .map(|l| l.split("//").next().unwrap_or(""))
+        .collect::<Vec<_>>()
+        .join(" ");
+    for round in 0..6 {
+        // Copies of the file on one line (each one's names are declared
+        // again: diagnostics all along it), the last one mutated.
+        let mut line = String::new();
+        while line.len() < 70_000 {
+            line.push_str(&flat);
+            if round % 2 == 1 {
+                line.push_str("use \"\u{1b}[2J.hpd\" ");
+            }
+        }
+        line.push_str(&mutate(&mut rng, &flat));
+        let (sources, diags) = hpdc::check::check_text("long.hpd", &line);
+        assert!(!diags.is_empty());
+        // The last ones: furthest along the line.
+        let tail = &diags.0[diags.len().saturating_sub(200)..];
+        assert!(
+            sources
+                .get(tail[tail.len() - 1].file)
+                .line_col(tail[tail.len() - 1].span.start)
+                .1
+                > 65_535
+        );
+        let out = hpdc::check::report::render_plain(tail, &sources);
+        assert!(!out.contains('\u{1b}'), "a control byte reached the output");
+        assert!(out.lines().all(|l| l.len() < 4000), "a line was not cut");
+    }
+}

@@ -559,3 +559,32 @@ fn grow(v: &mut Vec<u8>, i: usize) -> &mut Vec<u8> {
     }
     v
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_root_is_the_nearest_marked_folder_else_the_files() {
+        let base = std::env::temp_dir().join(format!("hpdc-root-{}", std::process::id()));
+        let deep = base.join("a").join("b");
+        std::fs::create_dir_all(&deep).unwrap();
+        let file = deep.join("f.hpd");
+        std::fs::write(&file, "domain d\n").unwrap();
+        let base = std::fs::canonicalize(&base).unwrap();
+        let deep = std::fs::canonicalize(&deep).unwrap();
+        // Without a marker here, the root is the file's folder, unless a
+        // folder above the temporary one is marked.
+        let above = base
+            .ancestors()
+            .skip(1)
+            .find(|d| d.join(ROOT_MARKER).is_file())
+            .map(Path::to_path_buf);
+        assert_eq!(project_root(&file), Some(above.unwrap_or(deep.clone())));
+        std::fs::write(base.join(ROOT_MARKER), "").unwrap();
+        assert_eq!(project_root(&file), Some(base.clone()));
+        std::fs::write(base.join("a").join(ROOT_MARKER), "").unwrap();
+        assert_eq!(project_root(&file), Some(base.join("a")));
+        let _ = std::fs::remove_dir_all(&base);
+    }
+}

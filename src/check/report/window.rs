@@ -230,7 +230,7 @@ impl Window {
             parts.truncate(MAX_PARTS);
         }
         let (from, to) = (parts[0].0, parts[parts.len() - 1].1);
-        let cut = from > start || to < end;
+        let cut = parts.len() > 1 || from > start || to < end;
         let escape = parts
             .iter()
             .any(|&(a, b)| file.text[a..b].chars().any(needs_escape));
@@ -371,4 +371,62 @@ fn forward_chars(text: &str, at: usize, n: usize) -> usize {
         .char_indices()
         .nth(n)
         .map_or(text.len(), |(i, _)| at + i)
+}
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::check::SourceMap;
+
+    fn window(text: &str, spans: &[(usize, usize)]) -> (Window, Vec<Option<(usize, usize)>>) {
+        let mut m = SourceMap::new();
+        let id = m.add_virtual("x", text);
+        let f = m.get(id).clone();
+        Window::new(&f, "x".into(), spans)
+    }
+
+    #[test]
+    fn a_long_line_shows_only_stretches_around_its_labels() {
+        let line = "skill s { effect a } ".repeat(4000);
+        let text = format!("domain d\n{line}\n");
+        let far = 9 + line.len() - 15;
+        let (w, mapped) = window(&text, &[(far, far + 1), (15, 16)]);
+        // Two stretches of at most 81 characters, `…` between and after.
+        assert!(w.text.len() < 400, "{}", w.text.len());
+        assert_eq!(w.text.matches(ELLIPSIS).count(), 1, "{}", w.text);
+        let (a, b) = mapped[0].unwrap();
+        assert_eq!(&w.text[a..b], &text[far..far + 1]);
+        let (a, b) = mapped[1].unwrap();
+        assert_eq!(&w.text[a..b], &text[15..16]);
+    }
+
+    #[test]
+    fn short_lines_are_shown_whole_and_controls_escaped() {
+        let text = "domain d\nskill s { effect a } // \u{1b}[2J\u{7}\u{202e}\n";
+        let (w, mapped) = window(text, &[(15, 16)]);
+        assert!(w.text.contains("// ␛[2J␇\\u{202e}"), "{}", w.text);
+        assert!(!w
+            .text
+            .chars()
+            .any(|c| c == '\u{1b}' || c == '\u{7}' || c == '\u{202e}'));
+        let (a, b) = mapped[0].unwrap();
+        assert_eq!(&w.text[a..b], "s");
+        assert_eq!(escape_text("a\u{1b}b\nc", 100), "a␛b\nc");
+        assert_eq!(escape_text("abcdef", 3), "abc…");
+    }
+
+    #[test]
+    fn lines_far_apart_are_separate_blocks() {
+        let text: String = (0..100).map(|i| format!("line {i}\n")).collect();
+        let at = |i: usize| text.find(&format!("line {i}\n")).unwrap();
+        let (w, _) = window(&text, &[(at(3), at(3) + 4), (at(80), at(80) + 4)]);
+        assert_eq!(w.blocks.len(), 2);
+        assert_eq!(w.lines.len(), 6, "three lines around each label");
+        // A span across the gap is refused, so miette shows two snippets.
+        let end = w.text.len();
+        assert!(w.read_span(&SourceSpan::from((0, end)), 1, 1).is_err());
+        let s = w
+            .read_span(&SourceSpan::from((w.lines[4].win, 4)), 0, 0)
+            .unwrap();
+        assert_eq!(s.line(), 80);
+    }
 }
