@@ -18,8 +18,8 @@ use super::diagnostic::{codes, Diagnostic, Diagnostics};
 use super::load::Loader;
 use super::resolve;
 use super::source::FileId;
+use crate::ir::hash::FastMap;
 use crate::syntax::ast::{Ident, ItemKind, Span};
-use std::collections::HashMap;
 
 /// A set of file ids, as bits.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
@@ -119,11 +119,14 @@ pub(super) fn resolve_root(
     let mut skills_library = vec![false; n];
     let mut alias = vec![false; n];
     let mut merged = in_domain.clone();
-    // Every skill name merged so far, with the file that declared it first.
-    let mut declared: HashMap<&str, (FileId, Span)> = HashMap::new();
-    for &f in &domain_files {
-        for name in skill_names(loader, f) {
-            declared.entry(&name.name).or_insert((f, name.span));
+    // Every skill name merged so far, with the file that declared it
+    // first (only needed, and only built, when there are libraries).
+    let mut declared: FastMap<&str, (FileId, Span)> = FastMap::default();
+    if !libs.is_empty() {
+        for &f in &domain_files {
+            for name in skill_names(loader, f) {
+                declared.entry(&name.name).or_insert((f, name.span));
+            }
         }
     }
     for (lid, lfiles) in libs {
@@ -235,7 +238,7 @@ fn conflict(
     loader: &Loader,
     lib: FileId,
     own: &[FileId],
-    declared: &HashMap<&str, (FileId, Span)>,
+    declared: &FastMap<&str, (FileId, Span)>,
 ) -> Option<Diagnostic> {
     let mut total = 0;
     let mut clashes: Vec<(FileId, &Ident, (FileId, Span))> = Vec::new();

@@ -77,180 +77,209 @@ impl Csr {
     fn get(&self, f: usize) -> &[usize] {
         &self.items[self.starts[f]..self.starts[f + 1]]
     }
+
+    /// Number of keys.
+    fn len(&self) -> usize {
+        self.starts.len() - 1
+    }
 }
 
 /// The noise-free dynamics reachability reads, from a checked [`Model`]
 /// or a lowered [`ir::Domain`]: primitives (their preconditions as cubes
-/// of literals, or unknown, and their effects) and the start state.
+/// of literals, or unknown, and their effects) and the start state, in
+/// flat arrays, with the first forward pass (nothing left out) done once
+/// for every goal asked about.
 pub struct Problem {
     n_vars: usize,
     start: Vec<bool>,
     /// Per primitive: the skill id it reports as, in source order.
     skills: Vec<SkillId>,
-    /// Per primitive: its effect literals (as facts).
-    effects: Vec<Vec<usize>>,
-    /// Per primitive: its precondition cubes (as facts); `None` for `pre ?`.
-    pres: Vec<Option<Vec<Vec<usize>>>>,
+    /// Per primitive: its effect's facts.
+    effects: Csr,
+    /// Per primitive: its cubes (ids into `cubes`); `unknown` for `pre ?`.
+    prim_cubes: Csr,
+    unknown: Vec<bool>,
+    /// Per cube: its facts, and the primitive it belongs to.
+    cubes: Csr,
+    cube_prim: Vec<usize>,
+    /// Per fact: the cubes it occurs in.
+    occurs: Csr,
+    /// Per fact: the primitives whose effect has it, in source order.
+    setters: Csr,
+    /// The pass with nothing left out.
+    first: Reach,
 }
 
-impl Problem {
-    fn new(n_vars: usize, start: Vec<bool>) -> Problem {
-        Problem {
-            n_vars,
-            start,
+/// Builds a [`Problem`] primitive by primitive.
+struct Builder {
+    skills: Vec<SkillId>,
+    effects: Vec<(usize, usize)>,
+    prim_cubes: Vec<(usize, usize)>,
+    unknown: Vec<bool>,
+    cube_lits: Vec<(usize, usize)>,
+    n_cubes: usize,
+}
+
+impl Builder {
+    fn new() -> Builder {
+        Builder {
             skills: Vec::new(),
             effects: Vec::new(),
-            pres: Vec::new(),
+            prim_cubes: Vec::new(),
+            unknown: Vec::new(),
+            cube_lits: Vec::new(),
+            n_cubes: 0,
         }
     }
 
-    fn push(
-        &mut self,
-        skill: SkillId,
-        pre: Option<Vec<Vec<usize>>>,
-        effect: impl Iterator<Item = Lit>,
-    ) {
+    /// One primitive: `cubes` `None` for `pre ?`.
+    fn push<C, L>(&mut self, skill: SkillId, cubes: Option<C>, effect: impl Iterator<Item = Lit>)
+    where
+        C: Iterator<Item = L>,
+        L: Iterator<Item = Lit>,
+    {
+        let p = self.skills.len();
         self.skills.push(skill);
-        self.effects.push(effect.map(fact).collect());
-        self.pres.push(pre);
+        self.effects.extend(effect.map(|l| (p, fact(l))));
+        self.unknown.push(cubes.is_none());
+        for c in cubes.into_iter().flatten() {
+            let ci = self.n_cubes;
+            self.n_cubes += 1;
+            self.prim_cubes.push((p, ci));
+            self.cube_lits.extend(c.map(|l| (ci, fact(l))));
+        }
     }
 
+    fn finish(self, n_vars: usize, start: Vec<bool>) -> Problem {
+        let np = self.skills.len();
+        let nf = 2 * n_vars;
+        let occurs: Vec<(usize, usize)> = self.cube_lits.iter().map(|&(c, f)| (f, c)).collect();
+        let setters: Vec<(usize, usize)> = self.effects.iter().map(|&(p, f)| (f, p)).collect();
+        let mut problem = Problem {
+            n_vars,
+            start,
+            skills: self.skills,
+            effects: Csr::build(np, &self.effects),
+            prim_cubes: Csr::build(np, &self.prim_cubes),
+            unknown: self.unknown,
+            cubes: Csr::build(self.n_cubes, &self.cube_lits),
+            cube_prim: {
+                let mut owner = vec![0; self.n_cubes];
+                for &(p, c) in &self.prim_cubes {
+                    owner[c] = p;
+                }
+                owner
+            },
+            occurs: Csr::build(nf, &occurs),
+            setters: Csr::build(nf, &setters),
+            first: Reach {
+                reached: Vec::new(),
+                fired: Vec::new(),
+            },
+        };
+        problem.first = problem.forward(&vec![false; np]);
+        problem
+    }
+}
+
+impl Problem {
     /// The primitives of a checked model, with their stated `pre`.
     pub fn from_model(m: &Model) -> Problem {
-        let mut p = Problem::new(m.vars.len(), m.start_values());
+        let mut b = Builder::new();
         for (id, s) in m.skills.iter().enumerate() {
             let Body::Primitive(prim) = &s.body else {
                 continue;
             };
-            let pre = match &prim.pre {
+            let cubes = match &prim.pre {
                 Precondition::Unknown => None,
-                Precondition::Known(d) => Some(
-                    d.cubes
-                        .iter()
-                        .map(|c| c.iter().map(|&l| fact(l)).collect())
-                        .collect(),
-                ),
+                Precondition::Known(d) => Some(d.cubes.iter().map(|c| c.iter().copied())),
             };
-            p.push(id, pre, prim.effect.iter().copied());
+            b.push(id, cubes, prim.effect.iter().copied());
         }
-        p
+        b.finish(m.vars.len(), m.start_values())
     }
 
     /// The primitives of a lowered domain, with their true preconditions
     /// (what the simulator runs), from the domain's start state.
     pub fn from_domain(d: &ir::Domain) -> Problem {
         let start = (0..d.num_vars()).map(|v| d.start.get(v)).collect();
-        let mut p = Problem::new(d.num_vars(), start);
+        let mut b = Builder::new();
         for id in d.primitives() {
             let Some(prim) = d.skills[id].as_primitive() else {
                 continue;
             };
-            let pre = match &prim.pre {
+            let cubes = match &prim.pre {
                 ir::Precondition::Unknown => None,
-                ir::Precondition::Known(c) => Some(
-                    c.cubes
-                        .iter()
-                        .map(|k| k.literals().map(fact).collect())
-                        .collect(),
-                ),
+                ir::Precondition::Known(c) => Some(c.cubes.iter().map(|k| k.literals())),
             };
-            p.push(id, pre, prim.effect.literals());
+            b.push(id, cubes, prim.effect.literals());
         }
-        p
+        b.finish(d.num_vars(), start)
     }
 
     /// The relaxed forward pass over the primitives not `excluded`.
     fn forward(&self, excluded: &[bool]) -> Reach {
         let nf = 2 * self.n_vars;
-        let mut cube_prim: Vec<usize> = Vec::new();
-        let mut missing: Vec<usize> = Vec::new();
-        let mut occurs: Vec<(usize, usize)> = Vec::new();
-        let mut ready: Vec<usize> = Vec::new();
-        for (p, pre) in self.pres.iter().enumerate() {
-            if excluded[p] {
-                continue;
-            }
-            match pre {
-                None => ready.push(p),
-                Some(cubes) => {
-                    for c in cubes {
-                        if c.is_empty() {
-                            ready.push(p);
-                        }
-                        let ci = cube_prim.len();
-                        cube_prim.push(p);
-                        missing.push(c.len());
-                        for &f in c {
-                            occurs.push((f, ci));
-                        }
-                    }
-                }
-            }
-        }
-        let occurs = Csr::build(nf, &occurs);
+        let np = self.skills.len();
+        let mut missing: Vec<usize> = (0..self.cubes.len())
+            .map(|c| self.cubes.get(c).len())
+            .collect();
         let mut reached = vec![false; nf];
-        let mut fired = vec![false; self.pres.len()];
+        let mut fired = vec![false; np];
         let mut queue: Vec<usize> = Vec::new();
-        for (v, &val) in self.start.iter().enumerate() {
-            reached[fact((v, val))] = true;
-            queue.push(fact((v, val)));
-        }
         let fire =
             |p: usize, reached: &mut Vec<bool>, queue: &mut Vec<usize>, fired: &mut Vec<bool>| {
-                if std::mem::replace(&mut fired[p], true) {
+                if excluded[p] || std::mem::replace(&mut fired[p], true) {
                     return;
                 }
-                for &f in &self.effects[p] {
+                for &f in self.effects.get(p) {
                     if !reached[f] {
                         reached[f] = true;
                         queue.push(f);
                     }
                 }
             };
-        for p in ready {
-            fire(p, &mut reached, &mut queue, &mut fired);
+        for (v, &val) in self.start.iter().enumerate() {
+            reached[fact((v, val))] = true;
+            queue.push(fact((v, val)));
+        }
+        for p in 0..np {
+            if self.unknown[p] || self.prim_cubes.get(p).iter().any(|&c| missing[c] == 0) {
+                fire(p, &mut reached, &mut queue, &mut fired);
+            }
         }
         while let Some(f) = queue.pop() {
-            for &ci in occurs.get(f) {
+            for &ci in self.occurs.get(f) {
                 missing[ci] -= 1;
                 if missing[ci] == 0 {
-                    fire(cube_prim[ci], &mut reached, &mut queue, &mut fired);
+                    fire(self.cube_prim[ci], &mut reached, &mut queue, &mut fired);
                 }
             }
         }
         Reach { reached, fired }
     }
 
-    /// For each fact, the primitives whose effect has it, in source order.
-    fn setters(&self) -> Csr {
-        let mut pairs = Vec::new();
-        for (p, e) in self.effects.iter().enumerate() {
-            for &f in e {
-                pairs.push((f, p));
-            }
-        }
-        Csr::build(2 * self.n_vars, &pairs)
-    }
-
     /// Whether the conjunction `goal` can be reached from the start state
     /// by some sequence of primitives (as far as the test above can tell),
     /// and if not, why.
     pub fn unreachable(&self, goal: &[Lit]) -> Option<Unreachable> {
-        let mut excluded = vec![false; self.pres.len()];
+        let np = self.skills.len();
+        let mut excluded = vec![false; np];
         // Per primitive left out: the goal literal it would destroy.
-        let mut breaks: Vec<Option<Lit>> = vec![None; self.pres.len()];
+        let mut breaks: Vec<Option<Lit>> = vec![None; np];
         let mut protected: Vec<Lit> = Vec::new();
-        let setters = self.setters();
+        let mut later: Option<Reach> = None;
         for _ in 0..MAX_ROUNDS {
-            let r = self.forward(&excluded);
-            let bad: Vec<usize> = (0..goal.len())
-                .filter(|&i| !r.reached[fact(goal[i])])
-                .collect();
-            if let Some(&first) = bad.first() {
-                let (steps, end) = self.explain(&r, &setters, &excluded, &breaks, goal[first]);
+            let r = later.as_ref().unwrap_or(&self.first);
+            if let Some(first) = goal.iter().position(|&l| !r.reached[fact(l)]) {
+                let more = goal[first + 1..]
+                    .iter()
+                    .filter(|&&l| !r.reached[fact(l)])
+                    .count();
+                let (steps, end) = self.explain(r, &excluded, &breaks, goal[first]);
                 return Some(Unreachable {
                     literal: first,
-                    more: bad.len() - 1,
+                    more,
                     steps,
                     end,
                 });
@@ -261,16 +290,13 @@ impl Problem {
                 .iter()
                 .copied()
                 .filter(|&(v, val)| self.start[v] == val && !protected.contains(&(v, val)))
-                .filter(|&l| !setters.get(fact(l)).iter().any(|&p| r.fired[p]))
+                .filter(|&l| !self.setters.get(fact(l)).iter().any(|&p| r.fired[p]))
                 .collect();
-            if new.is_empty() {
-                return None;
-            }
             let mut changed = false;
             for &l in &new {
                 protected.push(l);
                 let (v, val) = l;
-                for &p in setters.get(fact((v, !val))) {
+                for &p in self.setters.get(fact((v, !val))) {
                     if !excluded[p] {
                         excluded[p] = true;
                         breaks[p] = Some(l);
@@ -281,6 +307,7 @@ impl Problem {
             if !changed {
                 return None;
             }
+            later = Some(self.forward(&excluded));
         }
         None
     }
@@ -289,7 +316,6 @@ impl Problem {
     fn explain(
         &self,
         r: &Reach,
-        setters: &Csr,
         excluded: &[bool],
         breaks: &[Option<Lit>],
         lit: Lit,
@@ -298,7 +324,7 @@ impl Problem {
         let mut cur = lit;
         let mut seen: Vec<Lit> = vec![lit];
         loop {
-            let all = setters.get(fact(cur));
+            let all = self.setters.get(fact(cur));
             let Some(&p) = all.iter().find(|&&p| !excluded[p]) else {
                 let end = match all.first() {
                     Some(&p) => End::Breaks {
@@ -310,19 +336,24 @@ impl Problem {
                 };
                 return (steps, end);
             };
-            let needs = self.pres[p].as_ref().and_then(|cubes| {
-                cubes
-                    .iter()
-                    .map(|c| {
-                        c.iter()
-                            .copied()
-                            .filter(|&f| !r.reached[f])
-                            .collect::<Vec<_>>()
-                    })
-                    .filter(|m| !m.is_empty())
-                    .min_by_key(Vec::len)
-                    .and_then(|m| m.first().copied())
-            });
+            let needs = (!self.unknown[p])
+                .then(|| {
+                    self.prim_cubes
+                        .get(p)
+                        .iter()
+                        .map(|&c| {
+                            self.cubes
+                                .get(c)
+                                .iter()
+                                .copied()
+                                .filter(|&f| !r.reached[f])
+                                .collect::<Vec<_>>()
+                        })
+                        .filter(|m| !m.is_empty())
+                        .min_by_key(Vec::len)
+                        .and_then(|m| m.first().copied())
+                })
+                .flatten();
             // A setter with a reachable precondition would have made `cur`
             // reachable; `None` here cannot happen for an unreachable literal.
             let Some(needs) = needs else {
