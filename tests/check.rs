@@ -188,7 +188,7 @@ mod reachability_oracle {
 
     /// Breadth-first search over every state reachable from `start`.
     fn bfs_reaches(prims: &[Prim], start: u32, goal: &[(usize, bool)]) -> bool {
-        let mut seen = vec![false; 1 << VARS];
+        let mut seen = [false; 1 << VARS];
         let mut queue = vec![start];
         seen[start as usize] = true;
         while let Some(s) = queue.pop() {
