@@ -58,7 +58,7 @@ struct Resolver<'a> {
     model: Model,
     var_index: NameMap<'a, VarId>,
     skill_index: NameMap<'a, SkillId>,
-    suggestions_left: usize,
+    suggestions_left: std::cell::Cell<usize>,
     /// Per file id: a file in scope of it has syntax errors.
     scope_broken: Vec<bool>,
     any_broken: bool,
@@ -124,7 +124,7 @@ pub fn resolve(input: &Input<'_>) -> Resolved {
         model: Model::default(),
         var_index: NameMap::with_capacity_and_hasher(n_vars, Default::default()),
         skill_index: NameMap::with_capacity_and_hasher(n_skills, Default::default()),
-        suggestions_left: MAX_SUGGESTIONS,
+        suggestions_left: std::cell::Cell::new(MAX_SUGGESTIONS),
         scope_broken,
         any_broken,
         all_visible,

@@ -98,13 +98,20 @@ impl<'a> Resolver<'a> {
         Some(id)
     }
 
-    /// Whether one more "did you mean" search is allowed.
-    pub(super) fn take_suggestion(&mut self) -> bool {
-        if self.suggestions_left == 0 {
-            return false;
+    /// "did you mean `x`?" for the closest of `candidates`, while the
+    /// run's budget of searches lasts (each scans the names, and a file
+    /// with thousands of typos should not turn the check quadratic).
+    fn did_you_mean<'n>(
+        &self,
+        name: &str,
+        candidates: impl Iterator<Item = &'n str>,
+    ) -> Option<String> {
+        let left = self.suggestions_left.get();
+        if left == 0 {
+            return None;
         }
-        self.suggestions_left -= 1;
-        true
+        self.suggestions_left.set(left - 1);
+        closest(name, candidates).map(|s| format!("did you mean `{s}`?"))
     }
 
     pub(super) fn var(&mut self, f: FileId, id: &Ident) -> Option<VarId> {
@@ -138,21 +145,15 @@ impl<'a> Resolver<'a> {
         if self.scope_broken[f.0 as usize] {
             return None;
         }
-        let suggestion = self.take_suggestion().then(|| {
-            closest(
-                &id.name,
-                self.model
-                    .vars
-                    .iter()
-                    .filter(|v| self.sees(f, v.file))
-                    .map(|v| v.name.as_str()),
-            )
-            .map(str::to_string)
-        });
-        let help = match suggestion.flatten() {
-            Some(s) => format!("did you mean `{s}`?"),
-            None => format!("declare it: `state {{ {} }}`", id.name),
-        };
+        let candidates = self
+            .model
+            .vars
+            .iter()
+            .filter(|v| self.sees(f, v.file))
+            .map(|v| v.name.as_str());
+        let help = self
+            .did_you_mean(&id.name, candidates)
+            .unwrap_or_else(|| format!("declare it: `state {{ {} }}`", id.name));
         self.diags.push(
             Diagnostic::error(
                 codes::UNDEFINED_VARIABLE,
@@ -181,21 +182,15 @@ impl<'a> Resolver<'a> {
         if self.scope_broken[f.0 as usize] {
             return None;
         }
-        let suggestion = self.take_suggestion().then(|| {
-            closest(
-                &id.name,
-                self.model
-                    .skills
-                    .iter()
-                    .filter(|s| self.sees(scope_of, s.file))
-                    .map(|s| s.name.as_str()),
-            )
-            .map(str::to_string)
-        });
-        let help = match suggestion.flatten() {
-            Some(s) => format!("did you mean `{s}`?"),
-            None => format!("declare it: `skill {} {{ effect ... }}`", id.name),
-        };
+        let candidates = self
+            .model
+            .skills
+            .iter()
+            .filter(|s| self.sees(scope_of, s.file))
+            .map(|s| s.name.as_str());
+        let help = self
+            .did_you_mean(&id.name, candidates)
+            .unwrap_or_else(|| format!("declare it: `skill {} {{ effect ... }}`", id.name));
         self.diags.push(
             Diagnostic::error(
                 codes::UNDEFINED_SKILL,
