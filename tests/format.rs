@@ -254,7 +254,8 @@ fn comments_survive_in_order() {
 
 fn hpdc() -> std::process::Command {
     let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_hpdc"));
-    c.env("NO_COLOR", "1");
+    // A fixed width: what the tests read does not depend on the terminal.
+    c.env("NO_COLOR", "1").env("COLUMNS", "100");
     c
 }
 
