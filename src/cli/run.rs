@@ -165,6 +165,26 @@ pub(crate) fn load_domain(file: &Path, skills: &[PathBuf]) -> Result<Domain, u8>
     }
 }
 
+/// [`load_domain`] for a command that runs the built-in simulator (`run`,
+/// `plan`): a primitive with `pre ?` is an error there
+/// (`hpd::unknown_condition_needs_env`), reported in `format`.
+pub(crate) fn load_simulated(
+    file: &Path,
+    skills: &[PathBuf],
+    format: MessageFormat,
+) -> Result<Domain, u8> {
+    match crate::lower::load(file, skills).and_then(crate::lower::Loaded::for_simulation) {
+        Ok(loaded) => {
+            loaded.emit_warnings(MessageFormat::Human);
+            Ok(loaded.domain)
+        }
+        Err(failure) => {
+            failure.emit(format);
+            Err(exit::INPUT)
+        }
+    }
+}
+
 /// The goal from `--goal` (a diagnostic when it names an unknown variable
 /// or is written wrongly), else the file's goal.
 pub(crate) fn goal_of(domain: &Domain, goal: Option<&str>) -> Result<Cube, u8> {
@@ -184,29 +204,16 @@ pub(crate) fn goal_of(domain: &Domain, goal: Option<&str>) -> Result<Cube, u8> {
 }
 
 /// Refuse a goal no sequence of skills can reach from the start state
-/// (relaxed reachability), before an episode is run.
+/// (`check::reach`, the test `hpdc check` applies to the file's goals),
+/// before an episode is run.
 pub(crate) fn check_reachable(domain: &Domain, goal: &Cube) -> Result<(), u8> {
-    let missing = crate::plan::explain::unreachable_literals(domain, &domain.start, goal);
-    if missing.is_empty() {
-        return Ok(());
+    match crate::check::lints::unreachable_goal::for_domain(domain, goal) {
+        None => Ok(()),
+        Some((sources, diagnostics)) => {
+            let _ = crate::check::emit(&diagnostics.0, &sources, MessageFormat::Human);
+            Err(exit::INPUT)
+        }
     }
-    let names: Vec<String> = missing
-        .iter()
-        .map(|&(v, val)| {
-            if val {
-                format!("`{}`", domain.vars[v])
-            } else {
-                format!("`!{}`", domain.vars[v])
-            }
-        })
-        .collect();
-    eprintln!(
-        "error[hpd::unreachable_goal]: the goal `{}` cannot be reached from the start state: \
-         no sequence of skills makes {} hold\n  help: `hpdc explain` shows what each skill needs",
-        domain.cube_to_string(goal),
-        names.join(", ")
-    );
-    Err(exit::INPUT)
 }
 
 fn usage_checks(a: &Args) -> Result<(), u8> {
@@ -344,7 +351,12 @@ pub fn run(a: Args) -> u8 {
     if let Err(code) = usage_checks(&a) {
         return code;
     }
-    let domain = match load_domain(&a.file, &a.skills) {
+    let format = if a.json {
+        MessageFormat::Json
+    } else {
+        MessageFormat::Human
+    };
+    let domain = match load_simulated(&a.file, &a.skills, format) {
         Ok(d) => d,
         Err(code) => return code,
     };
