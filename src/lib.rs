@@ -11,6 +11,8 @@ pub mod check;
 pub mod cli;
 /// Methods × domains × seeds, against the paper's Table II (`hpdc bench`).
 pub mod compare;
+/// External environments: the protocol client and `hpdc env`'s server.
+pub mod env;
 /// Learned library → canonical `.hpd` source.
 pub mod export;
 /// AST → canonical `.hpd` text (`hpdc fmt`, and export).

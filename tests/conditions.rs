@@ -173,7 +173,7 @@ fn explore_biased(
             }
         }
         let mut sim = Simulator::new(&start, seed * 1000 + e as u64);
-        let mut s = sim.reset();
+        let mut s = sim.reset().expect("the simulator resets");
         for _ in 0..steps {
             let open: Vec<usize> = (0..d.skills.len())
                 .filter(|&k| !d.skills[k].effect().holds_in(&s))

@@ -239,7 +239,7 @@ pub(crate) fn planning_episode(
     let mut env = Simulator::new(domain, seed);
     let t0 = Instant::now();
     let mut plan_time = 0.0;
-    let mut state = env.reset();
+    let mut state = env.reset()?;
     let mut steps = 0usize;
     let mut reached = goal.holds(&state);
     while !reached && steps < max_steps {

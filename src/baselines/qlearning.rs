@@ -78,7 +78,7 @@ pub(crate) fn episode<E: Environment>(
     mut learn: impl FnMut(&[u64], usize, f64, &[u64], bool),
     actions: &[SkillId],
 ) -> Result<(bool, usize, f64), MethodError> {
-    let mut state = env.reset();
+    let mut state = env.reset()?;
     let mut policy_s = 0.0;
     for step in 0..max_steps {
         let t = Instant::now();

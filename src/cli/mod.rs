@@ -12,6 +12,7 @@ use std::process::ExitCode;
 
 pub mod bench;
 pub mod check;
+pub mod env;
 pub mod explain;
 pub mod fmt;
 pub mod gen;
@@ -30,6 +31,8 @@ pub mod exit {
     pub const USAGE: u8 = 2;
     /// `run` finished but did not reach the goal.
     pub const GOAL_NOT_REACHED: u8 = 3;
+    /// The external environment failed.
+    pub const ENVIRONMENT: u8 = super::env::ENVIRONMENT_FAILED;
 }
 
 #[derive(Parser, Debug)]
@@ -65,6 +68,8 @@ pub enum Command {
     Gen(gen::Args),
     /// The paper's comparison table: methods × domains × seeds.
     Bench(bench::Args),
+    /// Serve a file's simulator over the environment protocol.
+    Env(env::Args),
 }
 
 pub fn main() -> ExitCode {
@@ -90,6 +95,7 @@ pub fn main() -> ExitCode {
         Command::Graph(a) => graph::run(a),
         Command::Gen(a) => gen::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::Env(a) => env::run(a),
     };
     ExitCode::from(code)
 }

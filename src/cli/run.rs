@@ -8,7 +8,7 @@
 use super::exit;
 use crate::check::MessageFormat;
 use crate::ir::{Cube, Domain};
-use crate::learn::conditions::{new_learner, LearnerKind, LearnerParams};
+use crate::learn::conditions::{mixed, new_learner, LearnerKind, LearnerParams};
 use crate::learn::curriculum::{self, Progress, TrainConfig, DEFAULT_TRAIN_STEPS};
 use crate::learn::report::{self, RunResult};
 use crate::library::{ConditionModel, KnownConditions, SkillLibrary};
@@ -148,6 +148,8 @@ pub struct Args {
     /// Print one JSON object instead of the human report.
     #[arg(long)]
     pub json: bool,
+    #[command(flatten)]
+    pub environment: super::env::EnvOptions,
 }
 
 /// Load `file` with its `--skills` libraries; errors (and warnings) are
@@ -272,19 +274,29 @@ pub fn config_of(a: &Args, seed: u64) -> TrainConfig {
     cfg
 }
 
-/// One run from nothing learned.
+/// One run from nothing learned, in the built-in simulator or in `world`.
 fn one_run(
     a: &Args,
     domain: &Domain,
     goal: &Cube,
     seed: u64,
     progress: &mut dyn FnMut(Progress),
-) -> Result<RunResult, String> {
-    let cfg = config_of(a, seed);
+    world: Option<&crate::env::EnvSpec>,
+) -> Result<RunResult, super::env::Failure> {
+    // `pre ?` (only runnable in an external environment) is always learned;
+    // the stated conditions stay beliefs unless --learn-conditions.
+    let mixed = !a.learn_conditions && mixed::needs_learning(domain);
+    let learns = a.learn_conditions || mixed;
+    let mut cfg = config_of(a, seed);
+    if mixed {
+        let counts = TrainConfig::learning_conditions(seed);
+        cfg.successes_to_pass = counts.successes_to_pass;
+        cfg.max_episodes_per_goal = counts.max_episodes_per_goal;
+    }
     let library = SkillLibrary::from_domain(domain);
     let mut known = KnownConditions { domain };
     let mut learner: Box<dyn ConditionModel + '_>;
-    let model: &mut dyn ConditionModel = if a.learn_conditions {
+    let model: &mut dyn ConditionModel = if learns {
         let params = LearnerParams {
             components: a.gmm_components,
             omp_tolerance: a.omp_tolerance,
@@ -295,17 +307,20 @@ fn one_run(
             ..LearnerParams::default()
         };
         learner = new_learner(a.condition_learner, domain, &params);
+        if mixed {
+            learner = Box::new(mixed::Mixed::new(domain, learner));
+        }
         learner.as_mut()
     } else {
         &mut known
     };
-    let outcome =
-        curriculum::run(domain, library, model, &cfg, goal, progress).map_err(|e| e.to_string())?;
-    let conds: Option<&dyn ConditionModel> = if a.learn_conditions {
-        Some(&*model)
-    } else {
-        None
+    let outcome = match world {
+        None => curriculum::run(domain, library, model, &cfg, goal, progress)?,
+        Some(spec) => {
+            super::env::run_in_environment(spec, domain, library, model, &cfg, goal, progress)?
+        }
     };
+    let conds: Option<&dyn ConditionModel> = if learns { Some(&*model) } else { None };
     if let Some(path) = &a.export {
         // With --runs, the first run's library is the one written.
         if seed == a.seed {
@@ -352,14 +367,23 @@ pub fn run(a: Args) -> u8 {
         Ok(g) => g,
         Err(code) => return code,
     };
-    if let Err(e) = Simulator::validate(&domain) {
-        eprintln!("error: {e}");
-        return exit::INPUT;
+    let world = match a.environment.spec() {
+        Ok(w) => w,
+        Err(code) => return code,
+    };
+    // An external environment is the truth for `pre ?`; the simulator has
+    // none.
+    if world.is_none() {
+        if let Err(e) = Simulator::validate(&domain) {
+            eprintln!("error: {e}");
+            return exit::INPUT;
+        }
     }
     if let Err(code) = check_reachable(&domain, &goal) {
         return code;
     }
-    if a.learn_conditions && !a.no_learn_skills && domain.curriculum.is_empty() {
+    let learns = a.learn_conditions || mixed::needs_learning(&domain);
+    if learns && !a.no_learn_skills && domain.curriculum.is_empty() {
         // Conditions are learned while training on the curriculum; without
         // one the agent would face the test goal knowing nothing.
         return super::usage_error(format!(
@@ -381,8 +405,11 @@ pub fn run(a: Args) -> u8 {
         b
     });
     let plain = !terminal && !a.json;
-    let results: Vec<Result<RunResult, String>> = seeds
+    let results: Vec<Result<RunResult, super::env::Failure>> = seeds
         .par_iter()
+        // An external environment serves one run at a time (a TCP one one
+        // connection at a time): a single job, runs in order.
+        .with_min_len(if world.is_some() { seeds.len() } else { 1 })
         .map(|&seed| {
             let mut last_goal = usize::MAX;
             let mut progress = |p: Progress| {
@@ -407,7 +434,7 @@ pub fn run(a: Args) -> u8 {
                     }
                 }
             };
-            let r = one_run(&a, &domain, &goal, seed, &mut progress);
+            let r = one_run(&a, &domain, &goal, seed, &mut progress, world.as_ref());
             if let Some(b) = &bar {
                 // Whatever was not counted (no curriculum, goals skipped).
                 let done = if last_goal == usize::MAX {
@@ -431,8 +458,8 @@ pub fn run(a: Args) -> u8 {
         match r {
             Ok(r) => runs.push(r),
             Err(e) => {
-                eprintln!("error: {e}");
-                return exit::INPUT;
+                eprintln!("error: {}", e.message);
+                return e.code;
             }
         }
     }

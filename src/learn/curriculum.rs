@@ -14,12 +14,12 @@
 //! other than the seeded generators derived from the run's seed.
 
 use crate::ir::{Cube, Domain};
-use crate::learn::experiments::Laboratory;
+use crate::learn::experiments::{laboratory_simulator, Laboratory};
 use crate::learn::memo::{RefineMemo, Visible};
 use crate::learn::refine::{refine_detailed, FactsCache, RefineOutcome};
 use crate::library::{CompositeId, ConditionModel, LearnOutcome, SkillLibrary, SkillRef};
 use crate::plan::{run_episode, Agent, EpisodeResult, SuccessRule, REC_MAX};
-use crate::sim::{rng_for, stream, Environment, Rng64, SimError, Simulator};
+use crate::sim::{rng_for, stream, Environment, RandomStart, Rng64, SimError, Simulator};
 
 /// Everything a run of the paper's loop can be told. Build one with
 /// [`TrainConfig::known_conditions`] or [`TrainConfig::learning_conditions`]
@@ -162,7 +162,8 @@ pub struct Progress {
 }
 
 /// Train on `domain.curriculum` (skill learning from each success, refine
-/// after every episode).
+/// after every episode) in `env`; designed experiments (`cfg.experiments`)
+/// run in `laboratory`, or in `env` itself when it is `None`.
 #[allow(clippy::too_many_arguments)]
 pub fn train(
     domain: &Domain,
@@ -170,13 +171,14 @@ pub fn train(
     model: &mut dyn ConditionModel,
     agent: &mut Agent,
     env: &mut dyn Environment,
+    laboratory: Option<&mut dyn Environment>,
     cfg: &TrainConfig,
     rng: &mut Rng64,
     progress: &mut dyn FnMut(Progress),
 ) -> Result<Training, SimError> {
     let mut memo = RefineMemo::for_model(&*model);
     train_memo(
-        domain, library, model, agent, env, cfg, rng, progress, &mut memo,
+        domain, library, model, agent, env, laboratory, cfg, rng, progress, &mut memo,
     )
 }
 
@@ -189,6 +191,7 @@ pub fn train_memo(
     model: &mut dyn ConditionModel,
     agent: &mut Agent,
     env: &mut dyn Environment,
+    mut laboratory: Option<&mut dyn Environment>,
     cfg: &TrainConfig,
     rng: &mut Rng64,
     progress: &mut dyn FnMut(Progress),
@@ -197,7 +200,7 @@ pub fn train_memo(
     let mut training = Training::default();
     memo.begin(library);
     let goals = domain.curriculum.len();
-    let mut lab = (cfg.experiments > 0).then(|| Laboratory::new(domain, cfg.seed));
+    let mut lab = (cfg.experiments > 0).then(|| Laboratory::new(cfg.seed));
     for (gi, goal) in domain.curriculum.iter().enumerate() {
         let mut report = GoalReport {
             goal: goal.clone(),
@@ -232,7 +235,11 @@ pub fn train_memo(
                 memo.learned(library, &learned);
             }
             if let Some(lab) = &mut lab {
-                lab.run(library, model, cfg.experiments, cfg.success_rule)?;
+                let world: &mut dyn Environment = match &mut laboratory {
+                    Some(w) => &mut **w,
+                    None => &mut *env,
+                };
+                lab.run(world, library, model, cfg.experiments, cfg.success_rule)?;
                 training.experiments = lab.count;
             }
             if cfg.refine {
@@ -508,10 +515,33 @@ pub fn run_memo(
     memo: &mut RefineMemo,
 ) -> Result<RunOutcome, SimError> {
     Simulator::validate(domain)?;
+    let mut env = Simulator::new(domain, cfg.seed);
+    // Experiments run in a simulator of their own (`learn::experiments`).
+    let mut lab = (cfg.experiments > 0).then(|| laboratory_simulator(domain, cfg.seed));
+    let lab = lab.as_mut().map(|s| s as &mut dyn Environment);
+    run_in(
+        domain, library, model, cfg, goal, progress, memo, &mut env, lab,
+    )
+}
+
+/// [`run_memo`] acting in `world` (the domain's simulator, or an external
+/// environment), with designed experiments in `laboratory`, or in `world`
+/// when it is `None`. Random starts (`cfg.random_start`) are imposed on
+/// `world` through its `set_state`, for training episodes only.
+#[allow(clippy::too_many_arguments)]
+pub fn run_in(
+    domain: &Domain,
+    library: SkillLibrary,
+    model: &mut dyn ConditionModel,
+    cfg: &TrainConfig,
+    goal: &Cube,
+    progress: &mut dyn FnMut(Progress),
+    memo: &mut RefineMemo,
+    world: &mut dyn Environment,
+    laboratory: Option<&mut dyn Environment>,
+) -> Result<RunOutcome, SimError> {
     let mut library = library;
     library.tight_refinement = cfg.tight_refinement;
-    let mut env = Simulator::new(domain, cfg.seed);
-    env.set_random_start(cfg.random_start, cfg.seed);
     let mut rng = rng_for(cfg.seed, stream::AGENT);
     let mut agent = Agent::new(cfg.rec_max);
     agent.explore_drop = cfg.explore_drop;
@@ -520,12 +550,20 @@ pub fn run_memo(
     agent.explore_active = cfg.explore_active;
     agent.explore_probe = cfg.explore_probe;
     let training = if cfg.learn_skills {
+        let mut starts = cfg
+            .random_start
+            .map(|lambda| RandomStart::new(&mut *world, lambda, cfg.seed));
+        let env: &mut dyn Environment = match &mut starts {
+            Some(s) => s,
+            None => &mut *world,
+        };
         train_memo(
             domain,
             &mut library,
             model,
             &mut agent,
-            &mut env,
+            env,
+            laboratory,
             cfg,
             &mut rng,
             progress,
@@ -538,12 +576,11 @@ pub fn run_memo(
         agent.forget_plan();
     }
     // Random starts and `--explore active` are for training; the test
-    // starts from the domain's start and exploits.
-    env.set_random_start(None, cfg.seed);
+    // starts from the world's own start and exploits.
     agent.explore_active = false;
     agent.explore_probe = false;
     let test = run_episode(
-        &mut env,
+        world,
         &library,
         model,
         &mut agent,

@@ -12,9 +12,14 @@
 //! the domain's start), which is why it is an option and every report
 //! counts the experiments beside the training episodes.
 //!
-//! What it must never do: touch the training episodes' simulator or random
-//! streams (the laboratory is a separate simulator with its own streams, so
-//! a run with no experiment designed is the run without the option), show
+//! Where experiments run is the caller's choice: with the built-in
+//! simulator, a second simulator with its own noise stream
+//! (`stream::LABORATORY`), so training episodes draw exactly what they
+//! would without experiments; with an external environment, that world
+//! itself (through its `set_state`: there is no second robot).
+//!
+//! What it must never do: touch the training episodes' random streams (a
+//! run with no experiment designed is the run without the option), show
 //! the model anything but (state, success), or teach skills: experiments
 //! are not trajectories.
 
@@ -23,27 +28,33 @@ use crate::library::{ConditionModel, SkillLibrary, SkillRef};
 use crate::plan::executor::{step_succeeded, SuccessRule};
 use crate::sim::{rng_for, stream, Environment, Rng64, SimError, Simulator};
 
-/// A simulator for experiments and the stream their states are drawn from.
-pub struct Laboratory<'d> {
-    sim: Simulator<'d>,
+/// The stream experiments' states are drawn from, and their count.
+pub struct Laboratory {
     rng: Rng64,
     /// Experiments run so far.
     pub count: usize,
 }
 
-impl<'d> Laboratory<'d> {
-    pub fn new(domain: &'d Domain, seed: u64) -> Laboratory<'d> {
+/// The built-in laboratory: a simulator of `domain` with its own noise
+/// stream, apart from the one training episodes act in.
+pub fn laboratory_simulator(domain: &Domain, seed: u64) -> Simulator<'_> {
+    Simulator::with_rng(domain, rng_for(seed, stream::LABORATORY))
+}
+
+impl Laboratory {
+    pub fn new(seed: u64) -> Laboratory {
         Laboratory {
-            sim: Simulator::with_rng(domain, rng_for(seed, stream::LABORATORY)),
             rng: rng_for(seed, stream::EXPERIMENT),
             count: 0,
         }
     }
 
-    /// Run up to `budget` experiments the model designs; stops early when
-    /// it has nothing left to test.
+    /// Run up to `budget` experiments the model designs in `world` (which
+    /// must be able to be put in a state); stops early when the model has
+    /// nothing left to test.
     pub fn run(
         &mut self,
+        world: &mut dyn Environment,
         library: &SkillLibrary,
         model: &mut dyn ConditionModel,
         budget: usize,
@@ -53,8 +64,9 @@ impl<'d> Laboratory<'d> {
             let Some((skill, state)) = model.experiment(&mut self.rng) else {
                 break;
             };
-            self.sim.set_state(&state);
-            let after = self.sim.step(skill)?;
+            // The state the world is in is what the outcome is judged from.
+            let state = world.set_state(&state)?;
+            let after = world.step(skill)?;
             let effect = library.effect(SkillRef::Primitive(skill));
             let ok = step_succeeded(effect, &state, &after, rule);
             model.observe(skill, &state, ok);

@@ -488,8 +488,8 @@ pub fn run_episode(
             now
         }
     };
+    let start = env.reset()?;
     agent.episode_conditions = state_free.then(crate::library::ConditionMemo::default);
-    let start = env.reset();
     let mut state = start.clone();
     let mut executed = Vec::new();
     let mut succeeded = Vec::new();

@@ -56,6 +56,12 @@ pub enum SimError {
     NoSuchSkill {
         id: SkillId,
     },
+    /// `set_state` was asked of an environment that cannot be put in a
+    /// state (an external one without the `set_state` capability).
+    CannotSetState,
+    /// An external environment failed (`crate::env`): it names the
+    /// environment and the exchange.
+    Environment(Box<crate::env::EnvError>),
 }
 
 impl fmt::Display for SimError {
@@ -73,22 +79,36 @@ impl fmt::Display for SimError {
                 )
             }
             SimError::NoSuchSkill { id } => write!(f, "no skill with id {id}"),
+            SimError::CannotSetState => {
+                write!(f, "the environment cannot be put in a given state")
+            }
+            SimError::Environment(e) => write!(f, "{e}"),
         }
     }
 }
 
 impl std::error::Error for SimError {}
 
-/// Something the agent can act in. The simulator is one; a robot bridge or
-/// a recorded log could be others.
+/// Something the agent can act in. The simulator is one; an external
+/// environment over the protocol (`crate::env`: a robot bridge, another
+/// simulator) is another. Every call that talks to the world may fail.
 pub trait Environment {
     fn num_vars(&self) -> usize;
-    /// Start a new episode; returns the start state.
-    fn reset(&mut self) -> State;
+    /// Start a new episode; returns the observed start state.
+    fn reset(&mut self) -> Result<State, SimError>;
     /// Execute primitive skill `skill`; returns the observed new state.
     fn step(&mut self, skill: SkillId) -> Result<State, SimError>;
     /// The current state.
     fn state(&self) -> &State;
+    /// Whether [`Environment::set_state`] works (the protocol's
+    /// `set_state` capability); options that need it ask first.
+    fn can_set_state(&self) -> bool {
+        false
+    }
+    /// Put the world in state `s`; returns the observed state.
+    fn set_state(&mut self, _s: &State) -> Result<State, SimError> {
+        Err(SimError::CannotSetState)
+    }
 }
 
 /// The domain's own simulator. `Clone` gives an independent copy (same
@@ -99,10 +119,6 @@ pub struct Simulator<'d> {
     domain: &'d Domain,
     state: State,
     rng: Rng64,
-    /// When set, [`Environment::reset`] also sets Poisson(λ) distinct,
-    /// uniformly drawn variables true (the reference's optional random
-    /// start), from their own stream so noise draws stay as without it.
-    random_start: Option<(f64, Rng64)>,
     /// Per domain skill, what a step of it reads and writes, as words.
     /// Shared by clones (search models clone the simulator often).
     compiled: Arc<[Compiled]>,
@@ -153,13 +169,6 @@ impl<'d> Simulator<'d> {
         Simulator::with_rng(domain, rng_for(seed, stream::SIMULATOR))
     }
 
-    /// Start episodes from random states (Poisson(`lambda`) variables set
-    /// on top of the domain's start), or, with `None`, from the domain's
-    /// start. The draws come from `seed`'s own start stream.
-    pub fn set_random_start(&mut self, lambda: Option<f64>, seed: u64) {
-        self.random_start = lambda.map(|l| (l, rng_for(seed, stream::START)));
-    }
-
     /// Check up front that every primitive can be simulated, so a run fails
     /// before its first episode rather than in the middle of one.
     pub fn validate(domain: &Domain) -> Result<(), SimError> {
@@ -182,7 +191,6 @@ impl<'d> Simulator<'d> {
             domain,
             state: domain.start.clone(),
             rng,
-            random_start: None,
             compiled: compile(domain),
         }
     }
@@ -277,20 +285,9 @@ impl Environment for Simulator<'_> {
         self.domain.num_vars()
     }
 
-    fn reset(&mut self) -> State {
+    fn reset(&mut self) -> Result<State, SimError> {
         self.state = self.domain.start.clone();
-        if let Some((lambda, rng)) = &mut self.random_start {
-            let n = self.domain.num_vars();
-            let k = poisson(*lambda, rng).min(n);
-            // k distinct variables: a partial Fisher-Yates shuffle.
-            let mut vars: Vec<usize> = (0..n).collect();
-            for i in 0..k {
-                let j = rng.gen_range(i..n);
-                vars.swap(i, j);
-                self.state.set(vars[i], true);
-            }
-        }
-        self.state.clone()
+        Ok(self.state.clone())
     }
 
     fn step(&mut self, skill: SkillId) -> Result<State, SimError> {
@@ -300,6 +297,79 @@ impl Environment for Simulator<'_> {
 
     fn state(&self) -> &State {
         &self.state
+    }
+
+    fn can_set_state(&self) -> bool {
+        true
+    }
+
+    fn set_state(&mut self, s: &State) -> Result<State, SimError> {
+        Simulator::set_state(self, s);
+        Ok(self.state.clone())
+    }
+}
+
+/// Training episodes from random starts (the reference's optional random
+/// start, `--random-start`): every reset of the world it wraps is followed
+/// by Poisson(λ) distinct, uniformly drawn variables set true on top of the
+/// observed start, and the world is put in that state.
+///
+/// The draws are the agent's (its own `stream::START`), not the world's, so
+/// the simulator's noise draws are the same with or without it, and the
+/// same random starts are imposed on an external environment (through its
+/// `set_state`) as on the built-in simulator.
+pub struct RandomStart<'w> {
+    world: &'w mut dyn Environment,
+    lambda: f64,
+    rng: Rng64,
+}
+
+impl<'w> RandomStart<'w> {
+    pub fn new(world: &'w mut dyn Environment, lambda: f64, seed: u64) -> RandomStart<'w> {
+        RandomStart {
+            world,
+            lambda,
+            rng: rng_for(seed, stream::START),
+        }
+    }
+}
+
+impl Environment for RandomStart<'_> {
+    fn num_vars(&self) -> usize {
+        self.world.num_vars()
+    }
+
+    fn reset(&mut self) -> Result<State, SimError> {
+        let mut start = self.world.reset()?;
+        let n = self.world.num_vars();
+        let k = poisson(self.lambda, &mut self.rng).min(n);
+        if k == 0 {
+            return Ok(start);
+        }
+        // k distinct variables: a partial Fisher-Yates shuffle.
+        let mut vars: Vec<usize> = (0..n).collect();
+        for i in 0..k {
+            let j = self.rng.gen_range(i..n);
+            vars.swap(i, j);
+            start.set(vars[i], true);
+        }
+        self.world.set_state(&start)
+    }
+
+    fn step(&mut self, skill: SkillId) -> Result<State, SimError> {
+        self.world.step(skill)
+    }
+
+    fn state(&self) -> &State {
+        self.world.state()
+    }
+
+    fn can_set_state(&self) -> bool {
+        self.world.can_set_state()
+    }
+
+    fn set_state(&mut self, s: &State) -> Result<State, SimError> {
+        self.world.set_state(s)
     }
 }
 
@@ -347,7 +417,7 @@ mod tests {
     fn effect_applies_only_where_condition_holds() {
         let d = two_var_domain(0.0, 0.0);
         let mut sim = Simulator::new(&d, 0);
-        sim.reset();
+        sim.reset().unwrap();
         let s = sim.step(1).unwrap();
         assert!(!s.get(1), "make_b must fail without a");
         let s = sim.step(0).unwrap();
@@ -363,7 +433,7 @@ mod tests {
         let mut flips = 0;
         let trials = 20_000;
         for _ in 0..trials {
-            sim.reset();
+            sim.reset().unwrap();
             let s = sim.step(0).unwrap();
             assert!(s.get(0), "the executed skill's own variable never flips");
             if s.get(1) || s.get(2) {
@@ -381,7 +451,7 @@ mod tests {
             let mut sim = Simulator::new(&d, seed);
             (0..10_000)
                 .filter(|_| {
-                    sim.reset();
+                    sim.reset().unwrap();
                     !sim.step(0).unwrap().get(0)
                 })
                 .count()
@@ -395,15 +465,16 @@ mod tests {
     #[test]
     fn random_start_sets_about_lambda_variables_deterministically() {
         let d = two_var_domain(0.0, 0.0);
-        let mut a = Simulator::new(&d, 7);
-        a.set_random_start(Some(1.0), 7);
-        let mut b = Simulator::new(&d, 7);
-        b.set_random_start(Some(1.0), 7);
+        let mut sa = Simulator::new(&d, 7);
+        let mut a = RandomStart::new(&mut sa, 1.0, 7);
+        let mut sb = Simulator::new(&d, 7);
+        let mut b = RandomStart::new(&mut sb, 1.0, 7);
         let mut total = 0usize;
         let mut distinct = std::collections::BTreeSet::new();
         for _ in 0..2000 {
-            let s = a.reset();
-            assert_eq!(s, b.reset(), "same seed, same starts");
+            let s = a.reset().unwrap();
+            assert_eq!(s, b.reset().unwrap(), "same seed, same starts");
+            assert_eq!(&s, a.state(), "the world is put in the start drawn");
             total += s.count();
             distinct.insert(s);
         }
@@ -411,8 +482,7 @@ mod tests {
         let mean = total as f64 / 2000.0;
         assert!((0.8..1.05).contains(&mean), "mean {mean}");
         assert!(distinct.len() >= 6, "{} distinct starts", distinct.len());
-        // Switched off, the domain's start again.
-        a.set_random_start(None, 7);
-        assert_eq!(a.reset(), d.start);
+        // Unwrapped, the domain's start again.
+        assert_eq!(sa.reset().unwrap(), d.start);
     }
 }

@@ -14,6 +14,7 @@
 
 pub mod gmm;
 pub mod linalg;
+pub mod mixed;
 pub mod omp;
 pub mod omp_gmm;
 pub mod version_space;
