@@ -11,14 +11,14 @@
 //! leave an environment process behind (it is closed on every path).
 
 use super::exit;
-use crate::env::server::{serve, ServeOptions};
+use crate::env::server::{serve, ServeOptions, Served};
 use crate::env::{EnvSpec, ExternalEnvironment, StderrSink};
 use crate::ir::{Cube, Domain};
 use crate::learn::curriculum::{self, Progress, RunOutcome, TrainConfig};
 use crate::learn::memo::RefineMemo;
 use crate::library::{ConditionModel, SkillLibrary};
 use crate::sim::{SimError, Simulator};
-use std::io::{self, BufReader, BufWriter};
+use std::io::{self, BufReader, BufWriter, Write};
 use std::net::TcpListener;
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
@@ -75,7 +75,10 @@ pub fn run(a: Args) -> u8 {
             let input = io::stdin().lock();
             let output = BufWriter::new(io::stdout().lock());
             match serve(&domain, opts, input, output) {
-                Ok(()) => exit::OK,
+                Ok(served) => {
+                    say_served("", served);
+                    exit::OK
+                }
                 // The agent went away: nothing to say to it.
                 Err(e) if e.kind() == io::ErrorKind::BrokenPipe => exit::OK,
                 Err(e) => {
@@ -86,6 +89,17 @@ pub fn run(a: Args) -> u8 {
         }
         Some(addr) => listen(&domain, opts, addr),
     }
+}
+
+/// The environment's log line at the end of a connection.
+fn say_served(peer: &str, served: Served) {
+    // A closed standard error must not end the server with a panic.
+    let _ = writeln!(
+        io::stderr(),
+        "hpdc env:{peer} served {} episodes, {} steps",
+        served.episodes,
+        served.steps
+    );
 }
 
 /// Serve TCP connections one at a time, forever.
@@ -117,8 +131,9 @@ fn listen(domain: &Domain, opts: ServeOptions, addr: &str) -> u8 {
                 continue;
             }
         };
-        if let Err(e) = serve(domain, opts, reader, BufWriter::new(stream)) {
-            eprintln!("hpdc env: {peer}: {e}");
+        match serve(domain, opts, reader, BufWriter::new(stream)) {
+            Ok(served) => say_served(&format!(" {peer}"), served),
+            Err(e) => eprintln!("hpdc env: {peer}: {e}"),
         }
     }
     exit::OK

@@ -44,6 +44,15 @@ pub struct Session<'d> {
     vars: FastMap<&'d str, usize>,
     /// Each variable's name as a JSON string, for state replies.
     var_json: Vec<String>,
+    /// What was served so far.
+    pub served: Served,
+}
+
+/// What one connection was served.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Served {
+    pub episodes: u64,
+    pub steps: u64,
 }
 
 impl<'d> Session<'d> {
@@ -71,6 +80,7 @@ impl<'d> Session<'d> {
                 .iter()
                 .map(|v| serde_json::to_string(v).unwrap_or_default())
                 .collect(),
+            served: Served::default(),
         }
     }
 
@@ -110,10 +120,12 @@ impl<'d> Session<'d> {
             Request::Reset(_) => {
                 // The simulator's reset cannot fail.
                 let _ = self.sim.reset();
+                self.served.episodes += 1;
                 self.state(out);
             }
             Request::Step(name) => match self.skills.get(name.as_ref()) {
                 Some(&k) if matches!(self.domain.skills[k].kind, SkillKind::Primitive(_)) => {
+                    self.served.steps += 1;
                     match self.sim.step_in_place(k) {
                         Ok(_) => self.state(out),
                         Err(e) => error(out, &e.to_string()),
@@ -231,14 +243,14 @@ pub fn serve(
     opts: ServeOptions,
     mut input: impl BufRead,
     mut output: impl Write,
-) -> io::Result<()> {
+) -> io::Result<Served> {
     let mut session = Session::new(domain, opts);
     let mut line = Vec::new();
     let mut out = Vec::new();
     loop {
         line.clear();
         if input.read_until(b'\n', &mut line)? == 0 {
-            return Ok(());
+            return Ok(session.served);
         }
         out.clear();
         let flow = session.handle(&line, &mut out);
@@ -247,7 +259,7 @@ pub fn serve(
             output.flush()?;
         }
         if flow == Flow::Close {
-            return Ok(());
+            return Ok(session.served);
         }
     }
 }
@@ -361,7 +373,15 @@ mod tests {
             "\n"
         );
         let mut out = Vec::new();
-        serve(&d, opts, input.as_bytes(), &mut out).unwrap();
+        let served = serve(&d, opts, input.as_bytes(), &mut out).unwrap();
+        assert_eq!(
+            served,
+            Served {
+                episodes: 1,
+                steps: 1
+            },
+            "nothing after close is served"
+        );
         assert_eq!(
             String::from_utf8(out).unwrap(),
             "{\"ready\":true,\"capabilities\":[\"set_state\"]}\n\

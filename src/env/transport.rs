@@ -323,6 +323,8 @@ impl Transport for ChildProcess {
             // the end exits even if it ignored `close`.
         }
         self.reap(grace);
+        // Its last words reach the log before hpdc goes on (or exits).
+        let _ = self.stderr_done.recv_timeout(Duration::from_millis(500));
     }
 }
 

@@ -135,7 +135,9 @@ pub fn condition_table(domain: &Domain, model: &dyn ConditionModel) -> Vec<Condi
                     Some(c) => domain.condition_to_string(c),
                     None => "?".to_string(),
                 },
-                differs: norm(&learned) != norm(&truth),
+                // Where nobody knows the truth (`pre ?`), nothing differs
+                // from it.
+                differs: truth.is_some() && norm(&learned) != norm(&truth),
             }
         })
         .collect()
