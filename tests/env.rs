@@ -502,3 +502,39 @@ fn the_example_environment_teaches_its_hidden_rules() {
     }
     let _ = std::fs::remove_file(&log);
 }
+
+/// docs/environment.md's complete exchange is what `hpdc env` replies to
+/// its requests, line for line.
+#[test]
+fn the_documented_exchange_is_what_hpdc_env_replies() {
+    let doc = std::fs::read_to_string(root().join("docs/environment.md")).unwrap();
+    let section = doc
+        .split("### A complete exchange")
+        .nth(1)
+        .expect("the section");
+    let block = section
+        .split("```text\n")
+        .nth(1)
+        .and_then(|b| b.split("```").next())
+        .expect("its exchange");
+    let requests: Vec<&str> = block.lines().filter_map(|l| l.strip_prefix("> ")).collect();
+    let replies: Vec<&str> = block.lines().filter_map(|l| l.strip_prefix("< ")).collect();
+    assert!(requests.len() > 5 && requests.last() == Some(&r#"{"close":true}"#));
+    let mut child = Command::new(BIN)
+        .args(["env", "tests/fixtures/env/tiny.hpd"])
+        .current_dir(root())
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut stdin = child.stdin.take().unwrap();
+    for r in &requests {
+        writeln!(stdin, "{r}").unwrap();
+    }
+    drop(stdin);
+    let out = child.wait_with_output().unwrap();
+    assert!(out.status.success());
+    let got = String::from_utf8(out.stdout).unwrap();
+    assert_eq!(got.lines().collect::<Vec<_>>(), replies);
+}
