@@ -538,3 +538,13 @@ fn the_documented_exchange_is_what_hpdc_env_replies() {
     let got = String::from_utf8(out.stdout).unwrap();
     assert_eq!(got.lines().collect::<Vec<_>>(), replies);
 }
+
+#[test]
+fn the_example_and_fixture_domains_check_clean_and_are_canonical() {
+    for file in ["examples/env/coffee.hpd", "tests/fixtures/env/tiny.hpd"] {
+        let (code, out, err) = hpdc(&["check", file]);
+        assert_eq!((code, out.as_str(), err.as_str()), (0, "", ""), "{file}");
+        let (code, _, err) = hpdc(&["fmt", "--check", file]);
+        assert_eq!(code, 0, "{file} is not canonical: {err}");
+    }
+}

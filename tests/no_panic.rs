@@ -122,6 +122,7 @@ fn mutated_examples_do_not_panic() {
     let mut paths: Vec<_> = std::fs::read_dir("examples")
         .unwrap()
         .map(|e| e.unwrap().path())
+        .filter(|p| p.is_file())
         .collect();
     paths.sort();
     for path in paths {
