@@ -81,6 +81,19 @@ fn through_hpdc_env_a_run_is_the_built_in_run_byte_for_byte() {
             "crafting",
             &["--random-start", "--self-sufficient", "--json"],
         ),
+        // Designed experiments, through set_state (crafting has no noise,
+        // so where they run draws nothing: docs/environment.md).
+        (
+            "crafting",
+            &[
+                "--learn-conditions",
+                "--condition-learner",
+                "version-space",
+                "--experiments",
+                "5",
+                "--json",
+            ],
+        ),
         // Noise: the environment's random stream is the simulator's.
         ("random100-all", &["--json"]),
     ];
@@ -369,6 +382,30 @@ fn the_client_reaps_its_child_on_every_path() {
         match fault {
             "none" => {
                 assert!(second.unwrap().get(1), "make_b after make_a sets b");
+                // An observer sees every exchange's state and info.
+                let seen = std::rc::Rc::new(std::cell::RefCell::new(Vec::new()));
+                let log = std::rc::Rc::clone(&seen);
+                env.set_observer(Box::new(move |x, s, info| {
+                    log.borrow_mut()
+                        .push((*x, s.count(), info.map(str::to_string)));
+                }));
+                env.reset().unwrap();
+                env.step(0).unwrap();
+                assert_eq!(
+                    *seen.borrow(),
+                    vec![
+                        (hpdc::env::Exchange::Reset { episode: 1 }, 0, None),
+                        (
+                            hpdc::env::Exchange::Step {
+                                skill: 0,
+                                episode: 1,
+                                step: 1
+                            },
+                            1,
+                            Some(r#"{"step": 3}"#.to_string())
+                        ),
+                    ]
+                );
                 env.close();
             }
             _ => {
