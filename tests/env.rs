@@ -430,9 +430,12 @@ fn the_client_reaps_its_child_on_every_path() {
     assert!(gone(pid), "child {pid} not reaped after a panic");
 }
 
+/// The environment's log, not needed here.
 fn tempfile_sink() -> std::fs::File {
-    let path = std::env::temp_dir().join(format!("hpdc-env-stderr-{}", std::process::id()));
-    std::fs::File::create(path).unwrap()
+    std::fs::OpenOptions::new()
+        .write(true)
+        .open("/dev/null")
+        .unwrap()
 }
 
 #[test]
