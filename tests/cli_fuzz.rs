@@ -60,6 +60,8 @@ enum Kind {
     Float,
     File,
     Goal,
+    /// An `--env` command: the binary serving one of the domains.
+    Env,
     Word(&'static [&'static str]),
 }
 
@@ -78,18 +80,48 @@ fn spec() -> Vec<Spec> {
         ]);
         v
     };
+    // Every command that reads files: the report cap and the loader's
+    // options.
+    let reads = move |mut v: Vec<(&'static str, Kind)>| {
+        v.extend([
+            ("--max-diagnostics", Int),
+            ("--all-diagnostics", Bool),
+            ("--root", File),
+            ("--allow-outside-root", Bool),
+        ]);
+        common(v)
+    };
     vec![
-        ("check", vec![File], common(vec![])),
-        ("fmt", vec![File], common(vec![("--check", Bool)])),
+        ("check", vec![File], reads(vec![])),
+        (
+            "fmt",
+            vec![File],
+            common(vec![
+                ("--check", Bool),
+                ("--max-diagnostics", Int),
+                ("--all-diagnostics", Bool),
+            ]),
+        ),
+        (
+            "env",
+            vec![File],
+            // `--listen` with a valid address serves forever: only the
+            // ones that cannot be bound.
+            reads(vec![
+                ("--seed", Int),
+                ("--state-bits", Bool),
+                ("--listen", Word(&["nope", "256.0.0.1:1", ""])),
+            ]),
+        ),
         (
             "lower",
             vec![File],
-            common(vec![("--skills", File), ("--emit", Word(&["json", "dot"]))]),
+            reads(vec![("--skills", File), ("--emit", Word(&["json", "dot"]))]),
         ),
         (
             "plan",
             vec![File],
-            common(vec![
+            reads(vec![
                 ("--goal", Goal),
                 ("--skills", File),
                 ("--rec-max", Int),
@@ -100,7 +132,7 @@ fn spec() -> Vec<Spec> {
         (
             "run",
             vec![File],
-            common(vec![
+            reads(vec![
                 ("--goal", Goal),
                 ("--skills", File),
                 ("--no-learn-skills", Bool),
@@ -130,14 +162,23 @@ fn spec() -> Vec<Spec> {
                 ("--train-steps", Int),
                 ("--runs", Int),
                 ("--json", Bool),
+                ("--env", Env),
+                (
+                    "--env",
+                    Word(&[
+                        "hpdc-no-such-env",
+                        "",
+                        "tcp://nowhere",
+                        "tcp://127.0.0.1:1",
+                        "sh -c 'x",
+                    ]),
+                ),
+                ("--env-timeout", Float),
+                ("--env-log", File),
             ]),
         ),
-        (
-            "explain",
-            vec![File, Goal],
-            common(vec![("--skills", File)]),
-        ),
-        ("graph", vec![File], common(vec![("--skills", File)])),
+        ("explain", vec![File, Goal], reads(vec![("--skills", File)])),
+        ("graph", vec![File], reads(vec![("--skills", File)])),
         (
             "gen",
             vec![Word(&["random"])],
@@ -153,7 +194,7 @@ fn spec() -> Vec<Spec> {
         (
             "bench",
             vec![],
-            common(vec![
+            reads(vec![
                 (
                     "--domains",
                     Word(&["crafting", "drawer", "nope", "crafting.hpd", "broken.hpd"]),
@@ -292,6 +333,12 @@ fn value(rng: &mut Rng, kind: Kind, dir: &Path) -> Option<OsString> {
         Float => float(rng),
         File => file(rng, dir),
         Goal => goal(rng),
+        Env => {
+            let mut cmd = bin().into_os_string();
+            cmd.push(" env ");
+            cmd.push(rng.pick(&["drawer.hpd", "crafting.hpd", "unknown.hpd"]));
+            cmd
+        }
         Word(ws) => bytes(rng.pick(ws)),
     })
 }
@@ -465,11 +512,18 @@ fn one(
     None
 }
 
-/// Run invocations for `secs` seconds; returns (count, findings).
-fn fuzz(secs: u64, seed: u64) -> (usize, Vec<String>) {
+/// The binary under test, as an absolute path (invocations run in the
+/// scratch folder, and `--env` commands name it).
+fn bin() -> PathBuf {
     let bin = std::env::var_os("HPDC_BIN")
         .map(PathBuf::from)
         .unwrap_or_else(|| PathBuf::from(env!("CARGO_BIN_EXE_hpdc")));
+    fs::canonicalize(&bin).unwrap_or(bin)
+}
+
+/// Run invocations for `secs` seconds; returns (count, findings).
+fn fuzz(secs: u64, seed: u64) -> (usize, Vec<String>) {
+    let bin = bin();
     let dir = std::env::temp_dir().join(format!("hpdc-cli-fuzz-{}", std::process::id()));
     let _ = fs::remove_dir_all(&dir);
     fs::create_dir_all(&dir).unwrap();

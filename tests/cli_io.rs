@@ -278,15 +278,19 @@ fn device_files_are_written_directly_never_replaced() {
 }
 
 /// Output into a pipe whose reader has gone: exit 141, nothing on stderr.
+/// The read end is closed before the program starts, so even its first
+/// small write fails (closing it after the start raced with that write).
 fn closed_pipe(dir: &Path, args: &[&str]) -> Output {
-    let mut child = hpdc(dir)
+    // The write end of a pipe whose only reader, `true`, has exited.
+    let mut reader = Command::new("true").stdin(Stdio::piped()).spawn().unwrap();
+    let writer = reader.stdin.take().unwrap();
+    reader.wait().unwrap();
+    hpdc(dir)
         .args(args)
-        .stdout(Stdio::piped())
+        .stdout(Stdio::from(writer))
         .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    drop(child.stdout.take());
-    child.wait_with_output().unwrap()
+        .output()
+        .unwrap()
 }
 
 #[test]
@@ -294,7 +298,10 @@ fn closed_and_full_outputs_never_panic_and_never_pass_silently() {
     let dir = scratch("outputs");
     let big = run(&dir, &["gen", "random", "--vars", "3000", "-o", "big.hpd"]);
     assert_eq!(big.status.code(), Some(0));
+    fs::write(dir.join("broken.hpd"), "domain d\nskill a { pre x & }\n").unwrap();
     let commands: Vec<Vec<&str>> = vec![
+        // Errors are output too: `check`'s JSON diagnostics.
+        vec!["check", "broken.hpd", "--message-format", "json"],
         vec!["graph", "big.hpd"],
         vec!["lower", "big.hpd"],
         vec!["plan", "big.hpd"],
@@ -340,9 +347,13 @@ fn closed_and_full_outputs_never_panic_and_never_pass_silently() {
             "{err}"
         );
     }
-    // stderr full: progress (run) and diagnostics (fmt of a broken file).
-    fs::write(dir.join("broken.hpd"), "domain d\nskill a { pre x & }\n").unwrap();
-    for args in [vec!["run", "crafting.hpd"], vec!["fmt", "broken.hpd"]] {
+    // stderr full: progress (run, which prints it only with --verbose when
+    // not on a terminal) and diagnostics (fmt and check of a broken file).
+    for args in [
+        vec!["run", "crafting.hpd", "--verbose"],
+        vec!["fmt", "broken.hpd"],
+        vec!["check", "broken.hpd"],
+    ] {
         let o = hpdc(&dir)
             .args(&args)
             .stderr(fs::File::create("/dev/full").unwrap())
@@ -773,7 +784,7 @@ fn message_format_json_on_every_command_that_reads_files() {
         let o = run(&dir, &a);
         assert_eq!(o.status.code(), Some(1), "{a:?}: {}", text(&o.stdout));
         let v = &json_lines(&o)[0];
-        assert_eq!(v["code"], "hpd::unknown_precondition", "{a:?}");
+        assert_eq!(v["code"], "hpd::unknown_condition_needs_env", "{a:?}");
         assert_eq!(
             (v["line"].as_u64(), v["file"].as_str()),
             (Some(3), Some("unknown.hpd"))
@@ -802,6 +813,33 @@ fn unreachable_goal_is_a_diagnostic_on_the_goal_argument() {
         .expect("an error");
     assert_eq!(v["code"], "hpd::unreachable_goal");
     assert_eq!(v["file"], "--goal");
+    // The report points at the literal as typed, in the text as typed.
+    let o = run(
+        &dir,
+        &[
+            "run",
+            "u.hpd",
+            "--goal",
+            "x  &  y",
+            "--message-format",
+            "json",
+        ],
+    );
+    let lines = json_lines(&o);
+    let v = lines
+        .iter()
+        .find(|v| v["severity"] == "error")
+        .expect("an error");
+    assert_eq!(
+        (v["code"].as_str(), v["column"].as_u64(), &v["span"]),
+        (
+            Some("hpd::unreachable_goal"),
+            Some(7),
+            &serde_json::json!({"start": 6, "end": 7})
+        ),
+        "{v}"
+    );
+    assert!(v["message"].as_str().unwrap().contains("`x  &  y`"), "{v}");
     let o = run(&dir, &["plan", "u.hpd", "--goal", "y"]);
     assert_eq!(o.status.code(), Some(1));
     let err = text(&o.stderr);

@@ -228,9 +228,15 @@ fn unreachable_goal_is_refused_before_any_episode() {
     )
     .expect("write");
     let f = file.to_string_lossy().into_owned();
-    let (code, _, err) = hpdc(&["run", &f, "--goal", "b", "--json"]);
+    let (code, _, err) = hpdc(&["run", &f, "--goal", "b"]);
     assert_eq!(code, 1);
     assert!(err.contains("unreachable") && err.contains("`b`"), "{err}");
+    // With --json the error is a JSON line on stdout, as the result would be.
+    let (code, out, err) = hpdc(&["run", &f, "--goal", "b", "--json"]);
+    assert_eq!(code, 1);
+    let v: serde_json::Value = serde_json::from_str(out.trim()).expect("one JSON line");
+    assert_eq!(v["code"], "hpd::unreachable_goal", "{out}");
+    assert!(!err.contains("unreachable"), "{err}");
     let (code, _, _) = hpdc(&["run", &f, "--json"]);
     assert_eq!(code, 0);
     // `pre ?` cannot be simulated: a clear error naming the skill.

@@ -1,16 +1,21 @@
-//! Argument pieces several commands share: `--message-format`, the
-//! command line's own value enums (mapped onto the library's types, which
-//! know nothing of clap), and range-checked number parsers.
+//! Argument pieces several commands share: `--message-format` and the
+//! report cap ([`Diagnostics`]), where `use` may lead ([`SourceArgs`]),
+//! the command line's own value enums (mapped onto the library's types,
+//! which know nothing of clap), and range-checked number parsers.
 //!
-//! What it is for: every numeric flag is parsed by one of the parsers
-//! here, so that a value out of range is a usage error (exit 2) naming the
-//! flag and the range before any work starts, and no command allocates in
+//! What it is for: every command that reads files flattens the same
+//! [`Diagnostics`] and [`SourceArgs`], so the flags mean the same
+//! everywhere; every numeric flag is parsed by one of the parsers here, so
+//! that a value out of range is a usage error (exit 2) naming the flag and
+//! the range before any work starts, and no command allocates in
 //! proportion to a number the user typed before it is known to fit.
 //!
 //! What it must never do: accept NaN, infinities or a value whose use
 //! could not finish (a 10¹² run count, a λ of 10³⁰⁷).
 
-use crate::check::MessageFormat;
+use crate::check::report::Emitter;
+use crate::check::{LoadOptions, MessageFormat};
+use std::path::PathBuf;
 
 /// `--message-format`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
@@ -32,16 +37,86 @@ impl From<MessageFormatArg> for MessageFormat {
 }
 
 /// How diagnostics are printed: every command that reads files has it.
-#[derive(clap::Args, Debug, Clone, Copy, Default)]
+#[derive(clap::Args, Debug, Clone, Default)]
 pub struct Diagnostics {
-    /// How to print diagnostics (errors and warnings from the files).
-    #[arg(long, value_enum, default_value_t = MessageFormatArg::Human)]
-    pub message_format: MessageFormatArg,
+    /// How to print diagnostics (errors and warnings from the files)
+    /// [default: human; with `run --json` or `bench --format json`, errors
+    /// as JSON].
+    #[arg(long, value_enum)]
+    pub message_format: Option<MessageFormatArg>,
+    #[command(flatten)]
+    pub report: ReportArgs,
 }
 
 impl Diagnostics {
+    /// The format asked for, else human.
     pub fn format(&self) -> MessageFormat {
-        self.message_format.into()
+        self.format_or(MessageFormat::Human)
+    }
+
+    /// The format asked for, else `implied` (what the command's own output
+    /// format implies for its errors).
+    pub fn format_or(&self, implied: MessageFormat) -> MessageFormat {
+        self.message_format.map_or(implied, MessageFormat::from)
+    }
+
+    /// The renderer for [`Diagnostics::format`] with the report cap.
+    pub fn emitter(&self) -> Emitter {
+        self.report.emitter(self.format())
+    }
+
+    /// The renderer for [`Diagnostics::format_or`] with the report cap.
+    pub fn emitter_or(&self, implied: MessageFormat) -> Emitter {
+        self.report.emitter(self.format_or(implied))
+    }
+}
+
+/// How many human reports are shown (JSON always has them all).
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct ReportArgs {
+    /// Show at most N human reports (0 to 10⁶) [default: 50].
+    #[arg(long, value_name = "N", conflicts_with = "all_diagnostics", allow_negative_numbers = true, value_parser = usize_in::<0, 1_000_000>)]
+    pub max_diagnostics: Option<usize>,
+    /// Show every human report.
+    #[arg(long)]
+    pub all_diagnostics: bool,
+}
+
+impl ReportArgs {
+    /// The emitter for `format` with these flags.
+    pub fn emitter(&self, format: MessageFormat) -> Emitter {
+        let mut e = Emitter::new(format);
+        if self.all_diagnostics {
+            e.max_shown = None;
+        } else if let Some(n) = self.max_diagnostics {
+            e.max_shown = Some(n);
+        }
+        e
+    }
+}
+
+/// Where `use` paths may lead (docs/language.md, "Project root"): every
+/// command that loads a domain has it.
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct SourceArgs {
+    /// The project root `use` paths must stay in [default: the nearest
+    /// folder at or above each file's with an `hpdc.toml`, else the file's
+    /// folder].
+    #[arg(long, value_name = "DIR")]
+    pub root: Option<PathBuf>,
+    /// Let `use` read files outside the project root.
+    #[arg(long)]
+    pub allow_outside_root: bool,
+}
+
+impl SourceArgs {
+    /// The loader's options for these flags.
+    pub fn options(&self) -> LoadOptions {
+        LoadOptions {
+            root: self.root.clone(),
+            allow_outside_root: self.allow_outside_root,
+            ..LoadOptions::default()
+        }
     }
 }
 
@@ -148,6 +223,17 @@ pub fn random_start(s: &str) -> Result<f64, String> {
         1000.0,
         true,
         "a mean number of variables above 0 and at most 1000",
+    )
+}
+
+/// A duration in seconds, above 0 and at most 10⁶.
+pub fn seconds(s: &str) -> Result<f64, String> {
+    float_in(
+        s,
+        0.0,
+        1e6,
+        true,
+        "a number of seconds above 0 and at most 1000000",
     )
 }
 

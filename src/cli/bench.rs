@@ -1,7 +1,7 @@
 //! `hpdc bench` (shared/design/cli.md): the paper's comparison table,
 //! methods × domains × seeds.
 
-use super::args::{self, Diagnostics};
+use super::args::{self, Diagnostics, SourceArgs};
 use super::error::CliError;
 use super::out;
 use crate::baselines::{self, Config};
@@ -66,6 +66,22 @@ pub struct Args {
     pub rollout_cap: Option<usize>,
     #[command(flatten)]
     pub diagnostics: Diagnostics,
+    /// Where `use` in a domain given as a path may lead.
+    #[command(flatten)]
+    pub source: SourceArgs,
+}
+
+impl Args {
+    /// How errors are printed: `--message-format`, else as JSON lines with
+    /// `--format json`, else human.
+    pub fn error_format(&self) -> crate::check::MessageFormat {
+        use crate::check::MessageFormat;
+        self.diagnostics.format_or(if self.format == Format::Json {
+            MessageFormat::Json
+        } else {
+            MessageFormat::Human
+        })
+    }
 }
 
 pub fn run(args: Args) -> Result<(), CliError> {
@@ -84,8 +100,11 @@ pub fn run(args: Args) -> Result<(), CliError> {
     }
     let runs = args.runs.unwrap_or(if args.quick { 2 } else { 10 });
     let mut domains = Vec::new();
+    let options = args.source.options();
     for name in &args.domains {
-        match compare::resolve_domain(name, args.examples.as_deref()) {
+        // A domain the simulator cannot run (`pre ?`) is a load error here,
+        // as in `run`.
+        match compare::resolve_domain(name, args.examples.as_deref(), &options) {
             Ok(d) => domains.push(d),
             Err(DomainError::Unknown(n)) => {
                 return Err(CliError::usage(format!(
@@ -94,19 +113,6 @@ pub fn run(args: Args) -> Result<(), CliError> {
                 )))
             }
             Err(DomainError::Load(failure)) => return Err(CliError::diagnostics(*failure)),
-        }
-    }
-    for d in &domains {
-        // A domain the simulator cannot run is the same error as in `run`.
-        let input = super::load::Input {
-            domain: d.domain.clone(),
-            sources: crate::check::SourceMap::new(),
-            root: crate::check::FileId(0),
-        };
-        if super::load::check_simulable(&input).is_err() {
-            let path = compare::domain_path(&d.name, args.examples.as_deref());
-            let loaded = super::load::load(&path, &[], args.diagnostics.format())?;
-            super::load::check_simulable(&loaded)?;
         }
     }
     let mut config = if args.quick {
@@ -122,7 +128,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     }
 
     let cells_count = methods.len() * domains.len() * runs;
-    let bar = out::bar(cells_count as u64, "{bar:40} {pos}/{len} runs {msg}");
+    let bar = out::bar(cells_count as u64, "runs");
     let cells = compare::run_cells(
         &methods,
         &domains,

@@ -11,9 +11,11 @@
 //! give two errors the same exit code when the contract tells them apart.
 
 use super::out::{self, Stream};
+use crate::check::report::Emitter;
 use crate::check::MessageFormat;
 use crate::lower::Failure;
 use crate::outfile::WriteError;
+use crate::sim::SimError;
 use std::io;
 
 /// Exit codes of every subcommand (shared/design/cli.md).
@@ -27,7 +29,7 @@ pub mod exit {
     pub const USAGE: u8 = 2;
     /// `run` or `plan` finished but did not reach the goal.
     pub const GOAL_NOT_REACHED: u8 = 3;
-    /// The external environment failed (reserved for `--env`).
+    /// The external environment of `run --env` failed.
     pub const ENVIRONMENT: u8 = 4;
     /// A closed output pipe ended the program: 128 + SIGPIPE, the status a
     /// shell reports for `cat` in the same place.
@@ -38,7 +40,9 @@ pub mod exit {
 #[derive(Debug)]
 pub enum CliError {
     /// Diagnostics from files (errors, and any warnings with them); `then`
-    /// is a closing line for human output ("not formatted").
+    /// is closing text for human output, printed as it is after them
+    /// ("error: x.hpd has 1 syntax error; not formatted", `check`'s
+    /// summary).
     Diagnostics {
         failure: Box<Failure>,
         then: Option<String>,
@@ -57,7 +61,7 @@ pub enum CliError {
     /// The command ran to the end and its report is printed, but the goal
     /// was not reached.
     GoalNotReached,
-    /// The external environment failed (reserved for `--env`).
+    /// The external environment failed (`run --env`): how, in words.
     Environment(String),
     /// `fmt --check` found files that differ (their diffs are printed).
     Differences,
@@ -124,19 +128,38 @@ impl CliError {
     }
 }
 
+/// A simulator error after the checks (which refuse `pre ?` without an
+/// environment, with a diagnostic): the external environment's failure
+/// (exit 4), or else a bug, reported as an input error rather than a panic.
+impl From<SimError> for CliError {
+    fn from(e: SimError) -> CliError {
+        match e {
+            SimError::Environment(_) => CliError::Environment(e.to_string()),
+            other => CliError::input("hpd::simulation_failed", other.to_string()),
+        }
+    }
+}
+
 impl From<WriteError> for CliError {
     fn from(e: WriteError) -> CliError {
         CliError::Write(e)
     }
 }
 
-/// Print `e` the one way: diagnostics as `check` prints them (JSON lines on
-/// stdout with `--message-format json`), everything else as one `error:`
-/// line with its help on stderr. Returns the exit code; a failure to print
-/// the error cannot be reported and changes nothing but a closed pipe.
-pub fn render(e: &CliError, format: MessageFormat) -> u8 {
-    let _ = render_inner(e, format);
-    e.code()
+/// Print `e` the one way: diagnostics through the one renderer
+/// (`emitter`: JSON lines on stdout with `--message-format json`, capped
+/// human reports on stderr), everything else as one `error:` line with its
+/// help on stderr. Returns the exit code. When printing the error fails,
+/// that failure is said instead (a full stdout: one line on stderr) and the
+/// exit code is the larger of the two (a closed pipe: quietly, 141).
+pub fn render(e: &CliError, emitter: &Emitter) -> u8 {
+    match render_inner(e, emitter) {
+        Ok(()) => e.code(),
+        Err(failed) => {
+            let _ = render_inner(&failed, emitter);
+            e.code().max(failed.code())
+        }
+    }
 }
 
 fn line(message: &str, help: Option<&str>) -> Result<(), CliError> {
@@ -147,12 +170,14 @@ fn line(message: &str, help: Option<&str>) -> Result<(), CliError> {
     out::write(Stream::Stderr, text.as_bytes())
 }
 
-fn render_inner(e: &CliError, format: MessageFormat) -> Result<(), CliError> {
+fn render_inner(e: &CliError, emitter: &Emitter) -> Result<(), CliError> {
     match e {
         CliError::Diagnostics { failure, then } => {
-            out::diagnostics(&failure.diagnostics.0, &failure.sources, format)?;
+            out::diagnostics(emitter, &failure.diagnostics.0, &failure.sources)?;
             match then {
-                Some(t) if format == MessageFormat::Human => line(t, None),
+                Some(t) if emitter.format == MessageFormat::Human => {
+                    out::write(Stream::Stderr, t.as_bytes())
+                }
                 _ => Ok(()),
             }
         }
@@ -161,7 +186,7 @@ fn render_inner(e: &CliError, format: MessageFormat) -> Result<(), CliError> {
             message,
             help,
             file,
-        } => match format {
+        } => match emitter.format {
             MessageFormat::Json => {
                 let v = serde_json::json!({
                     "code": code,
@@ -185,7 +210,8 @@ fn render_inner(e: &CliError, format: MessageFormat) -> Result<(), CliError> {
             }
         },
         CliError::Usage(m) => line(m, None),
-        CliError::Environment(m) => line(&format!("the environment failed: {m}"), None),
+        // The message names the environment and says how it failed.
+        CliError::Environment(m) => line(m, None),
         CliError::Write(w) => line(&w.to_string(), Some(w.help())),
         CliError::Output { stream, source } => {
             // Saying so on the stream that failed may fail again; stderr is
@@ -195,7 +221,7 @@ fn render_inner(e: &CliError, format: MessageFormat) -> Result<(), CliError> {
         CliError::GoalNotReached | CliError::Differences | CliError::ClosedPipe => Ok(()),
         CliError::Several(all) => {
             for e in all {
-                render_inner(e, format)?;
+                render_inner(e, emitter)?;
             }
             Ok(())
         }

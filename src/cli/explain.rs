@@ -2,9 +2,10 @@
 //! chain of conditions from the start state, from known conditions (or a
 //! library's beliefs).
 
-use super::args::Diagnostics;
+use super::args::{Diagnostics, SourceArgs};
 use super::error::CliError;
-use super::{load, out};
+use super::load::{self, Purpose};
+use super::out;
 use std::path::PathBuf;
 
 /// Arguments of `hpdc explain`.
@@ -22,10 +23,20 @@ pub struct Args {
     pub skills: Vec<PathBuf>,
     #[command(flatten)]
     pub diagnostics: Diagnostics,
+    #[command(flatten)]
+    pub source: SourceArgs,
 }
 
 pub fn run(a: Args) -> Result<(), CliError> {
-    let mut input = load::load(&a.file, &a.skills, a.diagnostics.format())?;
-    let (goal, _) = load::goal(&mut input, Some(&a.goal))?;
+    let mut input = load::load(
+        &a.file,
+        &a.skills,
+        &a.source.options(),
+        Purpose::Read,
+        &a.diagnostics.emitter(),
+    )?;
+    let (goal, source) = load::goal(&mut input, Some(&a.goal))?;
+    // What an unreachable goal needs has no answer: say why instead.
+    load::check_reachable(&input, &goal, &source)?;
     out::stdout(&crate::plan::explain::explain(&input.domain, &goal))
 }

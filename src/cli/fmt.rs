@@ -14,10 +14,10 @@
 use super::args::Diagnostics;
 use super::error::CliError;
 use super::out;
-use crate::check::{codes, Diagnostic, FileId, SourceMap};
+use crate::check::source::{self, ReadError};
+use crate::check::{codes, Diagnostic, SourceMap, MAX_FILE_BYTES};
 use crate::format;
 use crate::lower::Failure;
-use crate::syntax::ast::Span;
 use std::io::Read;
 use std::path::{Path, PathBuf};
 
@@ -67,13 +67,27 @@ pub fn run(args: Args) -> Result<(), CliError> {
 
 fn stdin(check: bool) -> Result<(), CliError> {
     let mut bytes = Vec::new();
-    std::io::stdin().read_to_end(&mut bytes).map_err(|e| {
-        CliError::input(
-            codes::UNREADABLE,
-            format!("cannot read standard input: {e}"),
-        )
-    })?;
-    let src = decode("<stdin>", &bytes)?;
+    // A stream gets the cap a file gets (`/dev/zero` never ends).
+    std::io::stdin()
+        .take(MAX_FILE_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| {
+            CliError::input(
+                codes::UNREADABLE,
+                format!("cannot read standard input: {e}"),
+            )
+        })?;
+    let read = if bytes.len() as u64 > MAX_FILE_BYTES {
+        Err((
+            ReadError::TooLarge {
+                limit: MAX_FILE_BYTES,
+            },
+            String::new(),
+        ))
+    } else {
+        source::decode(bytes)
+    };
+    let src = readable("<stdin>", Path::new("<stdin>"), read)?;
     let formatted = formatted("<stdin>", &src)?;
     if check {
         return report_difference("<stdin>", &src, &formatted);
@@ -81,31 +95,39 @@ fn stdin(check: bool) -> Result<(), CliError> {
     out::stdout(&formatted)
 }
 
-fn unreadable(name: &str, why: &str) -> CliError {
-    CliError::input(codes::UNREADABLE, format!("cannot read `{name}`: {why}")).in_file(name)
+/// The text read, or the loader's diagnostic for why it could not be read
+/// (`hpd::unreadable`, `hpd::not_utf8`): files are read by the loader's
+/// one function, so `fmt` refuses what `check` refuses (folders, devices,
+/// FIFOs, files over 64 MiB).
+fn readable(
+    name: &str,
+    path: &Path,
+    read: Result<String, (ReadError, String)>,
+) -> Result<String, CliError> {
+    let (e, lossy) = match read {
+        Ok(text) => return Ok(text),
+        Err(failed) => failed,
+    };
+    let mut sources = SourceMap::new();
+    let id = sources.add_virtual(name, &lossy);
+    let mut d = crate::check::read_failure(&sources, id, path, &e);
+    match e {
+        // Writing a device or FIFO back in place means nothing.
+        ReadError::NotRegular => d = d.with_help("to format a stream, use `hpdc fmt - < FILE`"),
+        ReadError::Directory => d = d.with_help("give the .hpd files in it"),
+        _ => {}
+    }
+    let mut diagnostics = crate::check::Diagnostics::new();
+    diagnostics.push(d);
+    Err(CliError::diagnostics(Failure {
+        diagnostics,
+        sources,
+    }))
 }
 
 fn file(path: &Path, check: bool) -> Result<(), CliError> {
     let name = path.display().to_string();
-    let meta = std::fs::metadata(path).map_err(|e| {
-        let why = match e.kind() {
-            std::io::ErrorKind::NotFound => "no such file".to_string(),
-            std::io::ErrorKind::PermissionDenied => "permission denied".to_string(),
-            _ => e.to_string(),
-        };
-        unreadable(&name, &why)
-    })?;
-    if meta.is_dir() {
-        return Err(unreadable(&name, "it is a directory").with_help("give the .hpd files in it"));
-    }
-    if !meta.is_file() {
-        // Reading a device or FIFO may never end, and writing one back in
-        // place means nothing.
-        return Err(unreadable(&name, "it is not a regular file")
-            .with_help("to format a stream, use `hpdc fmt - < FILE`"));
-    }
-    let bytes = std::fs::read(path).map_err(|e| unreadable(&name, &e.to_string()))?;
-    let src = decode(&name, &bytes)?;
+    let src = readable(&name, path, source::read_text(path, MAX_FILE_BYTES))?;
     let formatted = formatted(&name, &src)?;
     if formatted == src {
         return Ok(());
@@ -131,42 +153,6 @@ fn report_difference(name: &str, src: &str, formatted: &str) -> Result<(), CliEr
     Err(CliError::Differences)
 }
 
-/// One diagnostic about `text`, shown as the file `name`.
-fn single(name: &str, text: &str, d: impl FnOnce(FileId) -> Diagnostic) -> CliError {
-    let mut sources = SourceMap::new();
-    let id = sources.add_virtual(name, text);
-    let mut diagnostics = crate::check::Diagnostics::new();
-    diagnostics.push(d(id));
-    CliError::diagnostics(Failure {
-        diagnostics,
-        sources,
-    })
-}
-
-fn decode(name: &str, bytes: &[u8]) -> Result<String, CliError> {
-    match std::str::from_utf8(bytes) {
-        Ok(s) => Ok(s.to_string()),
-        Err(e) => {
-            let offset = e.valid_up_to();
-            let byte = bytes.get(offset).copied().unwrap_or(0);
-            // The lossy text equals the file up to the first bad byte,
-            // where it holds the three-byte U+FFFD.
-            let lossy = String::from_utf8_lossy(bytes);
-            let end = (offset + 3).min(lossy.len());
-            Err(single(name, &lossy, |id| {
-                Diagnostic::error(
-                    codes::NOT_UTF8,
-                    id,
-                    Span::new(offset, end),
-                    format!("`{name}` is not UTF-8: byte 0x{byte:02X} at offset {offset}"),
-                )
-                .with_label("not UTF-8")
-                .with_help("save the file as UTF-8; .hpd files are UTF-8")
-            }))
-        }
-    }
-}
-
 fn formatted(name: &str, src: &str) -> Result<String, CliError> {
     format::format_source(src).map_err(|errors| {
         let mut sources = SourceMap::new();
@@ -181,7 +167,7 @@ fn formatted(name: &str, src: &str) -> Result<String, CliError> {
                 sources,
             }),
             then: Some(format!(
-                "{name} has {} syntax error{}; not formatted",
+                "error: {name} has {} syntax error{}; not formatted\n",
                 errors.len(),
                 if errors.len() == 1 { "" } else { "s" }
             )),

@@ -1,9 +1,10 @@
 //! `hpdc graph` (shared/design/cli.md): the skill dependency graph (and the
 //! hierarchy of composite skills, e.g. from `--skills`) as Graphviz DOT.
 
-use super::args::Diagnostics;
+use super::args::{Diagnostics, SourceArgs};
 use super::error::CliError;
-use super::{load, out};
+use super::load::{self, Purpose};
+use super::out;
 use std::path::PathBuf;
 
 /// Arguments of `hpdc graph`.
@@ -25,9 +26,17 @@ pub struct Args {
     pub skills: Vec<PathBuf>,
     #[command(flatten)]
     pub diagnostics: Diagnostics,
+    #[command(flatten)]
+    pub source: SourceArgs,
 }
 
 pub fn run(a: Args) -> Result<(), CliError> {
-    let input = load::load(&a.file, &a.skills, a.diagnostics.format())?;
+    let input = load::load(
+        &a.file,
+        &a.skills,
+        &a.source.options(),
+        Purpose::Read,
+        &a.diagnostics.emitter(),
+    )?;
     out::stdout(&crate::plan::graph::to_dot(&input.domain))
 }

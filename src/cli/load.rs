@@ -1,22 +1,24 @@
 //! Loading glue every command that reads a domain shares (`run`, `plan`,
-//! `explain`, `graph`, `lower`): load a file with its `--skills`
-//! libraries, read a `--goal`, refuse a goal no skill can reach or a
-//! domain the simulator cannot run, and refuse an output path that is one
-//! of the inputs.
+//! `explain`, `graph`, `lower`, `env`): load a file with its `--skills`
+//! libraries and the loader's options (`--root`, `--allow-outside-root`),
+//! read a `--goal`, refuse a goal no skill can reach (`check::reach`) or a
+//! domain the built-in simulator cannot run (`check::needs_env`), and
+//! refuse an output path that is one of the inputs.
 //!
 //! What it is for: turning each of those failures into a diagnostic that
 //! points into the file or the `--goal` text (code, span, help), so that
 //! every command reports them as `hpdc check` does, in both message
-//! formats.
+//! formats, through the one error type.
 //!
 //! What it must never do: print (errors are returned; warnings go through
 //! `out`), or read a file the loader did not.
 
 use super::error::CliError;
 use super::out;
-use crate::check::{codes, Diagnostic, Diagnostics, FileId, MessageFormat, SourceMap};
-use crate::ir::{Cube, Domain, Precondition, SkillKind};
-use crate::lower::Failure;
+use crate::check::report::Emitter;
+use crate::check::{codes, Diagnostic, Diagnostics, FileId, LoadOptions, SourceMap};
+use crate::ir::{Cube, Domain};
+use crate::lower::{Failure, Loaded};
 use crate::outfile::{self, Destination};
 use crate::syntax::ast::{ItemKind, Span};
 use std::path::{Path, PathBuf};
@@ -30,15 +32,43 @@ pub struct Input {
     pub root: FileId,
 }
 
+/// What the domain is loaded for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Purpose {
+    /// Reading it (`explain`, `graph`, `lower`), or running it in an
+    /// external environment (`run --env`), which is the truth for `pre ?`.
+    Read,
+    /// Running it in the built-in simulator (`run`, `plan`, `env`): a
+    /// primitive with `pre ?` is `hpd::unknown_condition_needs_env`
+    /// (`lower::Loaded::for_simulation`).
+    Simulate,
+}
+
 /// Load `file` with its `--skills` libraries. Errors are diagnostics;
-/// warnings are printed (not with `--quiet`).
-pub fn load(file: &Path, skills: &[PathBuf], format: MessageFormat) -> Result<Input, CliError> {
-    let loaded = crate::lower::load(file, skills).map_err(CliError::diagnostics)?;
-    out::warnings(&loaded.warnings.0, &loaded.sources, format)?;
-    let root = loaded.sources.find(file).unwrap_or(FileId(0));
+/// warnings are printed with `warnings` (not with `--quiet`).
+pub fn load(
+    file: &Path,
+    skills: &[PathBuf],
+    options: &LoadOptions,
+    purpose: Purpose,
+    warnings: &Emitter,
+) -> Result<Input, CliError> {
+    let mut loaded =
+        crate::lower::load_with(file, skills, options).map_err(CliError::diagnostics)?;
+    if purpose == Purpose::Simulate {
+        loaded = loaded.for_simulation().map_err(CliError::diagnostics)?;
+    }
+    let Loaded {
+        domain,
+        warnings: found,
+        sources,
+        ..
+    } = loaded;
+    out::warnings(warnings, &found.0, &sources)?;
+    let root = sources.find(file).unwrap_or(FileId(0));
     Ok(Input {
-        domain: loaded.domain,
-        sources: loaded.sources,
+        domain,
+        sources,
         root,
     })
 }
@@ -64,23 +94,30 @@ fn find_item(
 }
 
 /// Where a goal came from, for its diagnostics.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub enum GoalSource {
     /// The file's `goal` item.
     File,
-    /// A `--goal` argument (a source of its own, named `--goal`).
-    Argument(FileId),
+    /// A goal argument (`--goal`, `explain`'s GOAL): a source of its own,
+    /// named `--goal`, and each literal's span in it.
+    Argument {
+        file: FileId,
+        literals: crate::lower::WrittenGoal,
+    },
 }
 
 /// The goal from `--goal` (a diagnostic when it names an unknown variable
-/// or is written wrongly), else the file's goal.
+/// or is written wrongly), else the file's goal (`hpd::no_goal` when there
+/// is none).
 pub fn goal(input: &mut Input, goal: Option<&str>) -> Result<(Cube, GoalSource), CliError> {
     match goal {
         Some(text) => {
+            let literals = crate::lower::parse_goal_literals(&input.domain, text)
+                .map_err(CliError::diagnostics)?;
             let cube =
-                crate::lower::parse_goal(&input.domain, text).map_err(CliError::diagnostics)?;
-            let id = input.sources.add_virtual("--goal", text);
-            Ok((cube, GoalSource::Argument(id)))
+                Cube::from_literals(input.domain.num_vars(), literals.iter().map(|&(l, _)| l));
+            let file = input.sources.add_virtual("--goal", text);
+            Ok((cube, GoalSource::Argument { file, literals }))
         }
         None => match &input.domain.goal {
             Some(g) => Ok((g.clone(), GoalSource::File)),
@@ -110,82 +147,29 @@ pub fn goal(input: &mut Input, goal: Option<&str>) -> Result<(Cube, GoalSource),
 }
 
 /// Refuse a goal no sequence of skills can reach from the start state
-/// (relaxed reachability), before an episode is run.
-pub fn check_reachable(input: &Input, goal: &Cube, source: GoalSource) -> Result<(), CliError> {
-    let domain = &input.domain;
-    let missing = crate::plan::explain::unreachable_literals(domain, &domain.start, goal);
-    if missing.is_empty() {
-        return Ok(());
-    }
-    let names: Vec<String> = missing
-        .iter()
-        .map(|&(v, val)| {
-            if val {
-                format!("`{}`", domain.vars[v])
-            } else {
-                format!("`!{}`", domain.vars[v])
+/// (`check::reach`, the test `hpdc check` applies to the file's goals),
+/// before an episode is run. A goal argument's report points at the
+/// literal as typed.
+pub fn check_reachable(input: &Input, goal: &Cube, source: &GoalSource) -> Result<(), CliError> {
+    use crate::check::lints::unreachable_goal;
+    match source {
+        GoalSource::Argument { file, literals } => {
+            let text = &input.sources.get(*file).text;
+            match unreachable_goal::for_written_goal(&input.domain, goal, *file, text, literals) {
+                None => Ok(()),
+                Some(d) => Err(failure(&input.sources, d)),
             }
-        })
-        .collect();
-    let (file, span) = match source {
-        GoalSource::Argument(id) => (id, Span::new(0, input.sources.get(id).text.len())),
-        GoalSource::File => (
-            input.root,
-            find_item(&input.sources, input.root, |k| match k {
-                ItemKind::Goal(g) => Some(g.span),
-                _ => None,
-            })
-            .unwrap_or(Span::new(0, 0)),
-        ),
-    };
-    Err(failure(
-        &input.sources,
-        Diagnostic::error(
-            codes::UNREACHABLE_GOAL,
-            file,
-            span,
-            format!(
-                "the goal `{}` cannot be reached from the start state: no sequence of skills \
-                 makes {} hold",
-                domain.cube_to_string(goal),
-                names.join(", ")
-            ),
-        )
-        .with_label("unreachable")
-        .with_help("`hpdc explain` shows what each skill needs"),
-    ))
-}
-
-/// Refuse a domain the simulator cannot run: a primitive with `pre ?`.
-pub fn check_simulable(input: &Input) -> Result<(), CliError> {
-    let unknown = input.domain.skills.iter().find(
-        |s| matches!(&s.kind, SkillKind::Primitive(p) if matches!(p.pre, Precondition::Unknown)),
-    );
-    let Some(skill) = unknown else {
-        return Ok(());
-    };
-    let found = input.sources.ids().find_map(|f| {
-        find_item(&input.sources, f, |k| match k {
-            ItemKind::Skill(s) if s.name.name == skill.name => Some(s.name.span),
-            _ => None,
-        })
-        .map(|span| (f, span))
-    });
-    let (file, span) = found.unwrap_or((input.root, Span::new(0, 0)));
-    Err(failure(
-        &input.sources,
-        Diagnostic::error(
-            codes::UNKNOWN_PRECONDITION,
-            file,
-            span,
-            format!(
-                "skill `{}` has `pre ?`: the simulator has no truth for when it succeeds",
-                skill.name
-            ),
-        )
-        .with_label("its precondition is unknown")
-        .with_help("write its precondition (or `pre none`) to simulate it"),
-    ))
+        }
+        // `check` refuses a file whose goal is unreachable, so this holds
+        // already; asked again, the report points at the goal written back.
+        GoalSource::File => match unreachable_goal::for_domain(&input.domain, goal) {
+            None => Ok(()),
+            Some((sources, diagnostics)) => Err(CliError::diagnostics(Failure {
+                diagnostics,
+                sources,
+            })),
+        },
+    }
 }
 
 /// Every file the input was read from.

@@ -2,9 +2,10 @@
 //!
 //! What it must never do: print an IR for a file with errors.
 
-use super::args::Diagnostics;
+use super::args::{Diagnostics, SourceArgs};
 use super::error::CliError;
-use super::{load, out};
+use super::load::{self, Purpose};
+use super::out;
 use std::path::PathBuf;
 
 /// What `--emit` prints.
@@ -37,10 +38,18 @@ pub struct Args {
     pub emit: Emit,
     #[command(flatten)]
     pub diagnostics: Diagnostics,
+    #[command(flatten)]
+    pub source: SourceArgs,
 }
 
 pub fn run(args: Args) -> Result<(), CliError> {
-    let input = load::load(&args.file, &args.skills, args.diagnostics.format())?;
+    let input = load::load(
+        &args.file,
+        &args.skills,
+        &args.source.options(),
+        Purpose::Read,
+        &args.diagnostics.emitter(),
+    )?;
     match args.emit {
         Emit::Json => {
             let text = serde_json::to_string_pretty(&input.domain).map_err(|e| {

@@ -10,6 +10,8 @@
 //! output, print in hash order, or hold logic the library should own (a
 //! command is glue: load, call, report).
 
+use crate::check::report::Emitter;
+use crate::check::MessageFormat;
 use clap::{CommandFactory as _, Parser, Subcommand};
 use std::process::ExitCode;
 
@@ -17,6 +19,7 @@ pub mod args;
 pub mod bench;
 pub mod check;
 pub mod docs;
+pub mod env;
 pub mod error;
 pub mod explain;
 pub mod fmt;
@@ -74,6 +77,8 @@ pub enum Command {
     Gen(gen::Args),
     /// The paper's comparison table: methods × domains × seeds.
     Bench(bench::Args),
+    /// Serve a file's simulator over the environment protocol.
+    Env(env::Args),
     /// Print a shell completion script.
     Completions(docs::CompletionsArgs),
     /// Print the manual page (roff), or write one per command.
@@ -81,20 +86,23 @@ pub enum Command {
 }
 
 impl Command {
-    /// The diagnostics format the command was asked for (human for the
-    /// commands that read no files).
-    fn message_format(&self) -> crate::check::MessageFormat {
-        use crate::check::MessageFormat;
+    /// How the command's error is rendered: the diagnostics format it was
+    /// asked for (or its JSON output implies) and the report cap; human
+    /// for the commands that read no files.
+    fn emitter(&self) -> Emitter {
         match self {
-            Command::Check(a) => a.message_format,
-            Command::Fmt(a) => a.diagnostics.format(),
-            Command::Lower(a) => a.diagnostics.format(),
-            Command::Plan(a) => a.diagnostics.format(),
-            Command::Run(a) => a.diagnostics.format(),
-            Command::Explain(a) => a.diagnostics.format(),
-            Command::Graph(a) => a.diagnostics.format(),
-            Command::Bench(a) => a.diagnostics.format(),
-            Command::Gen(_) | Command::Completions(_) | Command::Man(_) => MessageFormat::Human,
+            Command::Check(a) => a.diagnostics.emitter(),
+            Command::Fmt(a) => a.diagnostics.emitter(),
+            Command::Lower(a) => a.diagnostics.emitter(),
+            Command::Plan(a) => a.diagnostics.emitter(),
+            Command::Run(a) => a.diagnostics.emitter_or(a.error_format()),
+            Command::Explain(a) => a.diagnostics.emitter(),
+            Command::Graph(a) => a.diagnostics.emitter(),
+            Command::Bench(a) => a.diagnostics.emitter_or(a.error_format()),
+            Command::Env(a) => a.diagnostics.emitter(),
+            Command::Gen(_) | Command::Completions(_) | Command::Man(_) => {
+                Emitter::new(MessageFormat::Human)
+            }
         }
     }
 }
@@ -141,9 +149,9 @@ pub fn main() -> ExitCode {
     } else {
         out::Verbosity::Normal
     });
-    let format = cli.command.message_format();
+    let emitter = cli.command.emitter();
     let result = match cli.command {
-        Command::Check(a) => return ExitCode::from(check::run(a)),
+        Command::Check(a) => check::run(a),
         Command::Fmt(a) => fmt::run(a),
         Command::Lower(a) => lower::run(a),
         Command::Plan(a) => plan::run(a),
@@ -152,11 +160,12 @@ pub fn main() -> ExitCode {
         Command::Graph(a) => graph::run(a),
         Command::Gen(a) => gen::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::Env(a) => env::run(a),
         Command::Completions(a) => docs::completions(a),
         Command::Man(a) => docs::man(a),
     };
     ExitCode::from(match result {
         Ok(()) => exit::OK,
-        Err(e) => error::render(&e, format),
+        Err(e) => error::render(&e, &emitter),
     })
 }

@@ -11,6 +11,7 @@
 //! order (callers hand it finished text).
 
 use super::error::CliError;
+use crate::check::report::Emitter;
 use crate::check::{Diagnostic, MessageFormat, SourceMap};
 use std::io::{self, IsTerminal as _, Write};
 use std::sync::atomic::{AtomicU8, Ordering};
@@ -85,10 +86,33 @@ pub fn stdout(text: &str) -> Result<(), CliError> {
     write(Stream::Stdout, text.as_bytes())
 }
 
-/// A line on stderr that is part of the normal output (progress when
-/// piped); dropped with `--quiet`.
-pub fn progress_line(text: &str) -> Result<(), CliError> {
+/// A line on stderr that is part of a command's normal output (`hpdc
+/// env`'s log); dropped with `--quiet`.
+pub fn status(text: &str) -> Result<(), CliError> {
     if verbosity() == Verbosity::Quiet {
+        return Ok(());
+    }
+    write(Stream::Stderr, format!("{text}\n").as_bytes())
+}
+
+/// stdout as a byte stream for a protocol (`hpdc env` speaks the
+/// environment protocol on it), buffered. Its writes return `io::Error`s to
+/// the protocol code; [`failed`] turns one into the command's error.
+pub fn protocol_stdout() -> io::BufWriter<io::StdoutLock<'static>> {
+    io::BufWriter::new(io::stdout().lock())
+}
+
+/// Whether progress is written as lines: `--verbose` (per
+/// shared/design/cli.md, a command says nothing per step or goal when
+/// piped unless asked to). On a terminal without `--verbose` the progress
+/// is a [`bar`] instead.
+pub fn progress_lines() -> bool {
+    verbosity() == Verbosity::Verbose
+}
+
+/// A progress line on stderr, only when [`progress_lines`].
+pub fn progress_line(text: &str) -> Result<(), CliError> {
+    if !progress_lines() {
         return Ok(());
     }
     write(Stream::Stderr, format!("{text}\n").as_bytes())
@@ -102,51 +126,53 @@ pub fn note(text: &str) -> Result<(), CliError> {
     write(Stream::Stderr, format!("note: {text}\n").as_bytes())
 }
 
-/// Diagnostics on the stream their format goes to (JSON: stdout; human:
-/// stderr).
+/// Diagnostics through the one renderer ([`Emitter::write`]) on the stream
+/// their format goes to (JSON: stdout; human: stderr, capped as the emitter
+/// says).
 pub fn diagnostics(
+    emitter: &Emitter,
     diagnostics: &[Diagnostic],
     sources: &SourceMap,
-    format: MessageFormat,
 ) -> Result<(), CliError> {
     if diagnostics.is_empty() {
         return Ok(());
     }
-    let (stream, result) = match format {
+    let (stream, result) = match emitter.format {
         MessageFormat::Json => (
             Stream::Stdout,
-            crate::check::report::emit_to(&mut io::stdout().lock(), diagnostics, sources, format),
+            emitter.write(&mut io::stdout().lock(), diagnostics, sources),
         ),
         MessageFormat::Human => (
             Stream::Stderr,
-            crate::check::report::emit_to(&mut io::stderr().lock(), diagnostics, sources, format),
+            emitter.write(&mut io::stderr().lock(), diagnostics, sources),
         ),
     };
-    result.map_err(|e| failed(stream, e))
+    result.map(|_| ()).map_err(|e| failed(stream, e))
 }
 
 /// Warnings (never with `--quiet`).
 pub fn warnings(
+    emitter: &Emitter,
     warnings: &[Diagnostic],
     sources: &SourceMap,
-    format: MessageFormat,
 ) -> Result<(), CliError> {
     if verbosity() == Verbosity::Quiet {
         return Ok(());
     }
-    diagnostics(warnings, sources, format)
+    diagnostics(emitter, warnings, sources)
 }
 
 /// Whether progress may be drawn as a bar: stderr is a terminal and the
-/// user did not ask for quiet.
+/// user asked for neither quiet nor progress lines.
 pub fn bar_wanted() -> bool {
-    verbosity() > Verbosity::Quiet && io::stderr().is_terminal()
+    verbosity() == Verbosity::Normal && io::stderr().is_terminal()
 }
 
-/// A progress bar of `len` steps on stderr, or a hidden one when
+/// A progress bar of `len` `units` (`goals`, `runs`) on stderr, with the
+/// elapsed time and an estimate of the time left, or a hidden one when
 /// [`bar_wanted`] is false. indicatif ignores write errors on its target,
 /// so a full or closed stderr cannot make it panic.
-pub fn bar(len: u64, template: &str) -> indicatif::ProgressBar {
+pub fn bar(len: u64, units: &str) -> indicatif::ProgressBar {
     if !bar_wanted() {
         return indicatif::ProgressBar::hidden();
     }
@@ -154,8 +180,11 @@ pub fn bar(len: u64, template: &str) -> indicatif::ProgressBar {
         Some(len),
         indicatif::ProgressDrawTarget::stderr(),
     );
+    // `units` is ours, never the user's: no braces to break the template.
+    let template =
+        format!("[{{elapsed_precise}}] {{wide_bar}} {{pos}}/{{len}} {units} (about {{eta}} left)");
     b.set_style(
-        indicatif::ProgressStyle::with_template(template)
+        indicatif::ProgressStyle::with_template(&template)
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
     b

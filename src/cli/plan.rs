@@ -17,9 +17,10 @@
 //! hierarchy (a chain of 100,000 composites must not overflow the stack),
 //! or print more flattened steps than `--max-steps`.
 
-use super::args::{self, Diagnostics};
+use super::args::{self, Diagnostics, SourceArgs};
 use super::error::CliError;
-use super::{load, out};
+use super::load::{self, Purpose};
+use super::out;
 use crate::ir::{Domain, SkillKind};
 use crate::library::{CompositeId, KnownConditions, SkillLibrary, SkillRef, MAX_DEPTH};
 use crate::plan::{run_episode, Agent, PlanEvent};
@@ -57,6 +58,8 @@ pub struct Args {
     pub max_steps: usize,
     #[command(flatten)]
     pub diagnostics: Diagnostics,
+    #[command(flatten)]
+    pub source: SourceArgs,
 }
 
 /// Print a lazy plan as a DAG (see the module doc), without recursion.
@@ -199,10 +202,15 @@ pub fn render(
 }
 
 pub fn run(a: Args) -> Result<(), CliError> {
-    let mut input = load::load(&a.file, &a.skills, a.diagnostics.format())?;
+    let mut input = load::load(
+        &a.file,
+        &a.skills,
+        &a.source.options(),
+        Purpose::Simulate,
+        &a.diagnostics.emitter(),
+    )?;
     let (goal, source) = load::goal(&mut input, a.goal.as_deref())?;
-    load::check_simulable(&input)?;
-    load::check_reachable(&input, &goal, source)?;
+    load::check_reachable(&input, &goal, &source)?;
     let (text, reached) = render(&input.domain, &goal, a.rec_max, a.seed, a.max_steps)
         .map_err(|e| CliError::input("hpd::simulation_failed", e))?;
     out::stdout(&text)?;

@@ -1,22 +1,28 @@
 //! `hpdc run` (shared/design/cli.md): the paper's loop — train on the
 //! curriculum, then solve the goal in a test episode.
 //!
+//! In the built-in simulator by default, or in an external environment
+//! with `--env` (`cli::env`), which is the truth for `pre ?`: then those
+//! conditions are learned (a mixed condition model) and the file's stated
+//! ones stay beliefs unless `--learn-conditions`.
+//!
 //! What it must never do: start training before every check that could
-//! refuse the run (flags, the file, the goal, the `--export` path) has
-//! passed, or overwrite an input with `--export`.
+//! refuse the run (flags, the file, the goal, the `--export` path, the
+//! environment's spelling) has passed, or overwrite an input with
+//! `--export`.
 
-use super::args::{self, Diagnostics, Learner, SuccessRule};
+use super::args::{self, Diagnostics, Learner, SourceArgs, SuccessRule};
 use super::error::CliError;
-use super::load::{self, Input};
+use super::load::{self, Input, Purpose};
 use super::out;
+use crate::check::MessageFormat;
+use crate::env::EnvSpec;
 use crate::ir::{Cube, Domain};
-use crate::learn::conditions::{new_learner, LearnerKind, LearnerParams};
+use crate::learn::conditions::{mixed, new_learner, LearnerKind, LearnerParams};
 use crate::learn::curriculum::{self, Progress, TrainConfig, DEFAULT_TRAIN_STEPS};
 use crate::learn::report::{self, RunResult};
 use crate::library::{ConditionModel, KnownConditions, SkillLibrary};
-use crate::sim::SimError;
 use rayon::prelude::*;
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
@@ -153,7 +159,24 @@ pub struct Args {
     #[arg(long)]
     pub json: bool,
     #[command(flatten)]
+    pub environment: super::env::EnvOptions,
+    #[command(flatten)]
     pub diagnostics: Diagnostics,
+    #[command(flatten)]
+    pub source: SourceArgs,
+}
+
+impl Args {
+    /// How errors are printed: `--message-format`, else as JSON lines with
+    /// `--json` (so a program reading the JSON object reads the errors
+    /// too), else human.
+    pub fn error_format(&self) -> MessageFormat {
+        self.diagnostics.format_or(if self.json {
+            MessageFormat::Json
+        } else {
+            MessageFormat::Human
+        })
+    }
 }
 
 /// The checks clap cannot make: combinations of flags.
@@ -199,26 +222,30 @@ pub fn config_of(a: &Args, seed: u64) -> TrainConfig {
     cfg
 }
 
-/// A simulator error after the checks (which refuse `pre ?` with a
-/// diagnostic): a bug, reported as an input error rather than a panic.
-fn sim_failed(e: SimError) -> CliError {
-    CliError::input("hpd::simulation_failed", e.to_string())
-}
-
-/// One run from nothing learned.
+/// One run from nothing learned, in the built-in simulator or in `world`.
 fn one_run(
     a: &Args,
     input: &Input,
     goal: &Cube,
     seed: u64,
     progress: &mut dyn FnMut(Progress),
+    world: Option<&EnvSpec>,
 ) -> Result<RunResult, CliError> {
     let domain = &input.domain;
-    let cfg = config_of(a, seed);
+    // `pre ?` (only runnable in an external environment) is always learned;
+    // the stated conditions stay beliefs unless --learn-conditions.
+    let mixed = !a.learn_conditions && mixed::needs_learning(domain);
+    let learns = a.learn_conditions || mixed;
+    let mut cfg = config_of(a, seed);
+    if mixed {
+        let counts = TrainConfig::learning_conditions(seed);
+        cfg.successes_to_pass = counts.successes_to_pass;
+        cfg.max_episodes_per_goal = counts.max_episodes_per_goal;
+    }
     let library = SkillLibrary::from_domain(domain);
     let mut known = KnownConditions { domain };
     let mut learner: Box<dyn ConditionModel + '_>;
-    let model: &mut dyn ConditionModel = if a.learn_conditions {
+    let model: &mut dyn ConditionModel = if learns {
         let params = LearnerParams {
             components: a.gmm_components,
             omp_tolerance: a.omp_tolerance,
@@ -229,17 +256,20 @@ fn one_run(
             ..LearnerParams::default()
         };
         learner = new_learner(LearnerKind::from(a.condition_learner), domain, &params);
+        if mixed {
+            learner = Box::new(mixed::Mixed::new(domain, learner));
+        }
         learner.as_mut()
     } else {
         &mut known
     };
-    let outcome =
-        curriculum::run(domain, library, model, &cfg, goal, progress).map_err(sim_failed)?;
-    let conds: Option<&dyn ConditionModel> = if a.learn_conditions {
-        Some(&*model)
-    } else {
-        None
+    let outcome = match world {
+        None => curriculum::run(domain, library, model, &cfg, goal, progress)?,
+        Some(spec) => {
+            super::env::run_in_environment(spec, domain, library, model, &cfg, goal, progress)?
+        }
     };
+    let conds: Option<&dyn ConditionModel> = if learns { Some(&*model) } else { None };
     if let Some(path) = &a.export {
         // With --runs, the first run's library is the one written.
         if seed == a.seed {
@@ -290,7 +320,8 @@ fn export(
     if !a.skills.is_empty() {
         // The loader puts `--skills` libraries' skills last: they start
         // where the domain's own skills end.
-        let own = crate::lower::load(&a.file, &[]).map_err(CliError::diagnostics)?;
+        let own = crate::lower::load_with(&a.file, &[], &a.source.options())
+            .map_err(CliError::diagnostics)?;
         opts.library_skills_from = Some(own.domain.skills.len());
     }
     crate::export::write_library(path, domain, library, conds, &opts).map_err(|e| match e {
@@ -301,12 +332,25 @@ fn export(
 
 pub fn run(a: Args) -> Result<(), CliError> {
     usage_checks(&a)?;
-    let format = a.diagnostics.format();
-    let mut input = load::load(&a.file, &a.skills, format)?;
+    let world = a.environment.spec()?;
+    // An external environment is the truth for `pre ?`; the built-in
+    // simulator has none, so without one `pre ?` is a located diagnostic.
+    let purpose = if world.is_some() {
+        Purpose::Read
+    } else {
+        Purpose::Simulate
+    };
+    let mut input = load::load(
+        &a.file,
+        &a.skills,
+        &a.source.options(),
+        purpose,
+        &a.diagnostics.emitter(),
+    )?;
     let (goal, source) = load::goal(&mut input, a.goal.as_deref())?;
-    load::check_simulable(&input)?;
-    load::check_reachable(&input, &goal, source)?;
-    if a.learn_conditions && !a.no_learn_skills && input.domain.curriculum.is_empty() {
+    load::check_reachable(&input, &goal, &source)?;
+    let learns = a.learn_conditions || mixed::needs_learning(&input.domain);
+    if learns && !a.no_learn_skills && input.domain.curriculum.is_empty() {
         // Conditions are learned while training on the curriculum; without
         // one the agent would face the test goal knowing nothing.
         return Err(CliError::usage(format!(
@@ -319,7 +363,7 @@ pub fn run(a: Args) -> Result<(), CliError> {
     if let Some(path) = &a.export {
         load::check_output("--export", path, &load::input_paths(&input))?;
     }
-    let results = train_all(&a, &input, &goal)?;
+    let results = train_all(&a, &input, &goal, world.as_ref())?;
     let all_reached = results.iter().all(|r| r.goal_reached);
     let text = if a.runs == 1 {
         let r = &results[0];
@@ -350,18 +394,21 @@ fn json(value: &impl serde::Serialize) -> Result<String, CliError> {
         .map_err(|e| CliError::input("hpd::internal", format!("cannot write JSON: {e}")))
 }
 
-/// Every run (in parallel with --runs), with progress on stderr: a bar on
-/// a terminal, else a line per curriculum goal for a single run and one
-/// per finished run with --runs (every goal of every run with
-/// --verbose, nothing with --quiet).
-fn train_all(a: &Args, input: &Input, goal: &Cube) -> Result<Vec<RunResult>, CliError> {
+/// Every run (in parallel with --runs; in order, one at a time, in an
+/// external environment, which serves one run at a time), with progress on
+/// stderr: a bar with the elapsed time and an estimate on a terminal,
+/// nothing when piped, a line per curriculum goal and per finished run
+/// with --verbose (nothing with --quiet).
+fn train_all(
+    a: &Args,
+    input: &Input,
+    goal: &Cube,
+    world: Option<&EnvSpec>,
+) -> Result<Vec<RunResult>, CliError> {
     let seeds: Vec<u64> = (0..a.runs).map(|i| a.seed + i).collect();
     let per_run = input.domain.curriculum.len() as u64 + 1;
-    let verbose = out::verbosity() == out::Verbosity::Verbose;
-    let terminal = std::io::stderr().is_terminal() && !a.json && !verbose;
-    let bar = (terminal && out::bar_wanted())
-        .then(|| out::bar(per_run * a.runs, "{bar:40} {pos}/{len} goals {msg}"));
-    let plain = (!terminal && !a.json) || verbose;
+    let bar = (out::bar_wanted() && !a.json).then(|| out::bar(per_run * a.runs, "goals"));
+    let lines = out::progress_lines();
     // The first failure to write progress; training goes on, the error is
     // reported at the end.
     let failed: Mutex<Option<CliError>> = Mutex::new(None);
@@ -374,6 +421,7 @@ fn train_all(a: &Args, input: &Input, goal: &Cube) -> Result<Vec<RunResult>, Cli
     };
     let results: Vec<Result<RunResult, CliError>> = seeds
         .par_iter()
+        .with_min_len(if world.is_some() { seeds.len() } else { 1 })
         .map(|&seed| {
             let mut last_goal = usize::MAX;
             let mut progress = |p: Progress| {
@@ -386,7 +434,7 @@ fn train_all(a: &Args, input: &Input, goal: &Cube) -> Result<Vec<RunResult>, Cli
                     }
                 }
                 last_goal = p.goal;
-                if plain && (a.runs == 1 || verbose) {
+                if lines {
                     let prefix = if a.runs == 1 {
                         String::new()
                     } else {
@@ -407,7 +455,7 @@ fn train_all(a: &Args, input: &Input, goal: &Cube) -> Result<Vec<RunResult>, Cli
                     }
                 }
             };
-            let r = one_run(a, input, goal, seed, &mut progress);
+            let r = one_run(a, input, goal, seed, &mut progress, world);
             if let Some(b) = &bar {
                 // Whatever was not counted (no curriculum, goals skipped).
                 let done = if last_goal == usize::MAX {
@@ -417,7 +465,7 @@ fn train_all(a: &Args, input: &Input, goal: &Cube) -> Result<Vec<RunResult>, Cli
                 };
                 b.inc(per_run.saturating_sub(done));
             }
-            if plain && a.runs > 1 {
+            if lines && a.runs > 1 {
                 say(format!("run with seed {seed} done"));
             }
             r

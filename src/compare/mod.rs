@@ -16,6 +16,7 @@ pub mod paper;
 pub mod reference;
 
 use crate::baselines::{self, Config, MethodResult};
+use crate::check::LoadOptions;
 use crate::ir::{Condition, Cube, Domain, Precondition, SkillKind};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -101,26 +102,27 @@ pub fn domain_path(name: &str, examples: Option<&Path>) -> PathBuf {
     }
 }
 
-/// Resolve a `--domains` entry: a known name or a path to a `.hpd` file.
-pub fn resolve_domain(name: &str, examples: Option<&Path>) -> Result<BenchDomain, DomainError> {
+/// Resolve a `--domains` entry: a known name or a path to a `.hpd` file,
+/// loaded with `options` (`--root`, `--allow-outside-root`).
+pub fn resolve_domain(
+    name: &str,
+    examples: Option<&Path>,
+    options: &LoadOptions,
+) -> Result<BenchDomain, DomainError> {
     if !is_domain_name(name) {
         return Err(DomainError::Unknown(name.to_string()));
     }
     let path = domain_path(name, examples);
     let column = DOMAINS.iter().find(|d| d.0 == name).and_then(|d| d.2);
-    let mut domain = load_domain(&path)?;
+    let mut domain = load_domain(&path, &[], options)?;
     if name == "random100" {
-        let believed = load_domain(&example_path("random100-all.hpd", examples))?;
+        let believed = load_domain(&example_path("random100-all.hpd", examples), &[], options)?;
         domain = with_beliefs(domain, &believed);
     }
     let expert_file = expert_file_name(&path);
     let expert = Some(path.with_file_name(&expert_file)).filter(|p| p.exists() && path.exists());
     let with_expert = match expert {
-        Some(lib) => Some(
-            crate::lower::load(&path, &[lib])
-                .map(|l| l.domain)
-                .map_err(|f| DomainError::Load(Box::new(f)))?,
-        ),
+        Some(lib) => Some(load_domain(&path, &[lib], options)?),
         None => None,
     };
     Ok(BenchDomain {
@@ -140,9 +142,15 @@ pub fn expert_file_name(domain_file: &Path) -> String {
     format!("{stem}-expert.hpd")
 }
 
-/// Load a `.hpd` file as IR with `lower::load`.
-fn load_domain(path: &Path) -> Result<Domain, DomainError> {
-    crate::lower::load(path, &[])
+/// Load a `.hpd` file (with `--skills` libraries) as IR with
+/// `lower::load_with`, for the simulator (a `pre ?` is an error).
+fn load_domain(
+    path: &Path,
+    libraries: &[PathBuf],
+    options: &LoadOptions,
+) -> Result<Domain, DomainError> {
+    crate::lower::load_with(path, libraries, options)
+        .and_then(crate::lower::Loaded::for_simulation)
         .map(|l| l.domain)
         .map_err(|f| DomainError::Load(Box::new(f)))
 }

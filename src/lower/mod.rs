@@ -42,12 +42,32 @@ pub struct Loaded {
     pub domain: ir::Domain,
     pub warnings: Diagnostics,
     pub sources: SourceMap,
+    /// The errors simulating this domain would be (`check::needs_env`: a
+    /// primitive with `pre ?`); see [`Loaded::for_simulation`].
+    pub needs_env: Diagnostics,
 }
 
 impl Loaded {
+    /// This domain, for the built-in simulator: a [`Failure`] when a
+    /// primitive has `pre ?` (`hpd::unknown_condition_needs_env`, at the
+    /// `?`), which only an external environment could run.
+    pub fn for_simulation(self) -> Result<Loaded, Failure> {
+        if self.needs_env.is_empty() {
+            return Ok(self);
+        }
+        let mut diagnostics = self.needs_env;
+        diagnostics.extend(self.warnings);
+        diagnostics.sort();
+        Err(Failure {
+            diagnostics,
+            sources: self.sources,
+        })
+    }
+
     /// Print the warnings the way `check` does (nothing when there are none).
+    /// A write error is dropped: see [`check::report::Emitter`] to handle it.
     pub fn emit_warnings(&self, format: MessageFormat) {
-        check::emit(&self.warnings.0, &self.sources, format);
+        let _ = check::emit(&self.warnings.0, &self.sources, format);
     }
 }
 
@@ -61,8 +81,9 @@ pub struct Failure {
 
 impl Failure {
     /// Print every diagnostic to stderr (human) or stdout (JSON lines).
+    /// A write error is dropped: see [`check::report::Emitter`] to handle it.
     pub fn emit(&self, format: MessageFormat) {
-        check::emit(&self.diagnostics.0, &self.sources, format);
+        let _ = check::emit(&self.diagnostics.0, &self.sources, format);
     }
 
     /// The reports without colour at width 80 (tests, logs).
@@ -82,7 +103,16 @@ impl std::error::Error for Failure {}
 /// Read, check and lower `path` with `--skills` libraries. Errors of any
 /// file give a [`Failure`] holding every diagnostic.
 pub fn load(path: &Path, libraries: &[PathBuf]) -> Result<Loaded, Failure> {
-    let checked = check::check(path, libraries);
+    load_with(path, libraries, &check::LoadOptions::default())
+}
+
+/// [`load`] with the loader's options (`--root`, `--allow-outside-root`).
+pub fn load_with(
+    path: &Path,
+    libraries: &[PathBuf],
+    options: &check::LoadOptions,
+) -> Result<Loaded, Failure> {
+    let checked = check::check_with(path, libraries, options);
     if checked.diagnostics.has_errors() {
         return Err(Failure {
             diagnostics: checked.diagnostics,
@@ -94,6 +124,7 @@ pub fn load(path: &Path, libraries: &[PathBuf]) -> Result<Loaded, Failure> {
         domain,
         warnings: checked.diagnostics,
         sources: checked.sources,
+        needs_env: check::needs_env(&checked.unknown_conditions),
     })
 }
 
@@ -171,6 +202,20 @@ pub fn lower(m: &model::Model) -> ir::Domain {
 /// `iron & !furnace_lit`) over the domain's variables. Diagnostics point
 /// into a source named `--goal`.
 pub fn parse_goal(domain: &ir::Domain, text: &str) -> Result<ir::Cube, Failure> {
+    let lits = parse_goal_literals(domain, text)?;
+    Ok(ir::Cube::from_literals(
+        domain.num_vars(),
+        lits.iter().map(|&(l, _)| l),
+    ))
+}
+
+/// A goal's literals as written: each (variable, value) with its span.
+pub type WrittenGoal = Vec<((usize, bool), Span)>;
+
+/// [`parse_goal`]'s literals as written, each with its span in `text`, so
+/// that a later report on the goal (`hpd::unreachable_goal`) can point at
+/// the literal the user typed.
+pub fn parse_goal_literals(domain: &ir::Domain, text: &str) -> Result<WrittenGoal, Failure> {
     let mut sources = SourceMap::new();
     let file = sources.add_virtual("--goal", text);
     let mut diags = Diagnostics::new();
@@ -291,10 +336,10 @@ pub fn parse_goal(domain: &ir::Domain, text: &str) -> Result<ir::Cube, Failure> 
             sources,
         });
     }
-    Ok(ir::Cube::from_literals(
-        domain.num_vars(),
-        lits.iter().map(|&(v, val, _)| (v, val)),
-    ))
+    Ok(lits
+        .into_iter()
+        .map(|(v, val, span)| ((v, val), span))
+        .collect())
 }
 
 #[cfg(test)]

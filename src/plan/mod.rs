@@ -133,30 +133,5 @@ pub fn plan_memo(
     Ok(reversed)
 }
 
-/// The tree of a lazy plan, expanded recursively for display only (the
-/// executor never does this).
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct PlanTree {
-    pub skill: SkillRef,
-    pub children: Vec<PlanTree>,
-}
-
-/// Expand `plan` recursively into trees (composites down to primitives).
-pub fn plan_tree(library: &SkillLibrary, plan: &[SkillRef]) -> Vec<PlanTree> {
-    fn expand(library: &SkillLibrary, r: SkillRef, depth: usize) -> PlanTree {
-        let children = if depth >= crate::library::MAX_DEPTH {
-            Vec::new()
-        } else {
-            library
-                .plan_of(r)
-                .iter()
-                .map(|&c| expand(library, c, depth + 1))
-                .collect()
-        };
-        PlanTree { skill: r, children }
-    }
-    plan.iter().map(|&r| expand(library, r, 0)).collect()
-}
-
 #[cfg(test)]
 mod tests;
