@@ -879,3 +879,106 @@ fn no_print_macros_in_the_crate() {
     }
     assert!(offenders.is_empty(), "{}", offenders.join("\n"));
 }
+
+/// Every command that reads a domain takes the loader's flags (`--root`,
+/// `--allow-outside-root`) and the report cap (`--max-diagnostics`,
+/// `--all-diagnostics`), and means the same by them as `check`.
+#[test]
+fn loader_and_report_flags_on_every_command_that_reads_files() {
+    let dir = scratch("loader-flags");
+    fs::create_dir_all(dir.join("shared")).unwrap();
+    fs::create_dir_all(dir.join("proj")).unwrap();
+    fs::write(dir.join("shared/vars.hpd"), "domain d\nstate { a }\n").unwrap();
+    fs::write(
+        dir.join("proj/d.hpd"),
+        "domain d\nuse \"../shared/vars.hpd\"\nskill make_a { effect a }\ngoal a\n",
+    )
+    .unwrap();
+    fs::write(
+        dir.join("proj/many.hpd"),
+        "domain m\nstate { a }\nskill s1 { effect z1 }\nskill s2 { effect z2 }\n\
+         skill s3 { effect z3 }\ngoal a\n",
+    )
+    .unwrap();
+    let proj = dir.join("proj");
+    let commands = |file: &'static str| -> Vec<Vec<&'static str>> {
+        vec![
+            vec!["check", file],
+            vec!["run", file],
+            vec!["plan", file],
+            vec!["explain", file, "a"],
+            vec!["graph", file],
+            vec!["lower", file],
+            vec!["env", file],
+            vec![
+                "bench",
+                "--quick",
+                "--methods",
+                "goal-regression",
+                "--runs",
+                "1",
+                "--domains",
+                file,
+            ],
+        ]
+    };
+    for args in commands("d.hpd") {
+        let mut a = args.clone();
+        a.extend(["--message-format", "json"]);
+        let o = run(&proj, &a);
+        no_panic(&o);
+        assert_eq!(o.status.code(), Some(1), "{a:?}");
+        assert_eq!(json_lines(&o)[0]["code"], "hpd::use_outside_root", "{a:?}");
+        for flags in [&["--allow-outside-root"][..], &["--root", ".."]] {
+            let mut a = args.clone();
+            a.extend(flags);
+            let o = run(&proj, &a);
+            assert_eq!(o.status.code(), Some(0), "{a:?}: {}", text(&o.stderr));
+        }
+    }
+    for args in commands("many.hpd") {
+        let mut a = args.clone();
+        a.extend(["--max-diagnostics", "1"]);
+        let o = run(&proj, &a);
+        assert_eq!(o.status.code(), Some(1), "{a:?}");
+        let err = text(&o.stderr);
+        // Three undefined variables, and the goal nothing sets: four
+        // errors, one shown.
+        assert_eq!(err.matches("  × ").count(), 1, "{a:?}: {err}");
+        assert!(err.contains("… and 3 more errors"), "{a:?}: {err}");
+        let mut a = args.clone();
+        a.push("--all-diagnostics");
+        let err = text(&run(&proj, &a).stderr);
+        assert_eq!(err.matches("  × ").count(), 4, "{a:?}: {err}");
+        assert!(!err.contains("… and"), "{a:?}: {err}");
+    }
+    let _ = fs::remove_dir_all(&dir);
+}
+
+/// Progress: nothing when piped (cli.md: nothing per step or goal unless
+/// --verbose), a line per curriculum goal with --verbose.
+#[test]
+fn progress_is_silent_when_piped_unless_verbose() {
+    let dir = scratch("progress");
+    let o = run(&dir, &["run", "crafting.hpd"]);
+    assert_eq!(o.status.code(), Some(0));
+    assert_eq!(text(&o.stderr), "");
+    let o = run(&dir, &["run", "crafting.hpd", "--verbose"]);
+    let err = text(&o.stderr);
+    assert_eq!(
+        err.lines()
+            .filter(|l| l.starts_with("training: curriculum goal "))
+            .count(),
+        8,
+        "{err}"
+    );
+    assert!(err.contains("training done after"), "{err}");
+    let o = run(&dir, &["run", "crafting.hpd", "--runs", "2", "--verbose"]);
+    let err = text(&o.stderr);
+    assert!(
+        err.contains("seed 1: training: curriculum goal 8/8"),
+        "{err}"
+    );
+    assert!(err.contains("run with seed 0 done"), "{err}");
+    let _ = fs::remove_dir_all(&dir);
+}

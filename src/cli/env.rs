@@ -63,9 +63,9 @@ pub fn run(a: Args) -> Result<(), CliError> {
     let input = load::load(
         &a.file,
         &[],
-        &a.source.options(),
+        &a.source,
+        &a.diagnostics,
         load::Purpose::Simulate,
-        &a.diagnostics.emitter(),
     )
     .map_err(served_help)?;
     let opts = ServeOptions {

@@ -28,13 +28,7 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<(), CliError> {
-    let mut input = load::load(
-        &a.file,
-        &a.skills,
-        &a.source.options(),
-        Purpose::Read,
-        &a.diagnostics.emitter(),
-    )?;
+    let mut input = load::load(&a.file, &a.skills, &a.source, &a.diagnostics, Purpose::Read)?;
     let (goal, source) = load::goal(&mut input, Some(&a.goal))?;
     // What an unreachable goal needs has no answer: say why instead.
     load::check_reachable(&input, &goal, &source)?;

@@ -31,12 +31,6 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<(), CliError> {
-    let input = load::load(
-        &a.file,
-        &a.skills,
-        &a.source.options(),
-        Purpose::Read,
-        &a.diagnostics.emitter(),
-    )?;
+    let input = load::load(&a.file, &a.skills, &a.source, &a.diagnostics, Purpose::Read)?;
     out::stdout(&crate::plan::graph::to_dot(&input.domain))
 }

@@ -13,10 +13,10 @@
 //! What it must never do: print (errors are returned; warnings go through
 //! `out`), or read a file the loader did not.
 
+use super::args::{Diagnostics, SourceArgs};
 use super::error::CliError;
 use super::out;
-use crate::check::report::Emitter;
-use crate::check::{codes, Diagnostic, Diagnostics, FileId, LoadOptions, SourceMap};
+use crate::check::{codes, Diagnostic, FileId, SourceMap};
 use crate::ir::{Cube, Domain};
 use crate::lower::{Failure, Loaded};
 use crate::outfile::{self, Destination};
@@ -44,17 +44,18 @@ pub enum Purpose {
     Simulate,
 }
 
-/// Load `file` with its `--skills` libraries. Errors are diagnostics;
-/// warnings are printed with `warnings` (not with `--quiet`).
+/// Load `file` with its `--skills` libraries and the loader's options
+/// (`source`). Errors are diagnostics; warnings are printed as
+/// `diagnostics` says (not with `--quiet`).
 pub fn load(
     file: &Path,
     skills: &[PathBuf],
-    options: &LoadOptions,
+    source: &SourceArgs,
+    diagnostics: &Diagnostics,
     purpose: Purpose,
-    warnings: &Emitter,
 ) -> Result<Input, CliError> {
     let mut loaded =
-        crate::lower::load_with(file, skills, options).map_err(CliError::diagnostics)?;
+        crate::lower::load_with(file, skills, &source.options()).map_err(CliError::diagnostics)?;
     if purpose == Purpose::Simulate {
         loaded = loaded.for_simulation().map_err(CliError::diagnostics)?;
     }
@@ -64,7 +65,7 @@ pub fn load(
         sources,
         ..
     } = loaded;
-    out::warnings(warnings, &found.0, &sources)?;
+    out::warnings(&diagnostics.emitter(), &found.0, &sources)?;
     let root = sources.find(file).unwrap_or(FileId(0));
     Ok(Input {
         domain,
@@ -75,10 +76,8 @@ pub fn load(
 
 /// One error diagnostic with the sources it points into.
 fn failure(sources: &SourceMap, d: Diagnostic) -> CliError {
-    let mut diagnostics = Diagnostics::new();
-    diagnostics.push(d);
     CliError::diagnostics(Failure {
-        diagnostics,
+        diagnostics: crate::check::Diagnostics(vec![d]),
         sources: sources.clone(),
     })
 }

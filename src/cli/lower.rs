@@ -46,9 +46,9 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let input = load::load(
         &args.file,
         &args.skills,
-        &args.source.options(),
+        &args.source,
+        &args.diagnostics,
         Purpose::Read,
-        &args.diagnostics.emitter(),
     )?;
     match args.emit {
         Emit::Json => {

@@ -205,9 +205,9 @@ pub fn run(a: Args) -> Result<(), CliError> {
     let mut input = load::load(
         &a.file,
         &a.skills,
-        &a.source.options(),
+        &a.source,
+        &a.diagnostics,
         Purpose::Simulate,
-        &a.diagnostics.emitter(),
     )?;
     let (goal, source) = load::goal(&mut input, a.goal.as_deref())?;
     load::check_reachable(&input, &goal, &source)?;

@@ -340,13 +340,7 @@ pub fn run(a: Args) -> Result<(), CliError> {
     } else {
         Purpose::Simulate
     };
-    let mut input = load::load(
-        &a.file,
-        &a.skills,
-        &a.source.options(),
-        purpose,
-        &a.diagnostics.emitter(),
-    )?;
+    let mut input = load::load(&a.file, &a.skills, &a.source, &a.diagnostics, purpose)?;
     let (goal, source) = load::goal(&mut input, a.goal.as_deref())?;
     load::check_reachable(&input, &goal, &source)?;
     let learns = a.learn_conditions || mixed::needs_learning(&input.domain);
