@@ -25,8 +25,6 @@ pub struct GmmOptions {
     pub reg_covar: f64,
     pub max_iter: usize,
     pub tol: f64,
-    /// Full covariance (scikit-learn's default) or diagonal only.
-    pub diagonal: bool,
 }
 
 impl GmmOptions {
@@ -36,7 +34,6 @@ impl GmmOptions {
             reg_covar: 1e-6,
             max_iter: 100,
             tol: 1e-3,
-            diagonal: false,
         }
     }
 }
@@ -187,9 +184,6 @@ impl Gmm {
                 for a in 0..d {
                     let da = x[i * d + a] - mean[a];
                     for b in 0..d {
-                        if opts.diagonal && a != b {
-                            continue;
-                        }
                         cov[a * d + b] += r * da * (x[i * d + b] - mean[b]);
                     }
                 }
