@@ -8,7 +8,7 @@
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use hpdc::learn::conditions::{new_learner, LearnerKind, LearnerParams};
-use hpdc::learn::curriculum::{run, TrainConfig};
+use hpdc::learn::curriculum::{TrainConfig, Trainer};
 use hpdc::library::{KnownConditions, SkillLibrary};
 use std::path::PathBuf;
 
@@ -24,15 +24,16 @@ fn bench(c: &mut Criterion) {
             seed += 1;
             let cfg = TrainConfig::known_conditions(seed % 10);
             let mut model = KnownConditions { domain: &d };
-            let out = run(
-                &d,
-                SkillLibrary::from_domain(&d),
-                &mut model,
-                &cfg,
-                &goal,
-                &mut |_| {},
-            )
-            .expect("run");
+            let out = Trainer::for_model(&model)
+                .run(
+                    &d,
+                    SkillLibrary::from_domain(&d),
+                    &mut model,
+                    &cfg,
+                    &goal,
+                    &mut |_| {},
+                )
+                .expect("run");
             black_box(out.test.executed.len())
         })
     });
@@ -58,15 +59,16 @@ fn bench(c: &mut Criterion) {
                     ..LearnerParams::default()
                 };
                 let mut model = new_learner(kind, &d, &params);
-                let out = run(
-                    &d,
-                    SkillLibrary::from_domain(&d),
-                    model.as_mut(),
-                    &cfg,
-                    &goal,
-                    &mut |_| {},
-                )
-                .expect("run");
+                let out = Trainer::for_model(model.as_ref())
+                    .run(
+                        &d,
+                        SkillLibrary::from_domain(&d),
+                        model.as_mut(),
+                        &cfg,
+                        &goal,
+                        &mut |_| {},
+                    )
+                    .expect("run");
                 black_box(out.test.executed.len())
             })
         });

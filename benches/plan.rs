@@ -6,8 +6,9 @@
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use hpdc::gen::{random, RandomParams, Semantics};
+use hpdc::library::ConditionModel;
 use hpdc::library::{KnownConditions, SkillLibrary};
-use hpdc::plan::{goal_regression_episode, plan, REC_MAX};
+use hpdc::plan::{goal_regression_episode, Planner, REC_MAX};
 use hpdc::sim::{rng_for, stream};
 use std::path::PathBuf;
 
@@ -37,10 +38,12 @@ fn bench(c: &mut Criterion) {
     let model = KnownConditions { domain: &d };
     let goal = d.goal.clone().expect("goal");
     let mut rng = rng_for(0, stream::AGENT);
+    // One planning call: a fresh planner (memo) each time, the model's
+    // reuse level asked once, as the executor does.
+    let reuse = model.reuse();
     c.bench_function("plan/crafting necklace (rec_max 3)", |b| {
         b.iter(|| {
-            plan(
-                &lib,
+            Planner::with_reuse(&lib, reuse).plan(
                 &model,
                 black_box(&d.start),
                 black_box(&goal),
@@ -59,10 +62,10 @@ fn bench(c: &mut Criterion) {
     let big_lib = SkillLibrary::primitives_only(&big);
     let big_model = KnownConditions { domain: &big };
     let big_goal = big.goal.clone().expect("goal");
+    let big_reuse = big_model.reuse();
     c.bench_function("plan/random 10,000 skills, one call (rec_max 100)", |b| {
         b.iter(|| {
-            plan(
-                &big_lib,
+            Planner::with_reuse(&big_lib, big_reuse).plan(
                 &big_model,
                 black_box(&big.start),
                 black_box(&big_goal),

@@ -9,8 +9,8 @@ mod reference_domains;
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use hpdc::export::{library_source, ExportOptions};
-use hpdc::learn::curriculum::{run, TrainConfig};
-use hpdc::learn::refine::refine;
+use hpdc::learn::curriculum::{TrainConfig, Trainer};
+use hpdc::learn::refine::{refine, RefineCache};
 use hpdc::library::{KnownConditions, SkillLibrary};
 use hpdc::sim::rng_for;
 
@@ -18,23 +18,31 @@ fn bench(c: &mut Criterion) {
     let d = reference_domains::reference_domain("crafting", false);
     let mut model = KnownConditions { domain: &d };
     let goal = d.goal.clone().expect("crafting has a goal");
-    let trained = run(
-        &d,
-        SkillLibrary::from_domain(&d),
-        &mut model,
-        &TrainConfig::known_conditions(0),
-        &goal,
-        &mut |_| {},
-    )
-    .expect("crafting trains")
-    .library;
+    let trained = Trainer::for_model(&model)
+        .run(
+            &d,
+            SkillLibrary::from_domain(&d),
+            &mut model,
+            &TrainConfig::known_conditions(0),
+            &goal,
+            &mut |_| {},
+        )
+        .expect("crafting trains")
+        .library;
     let model = KnownConditions { domain: &d };
     c.bench_function("refine_round_crafting", |b| {
         b.iter(|| {
             let mut lib = trained.clone();
             let mut rng = rng_for(0, 2);
             for id in lib.learned() {
-                black_box(refine(&mut lib, id, &d, &model, &mut rng));
+                black_box(refine(
+                    &mut lib,
+                    id,
+                    &d,
+                    &model,
+                    &mut rng,
+                    &mut RefineCache::default(),
+                ));
             }
             lib
         })

@@ -128,7 +128,7 @@ fn one(n: usize) {
     cfg.check_conditions = options.split(',').any(|o| o == "check");
     let mut known = KnownConditions { domain: &domain };
     let t = Instant::now();
-    let out = curriculum::run(
+    let out = curriculum::Trainer::for_model(&known).run(
         &domain,
         SkillLibrary::from_domain(&domain),
         &mut known,

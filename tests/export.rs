@@ -13,7 +13,7 @@ use hpdc::export::{
     self, library_ast, library_source, relative_path, write_library, ExportOptions,
 };
 use hpdc::ir::{Condition, Cube, Domain, SkillId, State};
-use hpdc::learn::refine::refine;
+use hpdc::learn::refine::{refine, RefineCache};
 use hpdc::library::{ConditionModel, ConditionSummary, KnownConditions, SkillLibrary};
 use hpdc::sim::{rng_for, Rng64};
 use std::path::{Path, PathBuf};
@@ -63,7 +63,7 @@ fn hand_made_library(d: &Domain, model: &dyn ConditionModel) -> SkillLibrary {
         let ids: Vec<SkillId> = steps.iter().map(|s| d.skill_id(s).unwrap()).collect();
         lib.learn_trajectory(&d.start, &g, &ids, model, &mut rng);
         for c in lib.learned() {
-            refine(&mut lib, c, d, model, &mut rng);
+            refine(&mut lib, c, d, model, &mut rng, &mut RefineCache::default());
         }
     }
     lib
@@ -177,10 +177,7 @@ fn names_are_unique_and_avoid_domain_names() {
     lib.composites.push(twin);
     let key = lib.composites[stick].key.unwrap();
     let id = lib.composites.len() - 1;
-    lib.index
-        .entry(key)
-        .or_default()
-        .push(hpdc::library::SkillRef::Composite(id));
+    lib.push_under(key, hpdc::library::SkillRef::Composite(id));
     let text = library_source(&d, &lib, None, &opts());
     assert!(text.contains("skill achieve_stick_2 {"), "{text}");
     assert!(text.contains("skill achieve_stick_3 {"), "{text}");
@@ -382,15 +379,16 @@ fn trained_crafting_library() {
         let mut model = KnownConditions { domain: d };
         let cfg = hpdc::learn::curriculum::TrainConfig::known_conditions(0);
         let goal = d.goal.clone().unwrap();
-        let out = hpdc::learn::curriculum::run(
-            d,
-            SkillLibrary::from_domain(d),
-            &mut model,
-            &cfg,
-            &goal,
-            &mut |_| {},
-        )
-        .unwrap();
+        let out = hpdc::learn::curriculum::Trainer::for_model(&model)
+            .run(
+                d,
+                SkillLibrary::from_domain(d),
+                &mut model,
+                &cfg,
+                &goal,
+                &mut |_| {},
+            )
+            .unwrap();
         out.library
     });
     insta::assert_snapshot!(text);
@@ -467,16 +465,17 @@ fn trained(d: &Domain) -> SkillLibrary {
     let mut model = KnownConditions { domain: d };
     let cfg = hpdc::learn::curriculum::TrainConfig::known_conditions(0);
     let goal = d.goal.clone().unwrap();
-    hpdc::learn::curriculum::run(
-        d,
-        SkillLibrary::from_domain(d),
-        &mut model,
-        &cfg,
-        &goal,
-        &mut |_| {},
-    )
-    .unwrap()
-    .library
+    hpdc::learn::curriculum::Trainer::for_model(&model)
+        .run(
+            d,
+            SkillLibrary::from_domain(d),
+            &mut model,
+            &cfg,
+            &goal,
+            &mut |_| {},
+        )
+        .unwrap()
+        .library
 }
 
 /// Trained with the expert library given (`--skills crafting-expert.hpd`):

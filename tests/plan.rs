@@ -5,7 +5,7 @@
 #[path = "fixtures/plan/reference_domains.rs"]
 mod reference_domains;
 
-use hpdc::learn::curriculum::{run, TrainConfig};
+use hpdc::learn::curriculum::{TrainConfig, Trainer};
 use hpdc::library::{KnownConditions, SkillLibrary};
 use hpdc::plan::{goal_regression_episode, validate_plan};
 use reference_domains::{reference_domain, with_expert_skills};
@@ -19,15 +19,16 @@ fn expert_skills_give_the_optimal_plans_for_every_seed() {
             let mut cfg = TrainConfig::known_conditions(seed);
             cfg.learn_skills = false;
             let mut m = KnownConditions { domain: &d };
-            let out = run(
-                &d,
-                SkillLibrary::from_domain(&d),
-                &mut m,
-                &cfg,
-                &goal,
-                &mut |_| {},
-            )
-            .expect("run");
+            let out = Trainer::for_model(&m)
+                .run(
+                    &d,
+                    SkillLibrary::from_domain(&d),
+                    &mut m,
+                    &cfg,
+                    &goal,
+                    &mut |_| {},
+                )
+                .expect("run");
             assert_eq!(out.test.executed.len(), optimal, "{name} seed {seed}");
             let v = validate_plan(&d, &d.start, &out.test.executed, &goal);
             assert!(v.is_valid(), "{name} seed {seed}: {v:?}");
@@ -88,15 +89,16 @@ fn learning_skills_with_known_conditions() {
         for seed in 0..10 {
             let cfg = TrainConfig::known_conditions(seed);
             let mut m = KnownConditions { domain: &d };
-            let out = run(
-                &d,
-                SkillLibrary::from_domain(&d),
-                &mut m,
-                &cfg,
-                &goal,
-                &mut |_| {},
-            )
-            .expect("run");
+            let out = Trainer::for_model(&m)
+                .run(
+                    &d,
+                    SkillLibrary::from_domain(&d),
+                    &mut m,
+                    &cfg,
+                    &goal,
+                    &mut |_| {},
+                )
+                .expect("run");
             assert!(out.test.reached, "{name} seed {seed}");
             assert!(
                 out.training.goals.iter().all(|g| g.passed),
@@ -120,15 +122,16 @@ fn same_seed_same_run() {
     let once = |seed| {
         let cfg = TrainConfig::known_conditions(seed);
         let mut m = KnownConditions { domain: &d };
-        let out = run(
-            &d,
-            SkillLibrary::from_domain(&d),
-            &mut m,
-            &cfg,
-            &goal,
-            &mut |_| {},
-        )
-        .expect("run");
+        let out = Trainer::for_model(&m)
+            .run(
+                &d,
+                SkillLibrary::from_domain(&d),
+                &mut m,
+                &cfg,
+                &goal,
+                &mut |_| {},
+            )
+            .expect("run");
         (
             out.test.executed,
             out.training.episodes,
@@ -165,15 +168,16 @@ fn reference_random_setting_meets_the_papers_figures() {
     for seed in 0..5 {
         let cfg = TrainConfig::known_conditions(seed);
         let mut m = KnownConditions { domain: &d };
-        let out = run(
-            &d,
-            SkillLibrary::from_domain(&d),
-            &mut m,
-            &cfg,
-            &goal,
-            &mut |_| {},
-        )
-        .expect("run");
+        let out = Trainer::for_model(&m)
+            .run(
+                &d,
+                SkillLibrary::from_domain(&d),
+                &mut m,
+                &cfg,
+                &goal,
+                &mut |_| {},
+            )
+            .expect("run");
         assert!(out.test.reached, "seed {seed}");
         n_train += out.training.episodes as f64 / 5.0;
         len += out.test.executed.len() as f64 / 5.0;

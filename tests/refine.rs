@@ -11,13 +11,25 @@
 mod mini;
 
 use hpdc::ir::{Cube, Domain, SkillId, State};
-use hpdc::learn::refine::{refine, RefineOutcome, SkillFacts, TrajectoryGraph};
+use hpdc::learn::refine::{RefineCache, RefineOutcome, TrajectoryGraph};
+use hpdc::library::facts::SkillFacts;
 use hpdc::library::{
     ConditionModel, ConditionSummary, KnownConditions, LearnOutcome, SkillLibrary, SkillRef,
 };
 use hpdc::sim::{rng_for, Rng64};
 use mini::{Command, ScriptConditions};
 use rand::Rng;
+
+/// One refinement with a fresh cache: its outcome.
+fn refine(
+    lib: &mut SkillLibrary,
+    c: usize,
+    d: &Domain,
+    model: &dyn ConditionModel,
+    rng: &mut Rng64,
+) -> RefineOutcome {
+    hpdc::learn::refine::refine(lib, c, d, model, rng, &mut RefineCache::default()).outcome
+}
 use std::fmt::Write;
 
 /// Every learned composite in the index, in the trainer's order.
@@ -74,7 +86,7 @@ fn run_with(
         refine_round(d, &mut lib, model, &mut rng, &mut out);
     }
     writeln!(out, "index:").unwrap();
-    for key in &lib.keys {
+    for key in lib.keys() {
         let learned_refs: Vec<SkillRef> = lib
             .skills_under(*key)
             .iter()
@@ -199,10 +211,7 @@ fn longer_refinement_is_not_kept() {
             .collect(),
     );
     let string = d.var_id("string").unwrap();
-    lib.index
-        .entry((string, true))
-        .or_default()
-        .push(SkillRef::Composite(bow));
+    lib.push_under((string, true), SkillRef::Composite(bow));
     assert_eq!(
         refine(&mut lib, bow, d, &model, &mut rng),
         RefineOutcome::Refined

@@ -7,10 +7,10 @@
 
 use hpdc::gen::{self, RandomParams, Semantics};
 use hpdc::ir::{Cube, Domain};
-use hpdc::learn::curriculum::{self, RunOutcome, TrainConfig};
+use hpdc::learn::curriculum::{RunOutcome, TrainConfig, Trainer};
 use hpdc::learn::memo::RefineMemo;
-use hpdc::library::{ConditionMemo, ConditionModel, KnownConditions, SkillLibrary, SkillRef};
-use hpdc::plan;
+use hpdc::library::{ConditionModel, KnownConditions, Reuse, SkillLibrary, SkillRef};
+use hpdc::plan::Planner;
 
 /// A generated conjunctive domain (`hpdc gen random --semantics all`).
 fn conjunctive(vars: usize, seed: u64) -> Domain {
@@ -34,18 +34,18 @@ fn run_with(domain: &Domain, cfg: &TrainConfig, memo: RefineMemo) -> (RunOutcome
         .clone()
         .unwrap_or_else(|| Cube::empty(domain.num_vars()));
     let mut model = KnownConditions { domain };
-    let mut memo = memo;
-    let out = curriculum::run_memo(
-        domain,
-        SkillLibrary::from_domain(domain),
-        &mut model,
-        cfg,
-        &goal,
-        &mut |_| {},
-        &mut memo,
-    )
-    .expect("run");
-    (out, memo.skipped)
+    let mut trainer = Trainer::with_memo(memo);
+    let out = trainer
+        .run(
+            domain,
+            SkillLibrary::from_domain(domain),
+            &mut model,
+            cfg,
+            &goal,
+            &mut |_| {},
+        )
+        .expect("run");
+    (out, trainer.memo().skipped)
 }
 
 /// Runs `domain` every way (every copy live; the memo with the facts
@@ -74,7 +74,12 @@ fn assert_same(domain: &Domain, live: &RunOutcome, memo: &RunOutcome) {
     assert_eq!((a.reached, a.plan_calls), (b.reached, b.plan_calls));
     let (x, y) = (&live.library, &memo.library);
     assert_eq!(x.composites, y.composites, "{}", domain.name);
-    assert_eq!((&x.index, &x.keys), (&y.index, &y.keys), "{}", domain.name);
+    assert_eq!(
+        (x.index(), x.keys()),
+        (y.index(), y.keys()),
+        "{}",
+        domain.name
+    );
 }
 
 #[test]
@@ -194,16 +199,17 @@ fn planning_with_a_kept_condition_memo_plans_the_same() {
     cfg.train_steps = 300;
     let (out, _) = run(&domain, &cfg, true);
     let model = KnownConditions { domain: &domain };
-    assert!(model.state_free_conditions());
+    assert_eq!(model.reuse(), Reuse::StateFree);
     let goal = domain.goal.clone().unwrap();
-    let mut kept = ConditionMemo::default();
+    // One planner for the whole episode: its memo is kept across states.
+    let mut kept = Planner::new(&out.library, &model);
     let mut state = out.test.start.clone();
     let mut planned = 0;
     for &k in &out.test.executed {
         let mut a = hpdc::sim::rng_for(7, 0);
         let mut b = hpdc::sim::rng_for(7, 0);
-        let fresh = plan::plan(&out.library, &model, &state, &goal, 3, &mut a);
-        let memo = plan::plan_memo(&out.library, &model, &state, &goal, 3, &mut b, &mut kept);
+        let fresh = Planner::new(&out.library, &model).plan(&model, &state, &goal, 3, &mut a);
+        let memo = kept.plan(&model, &state, &goal, 3, &mut b);
         assert_eq!(fresh, memo);
         planned += usize::from(fresh.is_ok());
         out.library
@@ -213,7 +219,7 @@ fn planning_with_a_kept_condition_memo_plans_the_same() {
     assert!(planned > 0);
 }
 
-/// The end-of-episode pass (`curriculum::refine_all`, which visits only the
+/// The end-of-episode pass (`Trainer::refine_all`, which visits only the
 /// copies it must refine, in the order it meets them) refines what the
 /// reference's loop refines, written out plainly here: every learned copy
 /// in the index, key by key in insertion order, list by list, skipping the
@@ -222,7 +228,7 @@ fn planning_with_a_kept_condition_memo_plans_the_same() {
 /// trained without refinement (so there are many copies to refine).
 #[test]
 fn the_pass_refines_what_the_reference_loop_refines() {
-    use hpdc::learn::refine;
+    use hpdc::learn::refine::{refine, RefineCache};
     use hpdc::library::Origin;
     use hpdc::sim::{rng_for, stream};
     for (vars, seed, tight) in [(80, 0, false), (80, 1, true), (150, 2, true)] {
@@ -238,16 +244,30 @@ fn the_pass_refines_what_the_reference_loop_refines() {
         let mut removed = 0;
         for round in 0..2 {
             let mut counts = [0usize; 4];
-            curriculum::refine_all(&domain, &mut pass, &model, &mut rng_pass, &mut counts);
+            // A memo that keeps nothing, new for each pass.
+            Trainer::with_memo(RefineMemo::new(false)).refine_all(
+                &domain,
+                &mut pass,
+                &model,
+                &mut rng_pass,
+                &mut counts,
+            );
             let mut plain_counts = [0usize; 4];
-            for ki in 0..plain.keys.len() {
-                let key = plain.keys[ki];
+            for ki in 0..plain.keys().len() {
+                let key = plain.keys()[ki];
                 let mut i = 0;
                 while i < plain.skills_under(key).len() {
                     if let SkillRef::Composite(c) = plain.skills_under(key)[i] {
                         if plain.composites[c].origin == Origin::Learned {
-                            let outcome =
-                                refine::refine(&mut plain, c, &domain, &model, &mut rng_plain);
+                            let outcome = refine(
+                                &mut plain,
+                                c,
+                                &domain,
+                                &model,
+                                &mut rng_plain,
+                                &mut RefineCache::default(),
+                            )
+                            .outcome;
                             plain_counts[outcome.slot()] += 1;
                         }
                     }
@@ -260,7 +280,8 @@ fn the_pass_refines_what_the_reference_loop_refines() {
                 "{vars} vars seed {seed} pass {round}"
             );
             assert_eq!(
-                pass.index, plain.index,
+                pass.index(),
+                plain.index(),
                 "{vars} vars seed {seed} pass {round}"
             );
             removed += counts[3];

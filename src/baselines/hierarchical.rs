@@ -10,7 +10,7 @@
 //! (`hpdc bench` loads the domain with its expert file).
 //!
 //! What it must never do: hold planner or learner logic of its own: it only
-//! calls the curriculum trainer (`learn::curriculum::run`), exactly as
+//! calls the curriculum trainer (`learn::curriculum::Trainer::run`), exactly as
 //! `hpdc run` does.
 
 use super::{prepare, Config, Method, MethodError, MethodResult};
@@ -76,7 +76,14 @@ impl Method for Hierarchical {
         } else {
             &mut known
         };
-        let out = curriculum::run(domain, library, model, &cfg, &goal, &mut |_| {})?;
+        let out = curriculum::Trainer::for_model(&*model).run(
+            domain,
+            library,
+            model,
+            &cfg,
+            &goal,
+            &mut |_| {},
+        )?;
         Ok(MethodResult {
             goal_reached: out.test.reached,
             n_train: (self.variant != Variant::Given).then_some(out.training.episodes as f64),

@@ -17,12 +17,18 @@
 //! state (fewest unsatisfied literals, ties to the first written) — the
 //! same choice the planner makes (`ir::Condition::closest_cube`).
 //!
+//! The rule itself (backwards for the condition, forwards for the effect
+//! and for whether the plan can run at all) is `ir::compose`'s, shared with
+//! the library, refinement and export; this file chooses each step's cube
+//! and hands the steps over.
+//!
 //! What it must never do: recurse along plans (an iterative order is
 //! computed once), or derive anything for a skill in a cycle.
 
-use super::model::{
-    remove_matching, then, union_first_wins, Body, Cube, Derived, Lit, Model, Precondition, SkillId,
-};
+use super::diagnostic::{codes, Diagnostic};
+use super::model::{remove_matching, then, Body, Cube, Derived, Lit, Model, Precondition, SkillId};
+use crate::ir::compose::{self, PlanSteps, Step};
+use std::borrow::Cow;
 use std::collections::HashMap;
 
 /// A plan cycle: the skills on it, starting and ending at the same one,
@@ -166,6 +172,26 @@ fn step_parts(model: &Model, s: SkillId, value: &dyn Fn(usize) -> bool) -> (Cube
     }
 }
 
+/// A plan's chosen step cubes and effects, for the backward walk.
+struct Chosen<'a> {
+    conds: &'a [Cube],
+    effects: &'a [Vec<Lit>],
+}
+
+impl PlanSteps for Chosen<'_> {
+    type Lits = Cube;
+    type Error = std::convert::Infallible;
+    fn len(&self) -> usize {
+        self.conds.len()
+    }
+    fn condition(&mut self, i: usize) -> Result<Cow<'_, Cube>, Self::Error> {
+        Ok(Cow::Borrowed(&self.conds[i]))
+    }
+    fn achieves(&mut self, i: usize) -> Result<Cow<'_, Cube>, Self::Error> {
+        Ok(Cow::Borrowed(&self.effects[i]))
+    }
+}
+
 fn derive(model: &Model, start: &[bool], plan: &[SkillId], intended: Option<&[Lit]>) -> Derived {
     // Forward: choose each step's cube and compose the effects.
     let mut overlay: HashMap<usize, bool> = HashMap::new();
@@ -183,11 +209,14 @@ fn derive(model: &Model, start: &[bool], plan: &[SkillId], intended: Option<&[Li
         effects.push(eff);
     }
     // Backward: the reference's condition of a plan.
-    let mut pre: Cube = conds.last().cloned().unwrap_or_default();
-    for i in (0..plan.len().saturating_sub(1)).rev() {
-        pre = remove_matching(&pre, &effects[i]);
-        pre = union_first_wins(&pre, &conds[i]);
-    }
+    let chosen = &mut Chosen {
+        conds: &conds,
+        effects: &effects,
+    };
+    let pre = match compose::condition(chosen) {
+        Ok(pre) => pre.unwrap_or_default(),
+        Err(never) => match never {},
+    };
     let side_effects = match intended {
         Some(i) => remove_matching(&effect, i),
         None => Vec::new(),
@@ -196,5 +225,142 @@ fn derive(model: &Model, start: &[bool], plan: &[SkillId], intended: Option<&[Li
         pre,
         effect,
         side_effects,
+        blocked: blocked(model, plan, &effects),
     }
+}
+
+/// The first step of `plan` (with its steps' effects) that can run from
+/// no state, judged on every alternative of its condition.
+fn blocked(model: &Model, plan: &[SkillId], effects: &[Vec<Lit>]) -> Option<compose::Blocked> {
+    let anything = [Vec::new()];
+    let steps = plan.iter().zip(effects).map(|(&s, achieves)| Step {
+        alternatives: match &model.skills[s].body {
+            Body::Primitive(p) => match &p.pre {
+                Precondition::Known(d) => &d.cubes,
+                Precondition::Unknown => &anything,
+            },
+            Body::Composite(c) => match &c.derived {
+                Some(d) => std::slice::from_ref(&d.pre),
+                None => &anything,
+            },
+        },
+        achieves,
+    });
+    compose::first_blocked(steps)
+}
+
+/// A step's condition alternatives and effect as the forward checks see
+/// them: a primitive's `pre` (`pre ?`: anything), a composite's derived
+/// condition and effect.
+fn forward_parts(model: &Model, s: SkillId) -> (Vec<Cube>, &[Lit]) {
+    match &model.skills[s].body {
+        Body::Primitive(p) => match &p.pre {
+            Precondition::Known(d) => (d.cubes.clone(), &p.effect),
+            Precondition::Unknown => (vec![Vec::new()], &p.effect),
+        },
+        Body::Composite(c) => match &c.derived {
+            Some(d) => (vec![d.pre.clone()], &d.effect),
+            None => (vec![Vec::new()], &[]),
+        },
+    }
+}
+
+/// `hpd::plan_cannot_run` for composite `id` when an earlier step of its
+/// plan undoes what a later one needs, with the span on the step that
+/// cannot run and a label on the one that undid it.
+pub fn cannot_run(model: &Model, id: SkillId) -> Option<Diagnostic> {
+    let s = &model.skills[id];
+    let Body::Composite(c) = &s.body else {
+        return None;
+    };
+    let b = c.derived.as_ref()?.blocked.as_ref()?;
+    let name = |i: usize| &model.skills[c.plan[i]].name;
+    let span = |i: usize| c.plan_spans.get(i).copied().unwrap_or(s.span);
+    let (step, by) = (name(b.step), name(b.by));
+    let needs = model.lit_text(b.needs);
+    let undone = model.lit_text((b.needs.0, !b.needs.1));
+    let (alternatives, _) = forward_parts(model, c.plan[b.step]);
+    let what = if alternatives.len() > 1 {
+        format!("every alternative of `{step}`'s condition needs what an earlier step rules out, such as `{needs}`")
+    } else {
+        format!("`{step}` needs `{needs}`")
+    };
+    let (why, label, between) = if b.by_effect {
+        (
+            format!("`{by}` before it sets `{undone}`"),
+            format!("sets `{undone}`"),
+            "",
+        )
+    } else {
+        (
+            format!("`{by}` before it needs `{undone}`"),
+            format!("needs `{undone}`"),
+            " and no step between sets it",
+        )
+    };
+    Some(
+        Diagnostic::error(
+            codes::PLAN_CANNOT_RUN,
+            s.file,
+            span(b.step),
+            format!(
+                "the plan of `{}` cannot run: {what}, but {why}{between}",
+                s.name
+            ),
+        )
+        .with_label(format!("needs `{needs}`"))
+        .with_secondary(s.file, span(b.by), label)
+        .with_help(format!(
+            "no start state lets this plan run to its end; put a step that achieves `{needs}` between `{by}` and `{step}`, or reorder the plan"
+        )),
+    )
+}
+
+/// `hpd::effect_plan_mismatch` for composite `id` when its stated `pre`
+/// does not ensure that each step of its plan finds its own condition
+/// (from every state where the `pre` holds), for the first alternative of
+/// the `pre` where one does not.
+pub fn stated_pre_unmet(model: &Model, id: SkillId) -> Option<Diagnostic> {
+    let s = &model.skills[id];
+    let Body::Composite(c) = &s.body else {
+        return None;
+    };
+    let (pre, derived) = (c.stated_pre.as_ref()?, c.derived.as_ref()?);
+    let parts: Vec<(Vec<Cube>, &[Lit])> = c.plan.iter().map(|&k| forward_parts(model, k)).collect();
+    for cube in &pre.cubes {
+        let steps = parts.iter().map(|(alternatives, achieves)| Step {
+            alternatives,
+            achieves,
+        });
+        let Some(u) = compose::first_unmet(cube, steps) else {
+            continue;
+        };
+        let step_name = &model.skills[c.plan[u.step]].name;
+        let m = model.cube_text(&u.missing);
+        let d = model.cube_text(&derived.pre);
+        let span = c.stated_pre_span.unwrap_or(s.span);
+        let step_span = c.plan_spans.get(u.step).copied().unwrap_or(s.span);
+        // Add `m`, unless the `pre` (or a step before) already says
+        // otherwise: then adding it would contradict.
+        let help = if u.contradicted {
+            format!("where the `pre` holds, the steps before `{step_name}` do not leave `{m}`; change the `pre` (the plan derives `pre {d}`), or put a step that achieves `{m}` before `{step_name}`")
+        } else {
+            format!("add `{m}` to the `pre`, or put a step that achieves it before `{step_name}`; the plan derives `pre {d}`")
+        };
+        return Some(
+            Diagnostic::error(
+                codes::EFFECT_PLAN_MISMATCH,
+                s.file,
+                span,
+                format!(
+                    "the stated `pre` of `{}` does not ensure its plan can run: step `{step_name}` needs `{m}`",
+                    s.name
+                ),
+            )
+            .with_label(format!("holds where `{m}` may not"))
+            .with_secondary(s.file, step_span, format!("needs `{m}`"))
+            .with_help(help),
+        );
+    }
+    None
 }

@@ -234,6 +234,7 @@ pub mod codes {
     pub const MISSING_EFFECT: &str = "hpd::missing_effect";
     pub const COMPOSITE_CLAUSE: &str = "hpd::composite_clause";
     pub const EFFECT_PLAN_MISMATCH: &str = "hpd::effect_plan_mismatch";
+    pub const PLAN_CANNOT_RUN: &str = "hpd::plan_cannot_run";
     pub const CONTRADICTORY_LITERAL: &str = "hpd::contradictory_literal";
     pub const UNSATISFIABLE_CONDITION: &str = "hpd::unsatisfiable_condition";
     pub const CONDITION_TOO_COMPLEX: &str = "hpd::condition_too_complex";
@@ -267,6 +268,7 @@ pub mod codes {
         (MISSING_EFFECT, "error", "a primitive skill (no `plan`) has no `effect`"),
         (COMPOSITE_CLAUSE, "error", "a composite skill has a clause only primitives may have (`fail`, `pre ?`), or an empty plan"),
         (EFFECT_PLAN_MISMATCH, "error", "a composite's stated `pre` or `effect` disagrees with what its plan derives"),
+        (PLAN_CANNOT_RUN, "error", "a step of a composite's plan needs what an earlier step undid, so the plan runs to its end from no state"),
         (CONTRADICTORY_LITERAL, "error", "one effect, start or goal sets a variable both true and false"),
         (UNSATISFIABLE_CONDITION, "error", "a precondition can never hold (every alternative needs `v` and `!v`)"),
         (CONDITION_TOO_COMPLEX, "error", "a condition is nested too deeply or has more than 1024 alternatives in disjunctive normal form"),

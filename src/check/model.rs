@@ -66,6 +66,9 @@ pub struct Derived {
     pub pre: Cube,
     pub effect: Vec<Lit>,
     pub side_effects: Vec<Lit>,
+    /// The first step of the plan that can run from no state: an earlier
+    /// step undid what it needs (`hpd::plan_cannot_run`).
+    pub blocked: Option<crate::ir::compose::Blocked>,
 }
 
 #[derive(Debug, Clone)]
@@ -184,66 +187,16 @@ pub fn normalise(mut lits: Vec<Lit>) -> Option<Cube> {
     }
 }
 
-/// The literals of `c` that `s` (one bool per variable, overlaid) does not satisfy.
-pub fn unsatisfied(c: &[Lit], value: impl Fn(VarId) -> Option<bool>) -> Vec<Lit> {
-    c.iter()
-        .copied()
-        .filter(|&(v, val)| value(v) != Some(val))
-        .collect()
-}
-
-/// `a` with the literals that `b` has with the same value removed (the
-/// reference's `SparseState.remove`).
-pub fn remove_matching(a: &[Lit], b: &[Lit]) -> Cube {
-    a.iter()
-        .copied()
-        .filter(|l| b.binary_search(l).is_err())
-        .collect()
-}
-
-/// Union of two sorted cubes; on a conflict `a`'s value wins (the
-/// reference's `SparseState.union`).
-pub fn union_first_wins(a: &[Lit], b: &[Lit]) -> Cube {
-    let mut out = Vec::with_capacity(a.len() + b.len());
-    let (mut i, mut j) = (0, 0);
-    while i < a.len() || j < b.len() {
-        if j == b.len() || (i < a.len() && a[i].0 < b[j].0) {
-            out.push(a[i]);
-            i += 1;
-        } else if i == a.len() || b[j].0 < a[i].0 {
-            out.push(b[j]);
-            j += 1;
-        } else {
-            out.push(a[i]);
-            i += 1;
-            j += 1;
-        }
-    }
-    out
-}
-
-/// Sequential composition of two effects: `a` then `b`, later writes win.
-pub fn then(a: &[Lit], b: &[Lit]) -> Vec<Lit> {
-    union_first_wins(b, a)
-}
+// The sorted-literal operations the checker's derivation uses: one
+// implementation, in the IR (refinement's sparse cubes use the same).
+pub use crate::ir::sparse::{remove_matching, then, union_first_wins};
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
-    fn cube_algebra_matches_the_reference() {
-        let a = vec![(0, true), (2, false), (3, true)];
-        let b = vec![(0, false), (1, true), (3, true)];
-        assert_eq!(
-            union_first_wins(&a, &b),
-            vec![(0, true), (1, true), (2, false), (3, true)]
-        );
-        assert_eq!(remove_matching(&a, &b), vec![(0, true), (2, false)]);
-        assert_eq!(
-            then(&a, &b),
-            vec![(0, false), (1, true), (2, false), (3, true)]
-        );
+    fn normalise_sorts_and_refuses_contradictions() {
         assert_eq!(
             normalise(vec![(2, true), (1, false), (2, true)]),
             Some(vec![(1, false), (2, true)])

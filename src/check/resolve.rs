@@ -1029,72 +1029,11 @@ impl<'a> Resolver<'a> {
                     );
                 }
             }
-            if let Some(pre) = &c.stated_pre {
-                // From every state where the stated `pre` holds, each step
-                // must find its own condition true.
-                'cubes: for cube in &pre.cubes {
-                    let mut known: HashMap<VarId, bool> = cube.iter().copied().collect();
-                    for (i, &step) in c.plan.iter().enumerate() {
-                        let need: Vec<Vec<Lit>> = match &self.model.skills[step].body {
-                            Body::Primitive(p) => match &p.pre {
-                                Precondition::Known(d) => d.cubes.clone(),
-                                Precondition::Unknown => vec![Vec::new()],
-                            },
-                            Body::Composite(k) => {
-                                vec![k
-                                    .derived
-                                    .as_ref()
-                                    .map(|d| d.pre.clone())
-                                    .unwrap_or_default()]
-                            }
-                        };
-                        let missing = need
-                            .iter()
-                            .map(|nc| {
-                                nc.iter()
-                                    .copied()
-                                    .filter(|&(v, val)| known.get(&v) != Some(&val))
-                                    .collect::<Vec<_>>()
-                            })
-                            .min_by_key(Vec::len)
-                            .unwrap_or_default();
-                        if !missing.is_empty() {
-                            let step_name = &self.model.skills[step].name;
-                            let m = self.model.cube_text(&missing);
-                            let span = c.stated_pre_span.unwrap_or(s.span);
-                            let step_span = c.plan_spans.get(i).copied().unwrap_or(s.span);
-                            new.push(
-                                Diagnostic::error(
-                                    codes::EFFECT_PLAN_MISMATCH,
-                                    s.file,
-                                    span,
-                                    format!(
-                                        "the stated `pre` of `{}` does not ensure its plan can run: step `{step_name}` needs `{m}`",
-                                        s.name
-                                    ),
-                                )
-                                .with_label(format!("holds where `{m}` may not"))
-                                .with_secondary(s.file, step_span, format!("needs `{m}`"))
-                                .with_help(format!(
-                                    "add `{m}` to the `pre`, or put a step that achieves it before `{step_name}`; the plan derives `pre {}`",
-                                    self.model.cube_text(&derived.pre)
-                                )),
-                            );
-                            break 'cubes;
-                        }
-                        let eff: Vec<Lit> = match &self.model.skills[step].body {
-                            Body::Primitive(p) => p.effect.clone(),
-                            Body::Composite(k) => k
-                                .derived
-                                .as_ref()
-                                .map(|d| d.effect.clone())
-                                .unwrap_or_default(),
-                        };
-                        for (v, val) in eff {
-                            known.insert(v, val);
-                        }
-                    }
-                }
+            // A plan that cannot run is one mistake: its stated `pre` is
+            // not judged as well (`check::derive` owns both checks).
+            match derive::cannot_run(&self.model, id) {
+                Some(d) => new.push(d),
+                None => new.extend(derive::stated_pre_unmet(&self.model, id)),
             }
             self.diags.extend(new);
         }

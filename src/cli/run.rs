@@ -299,8 +299,9 @@ fn one_run(
     } else {
         &mut known
     };
-    let outcome =
-        curriculum::run(domain, library, model, &cfg, goal, progress).map_err(|e| e.to_string())?;
+    let outcome = curriculum::Trainer::for_model(&*model)
+        .run(domain, library, model, &cfg, goal, progress)
+        .map_err(|e| e.to_string())?;
     let conds: Option<&dyn ConditionModel> = if a.learn_conditions {
         Some(&*model)
     } else {

@@ -15,8 +15,9 @@
 //! writes a temporary file in the same directory and renames it), or
 //! write a file `hpdc check` would reject.
 
+use crate::ir::compose::{self, Lit, Step};
 use crate::ir::{Condition, Cube, Domain, Precondition, SkillId, State};
-use crate::learn::refine::SkillFacts;
+use crate::library::facts::SkillFacts;
 use crate::library::{CompositeId, ConditionModel, Origin, SkillLibrary, SkillRef};
 use crate::syntax::{self, ast};
 use std::collections::{BTreeMap, BTreeSet};
@@ -266,38 +267,34 @@ fn believed(
 ) -> Option<Condition> {
     match conditions {
         Some(m) => m.summary(k).condition,
-        None => {
-            let p = domain.skills.get(k)?.as_primitive()?;
-            match (&p.belief, &p.pre) {
-                (Some(b), _) => Some(b.clone()),
-                (None, Precondition::Known(c)) => Some(c.clone()),
-                (None, Precondition::Unknown) => None,
-            }
-        }
+        None => domain.believed(k).cloned(),
     }
 }
 
 /// Whether `pre` ensures that the flattened plan can run under the true
 /// conditions: the checker's test of a stated `pre` (each step finds one
-/// alternative of its condition among the literals known so far).
+/// alternative of its condition among the literals known so far,
+/// `ir::compose::first_unmet`).
 fn ensures(domain: &Domain, pre: &Cube, flat: &[SkillId]) -> bool {
-    let mut known = pre.clone();
+    let lits = |c: &Cube| -> Vec<Lit> { c.literals().collect() };
+    let mut parts: Vec<(Vec<Vec<Lit>>, Vec<Lit>)> = Vec::with_capacity(flat.len());
     for &k in flat {
         let Some(p) = domain.skills.get(k).and_then(|s| s.as_primitive()) else {
             return false;
         };
-        if let Precondition::Known(c) = &p.pre {
-            let ok = c.cubes.iter().any(|cube| {
-                cube.mask.is_subset(&known.mask) && known.values.eq_masked(&cube.values, &cube.mask)
-            });
-            if !ok {
-                return false;
-            }
-        }
-        let e = p.effect.as_cube();
-        known = e.union(&known);
+        let alternatives = match &p.pre {
+            // No alternative at all: it never holds.
+            Precondition::Known(c) if c.cubes.is_empty() => return false,
+            Precondition::Known(c) => c.cubes.iter().map(lits).collect(),
+            Precondition::Unknown => vec![Vec::new()],
+        };
+        parts.push((alternatives, p.effect.literals().collect()));
     }
-    true
+    let steps = parts.iter().map(|(alternatives, achieves)| Step {
+        alternatives,
+        achieves,
+    });
+    compose::first_unmet(&lits(pre), steps).is_none()
 }
 
 fn lit_text(domain: &Domain, v: usize, val: bool) -> String {

@@ -1,6 +1,9 @@
 //! A cube as its sorted list of literals.
 //!
-//! What it is for: the cubes refinement works on (a trajectory node's
+//! What it is for: the one implementation of the sorted-literal-list
+//! operations (union with the left side winning, remove matching,
+//! composition of effects), for the checker's literal lists and for
+//! [`SparseCube`]. The cubes refinement works on (a trajectory node's
 //! effect and condition, a sub-graph's outside condition, a candidate's
 //! condition) have a handful of literals in a domain of thousands of
 //! variables. As dense [`Cube`]s every copy, union and test costs a pass
@@ -112,48 +115,14 @@ impl SparseCube {
         if other.lits.is_empty() {
             return;
         }
-        let out = scratch;
-        out.clear();
-        out.reserve(self.lits.len() + other.lits.len());
-        let (mut i, mut j) = (0, 0);
-        let (a, b) = (&self.lits, &other.lits);
-        while i < a.len() && j < b.len() {
-            match a[i].0.cmp(&b[j].0) {
-                std::cmp::Ordering::Less => {
-                    out.push(a[i]);
-                    i += 1;
-                }
-                std::cmp::Ordering::Greater => {
-                    out.push(b[j]);
-                    j += 1;
-                }
-                std::cmp::Ordering::Equal => {
-                    out.push(a[i]);
-                    i += 1;
-                    j += 1;
-                }
-            }
-        }
-        out.extend_from_slice(&a[i..]);
-        out.extend_from_slice(&b[j..]);
-        debug_assert!(out.windows(2).all(|w| w[0].0 < w[1].0));
-        std::mem::swap(&mut self.lits, out);
+        union_into(&self.lits, &other.lits, scratch);
+        std::mem::swap(&mut self.lits, scratch);
     }
 
     /// [`Cube::remove_matching`]: drop the literals `other` has with the
     /// same value.
     pub fn remove_matching(&mut self, other: &SparseCube) {
-        if other.lits.is_empty() {
-            return;
-        }
-        let b = &other.lits;
-        let mut j = 0;
-        self.lits.retain(|&(v, x)| {
-            while j < b.len() && b[j].0 < v {
-                j += 1;
-            }
-            !(j < b.len() && b[j] == (v, x))
-        });
+        remove_matching_in(&mut self.lits, &other.lits);
     }
 
     /// Whether a learned skill's condition (`self`) accepts what a
@@ -173,6 +142,72 @@ impl SparseCube {
             }
         })
     }
+}
+
+/// The union of two sorted literal lists into `out` (its old contents
+/// go); where both name a variable, `a`'s value wins (the reference's
+/// `SparseState.union`). The one merge behind every sorted-literal union
+/// (refinement's [`SparseCube`]s and the checker's literal lists).
+pub fn union_into(a: &[(VarId, bool)], b: &[(VarId, bool)], out: &mut Vec<(VarId, bool)>) {
+    out.clear();
+    out.reserve(a.len() + b.len());
+    let (mut i, mut j) = (0, 0);
+    while i < a.len() && j < b.len() {
+        match a[i].0.cmp(&b[j].0) {
+            std::cmp::Ordering::Less => {
+                out.push(a[i]);
+                i += 1;
+            }
+            std::cmp::Ordering::Greater => {
+                out.push(b[j]);
+                j += 1;
+            }
+            std::cmp::Ordering::Equal => {
+                out.push(a[i]);
+                i += 1;
+                j += 1;
+            }
+        }
+    }
+    out.extend_from_slice(&a[i..]);
+    out.extend_from_slice(&b[j..]);
+    debug_assert!(out.windows(2).all(|w| w[0].0 < w[1].0));
+}
+
+/// [`union_into`] as a new list.
+pub fn union_first_wins(a: &[(VarId, bool)], b: &[(VarId, bool)]) -> Vec<(VarId, bool)> {
+    let mut out = Vec::new();
+    union_into(a, b, &mut out);
+    out
+}
+
+/// Drop from the sorted list `lits` the literals the sorted list `other`
+/// has with the same value (the reference's `SparseState.remove`): one
+/// pass over both.
+pub fn remove_matching_in(lits: &mut Vec<(VarId, bool)>, other: &[(VarId, bool)]) {
+    if other.is_empty() {
+        return;
+    }
+    let mut j = 0;
+    lits.retain(|&(v, x)| {
+        while j < other.len() && other[j].0 < v {
+            j += 1;
+        }
+        !(j < other.len() && other[j] == (v, x))
+    });
+}
+
+/// [`remove_matching_in`] as a new list.
+pub fn remove_matching(a: &[(VarId, bool)], b: &[(VarId, bool)]) -> Vec<(VarId, bool)> {
+    let mut out = a.to_vec();
+    remove_matching_in(&mut out, b);
+    out
+}
+
+/// Sequential composition of two effects as sorted literal lists: `a`
+/// then `b`, later writes win.
+pub fn then(a: &[(VarId, bool)], b: &[(VarId, bool)]) -> Vec<(VarId, bool)> {
+    union_first_wins(b, a)
 }
 
 /// [`SparseCube::within`] on sorted literals that need not be a
@@ -223,6 +258,21 @@ mod tests {
             .iter()
             .map(|l| Cube::from_literals(n, l.iter().copied()))
             .collect()
+    }
+
+    #[test]
+    fn literal_list_algebra_matches_the_reference() {
+        let a = vec![(0, true), (2, false), (3, true)];
+        let b = vec![(0, false), (1, true), (3, true)];
+        assert_eq!(
+            union_first_wins(&a, &b),
+            vec![(0, true), (1, true), (2, false), (3, true)]
+        );
+        assert_eq!(remove_matching(&a, &b), vec![(0, true), (2, false)]);
+        assert_eq!(
+            then(&a, &b),
+            vec![(0, false), (1, true), (2, false), (3, true)]
+        );
     }
 
     #[test]

@@ -9,14 +9,15 @@
 //! every episode; then the test episode on the test goal.
 //!
 //! What it must never do: keep anything learned from one run to the next
-//! (every [`run`] starts from the library it is given and a fresh agent),
+//! (every [`Trainer::run`] starts from the library it is given and a fresh
+//! agent),
 //! read the simulator's truth except by executing steps, or draw randomness
 //! other than the seeded generators derived from the run's seed.
 
 use crate::ir::{Cube, Domain};
 use crate::learn::experiments::Laboratory;
 use crate::learn::memo::{RefineMemo, Visible};
-use crate::learn::refine::{refine_detailed, FactsCache, RefineOutcome};
+use crate::learn::refine::{refine, RefineCache, RefineOutcome};
 use crate::library::{CompositeId, ConditionModel, LearnOutcome, SkillLibrary, SkillRef};
 use crate::plan::{run_episode, Agent, EpisodeResult, SuccessRule, REC_MAX};
 use crate::sim::{rng_for, stream, Environment, Rng64, SimError, Simulator};
@@ -161,103 +162,128 @@ pub struct Progress {
     pub episodes: usize,
 }
 
-/// Train on `domain.curriculum` (skill learning from each success, refine
-/// after every episode).
-#[allow(clippy::too_many_arguments)]
-pub fn train(
-    domain: &Domain,
-    library: &mut SkillLibrary,
-    model: &mut dyn ConditionModel,
-    agent: &mut Agent,
-    env: &mut dyn Environment,
-    cfg: &TrainConfig,
-    rng: &mut Rng64,
-    progress: &mut dyn FnMut(Progress),
-) -> Result<Training, SimError> {
-    let mut memo = RefineMemo::for_model(&*model);
-    train_memo(
-        domain, library, model, agent, env, cfg, rng, progress, &mut memo,
-    )
+/// The curriculum trainer: the paper's loop, with the memo of refinement
+/// results it owns (`learn::memo`), which lasts from one episode to the
+/// next. [`Trainer::for_model`] keeps results only where the condition
+/// model allows it; [`Trainer::with_memo`] takes a memo set up otherwise
+/// (one that refines every copy live, for comparisons). The results are
+/// the same either way.
+#[derive(Debug)]
+pub struct Trainer {
+    memo: RefineMemo,
 }
 
-/// [`train`] with the given refinement memo ([`RefineMemo::new`]`(false)`
-/// refines every skill live after every episode; the result is the same).
-#[allow(clippy::too_many_arguments)]
-pub fn train_memo(
-    domain: &Domain,
-    library: &mut SkillLibrary,
-    model: &mut dyn ConditionModel,
-    agent: &mut Agent,
-    env: &mut dyn Environment,
-    cfg: &TrainConfig,
-    rng: &mut Rng64,
-    progress: &mut dyn FnMut(Progress),
-    memo: &mut RefineMemo,
-) -> Result<Training, SimError> {
-    let mut training = Training::default();
-    memo.begin(library);
-    let goals = domain.curriculum.len();
-    let mut lab = (cfg.experiments > 0).then(|| Laboratory::new(domain, cfg.seed));
-    for (gi, goal) in domain.curriculum.iter().enumerate() {
-        let mut report = GoalReport {
-            goal: goal.clone(),
-            episodes: 0,
-            successes: 0,
-            passed: false,
-        };
-        while report.episodes < cfg.max_episodes_per_goal {
-            progress(Progress {
-                goal: gi,
-                goals,
-                episodes: training.episodes,
-            });
-            if !cfg.keep_plan_between_episodes {
-                agent.forget_plan();
-            }
-            let mut ep = run_episode(env, library, model, agent, goal, cfg.train_steps, rng)?;
-            // A random start where the goal already holds is drawn again:
-            // nothing was executed, so it is no training episode.
-            let mut redraws = 0;
-            while cfg.random_start.is_some() && ep.executed.is_empty() && redraws < 100 {
-                redraws += 1;
-                ep = run_episode(env, library, model, agent, goal, cfg.train_steps, rng)?;
-            }
-            training.episodes += 1;
-            report.episodes += 1;
-            let counts = counts_as_success(cfg, library, &*model, &ep, goal)
-                && !(cfg.random_start.is_some() && ep.executed.is_empty());
-            if counts {
-                report.successes += 1;
-                let learned = learn_from_episode(library, &*model, &ep, goal, rng);
-                memo.learned(library, &learned);
-            }
-            if let Some(lab) = &mut lab {
-                lab.run(library, model, cfg.experiments, cfg.success_rule)?;
-                training.experiments = lab.count;
-            }
-            if cfg.refine {
-                refine_all_memo(
-                    domain,
-                    library,
-                    &*model,
-                    rng,
-                    &mut training.refine_counts,
-                    memo,
-                );
-            }
-            if report.successes >= cfg.successes_to_pass {
-                report.passed = true;
-                break;
-            }
-        }
-        training.goals.push(report);
+impl Trainer {
+    /// A trainer whose memo keeps refinement results when `model`'s
+    /// answers are pure and fixed for the run ([`RefineMemo::for_model`]).
+    pub fn for_model(model: &dyn ConditionModel) -> Trainer {
+        Trainer::with_memo(RefineMemo::for_model(model))
     }
-    progress(Progress {
-        goal: goals,
-        goals,
-        episodes: training.episodes,
-    });
-    Ok(training)
+
+    /// A trainer with the given memo ([`RefineMemo::new`]`(false)` refines
+    /// every skill live after every episode).
+    pub fn with_memo(memo: RefineMemo) -> Trainer {
+        Trainer { memo }
+    }
+
+    /// The memo, for what it counted (refinements skipped).
+    pub fn memo(&self) -> &RefineMemo {
+        &self.memo
+    }
+
+    /// Train on `domain.curriculum` (skill learning from each success, refine
+    /// after every episode).
+    #[allow(clippy::too_many_arguments)]
+    pub fn train(
+        &mut self,
+        domain: &Domain,
+        library: &mut SkillLibrary,
+        model: &mut dyn ConditionModel,
+        agent: &mut Agent,
+        env: &mut dyn Environment,
+        cfg: &TrainConfig,
+        rng: &mut Rng64,
+        progress: &mut dyn FnMut(Progress),
+    ) -> Result<Training, SimError> {
+        let memo = &mut self.memo;
+        let mut training = Training::default();
+        memo.begin(library);
+        let goals = domain.curriculum.len();
+        let mut lab = (cfg.experiments > 0).then(|| Laboratory::new(domain, cfg.seed));
+        for (gi, goal) in domain.curriculum.iter().enumerate() {
+            let mut report = GoalReport {
+                goal: goal.clone(),
+                episodes: 0,
+                successes: 0,
+                passed: false,
+            };
+            while report.episodes < cfg.max_episodes_per_goal {
+                progress(Progress {
+                    goal: gi,
+                    goals,
+                    episodes: training.episodes,
+                });
+                if !cfg.keep_plan_between_episodes {
+                    agent.forget_plan();
+                }
+                let mut ep = run_episode(env, library, model, agent, goal, cfg.train_steps, rng)?;
+                // A random start where the goal already holds is drawn again:
+                // nothing was executed, so it is no training episode.
+                let mut redraws = 0;
+                while cfg.random_start.is_some() && ep.executed.is_empty() && redraws < 100 {
+                    redraws += 1;
+                    ep = run_episode(env, library, model, agent, goal, cfg.train_steps, rng)?;
+                }
+                training.episodes += 1;
+                report.episodes += 1;
+                let counts = counts_as_success(cfg, library, &*model, &ep, goal)
+                    && !(cfg.random_start.is_some() && ep.executed.is_empty());
+                if counts {
+                    report.successes += 1;
+                    let learned = learn_from_episode(library, &*model, &ep, goal, rng);
+                    memo.learned(library, &learned);
+                }
+                if let Some(lab) = &mut lab {
+                    lab.run(library, model, cfg.experiments, cfg.success_rule)?;
+                    training.experiments = lab.count;
+                }
+                if cfg.refine {
+                    refine_all(
+                        domain,
+                        library,
+                        &*model,
+                        rng,
+                        &mut training.refine_counts,
+                        memo,
+                    );
+                }
+                if report.successes >= cfg.successes_to_pass {
+                    report.passed = true;
+                    break;
+                }
+            }
+            training.goals.push(report);
+        }
+        progress(Progress {
+            goal: goals,
+            goals,
+            episodes: training.episodes,
+        });
+        Ok(training)
+    }
+
+    /// The reference's end-of-episode update, through this trainer's memo
+    /// (see the free [`refine_all`]).
+    pub fn refine_all(
+        &mut self,
+        domain: &Domain,
+        library: &mut SkillLibrary,
+        model: &dyn ConditionModel,
+        rng: &mut Rng64,
+        counts: &mut [usize; 4],
+    ) {
+        refine_all(domain, library, model, rng, counts, &mut self.memo);
+    }
 }
 
 /// Whether a training episode is a success that counts towards passing its
@@ -366,27 +392,10 @@ pub fn without_idle_probes(
 /// The reference's end-of-episode update: every learned skill in the index,
 /// key by key in insertion order, is refined towards its key. As in the
 /// reference (which removes from the list it is iterating), the skill after
-/// one that refinement removed is not visited this time.
-pub fn refine_all(
-    domain: &Domain,
-    library: &mut SkillLibrary,
-    model: &dyn ConditionModel,
-    rng: &mut Rng64,
-    counts: &mut [usize; 4],
-) {
-    refine_all_memo(
-        domain,
-        library,
-        model,
-        rng,
-        counts,
-        &mut RefineMemo::new(false),
-    );
-}
-
-/// [`refine_all`], skipping every copy whose last refinement `memo` still
-/// holds (see `learn::memo`): same outcomes, same library, same draws.
-pub fn refine_all_memo(
+/// one that refinement removed is not visited this time. Every copy whose
+/// last refinement `memo` still holds (see `learn::memo`) is skipped: same
+/// outcomes, same library, same draws.
+fn refine_all(
     domain: &Domain,
     library: &mut SkillLibrary,
     model: &dyn ConditionModel,
@@ -396,7 +405,7 @@ pub fn refine_all_memo(
 ) {
     // Facts about the library's plans, shared by the refinements of this
     // pass and, with a pure and fixed condition model, kept for the next
-    // (`refine_detailed` forgets the ones a plan change affects).
+    // (`refine` forgets the ones a plan change affects).
     let mut cache = memo.take_facts();
     // The pass meets every copy in the index, key by key, and refines
     // live the learned ones whose outcome the memo does not keep; the kept
@@ -451,15 +460,16 @@ fn refine_live(
     library: &mut SkillLibrary,
     model: &dyn ConditionModel,
     rng: &mut Rng64,
-    cache: &mut FactsCache,
+    cache: &mut RefineCache,
     memo: &mut RefineMemo,
     c: CompositeId,
 ) -> RefineOutcome {
     let outcome = if !memo.enabled() {
-        refine_detailed(library, c, domain, model, rng, cache).0
+        refine(library, c, domain, model, rng, cache).outcome
     } else {
         let before = Visible::of(library, c);
-        let (outcome, errored) = refine_detailed(library, c, domain, model, rng, cache);
+        let r = refine(library, c, domain, model, rng, cache);
+        let (outcome, errored) = (r.outcome, r.from_error);
         if let Some(before) = &before {
             memo.refined(library, c, before, outcome == RefineOutcome::Removed);
         }
@@ -484,78 +494,67 @@ pub struct RunOutcome {
     pub library: SkillLibrary,
 }
 
-/// Run the paper's loop once in the domain's simulator.
-pub fn run(
-    domain: &Domain,
-    library: SkillLibrary,
-    model: &mut dyn ConditionModel,
-    cfg: &TrainConfig,
-    goal: &Cube,
-    progress: &mut dyn FnMut(Progress),
-) -> Result<RunOutcome, SimError> {
-    let mut memo = RefineMemo::for_model(&*model);
-    run_memo(domain, library, model, cfg, goal, progress, &mut memo)
-}
-
-/// [`run`] with the given refinement memo (see [`train_memo`]).
-pub fn run_memo(
-    domain: &Domain,
-    library: SkillLibrary,
-    model: &mut dyn ConditionModel,
-    cfg: &TrainConfig,
-    goal: &Cube,
-    progress: &mut dyn FnMut(Progress),
-    memo: &mut RefineMemo,
-) -> Result<RunOutcome, SimError> {
-    Simulator::validate(domain)?;
-    let mut library = library;
-    library.tight_refinement = cfg.tight_refinement;
-    let mut env = Simulator::new(domain, cfg.seed);
-    env.set_random_start(cfg.random_start, cfg.seed);
-    let mut rng = rng_for(cfg.seed, stream::AGENT);
-    let mut agent = Agent::new(cfg.rec_max);
-    agent.explore_drop = cfg.explore_drop;
-    agent.success_rule = cfg.success_rule;
-    agent.check_conditions = cfg.check_conditions;
-    agent.explore_active = cfg.explore_active;
-    agent.explore_probe = cfg.explore_probe;
-    let training = if cfg.learn_skills {
-        train_memo(
-            domain,
-            &mut library,
+impl Trainer {
+    /// Run the paper's loop once in the domain's simulator: training
+    /// (unless `cfg.learn_skills` is off), then the test episode on `goal`.
+    pub fn run(
+        &mut self,
+        domain: &Domain,
+        library: SkillLibrary,
+        model: &mut dyn ConditionModel,
+        cfg: &TrainConfig,
+        goal: &Cube,
+        progress: &mut dyn FnMut(Progress),
+    ) -> Result<RunOutcome, SimError> {
+        Simulator::validate(domain)?;
+        let mut library = library;
+        library.tight_refinement = cfg.tight_refinement;
+        let mut env = Simulator::new(domain, cfg.seed);
+        env.set_random_start(cfg.random_start, cfg.seed);
+        let mut rng = rng_for(cfg.seed, stream::AGENT);
+        let mut agent = Agent::new(cfg.rec_max);
+        agent.explore_drop = cfg.explore_drop;
+        agent.success_rule = cfg.success_rule;
+        agent.check_conditions = cfg.check_conditions;
+        agent.explore_active = cfg.explore_active;
+        agent.explore_probe = cfg.explore_probe;
+        let training = if cfg.learn_skills {
+            self.train(
+                domain,
+                &mut library,
+                model,
+                &mut agent,
+                &mut env,
+                cfg,
+                &mut rng,
+                progress,
+            )?
+        } else {
+            Training::default()
+        };
+        if !cfg.keep_plan_between_episodes {
+            agent.forget_plan();
+        }
+        // Random starts and `--explore active` are for training; the test
+        // starts from the domain's start and exploits.
+        env.set_random_start(None, cfg.seed);
+        agent.explore_active = false;
+        agent.explore_probe = false;
+        let test = run_episode(
+            &mut env,
+            &library,
             model,
             &mut agent,
-            &mut env,
-            cfg,
+            goal,
+            cfg.test_steps,
             &mut rng,
-            progress,
-            memo,
-        )?
-    } else {
-        Training::default()
-    };
-    if !cfg.keep_plan_between_episodes {
-        agent.forget_plan();
+        )?;
+        Ok(RunOutcome {
+            training,
+            test,
+            library,
+        })
     }
-    // Random starts and `--explore active` are for training; the test
-    // starts from the domain's start and exploits.
-    env.set_random_start(None, cfg.seed);
-    agent.explore_active = false;
-    agent.explore_probe = false;
-    let test = run_episode(
-        &mut env,
-        &library,
-        model,
-        &mut agent,
-        goal,
-        cfg.test_steps,
-        &mut rng,
-    )?;
-    Ok(RunOutcome {
-        training,
-        test,
-        library,
-    })
 }
 
 #[cfg(test)]

@@ -11,16 +11,15 @@
 //! What it must never do: skip a refinement whose result could differ, or
 //! one that would have drawn randomness. It is therefore only switched on
 //! for a condition model whose answers are pure (no draws) and fixed for
-//! the whole run ([`ConditionModel::pure_conditions`] and
-//! [`ConditionModel::fixed_conditions`]: known conditions). Learners
-//! refine live every time, as before.
+//! the whole run ([`crate::library::Reuse::Fixed`]: known conditions).
+//! Learners refine live every time, as before.
 //!
 //! What a refinement of copy `x` reads (`learn/refine.rs`): `x`'s origin,
 //! key, trajectories (and effect, for a copy outside the index); for each
 //! step of its shortest trajectory, the step's facts; the index list under
 //! each literal of the graph nodes it tries as seeds (at most the literals
 //! of the steps' effects; fewer when tight refinement pruned the graph:
-//! the refinement reports them, [`FactsCache::read_keys`]); for every
+//! the refinement reports them, [`RefineCache::read_keys`]); for every
 //! composite in those lists, whether it is settled, its effect, and —
 //! through its plan, recursively — flattened lengths, composed effects and
 //! conditions. So the dependencies recorded are: those index lists, and
@@ -44,7 +43,7 @@
 
 use crate::ir::hash::FastMap;
 use crate::ir::{Cube, Domain, VarId};
-use crate::learn::refine::{FactsCache, RefineOutcome};
+use crate::learn::refine::{RefineCache, RefineOutcome};
 use crate::library::{
     CompositeId, CompositeSkill, ConditionModel, LearnOutcome, Origin, SkillLibrary, SkillRef,
 };
@@ -80,11 +79,11 @@ pub struct RefineMemo {
     mark: u32,
     /// Refinements skipped, for benchmarks and tests.
     pub skipped: usize,
-    /// Facts about the library's plans (`refine::FactsCache`), kept from
+    /// Facts about the library's plans (`refine::RefineCache`), kept from
     /// one refinement pass to the next while `enabled` (the condition
     /// model is pure and fixed, so only plan changes invalidate them, and
     /// both places that change plans report here or to the cache).
-    facts: FactsCache,
+    facts: RefineCache,
     /// Off switch for comparisons: a fresh cache every pass that forgets
     /// everything on any plan change (the trainer's earlier behaviour).
     clear_facts: bool,
@@ -171,7 +170,7 @@ impl RefineMemo {
     /// A memo that keeps outcomes when `model` allows it (see the module
     /// documentation), else one that never does.
     pub fn for_model(model: &dyn ConditionModel) -> RefineMemo {
-        RefineMemo::new(model.pure_conditions() && model.fixed_conditions())
+        RefineMemo::new(model.reuse() >= crate::library::Reuse::Fixed)
     }
 
     /// A memo that keeps outcomes only if `enabled`.
@@ -235,20 +234,20 @@ impl RefineMemo {
         false
     }
 
-    /// The facts cache a refinement pass starts from.
-    pub fn take_facts(&mut self) -> FactsCache {
+    /// The refinement cache a pass starts from.
+    pub fn take_facts(&mut self) -> RefineCache {
         if self.clear_facts {
-            FactsCache::clear_on_change()
+            RefineCache::clear_on_change()
         } else if self.enabled {
             std::mem::take(&mut self.facts)
         } else {
-            FactsCache::default()
+            RefineCache::default()
         }
     }
 
-    /// The facts cache at the end of a pass, kept for the next one when
-    /// allowed.
-    pub fn keep_facts(&mut self, facts: FactsCache) {
+    /// The refinement cache at the end of a pass, kept for the next one
+    /// when allowed.
+    pub fn keep_facts(&mut self, facts: RefineCache) {
         if self.enabled && !self.clear_facts {
             self.facts = facts;
         }
@@ -409,7 +408,7 @@ impl RefineMemo {
         if self.by_key.len() < 2 * n {
             self.by_key.resize_with(2 * n, Vec::new);
         }
-        // The index lists the refinement read (`FactsCache::read_keys`:
+        // The index lists the refinement read (`RefineCache::read_keys`:
         // those under the literals of the graph's nodes it looked at as
         // seeds, fewer than the trajectory's when the graph was pruned),
         // then the settled members of each. Only the set of what is reached

@@ -14,9 +14,9 @@
 //! only), expand more of a plan than the head, or time anything but the
 //! planning calls as planning time.
 
-use super::{plan, PlanFailed};
+use super::{random_skill, PlanFailed, Planner};
 use crate::ir::{Cube, Domain, SkillId, State};
-use crate::library::{ConditionModel, KnownConditions, SkillLibrary, SkillRef};
+use crate::library::{ConditionModel, KnownConditions, Reuse, SkillLibrary, SkillRef};
 use crate::sim::{rng_for, stream, Environment, Rng64, SimError, Simulator};
 use rand::Rng;
 use std::time::{Duration, Instant};
@@ -142,15 +142,11 @@ pub struct Agent {
     /// When `Some`, every planner call is recorded here.
     pub record: Option<Vec<PlanEvent>>,
     steps_taken: usize,
-    /// Composite conditions kept for the episode [`run_episode`] is
-    /// running, when the model's conditions do not depend on the state
-    /// ([`ConditionModel::state_free_conditions`]); `None` outside it.
-    episode_conditions: Option<crate::library::ConditionMemo>,
-    /// [`ConditionModel::state_free_conditions`] of the run's model, asked
-    /// once when its answers are fixed for the run
-    /// ([`ConditionModel::fixed_conditions`]): it looks at every
-    /// primitive, and an agent lives as long as one run with one model.
-    fixed_state_free: Option<bool>,
+    /// [`ConditionModel::reuse`] of the run's model, asked once when its
+    /// answers are fixed for the run ([`Reuse::Fixed`] or more): it may
+    /// look at every primitive, and an agent lives as long as one run with
+    /// one model.
+    fixed_reuse: Option<Reuse>,
 }
 
 /// What [`Agent::expand_head_checked`] found at the head of the plan.
@@ -189,8 +185,7 @@ impl Agent {
             plan_calls: 0,
             record: None,
             steps_taken: 0,
-            episode_conditions: None,
-            fixed_state_free: None,
+            fixed_reuse: None,
         }
     }
 
@@ -230,6 +225,19 @@ impl Agent {
         self.stack.clear();
         self.stack.extend(plan.iter().rev());
         self.active = true;
+    }
+
+    /// How far `model`'s answers may be reused, asked once per run when
+    /// they are fixed for it, else once per call.
+    pub fn reuse(&mut self, model: &dyn ConditionModel) -> Reuse {
+        if let Some(known) = self.fixed_reuse {
+            return known;
+        }
+        let now = model.reuse();
+        if now >= Reuse::Fixed {
+            self.fixed_reuse = Some(now);
+        }
+        now
     }
 
     /// Expand the head until it is a primitive; `None` when the plan runs
@@ -292,17 +300,14 @@ impl Agent {
 
     fn make_plan(
         &mut self,
-        library: &SkillLibrary,
+        planner: &mut Planner<'_>,
         model: &dyn ConditionModel,
         s: &State,
         goal: &Cube,
         rng: &mut Rng64,
     ) -> Result<(), PlanFailed> {
         let t = Instant::now();
-        let r = match &mut self.episode_conditions {
-            Some(memo) => crate::plan::plan_memo(library, model, s, goal, self.rec_max, rng, memo),
-            None => plan(library, model, s, goal, self.rec_max, rng),
-        };
+        let r = planner.plan(model, s, goal, self.rec_max, rng);
         self.plan_time += t.elapsed();
         self.plan_calls += 1;
         match r {
@@ -320,11 +325,12 @@ impl Agent {
         }
     }
 
-    /// The primitive to execute next from `s` towards `goal`. `None` only
-    /// for an empty library.
+    /// The primitive to execute next from `s` towards `goal`, planning
+    /// with `planner` (over the library the episode runs with). `None`
+    /// only for an empty library.
     pub fn next_step(
         &mut self,
-        library: &SkillLibrary,
+        planner: &mut Planner<'_>,
         model: &dyn ConditionModel,
         s: &State,
         goal: &Cube,
@@ -338,14 +344,15 @@ impl Agent {
                 return Some(k);
             }
         }
+        let library = planner.library();
         // With `check_conditions`, whether this step already planned afresh
         // because the head was blocked.
         let mut replanned = false;
         'attempts: for _ in 0..MAX_ATTEMPTS {
-            if !self.active && self.make_plan(library, model, s, goal, rng).is_err() {
+            if !self.active && self.make_plan(planner, model, s, goal, rng).is_err() {
                 // The reference takes one random skill and executes its
                 // head as is, without dropping satisfied elements.
-                let random = library.random_skill(rng)?;
+                let random = random_skill(library, rng)?;
                 if let Some(rec) = &mut self.record {
                     rec.push(PlanEvent::Failed {
                         step: self.steps_taken,
@@ -377,7 +384,7 @@ impl Agent {
             }
             self.active = false;
         }
-        let random = library.random_skill(rng)?;
+        let random = random_skill(library, rng)?;
         self.push_plan(&[random]);
         self.expand_head(library, rng)
     }
@@ -417,7 +424,7 @@ impl Agent {
             } else {
                 None
             };
-            match probe.or_else(|| library.random_skill(rng)) {
+            match probe.or_else(|| random_skill(library, rng)) {
                 Some(random) => {
                     if let Some(rec) = &mut self.record {
                         rec.push(PlanEvent::AfterFailure {
@@ -475,20 +482,12 @@ pub fn run_episode(
     let t0 = Instant::now();
     agent.take_stats();
     agent.begin_episode(max_steps);
-    // The library does not change during the episode: with conditions that
-    // do not depend on the state either, composite conditions are computed
-    // once for the whole episode instead of once per planning call.
-    let state_free = match agent.fixed_state_free {
-        Some(known) => known,
-        None => {
-            let now = model.state_free_conditions();
-            if model.fixed_conditions() {
-                agent.fixed_state_free = Some(now);
-            }
-            now
-        }
-    };
-    agent.episode_conditions = state_free.then(crate::library::ConditionMemo::default);
+    // The library does not change during the episode: one planner for it,
+    // which with conditions that do not depend on the state computes
+    // composite conditions once for the whole episode instead of once per
+    // planning call.
+    let reuse = agent.reuse(&*model);
+    let mut planner = Planner::with_reuse(library, reuse);
     let start = env.reset();
     let mut state = start.clone();
     let mut executed = Vec::new();
@@ -499,16 +498,10 @@ pub fn run_episode(
     let goal_words = crate::ir::CubeWords::of(goal);
     let mut reached = goal_words.holds(&state);
     while !reached && executed.len() < max_steps {
-        let Some(skill) = agent.next_step(library, &*model, &state, goal, rng) else {
+        let Some(skill) = agent.next_step(&mut planner, &*model, &state, goal, rng) else {
             break;
         };
-        let after = match env.step(skill) {
-            Ok(after) => after,
-            Err(e) => {
-                agent.episode_conditions = None;
-                return Err(e);
-            }
-        };
+        let after = env.step(skill)?;
         let ok = agent.update(library, model, &state, skill, &after, rng);
         executed.push(skill);
         succeeded.push(ok);
@@ -519,8 +512,6 @@ pub fn run_episode(
         state = after;
         reached = goal_words.holds(&state);
     }
-    // Whatever plans next may see another library.
-    agent.episode_conditions = None;
     let (plan_time, plan_calls) = agent.take_stats();
     Ok(EpisodeResult {
         reached,

@@ -8,6 +8,18 @@ use crate::library::{ConditionModel, KnownConditions, LearnOutcome, SkillLibrary
 use crate::sim::Rng64;
 use crate::sim::{rng_for, Simulator};
 
+/// One planning call with a fresh [`Planner`].
+fn plan(
+    lib: &SkillLibrary,
+    m: &dyn ConditionModel,
+    s: &State,
+    g: &Cube,
+    rec_max: usize,
+    rng: &mut Rng64,
+) -> Result<Vec<SkillRef>, PlanFailed> {
+    Planner::new(lib, m).plan(m, s, g, rec_max, rng)
+}
+
 /// Skills: (name, effect var, condition vars (conjunction), belief).
 fn domain(vars: &[&str], skills: &[(&str, usize, &[usize])]) -> Domain {
     let n = vars.len();
@@ -96,13 +108,13 @@ fn closest_condition_wins_then_the_later_skill() {
     let lib = SkillLibrary::from_domain(&d);
     let m = KnownConditions { domain: &d };
     let mut rng = rng_for(0, 2);
-    let r = lib.closest_skill(&d.start, &goal(3, &[2]), &m, &mut rng);
+    let r = Planner::new(&lib, &m).closest_skill(&m, &d.start, &goal(3, &[2]), &mut rng);
     // Equal distance 0: the most recently added (reversed order) wins.
     assert_eq!(r, Some(SkillRef::Primitive(3)));
     let s = Bits::from_indices(3, [1]);
     // With b holding all three are at distance 0: still the last one.
     assert_eq!(
-        lib.closest_skill(&s, &goal(3, &[2]), &m, &mut rng),
+        Planner::new(&lib, &m).closest_skill(&m, &s, &goal(3, &[2]), &mut rng),
         Some(SkillRef::Primitive(3))
     );
 }
@@ -276,11 +288,23 @@ fn satisfied_heads_are_dropped() {
     let m = KnownConditions { domain: &d };
     let mut agent = Agent::new(3);
     let mut rng = rng_for(0, 2);
-    let first = agent.next_step(&lib, &m, &d.start, &goal(4, &[2]), &mut rng);
+    let first = agent.next_step(
+        &mut Planner::new(&lib, &m),
+        &m,
+        &d.start,
+        &goal(4, &[2]),
+        &mut rng,
+    );
     assert_eq!(first, Some(0));
     let s = Bits::from_indices(4, [0]);
     assert_eq!(
-        agent.next_step(&lib, &m, &s, &goal(4, &[2]), &mut rng),
+        agent.next_step(
+            &mut Planner::new(&lib, &m),
+            &m,
+            &s,
+            &goal(4, &[2]),
+            &mut rng
+        ),
         Some(1)
     );
     assert_eq!(
@@ -404,11 +428,23 @@ fn check_conditions_replans_before_expanding_a_blocked_composite() {
     let mut agent = Agent::new(3);
     agent.check_conditions = true;
     agent.push_plan(&[bc]);
-    let first = agent.next_step(&lib, &m, &d.start, &goal(3, &[2]), &mut rng);
+    let first = agent.next_step(
+        &mut Planner::new(&lib, &m),
+        &m,
+        &d.start,
+        &goal(3, &[2]),
+        &mut rng,
+    );
     assert_eq!(first, Some(0), "make_a before the composite's steps");
     let mut faithful = Agent::new(3);
     faithful.push_plan(&[bc]);
-    let first = faithful.next_step(&lib, &m, &d.start, &goal(3, &[2]), &mut rng);
+    let first = faithful.next_step(
+        &mut Planner::new(&lib, &m),
+        &m,
+        &d.start,
+        &goal(3, &[2]),
+        &mut rng,
+    );
     assert_eq!(first, Some(1), "the reference expands it as is");
 }
 

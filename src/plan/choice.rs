@@ -1,0 +1,108 @@
+//! Skill choice: which skill of the library the planner takes for a goal
+//! (the reference's `find_closest_skill`) and which it takes at random
+//! (`random_skill`).
+//!
+//! What it is for: the two choices Algorithm 1 and the executor make,
+//! exactly as the reference makes them: its tie-breaks (key insertion
+//! order, most recent first, then nearest condition) decide which skill a
+//! run learns from, so they are part of the behaviour.
+//!
+//! What it must never do: look at the simulator's truth (conditions come
+//! from the [`ConditionModel`], through the planner's memo), or draw from
+//! anything but the caller's seeded generator.
+
+use crate::ir::{Cube, State};
+use crate::library::{ConditionMemo, ConditionModel, SkillLibrary, SkillRef};
+use crate::sim::Rng64;
+use rand::Rng;
+
+/// The reference's `find_closest_skill`: the index keys most similar to
+/// the intended effect "from `s` to `g`" (similarity = shared variables
+/// with the same target value; for unit keys that is 1 for each literal of
+/// `g` that `s` does not satisfy, so the best keys are exactly those
+/// literals' keys, or every key when none exists); their skills
+/// concatenated in key insertion order and reversed (prefer the most
+/// recently added), then the first of minimal condition distance from `s`,
+/// composite conditions through `memo` (valid for `s`). `None` only for an
+/// empty library.
+pub fn closest_skill(
+    library: &SkillLibrary,
+    s: &State,
+    g: &Cube,
+    model: &dyn ConditionModel,
+    rng: &mut Rng64,
+    memo: &mut ConditionMemo,
+) -> Option<SkillRef> {
+    let keys = library.keys();
+    let mut positions: Vec<usize> = Vec::new();
+    for (wi, m) in g.mask.nonzero_words() {
+        let (gv, sv) = (g.values.word(wi), s.word(wi));
+        let mut diff = (gv ^ sv) & m;
+        while diff != 0 {
+            let t = diff.trailing_zeros() as usize;
+            diff &= diff - 1;
+            let v = wi * 64 + t;
+            let val = (gv >> t) & 1 == 1;
+            if let Some(p) = library.key_position((v, val)) {
+                if !library.skills_under(keys[p]).is_empty() {
+                    positions.push(p);
+                }
+            }
+        }
+    }
+    let mut best: Option<(usize, SkillRef)> = None;
+    let mut consider = |r: SkillRef, rng: &mut Rng64| -> bool {
+        let d = memo.distance(library, r, s, model, rng);
+        if best.map_or(true, |(bd, _)| d < bd) {
+            best = Some((d, r));
+        }
+        d == 0
+    };
+    if positions.is_empty() {
+        // No key shares anything with the intended effect: every skill is
+        // equally (un)similar.
+        'all: for k in keys.iter().rev() {
+            for &r in library.skills_under(*k).iter().rev() {
+                if consider(r, rng) {
+                    break 'all;
+                }
+            }
+        }
+    } else {
+        positions.sort_unstable();
+        'best: for &p in positions.iter().rev() {
+            for &r in library.skills_under(keys[p]).iter().rev() {
+                // The first minimum of the reversed list: a zero distance
+                // cannot be beaten, so stop there.
+                if consider(r, rng) {
+                    break 'best;
+                }
+            }
+        }
+    }
+    best.map(|(_, r)| r)
+}
+
+/// The reference's `random_skill`: a uniformly random index key, then a
+/// uniformly random skill under it. A key emptied by refinement is skipped
+/// by drawing among every skill instead. `None` for an empty library.
+pub fn random_skill(library: &SkillLibrary, rng: &mut Rng64) -> Option<SkillRef> {
+    let keys = library.keys();
+    if keys.is_empty() {
+        return None;
+    }
+    let k = keys[rng.gen_range(0..keys.len())];
+    let list = library.skills_under(k);
+    if !list.is_empty() {
+        return Some(list[rng.gen_range(0..list.len())]);
+    }
+    let all: Vec<SkillRef> = keys
+        .iter()
+        .flat_map(|k| library.skills_under(*k).iter().copied())
+        .collect();
+    if all.is_empty() {
+        None
+    } else {
+        Some(all[rng.gen_range(0..all.len())])
+    }
+}
