@@ -12,10 +12,13 @@
 //! nothing; a belief is not the truth and is not used), a composite's
 //! derived condition. A step's effect is what it actually does: a
 //! primitive's effect, a composite's derived effect. When a primitive's
-//! `pre` has alternatives (`|`), the step uses the cube closest to the
-//! state the plan has produced so far, starting from the domain's start
-//! state (fewest unsatisfied literals, ties to the first written) — the
-//! same choice the planner makes (`ir::Condition::closest_cube`).
+//! `pre` has alternatives (`|`), the step uses, among the alternatives no
+//! earlier step rules out (by its chosen condition or its effect), the
+//! cube closest to the state the plan has produced so far, starting from
+//! the domain's start state (fewest unsatisfied literals, ties to the
+//! first written) — the choice the planner makes
+//! (`ir::Condition::closest_cube`), less the alternatives that could
+//! never hold there.
 //!
 //! The rule itself (backwards for the condition, forwards for the effect
 //! and for whether the plan can run at all) is `ir::compose`'s, shared with
@@ -26,9 +29,8 @@
 //! computed once), or derive anything for a skill in a cycle.
 
 use super::diagnostic::{codes, Diagnostic};
-use super::model::{remove_matching, then, Body, Cube, Derived, Lit, Model, Precondition, SkillId};
-use crate::ir::compose::{self, PlanSteps, Step};
-use std::borrow::Cow;
+use super::model::{remove_matching, Body, Cube, Derived, Lit, Model, Precondition, SkillId};
+use crate::ir::compose::{self, Step};
 use std::collections::HashMap;
 
 /// A plan cycle: the skills on it, starting and ending at the same one,
@@ -150,103 +152,26 @@ pub fn derive_all(model: &mut Model) {
     }
 }
 
-/// A step's (condition cube, effect) given the state so far.
-fn step_parts(model: &Model, s: SkillId, value: &dyn Fn(usize) -> bool) -> (Cube, Vec<Lit>) {
-    match &model.skills[s].body {
-        Body::Primitive(p) => {
-            let pre = match &p.pre {
-                Precondition::Known(d) => d
-                    .cubes
-                    .iter()
-                    .min_by_key(|c| c.iter().filter(|&&(v, val)| value(v) != val).count())
-                    .cloned()
-                    .unwrap_or_default(),
-                Precondition::Unknown => Vec::new(),
-            };
-            (pre, p.effect.clone())
-        }
-        Body::Composite(c) => {
-            let d = c.derived.clone().unwrap_or_default();
-            (d.pre, d.effect)
-        }
-    }
-}
-
-/// A plan's chosen step cubes and effects, for the backward walk.
-struct Chosen<'a> {
-    conds: &'a [Cube],
-    effects: &'a [Vec<Lit>],
-}
-
-impl PlanSteps for Chosen<'_> {
-    type Lits = Cube;
-    type Error = std::convert::Infallible;
-    fn len(&self) -> usize {
-        self.conds.len()
-    }
-    fn condition(&mut self, i: usize) -> Result<Cow<'_, Cube>, Self::Error> {
-        Ok(Cow::Borrowed(&self.conds[i]))
-    }
-    fn achieves(&mut self, i: usize) -> Result<Cow<'_, Cube>, Self::Error> {
-        Ok(Cow::Borrowed(&self.effects[i]))
-    }
-}
-
 fn derive(model: &Model, start: &[bool], plan: &[SkillId], intended: Option<&[Lit]>) -> Derived {
-    // Forward: choose each step's cube and compose the effects.
-    let mut overlay: HashMap<usize, bool> = HashMap::new();
-    let mut conds: Vec<Cube> = Vec::with_capacity(plan.len());
-    let mut effects: Vec<Vec<Lit>> = Vec::with_capacity(plan.len());
-    let mut effect: Vec<Lit> = Vec::new();
-    for &s in plan {
-        let value = |v: usize| overlay.get(&v).copied().unwrap_or(start[v]);
-        let (pre, eff) = step_parts(model, s, &value);
-        for &(v, val) in &eff {
-            overlay.insert(v, val);
-        }
-        effect = then(&effect, &eff);
-        conds.push(pre);
-        effects.push(eff);
-    }
-    // Backward: the reference's condition of a plan.
-    let chosen = &mut Chosen {
-        conds: &conds,
-        effects: &effects,
-    };
-    let pre = match compose::condition(chosen) {
-        Ok(pre) => pre.unwrap_or_default(),
-        Err(never) => match never {},
-    };
+    let parts: Vec<(Vec<Cube>, &[Lit])> = plan.iter().map(|&k| forward_parts(model, k)).collect();
+    let steps: Vec<Step<'_>> = parts
+        .iter()
+        .map(|(alternatives, achieves)| Step {
+            alternatives,
+            achieves,
+        })
+        .collect();
+    let d = compose::derive(&|v| start[v], &steps);
     let side_effects = match intended {
-        Some(i) => remove_matching(&effect, i),
+        Some(i) => remove_matching(&d.effect, i),
         None => Vec::new(),
     };
     Derived {
-        pre,
-        effect,
+        pre: d.pre,
+        effect: d.effect,
         side_effects,
-        blocked: blocked(model, plan, &effects),
+        blocked: d.blocked,
     }
-}
-
-/// The first step of `plan` (with its steps' effects) that can run from
-/// no state, judged on every alternative of its condition.
-fn blocked(model: &Model, plan: &[SkillId], effects: &[Vec<Lit>]) -> Option<compose::Blocked> {
-    let anything = [Vec::new()];
-    let steps = plan.iter().zip(effects).map(|(&s, achieves)| Step {
-        alternatives: match &model.skills[s].body {
-            Body::Primitive(p) => match &p.pre {
-                Precondition::Known(d) => &d.cubes,
-                Precondition::Unknown => &anything,
-            },
-            Body::Composite(c) => match &c.derived {
-                Some(d) => std::slice::from_ref(&d.pre),
-                None => &anything,
-            },
-        },
-        achieves,
-    });
-    compose::first_blocked(steps)
 }
 
 /// A step's condition alternatives and effect as the forward checks see

@@ -18,7 +18,7 @@
 use crate::ir::compose::{self, Lit, Step};
 use crate::ir::{Condition, Cube, Domain, Precondition, SkillId, State};
 use crate::library::facts::SkillFacts;
-use crate::library::{CompositeId, ConditionModel, Origin, SkillLibrary, SkillRef};
+use crate::library::{CompositeId, ConditionModel, Origin, SkillLibrary, SkillRef, MAX_DEPTH};
 use crate::syntax::{self, ast};
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
@@ -271,30 +271,133 @@ fn believed(
     }
 }
 
-/// Whether `pre` ensures that the flattened plan can run under the true
-/// conditions: the checker's test of a stated `pre` (each step finds one
-/// alternative of its condition among the literals known so far,
-/// `ir::compose::first_unmet`).
-fn ensures(domain: &Domain, pre: &Cube, flat: &[SkillId]) -> bool {
-    let lits = |c: &Cube| -> Vec<Lit> { c.literals().collect() };
-    let mut parts: Vec<(Vec<Vec<Lit>>, Vec<Lit>)> = Vec::with_capacity(flat.len());
-    for &k in flat {
-        let Some(p) = domain.skills.get(k).and_then(|s| s.as_primitive()) else {
-            return false;
-        };
-        let alternatives = match &p.pre {
-            // No alternative at all: it never holds.
-            Precondition::Known(c) if c.cubes.is_empty() => return false,
-            Precondition::Known(c) => c.cubes.iter().map(lits).collect(),
-            Precondition::Unknown => vec![Vec::new()],
-        };
-        parts.push((alternatives, p.effect.literals().collect()));
+/// Whether composite `c` is exported as a learned skill: a learned one,
+/// or a copy of a written one whose plan learning replaced (a trajectory
+/// with a smaller effect, `SkillLibrary::learn_trajectory`): it is then no
+/// longer the skill its written name stands for in the file.
+fn exported_as_learned(domain: &Domain, library: &SkillLibrary, c: CompositeId) -> bool {
+    let Some(k) = library.composites.get(c) else {
+        return false;
+    };
+    match k.origin {
+        Origin::Learned => true,
+        Origin::Written(sid) => match domain.skills.get(sid).and_then(|s| s.as_composite()) {
+            Some(w) => !k
+                .plan()
+                .iter()
+                .copied()
+                .eq(w.plan.iter().map(|&p| library.ref_of(p))),
+            None => false,
+        },
     }
-    let steps = parts.iter().map(|(alternatives, achieves)| Step {
+}
+
+/// A plan step as `hpdc check` sees it in the exported file: the
+/// alternatives of its condition (a primitive's true `pre`, `pre ?` as
+/// anything; a composite's derived condition) and what it achieves, as
+/// sorted literal lists.
+type CheckedStep = (Vec<Vec<Lit>>, Vec<Lit>);
+
+/// What `hpdc check` will derive for the composites the export writes:
+/// `ir::compose::derive` over their plans with the true conditions, from
+/// the domain's start state, as the checker derives every composite.
+/// Memoised by composite.
+struct CheckerView<'a> {
+    domain: &'a Domain,
+    library: &'a SkillLibrary,
+    memo: BTreeMap<CompositeId, Option<compose::Derived>>,
+}
+
+impl<'a> CheckerView<'a> {
+    fn new(domain: &'a Domain, library: &'a SkillLibrary) -> CheckerView<'a> {
+        CheckerView {
+            domain,
+            library,
+            memo: BTreeMap::new(),
+        }
+    }
+
+    /// Composite `c` as the checker derives it; `None` past
+    /// [`MAX_DEPTH`] nested plans (a cycle, which refinement never makes).
+    fn derived(&mut self, c: CompositeId, depth: usize) -> Option<compose::Derived> {
+        if let Some(d) = self.memo.get(&c) {
+            return d.clone();
+        }
+        let (domain, library) = (self.domain, self.library);
+        let lits = |c: &Cube| -> Vec<Lit> { c.literals().collect() };
+        let d = match library.composites.get(c).map(|k| &k.origin) {
+            // Written back as written: what the checker derived loading it.
+            Some(Origin::Written(sid)) if !exported_as_learned(domain, library, c) => domain
+                .skills
+                .get(*sid)
+                .and_then(|s| s.as_composite())
+                .map(|w| compose::Derived {
+                    pre: lits(&w.derived_pre),
+                    effect: w.derived_effect.literals().collect(),
+                    blocked: None,
+                }),
+            Some(_) if depth < MAX_DEPTH => {
+                let plan = library.composites[c].plan();
+                self.parts(plan, depth + 1).map(|parts| {
+                    let start = |v| domain.start.get(v);
+                    compose::derive(&start, &steps_of(&parts).collect::<Vec<_>>())
+                })
+            }
+            _ => None,
+        };
+        self.memo.insert(c, d.clone());
+        d
+    }
+
+    /// The [`CheckedStep`]s of `plan`; `None` when a step cannot be
+    /// derived (a dangling reference, too deep a nesting).
+    fn parts(&mut self, plan: &[SkillRef], depth: usize) -> Option<Vec<CheckedStep>> {
+        let lits = |c: &Cube| -> Vec<Lit> { c.literals().collect() };
+        let mut parts = Vec::with_capacity(plan.len());
+        for &r in plan {
+            parts.push(match r {
+                SkillRef::Primitive(k) => {
+                    let p = self.domain.skills.get(k)?.as_primitive()?;
+                    let alternatives = match &p.pre {
+                        Precondition::Known(c) => c.cubes.iter().map(lits).collect(),
+                        Precondition::Unknown => vec![Vec::new()],
+                    };
+                    (alternatives, p.effect.literals().collect())
+                }
+                SkillRef::Composite(d) => {
+                    let d = self.derived(d, depth)?;
+                    (vec![d.pre], d.effect)
+                }
+            });
+        }
+        Some(parts)
+    }
+}
+
+fn steps_of(parts: &[CheckedStep]) -> impl Iterator<Item = Step<'_>> {
+    parts.iter().map(|(alternatives, achieves)| Step {
         alternatives,
         achieves,
-    });
-    compose::first_unmet(&lits(pre), steps).is_none()
+    })
+}
+
+/// Whether `pre` ensures that the plan can run under the true conditions,
+/// as `hpdc check` judges a stated `pre` (each step finds one alternative
+/// of its condition among the literals known so far,
+/// `ir::compose::first_unmet`); `None` steps: it cannot tell, so no.
+fn ensures(pre: &Cube, steps: Option<&[CheckedStep]>) -> bool {
+    let Some(parts) = steps else {
+        return false;
+    };
+    // A primitive whose `pre` has no alternative at all never runs.
+    if parts
+        .iter()
+        .any(|(alternatives, _)| alternatives.is_empty())
+    {
+        return false;
+    }
+    let known: Vec<Lit> = pre.literals().collect();
+    compose::first_unmet(&known, steps_of(parts)).is_none()
 }
 
 fn lit_text(domain: &Domain, v: usize, val: bool) -> String {
@@ -348,12 +451,7 @@ fn render(
         i += 1;
         for &r in library.composites[c].plan() {
             if let SkillRef::Composite(d) = r {
-                if library
-                    .composites
-                    .get(d)
-                    .is_some_and(|k| k.origin == Origin::Learned)
-                    && queued.insert(d)
-                {
+                if exported_as_learned(domain, library, d) && queued.insert(d) {
                     todo.push(d);
                 }
             }
@@ -384,10 +482,12 @@ fn render(
                 .plan()
                 .iter()
                 .filter_map(|r| match *r {
+                    SkillRef::Composite(d) if exported_as_learned(domain, library, d) => {
+                        by_learned.get(&d).copied()
+                    }
                     SkillRef::Composite(d) => match library.composites.get(d).map(|k| &k.origin) {
-                        Some(Origin::Learned) => by_learned.get(&d).copied(),
                         Some(Origin::Written(sid)) => by_written.get(sid).copied(),
-                        None => None,
+                        _ => None,
                     },
                     SkillRef::Primitive(_) => None,
                 })
@@ -415,6 +515,43 @@ fn render(
         order.push(e);
     }
 
+    // --- a learned skill whose plan `hpdc check` would find cannot run
+    // (refinement may put a step before one whose need it undoes, or a
+    // noise flip made a trajectory succeed) is left out, with the skills
+    // whose plans use it; a note says so. Entries come after their
+    // dependencies, so one pass in output order suffices.
+    let mut view = CheckerView::new(domain, library);
+    let mut left_out: Vec<String> = Vec::new();
+    let mut dropped = vec![false; entries.len()];
+    for &e in &order {
+        let Body::Learned(c) = entries[e].body else {
+            continue;
+        };
+        let why = if entries[e].deps.iter().any(|&d| dropped[d]) {
+            Some("a skill its plan uses is left out".to_string())
+        } else {
+            match view.derived(c, 0).and_then(|d| d.blocked) {
+                None => None,
+                Some(b) => {
+                    let what = if b.by_effect { "sets" } else { "needs" };
+                    Some(format!(
+                        "its plan cannot run: step {} needs `{}`, but step {} before it {what} `{}`",
+                        b.step + 1,
+                        lit_text(domain, b.needs.0, b.needs.1),
+                        b.by + 1,
+                        lit_text(domain, b.needs.0, !b.needs.1)
+                    ))
+                }
+            }
+        };
+        if let Some(why) = why {
+            dropped[e] = true;
+            let what = cube_text(domain, &intended(domain, library, c));
+            left_out.push(format!("a learned skill for `{what}` is left out: {why}"));
+        }
+    }
+    order.retain(|&e| !dropped[e]);
+
     // --- names, unique in output order.
     let mut taken = reserved(domain);
     for &e in &order {
@@ -433,13 +570,13 @@ fn render(
     let ref_name = |r: SkillRef| -> String {
         match r {
             SkillRef::Primitive(k) => domain.skills[k].name.clone(),
+            SkillRef::Composite(d) if exported_as_learned(domain, library, d) => by_learned
+                .get(&d)
+                .map(|&e| entries[e].name.clone())
+                .unwrap_or_default(),
             SkillRef::Composite(d) => match library.composites.get(d).map(|k| &k.origin) {
-                Some(Origin::Learned) => by_learned
-                    .get(&d)
-                    .map(|&e| entries[e].name.clone())
-                    .unwrap_or_default(),
                 Some(Origin::Written(sid)) => domain.skills[*sid].name.clone(),
-                None => String::new(),
+                _ => String::new(),
             },
         }
     };
@@ -494,6 +631,10 @@ fn render(
         out.push_str("}\n");
     }
 
+    for note in &left_out {
+        out.push('\n');
+        let _ = writeln!(out, "// {note}");
+    }
     for &e in &order {
         let entry = &entries[e];
         let mut clauses: Vec<String> = Vec::new();
@@ -527,9 +668,10 @@ fn render(
                         .unwrap_or_else(|| Cube::empty(n))
                 };
                 let pre = facts.condition(r, &start, &mut oracle).ok();
-                let flat = facts.flatten(r).unwrap_or_default();
+                let plan = library.composites[c].plan();
+                let checked = view.parts(plan, 1);
                 match pre {
-                    Some(pre) if ensures(domain, &pre, &flat) => {
+                    Some(pre) if ensures(&pre, checked.as_deref()) => {
                         clauses.push(format!("pre {}", cube_text(domain, &pre)))
                     }
                     Some(pre) => {

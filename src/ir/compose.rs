@@ -11,10 +11,11 @@
 //! writes win), and its side effects are that effect less the intended
 //! one. Forwards, too, whether a plan can run: from what is known to hold
 //! before it, each step must find one alternative of its condition among
-//! the literals known so far ([`first_unmet`]); a step whose every
-//! alternative needs a literal an earlier step made false (by its effect,
-//! or by needing the other value) can run from no state at all
-//! ([`first_blocked`]).
+//! the literals known so far ([`first_unmet`]); a plan whose steps'
+//! conditions no choice of alternatives makes consistent (a step needs a
+//! literal an earlier step made false, by its effect or by needing the
+//! other value) can run from no state at all ([`derive`]'s
+//! [`Blocked`]).
 //!
 //! The callers differ in how a step's condition and effect are had, not in
 //! the rule, so the walk is generic over both: [`Literals`] is the set
@@ -173,13 +174,14 @@ pub fn first_unmet<'a>(known: &[Lit], steps: impl IntoIterator<Item = Step<'a>>)
     None
 }
 
-/// A step of a plan that can run from no state: each alternative of its
-/// condition needs a literal whose variable an earlier step left with the
-/// other value (noise aside), and nothing in between changed it. An
-/// earlier step leaves a value by setting it, or by needing it (a
-/// condition with one alternative holds when its step runs). `needs` is
-/// the first such literal of the first alternative, and `by` the step
-/// that last set or needed the other value.
+/// A step of a plan that can run from no state ([`derive`]): whatever
+/// alternatives the earlier steps' conditions take, each alternative of
+/// its condition needs a literal whose variable an earlier step left with
+/// the other value (noise aside), and nothing in between changed it. An
+/// earlier step leaves a value by setting it, or by needing it (a step's
+/// condition holds when it runs). `needs` is the first such literal of its
+/// first alternative under the closest choices, and `by` the step that
+/// last set or needed the other value.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Blocked {
     pub step: usize,
@@ -189,55 +191,207 @@ pub struct Blocked {
     pub by_effect: bool,
 }
 
-/// The first step of the plan that can run from no state ([`Blocked`]);
-/// `None` when every step may find its condition (from some start).
-pub fn first_blocked<'a>(steps: impl IntoIterator<Item = Step<'a>>) -> Option<Blocked> {
-    // What holds after the steps so far, as far as they decide it: by
-    // variable, the value, the step that decided it and whether by its
-    // effect.
-    let mut known: Vec<(VarId, bool, usize, bool)> = Vec::new();
-    let at = |known: &[(VarId, bool, usize, bool)], v: VarId| {
-        known.binary_search_by_key(&v, |&(w, ..)| w)
-    };
-    let learn = |known: &mut Vec<(VarId, bool, usize, bool)>, lits: &[Lit], i, effect| {
-        for &(v, x) in lits {
-            match at(known, v) {
-                Ok(k) => known[k] = (v, x, i, effect),
-                Err(k) => known.insert(k, (v, x, i, effect)),
-            }
-        }
-    };
-    for (i, step) in steps.into_iter().enumerate() {
-        let contradicted = |alt: &Vec<Lit>| {
-            alt.iter().find_map(|&(v, x)| {
-                let k = at(&known, v).ok()?;
-                let (_, y, by, by_effect) = known[k];
-                (y != x).then_some(Blocked {
-                    step: i,
-                    needs: (v, x),
-                    by,
-                    by_effect,
-                })
-            })
-        };
-        let mut first = None;
-        let blocked = !step.alternatives.is_empty()
-            && step.alternatives.iter().all(|alt| match contradicted(alt) {
-                Some(b) => {
-                    first.get_or_insert(b);
-                    true
-                }
-                None => false,
-            });
-        if blocked {
-            return first;
-        }
-        if let [only] = step.alternatives {
-            learn(&mut known, only, i, false);
-        }
-        learn(&mut known, step.achieves, i, true);
+/// What a plan derives as `hpdc check` derives it (the checker's view of a
+/// composite, which export must agree with): the condition, the effect,
+/// and the first step that can run from no state.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Derived {
+    pub pre: Vec<Lit>,
+    pub effect: Vec<Lit>,
+    pub blocked: Option<Blocked>,
+}
+
+/// How many choices [`derive`] may try before it settles for the
+/// closest alternatives: plans are short and few steps have alternatives,
+/// but their combinations multiply.
+const CHOICE_BUDGET: usize = 10_000;
+
+/// [`Derived`] for a plan of `steps`, from a start state where variable
+/// `v` has value `start(v)`.
+///
+/// Forwards, each step's alternative is chosen so that the plan can run:
+/// an alternative is open when nothing earlier rules it out (an earlier
+/// step's chosen condition or effect giving one of its variables the other
+/// value); of a step's open alternatives the closest to the state the plan
+/// has produced so far comes first (fewest unsatisfied literals, ties to
+/// the first written: the planner's choice), and a later step with none
+/// open makes the search try the next earlier choice. So where the
+/// closest choices work they are the ones taken. When no choice works the
+/// plan can run from no state: it is [`Blocked`] at the step the closest
+/// choices could not pass, and those choices are its condition. (Past
+/// [`CHOICE_BUDGET`] tries, the closest choices are taken and nothing is
+/// said.) The effects are composed forwards and the chosen conditions
+/// worked backwards ([`condition`]).
+pub fn derive(start: &dyn Fn(VarId) -> bool, steps: &[Step<'_>]) -> Derived {
+    // The state the plan has produced before each step (start values
+    // overlaid with effects: independent of the choices), and the effect.
+    let mut written: Vec<Lit> = Vec::new();
+    let mut order: Vec<Vec<usize>> = Vec::with_capacity(steps.len());
+    let mut effect: Vec<Lit> = Vec::new();
+    for step in steps {
+        let now = |v: VarId| value(&written, v).unwrap_or_else(|| start(v));
+        let distance = |alt: &Vec<Lit>| alt.iter().filter(|&&(v, x)| now(v) != x).count();
+        let mut by_distance: Vec<usize> = (0..step.alternatives.len()).collect();
+        by_distance.sort_by_key(|&a| (distance(&step.alternatives[a]), a));
+        order.push(by_distance);
+        written = super::sparse::then(&written, step.achieves);
+        effect = super::sparse::then(&effect, step.achieves);
     }
-    None
+    let mut budget = CHOICE_BUDGET;
+    let mut picks = Vec::with_capacity(steps.len());
+    let (picks, blocked) = if choose(steps, &order, &Decided::new(), &mut picks, &mut budget) {
+        (picks, None)
+    } else {
+        closest_choices(steps, &order, budget > 0)
+    };
+    let conds: Vec<Vec<Lit>> = picks
+        .iter()
+        .zip(steps)
+        .map(|(&a, step)| step.alternatives.get(a).cloned().unwrap_or_default())
+        .collect();
+    let effects: Vec<Vec<Lit>> = steps.iter().map(|s| s.achieves.to_vec()).collect();
+    let mut chosen = Chosen {
+        conds: &conds,
+        effects: &effects,
+    };
+    let pre = match condition(&mut chosen) {
+        Ok(pre) => pre.unwrap_or_default(),
+        Err(never) => match never {},
+    };
+    Derived {
+        pre,
+        effect,
+        blocked,
+    }
+}
+
+/// What the steps so far decide for certain, by variable: the value, the
+/// step that decided it and whether by its effect (else by its chosen
+/// condition), sorted by variable.
+type Decided = Vec<(VarId, bool, usize, bool)>;
+
+fn decide(known: &mut Decided, lits: &[Lit], step: usize, by_effect: bool) {
+    for &(v, x) in lits {
+        match known.binary_search_by_key(&v, |&(w, ..)| w) {
+            Ok(k) => known[k] = (v, x, step, by_effect),
+            Err(k) => known.insert(k, (v, x, step, by_effect)),
+        }
+    }
+}
+
+/// The first literal of `alt` that `known` gives the other value, as a
+/// [`Blocked`] of step `step`.
+fn ruled_out(known: &Decided, alt: &[Lit], step: usize) -> Option<Blocked> {
+    alt.iter().find_map(|&(v, x)| {
+        let k = known.binary_search_by_key(&v, |&(w, ..)| w).ok()?;
+        let (_, y, by, by_effect) = known[k];
+        (y != x).then_some(Blocked {
+            step,
+            needs: (v, x),
+            by,
+            by_effect,
+        })
+    })
+}
+
+/// Depth-first: extend `picks` (the alternative chosen for each step so
+/// far, with `known` what they decide) to every step so that each chosen
+/// alternative is open. `false` when none does or the budget ran out.
+fn choose(
+    steps: &[Step<'_>],
+    order: &[Vec<usize>],
+    known: &Decided,
+    picks: &mut Vec<usize>,
+    budget: &mut usize,
+) -> bool {
+    let i = picks.len();
+    let Some(step) = steps.get(i) else {
+        return true;
+    };
+    // No alternative at all (a condition that never holds): nothing to
+    // choose, and nothing it decides.
+    if step.alternatives.is_empty() {
+        picks.push(0);
+        let mut next = known.clone();
+        decide(&mut next, step.achieves, i, true);
+        if choose(steps, order, &next, picks, budget) {
+            return true;
+        }
+        picks.pop();
+        return false;
+    }
+    for &a in &order[i] {
+        if *budget == 0 {
+            return false;
+        }
+        *budget -= 1;
+        let alt = &step.alternatives[a];
+        if ruled_out(known, alt, i).is_some() {
+            continue;
+        }
+        let mut next = known.clone();
+        decide(&mut next, alt, i, false);
+        decide(&mut next, step.achieves, i, true);
+        picks.push(a);
+        if choose(steps, order, &next, picks, budget) {
+            return true;
+        }
+        picks.pop();
+    }
+    false
+}
+
+/// The closest choices, open ones first, and (when `exhaustive`: the
+/// search saw every combination fail) where they get stuck.
+fn closest_choices(
+    steps: &[Step<'_>],
+    order: &[Vec<usize>],
+    exhaustive: bool,
+) -> (Vec<usize>, Option<Blocked>) {
+    let mut known = Decided::new();
+    let mut picks = Vec::with_capacity(steps.len());
+    let mut blocked = None;
+    for (i, step) in steps.iter().enumerate() {
+        let open = order[i]
+            .iter()
+            .copied()
+            .find(|&a| ruled_out(&known, &step.alternatives[a], i).is_none());
+        let a = match open {
+            Some(a) => a,
+            None => {
+                if blocked.is_none() && !step.alternatives.is_empty() {
+                    blocked = ruled_out(&known, &step.alternatives[0], i);
+                }
+                order[i].first().copied().unwrap_or(0)
+            }
+        };
+        if let Some(alt) = step.alternatives.get(a) {
+            decide(&mut known, alt, i, false);
+        }
+        decide(&mut known, step.achieves, i, true);
+        picks.push(a);
+    }
+    (picks, blocked.filter(|_| exhaustive))
+}
+
+/// A plan's chosen step conditions and effects, for the backward walk.
+struct Chosen<'a> {
+    conds: &'a [Vec<Lit>],
+    effects: &'a [Vec<Lit>],
+}
+
+impl PlanSteps for Chosen<'_> {
+    type Lits = Vec<Lit>;
+    type Error = std::convert::Infallible;
+    fn len(&self) -> usize {
+        self.conds.len()
+    }
+    fn condition(&mut self, i: usize) -> Result<Cow<'_, Vec<Lit>>, Self::Error> {
+        Ok(Cow::Borrowed(&self.conds[i]))
+    }
+    fn achieves(&mut self, i: usize) -> Result<Cow<'_, Vec<Lit>>, Self::Error> {
+        Ok(Cow::Borrowed(&self.effects[i]))
+    }
 }
 
 /// The value sorted literal list `lits` gives `v`.
@@ -322,7 +476,7 @@ mod tests {
         let conds = [vec![vec![]], vec![vec![]], vec![vec![(0, false)]]];
         let effects = [vec![(0, true)], vec![(1, true)], vec![(2, true)]];
         assert_eq!(
-            first_blocked(steps(&conds, &effects)),
+            derive(&|_| false, &steps(&conds, &effects)).blocked,
             Some(Blocked {
                 step: 2,
                 needs: (0, false),
@@ -335,7 +489,7 @@ mod tests {
         let conds = [vec![vec![(0, false)]], vec![vec![]], vec![vec![(0, true)]]];
         let effects = [vec![(1, true)], vec![(2, true)], vec![(3, true)]];
         assert_eq!(
-            first_blocked(steps(&conds, &effects)),
+            derive(&|_| false, &steps(&conds, &effects)).blocked,
             Some(Blocked {
                 step: 2,
                 needs: (0, true),
@@ -343,9 +497,10 @@ mod tests {
                 by_effect: false,
             })
         );
-        // A step in between that sets `!a` again unblocks it.
+        // A step in between that sets `!a` again unblocks the first case.
+        let conds = [vec![vec![]], vec![vec![]], vec![vec![(0, false)]]];
         let effects = [vec![(0, true)], vec![(0, false)], vec![(2, true)]];
-        assert_eq!(first_blocked(steps(&conds, &effects)), None);
+        assert_eq!(derive(&|_| false, &steps(&conds, &effects)).blocked, None);
         // One alternative the earlier steps leave possible is enough.
         let conds = [
             vec![vec![]],
@@ -353,7 +508,40 @@ mod tests {
             vec![vec![(0, false)], vec![(3, true)]],
         ];
         let effects = [vec![(0, true)], vec![(1, true)], vec![(2, true)]];
-        assert_eq!(first_blocked(steps(&conds, &effects)), None);
+        assert_eq!(derive(&|_| false, &steps(&conds, &effects)).blocked, None);
+    }
+
+    #[test]
+    fn an_alternative_an_earlier_step_rules_out_is_not_chosen() {
+        // p0 needs !a; p1 needs a | b: `a` is closer (a tie, first
+        // written) but p0 rules it out, so the plan needs !a & b.
+        let conds = [
+            vec![vec![(0, false)]],
+            vec![vec![(0, true)], vec![(1, true)]],
+        ];
+        let effects = [vec![(2, true)], vec![(3, true)]];
+        let d = derive(&|_| false, &steps(&conds, &effects));
+        assert_eq!(d.pre, vec![(0, false), (1, true)]);
+        assert_eq!(d.effect, vec![(2, true), (3, true)]);
+        assert_eq!(d.blocked, None);
+        // Without p0 the closest alternative is chosen.
+        let d = derive(&|_| false, &steps(&conds[1..], &effects[1..]));
+        assert_eq!(d.pre, vec![(0, true)]);
+    }
+
+    #[test]
+    fn a_closer_choice_that_blocks_a_later_step_is_given_up() {
+        // p0 needs a | !c and clears a; p1 needs a | c. `!c` is closer for
+        // p0 (nothing holds at the start), but then p1 has nothing open:
+        // p0 takes `a`, p1 `c`.
+        let conds = [
+            vec![vec![(0, true)], vec![(2, false)]],
+            vec![vec![(0, true)], vec![(2, true)]],
+        ];
+        let effects = [vec![(0, false), (1, true)], vec![(0, false)]];
+        let d = derive(&|_| false, &steps(&conds, &effects));
+        assert_eq!(d.pre, vec![(0, true), (2, true)]);
+        assert_eq!(d.blocked, None);
     }
 
     #[test]

@@ -9,20 +9,9 @@
 //! What it must never do: recurse without bound (every literal is explained
 //! once; later mentions say "see above"), or print in hash order.
 
-use crate::ir::{Condition, Cube, Domain, Precondition, SkillId, State, VarId};
+use crate::ir::{Cube, Domain, Precondition, SkillId, State, VarId};
 use std::collections::BTreeSet;
 use std::fmt::Write as _;
-
-/// What the agent believes about a primitive's condition: the library's
-/// belief, else the file's `pre`; `None` for `pre ?`.
-pub fn believed(domain: &Domain, id: SkillId) -> Option<&Condition> {
-    let p = domain.skills[id].as_primitive()?;
-    match (&p.belief, &p.pre) {
-        (Some(b), _) => Some(b),
-        (None, Precondition::Known(c)) => Some(c),
-        (None, Precondition::Unknown) => None,
-    }
-}
 
 /// The primitives whose effect makes literal `(v, val)` hold, in skill
 /// order.
@@ -158,7 +147,7 @@ fn explain_literal(
     let skills = achievers(domain, v, val);
     // The achiever whose believed condition is closest to the start state
     // (first of equals): the one the planner would prefer among primitives.
-    let Some(&chosen) = skills.iter().min_by_key(|&&id| match believed(domain, id) {
+    let Some(&chosen) = skills.iter().min_by_key(|&&id| match domain.believed(id) {
         Some(c) => c.distance(s0),
         None => 0,
     }) else {
@@ -176,7 +165,7 @@ fn explain_literal(
     } else {
         format!(" (also: {})", others.join(", "))
     };
-    let cond = believed(domain, chosen);
+    let cond = domain.believed(chosen);
     let Some(cond) = cond else {
         let _ = writeln!(
             out,

@@ -9,7 +9,7 @@
 //! What it must never do: depend on hash order: nodes and edges are emitted
 //! in skill order, so the output is byte-identical for the same input.
 
-use super::explain::{achievers, believed};
+use super::explain::achievers;
 use crate::ir::{Cube, Domain, SkillId, VarId};
 use petgraph::graph::{DiGraph, NodeIndex};
 use std::fmt::Write as _;
@@ -22,7 +22,7 @@ pub fn dependency_graph(domain: &Domain) -> DiGraph<SkillId, (VarId, bool)> {
     for (id, skill) in domain.skills.iter().enumerate() {
         let cond: Option<Cube> = match skill.as_composite() {
             Some(c) => Some(c.derived_pre.clone()),
-            None => believed(domain, id).map(|c| {
+            None => domain.believed(id).map(|c| {
                 // Every literal of every alternative is a dependency.
                 c.cubes
                     .iter()
