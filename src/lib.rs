@@ -31,3 +31,5 @@ pub mod plan;
 pub mod sim;
 /// Source text → AST, with every syntax error (never fails).
 pub mod syntax;
+/// Test oracles and comparison switches (never used by the agent).
+pub mod testing;

@@ -82,7 +82,7 @@ fn plan_prints_the_optimal_flattened_plan_with_expert_skills() {
             .collect();
         assert_eq!(steps.len(), optimal);
         let goal = d.goal.clone().expect("goal");
-        assert!(hpdc::plan::validate_plan(&d, &d.start, &steps, &goal).is_valid());
+        assert!(hpdc::testing::validate_plan(&d, &d.start, &steps, &goal).is_valid());
     }
 }
 

@@ -7,7 +7,8 @@ mod reference_domains;
 
 use hpdc::learn::curriculum::{TrainConfig, Trainer};
 use hpdc::library::{KnownConditions, SkillLibrary};
-use hpdc::plan::{goal_regression_episode, validate_plan};
+use hpdc::plan::goal_regression_episode;
+use hpdc::testing::validate_plan;
 use reference_domains::{reference_domain, with_expert_skills};
 
 #[test]

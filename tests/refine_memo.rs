@@ -54,7 +54,7 @@ fn run_with(domain: &Domain, cfg: &TrainConfig, memo: RefineMemo) -> (RunOutcome
 /// agree; returns the skips.
 fn same_both_ways(domain: &Domain, cfg: &TrainConfig) -> usize {
     let (live, none) = run(domain, cfg, false);
-    let (cleared, _) = run_with(domain, cfg, RefineMemo::new(true).with_cleared_facts(true));
+    let (cleared, _) = run_with(domain, cfg, hpdc::testing::memo_clearing_facts());
     assert_same(domain, &live, &cleared);
     let (memo, skipped) = run(domain, cfg, true);
     assert_eq!(none, 0);

@@ -188,7 +188,7 @@ impl RefineMemo {
     /// Forget the facts cache between passes and clear it on every plan
     /// change, as the trainer did before precise invalidation (`true`);
     /// results are the same either way, which tests check.
-    pub fn with_cleared_facts(mut self, clear: bool) -> RefineMemo {
+    pub(crate) fn with_cleared_facts(mut self, clear: bool) -> RefineMemo {
         self.clear_facts = clear;
         self
     }

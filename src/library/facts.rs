@@ -138,7 +138,7 @@ impl FactsCache {
 
     /// A cache that forgets everything on any plan change (the behaviour
     /// before precise invalidation), for comparisons.
-    pub fn clear_on_change() -> FactsCache {
+    pub(crate) fn clear_on_change() -> FactsCache {
         FactsCache {
             clear_all: true,
             ..FactsCache::default()

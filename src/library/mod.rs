@@ -246,20 +246,6 @@ impl SkillLibrary {
         self.index.get(&k).map_or(&[], Vec::as_slice)
     }
 
-    /// Remove `r` from key `k` (the key itself stays, as in the reference).
-    pub fn remove(&mut self, k: (VarId, bool), r: SkillRef) -> bool {
-        match self.index.get_mut(&k) {
-            Some(list) => match list.iter().position(|x| *x == r) {
-                Some(i) => {
-                    list.remove(i);
-                    true
-                }
-                None => false,
-            },
-            None => false,
-        }
-    }
-
     /// The effect of a skill as the target values of what it changes.
     pub fn effect(&self, r: SkillRef) -> &Cube {
         match r {

@@ -20,13 +20,12 @@ pub mod choice;
 pub mod executor;
 pub mod explain;
 pub mod graph;
-pub mod validate;
+pub(crate) mod validate;
 
 pub use executor::{
     goal_regression_episode, run_episode, step_succeeded, Agent, EpisodeResult, PlanEvent,
     SuccessRule,
 };
-pub use validate::{validate_plan, Validation};
 
 pub use choice::random_skill;
 

@@ -7,6 +7,7 @@ use crate::ir::{SkillId, State};
 use crate::library::{ConditionModel, KnownConditions, LearnOutcome, SkillLibrary, SkillRef};
 use crate::sim::Rng64;
 use crate::sim::{rng_for, Simulator};
+use crate::testing::validate_plan;
 
 /// One planning call with a fresh [`Planner`].
 fn plan(

@@ -50,7 +50,8 @@ pub fn refine(
     cache: &mut RefineCache,
 ) -> Refined {
     let before: Option<Vec<SkillRef>> = library.composites.get(id).map(|c| c.plan().to_vec());
-    let (outcome, from_error) = refine_uncleared(library, id, domain, conditions, rng, cache);
+    let decision = refined_plan(library, id, domain, conditions, rng, cache);
+    let (outcome, from_error) = apply(library, id, decision);
     let after = library.composites.get(id).map(|c| c.plan());
     if before.as_deref() != after {
         cache.plan_changed(id);
@@ -61,15 +62,14 @@ pub fn refine(
     }
 }
 
-fn refine_uncleared(
+/// Carry out what refinement decided for `id`; also whether the outcome
+/// came from a [`FactsError`].
+fn apply(
     library: &mut SkillLibrary,
     id: CompositeId,
-    domain: &Domain,
-    conditions: &dyn ConditionModel,
-    rng: &mut Rng64,
-    cache: &mut RefineCache,
+    decision: Result<Decision, FactsError>,
 ) -> (RefineOutcome, bool) {
-    let outcome = match refined_plan(library, id, domain, conditions, rng, cache) {
+    let outcome = match decision {
         Ok(Decision::NotReady) => RefineOutcome::NotReady,
         Ok(Decision::Keep) => RefineOutcome::Unchanged,
         Err(_) => return (RefineOutcome::Unchanged, true),

@@ -97,7 +97,7 @@ impl RefineCache {
     /// A cache whose facts are forgotten whole on any plan change instead
     /// of the affected ones (the behaviour before precise invalidation),
     /// for comparisons.
-    pub fn clear_on_change() -> RefineCache {
+    pub(crate) fn clear_on_change() -> RefineCache {
         RefineCache {
             facts: FactsCache::clear_on_change(),
             ..RefineCache::default()

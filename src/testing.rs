@@ -1,0 +1,23 @@
+//! Test oracles and comparison switches: what the tests hold the toolchain
+//! against, kept out of the modules' own API.
+//!
+//! What it is for: an independent replay of executed steps against the
+//! domain's true preconditions ([`validate_plan`]), and the settings that
+//! reproduce earlier, slower mechanisms so tests can assert the current
+//! ones give the same results ([`memo_clearing_facts`]).
+//!
+//! What it must never do: be used by the agent, the planner or a command:
+//! an oracle knows the simulator's truth, and a comparison switch only
+//! costs time.
+
+pub use crate::plan::validate::{validate_plan, Validation};
+
+use crate::learn::memo::RefineMemo;
+
+/// A refinement memo that keeps outcomes across episodes but forgets the
+/// facts about plans on every plan change and between passes (the trainer
+/// before precise invalidation): the same results, which
+/// `tests/refine_memo.rs` checks.
+pub fn memo_clearing_facts() -> RefineMemo {
+    RefineMemo::new(true).with_cleared_facts(true)
+}
