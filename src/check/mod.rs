@@ -22,20 +22,26 @@
 pub mod derive;
 pub mod diagnostic;
 pub mod dnf;
+pub mod lints;
 mod load;
+mod merge;
 pub mod model;
 mod parse;
 pub mod reach;
 pub mod report;
 mod resolve;
 pub mod source;
-pub mod suggest;
+/// The typo finder lives with the parser, which needs it for keywords.
+pub use crate::syntax::suggest;
 
 pub use diagnostic::{codes, Diagnostic, Diagnostics, Label, Severity};
+pub use load::{project_root, LoadOptions, MAX_FILE_BYTES, ROOT_MARKER};
+pub use merge::FileSet;
 pub use model::Model;
 pub use report::{emit, MessageFormat};
 pub use source::{FileId, SourceMap};
 
+use crate::syntax::ast::Span;
 use load::Loader;
 use std::path::{Path, PathBuf};
 
@@ -48,21 +54,64 @@ pub struct Checked {
     pub model: Model,
     /// The root file's id.
     pub root: FileId,
+    /// Every primitive with `pre ?` (see [`needs_env`]).
+    pub unknown_conditions: Vec<UnknownCondition>,
+}
+
+/// A primitive whose condition is `pre ?`: nobody knows when it
+/// succeeds. `check` accepts it; only an environment can run it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct UnknownCondition {
+    pub skill: String,
+    pub file: FileId,
+    /// The `?`.
+    pub span: Span,
+}
+
+/// The errors of a domain that is to be simulated by the built-in
+/// simulator (no external environment): one `hpd::unknown_condition_needs_env`
+/// per primitive with `pre ?`, at its `?`. `hpdc check` does not call it
+/// (`pre ?` is valid source); `run`, `plan` and `bench` do.
+pub fn needs_env(unknown: &[UnknownCondition]) -> Diagnostics {
+    let mut out = Diagnostics::new();
+    for u in unknown {
+        out.push(
+            Diagnostic::error(
+                codes::UNKNOWN_CONDITION_NEEDS_ENV,
+                u.file,
+                u.span,
+                format!(
+                    "skill `{}` has `pre ?`: the built-in simulator has no truth for when it succeeds",
+                    u.skill
+                ),
+            )
+            .with_label("unknown condition")
+            .with_help(
+                "run it against an environment that knows (`--env CMD`), or write its precondition (`pre none` if it always succeeds)",
+            ),
+        );
+    }
+    out
 }
 
 /// Check each file as its own root (`hpdc check FILE...`). Files shared
 /// between roots are read once and their diagnostics reported once.
 pub fn check_paths(paths: &[PathBuf]) -> (SourceMap, Diagnostics) {
-    check_paths_inner(paths, false)
+    check_paths_inner(paths, &LoadOptions::default(), false)
+}
+
+/// [`check_paths`] with options (`--root`, `--allow-outside-root`).
+pub fn check_paths_with(paths: &[PathBuf], options: &LoadOptions) -> (SourceMap, Diagnostics) {
+    check_paths_inner(paths, options, false)
 }
 
 /// Check source text that is not a file (an editor buffer, a property
 /// test), as a root named `name`; `use` paths resolve from the current
 /// directory.
 pub fn check_text(name: &str, text: &str) -> (SourceMap, Diagnostics) {
-    let mut loader = Loader::new();
+    let mut loader = Loader::new(&LoadOptions::default());
     let (root, domain_files) = loader.load_text(name, text);
-    let (_, mut all) = resolve_root(&loader, root, domain_files, &[]);
+    let mut all = merge::resolve_root(&loader, root, domain_files, &[]).diagnostics;
     all.extend(std::mem::take(&mut loader.diagnostics));
     all.sort();
     (loader.sources, all)
@@ -72,18 +121,23 @@ pub fn check_text(name: &str, text: &str) -> (SourceMap, Diagnostics) {
 /// check`): the syntax trees and models are not freed, the operating
 /// system takes them back. Freeing a 100,000-skill tree node by node is a
 /// sixth of the whole check.
-pub fn check_paths_then_exit(paths: &[PathBuf]) -> (SourceMap, Diagnostics) {
-    check_paths_inner(paths, true)
+pub fn check_paths_then_exit(paths: &[PathBuf], options: &LoadOptions) -> (SourceMap, Diagnostics) {
+    check_paths_inner(paths, options, true)
 }
 
-fn check_paths_inner(paths: &[PathBuf], leak: bool) -> (SourceMap, Diagnostics) {
-    let mut loader = Loader::new();
+fn check_paths_inner(
+    paths: &[PathBuf],
+    options: &LoadOptions,
+    leak: bool,
+) -> (SourceMap, Diagnostics) {
+    let mut loader = Loader::new(options);
+    loader.name_files(paths);
     let mut all = Diagnostics::new();
     for p in paths {
-        let (_, model, d) = check_root(&mut loader, p, &[]);
-        all.extend(d);
+        let (_, resolved) = check_root(&mut loader, p, &[]);
+        all.extend(resolved.diagnostics);
         if leak {
-            std::mem::forget(model);
+            std::mem::forget(resolved.model);
         }
     }
     all.extend(std::mem::take(&mut loader.diagnostics));
@@ -99,15 +153,24 @@ fn check_paths_inner(paths: &[PathBuf], leak: bool) -> (SourceMap, Diagnostics) 
 /// domain file or of a file with that domain name); its composites are
 /// appended to the domain's skills, resolved against the domain's names.
 pub fn check(path: &Path, libraries: &[PathBuf]) -> Checked {
-    let mut loader = Loader::new();
-    let (root, model, mut diagnostics) = check_root(&mut loader, path, libraries);
+    check_with(path, libraries, &LoadOptions::default())
+}
+
+/// [`check`] with options (`--root`, `--allow-outside-root`).
+pub fn check_with(path: &Path, libraries: &[PathBuf], options: &LoadOptions) -> Checked {
+    let mut loader = Loader::new(options);
+    loader.name_files(std::slice::from_ref(&path.to_path_buf()));
+    loader.name_files(libraries);
+    let (root, resolved) = check_root(&mut loader, path, libraries);
+    let mut diagnostics = resolved.diagnostics;
     diagnostics.extend(std::mem::take(&mut loader.diagnostics));
     diagnostics.sort();
     Checked {
         sources: loader.sources,
         diagnostics,
-        model,
+        model: resolved.model,
         root,
+        unknown_conditions: resolved.unknown,
     }
 }
 
@@ -115,135 +178,12 @@ fn check_root(
     loader: &mut Loader,
     path: &Path,
     libraries: &[PathBuf],
-) -> (FileId, Model, Diagnostics) {
+) -> (FileId, resolve::Resolved) {
     let (root, domain_files) = loader.load_tree(path);
     // Library trees: read them all first, so every file has an id.
     let mut libs: Vec<(FileId, Vec<FileId>)> = Vec::new();
     for l in libraries {
         libs.push(loader.load_tree(l));
     }
-    let (model, diags) = resolve_root(loader, root, domain_files, &libs);
-    (root, model, diags)
-}
-
-fn resolve_root(
-    loader: &Loader,
-    root: FileId,
-    domain_files: Vec<FileId>,
-    libs: &[(FileId, Vec<FileId>)],
-) -> (Model, Diagnostics) {
-    let mut extra = Diagnostics::new();
-    let n = loader.files.len();
-    let mut in_domain = vec![false; n];
-    for f in &domain_files {
-        in_domain[f.0 as usize] = true;
-    }
-    let root_name = loader.info(root).and_then(|i| i.domain()).cloned();
-    let mut files = domain_files.clone();
-    let mut skills_library = vec![false; n];
-    let mut alias = vec![false; n];
-    let mut merged = in_domain.clone();
-    for (lid, lfiles) in libs {
-        if in_domain[lid.0 as usize] || merged[lid.0 as usize] {
-            // The library is part of the domain already (or given twice).
-            continue;
-        }
-        let info = loader.info(*lid);
-        let lib_name = info.and_then(|i| i.domain());
-        if let (Some(ln), Some(rn)) = (lib_name, root_name.as_ref()) {
-            if ln.name != rn.name {
-                extra.push(
-                    Diagnostic::error(
-                        codes::LIBRARY_OTHER_DOMAIN,
-                        *lid,
-                        ln.span,
-                        format!(
-                            "skills for another domain: this library is for `{}`, the domain is `{}`",
-                            ln.name, rn.name
-                        ),
-                    )
-                    .with_label(format!("domain `{}`", ln.name))
-                    .with_secondary(root, rn.span, "the domain being run")
-                    .with_help(format!(
-                        "a `--skills` library must be for the same domain: `domain {}` and `use` of its file",
-                        rn.name
-                    )),
-                );
-                continue;
-            }
-        }
-        // Files of the library's tree that the domain does not have: a
-        // copy of the domain file elsewhere (same domain name, declares
-        // `state`) stands for the domain itself; other files are merged.
-        for f in lfiles {
-            let i = f.0 as usize;
-            if in_domain[i] || merged[i] {
-                continue;
-            }
-            let finfo = loader.info(*f);
-            let same_name = finfo
-                .and_then(|x| x.domain())
-                .zip(root_name.as_ref())
-                .is_some_and(|(a, b)| a.name == b.name);
-            let declares_state = finfo.is_some_and(|x| {
-                x.ast
-                    .items
-                    .iter()
-                    .any(|it| matches!(it.kind, crate::syntax::ast::ItemKind::State(_)))
-            });
-            if *f != *lid && same_name && declares_state {
-                alias[i] = true;
-                continue;
-            }
-            merged[i] = true;
-            skills_library[i] = true;
-            files.push(*f);
-        }
-    }
-    // Visibility: a file sees itself and what it uses, transitively; an
-    // alias of the domain stands for every domain file.
-    let mut visible = vec![Vec::new(); n];
-    for &f in &files {
-        visible[f.0 as usize] = reachable_files(loader, f, &alias, &in_domain);
-    }
-    for i in 0..n {
-        if alias[i] {
-            visible[i] = in_domain.clone();
-        }
-    }
-    let input = resolve::Input {
-        loader,
-        files,
-        skills_library,
-        visible,
-        domain_files,
-    };
-    let (model, mut diags) = resolve::resolve(&input);
-    diags.extend(extra);
-    (model, diags)
-}
-
-fn reachable_files(loader: &Loader, from: FileId, alias: &[bool], domain: &[bool]) -> Vec<bool> {
-    let n = loader.files.len();
-    let mut seen = vec![false; n];
-    let mut stack = vec![from];
-    seen[from.0 as usize] = true;
-    while let Some(f) = stack.pop() {
-        let Some(info) = loader.info(f) else { continue };
-        for e in &info.uses {
-            let Some(t) = e.target else { continue };
-            let ti = t.0 as usize;
-            if alias[ti] {
-                for (j, &d) in domain.iter().enumerate() {
-                    seen[j] |= d;
-                }
-                continue;
-            }
-            if !seen[ti] {
-                seen[ti] = true;
-                stack.push(t);
-            }
-        }
-    }
-    seen
+    (root, merge::resolve_root(loader, root, domain_files, &libs))
 }

@@ -15,12 +15,12 @@
 //! other than the seeded generators derived from the run's seed.
 
 use crate::ir::{Cube, Domain};
-use crate::learn::experiments::Laboratory;
+use crate::learn::experiments::{laboratory_simulator, Laboratory};
 use crate::learn::memo::{RefineMemo, Visible};
 use crate::learn::refine::{refine, RefineCache, RefineOutcome};
 use crate::library::{CompositeId, ConditionModel, LearnOutcome, SkillLibrary, SkillRef};
 use crate::plan::{run_episode, Agent, EpisodeResult, SuccessRule, REC_MAX};
-use crate::sim::{rng_for, stream, Environment, Rng64, SimError, Simulator};
+use crate::sim::{rng_for, stream, Environment, RandomStart, Rng64, SimError, Simulator};
 
 /// Everything a run of the paper's loop can be told. Build one with
 /// [`TrainConfig::known_conditions`] or [`TrainConfig::learning_conditions`]
@@ -192,7 +192,9 @@ impl Trainer {
     }
 
     /// Train on `domain.curriculum` (skill learning from each success, refine
-    /// after every episode).
+    /// after every episode) in `env`; designed experiments
+    /// (`cfg.experiments`) run in `laboratory`, or in `env` itself when it
+    /// is `None`.
     #[allow(clippy::too_many_arguments)]
     pub fn train(
         &mut self,
@@ -201,6 +203,7 @@ impl Trainer {
         model: &mut dyn ConditionModel,
         agent: &mut Agent,
         env: &mut dyn Environment,
+        mut laboratory: Option<&mut dyn Environment>,
         cfg: &TrainConfig,
         rng: &mut Rng64,
         progress: &mut dyn FnMut(Progress),
@@ -209,7 +212,7 @@ impl Trainer {
         let mut training = Training::default();
         memo.begin(library);
         let goals = domain.curriculum.len();
-        let mut lab = (cfg.experiments > 0).then(|| Laboratory::new(domain, cfg.seed));
+        let mut lab = (cfg.experiments > 0).then(|| Laboratory::new(cfg.seed));
         for (gi, goal) in domain.curriculum.iter().enumerate() {
             let mut report = GoalReport {
                 goal: goal.clone(),
@@ -244,7 +247,11 @@ impl Trainer {
                     memo.learned(library, &learned);
                 }
                 if let Some(lab) = &mut lab {
-                    lab.run(library, model, cfg.experiments, cfg.success_rule)?;
+                    let world: &mut dyn Environment = match &mut laboratory {
+                        Some(w) => &mut **w,
+                        None => &mut *env,
+                    };
+                    lab.run(world, library, model, cfg.experiments, cfg.success_rule)?;
                     training.experiments = lab.count;
                 }
                 if cfg.refine {
@@ -497,6 +504,8 @@ pub struct RunOutcome {
 impl Trainer {
     /// Run the paper's loop once in the domain's simulator: training
     /// (unless `cfg.learn_skills` is off), then the test episode on `goal`.
+    /// Designed experiments run in a simulator of their own
+    /// (`learn::experiments`).
     pub fn run(
         &mut self,
         domain: &Domain,
@@ -507,10 +516,31 @@ impl Trainer {
         progress: &mut dyn FnMut(Progress),
     ) -> Result<RunOutcome, SimError> {
         Simulator::validate(domain)?;
+        let mut world = Simulator::new(domain, cfg.seed);
+        let mut lab = (cfg.experiments > 0).then(|| laboratory_simulator(domain, cfg.seed));
+        let lab = lab.as_mut().map(|s| s as &mut dyn Environment);
+        self.run_in(domain, library, model, cfg, goal, progress, &mut world, lab)
+    }
+
+    /// [`Trainer::run`] acting in `world` (the domain's simulator, or an
+    /// external environment), with designed experiments in `laboratory`,
+    /// or in `world` when it is `None`. Random starts (`cfg.random_start`)
+    /// are imposed on `world` through its `set_state`, for training
+    /// episodes only.
+    #[allow(clippy::too_many_arguments)]
+    pub fn run_in(
+        &mut self,
+        domain: &Domain,
+        library: SkillLibrary,
+        model: &mut dyn ConditionModel,
+        cfg: &TrainConfig,
+        goal: &Cube,
+        progress: &mut dyn FnMut(Progress),
+        world: &mut dyn Environment,
+        laboratory: Option<&mut dyn Environment>,
+    ) -> Result<RunOutcome, SimError> {
         let mut library = library;
         library.tight_refinement = cfg.tight_refinement;
-        let mut env = Simulator::new(domain, cfg.seed);
-        env.set_random_start(cfg.random_start, cfg.seed);
         let mut rng = rng_for(cfg.seed, stream::AGENT);
         let mut agent = Agent::new(cfg.rec_max);
         agent.explore_drop = cfg.explore_drop;
@@ -519,12 +549,20 @@ impl Trainer {
         agent.explore_active = cfg.explore_active;
         agent.explore_probe = cfg.explore_probe;
         let training = if cfg.learn_skills {
+            let mut starts = cfg
+                .random_start
+                .map(|lambda| RandomStart::new(&mut *world, lambda, cfg.seed));
+            let env: &mut dyn Environment = match &mut starts {
+                Some(s) => s,
+                None => &mut *world,
+            };
             self.train(
                 domain,
                 &mut library,
                 model,
                 &mut agent,
-                &mut env,
+                env,
+                laboratory,
                 cfg,
                 &mut rng,
                 progress,
@@ -536,12 +574,11 @@ impl Trainer {
             agent.forget_plan();
         }
         // Random starts and `--explore active` are for training; the test
-        // starts from the domain's start and exploits.
-        env.set_random_start(None, cfg.seed);
+        // starts from the world's own start and exploits.
         agent.explore_active = false;
         agent.explore_probe = false;
         let test = run_episode(
-            &mut env,
+            world,
             &library,
             model,
             &mut agent,

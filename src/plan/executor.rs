@@ -488,7 +488,7 @@ pub fn run_episode(
     // planning call.
     let reuse = agent.reuse(&*model);
     let mut planner = Planner::with_reuse(library, reuse);
-    let start = env.reset();
+    let start = env.reset()?;
     let mut state = start.clone();
     let mut executed = Vec::new();
     let mut succeeded = Vec::new();
