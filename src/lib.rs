@@ -39,3 +39,5 @@ pub mod stats;
 pub mod syntax;
 /// Plain-text tables for reports.
 pub mod table;
+/// Test oracles and comparison switches (never used by the agent).
+pub mod testing;

@@ -12,17 +12,25 @@
 //! nothing; a belief is not the truth and is not used), a composite's
 //! derived condition. A step's effect is what it actually does: a
 //! primitive's effect, a composite's derived effect. When a primitive's
-//! `pre` has alternatives (`|`), the step uses the cube closest to the
-//! state the plan has produced so far, starting from the domain's start
-//! state (fewest unsatisfied literals, ties to the first written) — the
-//! same choice the planner makes (`ir::Condition::closest_cube`).
+//! `pre` has alternatives (`|`), the step uses, among the alternatives no
+//! earlier step rules out (by its chosen condition or its effect), the
+//! cube closest to the state the plan has produced so far, starting from
+//! the domain's start state (fewest unsatisfied literals, ties to the
+//! first written) — the choice the planner makes
+//! (`ir::Condition::closest_cube`), less the alternatives that could
+//! never hold there.
+//!
+//! The rule itself (backwards for the condition, forwards for the effect
+//! and for whether the plan can run at all) is `ir::compose`'s, shared with
+//! the library, refinement and export; this file chooses each step's cube
+//! and hands the steps over.
 //!
 //! What it must never do: recurse along plans (an iterative order is
 //! computed once), or derive anything for a skill in a cycle.
 
-use super::model::{
-    remove_matching, then, union_first_wins, Body, Cube, Derived, Lit, Model, Precondition, SkillId,
-};
+use super::diagnostic::{codes, Diagnostic};
+use super::model::{remove_matching, Body, Cube, Derived, Lit, Model, Precondition, SkillId};
+use crate::ir::compose::{self, Step};
 use std::collections::HashMap;
 
 /// A plan cycle: the skills on it, starting and ending at the same one,
@@ -144,57 +152,140 @@ pub fn derive_all(model: &mut Model) {
     }
 }
 
-/// A step's (condition cube, effect) given the state so far.
-fn step_parts(model: &Model, s: SkillId, value: &dyn Fn(usize) -> bool) -> (Cube, Vec<Lit>) {
-    match &model.skills[s].body {
-        Body::Primitive(p) => {
-            let pre = match &p.pre {
-                Precondition::Known(d) => d
-                    .cubes
-                    .iter()
-                    .min_by_key(|c| c.iter().filter(|&&(v, val)| value(v) != val).count())
-                    .cloned()
-                    .unwrap_or_default(),
-                Precondition::Unknown => Vec::new(),
-            };
-            (pre, p.effect.clone())
-        }
-        Body::Composite(c) => {
-            let d = c.derived.clone().unwrap_or_default();
-            (d.pre, d.effect)
-        }
-    }
-}
-
 fn derive(model: &Model, start: &[bool], plan: &[SkillId], intended: Option<&[Lit]>) -> Derived {
-    // Forward: choose each step's cube and compose the effects.
-    let mut overlay: HashMap<usize, bool> = HashMap::new();
-    let mut conds: Vec<Cube> = Vec::with_capacity(plan.len());
-    let mut effects: Vec<Vec<Lit>> = Vec::with_capacity(plan.len());
-    let mut effect: Vec<Lit> = Vec::new();
-    for &s in plan {
-        let value = |v: usize| overlay.get(&v).copied().unwrap_or(start[v]);
-        let (pre, eff) = step_parts(model, s, &value);
-        for &(v, val) in &eff {
-            overlay.insert(v, val);
-        }
-        effect = then(&effect, &eff);
-        conds.push(pre);
-        effects.push(eff);
-    }
-    // Backward: the reference's condition of a plan.
-    let mut pre: Cube = conds.last().cloned().unwrap_or_default();
-    for i in (0..plan.len().saturating_sub(1)).rev() {
-        pre = remove_matching(&pre, &effects[i]);
-        pre = union_first_wins(&pre, &conds[i]);
-    }
+    let parts: Vec<(Vec<Cube>, &[Lit])> = plan.iter().map(|&k| forward_parts(model, k)).collect();
+    let steps: Vec<Step<'_>> = parts
+        .iter()
+        .map(|(alternatives, achieves)| Step {
+            alternatives,
+            achieves,
+        })
+        .collect();
+    let d = compose::derive(&|v| start[v], &steps);
     let side_effects = match intended {
-        Some(i) => remove_matching(&effect, i),
+        Some(i) => remove_matching(&d.effect, i),
         None => Vec::new(),
     };
     Derived {
-        pre,
-        effect,
+        pre: d.pre,
+        effect: d.effect,
         side_effects,
+        blocked: d.blocked,
     }
+}
+
+/// A step's condition alternatives and effect as the forward checks see
+/// them: a primitive's `pre` (`pre ?`: anything), a composite's derived
+/// condition and effect.
+fn forward_parts(model: &Model, s: SkillId) -> (Vec<Cube>, &[Lit]) {
+    match &model.skills[s].body {
+        Body::Primitive(p) => match &p.pre {
+            Precondition::Known(d) => (d.cubes.clone(), &p.effect),
+            Precondition::Unknown => (vec![Vec::new()], &p.effect),
+        },
+        Body::Composite(c) => match &c.derived {
+            Some(d) => (vec![d.pre.clone()], &d.effect),
+            None => (vec![Vec::new()], &[]),
+        },
+    }
+}
+
+/// `hpd::plan_cannot_run` for composite `id` when an earlier step of its
+/// plan undoes what a later one needs, with the span on the step that
+/// cannot run and a label on the one that undid it.
+pub fn cannot_run(model: &Model, id: SkillId) -> Option<Diagnostic> {
+    let s = &model.skills[id];
+    let Body::Composite(c) = &s.body else {
+        return None;
+    };
+    let b = c.derived.as_ref()?.blocked.as_ref()?;
+    let name = |i: usize| &model.skills[c.plan[i]].name;
+    let span = |i: usize| c.plan_spans.get(i).copied().unwrap_or(s.span);
+    let (step, by) = (name(b.step), name(b.by));
+    let needs = model.lit_text(b.needs);
+    let undone = model.lit_text((b.needs.0, !b.needs.1));
+    let (alternatives, _) = forward_parts(model, c.plan[b.step]);
+    let what = if alternatives.len() > 1 {
+        format!("every alternative of `{step}`'s condition needs what an earlier step rules out, such as `{needs}`")
+    } else {
+        format!("`{step}` needs `{needs}`")
+    };
+    let (why, label, between) = if b.by_effect {
+        (
+            format!("`{by}` before it sets `{undone}`"),
+            format!("sets `{undone}`"),
+            "",
+        )
+    } else {
+        (
+            format!("`{by}` before it needs `{undone}`"),
+            format!("needs `{undone}`"),
+            " and no step between sets it",
+        )
+    };
+    Some(
+        Diagnostic::error(
+            codes::PLAN_CANNOT_RUN,
+            s.file,
+            span(b.step),
+            format!(
+                "the plan of `{}` cannot run: {what}, but {why}{between}",
+                s.name
+            ),
+        )
+        .with_label(format!("needs `{needs}`"))
+        .with_secondary(s.file, span(b.by), label)
+        .with_help(format!(
+            "no start state lets this plan run to its end; put a step that achieves `{needs}` between `{by}` and `{step}`, or reorder the plan"
+        )),
+    )
+}
+
+/// `hpd::effect_plan_mismatch` for composite `id` when its stated `pre`
+/// does not ensure that each step of its plan finds its own condition
+/// (from every state where the `pre` holds), for the first alternative of
+/// the `pre` where one does not.
+pub fn stated_pre_unmet(model: &Model, id: SkillId) -> Option<Diagnostic> {
+    let s = &model.skills[id];
+    let Body::Composite(c) = &s.body else {
+        return None;
+    };
+    let (pre, derived) = (c.stated_pre.as_ref()?, c.derived.as_ref()?);
+    let parts: Vec<(Vec<Cube>, &[Lit])> = c.plan.iter().map(|&k| forward_parts(model, k)).collect();
+    for cube in &pre.cubes {
+        let steps = parts.iter().map(|(alternatives, achieves)| Step {
+            alternatives,
+            achieves,
+        });
+        let Some(u) = compose::first_unmet(cube, steps) else {
+            continue;
+        };
+        let step_name = &model.skills[c.plan[u.step]].name;
+        let m = model.cube_text(&u.missing);
+        let d = model.cube_text(&derived.pre);
+        let span = c.stated_pre_span.unwrap_or(s.span);
+        let step_span = c.plan_spans.get(u.step).copied().unwrap_or(s.span);
+        // Add `m`, unless the `pre` (or a step before) already says
+        // otherwise: then adding it would contradict.
+        let help = if u.contradicted {
+            format!("where the `pre` holds, the steps before `{step_name}` do not leave `{m}`; change the `pre` (the plan derives `pre {d}`), or put a step that achieves `{m}` before `{step_name}`")
+        } else {
+            format!("add `{m}` to the `pre`, or put a step that achieves it before `{step_name}`; the plan derives `pre {d}`")
+        };
+        return Some(
+            Diagnostic::error(
+                codes::EFFECT_PLAN_MISMATCH,
+                s.file,
+                span,
+                format!(
+                    "the stated `pre` of `{}` does not ensure its plan can run: step `{step_name}` needs `{m}`",
+                    s.name
+                ),
+            )
+            .with_label(format!("holds where `{m}` may not"))
+            .with_secondary(s.file, step_span, format!("needs `{m}`"))
+            .with_help(help),
+        );
+    }
+    None
 }

@@ -17,7 +17,6 @@ use crate::env::server::{serve, ServeOptions, Served};
 use crate::env::{EnvSpec, ExternalEnvironment, StderrSink};
 use crate::ir::{Cube, Domain};
 use crate::learn::curriculum::{self, Progress, RunOutcome, TrainConfig};
-use crate::learn::memo::RefineMemo;
 use crate::library::{ConditionModel, SkillLibrary};
 use crate::sim::SimError;
 use std::io::{self, BufReader, BufWriter};
@@ -240,11 +239,8 @@ pub fn run_in_environment(
             )));
         }
     }
-    let mut memo = RefineMemo::for_model(&*model);
-    // On an error the environment is dropped, which ends its process.
-    let outcome = curriculum::run_in(
-        domain, library, model, cfg, goal, progress, &mut memo, &mut env, None,
-    )?;
+    let outcome = curriculum::Trainer::for_model(&*model)
+        .run_in(domain, library, model, cfg, goal, progress, &mut env, None)?;
     env.close();
     Ok(outcome)
 }

@@ -264,7 +264,8 @@ fn one_run(
         &mut known
     };
     let outcome = match world {
-        None => curriculum::run(domain, library, model, &cfg, goal, progress)?,
+        None => curriculum::Trainer::for_model(&*model)
+            .run(domain, library, model, &cfg, goal, progress)?,
         Some(spec) => {
             super::env::run_in_environment(spec, domain, library, model, &cfg, goal, progress)?
         }

@@ -15,10 +15,13 @@
 //! writes a temporary file in the same directory and renames it), or
 //! write a file `hpdc check` would reject.
 
-use crate::ir::{Condition, Cube, Domain, Precondition, SkillId, State};
-use crate::learn::refine::SkillFacts;
+mod checked;
+
+use crate::ir::{Condition, Cube, Domain, SkillId, State};
+use crate::library::facts::SkillFacts;
 use crate::library::{CompositeId, ConditionModel, Origin, SkillLibrary, SkillRef};
 use crate::syntax::{self, ast};
+use checked::{ensures, exported_as_learned, CheckerView};
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
 use std::path::{Component, Path};
@@ -226,38 +229,8 @@ fn believed(
 ) -> Option<Condition> {
     match conditions {
         Some(m) => m.summary(k).condition,
-        None => {
-            let p = domain.skills.get(k)?.as_primitive()?;
-            match (&p.belief, &p.pre) {
-                (Some(b), _) => Some(b.clone()),
-                (None, Precondition::Known(c)) => Some(c.clone()),
-                (None, Precondition::Unknown) => None,
-            }
-        }
+        None => domain.believed(k).cloned(),
     }
-}
-
-/// Whether `pre` ensures that the flattened plan can run under the true
-/// conditions: the checker's test of a stated `pre` (each step finds one
-/// alternative of its condition among the literals known so far).
-fn ensures(domain: &Domain, pre: &Cube, flat: &[SkillId]) -> bool {
-    let mut known = pre.clone();
-    for &k in flat {
-        let Some(p) = domain.skills.get(k).and_then(|s| s.as_primitive()) else {
-            return false;
-        };
-        if let Precondition::Known(c) = &p.pre {
-            let ok = c.cubes.iter().any(|cube| {
-                cube.mask.is_subset(&known.mask) && known.values.eq_masked(&cube.values, &cube.mask)
-            });
-            if !ok {
-                return false;
-            }
-        }
-        let e = p.effect.as_cube();
-        known = e.union(&known);
-    }
-    true
 }
 
 fn lit_text(domain: &Domain, v: usize, val: bool) -> String {
@@ -311,12 +284,7 @@ fn render(
         i += 1;
         for &r in library.composites[c].plan() {
             if let SkillRef::Composite(d) = r {
-                if library
-                    .composites
-                    .get(d)
-                    .is_some_and(|k| k.origin == Origin::Learned)
-                    && queued.insert(d)
-                {
+                if exported_as_learned(domain, library, d) && queued.insert(d) {
                     todo.push(d);
                 }
             }
@@ -347,10 +315,12 @@ fn render(
                 .plan()
                 .iter()
                 .filter_map(|r| match *r {
+                    SkillRef::Composite(d) if exported_as_learned(domain, library, d) => {
+                        by_learned.get(&d).copied()
+                    }
                     SkillRef::Composite(d) => match library.composites.get(d).map(|k| &k.origin) {
-                        Some(Origin::Learned) => by_learned.get(&d).copied(),
                         Some(Origin::Written(sid)) => by_written.get(sid).copied(),
-                        None => None,
+                        _ => None,
                     },
                     SkillRef::Primitive(_) => None,
                 })
@@ -378,6 +348,43 @@ fn render(
         order.push(e);
     }
 
+    // --- a learned skill whose plan `hpdc check` would find cannot run
+    // (refinement may put a step before one whose need it undoes, or a
+    // noise flip made a trajectory succeed) is left out, with the skills
+    // whose plans use it; a note says so. Entries come after their
+    // dependencies, so one pass in output order suffices.
+    let mut view = CheckerView::new(domain, library);
+    let mut left_out: Vec<String> = Vec::new();
+    let mut dropped = vec![false; entries.len()];
+    for &e in &order {
+        let Body::Learned(c) = entries[e].body else {
+            continue;
+        };
+        let why = if entries[e].deps.iter().any(|&d| dropped[d]) {
+            Some("a skill its plan uses is left out".to_string())
+        } else {
+            match view.derived(c, 0).and_then(|d| d.blocked) {
+                None => None,
+                Some(b) => {
+                    let what = if b.by_effect { "sets" } else { "needs" };
+                    Some(format!(
+                        "its plan cannot run: step {} needs `{}`, but step {} before it {what} `{}`",
+                        b.step + 1,
+                        lit_text(domain, b.needs.0, b.needs.1),
+                        b.by + 1,
+                        lit_text(domain, b.needs.0, !b.needs.1)
+                    ))
+                }
+            }
+        };
+        if let Some(why) = why {
+            dropped[e] = true;
+            let what = cube_text(domain, &intended(domain, library, c));
+            left_out.push(format!("a learned skill for `{what}` is left out: {why}"));
+        }
+    }
+    order.retain(|&e| !dropped[e]);
+
     // --- names, unique in output order.
     let mut taken = reserved(domain);
     for &e in &order {
@@ -396,13 +403,13 @@ fn render(
     let ref_name = |r: SkillRef| -> String {
         match r {
             SkillRef::Primitive(k) => domain.skills[k].name.clone(),
+            SkillRef::Composite(d) if exported_as_learned(domain, library, d) => by_learned
+                .get(&d)
+                .map(|&e| entries[e].name.clone())
+                .unwrap_or_default(),
             SkillRef::Composite(d) => match library.composites.get(d).map(|k| &k.origin) {
-                Some(Origin::Learned) => by_learned
-                    .get(&d)
-                    .map(|&e| entries[e].name.clone())
-                    .unwrap_or_default(),
                 Some(Origin::Written(sid)) => domain.skills[*sid].name.clone(),
-                None => String::new(),
+                _ => String::new(),
             },
         }
     };
@@ -457,6 +464,10 @@ fn render(
         out.push_str("}\n");
     }
 
+    for note in &left_out {
+        out.push('\n');
+        let _ = writeln!(out, "// {note}");
+    }
     for &e in &order {
         let entry = &entries[e];
         let mut clauses: Vec<String> = Vec::new();
@@ -490,9 +501,10 @@ fn render(
                         .unwrap_or_else(|| Cube::empty(n))
                 };
                 let pre = facts.condition(r, &start, &mut oracle).ok();
-                let flat = facts.flatten(r).unwrap_or_default();
+                let plan = library.composites[c].plan();
+                let checked = view.parts(plan, 1);
                 match pre {
-                    Some(pre) if ensures(domain, &pre, &flat) => {
+                    Some(pre) if ensures(&pre, checked.as_deref()) => {
                         clauses.push(format!("pre {}", cube_text(domain, &pre)))
                     }
                     Some(pre) => {

@@ -2,7 +2,8 @@
 //! ruff follows): each gets the model and what it needs to stay quiet
 //! about what only follows from an error reported already, and adds its
 //! diagnostics. Errors first (`plan_cycle`, `effect_plan_mismatch`,
-//! `unreachable_goal`); the warnings run only on a model without errors.
+//! `plan_cannot_run`, `unreachable_goal`); the warnings run only on a
+//! model without errors.
 //!
 //! What a rule must never do: report twice what one mistake causes, depend
 //! on hash order, or take more than linear time in the size of the domain.
@@ -10,6 +11,7 @@
 pub mod constant_variable;
 pub mod effect_always_holds;
 pub mod effect_plan_mismatch;
+pub mod plan_cannot_run;
 pub mod plan_cycle;
 pub mod unreachable_goal;
 pub mod unused_composite;

@@ -243,6 +243,7 @@ impl<'a> Resolver<'a> {
         // follows from an error already reported (a broken file, an error
         // of an earlier rule).
         lints::effect_plan_mismatch::check(&cx, &mut found);
+        lints::plan_cannot_run::check(&cx, &mut found);
         if !self.any_broken {
             lints::unreachable_goal::check(&cx, &mut found);
         }

@@ -109,6 +109,7 @@ mod tests {
     use super::*;
     use crate::ir::{Bits, Condition, Effect, Primitive, Skill, SkillKind};
     use crate::learn::conditions::{new_learner, LearnerKind, LearnerParams};
+    use crate::library::Reuse;
 
     /// make_a (stated: none), make_b (`pre ?`, truly needs a).
     fn domain() -> Domain {
@@ -158,6 +159,7 @@ mod tests {
         assert_eq!(m.summary(1).samples, 2);
         let learned = m.summary(1).condition.expect("a condition is learned");
         assert!(learned.holds(&a) && !learned.holds(&none), "{learned:?}");
-        assert!(!m.pure_conditions() && !m.fixed_conditions());
+        // A learner inside: nothing it answers may be kept.
+        assert_eq!(m.reuse(), Reuse::Nothing);
     }
 }
