@@ -17,7 +17,7 @@ use crate::learn::memo::RefineMemo;
 /// A refinement memo that keeps outcomes across episodes but forgets the
 /// facts about plans on every plan change and between passes (the trainer
 /// before precise invalidation): the same results, which
-/// `tests/refine_memo.rs` checks.
+/// `tests/it/refine_memo.rs` checks.
 pub fn memo_clearing_facts() -> RefineMemo {
     RefineMemo::new(true).with_cleared_facts(true)
 }

@@ -9,8 +9,8 @@
 //! What it must never do: accept anything the grammar rejects, or build a
 //! different tree. On the first thing it does not like it gives up
 //! (`None`) and the pest grammar, the language of record, parses the file
-//! and words the errors. tests/syntax.rs (every fixture and example),
-//! tests/no_panic.rs (random mutations) and the `parse_fmt` fuzz target
+//! and words the errors. tests/it/syntax.rs (every fixture and example),
+//! tests/it/no_panic.rs (random mutations) and the `parse_fmt` fuzz target
 //! check that both paths build the same tree, spans and comments included.
 
 use super::ast::*;

@@ -7,7 +7,7 @@
 //! the index; the snapshot shows each outcome, the plan, its flattened form
 //! and the final index. The named tests pin the cases the brief calls out.
 
-#[path = "support/mini.rs"]
+#[path = "../support/mini.rs"]
 mod mini;
 
 use hpdc::ir::{Cube, Domain, SkillId, State};
@@ -119,7 +119,7 @@ fn run_script(text: &str, seed: u64) -> (String, SkillLibrary) {
 
 #[test]
 fn fixtures() {
-    insta::glob!("fixtures/refine/*.txt", |path| {
+    insta::glob!("../fixtures/refine", "*.txt", |path| {
         let text = std::fs::read_to_string(path).unwrap();
         let (report, _) = run_script(&text, 0);
         insta::assert_snapshot!(report);

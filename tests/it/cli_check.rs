@@ -9,7 +9,7 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-#[path = "../benches/support/domain_gen.rs"]
+#[path = "../../benches/support/domain_gen.rs"]
 mod domain_gen;
 
 /// Run hpdc in `dir` at a fixed width, without colour.

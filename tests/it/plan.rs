@@ -2,7 +2,7 @@
 //! reference-domains.json): the expert-skill targets, flat goal regression,
 //! learned skills, every executed plan checked by the validator.
 
-#[path = "fixtures/plan/reference_domains.rs"]
+#[path = "../fixtures/plan/reference_domains.rs"]
 mod reference_domains;
 
 use hpdc::learn::curriculum::{TrainConfig, Trainer};

@@ -75,7 +75,7 @@ fn check_round_trip(name: &str, src: &str) -> String {
 
 #[test]
 fn fmt_snapshots() {
-    insta::glob!("fixtures/fmt/*.hpd", |path| {
+    insta::glob!("../fixtures/fmt", "*.hpd", |path| {
         let src = std::fs::read_to_string(path).expect("fixture is readable");
         let name = path.display().to_string();
         let out = check_round_trip(&name, &src);

@@ -27,7 +27,7 @@ fn snapshot(path: &Path, sources: &check::SourceMap, diags: &check::Diagnostics)
 #[test]
 fn diagnostics() {
     std::env::set_current_dir(env!("CARGO_MANIFEST_DIR")).expect("crate root");
-    insta::glob!("fixtures/check/*.hpd", |path| {
+    insta::glob!("../fixtures/check", "*.hpd", |path| {
         let rel = relative(path);
         let (sources, diags) = check::check_paths(std::slice::from_ref(&rel));
         assert!(
@@ -43,7 +43,7 @@ fn diagnostics() {
 fn library_diagnostics() {
     std::env::set_current_dir(env!("CARGO_MANIFEST_DIR")).expect("crate root");
     let domain = PathBuf::from("tests/fixtures/check/use/base.hpd");
-    insta::glob!("fixtures/check/skills/*.hpd", |path| {
+    insta::glob!("../fixtures/check/skills", "*.hpd", |path| {
         let rel = relative(path);
         let checked = check::check(&domain, &[rel]);
         assert!(checked.diagnostics.has_errors());
@@ -94,7 +94,7 @@ fn library_sets_give_one_error_each() {
 #[test]
 fn valid_files_have_no_errors() {
     std::env::set_current_dir(env!("CARGO_MANIFEST_DIR")).expect("crate root");
-    insta::glob!("fixtures/check/ok/*.hpd", |path| {
+    insta::glob!("../fixtures/check/ok", "*.hpd", |path| {
         let rel = relative(path);
         let (sources, diags) = check::check_paths(&[rel]);
         assert!(

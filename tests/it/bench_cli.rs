@@ -1,5 +1,5 @@
 //! `hpdc bench`: the JSON report (snapshot, timings redacted; DQN is left
-//! out only because it is slow in debug builds — tests/baselines.rs runs it),
+//! out only because it is slow in debug builds — tests/it/baselines.rs runs it),
 //! identical
 //! results whatever `--jobs`, usage errors, and the paper's Table II as
 //! transcribed in `compare::paper` against the CSV it came from.

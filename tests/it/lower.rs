@@ -20,7 +20,7 @@ fn assert_plans_point_back(d: &hpdc::ir::Domain) {
 #[test]
 fn ir() {
     std::env::set_current_dir(env!("CARGO_MANIFEST_DIR")).expect("crate root");
-    insta::glob!("fixtures/lower/*.hpd", |path| {
+    insta::glob!("../fixtures/lower", "*.hpd", |path| {
         let loaded = match hpdc::lower::load(&relative(path), &[]) {
             Ok(l) => l,
             Err(f) => panic!("{}", f.render_plain()),

@@ -11,8 +11,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-const CRAFTING: &str = include_str!("../examples/crafting.hpd");
-const CRAFTING_EXPERT: &str = include_str!("../examples/crafting-expert.hpd");
+const CRAFTING: &str = include_str!("../../examples/crafting.hpd");
+const CRAFTING_EXPERT: &str = include_str!("../../examples/crafting-expert.hpd");
 
 fn hpdc(dir: &Path) -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_hpdc"));

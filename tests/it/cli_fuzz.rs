@@ -14,7 +14,7 @@
 //! ```sh
 //! cargo build --release
 //! HPDC_BIN=target/release/hpdc HPDC_CLI_FUZZ_SECS=600 HPDC_CLI_FUZZ_SEED=1 \
-//!     cargo test --release --test cli_fuzz -- --nocapture
+//!     cargo test --release --test it cli_fuzz -- --nocapture
 //! ```
 //!
 //! Values are drawn so that an accepted one finishes quickly (ordinary

@@ -26,7 +26,7 @@ fn render(name: &str, src: &str) -> String {
 
 #[test]
 fn syntax_error_snapshots() {
-    insta::glob!("fixtures/syntax/*.hpd", |path| {
+    insta::glob!("../fixtures/syntax", "*.hpd", |path| {
         let src = std::fs::read_to_string(path).expect("fixture is readable");
         let name = path
             .file_name()

@@ -1,0 +1,26 @@
+//! Every integration test in one binary: one link of the crate and its
+//! dependencies instead of one per file (see README, "Tests"). Each module
+//! is one former `tests/NAME.rs`; the fixtures stay in `tests/fixtures/`.
+
+mod baselines;
+mod bench_cli;
+mod check;
+mod cli_check;
+mod cli_fuzz;
+mod cli_io;
+mod conditions;
+mod editors;
+mod env;
+mod explain_graph;
+mod export;
+mod export_checks;
+mod format;
+mod gen;
+mod layers;
+mod lower;
+mod no_panic;
+mod plan;
+mod refine;
+mod refine_memo;
+mod run;
+mod syntax;
