@@ -6,8 +6,7 @@
 //! every export passes the checker (`lower::load` with it as a `--skills`
 //! library) and that export → import → export is the identity.
 
-#[path = "../fixtures/plan/reference_domains.rs"]
-mod reference_domains;
+use crate::reference_domains;
 
 use hpdc::export::{
     self, library_ast, library_source, relative_path, write_library, ExportOptions,

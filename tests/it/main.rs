@@ -20,6 +20,9 @@ mod layers;
 mod lower;
 mod no_panic;
 mod plan;
+/// Shared by `plan` and `export`: the paper's domains built in code.
+#[path = "../fixtures/plan/reference_domains.rs"]
+mod reference_domains;
 mod refine;
 mod refine_memo;
 mod run;

@@ -2,14 +2,11 @@
 //! reference-domains.json): the expert-skill targets, flat goal regression,
 //! learned skills, every executed plan checked by the validator.
 
-#[path = "../fixtures/plan/reference_domains.rs"]
-mod reference_domains;
-
+use crate::reference_domains::{reference_domain, with_expert_skills};
 use hpdc::learn::curriculum::{TrainConfig, Trainer};
 use hpdc::library::{KnownConditions, SkillLibrary};
 use hpdc::plan::goal_regression_episode;
 use hpdc::testing::validate_plan;
-use reference_domains::{reference_domain, with_expert_skills};
 
 #[test]
 fn expert_skills_give_the_optimal_plans_for_every_seed() {
