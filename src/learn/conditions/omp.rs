@@ -4,8 +4,8 @@
 //! What it is for: the first stage of the paper's condition learner. The
 //! fit works on the Gram form of the centred (and, as the reference's
 //! library version did, unit-normalised) design matrix, so a learner can
-//! keep running sums of its samples and refit in `O(d²)` without touching
-//! them again. Each round selects the column most correlated with the
+//! keep running counts of its samples and refit without building the
+//! `d × d` matrix: the pursuit reads only the columns it selects ([`Gram`]). Each round selects the column most correlated with the
 //! residual (first one on ties, with the column swaps of the textbook
 //! Cholesky-OMP, so ties resolve as scikit-learn's `orthogonal_mp_gram`
 //! does), solves least squares on the selected set through an updated
@@ -111,6 +111,151 @@ impl GramProblem {
     }
 }
 
+/// The normal equations as the pursuit reads them: it needs `Xᵀy`, `yᵀy`,
+/// the diagonal, and only the Gram columns of the variables it selects, so
+/// a learner with many variables need never build the `d × d` matrix
+/// ([`CountGram`]).
+pub trait Gram {
+    fn d(&self) -> usize;
+    /// `Xᵀy` (centred, normalised as the problem is).
+    fn xy(&self) -> &[f64];
+    fn y_sq(&self) -> f64;
+    /// See [`GramProblem::gram_path`].
+    fn gram_path(&self) -> bool;
+    /// `G[j][j]`.
+    fn diagonal(&self, j: usize) -> f64;
+    /// Column `j`: `G[c][j]` for every `c`.
+    fn column(&self, j: usize) -> Vec<f64>;
+}
+
+impl Gram for GramProblem {
+    fn d(&self) -> usize {
+        self.d
+    }
+    fn xy(&self) -> &[f64] {
+        &self.xy
+    }
+    fn y_sq(&self) -> f64 {
+        self.y_sq
+    }
+    fn gram_path(&self) -> bool {
+        self.gram_path
+    }
+    fn diagonal(&self, j: usize) -> f64 {
+        self.gram[j * self.d + j]
+    }
+    fn column(&self, j: usize) -> Vec<f64> {
+        (0..self.d).map(|c| self.gram[c * self.d + j]).collect()
+    }
+}
+
+/// The Gram form of binary samples from counts: `ones[i]` = samples with
+/// `xᵢ` true, `xy[i]` = successes with `xᵢ` true, and the distinct rows
+/// with their multiplicities, from which a column's pair counts are
+/// counted on demand. Every entry is computed with exactly the operations
+/// [`GramProblem::from_sums`] uses (for 0/1 data `Σxᵢxᵢ = Σxᵢ`, and the
+/// counts are exact in `f64`), so a pursuit gives bit-identical fits while
+/// memory is `O(d)` plus the rows.
+pub struct CountGram<'a, R> {
+    n: f64,
+    sums: &'a [f64],
+    scale: Vec<f64>,
+    xy: Vec<f64>,
+    y_sq: f64,
+    rows: R,
+}
+
+impl<'a, R, S> CountGram<'a, R>
+where
+    R: Fn() -> S,
+    S: Iterator<Item = (&'a crate::ir::State, f64)>,
+{
+    /// `rows()` yields each distinct sample with its multiplicity (the
+    /// samples `sums` and `xy` count); `y_sum`, `y_sq` as in
+    /// [`GramProblem::from_sums`].
+    pub fn new(
+        n: f64,
+        sums: &'a [f64],
+        xy: &[f64],
+        y_sum: f64,
+        y_sq: f64,
+        normalise: bool,
+        rows: R,
+    ) -> Self {
+        let d = sums.len();
+        let diag = |i: usize| sums[i] - sums[i] * sums[i] / n;
+        let scale: Vec<f64> = (0..d)
+            .map(|i| {
+                let v = diag(i);
+                if normalise && v > 0.0 {
+                    v.sqrt()
+                } else {
+                    1.0
+                }
+            })
+            .collect();
+        let xy = (0..d)
+            .map(|i| {
+                let c = xy[i] - sums[i] * y_sum / n;
+                if normalise {
+                    c / scale[i]
+                } else {
+                    c
+                }
+            })
+            .collect();
+        CountGram {
+            n,
+            sums,
+            scale,
+            xy,
+            y_sq: y_sq - y_sum * y_sum / n,
+            rows,
+            // `normalise` is folded into `scale` (1 when off: `x / (1·1)`
+            // is `x`, so the unnormalised entries are unchanged too).
+        }
+    }
+}
+
+impl<'a, R, S> Gram for CountGram<'a, R>
+where
+    R: Fn() -> S,
+    S: Iterator<Item = (&'a crate::ir::State, f64)>,
+{
+    fn d(&self) -> usize {
+        self.sums.len()
+    }
+    fn xy(&self) -> &[f64] {
+        &self.xy
+    }
+    fn y_sq(&self) -> f64 {
+        self.y_sq
+    }
+    fn gram_path(&self) -> bool {
+        self.n > self.sums.len() as f64
+    }
+    fn diagonal(&self, j: usize) -> f64 {
+        let g = self.sums[j] - self.sums[j] * self.sums[j] / self.n;
+        g / (self.scale[j] * self.scale[j])
+    }
+    fn column(&self, j: usize) -> Vec<f64> {
+        let mut pairs = vec![0.0; self.sums.len()];
+        for (x, m) in (self.rows)() {
+            if x.get(j) {
+                for c in x.ones_iter() {
+                    pairs[c] += m;
+                }
+            }
+        }
+        let (sj, scale_j) = (self.sums[j], self.scale[j]);
+        for (c, e) in pairs.iter_mut().enumerate() {
+            let g = *e - self.sums[c] * sj / self.n;
+            *e = g / (self.scale[c] * scale_j);
+        }
+        pairs
+    }
+}
+
 /// What a pursuit found.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OmpFit {
@@ -139,19 +284,24 @@ impl OmpFit {
 
 /// Orthogonal matching pursuit on the normal equations until the squared
 /// residual norm is at most `tol`.
-pub fn omp(p: &GramProblem, tol: f64) -> OmpFit {
-    let d = p.d;
-    let g = |i: usize, j: usize| p.gram[i * d + j];
+pub fn omp(p: &impl Gram, tol: f64) -> OmpFit {
+    let d = p.d();
+    let xy = p.xy();
     let min_float = f64::EPSILON;
+    // The Gram columns of the selected variables, in selection order: all
+    // the pursuit reads besides the diagonal (`G` is symmetric, so
+    // `G[a][col]` is `columns[a][col]`).
+    let mut columns: Vec<Vec<f64>> = Vec::new();
     // position → column; selected columns are swapped to the front, which
     // decides ties between equally correlated columns.
     let mut order: Vec<usize> = (0..d).collect();
-    let mut alpha = p.xy.clone();
+    let mut alpha = xy.to_vec();
     let mut active: Vec<usize> = Vec::new();
-    // Cholesky factor of the Gram matrix restricted to `active`, stride d.
-    let mut l = vec![0.0; d * d];
+    // Cholesky factor of the Gram matrix restricted to `active`: row `i`
+    // holds its `i + 1` entries.
+    let mut l: Vec<Vec<f64>> = Vec::new();
     let mut gamma: Vec<f64> = Vec::new();
-    let mut residual_sq = p.y_sq;
+    let mut residual_sq = p.y_sq();
     while active.len() < d {
         let mut lam = 0;
         let mut best = f64::NEG_INFINITY;
@@ -167,61 +317,66 @@ pub fn omp(p: &GramProblem, tol: f64) -> OmpFit {
         // The "inner product too small" stop: on the Gram path the
         // correlation with the residual, on the sample path (few samples)
         // the correlation with `y` (see `GramProblem::gram_path`).
-        let inner = if p.gram_path { alpha[col] } else { p.xy[col] };
+        let inner = if p.gram_path() { alpha[col] } else { xy[col] };
         if lam < k || inner * inner < min_float {
             break;
         }
         if k > 0 {
             // New row of the factor: solve L w = G[active, col].
-            let mut w: Vec<f64> = active.iter().map(|&a| g(a, col)).collect();
+            let mut w: Vec<f64> = columns.iter().map(|column| column[col]).collect();
             for i in 0..k {
                 let mut s = w[i];
                 for j in 0..i {
-                    s -= l[i * d + j] * w[j];
+                    s -= l[i][j] * w[j];
                 }
-                w[i] = s / l[i * d + i];
+                w[i] = s / l[i][i];
             }
             let v: f64 = w.iter().map(|x| x * x).sum();
-            let lkk = g(col, col) - v;
+            let lkk = p.diagonal(col) - v;
             if lkk <= min_float {
                 // The column depends on the selected ones.
                 break;
             }
-            l[k * d..k * d + k].copy_from_slice(&w);
-            l[k * d + k] = lkk.sqrt();
+            w.push(lkk.sqrt());
+            l.push(w);
         } else {
-            let v = g(col, col);
+            let v = p.diagonal(col);
             if v <= min_float {
                 break;
             }
-            l[0] = v.sqrt();
+            l.push(vec![v.sqrt()]);
         }
         order.swap(k, lam);
         active.push(col);
+        columns.push(p.column(col));
         let k = active.len();
         // Least squares on the selected set: (L Lᵀ) γ = Xᵀy restricted.
-        gamma = active.iter().map(|&a| p.xy[a]).collect();
+        gamma = active.iter().map(|&a| xy[a]).collect();
         for i in 0..k {
             let mut s = gamma[i];
             for j in 0..i {
-                s -= l[i * d + j] * gamma[j];
+                s -= l[i][j] * gamma[j];
             }
-            gamma[i] = s / l[i * d + i];
+            gamma[i] = s / l[i][i];
         }
         for i in (0..k).rev() {
             let mut s = gamma[i];
             for j in i + 1..k {
-                s -= l[j * d + i] * gamma[j];
+                s -= l[j][i] * gamma[j];
             }
-            gamma[i] = s / l[i * d + i];
+            gamma[i] = s / l[i][i];
         }
         for (c, a) in alpha.iter_mut().enumerate() {
-            let beta: f64 = active.iter().zip(&gamma).map(|(&s, gm)| g(c, s) * gm).sum();
-            *a = p.xy[c] - beta;
+            let beta: f64 = columns
+                .iter()
+                .zip(&gamma)
+                .map(|(column, gm)| column[c] * gm)
+                .sum();
+            *a = xy[c] - beta;
         }
         // ‖y − X_S γ‖² = yᵀy − γᵀ X_Sᵀ y at the least-squares solution.
-        let explained: f64 = active.iter().zip(&gamma).map(|(&s, gm)| p.xy[s] * gm).sum();
-        residual_sq = p.y_sq - explained;
+        let explained: f64 = active.iter().zip(&gamma).map(|(&s, gm)| xy[s] * gm).sum();
+        residual_sq = p.y_sq() - explained;
         if residual_sq.abs() <= tol {
             break;
         }
@@ -313,6 +468,77 @@ mod tests {
         let fit = omp(&few, 1e-9);
         assert_eq!(fit.support(), vec![0]);
         assert!((fit.residual_sq - 2.0 / 3.0).abs() < 1e-9, "{fit:?}");
+    }
+
+    /// The counted Gram form gives bit-identical fits to the dense sums,
+    /// with repeated rows, constant and duplicate columns, both paths and
+    /// both normalisations.
+    #[test]
+    fn counted_gram_equals_dense_sums_bit_for_bit() {
+        use crate::ir::Bits;
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        for case in 0..400 {
+            let d = rng.gen_range(1..24);
+            let n = rng.gen_range(2..40);
+            let density = rng.gen_range(0.05..0.95);
+            let mut rows: Vec<Bits> = Vec::new();
+            for _ in 0..n {
+                if !rows.is_empty() && rng.gen_bool(0.2) {
+                    let again = rows[rng.gen_range(0..rows.len())].clone();
+                    rows.push(again);
+                    continue;
+                }
+                let mut x = Bits::zeros(d);
+                for v in 0..d {
+                    if rng.gen_bool(density) {
+                        x.set(v, true);
+                    }
+                }
+                if d > 2 && case % 3 == 0 {
+                    // A duplicate column and a constant one.
+                    x.set(1, x.get(0));
+                    x.set(2, true);
+                }
+                rows.push(x);
+            }
+            let y: Vec<f64> = rows
+                .iter()
+                .map(|_| if rng.gen_bool(0.5) { 1.0 } else { 0.0 })
+                .collect();
+            let dense: Vec<f64> = rows
+                .iter()
+                .flat_map(|x| (0..d).map(move |v| if x.get(v) { 1.0 } else { 0.0 }))
+                .collect();
+            let mut sums = vec![0.0; d];
+            let mut xy = vec![0.0; d];
+            let mut counted: std::collections::BTreeMap<Bits, f64> = Default::default();
+            for (x, t) in rows.iter().zip(&y) {
+                for v in x.ones_iter() {
+                    sums[v] += 1.0;
+                    xy[v] += t;
+                }
+                *counted.entry(x.clone()).or_insert(0.0) += 1.0;
+            }
+            let y_sum: f64 = y.iter().sum();
+            for normalise in [false, true] {
+                let want = GramProblem::from_samples(&dense, &y, n, d, normalise);
+                let got = CountGram::new(n as f64, &sums, &xy, y_sum, y_sum, normalise, || {
+                    counted.iter().map(|(x, m)| (x, *m))
+                });
+                for tol in [0.0, 0.5, 3.0] {
+                    let (a, b) = (omp(&want, tol), omp(&got, tol));
+                    assert_eq!(a.selected, b.selected, "case {case}");
+                    let bits = |f: &OmpFit| f.coef.iter().map(|c| c.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(bits(&a), bits(&b), "case {case}");
+                    assert_eq!(
+                        a.residual_sq.to_bits(),
+                        b.residual_sq.to_bits(),
+                        "case {case}"
+                    );
+                }
+            }
+        }
     }
 
     #[test]

@@ -7,9 +7,15 @@
 //! What it is for: reproducing the reference's `LearnedCondition`. Per
 //! primitive skill it keeps the distinct (start state, success) samples;
 //! every new distinct sample refits (as the reference does), once there are
-//! at least 3 samples with both outcomes. OMP runs on running sums of the
-//! samples (its Gram form), so a refit costs `O(d²)` plus a small EM on the
-//! successes. Deviations, each to avoid the reference's failure modes:
+//! at least 3 samples with both outcomes. OMP runs on the Gram form of the
+//! samples, built from counts: per variable how often it was true (in all
+//! samples and in successes), and the distinct samples with their
+//! multiplicities, from which the pursuit counts the Gram columns of the
+//! few variables it selects. No `d × d` table is kept or built, so memory
+//! is `O(d)` plus the samples, and a refit costs the selected columns
+//! (`O(support × samples × d / 64)`) plus a small EM on the successes; the
+//! fits are bit-identical to the dense running sums this replaced
+//! (docs/performance.md). Deviations, each to avoid the reference's failure modes:
 //! the mixture never has more components than successful samples (the
 //! reference raises there), a rounded sample value above 1 counts as 1 and
 //! one below 0 as 0 (the reference would keep a literal `v = 2` no state
@@ -33,7 +39,7 @@
 //! outside the seeded generators, or iterate a hash container.
 
 use super::gmm::{Gmm, GmmOptions};
-use super::omp::{omp, GramProblem};
+use super::omp::{omp, CountGram};
 use super::LearnerParams;
 use crate::ir::{Bits, Condition, Cube, Domain, SkillId, State, VarId};
 use crate::library::{ConditionModel, ConditionSummary};
@@ -68,10 +74,12 @@ pub struct OmpGmmSkill {
     failures: Vec<State>,
     /// The failures restricted to the support, for `fails_in`.
     failure_proj: BTreeSet<Bits>,
-    /// Running sums for the Gram form: Σx, Σxxᵀ, Σx·t.
+    /// Counts for the Gram form: Σx and Σx·t per variable (0/1 data, so
+    /// exact in `f64`), and every sample of the data set by state with its
+    /// multiplicity, from which a column of Σxxᵀ is counted on demand.
     sums: Vec<f64>,
-    cross: Vec<f64>,
     xy: Vec<f64>,
+    rows: std::collections::BTreeMap<State, f64>,
     support: Vec<VarId>,
     support_mask: Bits,
     candidates: Vec<Cube>,
@@ -89,8 +97,8 @@ impl OmpGmmSkill {
             failures: Vec::new(),
             failure_proj: BTreeSet::new(),
             sums: vec![0.0; n],
-            cross: vec![0.0; n * n],
             xy: vec![0.0; n],
+            rows: Default::default(),
             support: Vec::new(),
             support_mask: Bits::zeros(n),
             candidates: Vec::new(),
@@ -109,16 +117,13 @@ impl OmpGmmSkill {
             return;
         }
         self.count += 1;
-        let ones: Vec<usize> = s.ones_iter().collect();
-        for &i in &ones {
+        for i in s.ones_iter() {
             self.sums[i] += 1.0;
             if success {
                 self.xy[i] += 1.0;
             }
-            for &j in &ones {
-                self.cross[i * self.n + j] += 1.0;
-            }
         }
+        *self.rows.entry(s.clone()).or_insert(0.0) += 1.0;
         if success {
             self.successes.push(s.clone());
         } else if new {
@@ -135,14 +140,15 @@ impl OmpGmmSkill {
         self.refits += 1;
         let n_samples = self.count as f64;
         let n_succ = self.successes.len() as f64;
-        let problem = GramProblem::from_sums(
+        let rows = &self.rows;
+        let problem = CountGram::new(
             n_samples,
             &self.sums,
-            &self.cross,
             &self.xy,
             n_succ,
             n_succ,
             params.normalise,
+            || rows.iter().map(|(x, m)| (x, *m)),
         );
         let fit = omp(&problem, params.omp_tolerance);
         let support = fit.support();
