@@ -31,6 +31,9 @@ pub mod lower;
 pub mod outfile;
 /// Algorithm 1: hierarchical goal regression, lazy plans, the executor.
 pub mod plan;
+/// A learning session: the typed run spec, its profiles, and the one
+/// function that runs it (`run`, `run --env`, the bench's hierarchical rows).
+pub mod session;
 /// The environment: the paper's transition `T = g ∘ f`.
 pub mod sim;
 /// Mean and sample standard deviation of a series, for reports.

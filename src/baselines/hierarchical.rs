@@ -10,14 +10,12 @@
 //! (`hpdc bench` loads the domain with its expert file).
 //!
 //! What it must never do: hold planner or learner logic of its own: it only
-//! calls the curriculum trainer (`learn::curriculum::Trainer::run`), exactly as
-//! `hpdc run` does.
+//! runs a learning session (`session::run`), exactly as `hpdc run` does,
+//! with the profile `hpdc bench --profile` names.
 
 use super::{prepare, Config, Method, MethodError, MethodResult};
 use crate::ir::Domain;
-use crate::learn::conditions::{new_learner, LearnerKind, LearnerParams};
-use crate::learn::curriculum::{self, TrainConfig};
-use crate::library::{ConditionModel, KnownConditions, SkillLibrary};
+use crate::session::{self, Choices, Mode, RunSpec, World};
 
 /// Which row of the table.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -49,13 +47,6 @@ impl Method for Hierarchical {
 
     fn run(&self, domain: &Domain, seed: u64) -> Result<MethodResult, MethodError> {
         let (goal, _) = prepare(domain)?;
-        let mut cfg = match self.variant {
-            Variant::LearnAll => TrainConfig::learning_conditions(seed),
-            Variant::Given | Variant::LearnSkills => TrainConfig::known_conditions(seed),
-        };
-        cfg.rec_max = self.config.rec_max;
-        cfg.test_steps = self.config.max_steps;
-        cfg.learn_skills = self.variant != Variant::Given;
         if self.variant == Variant::Given && !domain.skills.iter().any(|s| !s.is_primitive()) {
             return Err(MethodError::Failed(
                 "no expert skills: hierarchical-given needs the domain's expert library \
@@ -63,27 +54,20 @@ impl Method for Hierarchical {
                     .to_string(),
             ));
         }
-        let library = SkillLibrary::from_domain(domain);
-        let mut known = KnownConditions { domain };
-        let mut learner: Box<dyn ConditionModel + '_>;
-        let model: &mut dyn ConditionModel = if self.variant == Variant::LearnAll {
-            let params = LearnerParams {
-                seed,
-                ..LearnerParams::default()
-            };
-            learner = new_learner(LearnerKind::OmpGmm, domain, &params);
-            learner.as_mut()
-        } else {
-            &mut known
+        // The profile's session, with the table's shared budgets.
+        let choices = Choices {
+            profile: Some(self.config.profile),
+            rec_max: Some(self.config.rec_max),
+            max_steps: Some(self.config.max_steps),
+            ..Choices::default()
         };
-        let out = curriculum::Trainer::for_model(&*model).run(
-            domain,
-            library,
-            model,
-            &cfg,
-            &goal,
-            &mut |_| {},
-        )?;
+        let mode = Mode {
+            learn_skills: self.variant != Variant::Given,
+            learn_conditions: self.variant == Variant::LearnAll,
+        };
+        let spec = RunSpec::new(&choices, mode, domain, seed)
+            .map_err(|c| MethodError::Failed(c.to_string()))?;
+        let out = session::run(&spec, domain, &goal, World::Simulator, &mut |_| {})?.outcome;
         Ok(MethodResult {
             goal_reached: out.test.reached,
             n_train: (self.variant != Variant::Given).then_some(out.training.episodes as f64),

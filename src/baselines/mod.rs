@@ -99,8 +99,12 @@ pub struct Config {
     pub gamma: f64,
     /// DQN: episodes over which ε decays linearly from 1.0 to 0.1.
     pub dqn_decay_episodes: usize,
-    /// Planner recursion limit of the hierarchical rows (3).
+    /// Planner recursion limit of the hierarchical rows (3; the profile's).
     pub rec_max: usize,
+    /// The profile of the hierarchical rows' sessions (`--profile`); not
+    /// in the JSON report, whose `rec_max` shows what it changes.
+    #[serde(skip)]
+    pub profile: &'static crate::session::Profile,
 }
 
 impl Config {
@@ -115,6 +119,7 @@ impl Config {
             gamma: 0.99,
             dqn_decay_episodes: 1_000,
             rec_max: 3,
+            profile: crate::session::default_profile(),
         }
     }
 

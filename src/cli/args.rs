@@ -129,7 +129,7 @@ pub enum Learner {
     VersionSpace,
 }
 
-impl From<Learner> for crate::learn::conditions::LearnerKind {
+impl From<Learner> for crate::session::LearnerChoice {
     fn from(l: Learner) -> Self {
         match l {
             Learner::OmpGmm => Self::OmpGmm,
@@ -154,6 +154,83 @@ impl From<SuccessRule> for crate::plan::SuccessRule {
             SuccessRule::Exact => Self::Exact,
         }
     }
+}
+
+/// `--explore`: what the agent tries after a failed step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Explore {
+    /// A uniformly random skill (the reference).
+    Random,
+    /// A primitive the condition learner cannot predict there.
+    Active,
+    /// `active`, and also such a primitive between plan steps (an
+    /// experiment; the plan goes on after it).
+    Probe,
+}
+
+impl From<Explore> for crate::session::Explore {
+    fn from(e: Explore) -> Self {
+        match e {
+            Explore::Random => Self::Random,
+            Explore::Active => Self::Active,
+            Explore::Probe => Self::Probe,
+        }
+    }
+}
+
+/// `--probe-order`: which unpredictable skill a probe tries.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ProbeOrder {
+    /// Any of them, uniformly.
+    Random,
+    /// One with the fewest distinct successes so far.
+    FewestSuccesses,
+}
+
+impl From<ProbeOrder> for crate::session::ProbeOrder {
+    fn from(p: ProbeOrder) -> Self {
+        match p {
+            ProbeOrder::Random => Self::Random,
+            ProbeOrder::FewestSuccesses => Self::FewestSuccesses,
+        }
+    }
+}
+
+/// `--profile`: a profile of the table (`session::PROFILES`); an unknown
+/// name is a usage error listing them.
+pub fn profile(s: &str) -> Result<&'static crate::session::Profile, String> {
+    crate::session::profile_named(s.trim())
+}
+
+/// `[default: …]` of every profile-dependent flag of `cmd`, generated
+/// from the profile table, appended to the flag's help.
+pub fn with_profile_defaults(cmd: clap::Command) -> clap::Command {
+    let profiles = crate::session::profiles::profiles_help();
+    let after = match cmd.get_after_help() {
+        Some(examples) => format!("{examples}\n\n{profiles}"),
+        None => profiles,
+    };
+    let mut cmd = cmd.after_help(after);
+    for flag in crate::session::profiles::PROFILE_FLAGS {
+        let id = flag.replace('-', "_");
+        if cmd.get_arguments().all(|a| a.get_id() != id.as_str()) {
+            continue;
+        }
+        let note = crate::session::profiles::default_note(flag);
+        cmd = cmd.mut_arg(id, |a| {
+            let short = a.get_help().map(|h| format!("{h} {note}"));
+            let long = a.get_long_help().map(|h| format!("{h} {note}"));
+            let a = match short {
+                Some(h) => a.help(h),
+                None => a,
+            };
+            match long {
+                Some(h) => a.long_help(h),
+                None => a,
+            }
+        });
+    }
+    cmd
 }
 
 /// `gen random --semantics`.

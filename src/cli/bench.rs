@@ -64,6 +64,10 @@ pub struct Args {
     /// with --quick].
     #[arg(long, allow_negative_numbers = true, value_parser = args::usize_in::<1, 1_000_000>)]
     pub rollout_cap: Option<usize>,
+    /// The profile of the hierarchical rows' sessions (as `hpdc run
+    /// --profile`; below: Profiles) [default: paper].
+    #[arg(long, value_name = "NAME", value_parser = args::profile)]
+    pub profile: Option<&'static crate::session::Profile>,
     #[command(flatten)]
     pub diagnostics: Diagnostics,
     /// Where `use` in a domain given as a path may lead.
@@ -125,6 +129,10 @@ pub fn run(args: Args) -> Result<(), CliError> {
     }
     if let Some(cap) = args.rollout_cap {
         config.rollout_cap = cap;
+    }
+    if let Some(profile) = args.profile {
+        config.profile = profile;
+        config.rec_max = profile.defaults.rec_max;
     }
 
     let cells_count = methods.len() * domains.len() * runs;

@@ -16,8 +16,8 @@ use super::{load, out};
 use crate::env::server::{serve, ServeOptions, Served};
 use crate::env::{EnvSpec, ExternalEnvironment, StderrSink};
 use crate::ir::{Cube, Domain};
-use crate::learn::curriculum::{self, Progress, RunOutcome, TrainConfig};
-use crate::library::{ConditionModel, SkillLibrary};
+use crate::learn::curriculum::Progress;
+use crate::session::{self, RunSpec, Session, World};
 use crate::sim::SimError;
 use std::io::{self, BufReader, BufWriter};
 use std::net::TcpListener;
@@ -169,9 +169,9 @@ pub struct EnvOptions {
     #[arg(long, value_name = "CMD")]
     pub env: Option<String>,
     /// How long to wait for each reply of the environment (above 0, at
-    /// most 10⁶ seconds).
-    #[arg(long, value_name = "SECONDS", default_value_t = crate::env::DEFAULT_TIMEOUT_S, allow_negative_numbers = true, value_parser = super::args::seconds)]
-    pub env_timeout: f64,
+    /// most 10⁶ seconds) [default: 60].
+    #[arg(long, value_name = "SECONDS", allow_negative_numbers = true, value_parser = super::args::seconds)]
+    pub env_timeout: Option<f64>,
     /// Write the environment's standard error to FILE instead of hpdc's.
     #[arg(long, value_name = "FILE")]
     pub env_log: Option<PathBuf>,
@@ -183,6 +183,9 @@ impl EnvOptions {
         let Some(text) = &self.env else {
             if self.env_log.is_some() {
                 return Err(CliError::usage("--env-log needs --env"));
+            }
+            if self.env_timeout.is_some() {
+                return Err(CliError::usage("--env-timeout needs --env"));
             }
             return Ok(None);
         };
@@ -198,30 +201,30 @@ impl EnvOptions {
                 }
             },
         };
-        EnvSpec::parse(text, Duration::from_secs_f64(self.env_timeout), stderr)
+        EnvSpec::parse(text, Duration::from_secs_f64(
+            self.env_timeout.unwrap_or(crate::env::DEFAULT_TIMEOUT_S),
+        ), stderr)
             .map(Some)
             .map_err(CliError::usage)
     }
 }
 
-/// The paper's loop once, acting in the environment of `spec` (started
+/// The session `run` once, acting in the environment of `spec` (started
 /// for this run and closed after it, on every path). Fails with exit 4
 /// when the environment does, with a usage error when the run needs a
 /// capability it did not declare.
-pub fn run_in_environment(
+pub fn run_in_environment<'d>(
     spec: &EnvSpec,
-    domain: &Domain,
-    library: SkillLibrary,
-    model: &mut dyn ConditionModel,
-    cfg: &TrainConfig,
+    run: &RunSpec,
+    domain: &'d Domain,
     goal: &Cube,
     progress: &mut dyn FnMut(Progress),
-) -> Result<RunOutcome, CliError> {
+) -> Result<Session<'d>, CliError> {
     let mut env = ExternalEnvironment::start(spec, domain)
         .map_err(|e| CliError::from(SimError::Environment(Box::new(e))))?;
     let needs = [
-        (cfg.experiments > 0, "--experiments"),
-        (cfg.random_start.is_some(), "--random-start"),
+        (run.experiments() > 0, "--experiments"),
+        (run.random_start().is_some(), "--random-start"),
     ];
     if let Some((_, flag)) = needs.iter().find(|(on, _)| *on) {
         if !crate::sim::Environment::can_set_state(&env) {
@@ -239,8 +242,7 @@ pub fn run_in_environment(
             )));
         }
     }
-    let outcome = curriculum::Trainer::for_model(&*model)
-        .run_in(domain, library, model, cfg, goal, progress, &mut env, None)?;
+    let session = session::run(run, domain, goal, World::External(&mut env), progress)?;
     env.close();
-    Ok(outcome)
+    Ok(session)
 }

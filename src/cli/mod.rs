@@ -109,11 +109,17 @@ impl Command {
 
 /// The clap command, for completions and the manual.
 pub fn command() -> clap::Command {
+    // The profile-dependent defaults are generated from the profile table.
     Cli::command()
+        .mut_subcommand("run", args::with_profile_defaults)
+        .mut_subcommand("bench", args::with_profile_defaults)
 }
 
 pub fn main() -> ExitCode {
-    let cli = match Cli::try_parse_from(std::env::args_os()) {
+    let parsed = command()
+        .try_get_matches_from(std::env::args_os())
+        .and_then(|m| <Cli as clap::FromArgMatches>::from_arg_matches(&m));
+    let cli = match parsed {
         Ok(c) => c,
         Err(e) => {
             // --help and --version are "errors" that print to stdout.

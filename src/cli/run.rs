@@ -11,17 +11,16 @@
 //! environment's spelling) has passed, or overwrite an input with
 //! `--export`.
 
-use super::args::{self, Diagnostics, Learner, SourceArgs, SuccessRule};
+use super::args::{self, Diagnostics, Explore, Learner, ProbeOrder, SourceArgs, SuccessRule};
 use super::error::CliError;
 use super::load::{self, Input, Purpose};
 use super::out;
 use crate::check::MessageFormat;
 use crate::env::EnvSpec;
 use crate::ir::{Cube, Domain};
-use crate::learn::conditions::{mixed, new_learner, LearnerKind, LearnerParams};
-use crate::learn::curriculum::{self, Progress, TrainConfig, DEFAULT_TRAIN_STEPS};
+use crate::learn::curriculum::Progress;
 use crate::learn::report::{self, RunResult};
-use crate::library::{ConditionModel, KnownConditions, SkillLibrary};
+use crate::session::{self, Choices, Mode, RunSpec, Session, World};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -51,21 +50,24 @@ pub struct Args {
     /// interaction (the simulator still uses them as the truth).
     #[arg(long)]
     pub learn_conditions: bool,
-    /// The condition learner used with --learn-conditions.
-    #[arg(long, value_enum, default_value = "omp-gmm")]
-    pub condition_learner: Learner,
-    /// Gaussian mixture components K of the omp-gmm learner (paper: 3;
-    /// 1 to 64).
-    #[arg(long, default_value_t = 3, allow_negative_numbers = true, value_parser = args::usize_in::<1, 64>)]
-    pub gmm_components: usize,
-    /// OMP residual tolerance of the omp-gmm learner (paper: 3; 0 to 10⁶).
-    #[arg(long, default_value_t = 3.0, allow_negative_numbers = true, value_parser = args::tolerance)]
-    pub omp_tolerance: f64,
+    /// A named set of settings (below: Profiles); a flag given overrides
+    /// its profile's value.
+    #[arg(long, value_name = "NAME", value_parser = args::profile)]
+    pub profile: Option<&'static crate::session::Profile>,
+    /// The condition learner used with --learn-conditions (and for `pre ?`).
+    #[arg(long, value_enum)]
+    pub condition_learner: Option<Learner>,
+    /// Gaussian mixture components K of the omp-gmm learner (1 to 64).
+    #[arg(long, allow_negative_numbers = true, value_parser = args::usize_in::<1, 64>)]
+    pub gmm_components: Option<usize>,
+    /// OMP residual tolerance of the omp-gmm learner (0 to 10⁶).
+    #[arg(long, allow_negative_numbers = true, value_parser = args::tolerance)]
+    pub omp_tolerance: Option<f64>,
     /// Distinct successes a skill needs before omp-gmm fits its mixture
     /// (the reference: 2). Option: 1, where a single success restricted to
     /// the OMP support becomes the condition instead of none. 1 to 10⁶.
-    #[arg(long, default_value_t = 2, allow_negative_numbers = true, value_parser = args::usize_in::<1, 1_000_000>)]
-    pub gmm_min_successes: usize,
+    #[arg(long, allow_negative_numbers = true, value_parser = args::usize_in::<1, 1_000_000>)]
+    pub gmm_min_successes: Option<usize>,
     /// Option (not the reference's behaviour): omp-gmm learns from every
     /// executed step, repeated states included (the paper's data set of a
     /// skill's executions), instead of the distinct (state, success) pairs
@@ -75,13 +77,13 @@ pub struct Args {
     /// Probability of dropping one random element of a learned skill's plan
     /// when expanding it (the reference's exploration rule, dead code
     /// there; 0 is the faithful mode).
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true, value_parser = args::probability)]
-    pub explore_drop: f64,
+    #[arg(long, allow_negative_numbers = true, value_parser = args::probability)]
+    pub explore_drop: Option<f64>,
     /// When a step counts as successful: `contains` (the observed change
     /// contains the effect) or `exact` (also: no other variable became
     /// true, the reference IntentLearner's comparison).
-    #[arg(long, value_enum, default_value = "contains")]
-    pub success_rule: SuccessRule,
+    #[arg(long, value_enum)]
+    pub success_rule: Option<SuccessRule>,
     /// Forget the current plan at the start of every episode (the
     /// reference keeps it from one episode to the next).
     #[arg(long)]
@@ -102,23 +104,23 @@ pub struct Args {
     /// The reference replans only after a failed step and a random one.
     #[arg(long)]
     pub check_conditions: bool,
-    /// After a failed step, which skill to try: `random` (the reference)
-    /// or `active`, a primitive whose outcome the condition learner cannot
-    /// predict in the observed state (version-space only; otherwise random);
+    /// After a failed step in training, which skill to try: `random` (the
+    /// reference) or `active`, a primitive whose outcome the condition
+    /// learner cannot predict in the observed state (version-space only);
     /// `probe` also runs such a primitive before plan steps as an
-    /// experiment (training only, at most a quarter of its steps).
-    #[arg(long, value_enum, default_value_t = Explore::Random)]
-    pub explore: Explore,
+    /// experiment (at most a quarter of a training episode's steps).
+    #[arg(long, value_enum)]
+    pub explore: Option<Explore>,
     /// In refinement, let a learned skill replace a group of steps only
     /// when its flattened plan is no longer than theirs (the reference
     /// accepts any whose effect covers them, side effects and all).
     #[arg(long)]
     pub tight_refinement: bool,
-    /// Which skill a version-space probe tries among those whose outcome
-    /// it cannot predict: any (`random`) or one with the fewest distinct
-    /// successes so far (`fewest-successes`).
-    #[arg(long, value_enum, default_value_t = ProbeOrder::Random)]
-    pub probe_order: ProbeOrder,
+    /// Which skill a version-space probe (`--explore active|probe`) tries
+    /// among those whose outcome it cannot predict: any (`random`) or one
+    /// with the fewest distinct successes so far (`fewest-successes`).
+    #[arg(long, value_enum)]
+    pub probe_order: Option<ProbeOrder>,
     /// Start training episodes from the file's start with Poisson(λ)
     /// random variables set (the reference's optional random start; λ 2
     /// when given without a value). The test episode starts from the file's
@@ -130,8 +132,8 @@ pub struct Args {
     /// state the condition learner designs (the simulator is put in that
     /// state), to settle what the states training reaches cannot show.
     /// version-space only. Reported as `experiments`. 0 to 100000.
-    #[arg(long, value_name = "N", default_value_t = 0, allow_negative_numbers = true, value_parser = args::usize_in::<0, 100_000>)]
-    pub experiments: usize,
+    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = args::usize_in::<0, 100_000>)]
+    pub experiments: Option<usize>,
     /// Write the learned skills and conditions as a `.hpd` library.
     #[arg(long, value_name = "LIB")]
     pub export: Option<PathBuf>,
@@ -142,15 +144,15 @@ pub struct Args {
     /// beyond it (`rec > rec_max`, as the paper's Algorithm 1 writes it, so
     /// a plan chains up to rec_max + 1 skills). The reference code stops one
     /// level earlier: `--rec-max 2` reproduces it. 1 to 10000.
-    #[arg(long, default_value_t = crate::plan::REC_MAX, allow_negative_numbers = true, value_parser = args::usize_in::<1, 10_000>)]
-    pub rec_max: usize,
+    #[arg(long, allow_negative_numbers = true, value_parser = args::usize_in::<1, 10_000>)]
+    pub rec_max: Option<usize>,
     /// Step limit of the test episode (0 to 10⁶).
-    #[arg(long, default_value_t = 100, allow_negative_numbers = true, value_parser = args::usize_in::<0, 1_000_000>)]
-    pub max_steps: usize,
+    #[arg(long, allow_negative_numbers = true, value_parser = args::usize_in::<0, 1_000_000>)]
+    pub max_steps: Option<usize>,
     /// Step limit of each training episode (the reference used 20 for
     /// crafting, 40 baking, 10 drawer, 100 random; 0 to 10⁶).
-    #[arg(long, default_value_t = DEFAULT_TRAIN_STEPS, allow_negative_numbers = true, value_parser = args::usize_in::<0, 1_000_000>)]
-    pub train_steps: usize,
+    #[arg(long, allow_negative_numbers = true, value_parser = args::usize_in::<0, 1_000_000>)]
+    pub train_steps: Option<usize>,
     /// Independent runs with seeds S..S+N-1, each from nothing learned
     /// (1 to 100000).
     #[arg(long, default_value_t = 1, allow_negative_numbers = true, value_parser = args::int_in::<1, 100_000>)]
@@ -179,14 +181,9 @@ impl Args {
     }
 }
 
-/// The checks clap cannot make: combinations of flags.
+/// The checks clap cannot make that need no file: the seed range.
+/// Combinations of settings are [`RunSpec::new`]'s to refuse.
 fn usage_checks(a: &Args) -> Result<(), CliError> {
-    if a.experiments > 0 && !(a.learn_conditions && a.condition_learner == Learner::VersionSpace) {
-        return Err(CliError::usage(
-            "--experiments needs --learn-conditions --condition-learner version-space \
-             (omp-gmm designs no experiments)",
-        ));
-    }
     if a.seed.checked_add(a.runs - 1).is_none() {
         return Err(CliError::usage(format!(
             "--seed {} + --runs {} overflows: the last seed would pass {}",
@@ -198,87 +195,70 @@ fn usage_checks(a: &Args) -> Result<(), CliError> {
     Ok(())
 }
 
-/// The configuration of one run from the arguments.
-pub fn config_of(a: &Args, seed: u64) -> TrainConfig {
-    let mut cfg = if a.learn_conditions {
-        TrainConfig::learning_conditions(seed)
-    } else {
-        TrainConfig::known_conditions(seed)
+/// The flags as the session sees them: `None` where not given.
+fn choices(a: &Args) -> Choices {
+    Choices {
+        profile: a.profile,
+        rec_max: a.rec_max,
+        max_steps: a.max_steps,
+        success_rule: a.success_rule.map(Into::into),
+        fresh_plan: a.fresh_plan,
+        check_conditions: a.check_conditions,
+        explore_drop: a.explore_drop,
+        train_steps: a.train_steps,
+        random_start: a.random_start,
+        self_sufficient: a.self_sufficient,
+        tight_refinement: a.tight_refinement,
+        condition_learner: a.condition_learner.map(Into::into),
+        gmm_components: a.gmm_components,
+        omp_tolerance: a.omp_tolerance,
+        gmm_min_successes: a.gmm_min_successes,
+        every_sample: a.every_sample,
+        explore: a.explore.map(Into::into),
+        probe_order: a.probe_order.map(Into::into),
+        experiments: a.experiments,
+    }
+}
+
+/// The session of the first run (`--seed`): the profile, the flags and
+/// the domain decide it; a combination that means nothing is a usage
+/// error.
+pub fn spec_of(a: &Args, domain: &Domain) -> Result<RunSpec, CliError> {
+    let mode = Mode {
+        learn_skills: !a.no_learn_skills,
+        learn_conditions: a.learn_conditions,
     };
-    cfg.rec_max = a.rec_max;
-    cfg.learn_skills = !a.no_learn_skills;
-    cfg.train_steps = a.train_steps;
-    cfg.test_steps = a.max_steps;
-    cfg.explore_drop = a.explore_drop;
-    cfg.success_rule = a.success_rule.into();
-    cfg.keep_plan_between_episodes = !a.fresh_plan;
-    cfg.self_sufficient = a.self_sufficient;
-    cfg.check_conditions = a.check_conditions;
-    cfg.explore_active = a.explore != Explore::Random;
-    cfg.explore_probe = a.explore == Explore::Probe;
-    cfg.tight_refinement = a.tight_refinement;
-    cfg.random_start = a.random_start;
-    cfg.experiments = a.experiments;
-    cfg
+    RunSpec::new(&choices(a), mode, domain, a.seed).map_err(|c| CliError::usage(c.0))
 }
 
 /// One run from nothing learned, in the built-in simulator or in `world`.
 fn one_run(
     a: &Args,
+    spec: &RunSpec,
     input: &Input,
     goal: &Cube,
-    seed: u64,
     progress: &mut dyn FnMut(Progress),
     world: Option<&EnvSpec>,
 ) -> Result<RunResult, CliError> {
     let domain = &input.domain;
-    // `pre ?` (only runnable in an external environment) is always learned;
-    // the stated conditions stay beliefs unless --learn-conditions.
-    let mixed = !a.learn_conditions && mixed::needs_learning(domain);
-    let learns = a.learn_conditions || mixed;
-    let mut cfg = config_of(a, seed);
-    if mixed {
-        let counts = TrainConfig::learning_conditions(seed);
-        cfg.successes_to_pass = counts.successes_to_pass;
-        cfg.max_episodes_per_goal = counts.max_episodes_per_goal;
-    }
-    let library = SkillLibrary::from_domain(domain);
-    let mut known = KnownConditions { domain };
-    let mut learner: Box<dyn ConditionModel + '_>;
-    let model: &mut dyn ConditionModel = if learns {
-        let params = LearnerParams {
-            components: a.gmm_components,
-            omp_tolerance: a.omp_tolerance,
-            min_successes: a.gmm_min_successes,
-            every_sample: a.every_sample,
-            probe_fewest: a.probe_order == ProbeOrder::FewestSuccesses,
-            seed,
-            ..LearnerParams::default()
-        };
-        learner = new_learner(LearnerKind::from(a.condition_learner), domain, &params);
-        if mixed {
-            learner = Box::new(mixed::Mixed::new(domain, learner));
-        }
-        learner.as_mut()
-    } else {
-        &mut known
+    let session = match world {
+        None => session::run(spec, domain, goal, World::Simulator, progress)?,
+        Some(w) => super::env::run_in_environment(w, spec, domain, goal, progress)?,
     };
-    let outcome = match world {
-        None => curriculum::Trainer::for_model(&*model)
-            .run(domain, library, model, &cfg, goal, progress)?,
-        Some(spec) => {
-            super::env::run_in_environment(spec, domain, library, model, &cfg, goal, progress)?
-        }
-    };
-    let conds: Option<&dyn ConditionModel> = if learns { Some(&*model) } else { None };
     if let Some(path) = &a.export {
         // With --runs, the first run's library is the one written.
-        if seed == a.seed {
-            export(a, path, domain, &outcome.library, conds)?;
+        if spec.seed == a.seed {
+            export(a, path, domain, &session, &spec.settings())?;
             out::note(&format!("wrote {}", path.display()))?;
         }
     }
-    Ok(report::run_result(domain, goal, seed, &outcome, conds))
+    Ok(report::run_result(
+        domain,
+        goal,
+        spec.seed,
+        &session.outcome,
+        session.conditions(),
+    ))
 }
 
 /// The command line as the export header shows it: `hpdc` whatever path
@@ -313,11 +293,12 @@ fn export(
     a: &Args,
     path: &Path,
     domain: &Domain,
-    library: &SkillLibrary,
-    conds: Option<&dyn ConditionModel>,
+    session: &Session<'_>,
+    settings: &[(String, String)],
 ) -> Result<(), CliError> {
     let command = command_line(std::env::args_os());
     let mut opts = crate::export::ExportOptions::new(&a.file, path, Some(command));
+    opts.settings = settings.to_vec();
     if !a.skills.is_empty() {
         // The loader puts `--skills` libraries' skills last: they start
         // where the domain's own skills end.
@@ -325,10 +306,15 @@ fn export(
             .map_err(CliError::diagnostics)?;
         opts.library_skills_from = Some(own.domain.skills.len());
     }
-    crate::export::write_library(path, domain, library, conds, &opts).map_err(|e| match e {
-        crate::export::ExportError::Write(w) => CliError::Write(w),
-        other => CliError::input("hpd::export_failed", other.to_string()).with_help(other.help()),
-    })
+    let library = &session.outcome.library;
+    crate::export::write_library(path, domain, library, session.conditions(), &opts).map_err(
+        |e| match e {
+            crate::export::ExportError::Write(w) => CliError::Write(w),
+            other => {
+                CliError::input("hpd::export_failed", other.to_string()).with_help(other.help())
+            }
+        },
+    )
 }
 
 pub fn run(a: Args) -> Result<(), CliError> {
@@ -344,8 +330,8 @@ pub fn run(a: Args) -> Result<(), CliError> {
     let mut input = load::load(&a.file, &a.skills, &a.source, &a.diagnostics, purpose)?;
     let (goal, source) = load::goal(&mut input, a.goal.as_deref())?;
     load::check_reachable(&input, &goal, &source)?;
-    let learns = a.learn_conditions || mixed::needs_learning(&input.domain);
-    if learns && !a.no_learn_skills && input.domain.curriculum.is_empty() {
+    let spec = spec_of(&a, &input.domain)?;
+    if spec.learner.is_some() && spec.training.is_some() && input.domain.curriculum.is_empty() {
         // Conditions are learned while training on the curriculum; without
         // one the agent would face the test goal knowing nothing.
         return Err(CliError::usage(format!(
@@ -358,19 +344,21 @@ pub fn run(a: Args) -> Result<(), CliError> {
     if let Some(path) = &a.export {
         load::check_output("--export", path, &load::input_paths(&input))?;
     }
-    let results = train_all(&a, &input, &goal, world.as_ref())?;
+    let results = train_all(&a, &spec, &input, &goal, world.as_ref())?;
     let all_reached = results.iter().all(|r| r.goal_reached);
+    // With --runs, the settings are the first run's (its seed).
+    let settings = spec.settings();
     let text = if a.runs == 1 {
         let r = &results[0];
         if a.json {
-            json(r)?
+            json(&WithSettings::new(r, &settings))?
         } else {
             report::human(r)
         }
     } else {
         let m = report::summarise(results);
         if a.json {
-            json(&m)?
+            json(&WithSettings::new(&m, &settings))?
         } else {
             report::human_multi(&m)
         }
@@ -380,6 +368,38 @@ pub fn run(a: Args) -> Result<(), CliError> {
         Ok(())
     } else {
         Err(CliError::GoalNotReached)
+    }
+}
+
+/// A result with the session's effective settings as a `settings` object
+/// (in [`RunSpec::settings`]'s order) after its own fields.
+#[derive(serde::Serialize)]
+struct WithSettings<'a, T: serde::Serialize> {
+    #[serde(flatten)]
+    result: &'a T,
+    settings: Settings<'a>,
+}
+
+impl<'a, T: serde::Serialize> WithSettings<'a, T> {
+    fn new(result: &'a T, settings: &'a [(String, String)]) -> Self {
+        WithSettings {
+            result,
+            settings: Settings(settings),
+        }
+    }
+}
+
+/// Settings as a JSON object, in their order.
+struct Settings<'a>(&'a [(String, String)]);
+
+impl serde::Serialize for Settings<'_> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap as _;
+        let mut m = s.serialize_map(Some(self.0.len()))?;
+        for (k, v) in self.0 {
+            m.serialize_entry(k, v)?;
+        }
+        m.end()
     }
 }
 
@@ -396,6 +416,7 @@ fn json(value: &impl serde::Serialize) -> Result<String, CliError> {
 /// with --verbose (nothing with --quiet).
 fn train_all(
     a: &Args,
+    spec: &RunSpec,
     input: &Input,
     goal: &Cube,
     world: Option<&EnvSpec>,
@@ -450,7 +471,7 @@ fn train_all(
                     }
                 }
             };
-            let r = one_run(a, input, goal, seed, &mut progress, world);
+            let r = one_run(a, &spec.with_seed(seed), input, goal, &mut progress, world);
             if let Some(b) = &bar {
                 // Whatever was not counted (no curriculum, goals skipped).
                 let done = if last_goal == usize::MAX {
@@ -474,25 +495,4 @@ fn train_all(
         Ok(Some(e)) => Err(e),
         _ => Ok(runs),
     }
-}
-
-/// `--probe-order`: which unpredictable skill a probe tries.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum ProbeOrder {
-    /// Any of them, uniformly.
-    Random,
-    /// One with the fewest distinct successes so far.
-    FewestSuccesses,
-}
-
-/// `--explore`: what the agent tries after a failed step.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum Explore {
-    /// A uniformly random skill (the reference).
-    Random,
-    /// A primitive the condition learner cannot predict there.
-    Active,
-    /// `active`, and also such a primitive between plan steps (an
-    /// experiment; the plan goes on after it).
-    Probe,
 }

@@ -40,6 +40,9 @@ pub struct ExportOptions {
     /// the learned ones, so export → import → export is the identity.
     /// `None`: every skill of the domain is the domain's own.
     pub library_skills_from: Option<SkillId>,
+    /// The session's effective settings (`session::RunSpec::settings`),
+    /// one `// setting = value` line each after the header.
+    pub settings: Vec<(String, String)>,
 }
 
 impl ExportOptions {
@@ -51,6 +54,7 @@ impl ExportOptions {
             command,
             use_path: relative_path(dir, domain_file),
             library_skills_from: None,
+            settings: Vec::new(),
         }
     }
 }
@@ -419,6 +423,9 @@ fn render(
     let _ = writeln!(out, "// Skills learned on `{}` by hpdc.", domain.name);
     if let Some(cmd) = &opts.command {
         let _ = writeln!(out, "// Regenerate with: {cmd}");
+    }
+    for (setting, value) in &opts.settings {
+        let _ = writeln!(out, "// {setting} = {value}");
     }
     let _ = writeln!(out, "domain {}", domain.name);
     out.push('\n');

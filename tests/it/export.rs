@@ -73,6 +73,7 @@ fn opts() -> ExportOptions {
         command: Some("hpdc run crafting.hpd --seed 0 --export crafting-skills.hpd".into()),
         use_path: "crafting.hpd".into(),
         library_skills_from: None,
+        settings: Vec::new(),
     }
 }
 

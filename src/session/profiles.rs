@@ -1,0 +1,388 @@
+//! The named profiles of `--profile`: one table entry each, holding a value
+//! for every setting a run has, and the reference's own domains, whose
+//! training step limits the `reference` profile uses.
+//!
+//! What it is for: a profile is a complete set of defaults, so adding one
+//! (the `hpdc` profile of a later issue) is adding one entry to
+//! [`PROFILES`]; the help text of every profile-dependent flag and the
+//! profile list of `hpdc run --help` are generated from the table.
+//!
+//! What it must never do: change a value of the `paper` profile (it is
+//! today's default, and every identity output depends on it), or match a
+//! reference domain by name alone (a user's own `domain crafting` with
+//! other variables is not the reference's crafting).
+
+use crate::ir::Domain;
+use crate::learn::curriculum::DEFAULT_TRAIN_STEPS;
+use crate::plan::SuccessRule;
+
+/// Which condition learner a run uses when it learns conditions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LearnerChoice {
+    /// The paper's: orthogonal matching pursuit + Gaussian mixture.
+    OmpGmm,
+    /// Most specific conjunction, refuted by counted evidence.
+    VersionSpace,
+}
+
+/// After a failed step, which skill the agent tries (training only).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Explore {
+    /// A uniformly random skill (the reference).
+    Random,
+    /// A primitive the condition learner cannot predict there.
+    Active,
+    /// `Active`, and such a primitive between plan steps too.
+    Probe,
+}
+
+/// Which unpredictable skill a version-space probe tries.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ProbeOrder {
+    Random,
+    FewestSuccesses,
+}
+
+/// A training episode's step limit as a profile states it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StepLimit {
+    /// The same limit on every domain.
+    Fixed(usize),
+    /// The reference's per-domain limit on one of its domains
+    /// ([`REFERENCE_DOMAINS`]), else this.
+    Reference { otherwise: usize },
+}
+
+impl StepLimit {
+    /// The limit on `domain`.
+    pub fn on(self, domain: &Domain) -> usize {
+        match self {
+            StepLimit::Fixed(n) => n,
+            StepLimit::Reference { otherwise } => {
+                reference_domain(domain).map_or(otherwise, |r| r.episode_steps)
+            }
+        }
+    }
+}
+
+/// Every setting a profile gives a value to. A flag given on the command
+/// line overrides its field.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Defaults {
+    pub rec_max: usize,
+    pub max_steps: usize,
+    pub success_rule: SuccessRule,
+    pub fresh_plan: bool,
+    pub check_conditions: bool,
+    pub explore_drop: f64,
+    pub train_steps: StepLimit,
+    pub random_start: Option<f64>,
+    pub self_sufficient: bool,
+    pub tight_refinement: bool,
+    pub condition_learner: LearnerChoice,
+    pub gmm_components: usize,
+    pub omp_tolerance: f64,
+    pub gmm_min_successes: usize,
+    pub every_sample: bool,
+    pub explore: Explore,
+    pub probe_order: ProbeOrder,
+    pub experiments: usize,
+}
+
+/// A named profile.
+#[derive(Debug, PartialEq)]
+pub struct Profile {
+    pub name: &'static str,
+    /// One line for `hpdc run --help`.
+    pub about: &'static str,
+    pub defaults: Defaults,
+}
+
+/// The paper's stated settings (shared/design/reference-behaviour.md).
+const PAPER: Defaults = Defaults {
+    rec_max: crate::plan::REC_MAX,
+    max_steps: 100,
+    success_rule: SuccessRule::Contains,
+    fresh_plan: false,
+    check_conditions: false,
+    explore_drop: 0.0,
+    train_steps: StepLimit::Fixed(DEFAULT_TRAIN_STEPS),
+    random_start: None,
+    self_sufficient: false,
+    tight_refinement: false,
+    condition_learner: LearnerChoice::OmpGmm,
+    gmm_components: 3,
+    omp_tolerance: 3.0,
+    gmm_min_successes: 2,
+    every_sample: false,
+    explore: Explore::Random,
+    probe_order: ProbeOrder::Random,
+    experiments: 0,
+};
+
+/// Every profile; the first is the default. Adding a profile is adding an
+/// entry.
+pub const PROFILES: &[Profile] = &[
+    Profile {
+        name: "paper",
+        about: "the paper's stated settings (the default)",
+        defaults: PAPER,
+    },
+    Profile {
+        name: "reference",
+        about: "the authors' reference code: its planner depth, success test, mixture \
+                and training step limits",
+        defaults: Defaults {
+            rec_max: 2,
+            success_rule: SuccessRule::Exact,
+            gmm_components: 1,
+            omp_tolerance: 2.0,
+            train_steps: StepLimit::Reference {
+                otherwise: DEFAULT_TRAIN_STEPS,
+            },
+            ..PAPER
+        },
+    },
+];
+
+/// The default profile.
+pub fn default_profile() -> &'static Profile {
+    &PROFILES[0]
+}
+
+/// The profile called `name`; otherwise a message listing them all (for
+/// clap: `--profile` is parsed with this, so an unknown name is a usage
+/// error).
+pub fn profile_named(name: &str) -> Result<&'static Profile, String> {
+    PROFILES.iter().find(|p| p.name == name).ok_or_else(|| {
+        format!(
+            "unknown profile `{name}`; profiles: {}",
+            PROFILES.iter().map(|p| p.name).collect::<Vec<_>>().join(", ")
+        )
+    })
+}
+
+/// One of the reference's benchmark domains
+/// (shared/data/reference-domains.json).
+#[derive(Debug)]
+pub struct ReferenceDomain {
+    pub name: &'static str,
+    /// Its state variables in order: a file is this domain only if it has
+    /// exactly these.
+    pub vars: RefVars,
+    /// The reference's step limit of a training episode there.
+    pub episode_steps: usize,
+}
+
+/// A reference domain's variables.
+#[derive(Debug)]
+pub enum RefVars {
+    Named(&'static [&'static str]),
+    /// `v0` … `v{n-1}`.
+    Numbered(usize),
+}
+
+impl RefVars {
+    fn matches(&self, vars: &[String]) -> bool {
+        match self {
+            RefVars::Named(names) => {
+                names.len() == vars.len() && names.iter().zip(vars).all(|(a, b)| *a == b)
+            }
+            RefVars::Numbered(n) => {
+                vars.len() == *n && vars.iter().enumerate().all(|(i, v)| *v == format!("v{i}"))
+            }
+        }
+    }
+}
+
+/// The reference's domains and their training step limits.
+pub const REFERENCE_DOMAINS: &[ReferenceDomain] = &[
+    ReferenceDomain {
+        name: "crafting",
+        vars: RefVars::Named(&[
+            "wood",
+            "stone",
+            "string",
+            "firewood",
+            "stick",
+            "arrow",
+            "bow",
+            "stone_pickaxe",
+            "coal",
+            "iron_ore",
+            "silver_ore",
+            "furnace_lit",
+            "iron",
+            "silver",
+            "iron_pickaxe",
+            "silverware",
+            "gold_ore",
+            "diamond",
+            "gold",
+            "earrings",
+            "goldware",
+            "necklace",
+        ]),
+        episode_steps: 20,
+    },
+    ReferenceDomain {
+        name: "baking",
+        vars: RefVars::Named(&[
+            "egg",
+            "egg_broken",
+            "egg_whisked",
+            "egg_poured",
+            "flour",
+            "flour_added",
+            "sugar",
+            "sugar_poured",
+            "salt",
+            "salt_added",
+            "oil",
+            "oil_poured",
+            "milk",
+            "milk_poured",
+            "liquids_mixed",
+            "solids_mixed",
+            "batter_mixed",
+            "butter",
+            "tray",
+            "tray_oiled",
+            "chocolate",
+            "chocolate_chips",
+            "chocolate_chips_mixed_in",
+            "chocolate_batter_poured",
+            "oven_on",
+            "chocolate_cookies",
+            "sultanas",
+            "sultanas_mixed_in",
+            "sultana_batter_poured",
+            "sultana_cookies",
+        ]),
+        episode_steps: 40,
+    },
+    ReferenceDomain {
+        name: "drawer",
+        vars: RefVars::Named(&[
+            "drawer_open",
+            "spoon_out_of_cup",
+            "box_pushed_aside",
+            "pen_in_drawer",
+            "cup_in_drawer",
+            "drawer_closed",
+        ]),
+        episode_steps: 10,
+    },
+    ReferenceDomain {
+        name: "random100",
+        vars: RefVars::Numbered(100),
+        episode_steps: 100,
+    },
+];
+
+/// The reference domain `domain` is, by name and variables.
+pub fn reference_domain(domain: &Domain) -> Option<&'static ReferenceDomain> {
+    REFERENCE_DOMAINS
+        .iter()
+        .find(|r| r.name == domain.name && r.vars.matches(&domain.vars))
+}
+
+/// A profile-dependent setting's value in words, for `--help`.
+fn describe(d: &Defaults, flag: &str) -> String {
+    let on_off = |b: bool| if b { "on" } else { "off" }.to_string();
+    match flag {
+        "rec-max" => d.rec_max.to_string(),
+        "max-steps" => d.max_steps.to_string(),
+        "success-rule" => super::rule_name(d.success_rule).to_string(),
+        "fresh-plan" => on_off(d.fresh_plan),
+        "check-conditions" => on_off(d.check_conditions),
+        "explore-drop" => d.explore_drop.to_string(),
+        "train-steps" => match d.train_steps {
+            StepLimit::Fixed(n) => n.to_string(),
+            StepLimit::Reference { otherwise } => format!(
+                "{} on the reference's domains, else {otherwise}",
+                REFERENCE_DOMAINS
+                    .iter()
+                    .map(|r| format!("{} {}", r.name, r.episode_steps))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        },
+        "random-start" => d.random_start.map_or("off".to_string(), |l| l.to_string()),
+        "self-sufficient" => on_off(d.self_sufficient),
+        "tight-refinement" => on_off(d.tight_refinement),
+        "condition-learner" => super::learner_name(d.condition_learner).to_string(),
+        "gmm-components" => d.gmm_components.to_string(),
+        "omp-tolerance" => d.omp_tolerance.to_string(),
+        "gmm-min-successes" => d.gmm_min_successes.to_string(),
+        "every-sample" => on_off(d.every_sample),
+        "explore" => super::explore_name(d.explore).to_string(),
+        "probe-order" => super::probe_order_name(d.probe_order).to_string(),
+        "experiments" => d.experiments.to_string(),
+        _ => String::new(),
+    }
+}
+
+/// The flags whose default a profile sets, as `hpdc run` spells them.
+pub const PROFILE_FLAGS: &[&str] = &[
+    "rec-max",
+    "max-steps",
+    "success-rule",
+    "fresh-plan",
+    "check-conditions",
+    "explore-drop",
+    "train-steps",
+    "random-start",
+    "self-sufficient",
+    "tight-refinement",
+    "condition-learner",
+    "gmm-components",
+    "omp-tolerance",
+    "gmm-min-successes",
+    "every-sample",
+    "explore",
+    "probe-order",
+    "experiments",
+];
+
+/// `[default: …]` for `flag`: one value when every profile agrees,
+/// otherwise each profile's.
+pub fn default_note(flag: &str) -> String {
+    let values: Vec<String> = PROFILES.iter().map(|p| describe(&p.defaults, flag)).collect();
+    if values.iter().all(|v| *v == values[0]) {
+        format!("[default: {}]", values[0])
+    } else {
+        let each: Vec<String> = PROFILES
+            .iter()
+            .zip(&values)
+            .map(|(p, v)| format!("{} {v}", p.name))
+            .collect();
+        format!("[default: {}]", each.join("; "))
+    }
+}
+
+/// The profile list of `hpdc run --help` and `hpdc bench --help`.
+pub fn profiles_help() -> String {
+    let mut text = String::from(
+        "Profiles (--profile NAME): a value for every setting; a flag given overrides its \
+         profile's value. `settings` in --json lists the effective ones.\n",
+    );
+    for (i, p) in PROFILES.iter().enumerate() {
+        let differs: Vec<String> = PROFILE_FLAGS
+            .iter()
+            .filter(|f| i > 0 && describe(&p.defaults, f) != describe(&PROFILES[0].defaults, f))
+            .map(|f| format!("--{f} {}", describe(&p.defaults, f)))
+            .collect();
+        text.push_str(&format!("  {:<10} {}", p.name, p.about));
+        if !differs.is_empty() {
+            text.push_str(&format!(
+                "\n  {:<10} (differs from {}: {})",
+                "",
+                PROFILES[0].name,
+                differs.join(", ")
+            ));
+        }
+        text.push('\n');
+    }
+    text
+}
