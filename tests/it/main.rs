@@ -20,6 +20,7 @@ mod layers;
 mod lower;
 mod no_panic;
 mod plan;
+mod profiles;
 /// Shared by `plan` and `export`: the paper's domains built in code.
 #[path = "../fixtures/plan/reference_domains.rs"]
 mod reference_domains;

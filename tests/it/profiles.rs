@@ -1,0 +1,323 @@
+//! `--profile` and the typed run spec (session): each profile's effective
+//! settings, flags overriding a profile, combinations that mean nothing as
+//! usage errors naming both sides (tests/fixtures/profiles/conflicts.txt),
+//! the help text, and the reference's per-domain training step limits.
+
+use std::path::Path;
+use std::process::Command;
+
+fn hpdc(args: &[&str]) -> (i32, String, String) {
+    let o = Command::new(env!("CARGO_BIN_EXE_hpdc"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .env("NO_COLOR", "1")
+        .env("COLUMNS", "100")
+        .output()
+        .expect("run hpdc");
+    (
+        o.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+/// `run --json`'s `settings` object for `args`, as `key = value` lines in
+/// its order (so a snapshot also pins the order).
+fn settings(args: &[&str]) -> String {
+    let mut all = vec!["run"];
+    all.extend_from_slice(args);
+    all.push("--json");
+    let (code, out, err) = hpdc(&all);
+    assert_eq!(code, 0, "{args:?}: {err}");
+    let v: serde_json::Value = serde_json::from_str(&out).expect("one JSON object");
+    settings_of(&v)
+}
+
+fn settings_of(v: &serde_json::Value) -> String {
+    let map = v["settings"].as_object().expect("a settings object");
+    map.iter()
+        .map(|(k, v)| format!("{k} = {}\n", v.as_str().expect("string values")))
+        .collect()
+}
+
+#[test]
+fn each_profiles_settings() {
+    for (name, args) in [
+        ("paper", &["examples/drawer.hpd"][..]),
+        ("reference", &["examples/drawer.hpd", "--profile", "reference"][..]),
+        (
+            "reference_learning",
+            &[
+                "examples/drawer.hpd",
+                "--profile",
+                "reference",
+                "--learn-conditions",
+            ][..],
+        ),
+        (
+            "version_space",
+            &[
+                "examples/drawer.hpd",
+                "--learn-conditions",
+                "--condition-learner",
+                "version-space",
+                "--explore",
+                "probe",
+                "--seed",
+                "4",
+            ][..],
+        ),
+        (
+            "no_training",
+            &[
+                "examples/baking.hpd",
+                "--skills",
+                "examples/baking-expert.hpd",
+                "--no-learn-skills",
+            ][..],
+        ),
+    ] {
+        insta::assert_snapshot!(format!("settings_{name}"), settings(args));
+    }
+}
+
+#[test]
+fn a_flag_overrides_its_profiles_value_and_nothing_else() {
+    let profile = settings(&["examples/drawer.hpd", "--profile", "reference"]);
+    let flagged = settings(&[
+        "examples/drawer.hpd",
+        "--profile",
+        "reference",
+        "--rec-max",
+        "5",
+        "--train-steps",
+        "33",
+    ]);
+    let changed: Vec<(&str, &str)> = profile
+        .lines()
+        .zip(flagged.lines())
+        .filter(|(a, b)| a != b)
+        .collect();
+    assert_eq!(
+        changed,
+        [
+            ("rec-max = 2", "rec-max = 5"),
+            ("train-steps = 10", "train-steps = 33")
+        ]
+    );
+}
+
+#[test]
+fn profile_paper_is_the_default_byte_for_byte() {
+    for extra in [&[][..], &["--json"][..], &["--learn-conditions", "--json"][..]] {
+        let mut plain = vec!["run", "examples/drawer.hpd", "--seed", "3"];
+        plain.extend_from_slice(extra);
+        let mut named = plain.clone();
+        named.extend_from_slice(&["--profile", "paper"]);
+        let (a, b) = (hpdc(&plain), hpdc(&named));
+        assert_eq!(a.0, 0, "{}", a.2);
+        assert_eq!(a, b, "{extra:?}");
+    }
+}
+
+/// The reference profile on the reference's crafting is the paper's
+/// settings with the reference's values given as flags, train steps 20
+/// included; a domain of another name (or other variables) gets the
+/// paper's limit.
+#[test]
+fn the_reference_profile_uses_the_references_training_step_limit() {
+    let by_profile = hpdc(&[
+        "run",
+        "examples/crafting.hpd",
+        "--profile",
+        "reference",
+        "--seed",
+        "2",
+    ]);
+    let by_flags = hpdc(&[
+        "run",
+        "examples/crafting.hpd",
+        "--rec-max",
+        "2",
+        "--success-rule",
+        "exact",
+        "--train-steps",
+        "20",
+        "--seed",
+        "2",
+    ]);
+    assert_eq!(by_profile, by_flags);
+    let s = settings(&["examples/crafting.hpd", "--profile", "reference"]);
+    assert!(s.contains("train-steps = 20\n"), "{s}");
+
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("profiles");
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = std::fs::read_to_string("examples/crafting.hpd").unwrap();
+    for (file, edited) in [
+        ("renamed.hpd", text.replace("domain crafting", "domain my_crafting")),
+        // Same name, one more variable: not the reference's crafting.
+        ("extended.hpd", text.replace("necklace,\n}", "necklace, extra,\n}")),
+    ] {
+        assert_ne!(edited, text, "{file}: the edit applies");
+        let path = dir.join(file);
+        std::fs::write(&path, edited).unwrap();
+        let s = settings(&[path.to_str().unwrap(), "--profile", "reference"]);
+        assert!(s.contains("train-steps = 100\n"), "{file}: {s}");
+    }
+}
+
+#[test]
+fn every_meaningless_combination_is_a_usage_error_naming_both_flags() {
+    let table = std::fs::read_to_string("tests/fixtures/profiles/conflicts.txt").unwrap();
+    let mut cases = 0;
+    for line in table.lines() {
+        if line.starts_with('#') || line.trim().is_empty() {
+            continue;
+        }
+        let parts: Vec<&str> = line.split('|').map(str::trim).collect();
+        assert_eq!(parts.len(), 3, "{line}");
+        let mut args = vec!["run", "examples/drawer.hpd"];
+        args.extend(parts[0].split_whitespace());
+        let (code, out, err) = hpdc(&args);
+        assert_eq!(code, 2, "{line}: {err}");
+        assert!(out.is_empty(), "{line}: nothing runs: {out}");
+        for flag in &parts[1..] {
+            assert!(err.contains(flag), "{line}: names `{flag}`: {err}");
+        }
+        cases += 1;
+    }
+    assert!(cases >= 20, "{cases}");
+}
+
+#[test]
+fn the_same_flags_are_fine_where_they_mean_something() {
+    for args in [
+        &["--learn-conditions", "--gmm-components", "2", "--every-sample"][..],
+        &[
+            "--learn-conditions",
+            "--condition-learner",
+            "version-space",
+            "--explore",
+            "active",
+            "--probe-order",
+            "fewest-successes",
+            "--experiments",
+            "1",
+        ][..],
+        // A profile's learner settings are not flags given: no conflict.
+        &[
+            "--profile",
+            "reference",
+            "--learn-conditions",
+            "--condition-learner",
+            "version-space",
+        ][..],
+        &["--explore", "random", "--no-learn-skills"][..],
+    ] {
+        let mut all = vec!["run", "examples/drawer.hpd"];
+        all.extend_from_slice(args);
+        let (code, _, err) = hpdc(&all);
+        assert_eq!(code, 0, "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn an_unknown_profile_is_a_usage_error_listing_the_profiles() {
+    for command in [&["run", "examples/drawer.hpd"][..], &["bench", "--quick"][..]] {
+        let mut args = command.to_vec();
+        args.extend(["--profile", "fast"]);
+        let (code, out, err) = hpdc(&args);
+        assert_eq!(code, 2, "{err}");
+        assert!(out.is_empty());
+        assert!(
+            err.contains("unknown profile `fast`") && err.contains("paper, reference"),
+            "{err}"
+        );
+    }
+}
+
+#[test]
+fn run_help_explains_the_profiles_and_each_flags_defaults() {
+    let (code, out, _) = hpdc(&["run", "--help"]);
+    assert_eq!(code, 0);
+    assert!(out.contains("--profile <NAME>"), "{out}");
+    assert!(out.contains("Profiles (--profile NAME)"), "{out}");
+    for profile in ["paper", "reference"] {
+        assert!(out.contains(&format!("\n  {profile} ")), "{profile}: {out}");
+    }
+    assert!(
+        out.contains("[default: paper 3; reference 1]"),
+        "K per profile: {out}"
+    );
+    assert!(out.contains("[default: paper contains; reference exact]"));
+    assert!(out.contains("drawer 10"), "the reference's step limits: {out}");
+    let (_, short, _) = hpdc(&["run", "-h"]);
+    assert!(short.contains("Profiles (--profile NAME)"), "{short}");
+}
+
+#[test]
+fn multi_run_json_and_the_export_carry_the_settings() {
+    let (code, out, err) = hpdc(&[
+        "run",
+        "examples/drawer.hpd",
+        "--runs",
+        "2",
+        "--seed",
+        "5",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(settings_of(&v), settings(&["examples/drawer.hpd", "--seed", "5"]));
+
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("profiles");
+    std::fs::create_dir_all(&dir).unwrap();
+    let lib = dir.join("drawer-lib.hpd");
+    let (code, _, err) = hpdc(&[
+        "run",
+        "examples/drawer.hpd",
+        "--profile",
+        "reference",
+        "--export",
+        lib.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let text = std::fs::read_to_string(&lib).unwrap();
+    let header: String = text
+        .lines()
+        .skip_while(|l| !l.starts_with("// profile = "))
+        .take_while(|l| l.starts_with("// "))
+        .map(|l| format!("{}\n", &l[3..]))
+        .collect();
+    assert_eq!(
+        header,
+        settings(&["examples/drawer.hpd", "--profile", "reference"])
+    );
+    // The exported library still loads.
+    let (code, _, err) = hpdc(&["check", "--allow-outside-root", lib.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+}
+
+#[test]
+fn bench_runs_its_hierarchical_rows_with_the_profile() {
+    let run = |profile: &str| {
+        let (code, out, err) = hpdc(&[
+            "bench",
+            "--quick",
+            "--runs",
+            "1",
+            "--domains",
+            "drawer",
+            "--methods",
+            "hierarchical-learn-skills",
+            "--format",
+            "json",
+            "--profile",
+            profile,
+        ]);
+        assert_eq!(code, 0, "{err}");
+        serde_json::from_str::<serde_json::Value>(&out).unwrap()
+    };
+    assert_eq!(run("paper")["config"]["rec_max"], 3);
+    assert_eq!(run("reference")["config"]["rec_max"], 2);
+}
