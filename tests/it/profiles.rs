@@ -29,15 +29,38 @@ fn settings(args: &[&str]) -> String {
     all.push("--json");
     let (code, out, err) = hpdc(&all);
     assert_eq!(code, 0, "{args:?}: {err}");
-    let v: serde_json::Value = serde_json::from_str(&out).expect("one JSON object");
-    settings_of(&v)
+    settings_of(&out)
 }
 
-fn settings_of(v: &serde_json::Value) -> String {
+/// The `settings` object of a `--json` output, read from the text (a
+/// parsed `serde_json::Value` would sort the keys).
+fn settings_of(out: &str) -> String {
+    let v: serde_json::Value = serde_json::from_str(out).expect("one JSON object");
     let map = v["settings"].as_object().expect("a settings object");
-    map.iter()
-        .map(|(k, v)| format!("{k} = {}\n", v.as_str().expect("string values")))
-        .collect()
+    assert!(map.values().all(|v| v.is_string()), "string values: {map:?}");
+    let start = out.find("\"settings\": {").expect("settings");
+    let lines: Vec<String> = out[start..]
+        .lines()
+        .skip(1)
+        .take_while(|l| l.trim() != "}")
+        .map(|l| {
+            let (k, v) = l.trim().trim_end_matches(',').split_once(": ").expect("k: v");
+            format!("{} = {}\n", k.trim_matches('"'), v.trim_matches('"'))
+        })
+        .collect();
+    assert_eq!(lines.len(), map.len());
+    lines.concat()
+}
+
+/// The output without its timings (the only part that differs between two
+/// runs of the same session).
+fn untimed((code, out, err): (i32, String, String)) -> (i32, String, String) {
+    let out = out
+        .lines()
+        .filter(|l| !l.contains("planning time:") && !l.contains("_time_s\""))
+        .collect::<Vec<_>>()
+        .join("\n");
+    (code, out, err)
 }
 
 #[test]
@@ -114,7 +137,7 @@ fn profile_paper_is_the_default_byte_for_byte() {
         plain.extend_from_slice(extra);
         let mut named = plain.clone();
         named.extend_from_slice(&["--profile", "paper"]);
-        let (a, b) = (hpdc(&plain), hpdc(&named));
+        let (a, b) = (untimed(hpdc(&plain)), untimed(hpdc(&named)));
         assert_eq!(a.0, 0, "{}", a.2);
         assert_eq!(a, b, "{extra:?}");
     }
@@ -126,15 +149,15 @@ fn profile_paper_is_the_default_byte_for_byte() {
 /// paper's limit.
 #[test]
 fn the_reference_profile_uses_the_references_training_step_limit() {
-    let by_profile = hpdc(&[
+    let by_profile = untimed(hpdc(&[
         "run",
         "examples/crafting.hpd",
         "--profile",
         "reference",
         "--seed",
         "2",
-    ]);
-    let by_flags = hpdc(&[
+    ]));
+    let by_flags = untimed(hpdc(&[
         "run",
         "examples/crafting.hpd",
         "--rec-max",
@@ -145,7 +168,7 @@ fn the_reference_profile_uses_the_references_training_step_limit() {
         "20",
         "--seed",
         "2",
-    ]);
+    ]));
     assert_eq!(by_profile, by_flags);
     let s = settings(&["examples/crafting.hpd", "--profile", "reference"]);
     assert!(s.contains("train-steps = 20\n"), "{s}");
@@ -156,7 +179,7 @@ fn the_reference_profile_uses_the_references_training_step_limit() {
     for (file, edited) in [
         ("renamed.hpd", text.replace("domain crafting", "domain my_crafting")),
         // Same name, one more variable: not the reference's crafting.
-        ("extended.hpd", text.replace("necklace,\n}", "necklace, extra,\n}")),
+        ("extended.hpd", text.replacen("state {", "state {\n    extra,", 1)),
     ] {
         assert_ne!(edited, text, "{file}: the edit applies");
         let path = dir.join(file);
@@ -267,8 +290,10 @@ fn multi_run_json_and_the_export_carry_the_settings() {
         "--json",
     ]);
     assert_eq!(code, 0, "{err}");
-    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
-    assert_eq!(settings_of(&v), settings(&["examples/drawer.hpd", "--seed", "5"]));
+    assert_eq!(
+        settings_of(&out),
+        settings(&["examples/drawer.hpd", "--seed", "5"])
+    );
 
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("profiles");
     std::fs::create_dir_all(&dir).unwrap();
@@ -320,4 +345,30 @@ fn bench_runs_its_hierarchical_rows_with_the_profile() {
     };
     assert_eq!(run("paper")["config"]["rec_max"], 3);
     assert_eq!(run("reference")["config"]["rec_max"], 2);
+}
+
+/// `pre ?` is learned without `--learn-conditions`: there a learner's
+/// settings mean something, and the settings say which learner it was.
+#[test]
+fn learner_flags_are_fine_for_pre_unknown_without_learn_conditions() {
+    for (learner, extra) in [
+        ("omp-gmm", &["--gmm-components", "2"][..]),
+        ("version-space", &["--explore", "active"][..]),
+    ] {
+        let mut args = vec![
+            "examples/env/coffee.hpd",
+            "--env",
+            "python3 examples/env/coffee.py",
+            "--condition-learner",
+            learner,
+        ];
+        args.extend_from_slice(extra);
+        let s = settings(&args);
+        assert!(s.contains("learn-conditions = off\n"), "{s}");
+        assert!(
+            s.contains(&format!("condition-learner = {learner}\n")),
+            "{s}"
+        );
+        assert!(s.contains("successes-to-pass = 5\n"), "{s}");
+    }
 }
