@@ -201,11 +201,13 @@ impl EnvOptions {
                 }
             },
         };
-        EnvSpec::parse(text, Duration::from_secs_f64(
-            self.env_timeout.unwrap_or(crate::env::DEFAULT_TIMEOUT_S),
-        ), stderr)
-            .map(Some)
-            .map_err(CliError::usage)
+        EnvSpec::parse(
+            text,
+            Duration::from_secs_f64(self.env_timeout.unwrap_or(crate::env::DEFAULT_TIMEOUT_S)),
+            stderr,
+        )
+        .map(Some)
+        .map_err(CliError::usage)
     }
 }
 

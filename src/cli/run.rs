@@ -307,14 +307,14 @@ fn export(
         opts.library_skills_from = Some(own.domain.skills.len());
     }
     let library = &session.outcome.library;
-    crate::export::write_library(path, domain, library, session.conditions(), &opts).map_err(
-        |e| match e {
+    crate::export::write_library(path, domain, library, session.conditions(), &opts).map_err(|e| {
+        match e {
             crate::export::ExportError::Write(w) => CliError::Write(w),
             other => {
                 CliError::input("hpd::export_failed", other.to_string()).with_help(other.help())
             }
-        },
-    )
+        }
+    })
 }
 
 pub fn run(a: Args) -> Result<(), CliError> {

@@ -207,7 +207,9 @@ impl RunSpec {
                 explore_drop: choices.explore_drop.unwrap_or(d.explore_drop),
             },
             training: mode.learn_skills.then(|| Training {
-                train_steps: choices.train_steps.unwrap_or_else(|| d.train_steps.on(domain)),
+                train_steps: choices
+                    .train_steps
+                    .unwrap_or_else(|| d.train_steps.on(domain)),
                 random_start: choices.random_start.or(d.random_start),
                 self_sufficient: choices.self_sufficient || d.self_sufficient,
                 tight_refinement: choices.tight_refinement || d.tight_refinement,
@@ -256,7 +258,10 @@ impl RunSpec {
             ("seed", self.seed.to_string()),
             ("rec-max", self.acting.rec_max.to_string()),
             ("max-steps", self.acting.max_steps.to_string()),
-            ("success-rule", rule_name(self.acting.success_rule).to_string()),
+            (
+                "success-rule",
+                rule_name(self.acting.success_rule).to_string(),
+            ),
             ("fresh-plan", on_off(self.acting.fresh_plan)),
             ("check-conditions", on_off(self.acting.check_conditions)),
             ("explore-drop", self.acting.explore_drop.to_string()),

@@ -157,7 +157,11 @@ pub fn profile_named(name: &str) -> Result<&'static Profile, String> {
     PROFILES.iter().find(|p| p.name == name).ok_or_else(|| {
         format!(
             "unknown profile `{name}`; profiles: {}",
-            PROFILES.iter().map(|p| p.name).collect::<Vec<_>>().join(", ")
+            PROFILES
+                .iter()
+                .map(|p| p.name)
+                .collect::<Vec<_>>()
+                .join(", ")
         )
     })
 }
@@ -348,7 +352,10 @@ pub const PROFILE_FLAGS: &[&str] = &[
 /// `[default: …]` for `flag`: one value when every profile agrees,
 /// otherwise each profile's.
 pub fn default_note(flag: &str) -> String {
-    let values: Vec<String> = PROFILES.iter().map(|p| describe(&p.defaults, flag)).collect();
+    let values: Vec<String> = PROFILES
+        .iter()
+        .map(|p| describe(&p.defaults, flag))
+        .collect();
     if values.iter().all(|v| *v == values[0]) {
         format!("[default: {}]", values[0])
     } else {

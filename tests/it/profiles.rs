@@ -37,14 +37,21 @@ fn settings(args: &[&str]) -> String {
 fn settings_of(out: &str) -> String {
     let v: serde_json::Value = serde_json::from_str(out).expect("one JSON object");
     let map = v["settings"].as_object().expect("a settings object");
-    assert!(map.values().all(|v| v.is_string()), "string values: {map:?}");
+    assert!(
+        map.values().all(|v| v.is_string()),
+        "string values: {map:?}"
+    );
     let start = out.find("\"settings\": {").expect("settings");
     let lines: Vec<String> = out[start..]
         .lines()
         .skip(1)
         .take_while(|l| l.trim() != "}")
         .map(|l| {
-            let (k, v) = l.trim().trim_end_matches(',').split_once(": ").expect("k: v");
+            let (k, v) = l
+                .trim()
+                .trim_end_matches(',')
+                .split_once(": ")
+                .expect("k: v");
             format!("{} = {}\n", k.trim_matches('"'), v.trim_matches('"'))
         })
         .collect();
@@ -67,7 +74,10 @@ fn untimed((code, out, err): (i32, String, String)) -> (i32, String, String) {
 fn each_profiles_settings() {
     for (name, args) in [
         ("paper", &["examples/drawer.hpd"][..]),
-        ("reference", &["examples/drawer.hpd", "--profile", "reference"][..]),
+        (
+            "reference",
+            &["examples/drawer.hpd", "--profile", "reference"][..],
+        ),
         (
             "reference_learning",
             &[
@@ -132,7 +142,11 @@ fn a_flag_overrides_its_profiles_value_and_nothing_else() {
 
 #[test]
 fn profile_paper_is_the_default_byte_for_byte() {
-    for extra in [&[][..], &["--json"][..], &["--learn-conditions", "--json"][..]] {
+    for extra in [
+        &[][..],
+        &["--json"][..],
+        &["--learn-conditions", "--json"][..],
+    ] {
         let mut plain = vec!["run", "examples/drawer.hpd", "--seed", "3"];
         plain.extend_from_slice(extra);
         let mut named = plain.clone();
@@ -177,9 +191,15 @@ fn the_reference_profile_uses_the_references_training_step_limit() {
     std::fs::create_dir_all(&dir).unwrap();
     let text = std::fs::read_to_string("examples/crafting.hpd").unwrap();
     for (file, edited) in [
-        ("renamed.hpd", text.replace("domain crafting", "domain my_crafting")),
+        (
+            "renamed.hpd",
+            text.replace("domain crafting", "domain my_crafting"),
+        ),
         // Same name, one more variable: not the reference's crafting.
-        ("extended.hpd", text.replacen("state {", "state {\n    extra,", 1)),
+        (
+            "extended.hpd",
+            text.replacen("state {", "state {\n    extra,", 1),
+        ),
     ] {
         assert_ne!(edited, text, "{file}: the edit applies");
         let path = dir.join(file);
@@ -215,7 +235,12 @@ fn every_meaningless_combination_is_a_usage_error_naming_both_flags() {
 #[test]
 fn the_same_flags_are_fine_where_they_mean_something() {
     for args in [
-        &["--learn-conditions", "--gmm-components", "2", "--every-sample"][..],
+        &[
+            "--learn-conditions",
+            "--gmm-components",
+            "2",
+            "--every-sample",
+        ][..],
         &[
             "--learn-conditions",
             "--condition-learner",
@@ -246,7 +271,10 @@ fn the_same_flags_are_fine_where_they_mean_something() {
 
 #[test]
 fn an_unknown_profile_is_a_usage_error_listing_the_profiles() {
-    for command in [&["run", "examples/drawer.hpd"][..], &["bench", "--quick"][..]] {
+    for command in [
+        &["run", "examples/drawer.hpd"][..],
+        &["bench", "--quick"][..],
+    ] {
         let mut args = command.to_vec();
         args.extend(["--profile", "fast"]);
         let (code, out, err) = hpdc(&args);
@@ -273,7 +301,10 @@ fn run_help_explains_the_profiles_and_each_flags_defaults() {
         "K per profile: {out}"
     );
     assert!(out.contains("[default: paper contains; reference exact]"));
-    assert!(out.contains("drawer 10"), "the reference's step limits: {out}");
+    assert!(
+        out.contains("drawer 10"),
+        "the reference's step limits: {out}"
+    );
     let (_, short, _) = hpdc(&["run", "-h"]);
     assert!(short.contains("Profiles (--profile NAME)"), "{short}");
 }

@@ -117,7 +117,10 @@ fn runs_report_mean_and_sd_and_parallel_equals_sequential() {
         // A run alone carries its session's settings; within --runs they
         // are once, for the whole (the first seed's).
         let settings = alone.as_object_mut().and_then(|o| o.remove("settings"));
-        assert_eq!(settings.map(|s| s["seed"].clone()), Some(seed.clone().into()));
+        assert_eq!(
+            settings.map(|s| s["seed"].clone()),
+            Some(seed.clone().into())
+        );
         let mut r = r.clone();
         redact(&mut alone);
         redact(&mut r);
