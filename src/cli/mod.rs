@@ -68,7 +68,8 @@ pub enum Command {
     /// Plan from the start state with known conditions, without executing.
     Plan(plan::Args),
     /// Train on the curriculum, then solve the goal in a test episode.
-    Run(run::Args),
+    // Boxed: its many flags make it much the largest variant.
+    Run(Box<run::Args>),
     /// What do I need for GOAL? The chain of conditions from the start state.
     Explain(explain::Args),
     /// The skill dependency graph as Graphviz DOT.
@@ -109,11 +110,17 @@ impl Command {
 
 /// The clap command, for completions and the manual.
 pub fn command() -> clap::Command {
+    // The profile-dependent defaults are generated from the profile table.
     Cli::command()
+        .mut_subcommand("run", args::with_profile_defaults)
+        .mut_subcommand("bench", args::with_profile_defaults)
 }
 
 pub fn main() -> ExitCode {
-    let cli = match Cli::try_parse_from(std::env::args_os()) {
+    let parsed = command()
+        .try_get_matches_from(std::env::args_os())
+        .and_then(|m| <Cli as clap::FromArgMatches>::from_arg_matches(&m));
+    let cli = match parsed {
         Ok(c) => c,
         Err(e) => {
             // --help and --version are "errors" that print to stdout.
@@ -155,7 +162,7 @@ pub fn main() -> ExitCode {
         Command::Fmt(a) => fmt::run(a),
         Command::Lower(a) => lower::run(a),
         Command::Plan(a) => plan::run(a),
-        Command::Run(a) => run::run(a),
+        Command::Run(a) => run::run(*a),
         Command::Explain(a) => explain::run(a),
         Command::Graph(a) => graph::run(a),
         Command::Gen(a) => gen::run(a),
