@@ -135,6 +135,17 @@ pub struct Args {
     /// Write the learned skills and conditions as a `.hpd` library.
     #[arg(long, value_name = "LIB")]
     pub export: Option<PathBuf>,
+    /// With --export and learned conditions: also write each primitive's
+    /// sample counts (they change from run to run), in one comment block
+    /// at the end of the library.
+    #[arg(long, requires = "export")]
+    pub export_stats: bool,
+    /// How a random skill is chosen: `indexed` (the reference: the
+    /// candidate at a drawn index) or `keyed` (the candidate whose name
+    /// scores lowest under the draw, so adding an unrelated skill or
+    /// variable shifts no other choice).
+    #[arg(long, value_enum, default_value_t = Choice::Indexed)]
+    pub choice: Choice,
     /// Seed of every random choice (with --runs: the first seed).
     #[arg(long, default_value_t = 0, allow_negative_numbers = true)]
     pub seed: u64,
@@ -187,6 +198,20 @@ fn usage_checks(a: &Args) -> Result<(), CliError> {
              (omp-gmm designs no experiments)",
         ));
     }
+    if a.runs > 1 {
+        if let Some(path) = &a.export {
+            // One file can hold one run's library; writing the first of N
+            // silently would pass for all of them.
+            return Err(CliError::usage(format!(
+                "--export {} with --runs {} would write one library of {} runs; nothing was \
+                 written\n  help: export one run at a time: `--seed S --export LIB` (without \
+                 --runs) for each seed S you want",
+                path.display(),
+                a.runs,
+                a.runs
+            )));
+        }
+    }
     if a.seed.checked_add(a.runs - 1).is_none() {
         return Err(CliError::usage(format!(
             "--seed {} + --runs {} overflows: the last seed would pass {}",
@@ -217,6 +242,7 @@ pub fn config_of(a: &Args, seed: u64) -> TrainConfig {
     cfg.explore_active = a.explore != Explore::Random;
     cfg.explore_probe = a.explore == Explore::Probe;
     cfg.tight_refinement = a.tight_refinement;
+    cfg.keyed_choice = a.choice == Choice::Keyed;
     cfg.random_start = a.random_start;
     cfg.experiments = a.experiments;
     cfg
@@ -272,52 +298,28 @@ fn one_run(
     };
     let conds: Option<&dyn ConditionModel> = if learns { Some(&*model) } else { None };
     if let Some(path) = &a.export {
-        // With --runs, the first run's library is the one written.
-        if seed == a.seed {
-            export(a, path, domain, &outcome.library, conds)?;
-            out::note(&format!("wrote {}", path.display()))?;
-        }
+        // `usage_checks` refuses --export with --runs: this is the one run.
+        export(a, input, path, domain, &outcome.library, conds)?;
+        out::note(&format!("wrote {}", path.display()))?;
     }
     Ok(report::run_result(domain, goal, seed, &outcome, conds))
 }
 
-/// The command line as the export header shows it: `hpdc` whatever path
-/// the binary was started by (so the header does not depend on where it
-/// lives), arguments with white space quoted, control characters escaped
-/// (a line break would end the comment), non-UTF-8 bytes shown lossily.
-pub fn command_line(args: impl Iterator<Item = std::ffi::OsString>) -> String {
-    std::iter::once("hpdc".to_string())
-        .chain(args.skip(1).map(|x| {
-            let x = x.to_string_lossy();
-            let escaped: String = x
-                .chars()
-                .map(|c| {
-                    if c.is_control() {
-                        c.escape_default().to_string()
-                    } else {
-                        c.to_string()
-                    }
-                })
-                .collect();
-            if x.contains(' ') {
-                format!("'{escaped}'")
-            } else {
-                escaped
-            }
-        }))
-        .collect::<Vec<_>>()
-        .join(" ")
-}
-
 fn export(
     a: &Args,
+    input: &Input,
     path: &Path,
     domain: &Domain,
     library: &SkillLibrary,
     conds: Option<&dyn ConditionModel>,
 ) -> Result<(), CliError> {
-    let command = command_line(std::env::args_os());
-    let mut opts = crate::export::ExportOptions::new(&a.file, path, Some(command));
+    let library_dir = path.parent().unwrap_or(Path::new(""));
+    let settings = settings(a, library_dir);
+    let mut opts = crate::export::ExportOptions::new(&a.file, path, None).with_settings(&settings);
+    opts.command = Some(regenerate_command(&opts.use_path, &settings));
+    opts.stats = a.export_stats;
+    let parsed = crate::syntax::parse(&input.sources.get(input.root).text);
+    opts.domain_fingerprint = Some(crate::format::fingerprint(&parsed.file));
     if !a.skills.is_empty() {
         // The loader puts `--skills` libraries' skills last: they start
         // where the domain's own skills end.
@@ -329,6 +331,116 @@ fn export(
         crate::export::ExportError::Write(w) => CliError::Write(w),
         other => CliError::input("hpd::export_failed", other.to_string()).with_help(other.help()),
     })
+}
+
+/// The profile and every effective setting of a run, defaults included,
+/// as `(flag name, value)` in one fixed order: what an export's header
+/// records, and what [`regenerate_command`] turns back into flags. Paths
+/// (`--skills`) are written relative to `library_dir`, where the
+/// regenerating command runs. The one place that lists them: a new `run`
+/// flag that changes what is learned adds its line here.
+pub fn settings(a: &Args, library_dir: &Path) -> Vec<(String, String)> {
+    fn v(s: impl ToString) -> String {
+        s.to_string()
+    }
+    fn name<T: clap::ValueEnum>(x: T) -> String {
+        x.to_possible_value()
+            .map(|p| p.get_name().to_string())
+            .unwrap_or_default()
+    }
+    let skills: Vec<String> = a
+        .skills
+        .iter()
+        .map(|p| crate::export::relative_path(library_dir, p))
+        .collect();
+    let list: Vec<(&str, String)> = vec![
+        // Until profiles land there is one behaviour: the paper's.
+        ("profile", v("paper")),
+        ("seed", v(a.seed)),
+        (
+            "goal",
+            a.goal.clone().unwrap_or_else(|| v("the file's goal")),
+        ),
+        (
+            "skills",
+            if skills.is_empty() {
+                v("none")
+            } else {
+                skills.join(", ")
+            },
+        ),
+        ("no-learn-skills", v(a.no_learn_skills)),
+        ("learn-conditions", v(a.learn_conditions)),
+        ("condition-learner", name(a.condition_learner)),
+        ("gmm-components", v(a.gmm_components)),
+        ("omp-tolerance", v(a.omp_tolerance)),
+        ("gmm-min-successes", v(a.gmm_min_successes)),
+        ("every-sample", v(a.every_sample)),
+        ("explore-drop", v(a.explore_drop)),
+        ("success-rule", name(a.success_rule)),
+        ("fresh-plan", v(a.fresh_plan)),
+        ("self-sufficient", v(a.self_sufficient)),
+        ("check-conditions", v(a.check_conditions)),
+        ("explore", name(a.explore)),
+        ("tight-refinement", v(a.tight_refinement)),
+        ("probe-order", name(a.probe_order)),
+        ("random-start", a.random_start.map_or_else(|| v("none"), v)),
+        ("experiments", v(a.experiments)),
+        ("choice", name(a.choice)),
+        ("rec-max", v(a.rec_max)),
+        ("max-steps", v(a.max_steps)),
+        ("train-steps", v(a.train_steps)),
+        (
+            "env",
+            a.environment.env.clone().unwrap_or_else(|| v("none")),
+        ),
+        ("export-stats", v(a.export_stats)),
+    ];
+    list.into_iter().map(|(k, x)| (k.to_string(), x)).collect()
+}
+
+/// The command that regenerates an export, run in the library's folder:
+/// `hpdc run DOMAIN`, `--seed`, each setting that differs from `hpdc
+/// run`'s default as its flag, then `--export <this file>` (a placeholder,
+/// so the command, like the file, does not depend on the output path).
+pub fn regenerate_command(use_path: &str, settings: &[(String, String)]) -> String {
+    use clap::Parser as _;
+    #[derive(clap::Parser)]
+    struct Defaults {
+        #[command(flatten)]
+        run: Args,
+    }
+    let defaults = Defaults::try_parse_from(["run", "FILE"])
+        .map(|d| settings_of_defaults(&d.run))
+        .unwrap_or_default();
+    let quote = |x: &str| shlex::try_quote(x).map_or_else(|_| x.to_string(), |q| q.into_owned());
+    let mut cmd = vec!["hpdc".to_string(), "run".to_string(), quote(use_path)];
+    for (k, x) in settings {
+        let default = defaults.iter().find(|(dk, _)| dk == k).map(|(_, d)| d);
+        if k == "profile" || (k != "seed" && default == Some(x)) {
+            continue;
+        }
+        match (k.as_str(), x.as_str()) {
+            (_, "true") => cmd.push(format!("--{k}")),
+            ("skills", _) => {
+                for p in x.split(", ") {
+                    cmd.push("--skills".to_string());
+                    cmd.push(quote(p));
+                }
+            }
+            _ => {
+                cmd.push(format!("--{k}"));
+                cmd.push(quote(x));
+            }
+        }
+    }
+    cmd.push("--export".to_string());
+    cmd.push("<this file>".to_string());
+    cmd.join(" ")
+}
+
+fn settings_of_defaults(a: &Args) -> Vec<(String, String)> {
+    settings(a, Path::new(""))
 }
 
 pub fn run(a: Args) -> Result<(), CliError> {
@@ -495,4 +607,14 @@ pub enum Explore {
     /// `active`, and also such a primitive between plan steps (an
     /// experiment; the plan goes on after it).
     Probe,
+}
+
+/// `--choice`: how a random skill is chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Choice {
+    /// The candidate at a uniformly drawn index (the reference).
+    Indexed,
+    /// The candidate whose name scores lowest under one draw
+    /// (`SkillLibrary::keyed_choice`).
+    Keyed,
 }

@@ -7,8 +7,13 @@
 //! learned on (path relative to the library's own directory), declares the
 //! same `domain` name (the library convention), and holds one composite
 //! skill per learned skill in the index: its intended effect, the `pre` its
-//! plan derives, and its plan by name. Skills come after the skills they
-//! use; names say what a skill achieves (`achieve_stone_pickaxe`).
+//! plan derives, and its plan by name. The file is canonical
+//! (`export::names`): skills after the skills they use, then by name;
+//! names say what a skill achieves (`achieve_stone_pickaxe`); beliefs in
+//! declaration order; no run-to-run statistics unless asked
+//! (`--export-stats`). The header (`export::header`) says where the
+//! library came from: hpdc's version, the domain's path and fingerprint,
+//! the command that regenerates it and every effective setting.
 //!
 //! What it must never do: depend on hash order, time or addresses (same
 //! input and seed, byte-identical file), leave a partial file behind (it
@@ -16,6 +21,8 @@
 //! write a file `hpdc check` would reject.
 
 mod checked;
+mod header;
+mod names;
 
 use crate::ir::{Condition, Cube, Domain, SkillId, State};
 use crate::library::facts::SkillFacts;
@@ -29,8 +36,10 @@ use std::path::{Component, Path};
 /// What the exported file says about where it came from.
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct ExportOptions {
-    /// The command that regenerates the file, for the header comment
-    /// (`hpdc run examples/crafting.hpd --seed 0 --export crafting-skills.hpd`).
+    /// The command that regenerates the file, run in the library's folder,
+    /// for the header comment (`hpdc run ../examples/crafting.hpd --seed 0
+    /// --export <this file>`): it must not name the output path, so that
+    /// the same run exported to two places gives the same file.
     pub command: Option<String>,
     /// The `use` path of the domain file, relative to the library's
     /// directory, with `/` separators ([`relative_path`] computes it).
@@ -40,6 +49,15 @@ pub struct ExportOptions {
     /// the learned ones, so export → import → export is the identity.
     /// `None`: every skill of the domain is the domain's own.
     pub library_skills_from: Option<SkillId>,
+    /// The profile and every effective setting of the run, in the order
+    /// given, for the header (`("seed", "5")`).
+    pub settings: Vec<(String, String)>,
+    /// [`crate::format::fingerprint`] of the domain file, for the header;
+    /// `hpdc check` warns when the domain no longer has it.
+    pub domain_fingerprint: Option<String>,
+    /// `--export-stats`: the condition model's sample counts, which change
+    /// from run to run, in one comment block at the end of the file.
+    pub stats: bool,
 }
 
 impl ExportOptions {
@@ -50,8 +68,15 @@ impl ExportOptions {
         ExportOptions {
             command,
             use_path: relative_path(dir, domain_file),
-            library_skills_from: None,
+            ..ExportOptions::default()
         }
+    }
+
+    /// The same options with the run's profile and effective settings for
+    /// the header.
+    pub fn with_settings(mut self, settings: &[(String, String)]) -> ExportOptions {
+        self.settings = settings.to_vec();
+        self
     }
 }
 
@@ -384,22 +409,43 @@ fn render(
         }
     }
     order.retain(|&e| !dropped[e]);
+    left_out.sort();
 
-    // --- names, unique in output order.
+    // --- names from what each skill achieves, told apart by content;
+    // then the canonical order: dependencies first, then by name.
     let mut taken = reserved(domain);
-    for &e in &order {
-        if let Body::Learned(c) = entries[e].body {
-            let base = base_name(domain, &intended(domain, library, c));
-            let mut name = base.clone();
-            let mut k = 2;
-            while taken.contains(&name) {
-                name = format!("{base}_{k}");
-                k += 1;
-            }
-            taken.insert(name.clone());
-            entries[e].name = name;
-        }
+    let learned_entries: Vec<usize> = order
+        .iter()
+        .copied()
+        .filter(|&e| matches!(entries[e].body, Body::Learned(_)))
+        .collect();
+    let wanted: Vec<(String, String)> = learned_entries
+        .iter()
+        .map(|&e| {
+            let Body::Learned(c) = entries[e].body else {
+                unreachable!("filtered to learned entries")
+            };
+            let effect = intended(domain, library, c);
+            let flat: Vec<&str> = library
+                .flatten(SkillRef::Composite(c))
+                .into_iter()
+                .map(|k| domain.skills[k].name.as_str())
+                .collect();
+            (
+                base_name(domain, &effect),
+                format!("{}|{}", flat.join(","), cube_text(domain, &effect)),
+            )
+        })
+        .collect();
+    for (&e, name) in learned_entries
+        .iter()
+        .zip(names::unique_names(&wanted, &mut taken))
+    {
+        entries[e].name = name;
     }
+    let all_names: Vec<String> = entries.iter().map(|e| e.name.clone()).collect();
+    let all_deps: Vec<Vec<usize>> = entries.iter().map(|e| e.deps.clone()).collect();
+    let order = names::canonical_order(&order, &all_names, &all_deps);
     let ref_name = |r: SkillRef| -> String {
         match r {
             SkillRef::Primitive(k) => domain.skills[k].name.clone(),
@@ -415,17 +461,16 @@ fn render(
     };
 
     // --- text.
-    let mut out = String::new();
-    let _ = writeln!(out, "// Skills learned on `{}` by hpdc.", domain.name);
-    if let Some(cmd) = &opts.command {
-        let _ = writeln!(out, "// Regenerate with: {cmd}");
-    }
+    let mut out = header::header(domain, opts);
     let _ = writeln!(out, "domain {}", domain.name);
     out.push('\n');
 
-    // Beliefs about primitives: with learned conditions, every primitive's;
-    // otherwise those a used library already stated.
-    let mut beliefs: Vec<(Option<String>, String, String)> = Vec::new();
+    // Beliefs about primitives, in declaration order: with learned
+    // conditions, every primitive's; otherwise those a used library
+    // already stated. Sample counts change from run to run: only with
+    // `--export-stats`, and then in one block at the end.
+    let mut beliefs: Vec<(String, String)> = Vec::new();
+    let mut stats: Vec<String> = Vec::new();
     for k in domain.primitives() {
         let name = domain.skills[k].name.clone();
         match conditions {
@@ -439,14 +484,15 @@ fn render(
                 if !s.ready {
                     note.push_str(", not ready");
                 }
-                beliefs.push((Some(note), name, cond));
+                stats.push(note);
+                beliefs.push((name, cond));
             }
             None => {
                 if let Some(b) = domain.skills[k]
                     .as_primitive()
                     .and_then(|p| p.belief.as_ref())
                 {
-                    beliefs.push((None, name, domain.condition_to_string(b)));
+                    beliefs.push((name, domain.condition_to_string(b)));
                 }
             }
         }
@@ -455,10 +501,7 @@ fn render(
         let _ = writeln!(out, "use \"{}\"", opts.use_path);
     } else {
         let _ = writeln!(out, "use \"{}\" {{", opts.use_path);
-        for (note, name, cond) in &beliefs {
-            if let Some(note) = note {
-                let _ = writeln!(out, "    // {note}");
-            }
+        for (name, cond) in &beliefs {
             let _ = writeln!(out, "    pre {name}: {cond}");
         }
         out.push_str("}\n");
@@ -545,6 +588,10 @@ fn render(
             let _ = writeln!(out, "    {c}");
         }
         out.push_str("}\n");
+    }
+    if opts.stats && !stats.is_empty() {
+        out.push('\n');
+        out.push_str(&header::stats_block(&stats));
     }
     out
 }

@@ -41,6 +41,44 @@ pub fn print_with_source(file: &ast::File, source: &str) -> String {
     Printer::new(file, Some(source)).run()
 }
 
+/// The identity of a domain as export records it and `hpdc check` and
+/// `hpdc diff` compare it: FNV-1a (64 bits) of [`print`] of the file with
+/// its comments removed, as `fnv1a64:` and 16 hex digits. Layout and
+/// comment edits do not change it; any edit to what the file declares
+/// does. FNV-1a because it is a dozen lines, needs no crate and gives the
+/// same value on every platform and release (not a security hash: it
+/// tells versions apart, it does not protect against forgery).
+pub fn fingerprint(file: &ast::File) -> String {
+    let bare = ast::File {
+        comments: Vec::new(),
+        ..file.clone()
+    };
+    format!(
+        "fnv1a64:{:016x}",
+        crate::ir::hash::fnv1a64(print(&bare).as_bytes())
+    )
+}
+
+/// The word before the fingerprint in an exported library's `// Domain:`
+/// header line (`export::header` writes it, [`recorded_fingerprint`]
+/// reads it).
+pub const FINGERPRINT_LABEL: &str = "fingerprint ";
+
+/// The domain fingerprint a library's header records (`// Domain: PATH
+/// (fingerprint fnv1a64:…, …)`), with the comment's span; `None` for a
+/// file without one (hand-written libraries, domains).
+pub fn recorded_fingerprint(comments: &[ast::Comment]) -> Option<(String, Span)> {
+    comments.iter().find_map(|c| {
+        let rest = c.text.trim().strip_prefix("Domain:")?;
+        let at = rest.find(FINGERPRINT_LABEL)? + FINGERPRINT_LABEL.len();
+        let value: String = rest[at..]
+            .chars()
+            .take_while(|ch| ch.is_ascii_alphanumeric() || *ch == ':')
+            .collect();
+        value.starts_with("fnv1a64:").then_some((value, c.span))
+    })
+}
+
 /// `hpdc fmt` on a string: the canonical form, or every syntax error.
 pub fn format_source(source: &str) -> Result<String, Vec<SyntaxError>> {
     let parsed = syntax::parse(source);

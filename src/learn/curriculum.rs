@@ -77,6 +77,8 @@ pub struct TrainConfig {
     pub explore_probe: bool,
     /// Option: [`SkillLibrary::tight_refinement`]. `--tight-refinement`.
     pub tight_refinement: bool,
+    /// Option: [`SkillLibrary::keyed_choice`]. `--choice keyed`.
+    pub keyed_choice: bool,
     /// Option (the reference's optional random start): training episodes
     /// start from the domain's start with Poisson(λ) random variables set;
     /// the test episode starts from the domain's start. A start where the
@@ -116,6 +118,7 @@ impl TrainConfig {
             explore_active: false,
             explore_probe: false,
             tight_refinement: false,
+            keyed_choice: false,
             random_start: None,
             experiments: 0,
         }
@@ -541,6 +544,7 @@ impl Trainer {
     ) -> Result<RunOutcome, SimError> {
         let mut library = library;
         library.tight_refinement = cfg.tight_refinement;
+        library.keyed_choice = cfg.keyed_choice;
         let mut rng = rng_for(cfg.seed, stream::AGENT);
         let mut agent = Agent::new(cfg.rec_max);
         agent.explore_drop = cfg.explore_drop;

@@ -86,6 +86,18 @@ pub struct SkillLibrary {
     /// its flattened plan is no longer than theirs, so a replacement never
     /// brings in work (side effects) the trajectory did not do.
     pub tight_refinement: bool,
+    /// Option `--choice keyed` (not the reference's behaviour): a random
+    /// skill is the candidate of lowest score under one draw, each
+    /// candidate scored by its name (a composite by its flattened plan's
+    /// names), instead of the candidate at a drawn index. Adding an
+    /// unrelated skill or variable then changes no other choice.
+    pub keyed_choice: bool,
+    /// FNV-1a of each domain skill's name (by `SkillId`) and each
+    /// variable's name: the identities keyed choice scores.
+    #[serde(skip)]
+    name_keys: Arc<[u64]>,
+    #[serde(skip)]
+    var_keys: Arc<[u64]>,
     /// The start state of the trajectory recorded last, for the next one
     /// to share when it starts from the same state ([`Trajectory::start`]).
     #[serde(skip)]
@@ -136,6 +148,17 @@ impl SkillLibrary {
             written: BTreeMap::new(),
             num_vars: n,
             tight_refinement: false,
+            keyed_choice: false,
+            name_keys: domain
+                .skills
+                .iter()
+                .map(|s| crate::ir::hash::fnv1a64(s.name.as_bytes()))
+                .collect(),
+            var_keys: domain
+                .vars
+                .iter()
+                .map(|v| crate::ir::hash::fnv1a64(v.as_bytes()))
+                .collect(),
             last_start: None,
         };
         lib.primitive_effect_words = lib.primitive_effects.iter().map(CubeWords::of).collect();
@@ -175,6 +198,23 @@ impl SkillLibrary {
             lib.add_composite_under(master, keys);
         }
         lib
+    }
+
+    /// What keyed choice scores a skill by: its name's hash, a
+    /// composite's the hashes of its flattened plan's names in order.
+    pub fn choice_key(&self, r: SkillRef) -> u64 {
+        match r {
+            SkillRef::Primitive(k) => self.name_keys.get(k).copied().unwrap_or(0),
+            SkillRef::Composite(_) => self.flatten(r).iter().fold(0x00c0_ffee, |h, &k| {
+                crate::ir::hash::mix(h, self.name_keys.get(k).copied().unwrap_or(0))
+            }),
+        }
+    }
+
+    /// What keyed choice scores an index key by: its variable's name and
+    /// target value.
+    pub fn key_choice_key(&self, (v, val): (VarId, bool)) -> u64 {
+        crate::ir::hash::mix(self.var_keys.get(v).copied().unwrap_or(0), u64::from(val))
     }
 
     pub fn num_vars(&self) -> usize {

@@ -91,6 +91,9 @@ pub fn random_skill(library: &SkillLibrary, rng: &mut Rng64) -> Option<SkillRef>
     if keys.is_empty() {
         return None;
     }
+    if library.keyed_choice {
+        return keyed_random_skill(library, rng);
+    }
     let k = keys[rng.gen_range(0..keys.len())];
     let list = library.skills_under(k);
     if !list.is_empty() {
@@ -105,4 +108,33 @@ pub fn random_skill(library: &SkillLibrary, rng: &mut Rng64) -> Option<SkillRef>
     } else {
         Some(all[rng.gen_range(0..all.len())])
     }
+}
+
+/// `--choice keyed`: the same two-level draw as [`random_skill`] (a key,
+/// then a skill under it; every skill when the key's list is empty), but
+/// each level takes the candidate of lowest score `mix(draw, identity)`,
+/// one draw per choice whatever the number of candidates. A candidate's
+/// identity is its name ([`SkillLibrary::choice_key`]), not its position,
+/// so a skill or variable added elsewhere changes no choice it does not
+/// win itself, and leaves the generator's stream where it was.
+fn keyed_random_skill(library: &SkillLibrary, rng: &mut Rng64) -> Option<SkillRef> {
+    use crate::ir::hash::mix;
+    let draw: u64 = rng.gen();
+    let k = *library
+        .keys()
+        .iter()
+        .min_by_key(|&&k| (mix(draw, library.key_choice_key(k)), k))?;
+    let best = |list: &mut dyn Iterator<Item = SkillRef>| {
+        list.min_by_key(|&r| (mix(draw ^ 1, library.choice_key(r)), r))
+    };
+    let list = library.skills_under(k);
+    if !list.is_empty() {
+        return best(&mut list.iter().copied());
+    }
+    best(
+        &mut library
+            .keys()
+            .iter()
+            .flat_map(|k| library.skills_under(*k).iter().copied()),
+    )
 }
