@@ -11,6 +11,7 @@
 pub mod constant_variable;
 pub mod effect_always_holds;
 pub mod effect_plan_mismatch;
+pub mod library_domain_changed;
 pub mod plan_cannot_run;
 pub mod plan_cycle;
 pub mod unreachable_goal;
@@ -36,4 +37,5 @@ pub fn warnings(cx: &Context<'_>, out: &mut Vec<Diagnostic>) {
     effect_always_holds::check(cx, out);
     constant_variable::check(cx, out);
     unused_composite::check(cx, out);
+    library_domain_changed::check(cx, out);
 }
