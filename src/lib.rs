@@ -11,6 +11,8 @@ pub mod check;
 pub mod cli;
 /// Methods × domains × seeds, against the paper's Table II (`hpdc bench`).
 pub mod compare;
+/// The semantic difference of two libraries or domains (`hpdc diff`).
+pub mod diff;
 /// External environments: the protocol client and `hpdc env`'s server.
 pub mod env;
 /// Learned library → canonical `.hpd` source.

@@ -73,6 +73,9 @@ pub enum CliError {
     ClosedPipe,
     /// Several files' errors, in order (`fmt A B C`).
     Several(Vec<CliError>),
+    /// An error of a command whose exit 1 means "the inputs differ"
+    /// (`hpdc diff`, as diff(1)): rendered as the error it holds, exit 2.
+    Trouble(Box<CliError>),
 }
 
 impl CliError {
@@ -124,6 +127,10 @@ impl CliError {
             CliError::Environment(_) => exit::ENVIRONMENT,
             CliError::ClosedPipe => exit::CLOSED_PIPE,
             CliError::Several(all) => all.iter().map(CliError::code).max().unwrap_or(exit::OK),
+            CliError::Trouble(inner) => match inner.code() {
+                exit::CLOSED_PIPE => exit::CLOSED_PIPE,
+                _ => exit::USAGE,
+            },
         }
     }
 }
@@ -225,5 +232,6 @@ fn render_inner(e: &CliError, emitter: &Emitter) -> Result<(), CliError> {
             }
             Ok(())
         }
+        CliError::Trouble(inner) => render_inner(inner, emitter),
     }
 }

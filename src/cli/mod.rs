@@ -18,6 +18,7 @@ use std::process::ExitCode;
 pub mod args;
 pub mod bench;
 pub mod check;
+pub mod diff;
 pub mod docs;
 pub mod env;
 pub mod error;
@@ -79,6 +80,9 @@ pub enum Command {
     Bench(bench::Args),
     /// Serve a file's simulator over the environment protocol.
     Env(env::Args),
+    /// Semantic diff of two skill libraries or domains (exit 1 when they
+    /// differ).
+    Diff(diff::Args),
     /// Print a shell completion script.
     Completions(docs::CompletionsArgs),
     /// Print the manual page (roff), or write one per command.
@@ -100,6 +104,7 @@ impl Command {
             Command::Graph(a) => a.diagnostics.emitter(),
             Command::Bench(a) => a.diagnostics.emitter_or(a.error_format()),
             Command::Env(a) => a.diagnostics.emitter(),
+            Command::Diff(a) => a.diagnostics.emitter(),
             Command::Gen(_) | Command::Completions(_) | Command::Man(_) => {
                 Emitter::new(MessageFormat::Human)
             }
@@ -161,6 +166,7 @@ pub fn main() -> ExitCode {
         Command::Gen(a) => gen::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Env(a) => env::run(a),
+        Command::Diff(a) => diff::run(a),
         Command::Completions(a) => docs::completions(a),
         Command::Man(a) => docs::man(a),
     };
