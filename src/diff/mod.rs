@@ -168,6 +168,14 @@ fn facts(d: &Domain) -> BTreeMap<String, Facts> {
         memo.insert(k, out.clone());
         out
     }
+    let effect = |e: &crate::ir::Effect| {
+        let t = d.effect_to_string(e);
+        if t.is_empty() {
+            "none".to_string()
+        } else {
+            t
+        }
+    };
     let mut out = BTreeMap::new();
     for (k, s) in d.skills.iter().enumerate() {
         let f = match (s.as_primitive(), s.as_composite()) {
@@ -178,7 +186,7 @@ fn facts(d: &Domain) -> BTreeMap<String, Facts> {
                     crate::ir::Precondition::Known(c) => d.condition_to_string(c),
                     crate::ir::Precondition::Unknown => "?".to_string(),
                 },
-                effect: d.effect_to_string(&p.effect),
+                effect: effect(&p.effect),
                 side_effects: "none".to_string(),
                 fail: format!("{}", p.fail),
                 belief: p.belief.as_ref().map(|b| d.condition_to_string(b)),
@@ -189,10 +197,10 @@ fn facts(d: &Domain) -> BTreeMap<String, Facts> {
                 plan: c.plan.iter().map(|&p| d.skills[p].name.clone()).collect(),
                 pre: d.cube_to_string(&c.derived_pre),
                 effect: match &c.stated_effect {
-                    Some(e) => d.effect_to_string(e),
-                    None => d.effect_to_string(&c.derived_effect),
+                    Some(e) => effect(e),
+                    None => effect(&c.derived_effect),
                 },
-                side_effects: d.effect_to_string(&c.side_effects),
+                side_effects: effect(&c.side_effects),
                 fail: "0".to_string(),
                 belief: None,
                 flat: flatten(d, k, &mut flat_memo, 0),

@@ -381,10 +381,15 @@ fn non_utf8_export_path_is_written_and_shown_lossily() {
     no_panic(&o);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
     let lib = fs::read_to_string(dir.join(name)).unwrap();
+    // The header does not depend on the output path, so its odd bytes
+    // are nowhere in the file.
     assert!(
-        lib.contains("// Regenerate with: hpdc run crafting.hpd --export lib\u{FFFD}.hpd"),
+        lib.contains(
+            "// Regenerate, in this file's folder: hpdc run crafting.hpd --seed 0 --export <this file>"
+        ),
         "{lib}"
     );
+    assert!(!lib.contains('\u{FFFD}'), "{lib}");
     let _ = fs::remove_dir_all(&dir);
 }
 
