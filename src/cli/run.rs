@@ -401,7 +401,7 @@ pub fn settings(a: &Args, library_dir: &Path) -> Vec<(String, String)> {
 
 /// The command that regenerates an export, run in the library's folder:
 /// `hpdc run DOMAIN`, `--seed`, each setting that differs from `hpdc
-/// run`'s default as its flag, then `--export <this file>` (a placeholder,
+/// run`'s default as its flag, then `--export FILE` (a placeholder,
 /// so the command, like the file, does not depend on the output path).
 pub fn regenerate_command(use_path: &str, settings: &[(String, String)]) -> String {
     use clap::Parser as _;
@@ -435,7 +435,7 @@ pub fn regenerate_command(use_path: &str, settings: &[(String, String)]) -> Stri
         }
     }
     cmd.push("--export".to_string());
-    cmd.push("<this file>".to_string());
+    cmd.push("FILE".to_string());
     cmd.join(" ")
 }
 

@@ -38,7 +38,7 @@ pub(super) fn header(domain: &Domain, opts: &ExportOptions) -> String {
         }
     }
     if let Some(cmd) = &opts.command {
-        let _ = writeln!(out, "// Regenerate, in this file's folder: {cmd}");
+        let _ = writeln!(out, "// Regenerate, in this file's folder, as FILE: {cmd}");
     }
     if !opts.settings.is_empty() {
         out.push_str("// Settings:\n");

@@ -38,7 +38,7 @@ use std::path::{Component, Path};
 pub struct ExportOptions {
     /// The command that regenerates the file, run in the library's folder,
     /// for the header comment (`hpdc run ../examples/crafting.hpd --seed 0
-    /// --export <this file>`): it must not name the output path, so that
+    /// --export FILE`, FILE standing for this file): it must not name the output path, so that
     /// the same run exported to two places gives the same file.
     pub command: Option<String>,
     /// The `use` path of the domain file, relative to the library's

@@ -385,7 +385,7 @@ fn non_utf8_export_path_is_written_and_shown_lossily() {
     // are nowhere in the file.
     assert!(
         lib.contains(
-            "// Regenerate, in this file's folder: hpdc run crafting.hpd --seed 0 --export <this file>"
+            "// Regenerate, in this file's folder, as FILE: hpdc run crafting.hpd --seed 0 --export FILE"
         ),
         "{lib}"
     );

@@ -73,7 +73,10 @@ fn opts() -> ExportOptions {
         command: Some("hpdc run crafting.hpd --seed 0 --export crafting-skills.hpd".into()),
         use_path: "crafting.hpd".into(),
         library_skills_from: None,
-        settings: vec![("profile".into(), "paper".into()), ("seed".into(), "0".into())],
+        settings: vec![
+            ("profile".into(), "paper".into()),
+            ("seed".into(), "0".into()),
+        ],
         domain_fingerprint: Some("fnv1a64:0123456789abcdef".into()),
         stats: false,
     }

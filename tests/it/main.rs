@@ -9,6 +9,7 @@ mod cli_check;
 mod cli_fuzz;
 mod cli_io;
 mod conditions;
+mod diff;
 mod editors;
 mod env;
 mod explain_graph;
