@@ -140,10 +140,10 @@ pub struct Args {
     /// at the end of the library.
     #[arg(long, requires = "export")]
     pub export_stats: bool,
-    /// How a random skill is chosen: `indexed` (the reference: the
-    /// candidate at a drawn index) or `keyed` (the candidate whose name
-    /// scores lowest under the draw, so adding an unrelated skill or
-    /// variable shifts no other choice).
+    /// How a random skill (and the variable a noise flip changes) is
+    /// chosen: `indexed` (the reference: the candidate at a drawn index)
+    /// or `keyed` (the candidate whose name scores lowest under the draw,
+    /// so adding an unrelated skill or variable shifts no other choice).
     #[arg(long, value_enum, default_value_t = Choice::Indexed)]
     pub choice: Choice,
     /// Seed of every random choice (with --runs: the first seed).

@@ -77,7 +77,8 @@ pub struct TrainConfig {
     pub explore_probe: bool,
     /// Option: [`SkillLibrary::tight_refinement`]. `--tight-refinement`.
     pub tight_refinement: bool,
-    /// Option: [`SkillLibrary::keyed_choice`]. `--choice keyed`.
+    /// Option: [`SkillLibrary::keyed_choice`] and the simulator's
+    /// [`Simulator::keyed_noise`]. `--choice keyed`.
     pub keyed_choice: bool,
     /// Option (the reference's optional random start): training episodes
     /// start from the domain's start with Poisson(λ) random variables set;
@@ -519,7 +520,7 @@ impl Trainer {
         progress: &mut dyn FnMut(Progress),
     ) -> Result<RunOutcome, SimError> {
         Simulator::validate(domain)?;
-        let mut world = Simulator::new(domain, cfg.seed);
+        let mut world = Simulator::new(domain, cfg.seed).keyed_noise(cfg.keyed_choice);
         let mut lab = (cfg.experiments > 0).then(|| laboratory_simulator(domain, cfg.seed));
         let lab = lab.as_mut().map(|s| s as &mut dyn Environment);
         self.run_in(domain, library, model, cfg, goal, progress, &mut world, lab)

@@ -603,3 +603,53 @@ fn a_retired_copy_reads_as_an_empty_skill() {
     assert_eq!(lib.composites.iter().count(), n);
     assert!(lib.composites.get(n).is_none());
 }
+
+/// `--choice keyed`: adding an unrelated skill and variable (here, first,
+/// so every index shifts) changes no random choice but those the new
+/// skill wins; `--choice indexed` shifts many. And keyed choice still
+/// reaches every skill.
+#[test]
+fn keyed_choice_ignores_unrelated_additions() {
+    let names = |d: &Domain, lib: &SkillLibrary, seed: u64| -> Vec<String> {
+        let mut rng = rng_for(seed, 2);
+        (0..200)
+            .map(|_| match choice::random_skill(lib, &mut rng) {
+                Some(SkillRef::Primitive(k)) => d.skills[k].name.clone(),
+                other => format!("{other:?}"),
+            })
+            .collect()
+    };
+    let small = chain();
+    let big = domain(
+        &["w", "a", "b", "c", "d"],
+        &[
+            ("make_w", 0, &[]),
+            ("make_a", 1, &[]),
+            ("make_b", 2, &[1]),
+            ("make_c", 3, &[2]),
+            ("make_d", 4, &[]),
+        ],
+    );
+    let run = |keyed: bool| {
+        let mut a = SkillLibrary::from_domain(&small);
+        let mut b = SkillLibrary::from_domain(&big);
+        a.keyed_choice = keyed;
+        b.keyed_choice = keyed;
+        (names(&small, &a, 9), names(&big, &b, 9))
+    };
+    let (a, b) = run(true);
+    let moved = a
+        .iter()
+        .zip(&b)
+        .filter(|(x, y)| x != y && y.as_str() != "make_w")
+        .count();
+    assert_eq!(moved, 0, "keyed: {a:?}\n{b:?}");
+    assert_eq!(a.iter().collect::<std::collections::BTreeSet<_>>().len(), 4);
+    let (a, b) = run(false);
+    let moved = a
+        .iter()
+        .zip(&b)
+        .filter(|(x, y)| x != y && y.as_str() != "make_w")
+        .count();
+    assert!(moved > 20, "indexed choices shift: {moved}");
+}

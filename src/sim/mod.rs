@@ -122,6 +122,10 @@ pub struct Simulator<'d> {
     /// Per domain skill, what a step of it reads and writes, as words.
     /// Shared by clones (search models clone the simulator often).
     compiled: Arc<[Compiled]>,
+    /// `--choice keyed`: FNV-1a of each variable's name, by which the
+    /// noise flip chooses its variable ([`Simulator::keyed_noise`]);
+    /// `None`: the variable at a drawn index (the reference).
+    keyed: Option<Arc<[u64]>>,
 }
 
 /// A primitive's true precondition and effect restricted to the words they
@@ -192,7 +196,25 @@ impl<'d> Simulator<'d> {
             state: domain.start.clone(),
             rng,
             compiled: compile(domain),
+            keyed: None,
         }
+    }
+
+    /// `--choice keyed`: the noise flip takes, among the variables outside
+    /// the executed effect, the one whose name scores lowest under one
+    /// draw (`ir::hash::mix`), instead of the one at a drawn index, so an
+    /// added variable changes no flip it does not win itself, and every
+    /// flip takes one draw whatever the number of variables. Costs a pass
+    /// over the variables per flip.
+    pub fn keyed_noise(mut self, on: bool) -> Simulator<'d> {
+        self.keyed = on.then(|| {
+            self.domain
+                .vars
+                .iter()
+                .map(|v| crate::ir::hash::fnv1a64(v.as_bytes()))
+                .collect()
+        });
+        self
     }
 
     pub fn domain(&self) -> &'d Domain {
@@ -244,7 +266,21 @@ impl<'d> Simulator<'d> {
         if noise > 0.0 && self.rng.gen::<f64>() < noise {
             let n = self.domain.num_vars();
             let candidates = n - c.touched;
-            if candidates > 0 {
+            if let Some(keys) = &self.keyed {
+                let draw: u64 = self.rng.gen();
+                let touched = |v: usize| {
+                    c.effect
+                        .words()
+                        .iter()
+                        .any(|&(i, set, clear)| i == v / 64 && ((set | clear) >> (v % 64)) & 1 == 1)
+                };
+                let pick = (0..n)
+                    .filter(|&v| !touched(v))
+                    .min_by_key(|&v| (crate::ir::hash::mix(draw, keys[v]), v));
+                if let Some(v) = pick {
+                    self.state.toggle(v);
+                }
+            } else if candidates > 0 {
                 let k = self.rng.gen_range(0..candidates);
                 // The k-th variable not in the effect; effects are tiny, so
                 // skipping over them is cheaper than building a list.
@@ -424,6 +460,56 @@ mod tests {
         assert!(s.get(0));
         let s = sim.step(1).unwrap();
         assert!(s.get(1));
+    }
+
+    #[test]
+    fn keyed_noise_flips_by_name_whatever_variables_are_added() {
+        // The same domain with a variable `z` added first: every index
+        // moves, the flipped variable's name does not (unless it is `z`).
+        let d = two_var_domain(0.5, 0.0);
+        let mut e = two_var_domain(0.5, 0.0);
+        e.vars.insert(0, "z".into());
+        let n = e.vars.len();
+        for s in e.skills.iter_mut() {
+            if let SkillKind::Primitive(p) = &mut s.kind {
+                let k = if s.name == "make_a" { 1 } else { 2 };
+                p.effect = Effect::from_literals(n, [(k, true)]);
+                p.pre = Precondition::Known(Condition::always(n));
+            }
+        }
+        e.start = Bits::zeros(n);
+        let flipped = |d: &Domain, keyed: bool| -> Vec<String> {
+            let mut sim = Simulator::new(d, 3).keyed_noise(keyed);
+            (0..300)
+                .map(|_| {
+                    sim.reset().unwrap();
+                    let s = sim.step(0).unwrap();
+                    (0..d.vars.len())
+                        .filter(|&v| s.get(v) && d.vars[v] != "a")
+                        .map(|v| d.vars[v].clone())
+                        .collect::<Vec<_>>()
+                        .join(",")
+                })
+                .collect()
+        };
+        let (a, b) = (flipped(&d, true), flipped(&e, true));
+        assert!(
+            a.iter().any(|x| x == "b") && a.iter().any(|x| x == "c"),
+            "{a:?}"
+        );
+        let moved = a
+            .iter()
+            .zip(&b)
+            .filter(|(x, y)| x != y && y.as_str() != "z")
+            .count();
+        assert_eq!(moved, 0, "{a:?}\n{b:?}");
+        let (a, b) = (flipped(&d, false), flipped(&e, false));
+        let moved = a
+            .iter()
+            .zip(&b)
+            .filter(|(x, y)| x != y && y.as_str() != "z")
+            .count();
+        assert!(moved > 10, "indexed flips shift: {moved}");
     }
 
     #[test]
