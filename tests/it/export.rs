@@ -70,7 +70,7 @@ fn hand_made_library(d: &Domain, model: &dyn ConditionModel) -> SkillLibrary {
 
 fn opts() -> ExportOptions {
     ExportOptions {
-        command: Some("hpdc run crafting.hpd --seed 0 --export crafting-skills.hpd".into()),
+        command: Some("hpdc run crafting.hpd --seed 0 --export FILE".into()),
         use_path: "crafting.hpd".into(),
         library_skills_from: None,
         settings: vec![
@@ -348,7 +348,7 @@ fn round_trip(name: &str, skills: &[&str], lib_of: impl Fn(&Domain) -> SkillLibr
     let mut o = ExportOptions::new(
         &domain_file,
         &lib_file,
-        Some("hpdc run crafting.hpd --seed 0 --export out/crafting-skills.hpd".into()),
+        Some("hpdc run ../crafting.hpd --seed 0 --export FILE".into()),
     );
     assert_eq!(o.use_path, "../crafting.hpd");
     if !skills.is_empty() {
