@@ -178,6 +178,25 @@ impl From<Explore> for crate::session::Explore {
     }
 }
 
+/// `--choice`: how a random skill is chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Choice {
+    /// The candidate at a uniformly drawn index (the reference).
+    Indexed,
+    /// The candidate whose name scores lowest under one draw
+    /// (`SkillLibrary::keyed_choice`).
+    Keyed,
+}
+
+impl From<Choice> for crate::session::Choice {
+    fn from(c: Choice) -> Self {
+        match c {
+            Choice::Indexed => Self::Indexed,
+            Choice::Keyed => Self::Keyed,
+        }
+    }
+}
+
 /// `--probe-order`: which unpredictable skill a probe tries.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum ProbeOrder {

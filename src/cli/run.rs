@@ -137,6 +137,17 @@ pub struct Args {
     /// Write the learned skills and conditions as a `.hpd` library.
     #[arg(long, value_name = "LIB")]
     pub export: Option<PathBuf>,
+    /// With --export and learned conditions: also write each primitive's
+    /// sample counts (they change from run to run), in one comment block
+    /// at the end of the library.
+    #[arg(long, requires = "export")]
+    pub export_stats: bool,
+    /// How a random skill (and the variable a noise flip changes) is
+    /// chosen: `indexed` (the reference: the candidate at a drawn index)
+    /// or `keyed` (the candidate whose name scores lowest under the draw,
+    /// so adding an unrelated skill or variable shifts no other choice).
+    #[arg(long, value_enum)]
+    pub choice: Option<args::Choice>,
     /// Seed of every random choice (with --runs: the first seed).
     #[arg(long, default_value_t = 0, allow_negative_numbers = true)]
     pub seed: u64,
@@ -184,6 +195,20 @@ impl Args {
 /// The checks clap cannot make that need no file: the seed range.
 /// Combinations of settings are [`RunSpec::new`]'s to refuse.
 fn usage_checks(a: &Args) -> Result<(), CliError> {
+    if a.runs > 1 {
+        if let Some(path) = &a.export {
+            // One file can hold one run's library; writing the first of N
+            // silently would pass for all of them.
+            return Err(CliError::usage(format!(
+                "--export {} with --runs {} would write one library of {} runs; nothing was \
+                 written\n  help: export one run at a time: `--seed S --export LIB` (without \
+                 --runs) for each seed S you want",
+                path.display(),
+                a.runs,
+                a.runs
+            )));
+        }
+    }
     if a.seed.checked_add(a.runs - 1).is_none() {
         return Err(CliError::usage(format!(
             "--seed {} + --runs {} overflows: the last seed would pass {}",
@@ -205,6 +230,7 @@ fn choices(a: &Args) -> Choices {
         fresh_plan: a.fresh_plan,
         check_conditions: a.check_conditions,
         explore_drop: a.explore_drop,
+        choice: a.choice.map(Into::into),
         train_steps: a.train_steps,
         random_start: a.random_start,
         self_sufficient: a.self_sufficient,
@@ -246,11 +272,9 @@ fn one_run(
         Some(w) => super::env::run_in_environment(w, spec, domain, goal, progress)?,
     };
     if let Some(path) = &a.export {
-        // With --runs, the first run's library is the one written.
-        if spec.seed == a.seed {
-            export(a, path, domain, &session, &spec.settings())?;
-            out::note(&format!("wrote {}", path.display()))?;
-        }
+        // `usage_checks` refuses --export with --runs: this is the one run.
+        export(a, input, path, domain, &session, &spec.settings())?;
+        out::note(&format!("wrote {}", path.display()))?;
     }
     Ok(report::run_result(
         domain,
@@ -261,44 +285,25 @@ fn one_run(
     ))
 }
 
-/// The command line as the export header shows it: `hpdc` whatever path
-/// the binary was started by (so the header does not depend on where it
-/// lives), arguments with white space quoted, control characters escaped
-/// (a line break would end the comment), non-UTF-8 bytes shown lossily.
-pub fn command_line(args: impl Iterator<Item = std::ffi::OsString>) -> String {
-    std::iter::once("hpdc".to_string())
-        .chain(args.skip(1).map(|x| {
-            let x = x.to_string_lossy();
-            let escaped: String = x
-                .chars()
-                .map(|c| {
-                    if c.is_control() {
-                        c.escape_default().to_string()
-                    } else {
-                        c.to_string()
-                    }
-                })
-                .collect();
-            if x.contains(' ') {
-                format!("'{escaped}'")
-            } else {
-                escaped
-            }
-        }))
-        .collect::<Vec<_>>()
-        .join(" ")
-}
-
 fn export(
     a: &Args,
+    input: &Input,
     path: &Path,
     domain: &Domain,
     session: &Session<'_>,
     settings: &[(String, String)],
 ) -> Result<(), CliError> {
-    let command = command_line(std::env::args_os());
-    let mut opts = crate::export::ExportOptions::new(&a.file, path, Some(command));
-    opts.settings = settings.to_vec();
+    let library_dir = path.parent().unwrap_or(Path::new(""));
+    let settings = header_settings(a, settings, library_dir);
+    let mut opts = crate::export::ExportOptions::new(&a.file, path, None).with_settings(&settings);
+    opts.command = Some(regenerate_command(
+        &opts.use_path,
+        &settings,
+        &default_settings(a, domain)?,
+    ));
+    opts.stats = a.export_stats;
+    let parsed = crate::syntax::parse(&input.sources.get(input.root).text);
+    opts.domain_fingerprint = Some(crate::format::fingerprint(&parsed.file));
     if !a.skills.is_empty() {
         // The loader puts `--skills` libraries' skills last: they start
         // where the domain's own skills end.
@@ -315,6 +320,119 @@ fn export(
             }
         }
     })
+}
+
+/// What an export's header records: the session's effective settings
+/// (`RunSpec::settings`: the profile, the seed, every value) with the
+/// run's inputs beside them — the goal, the `--skills` libraries (relative
+/// to `library_dir`, where the regenerating command runs) and the
+/// environment. [`regenerate_command`] turns it back into flags.
+pub fn header_settings(
+    a: &Args,
+    spec_settings: &[(String, String)],
+    library_dir: &Path,
+) -> Vec<(String, String)> {
+    let skills: Vec<String> = a
+        .skills
+        .iter()
+        .map(|p| crate::export::relative_path(library_dir, p))
+        .collect();
+    let inputs = [
+        (
+            "goal",
+            a.goal
+                .clone()
+                .unwrap_or_else(|| "the file's goal".to_string()),
+        ),
+        (
+            "skills",
+            if skills.is_empty() {
+                "none".to_string()
+            } else {
+                skills.join(", ")
+            },
+        ),
+        (
+            "env",
+            a.environment
+                .env
+                .clone()
+                .unwrap_or_else(|| "none".to_string()),
+        ),
+    ];
+    let mut out = Vec::with_capacity(spec_settings.len() + inputs.len());
+    for (k, v) in spec_settings {
+        out.push((k.clone(), v.clone()));
+        if k == "seed" {
+            out.extend(inputs.iter().map(|(k, v)| (k.to_string(), v.clone())));
+        }
+    }
+    out
+}
+
+/// The settings a run of the same profile and mode gets with no other
+/// flag: what [`regenerate_command`] leaves out.
+fn default_settings(a: &Args, domain: &Domain) -> Result<Vec<(String, String)>, CliError> {
+    let choices = Choices {
+        profile: a.profile,
+        ..Choices::default()
+    };
+    let mode = Mode {
+        learn_skills: !a.no_learn_skills,
+        learn_conditions: a.learn_conditions,
+    };
+    let spec = RunSpec::new(&choices, mode, domain, 0).map_err(|c| CliError::usage(c.0))?;
+    Ok(spec.settings())
+}
+
+/// The command that regenerates an export, run in the library's folder:
+/// `hpdc run DOMAIN`, the profile unless it is the default, `--seed`, each
+/// setting that differs from the profile's value as its flag, then
+/// `--export FILE` (a placeholder, so the command, like the file, does not
+/// depend on the output path). Derived counts (`successes-to-pass`,
+/// `max-episodes-per-goal`) have no flag: the mode decides them.
+pub fn regenerate_command(
+    use_path: &str,
+    settings: &[(String, String)],
+    defaults: &[(String, String)],
+) -> String {
+    let quote = |x: &str| shlex::try_quote(x).map_or_else(|_| x.to_string(), |q| q.into_owned());
+    let mut cmd = vec!["hpdc".to_string(), "run".to_string(), quote(use_path)];
+    for (k, x) in settings {
+        let default = defaults.iter().find(|(dk, _)| dk == k).map(|(_, d)| d);
+        let skip = match k.as_str() {
+            "profile" => x == crate::session::default_profile().name,
+            "seed" => false,
+            "goal" => x == "the file's goal",
+            "skills" | "env" => x == "none",
+            // The mode is not a default of anything: always said.
+            "learn-conditions" => x != "on",
+            "learn-skills" => x != "off",
+            "successes-to-pass" | "max-episodes-per-goal" => true,
+            _ => default == Some(x),
+        };
+        if skip {
+            continue;
+        }
+        match (k.as_str(), x.as_str()) {
+            ("learn-skills", "off") => cmd.push("--no-learn-skills".to_string()),
+            ("learn-skills", _) => {}
+            ("skills", _) => {
+                for p in x.split(", ") {
+                    cmd.push("--skills".to_string());
+                    cmd.push(quote(p));
+                }
+            }
+            (_, "on") => cmd.push(format!("--{k}")),
+            _ => {
+                cmd.push(format!("--{k}"));
+                cmd.push(quote(x));
+            }
+        }
+    }
+    cmd.push("--export".to_string());
+    cmd.push("FILE".to_string());
+    cmd.join(" ")
 }
 
 pub fn run(a: Args) -> Result<(), CliError> {

@@ -77,6 +77,9 @@ pub struct TrainConfig {
     pub explore_probe: bool,
     /// Option: [`SkillLibrary::tight_refinement`]. `--tight-refinement`.
     pub tight_refinement: bool,
+    /// Option: [`SkillLibrary::keyed_choice`] and the simulator's
+    /// [`Simulator::keyed_noise`]. `--choice keyed`.
+    pub keyed_choice: bool,
     /// Option (the reference's optional random start): training episodes
     /// start from the domain's start with Poisson(λ) random variables set;
     /// the test episode starts from the domain's start. A start where the
@@ -116,6 +119,7 @@ impl TrainConfig {
             explore_active: false,
             explore_probe: false,
             tight_refinement: false,
+            keyed_choice: false,
             random_start: None,
             experiments: 0,
         }
@@ -516,7 +520,7 @@ impl Trainer {
         progress: &mut dyn FnMut(Progress),
     ) -> Result<RunOutcome, SimError> {
         Simulator::validate(domain)?;
-        let mut world = Simulator::new(domain, cfg.seed);
+        let mut world = Simulator::new(domain, cfg.seed).keyed_noise(cfg.keyed_choice);
         let mut lab = (cfg.experiments > 0).then(|| laboratory_simulator(domain, cfg.seed));
         let lab = lab.as_mut().map(|s| s as &mut dyn Environment);
         self.run_in(domain, library, model, cfg, goal, progress, &mut world, lab)
@@ -541,6 +545,7 @@ impl Trainer {
     ) -> Result<RunOutcome, SimError> {
         let mut library = library;
         library.tight_refinement = cfg.tight_refinement;
+        library.keyed_choice = cfg.keyed_choice;
         let mut rng = rng_for(cfg.seed, stream::AGENT);
         let mut agent = Agent::new(cfg.rec_max);
         agent.explore_drop = cfg.explore_drop;

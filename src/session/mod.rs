@@ -23,7 +23,7 @@ use crate::library::{ConditionModel, KnownConditions, SkillLibrary};
 use crate::plan::SuccessRule;
 use crate::sim::{Environment, SimError};
 pub use profiles::{
-    default_profile, profile_named, Explore, LearnerChoice, ProbeOrder, Profile, PROFILES,
+    default_profile, profile_named, Choice, Explore, LearnerChoice, ProbeOrder, Profile, PROFILES,
 };
 
 /// What the user chose, flag by flag: `None` (or `false`) where a flag was
@@ -38,6 +38,7 @@ pub struct Choices {
     pub fresh_plan: bool,
     pub check_conditions: bool,
     pub explore_drop: Option<f64>,
+    pub choice: Option<Choice>,
     pub train_steps: Option<usize>,
     pub random_start: Option<f64>,
     pub self_sufficient: bool,
@@ -74,6 +75,7 @@ pub struct Acting {
     pub fresh_plan: bool,
     pub check_conditions: bool,
     pub explore_drop: f64,
+    pub choice: Choice,
 }
 
 /// How the agent trains on the curriculum.
@@ -155,6 +157,13 @@ pub fn explore_name(e: Explore) -> &'static str {
     }
 }
 
+pub fn choice_name(c: Choice) -> &'static str {
+    match c {
+        Choice::Indexed => "indexed",
+        Choice::Keyed => "keyed",
+    }
+}
+
 pub fn probe_order_name(p: ProbeOrder) -> &'static str {
     match p {
         ProbeOrder::Random => "random",
@@ -205,6 +214,7 @@ impl RunSpec {
                 fresh_plan: choices.fresh_plan || d.fresh_plan,
                 check_conditions: choices.check_conditions || d.check_conditions,
                 explore_drop: choices.explore_drop.unwrap_or(d.explore_drop),
+                choice: choices.choice.unwrap_or(d.choice),
             },
             training: mode.learn_skills.then(|| Training {
                 train_steps: choices
@@ -265,6 +275,7 @@ impl RunSpec {
             ("fresh-plan", on_off(self.acting.fresh_plan)),
             ("check-conditions", on_off(self.acting.check_conditions)),
             ("explore-drop", self.acting.explore_drop.to_string()),
+            ("choice", choice_name(self.acting.choice).to_string()),
             ("learn-skills", on_off(self.training.is_some())),
         ];
         if let Some(t) = &self.training {
@@ -319,6 +330,7 @@ impl RunSpec {
         cfg.keep_plan_between_episodes = !a.fresh_plan;
         cfg.check_conditions = a.check_conditions;
         cfg.explore_drop = a.explore_drop;
+        cfg.keyed_choice = a.choice == Choice::Keyed;
         cfg.learn_skills = self.training.is_some();
         if let Some(t) = &self.training {
             cfg.train_steps = t.train_steps;

@@ -43,6 +43,18 @@ pub enum ProbeOrder {
     FewestSuccesses,
 }
 
+/// How a random skill (and a noise flip's variable) is chosen among
+/// candidates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Choice {
+    /// The candidate at a uniformly drawn index (the reference).
+    Indexed,
+    /// The candidate whose name scores lowest under one draw
+    /// (`SkillLibrary::keyed_choice`): adding an unrelated skill or
+    /// variable shifts no other choice.
+    Keyed,
+}
+
 /// A training episode's step limit as a profile states it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum StepLimit {
@@ -75,6 +87,7 @@ pub struct Defaults {
     pub fresh_plan: bool,
     pub check_conditions: bool,
     pub explore_drop: f64,
+    pub choice: Choice,
     pub train_steps: StepLimit,
     pub random_start: Option<f64>,
     pub self_sufficient: bool,
@@ -106,6 +119,7 @@ const PAPER: Defaults = Defaults {
     fresh_plan: false,
     check_conditions: false,
     explore_drop: 0.0,
+    choice: Choice::Indexed,
     train_steps: StepLimit::Fixed(DEFAULT_TRAIN_STEPS),
     random_start: None,
     self_sufficient: false,

@@ -339,11 +339,16 @@ fn multi_run_json_and_the_export_carry_the_settings() {
     ]);
     assert_eq!(code, 0, "{err}");
     let text = std::fs::read_to_string(&lib).unwrap();
+    // The header's settings block, less the run's inputs (goal, skills,
+    // environment), is `--json`'s settings.
     let header: String = text
         .lines()
-        .skip_while(|l| !l.starts_with("// profile = "))
-        .take_while(|l| l.starts_with("// "))
-        .map(|l| format!("{}\n", &l[3..]))
+        .skip_while(|l| *l != "// Settings:")
+        .skip(1)
+        .take_while(|l| l.starts_with("//     "))
+        .filter_map(|l| l["//     ".len()..].split_once(": "))
+        .filter(|(k, _)| !matches!(*k, "goal" | "skills" | "env"))
+        .map(|(k, v)| format!("{k} = {v}\n"))
         .collect();
     assert_eq!(
         header,
