@@ -25,6 +25,8 @@ pub mod ir;
 pub mod learn;
 /// The skill library the planner chooses from: primitives, written and learned composites.
 pub mod library;
+/// The language server (`hpdc lsp`): the checker's knowledge in editors.
+pub mod lsp;
 /// Checked AST → IR.
 pub mod lower;
 /// Writing output files atomically, safely (fmt, export, gen -o).

@@ -41,6 +41,32 @@ pub struct LoadOptions {
     /// Files larger than this are not read (`hpd::unreadable`,
     /// `hpd::use_unreadable` say the limit).
     pub max_file_bytes: u64,
+    /// Texts read instead of the files at these paths: an editor's unsaved
+    /// buffers (`hpdc lsp`). Empty for the command line.
+    pub overlay: Overlay,
+}
+
+/// Unsaved texts by path, which the loader reads before the disk: the
+/// language server's open buffers, so that a buffer and every file it
+/// `use`s go through this same loader whether saved or not. Keys are
+/// absolute paths (canonical where the file exists).
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Overlay(pub std::sync::Arc<std::collections::BTreeMap<PathBuf, std::sync::Arc<str>>>);
+
+impl Overlay {
+    /// The unsaved text for `path`, if the editor has one: looked up by
+    /// canonical path, else (a buffer not yet saved) by the path itself.
+    pub fn get(&self, path: &Path) -> Option<std::sync::Arc<str>> {
+        if self.0.is_empty() {
+            return None;
+        }
+        let canon = std::fs::canonicalize(path).ok();
+        canon
+            .as_deref()
+            .and_then(|c| self.0.get(c))
+            .or_else(|| self.0.get(path))
+            .cloned()
+    }
 }
 
 impl Default for LoadOptions {
@@ -49,6 +75,7 @@ impl Default for LoadOptions {
             root: None,
             allow_outside_root: false,
             max_file_bytes: MAX_FILE_BYTES,
+            overlay: Overlay::default(),
         }
     }
 }
@@ -235,7 +262,10 @@ impl Loader {
     /// Open a file, parsing it the first time. Returns its id and, the
     /// first time only, why it could not be read.
     fn open(&mut self, path: &Path) -> (FileId, Option<ReadError>) {
-        let (id, result) = self.sources.load(path, self.options.max_file_bytes);
+        let (id, result) = match self.options.overlay.get(path) {
+            Some(text) => self.sources.load_unsaved(path, text),
+            None => self.sources.load(path, self.options.max_file_bytes),
+        };
         let idx = id.0 as usize;
         if self.files.len() <= idx {
             self.files.resize(idx + 1, None);

@@ -35,7 +35,9 @@ pub mod source;
 pub use crate::syntax::suggest;
 
 pub use diagnostic::{codes, Diagnostic, Diagnostics, Label, Severity};
-pub use load::{project_root, read_failure, LoadOptions, MAX_FILE_BYTES, ROOT_MARKER};
+pub use load::{
+    project_root, read_failure, FileInfo, LoadOptions, Overlay, UseEdge, MAX_FILE_BYTES, ROOT_MARKER,
+};
 pub use merge::FileSet;
 pub use model::Model;
 pub use report::{emit, MessageFormat};
@@ -158,6 +160,19 @@ pub fn check(path: &Path, libraries: &[PathBuf]) -> Checked {
 
 /// [`check`] with options (`--root`, `--allow-outside-root`).
 pub fn check_with(path: &Path, libraries: &[PathBuf], options: &LoadOptions) -> Checked {
+    check_keeping_files(path, libraries, options).checked
+}
+
+/// What an editor needs of one check (`hpdc lsp`): everything [`check`]
+/// gives, and every file's syntax tree and `use` edges, by file id.
+#[derive(Debug)]
+pub struct Analysis {
+    pub checked: Checked,
+    pub files: Vec<Option<FileInfo>>,
+}
+
+/// [`check_with`], keeping the syntax trees (which the command line frees).
+pub fn check_keeping_files(path: &Path, libraries: &[PathBuf], options: &LoadOptions) -> Analysis {
     let mut loader = Loader::new(options);
     loader.name_files(std::slice::from_ref(&path.to_path_buf()));
     loader.name_files(libraries);
@@ -165,12 +180,16 @@ pub fn check_with(path: &Path, libraries: &[PathBuf], options: &LoadOptions) -> 
     let mut diagnostics = resolved.diagnostics;
     diagnostics.extend(std::mem::take(&mut loader.diagnostics));
     diagnostics.sort();
-    Checked {
+    let checked = Checked {
         sources: loader.sources,
         diagnostics,
         model: resolved.model,
         root,
         unknown_conditions: resolved.unknown,
+    };
+    Analysis {
+        checked,
+        files: loader.files,
     }
 }
 

@@ -241,6 +241,21 @@ impl SourceMap {
     }
 }
 
+impl SourceMap {
+    /// Take `text` as the content of `path` (an editor's unsaved buffer,
+    /// see `check::Overlay`), or return the id the path already has.
+    pub fn load_unsaved(&mut self, path: &Path, text: Arc<str>) -> (FileId, Result<(), ReadError>) {
+        let key = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
+        if let Some(id) = self.by_path.get(&key) {
+            return (*id, Ok(()));
+        }
+        let name = path.display().to_string();
+        let id = self.push(SourceFile::new(name, Some(path.to_path_buf()), text));
+        self.by_path.insert(key, id);
+        (id, Ok(()))
+    }
+}
+
 /// Read a file's bytes and decode them: the one way a command reads a
 /// source file (the loader through [`SourceMap::load`], `hpdc fmt`
 /// directly). On failure, also the text to show (the lossy decoding for a

@@ -27,6 +27,7 @@ pub mod gen;
 pub mod graph;
 pub mod load;
 pub mod lower;
+pub mod lsp;
 pub mod out;
 pub mod plan;
 pub mod run;
@@ -79,6 +80,8 @@ pub enum Command {
     Bench(bench::Args),
     /// Serve a file's simulator over the environment protocol.
     Env(env::Args),
+    /// The language server for editors, on stdin and stdout.
+    Lsp(lsp::Args),
     /// Print a shell completion script.
     Completions(docs::CompletionsArgs),
     /// Print the manual page (roff), or write one per command.
@@ -100,7 +103,7 @@ impl Command {
             Command::Graph(a) => a.diagnostics.emitter(),
             Command::Bench(a) => a.diagnostics.emitter_or(a.error_format()),
             Command::Env(a) => a.diagnostics.emitter(),
-            Command::Gen(_) | Command::Completions(_) | Command::Man(_) => {
+            Command::Gen(_) | Command::Lsp(_) | Command::Completions(_) | Command::Man(_) => {
                 Emitter::new(MessageFormat::Human)
             }
         }
@@ -161,6 +164,7 @@ pub fn main() -> ExitCode {
         Command::Gen(a) => gen::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Env(a) => env::run(a),
+        Command::Lsp(a) => lsp::run(a),
         Command::Completions(a) => docs::completions(a),
         Command::Man(a) => docs::man(a),
     };

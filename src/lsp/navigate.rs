@@ -1,0 +1,205 @@
+//! Go to definition, find references, rename, and the outline (document
+//! and workspace symbols): all from the occurrence index and the model's
+//! declarations.
+//!
+//! What it must never do: rename to a name the language does not accept
+//! (the parser is asked) or one that is declared already (the model is
+//! asked), or edit a file the check did not read.
+
+use super::index::{Analyzed, Kind, Occurrence};
+use super::server::{invalid, json, offset, Fail};
+use crate::check::FileId;
+use crate::syntax::ast::ItemKind;
+use lsp_types as lt;
+use serde_json::Value;
+use std::collections::BTreeMap;
+
+fn occurrence_at(a: &Analyzed, pos: lt::Position) -> Result<Option<&Occurrence>, Fail> {
+    Ok(a.at(a.root(), offset(a, pos)?))
+}
+
+pub fn definition(a: &Analyzed, p: lt::GotoDefinitionParams) -> Result<Value, Fail> {
+    let pos = p.text_document_position_params.position;
+    let at = offset(a, pos)?;
+    let root = a.root();
+    if let Some(o) = a.at(root, at) {
+        let loc = a
+            .declaration(o.kind, &o.name)
+            .and_then(|(f, s)| a.location(f, s));
+        return json(loc.map(lt::GotoDefinitionResponse::Scalar));
+    }
+    // On a `use` path: the file it names.
+    let target = a.analysis.files[root.0 as usize].as_ref().and_then(|info| {
+        info.uses
+            .iter()
+            .find(|e| e.span.start <= at && at <= e.span.end)
+            .and_then(|e| e.target)
+    });
+    let loc = target.and_then(|t| {
+        a.uri(t)
+            .map(|u| lt::Location::new(u, lt::Range::default()))
+    });
+    json(loc.map(lt::GotoDefinitionResponse::Scalar))
+}
+
+pub fn references(a: &Analyzed, p: lt::ReferenceParams) -> Result<Value, Fail> {
+    let Some(o) = occurrence_at(a, p.text_document_position.position)? else {
+        return json(Vec::<lt::Location>::new());
+    };
+    let with_decl = p.context.include_declaration;
+    let locs: Vec<lt::Location> = a
+        .all(o.kind, &o.name)
+        .into_iter()
+        .filter(|(_, r)| with_decl || !r.declaration)
+        .filter_map(|(f, r)| a.location(f, r.span))
+        .collect();
+    json(locs)
+}
+
+pub fn prepare_rename(a: &Analyzed, p: lt::TextDocumentPositionParams) -> Result<Value, Fail> {
+    match occurrence_at(a, p.position)? {
+        Some(o) if a.declaration(o.kind, &o.name).is_some() => json(lt::PrepareRenameResponse::Range(
+            a.range(a.root(), o.span),
+        )),
+        Some(o) => Err(invalid(format!("`{}` is not declared: nothing to rename", o.name))),
+        None => Err(invalid("no skill or variable name here")),
+    }
+}
+
+/// Whether `name` is one identifier the language accepts, asked of the
+/// parser (keywords and punctuation are not).
+fn valid_name(name: &str) -> bool {
+    let parsed = crate::syntax::parse(&format!("domain d\nstate {{ {name} }}\n"));
+    parsed.errors.is_empty()
+        && parsed.file.items.iter().any(|i| {
+            matches!(&i.kind, ItemKind::State(v) if v.len() == 1 && v[0].name == name)
+        })
+}
+
+fn kind_word(k: Kind) -> &'static str {
+    match k {
+        Kind::Skill => "skill",
+        Kind::Variable => "variable",
+    }
+}
+
+pub fn rename(a: &Analyzed, p: lt::RenameParams) -> Result<Value, Fail> {
+    let Some(o) = occurrence_at(a, p.text_document_position.position)? else {
+        return Err(invalid("no skill or variable name here"));
+    };
+    let new = p.new_name.trim();
+    if !valid_name(new) {
+        return Err(invalid(format!(
+            "`{new}` is not a name: a letter or `_`, then letters, digits or `_`, and not a keyword"
+        )));
+    }
+    if a.declaration(o.kind, &o.name).is_none() {
+        return Err(invalid(format!("`{}` is not declared: nothing to rename", o.name)));
+    }
+    if new != o.name {
+        if let Some((f, s)) = a.declaration(o.kind, new) {
+            let name = &a.analysis.checked.sources.get(f).name;
+            let (line, col) = a.analysis.checked.sources.get(f).line_col(s.start);
+            return Err(invalid(format!(
+                "cannot rename to `{new}`: a {} of that name is declared already at {name}:{line}:{col}",
+                kind_word(o.kind)
+            )));
+        }
+    }
+    let mut changes: BTreeMap<String, (lt::Url, Vec<lt::TextEdit>)> = BTreeMap::new();
+    for (f, r) in a.all(o.kind, &o.name) {
+        let Some(uri) = a.uri(f) else { continue };
+        changes
+            .entry(uri.to_string())
+            .or_insert_with(|| (uri, Vec::new()))
+            .1
+            .push(lt::TextEdit::new(a.range(f, r.span), new.to_string()));
+    }
+    let changes: std::collections::HashMap<lt::Url, Vec<lt::TextEdit>> =
+        changes.into_values().collect();
+    json(lt::WorkspaceEdit {
+        changes: Some(changes),
+        ..Default::default()
+    })
+}
+
+#[allow(deprecated)] // `DocumentSymbol::deprecated` must be written to build one.
+fn symbol(a: &Analyzed, f: FileId, name: &str, kind: lt::SymbolKind, full: crate::syntax::ast::Span, sel: crate::syntax::ast::Span, detail: Option<String>, children: Option<Vec<lt::DocumentSymbol>>) -> lt::DocumentSymbol {
+    lt::DocumentSymbol {
+        name: name.to_string(),
+        detail,
+        kind,
+        tags: None,
+        deprecated: None,
+        range: a.range(f, full),
+        selection_range: a.range(f, sel),
+        children,
+    }
+}
+
+/// The outline: the domain, the state block with its variables, each
+/// skill (primitive or composite), start, curriculum and goal.
+pub fn document_symbols(a: &Analyzed) -> Result<Value, Fail> {
+    let root = a.root();
+    let Some(Some(info)) = a.analysis.files.get(root.0 as usize) else {
+        return json(Vec::<lt::DocumentSymbol>::new());
+    };
+    let mut out = Vec::new();
+    for item in &info.ast.items {
+        let s = match &item.kind {
+            ItemKind::Domain(d) => symbol(a, root, &d.name, lt::SymbolKind::MODULE, item.span, d.span, Some("domain".into()), None),
+            ItemKind::State(vars) => {
+                let children = vars
+                    .iter()
+                    .map(|v| symbol(a, root, &v.name, lt::SymbolKind::VARIABLE, v.span, v.span, None, None))
+                    .collect();
+                symbol(a, root, "state", lt::SymbolKind::NAMESPACE, item.span, item.span, None, Some(children))
+            }
+            ItemKind::Skill(s) => {
+                let composite = s.plan().is_some();
+                let detail = if composite { "composite" } else { "primitive" };
+                let kind = if composite { lt::SymbolKind::CLASS } else { lt::SymbolKind::FUNCTION };
+                symbol(a, root, &s.name.name, kind, item.span, s.name.span, Some(detail.into()), None)
+            }
+            ItemKind::Use(u) => symbol(a, root, &format!("use \"{}\"", u.path), lt::SymbolKind::FILE, item.span, u.span, None, None),
+            ItemKind::Start(_) => symbol(a, root, "start", lt::SymbolKind::OBJECT, item.span, item.span, None, None),
+            ItemKind::Curriculum(_) => symbol(a, root, "curriculum", lt::SymbolKind::ARRAY, item.span, item.span, None, None),
+            ItemKind::Goal(_) => symbol(a, root, "goal", lt::SymbolKind::EVENT, item.span, item.span, None, None),
+            ItemKind::Noise(_) => symbol(a, root, "noise", lt::SymbolKind::CONSTANT, item.span, item.span, None, None),
+        };
+        out.push(s);
+    }
+    json(out)
+}
+
+/// Every declared skill and variable of every open buffer's domain whose
+/// name holds the query (case-insensitive), each once.
+#[allow(deprecated)] // `SymbolInformation::deprecated` must be written to build one.
+pub fn workspace_symbols<'a>(checks: impl Iterator<Item = &'a Analyzed>, params: Value) -> Result<Value, Fail> {
+    let p: lt::WorkspaceSymbolParams =
+        serde_json::from_value(params).map_err(|e| invalid(format!("bad params: {e}")))?;
+    let q = p.query.to_lowercase();
+    let mut seen = BTreeMap::new();
+    for a in checks {
+        for (i, occ) in a.occurrences.iter().enumerate() {
+            let f = FileId(i as u32);
+            for o in occ.iter().filter(|o| o.declaration && o.name.to_lowercase().contains(&q)) {
+                let Some(location) = a.location(f, o.span) else { continue };
+                let key = (location.uri.to_string(), o.span.start);
+                let kind = match o.kind {
+                    Kind::Skill => lt::SymbolKind::FUNCTION,
+                    Kind::Variable => lt::SymbolKind::VARIABLE,
+                };
+                seen.entry(key).or_insert(lt::SymbolInformation {
+                    name: o.name.clone(),
+                    kind,
+                    tags: None,
+                    deprecated: None,
+                    location,
+                    container_name: Some(a.analysis.checked.model.name.clone()),
+                });
+            }
+        }
+    }
+    json(seen.into_values().collect::<Vec<_>>())
+}
