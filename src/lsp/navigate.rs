@@ -83,7 +83,19 @@ fn kind_word(k: Kind) -> &'static str {
     }
 }
 
-pub fn rename(a: &Analyzed, p: lt::RenameParams) -> Result<Value, Fail> {
+/// Edits by file address: the address, then its edits.
+pub type Changes = BTreeMap<String, (lt::Url, Vec<lt::TextEdit>)>;
+
+/// What a rename renames, once checked: the kind, the old and new name,
+/// and the path of the file that declares it.
+pub struct Renaming {
+    pub kind: Kind,
+    pub old: String,
+    pub new: String,
+    pub declared_in: Option<std::path::PathBuf>,
+}
+
+pub fn rename(a: &Analyzed, p: lt::RenameParams) -> Result<(Renaming, Changes), Fail> {
     let Some(o) = occurrence_at(a, p.text_document_position.position)? else {
         return Err(invalid("no skill or variable name here"));
     };
@@ -93,28 +105,51 @@ pub fn rename(a: &Analyzed, p: lt::RenameParams) -> Result<Value, Fail> {
             "`{new}` is not a name: a letter or `_`, then letters, digits or `_`, and not a keyword"
         )));
     }
-    if a.declaration(o.kind, &o.name).is_none() {
+    let Some((decl_file, _)) = a.declaration(o.kind, &o.name) else {
         return Err(invalid(format!("`{}` is not declared: nothing to rename", o.name)));
-    }
-    if new != o.name {
-        if let Some((f, s)) = a.declaration(o.kind, new) {
-            let name = &a.analysis.checked.sources.get(f).name;
-            let (line, col) = a.analysis.checked.sources.get(f).line_col(s.start);
+    };
+    let r = Renaming {
+        kind: o.kind,
+        old: o.name.clone(),
+        new: new.to_string(),
+        declared_in: a.paths[decl_file.0 as usize].clone(),
+    };
+    let mut changes = Changes::new();
+    rename_in(a, &r, &mut changes)?;
+    Ok((r, changes))
+}
+
+/// Add the edits of renaming `r` in the files of `a` not edited yet,
+/// refusing a name declared already in `a`'s domain.
+pub fn rename_in(a: &Analyzed, r: &Renaming, changes: &mut Changes) -> Result<(), Fail> {
+    if r.new != r.old {
+        if let Some((f, s)) = a.declaration(r.kind, &r.new) {
+            let src = a.analysis.checked.sources.get(f);
+            let (line, col) = src.line_col(s.start);
             return Err(invalid(format!(
-                "cannot rename to `{new}`: a {} of that name is declared already at {name}:{line}:{col}",
-                kind_word(o.kind)
+                "cannot rename to `{}`: a {} of that name is declared already at {}:{line}:{col}",
+                r.new,
+                kind_word(r.kind),
+                src.name
             )));
         }
     }
-    let mut changes: BTreeMap<String, (lt::Url, Vec<lt::TextEdit>)> = BTreeMap::new();
-    for (f, r) in a.all(o.kind, &o.name) {
+    let mut here = Changes::new();
+    for (f, o) in a.all(r.kind, &r.old) {
         let Some(uri) = a.uri(f) else { continue };
-        changes
-            .entry(uri.to_string())
+        if changes.contains_key(uri.as_str()) {
+            continue;
+        }
+        here.entry(uri.to_string())
             .or_insert_with(|| (uri, Vec::new()))
             .1
-            .push(lt::TextEdit::new(a.range(f, r.span), new.to_string()));
+            .push(lt::TextEdit::new(a.range(f, o.span), r.new.clone()));
     }
+    changes.extend(here);
+    Ok(())
+}
+
+pub fn workspace_edit(changes: Changes) -> Result<Value, Fail> {
     let changes: std::collections::HashMap<lt::Url, Vec<lt::TextEdit>> =
         changes.into_values().collect();
     json(lt::WorkspaceEdit {

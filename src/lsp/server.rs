@@ -481,7 +481,11 @@ impl Server<'_> {
                     self.parked.push(r);
                     return;
                 };
-                let result = feature(&a, &r);
+                let result = if r.method == "textDocument/rename" {
+                    self.rename(&a, &r)
+                } else {
+                    feature(&a, &r)
+                };
                 self.reply(r.id, result);
             }
             m => {
@@ -489,6 +493,23 @@ impl Server<'_> {
                 self.reply(r.id, Err(e));
             }
         }
+    }
+
+    /// Rename in the buffer's domain, then in every other open buffer's
+    /// domain that reads the file declaring the name (the workspace the
+    /// editor has open), refusing if the new name clashes in any.
+    fn rename(&self, a: &Analyzed, r: &Request) -> Result<Value, Fail> {
+        let (renaming, mut changes) = navigate::rename(a, params(r)?)?;
+        if let Some(decl) = &renaming.declared_in {
+            for d in self.docs.values() {
+                let Some(other) = d.current() else { continue };
+                if std::ptr::eq(&**other, a) || other.file_of(decl).is_none() {
+                    continue;
+                }
+                navigate::rename_in(other, &renaming, &mut changes)?;
+            }
+        }
+        navigate::workspace_edit(changes)
     }
 
     fn with_text(
@@ -568,7 +589,6 @@ fn feature(a: &Analyzed, r: &Request) -> Result<Value, Fail> {
         "textDocument/definition" => navigate::definition(a, params(r)?),
         "textDocument/references" => navigate::references(a, params(r)?),
         "textDocument/prepareRename" => navigate::prepare_rename(a, params(r)?),
-        "textDocument/rename" => navigate::rename(a, params(r)?),
         "textDocument/completion" => complete::completion(a, params(r)?),
         "textDocument/documentSymbol" => navigate::document_symbols(a),
         "textDocument/foldingRange" => tokens::folding(a),

@@ -18,6 +18,7 @@ mod format;
 mod gen;
 mod layers;
 mod lower;
+mod lsp;
 mod no_panic;
 mod plan;
 /// Shared by `plan` and `export`: the paper's domains built in code.

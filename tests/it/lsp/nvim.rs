@@ -1,0 +1,53 @@
+//! A real client: Neovim, headless, runs tests/fixtures/lsp/client.lua,
+//! which starts `hpdc lsp` through Neovim's own LSP client, opens the
+//! expert crafting library, waits for diagnostics, asks for a hover and a
+//! definition, renames a skill, and writes what it got as JSON.
+
+use super::*;
+
+#[test]
+fn neovim_gets_diagnostics_hover_definition_and_rename() {
+    let nvim = std::env::var("NVIM").unwrap_or_else(|_| "nvim".to_string());
+    let version = Command::new(&nvim).arg("--version").output();
+    assert!(
+        version.as_ref().is_ok_and(|o| o.status.success()),
+        "Neovim (`{nvim}`) is needed for this test and could not be run: install it (Debian: `apt-get install -y neovim`; .ci/run does)"
+    );
+    let dir = project("nvim", &[]);
+    for f in ["crafting.hpd", "crafting-expert.hpd"] {
+        std::fs::copy(Path::new("examples").join(f), dir.join(f)).unwrap();
+    }
+    let out = dir.join("result.json");
+    let script = std::fs::canonicalize("tests/fixtures/lsp/client.lua").unwrap();
+    let status = Command::new(&nvim)
+        .args(["--headless", "--clean", "-n", "-u", "NONE", "-l"])
+        .arg(&script)
+        .arg(env!("CARGO_BIN_EXE_hpdc"))
+        .arg(dir.join("crafting-expert.hpd"))
+        .arg(&out)
+        .stdin(Stdio::null())
+        .output()
+        .expect("run nvim");
+    let text = std::fs::read_to_string(&out).unwrap_or_else(|e| {
+        panic!(
+            "Neovim wrote no result ({e}); status {:?}\nstdout: {}\nstderr: {}",
+            status.status,
+            String::from_utf8_lossy(&status.stdout),
+            String::from_utf8_lossy(&status.stderr)
+        )
+    });
+    let r: Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(r["error"], Value::Null, "{r}");
+    // Diagnostics arrived (the expert library has none that are errors).
+    assert!(r["diagnostics_received"].as_bool().unwrap(), "{r}");
+    assert_eq!(r["errors"], 0, "{r}");
+    let hover = r["hover"].as_str().unwrap();
+    assert!(hover.contains("(composite)") && hover.contains("derived pre"), "{hover}");
+    let def = r["definition_uri"].as_str().unwrap();
+    assert!(def.ends_with("/crafting.hpd"), "{def}");
+    assert_eq!(r["definition_line"], pos16(&std::fs::read_to_string(dir.join("crafting.hpd")).unwrap(), "skill get_wood", 0).0);
+    // The rename was applied to the buffer: the old name is gone.
+    let renamed = r["renamed_text"].as_str().unwrap();
+    assert!(renamed.contains("skill stick_kit") && !renamed.contains("make_stick_kit"), "{renamed}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
