@@ -111,6 +111,13 @@ fn read_one(input: &mut impl BufRead) -> std::io::Result<Option<Incoming>> {
             )))
         }
     };
+    if !value.is_object() {
+        return Ok(Some(malformed(
+            None,
+            ErrorCode::InvalidRequest,
+            "a JSON-RPC message is an object".into(),
+        )));
+    }
     let id: Option<RequestId> = value
         .get("id")
         .and_then(|v| serde_json::from_value(v.clone()).ok());

@@ -202,7 +202,7 @@ fn broken_files_get_every_diagnostic_and_quick_fixes_then_recover() {
 
     // Fix the library in its buffer (unsaved): main's check reads the
     // buffer, not the disk.
-    c.change(&lib_uri, 2, "domain d\nskill spare_wood { effect wood }\n");
+    c.change(&lib_uri, 2, "domain d\nstate { iron }\nskill get_iron { effect iron }\n");
     let _ = c.diagnostics(&lib_uri);
     let fixed = MAIN.replace("wod", "wood").replace("get_ston ", "get_stone ").replace("get_ston\n", "get_stone\n");
     c.change(&main_uri, 2, &fixed);

@@ -20,11 +20,11 @@ fn neovim_gets_diagnostics_hover_definition_and_rename() {
     let out = dir.join("result.json");
     let script = std::fs::canonicalize("tests/fixtures/lsp/client.lua").unwrap();
     let status = Command::new(&nvim)
-        .args(["--headless", "--clean", "-n", "-u", "NONE", "-l"])
-        .arg(&script)
-        .arg(env!("CARGO_BIN_EXE_hpdc"))
-        .arg(dir.join("crafting-expert.hpd"))
-        .arg(&out)
+        .args(["--headless", "--clean", "-n", "-u", "NONE", "-c"])
+        .arg(format!("luafile {}", script.display()))
+        .env("HPDC", env!("CARGO_BIN_EXE_hpdc"))
+        .env("HPD_FILE", dir.join("crafting-expert.hpd"))
+        .env("HPD_OUT", &out)
         .stdin(Stdio::null())
         .output()
         .expect("run nvim");
