@@ -212,7 +212,12 @@ fn broken_files_get_every_diagnostic_and_quick_fixes_then_recover() {
         d = c.diagnostics(&main_uri);
     }
     assert!(d.iter().all(|d| d["severity"] == 2), "only warnings left: {d:?}");
-    let unused = d.iter().find(|d| d["code"] == "hpd::unused_composite").expect("spare is unused");
+    // A composite nothing needs (a file without `use`: one that uses
+    // another is a library, whose composites are for others).
+    let fixed = "domain d\nstate { wood, gold }\nskill get_wood { effect wood }\nskill get_gold { effect gold }\nskill spare { plan get_gold }\ngoal wood\n";
+    c.change(&main_uri, 3, fixed);
+    let d = c.diagnostics(&main_uri);
+    let unused = d.iter().find(|d| d["code"] == "hpd::unused_composite").unwrap_or_else(|| panic!("spare is unused: {d:?}"));
     let p = start_of(&unused["range"]);
     let actions = c.request(
         "textDocument/codeAction",
@@ -221,11 +226,12 @@ fn broken_files_get_every_diagnostic_and_quick_fixes_then_recover() {
     let remove = actions.as_array().unwrap().iter().find(|a| a["title"].as_str().unwrap().starts_with("Remove unused composite")).expect("a removal");
     let edit = &remove["edit"]["changes"][&main_uri][0];
     assert_eq!(edit["newText"], "");
-    assert_eq!(start_of(&edit["range"]), pos16(&fixed, "skill spare", 0));
+    assert_eq!(start_of(&edit["range"]), pos16(fixed, "skill spare", 0));
+    assert_eq!(edit["range"]["end"]["line"], pos16(fixed, "goal", 0).0);
 
     // Formatting: whole document, and a range that touches one line.
     let messy = "domain  d\nstate {a}\nskill  x {effect a}\n";
-    c.change(&main_uri, 3, messy);
+    c.change(&main_uri, 4, messy);
     let _ = c.diagnostics(&main_uri);
     let f = c.request("textDocument/formatting", json!({"textDocument": {"uri": main_uri}, "options": {"tabSize": 4, "insertSpaces": true}}));
     let want = hpdc::format::format_source(messy).unwrap();
