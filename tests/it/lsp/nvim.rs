@@ -1,5 +1,6 @@
-//! A real client: Neovim, headless, runs tests/fixtures/lsp/client.lua,
-//! which starts `hpdc lsp` through Neovim's own LSP client, opens the
+//! A real client: Neovim, headless, with the shipped configuration
+//! (editors/nvim/hpd.lua), runs tests/fixtures/lsp/client.lua, which
+//! opens the
 //! expert crafting library, waits for diagnostics, asks for a hover and a
 //! definition, renames a skill, and writes what it got as JSON.
 
@@ -25,6 +26,7 @@ fn neovim_gets_diagnostics_hover_definition_and_rename() {
         .env("HPDC", env!("CARGO_BIN_EXE_hpdc"))
         .env("HPD_FILE", dir.join("crafting-expert.hpd"))
         .env("HPD_OUT", &out)
+        .env("HPD_CONFIG", std::fs::canonicalize("editors/nvim/hpd.lua").unwrap())
         .stdin(Stdio::null())
         .output()
         .expect("run nvim");
