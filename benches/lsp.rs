@@ -149,7 +149,7 @@ fn bench(c: &mut Criterion) {
     let crafting = std::fs::read_to_string("examples/crafting.hpd").unwrap();
     // Hover on a variable in a condition (its setters, clearers and
     // needers over every skill); complete a condition's first literal.
-    bench_domain(c, "crafting", &crafting, "pre    stone_pickaxe & furnace", "pre    ");
+    bench_domain(c, "crafting", &crafting, "pre    iron_ore & furnace", "pre    ");
     let big = domain_gen::domain(10_000, 10_000);
     bench_domain(c, "10k-skills", &big, "{ pre x0  effect x", "{ pre x");
 }
