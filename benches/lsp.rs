@@ -32,7 +32,12 @@ impl Server {
             .expect("start hpdc lsp");
         let stdin = child.stdin.take().unwrap();
         let stdout = BufReader::new(child.stdout.take().unwrap());
-        let mut s = Server { child, stdin, stdout, id: 0 };
+        let mut s = Server {
+            child,
+            stdin,
+            stdout,
+            id: 0,
+        };
         s.request("initialize", json!({"capabilities": {}}));
         s.send(json!({"jsonrpc": "2.0", "method": "initialized", "params": {}}));
         s
@@ -137,10 +142,20 @@ fn bench_domain(c: &mut Criterion, name: &str, text: &str, hover: &str, complete
     });
     let (hover_at, complete_at) = (after(text, hover), after(text, complete));
     g.bench_function("hover", |b| {
-        b.iter(|| s.request("textDocument/hover", json!({"textDocument": {"uri": uri}, "position": hover_at})))
+        b.iter(|| {
+            s.request(
+                "textDocument/hover",
+                json!({"textDocument": {"uri": uri}, "position": hover_at}),
+            )
+        })
     });
     g.bench_function("completion", |b| {
-        b.iter(|| s.request("textDocument/completion", json!({"textDocument": {"uri": uri}, "position": complete_at})))
+        b.iter(|| {
+            s.request(
+                "textDocument/completion",
+                json!({"textDocument": {"uri": uri}, "position": complete_at}),
+            )
+        })
     });
     g.finish();
 }
@@ -149,7 +164,13 @@ fn bench(c: &mut Criterion) {
     let crafting = std::fs::read_to_string("examples/crafting.hpd").unwrap();
     // Hover on a variable in a condition (its setters, clearers and
     // needers over every skill); complete a condition's first literal.
-    bench_domain(c, "crafting", &crafting, "pre    iron_ore & furnace", "pre    ");
+    bench_domain(
+        c,
+        "crafting",
+        &crafting,
+        "pre    iron_ore & furnace",
+        "pre    ",
+    );
     let big = domain_gen::domain(10_000, 10_000);
     bench_domain(c, "10k-skills", &big, "{ pre x0  effect x", "{ pre x");
 }

@@ -25,10 +25,10 @@ pub mod ir;
 pub mod learn;
 /// The skill library the planner chooses from: primitives, written and learned composites.
 pub mod library;
-/// The language server (`hpdc lsp`): the checker's knowledge in editors.
-pub mod lsp;
 /// Checked AST → IR.
 pub mod lower;
+/// The language server (`hpdc lsp`): the checker's knowledge in editors.
+pub mod lsp;
 /// Writing output files atomically, safely (fmt, export, gen -o).
 pub mod outfile;
 /// Algorithm 1: hierarchical goal regression, lazy plans, the executor.

@@ -36,7 +36,8 @@ pub use crate::syntax::suggest;
 
 pub use diagnostic::{codes, Diagnostic, Diagnostics, Label, Severity};
 pub use load::{
-    project_root, read_failure, FileInfo, LoadOptions, Overlay, UseEdge, MAX_FILE_BYTES, ROOT_MARKER,
+    project_root, read_failure, FileInfo, LoadOptions, Overlay, UseEdge, MAX_FILE_BYTES,
+    ROOT_MARKER,
 };
 pub use merge::FileSet;
 pub use model::Model;

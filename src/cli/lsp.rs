@@ -11,7 +11,9 @@ use super::out;
 
 /// Arguments of `hpdc lsp`.
 #[derive(clap::Args, Debug)]
-#[command(after_help = "Editors start it themselves; see README, \"Editors\" (VS Code, Neovim, Helix).")]
+#[command(
+    after_help = "Editors start it themselves; see README, \"Editors\" (VS Code, Neovim, Helix)."
+)]
 pub struct Args {
     /// Accepted for editors that pass it; stdio is the only transport.
     #[arg(long)]

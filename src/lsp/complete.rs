@@ -25,8 +25,12 @@ enum Place {
     TopLevel,
     /// Right inside `skill NAME {`, or at the start of a line in it.
     Clause,
-    Skills { line_start: bool },
-    Variables { line_start: bool },
+    Skills {
+        line_start: bool,
+    },
+    Variables {
+        line_start: bool,
+    },
     /// A new name (`skill NAME`, `state { }`, `domain NAME`): nothing.
     NewName,
 }
@@ -118,10 +122,19 @@ fn snippet(label: &str, body: &str, detail: &str) -> lt::CompletionItem {
 }
 
 fn top_level() -> Vec<lt::CompletionItem> {
-    let mut out: Vec<_> = ["domain", "use", "state", "skill", "noise", "start", "curriculum", "goal"]
-        .iter()
-        .map(|k| keyword(k))
-        .collect();
+    let mut out: Vec<_> = [
+        "domain",
+        "use",
+        "state",
+        "skill",
+        "noise",
+        "start",
+        "curriculum",
+        "goal",
+    ]
+    .iter()
+    .map(|k| keyword(k))
+    .collect();
     out.push(snippet(
         "skill (primitive)",
         "skill ${1:name} {\n    pre    ${2:none}\n    effect ${3:variable}\n}",
@@ -132,14 +145,25 @@ fn top_level() -> Vec<lt::CompletionItem> {
         "skill ${1:name} {\n    plan ${2:step}\n}",
         "skill NAME { plan … }",
     ));
-    out.push(snippet("state", "state {\n    ${1:variable},\n}", "state { … }"));
+    out.push(snippet(
+        "state",
+        "state {\n    ${1:variable},\n}",
+        "state { … }",
+    ));
     out.push(snippet("start", "start { ${1:variable} }", "start { … }"));
-    out.push(snippet("curriculum", "curriculum {\n    ${1:goal},\n}", "curriculum { … }"));
+    out.push(snippet(
+        "curriculum",
+        "curriculum {\n    ${1:goal},\n}",
+        "curriculum { … }",
+    ));
     out
 }
 
 fn clauses() -> Vec<lt::CompletionItem> {
-    let mut out: Vec<_> = ["pre", "effect", "fail", "plan"].iter().map(|k| keyword(k)).collect();
+    let mut out: Vec<_> = ["pre", "effect", "fail", "plan"]
+        .iter()
+        .map(|k| keyword(k))
+        .collect();
     out.push(snippet("pre", "pre ${1:none}", "pre COND"));
     out.push(snippet("effect", "effect ${1:variable}", "effect LITERALS"));
     out.push(snippet("fail", "fail ${1:0.1}", "fail P"));
@@ -209,8 +233,14 @@ mod tests {
     fn the_place_follows_the_nearest_keyword() {
         let cases = [
             ("skill a { plan b, ", Place::Skills { line_start: false }),
-            ("skill a { pre x & !", Place::Variables { line_start: false }),
-            ("skill a {\n    effect x\n    ", Place::Variables { line_start: true }),
+            (
+                "skill a { pre x & !",
+                Place::Variables { line_start: false },
+            ),
+            (
+                "skill a {\n    effect x\n    ",
+                Place::Variables { line_start: true },
+            ),
             ("skill a { ", Place::Clause),
             ("skill a { effect x }\n", Place::TopLevel),
             ("", Place::TopLevel),

@@ -58,7 +58,10 @@ pub fn format(text: &str, lines: &LineIndex, r: &Request) -> Result<Value, Fail>
         }
         let (s, e) = (at(&old_starts, o.start), at(&old_starts, o.end));
         let replacement = &new[at(&new_starts, n.start)..at(&new_starts, n.end)];
-        edits.push(lt::TextEdit::new(lines.range(text, s, e), replacement.to_string()));
+        edits.push(lt::TextEdit::new(
+            lines.range(text, s, e),
+            replacement.to_string(),
+        ));
     }
     json(edits)
 }
@@ -102,7 +105,11 @@ fn declare(a: &Analyzed, name: &str) -> Option<lt::TextEdit> {
     let root = a.root();
     let info = a.analysis.files.get(root.0 as usize)?.as_ref()?;
     let text = a.text(root);
-    let state = info.ast.items.iter().find(|i| matches!(i.kind, ItemKind::State(_)))?;
+    let state = info
+        .ast
+        .items
+        .iter()
+        .find(|i| matches!(i.kind, ItemKind::State(_)))?;
     let ItemKind::State(vars) = &state.kind else {
         return None;
     };
@@ -111,11 +118,16 @@ fn declare(a: &Analyzed, name: &str) -> Option<lt::TextEdit> {
             let after = &text[v.span.end..state.span.end];
             match after.find(',') {
                 // `necklace,` → `necklace, name,`
-                Some(i) if after[..i].trim().is_empty() => (v.span.end + i + 1, format!(" {name},")),
+                Some(i) if after[..i].trim().is_empty() => {
+                    (v.span.end + i + 1, format!(" {name},"))
+                }
                 _ => (v.span.end, format!(", {name}")),
             }
         }
-        None => (state.span.start + text[state.span.start..].find('{')? + 1, format!(" {name} ")),
+        None => (
+            state.span.start + text[state.span.start..].find('{')? + 1,
+            format!(" {name} "),
+        ),
     };
     Some(lt::TextEdit::new(a.range(root, Span::new(at, at)), insert))
 }
@@ -136,7 +148,10 @@ fn removal(a: &Analyzed, span: Span) -> Option<lt::TextEdit> {
     } else if text[end..].starts_with('\n') {
         end += 1;
     }
-    Some(lt::TextEdit::new(a.range(root, Span::new(item.span.start, end)), String::new()))
+    Some(lt::TextEdit::new(
+        a.range(root, Span::new(item.span.start, end)),
+        String::new(),
+    ))
 }
 
 pub fn code_actions(a: &Analyzed, p: lt::CodeActionParams) -> Result<Value, Fail> {
@@ -148,16 +163,31 @@ pub fn code_actions(a: &Analyzed, p: lt::CodeActionParams) -> Result<Value, Fail
         let written = text.get(d.span.start..d.span.end).unwrap_or("");
         if let Some(x) = d.help.as_deref().and_then(suggestion) {
             let edit = lt::TextEdit::new(a.range(root, d.span), x.to_string());
-            out.extend(action(a, format!("Replace `{written}` with `{x}`"), d, vec![edit]));
+            out.extend(action(
+                a,
+                format!("Replace `{written}` with `{x}`"),
+                d,
+                vec![edit],
+            ));
         }
         if d.code == codes::UNDEFINED_VARIABLE {
             if let Some(edit) = declare(a, written) {
-                out.extend(action(a, format!("Declare variable `{written}`"), d, vec![edit]));
+                out.extend(action(
+                    a,
+                    format!("Declare variable `{written}`"),
+                    d,
+                    vec![edit],
+                ));
             }
         }
         if d.code == codes::UNUSED_COMPOSITE {
             if let Some(edit) = removal(a, d.span) {
-                out.extend(action(a, format!("Remove unused composite `{written}`"), d, vec![edit]));
+                out.extend(action(
+                    a,
+                    format!("Remove unused composite `{written}`"),
+                    d,
+                    vec![edit],
+                ));
             }
         }
     }

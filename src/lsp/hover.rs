@@ -19,7 +19,11 @@ const LIST_CAP: usize = 12;
 const FLAT_CAP: usize = 64;
 
 /// The hover text at `offset` of `file`, with the span it is about.
-pub fn hover(a: &Analyzed, file: FileId, offset: usize) -> Option<(String, crate::syntax::ast::Span)> {
+pub fn hover(
+    a: &Analyzed,
+    file: FileId,
+    offset: usize,
+) -> Option<(String, crate::syntax::ast::Span)> {
     let o = a.at(file, offset)?;
     let m = &a.analysis.checked.model;
     let text = match o.kind {
@@ -102,9 +106,10 @@ fn skill(m: &Model, s: &SkillDef) -> String {
                     dnf_text(m, b)
                 ));
             }
-            let needed = m.skills.iter().filter(|t| {
-                t.name != s.name && p.effect.iter().any(|&l| needs(t, l))
-            });
+            let needed = m
+                .skills
+                .iter()
+                .filter(|t| t.name != s.name && p.effect.iter().any(|&l| needs(t, l)));
             out.push(format!(
                 "- needed by: {}",
                 names(needed.map(|t| t.name.as_str()))
@@ -117,7 +122,10 @@ fn skill(m: &Model, s: &SkillDef) -> String {
                 Some(d) => {
                     out.push(format!("- derived pre: `{}`", m.cube_text(&d.pre)));
                     out.push(format!("- derived effect: `{}`", m.cube_text(&d.effect)));
-                    out.push(format!("- side effects: `{}`", m.cube_text(&d.side_effects)));
+                    out.push(format!(
+                        "- side effects: `{}`",
+                        m.cube_text(&d.side_effects)
+                    ));
                 }
                 None => out.push(
                     "- derived condition: not derived (the check stopped at an error)".to_string(),
@@ -166,14 +174,12 @@ fn flatten(m: &Model, s: &SkillDef) -> String {
 }
 
 fn variable(m: &Model, v: usize) -> String {
-    let setters = m
-        .skills
-        .iter()
-        .filter(|s| matches!(s.body, Body::Primitive(_)) && s.intended_effect().contains(&(v, true)));
-    let clearers = m
-        .skills
-        .iter()
-        .filter(|s| matches!(s.body, Body::Primitive(_)) && s.intended_effect().contains(&(v, false)));
+    let setters = m.skills.iter().filter(|s| {
+        matches!(s.body, Body::Primitive(_)) && s.intended_effect().contains(&(v, true))
+    });
+    let clearers = m.skills.iter().filter(|s| {
+        matches!(s.body, Body::Primitive(_)) && s.intended_effect().contains(&(v, false))
+    });
     let needers = m
         .skills
         .iter()

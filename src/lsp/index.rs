@@ -85,7 +85,10 @@ impl Analyzed {
     }
 
     pub fn location(&self, file: FileId, span: Span) -> Option<lsp_types::Location> {
-        Some(lsp_types::Location::new(self.uri(file)?, self.range(file, span)))
+        Some(lsp_types::Location::new(
+            self.uri(file)?,
+            self.range(file, span),
+        ))
     }
 
     /// The byte offset of a position in `file`, `None` outside its text.
@@ -104,12 +107,14 @@ impl Analyzed {
     /// The file read from `path`, if this check read it.
     pub fn file_of(&self, path: &std::path::Path) -> Option<FileId> {
         let canon = std::fs::canonicalize(path).ok();
-        self.paths.iter().position(|p| {
-            p.as_deref().is_some_and(|p| {
-                p == path || canon.is_some() && std::fs::canonicalize(p).ok() == canon
+        self.paths
+            .iter()
+            .position(|p| {
+                p.as_deref().is_some_and(|p| {
+                    p == path || canon.is_some() && std::fs::canonicalize(p).ok() == canon
+                })
             })
-        })
-        .map(|i| FileId(i as u32))
+            .map(|i| FileId(i as u32))
     }
 
     /// The name written at byte `offset` of `file` (its span holds the

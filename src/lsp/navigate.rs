@@ -35,10 +35,7 @@ pub fn definition(a: &Analyzed, p: lt::GotoDefinitionParams) -> Result<Value, Fa
             .find(|e| e.span.start <= at && at <= e.span.end)
             .and_then(|e| e.target)
     });
-    let loc = target.and_then(|t| {
-        a.uri(t)
-            .map(|u| lt::Location::new(u, lt::Range::default()))
-    });
+    let loc = target.and_then(|t| a.uri(t).map(|u| lt::Location::new(u, lt::Range::default())));
     json(loc.map(lt::GotoDefinitionResponse::Scalar))
 }
 
@@ -58,10 +55,13 @@ pub fn references(a: &Analyzed, p: lt::ReferenceParams) -> Result<Value, Fail> {
 
 pub fn prepare_rename(a: &Analyzed, p: lt::TextDocumentPositionParams) -> Result<Value, Fail> {
     match occurrence_at(a, p.position)? {
-        Some(o) if a.declaration(o.kind, &o.name).is_some() => json(lt::PrepareRenameResponse::Range(
-            a.range(a.root(), o.span),
-        )),
-        Some(o) => Err(invalid(format!("`{}` is not declared: nothing to rename", o.name))),
+        Some(o) if a.declaration(o.kind, &o.name).is_some() => {
+            json(lt::PrepareRenameResponse::Range(a.range(a.root(), o.span)))
+        }
+        Some(o) => Err(invalid(format!(
+            "`{}` is not declared: nothing to rename",
+            o.name
+        ))),
         None => Err(invalid("no skill or variable name here")),
     }
 }
@@ -71,9 +71,11 @@ pub fn prepare_rename(a: &Analyzed, p: lt::TextDocumentPositionParams) -> Result
 fn valid_name(name: &str) -> bool {
     let parsed = crate::syntax::parse(&format!("domain d\nstate {{ {name} }}\n"));
     parsed.errors.is_empty()
-        && parsed.file.items.iter().any(|i| {
-            matches!(&i.kind, ItemKind::State(v) if v.len() == 1 && v[0].name == name)
-        })
+        && parsed
+            .file
+            .items
+            .iter()
+            .any(|i| matches!(&i.kind, ItemKind::State(v) if v.len() == 1 && v[0].name == name))
 }
 
 fn kind_word(k: Kind) -> &'static str {
@@ -106,7 +108,10 @@ pub fn rename(a: &Analyzed, p: lt::RenameParams) -> Result<(Renaming, Changes), 
         )));
     }
     let Some((decl_file, _)) = a.declaration(o.kind, &o.name) else {
-        return Err(invalid(format!("`{}` is not declared: nothing to rename", o.name)));
+        return Err(invalid(format!(
+            "`{}` is not declared: nothing to rename",
+            o.name
+        )));
     };
     let r = Renaming {
         kind: o.kind,
@@ -159,7 +164,16 @@ pub fn workspace_edit(changes: Changes) -> Result<Value, Fail> {
 }
 
 #[allow(deprecated)] // `DocumentSymbol::deprecated` must be written to build one.
-fn symbol(a: &Analyzed, f: FileId, name: &str, kind: lt::SymbolKind, full: crate::syntax::ast::Span, sel: crate::syntax::ast::Span, detail: Option<String>, children: Option<Vec<lt::DocumentSymbol>>) -> lt::DocumentSymbol {
+fn symbol(
+    a: &Analyzed,
+    f: FileId,
+    name: &str,
+    kind: lt::SymbolKind,
+    full: crate::syntax::ast::Span,
+    sel: crate::syntax::ast::Span,
+    detail: Option<String>,
+    children: Option<Vec<lt::DocumentSymbol>>,
+) -> lt::DocumentSymbol {
     lt::DocumentSymbol {
         name: name.to_string(),
         detail,
@@ -182,25 +196,112 @@ pub fn document_symbols(a: &Analyzed) -> Result<Value, Fail> {
     let mut out = Vec::new();
     for item in &info.ast.items {
         let s = match &item.kind {
-            ItemKind::Domain(d) => symbol(a, root, &d.name, lt::SymbolKind::MODULE, item.span, d.span, Some("domain".into()), None),
+            ItemKind::Domain(d) => symbol(
+                a,
+                root,
+                &d.name,
+                lt::SymbolKind::MODULE,
+                item.span,
+                d.span,
+                Some("domain".into()),
+                None,
+            ),
             ItemKind::State(vars) => {
                 let children = vars
                     .iter()
-                    .map(|v| symbol(a, root, &v.name, lt::SymbolKind::VARIABLE, v.span, v.span, None, None))
+                    .map(|v| {
+                        symbol(
+                            a,
+                            root,
+                            &v.name,
+                            lt::SymbolKind::VARIABLE,
+                            v.span,
+                            v.span,
+                            None,
+                            None,
+                        )
+                    })
                     .collect();
-                symbol(a, root, "state", lt::SymbolKind::NAMESPACE, item.span, item.span, None, Some(children))
+                symbol(
+                    a,
+                    root,
+                    "state",
+                    lt::SymbolKind::NAMESPACE,
+                    item.span,
+                    item.span,
+                    None,
+                    Some(children),
+                )
             }
             ItemKind::Skill(s) => {
                 let composite = s.plan().is_some();
                 let detail = if composite { "composite" } else { "primitive" };
-                let kind = if composite { lt::SymbolKind::CLASS } else { lt::SymbolKind::FUNCTION };
-                symbol(a, root, &s.name.name, kind, item.span, s.name.span, Some(detail.into()), None)
+                let kind = if composite {
+                    lt::SymbolKind::CLASS
+                } else {
+                    lt::SymbolKind::FUNCTION
+                };
+                symbol(
+                    a,
+                    root,
+                    &s.name.name,
+                    kind,
+                    item.span,
+                    s.name.span,
+                    Some(detail.into()),
+                    None,
+                )
             }
-            ItemKind::Use(u) => symbol(a, root, &format!("use \"{}\"", u.path), lt::SymbolKind::FILE, item.span, u.span, None, None),
-            ItemKind::Start(_) => symbol(a, root, "start", lt::SymbolKind::OBJECT, item.span, item.span, None, None),
-            ItemKind::Curriculum(_) => symbol(a, root, "curriculum", lt::SymbolKind::ARRAY, item.span, item.span, None, None),
-            ItemKind::Goal(_) => symbol(a, root, "goal", lt::SymbolKind::EVENT, item.span, item.span, None, None),
-            ItemKind::Noise(_) => symbol(a, root, "noise", lt::SymbolKind::CONSTANT, item.span, item.span, None, None),
+            ItemKind::Use(u) => symbol(
+                a,
+                root,
+                &format!("use \"{}\"", u.path),
+                lt::SymbolKind::FILE,
+                item.span,
+                u.span,
+                None,
+                None,
+            ),
+            ItemKind::Start(_) => symbol(
+                a,
+                root,
+                "start",
+                lt::SymbolKind::OBJECT,
+                item.span,
+                item.span,
+                None,
+                None,
+            ),
+            ItemKind::Curriculum(_) => symbol(
+                a,
+                root,
+                "curriculum",
+                lt::SymbolKind::ARRAY,
+                item.span,
+                item.span,
+                None,
+                None,
+            ),
+            ItemKind::Goal(_) => symbol(
+                a,
+                root,
+                "goal",
+                lt::SymbolKind::EVENT,
+                item.span,
+                item.span,
+                None,
+                None,
+            ),
+            ItemKind::Noise(_) => symbol(
+                a,
+                root,
+                "noise",
+                lt::SymbolKind::CONSTANT,
+                item.span,
+                item.span,
+                None,
+                None,
+            ),
         };
         out.push(s);
     }
@@ -210,7 +311,10 @@ pub fn document_symbols(a: &Analyzed) -> Result<Value, Fail> {
 /// Every declared skill and variable of every open buffer's domain whose
 /// name holds the query (case-insensitive), each once.
 #[allow(deprecated)] // `SymbolInformation::deprecated` must be written to build one.
-pub fn workspace_symbols<'a>(checks: impl Iterator<Item = &'a Analyzed>, params: Value) -> Result<Value, Fail> {
+pub fn workspace_symbols<'a>(
+    checks: impl Iterator<Item = &'a Analyzed>,
+    params: Value,
+) -> Result<Value, Fail> {
     let p: lt::WorkspaceSymbolParams =
         serde_json::from_value(params).map_err(|e| invalid(format!("bad params: {e}")))?;
     let q = p.query.to_lowercase();
@@ -218,8 +322,13 @@ pub fn workspace_symbols<'a>(checks: impl Iterator<Item = &'a Analyzed>, params:
     for a in checks {
         for (i, occ) in a.occurrences.iter().enumerate() {
             let f = FileId(i as u32);
-            for o in occ.iter().filter(|o| o.declaration && o.name.to_lowercase().contains(&q)) {
-                let Some(location) = a.location(f, o.span) else { continue };
+            for o in occ
+                .iter()
+                .filter(|o| o.declaration && o.name.to_lowercase().contains(&q))
+            {
+                let Some(location) = a.location(f, o.span) else {
+                    continue;
+                };
                 let key = (location.uri.to_string(), o.span.start);
                 let kind = match o.kind {
                     Kind::Skill => lt::SymbolKind::FUNCTION,

@@ -82,7 +82,10 @@ impl LineIndex {
         let upto = offset.min(end).max(start);
         let character = match self.encoding {
             Encoding::Utf8 => (upto - start) as u32,
-            Encoding::Utf16 => text[start..upto].chars().map(char::len_utf16).sum::<usize>() as u32,
+            Encoding::Utf16 => text[start..upto]
+                .chars()
+                .map(char::len_utf16)
+                .sum::<usize>() as u32,
         };
         Position::new(line as u32, character)
     }

@@ -82,7 +82,11 @@ struct Server<'o> {
 /// Serve one client on `input`/`output` until `exit` or end of input.
 /// Returns whether the client asked for `shutdown` before leaving (the
 /// protocol's exit code 0; else 1).
-pub fn serve(input: impl BufRead + Send + 'static, output: &mut dyn Write, options: Options) -> bool {
+pub fn serve(
+    input: impl BufRead + Send + 'static,
+    output: &mut dyn Write,
+    options: Options,
+) -> bool {
     let (in_tx, in_rx) = crossbeam_channel::unbounded();
     let reader = std::thread::Builder::new()
         .name("hpdc-lsp-reader".into())
@@ -297,20 +301,19 @@ impl Server<'_> {
                 }
             }
             "textDocument/didChange" => {
-                if let Ok(p) = serde_json::from_value::<lt::DidChangeTextDocumentParams>(n.params)
-                {
+                if let Ok(p) = serde_json::from_value::<lt::DidChangeTextDocumentParams>(n.params) {
                     self.change(p);
                 }
             }
             "textDocument/didClose" => {
-                if let Ok(p) = serde_json::from_value::<lt::DidCloseTextDocumentParams>(n.params)
-                {
+                if let Ok(p) = serde_json::from_value::<lt::DidCloseTextDocumentParams>(n.params) {
                     let key = p.text_document.uri.to_string();
                     if let Some(d) = self.docs.remove(&key) {
                         self.publish(&p.text_document.uri, Vec::new());
                         self.edited(&d.path);
                     }
-                    self.parked.retain(|r| uri_of(r).as_deref() != Some(key.as_str()));
+                    self.parked
+                        .retain(|r| uri_of(r).as_deref() != Some(key.as_str()));
                 }
             }
             "$/cancelRequest" => {
@@ -321,10 +324,7 @@ impl Server<'_> {
                     };
                     if let Some(i) = self.parked.iter().position(|r| r.id == id) {
                         let r = self.parked.remove(i);
-                        self.reply(
-                            r.id,
-                            Err((ErrorCode::RequestCanceled, "cancelled".into())),
-                        );
+                        self.reply(r.id, Err((ErrorCode::RequestCanceled, "cancelled".into())));
                     }
                 }
             }
@@ -445,7 +445,10 @@ impl Server<'_> {
 
     fn request(&mut self, r: Request) {
         if self.shutdown {
-            let e = (ErrorCode::InvalidRequest, "the server is shutting down".into());
+            let e = (
+                ErrorCode::InvalidRequest,
+                "the server is shutting down".into(),
+            );
             return self.reply(r.id, Err(e));
         }
         match r.method.as_str() {
@@ -459,7 +462,9 @@ impl Server<'_> {
             ),
             "workspace/symbol" => {
                 let result = navigate::workspace_symbols(
-                    self.docs.values().filter_map(|d| d.analyzed.as_ref().map(|a| &*a.1)),
+                    self.docs
+                        .values()
+                        .filter_map(|d| d.analyzed.as_ref().map(|a| &*a.1)),
                     r.params,
                 );
                 self.reply(r.id, result);
@@ -473,7 +478,9 @@ impl Server<'_> {
                     return self.reply(r.id, Err(invalid("no textDocument.uri")));
                 };
                 let Some(doc) = self.docs.get(&uri) else {
-                    let e = invalid(format!("`{uri}` is not open (send textDocument/didOpen first)"));
+                    let e = invalid(format!(
+                        "`{uri}` is not open (send textDocument/didOpen first)"
+                    ));
                     return self.reply(r.id, Err(e));
                 };
                 let Some(a) = doc.current().cloned() else {

@@ -64,7 +64,11 @@ pub fn semantic(a: &Analyzed) -> Result<Value, Fail> {
                 i += 1;
             }
             // A `\r` before the newline is not part of the comment's line.
-            let end = if i > start && b[i - 1] == b'\r' { i - 1 } else { i };
+            let end = if i > start && b[i - 1] == b'\r' {
+                i - 1
+            } else {
+                i
+            };
             raw.push((start, end, COMMENT, 0));
         } else if c == b'"' {
             i += 1;
@@ -92,7 +96,8 @@ pub fn semantic(a: &Analyzed) -> Result<Value, Fail> {
                     Kind::Skill => SKILL,
                     Kind::Variable => VARIABLE,
                 };
-                let m = if o.declaration { DECLARATION } else { 0 } | if o.negated { NEGATED } else { 0 };
+                let m = if o.declaration { DECLARATION } else { 0 }
+                    | if o.negated { NEGATED } else { 0 };
                 raw.push((start, i, t, m));
             } else {
                 raw.push((start, i, NAMESPACE, 0));
@@ -115,7 +120,11 @@ pub fn semantic(a: &Analyzed) -> Result<Value, Fail> {
             continue;
         }
         let delta_line = ps.line - line;
-        let delta_start = if delta_line == 0 { ps.character - col } else { ps.character };
+        let delta_start = if delta_line == 0 {
+            ps.character - col
+        } else {
+            ps.character
+        };
         data.push(lt::SemanticToken {
             delta_line,
             delta_start,
@@ -184,7 +193,9 @@ pub fn inlay_hints(a: &Analyzed, p: lt::InlayHintParams) -> Result<Value, Fail> 
     let mut out = Vec::new();
     let (from, to) = (p.range.start.line, p.range.end.line);
     for def in m.skills.iter().filter(|d| d.file == root) {
-        let Body::Composite(c) = &def.body else { continue };
+        let Body::Composite(c) = &def.body else {
+            continue;
+        };
         let Some(d) = &c.derived else { continue };
         let pos = a.range(root, def.span).end;
         if pos.line < from || pos.line > to {

@@ -184,6 +184,8 @@ mod tests {
         assert_eq!(code(&got[0]), Some(ErrorCode::ParseError as i32));
         assert_eq!(code(&got[1]), Some(ErrorCode::ParseError as i32));
         assert_eq!(code(&got[2]), Some(ErrorCode::InvalidRequest as i32));
-        assert!(matches!(&got[3], Incoming::Message(Message::Notification(n)) if n.method == "initialized"));
+        assert!(
+            matches!(&got[3], Incoming::Message(Message::Notification(n)) if n.method == "initialized")
+        );
     }
 }

@@ -98,13 +98,24 @@ fn the_vscode_extension_is_a_client_of_hpdc_lsp() {
     let pkg = json("editors/vscode/package.json");
     let main = pkg["main"].as_str().expect("an entry point");
     let entry = std::fs::read_to_string(std::path::Path::new("editors/vscode").join(main)).unwrap();
-    assert!(entry.contains("\"lsp\"") && entry.contains("hpd.server"), "{entry}");
+    assert!(
+        entry.contains("\"lsp\"") && entry.contains("hpd.server"),
+        "{entry}"
+    );
     let setting = &pkg["contributes"]["configuration"]["properties"]["hpd.server.path"];
     assert_eq!(setting["default"], "hpdc");
-    assert!(entry.contains(".get(\"path\")"), "the entry point reads the path setting");
+    assert!(
+        entry.contains(".get(\"path\")"),
+        "the entry point reads the path setting"
+    );
     let lock = json("editors/vscode/package-lock.json");
-    let want = pkg["dependencies"]["vscode-languageclient"].as_str().unwrap();
-    assert_eq!(lock["packages"]["node_modules/vscode-languageclient"]["version"], want);
+    let want = pkg["dependencies"]["vscode-languageclient"]
+        .as_str()
+        .unwrap();
+    assert_eq!(
+        lock["packages"]["node_modules/vscode-languageclient"]["version"],
+        want
+    );
     assert_eq!(lock["packages"][""]["dependencies"], pkg["dependencies"]);
 }
 
@@ -114,5 +125,7 @@ fn the_helix_config_starts_hpdc_lsp() {
     let text = std::fs::read_to_string("editors/helix/languages.toml").unwrap();
     assert!(text.contains("[language-server.hpdc]"));
     assert!(text.contains("command = \"hpdc\"") && text.contains("args = [\"lsp\"]"));
-    assert!(text.contains("file-types = [\"hpd\"]") && text.contains("language-servers = [\"hpdc\"]"));
+    assert!(
+        text.contains("file-types = [\"hpd\"]") && text.contains("language-servers = [\"hpdc\"]")
+    );
 }

@@ -74,7 +74,11 @@ impl Client {
     /// Started and initialized; `utf8`: whether the client offers UTF-8.
     fn init(utf8: bool) -> (Client, Value) {
         let mut c = Client::start();
-        let encodings = if utf8 { json!(["utf-8", "utf-16"]) } else { json!(["utf-16"]) };
+        let encodings = if utf8 {
+            json!(["utf-8", "utf-16"])
+        } else {
+            json!(["utf-16"])
+        };
         let r = c.request(
             "initialize",
             json!({"processId": null, "rootUri": null, "capabilities": {"general": {"positionEncodings": encodings}}}),
@@ -106,7 +110,9 @@ impl Client {
     }
 
     fn next(&mut self) -> Value {
-        self.rx.recv_timeout(WAIT).expect("a message from hpdc lsp in time")
+        self.rx
+            .recv_timeout(WAIT)
+            .expect("a message from hpdc lsp in time")
     }
 
     /// The whole reply (result or error) to request `id`.
@@ -131,7 +137,10 @@ impl Client {
         let id = self.send_request(method, params);
         let r = self.reply(&json!(id));
         let e = &r["error"];
-        (e["code"].as_i64().unwrap_or(0), e["message"].as_str().unwrap_or("").to_string())
+        (
+            e["code"].as_i64().unwrap_or(0),
+            e["message"].as_str().unwrap_or("").to_string(),
+        )
     }
 
     /// The next diagnostics published for `uri`.
@@ -164,7 +173,8 @@ impl Client {
     }
 
     fn at(&mut self, method: &str, uri: &str, pos: (u32, u32), extra: Value) -> Value {
-        let mut p = json!({"textDocument": {"uri": uri}, "position": {"line": pos.0, "character": pos.1}});
+        let mut p =
+            json!({"textDocument": {"uri": uri}, "position": {"line": pos.0, "character": pos.1}});
         if let Value::Object(m) = extra {
             p.as_object_mut().unwrap().extend(m);
         }
@@ -246,7 +256,10 @@ fn start_of(v: &Value) -> (u32, u32) {
 }
 
 fn codes(diags: &[Value]) -> Vec<String> {
-    diags.iter().map(|d| d["code"].as_str().unwrap_or("").to_string()).collect()
+    diags
+        .iter()
+        .map(|d| d["code"].as_str().unwrap_or("").to_string())
+        .collect()
 }
 
 mod features;

@@ -26,7 +26,10 @@ fn neovim_gets_diagnostics_hover_definition_and_rename() {
         .env("HPDC", env!("CARGO_BIN_EXE_hpdc"))
         .env("HPD_FILE", dir.join("crafting-expert.hpd"))
         .env("HPD_OUT", &out)
-        .env("HPD_CONFIG", std::fs::canonicalize("editors/nvim/hpd.lua").unwrap())
+        .env(
+            "HPD_CONFIG",
+            std::fs::canonicalize("editors/nvim/hpd.lua").unwrap(),
+        )
         .stdin(Stdio::null())
         .output()
         .expect("run nvim");
@@ -44,12 +47,26 @@ fn neovim_gets_diagnostics_hover_definition_and_rename() {
     assert!(r["diagnostics_received"].as_bool().unwrap(), "{r}");
     assert_eq!(r["errors"], 0, "{r}");
     let hover = r["hover"].as_str().unwrap();
-    assert!(hover.contains("(composite)") && hover.contains("derived pre"), "{hover}");
+    assert!(
+        hover.contains("(composite)") && hover.contains("derived pre"),
+        "{hover}"
+    );
     let def = r["definition_uri"].as_str().unwrap();
     assert!(def.ends_with("/crafting.hpd"), "{def}");
-    assert_eq!(r["definition_line"], pos16(&std::fs::read_to_string(dir.join("crafting.hpd")).unwrap(), "skill get_wood", 0).0);
+    assert_eq!(
+        r["definition_line"],
+        pos16(
+            &std::fs::read_to_string(dir.join("crafting.hpd")).unwrap(),
+            "skill get_wood",
+            0
+        )
+        .0
+    );
     // The rename was applied to the buffer: the old name is gone.
     let renamed = r["renamed_text"].as_str().unwrap();
-    assert!(renamed.contains("skill stick_kit") && !renamed.contains("make_stick_kit"), "{renamed}");
+    assert!(
+        renamed.contains("skill stick_kit") && !renamed.contains("make_stick_kit"),
+        "{renamed}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -27,7 +27,10 @@ fn bad_messages_get_error_replies_and_the_server_goes_on() {
     assert_eq!(c.error("textDocument/teleport", json!({})).0, -32601);
     c.open(&craft_uri, &craft);
     let _ = c.diagnostics(&craft_uri);
-    let (code, _) = c.error("textDocument/hover", json!({"textDocument": {"uri": craft_uri}, "position": "here"}));
+    let (code, _) = c.error(
+        "textDocument/hover",
+        json!({"textDocument": {"uri": craft_uri}, "position": "here"}),
+    );
     assert_eq!(code, -32602);
     // A position past the last line.
     let (code, msg) = c.error(
@@ -43,8 +46,16 @@ fn bad_messages_get_error_replies_and_the_server_goes_on() {
     );
     let _ = c.diagnostics(&craft_uri);
     // Still answering.
-    let h = c.at("textDocument/hover", &craft_uri, pos16(&craft, "get_wood", 0), json!({}));
-    assert!(h["contents"]["value"].as_str().unwrap().contains("get_wood"));
+    let h = c.at(
+        "textDocument/hover",
+        &craft_uri,
+        pos16(&craft, "get_wood", 0),
+        json!({}),
+    );
+    assert!(h["contents"]["value"]
+        .as_str()
+        .unwrap()
+        .contains("get_wood"));
     // A file with every kind of error, then a good one: still answering.
     let awful = "domain\nuse \"nowhere.hpd\"\nstate { a, a, \u{1F35E} }\nskill s { pre b effect a fail 7 plan t }\nskill t { plan s }\nskill u { effect ((((a\ngoal\n";
     let dir = project("awful", &[("awful.hpd", awful)]);
@@ -52,7 +63,11 @@ fn bad_messages_get_error_replies_and_the_server_goes_on() {
     c.open(&awful_uri, awful);
     let d = c.diagnostics(&awful_uri);
     assert!(d.len() >= 3, "{d:?}");
-    for method in ["textDocument/documentSymbol", "textDocument/foldingRange", "textDocument/semanticTokens/full"] {
+    for method in [
+        "textDocument/documentSymbol",
+        "textDocument/foldingRange",
+        "textDocument/semanticTokens/full",
+    ] {
         c.request(method, json!({"textDocument": {"uri": awful_uri}}));
     }
     for (line, ch) in [(0, 0), (3, 12), (5, 20), (6, 0)] {
@@ -76,8 +91,14 @@ fn big_domain(n: usize) -> String {
     }
     s.push_str("}\n");
     for i in 0..n {
-        let pre = if i == 0 { "none".to_string() } else { format!("v{}", i - 1) };
-        s.push_str(&format!("skill s{i} {{\n    pre    {pre}\n    effect v{i}\n}}\n"));
+        let pre = if i == 0 {
+            "none".to_string()
+        } else {
+            format!("v{}", i - 1)
+        };
+        s.push_str(&format!(
+            "skill s{i} {{\n    pre    {pre}\n    effect v{i}\n}}\n"
+        ));
     }
     s.push_str(&format!("goal v{}\n", n - 1));
     s
@@ -107,17 +128,27 @@ fn edits_supersede_checks_and_parked_requests_can_be_cancelled() {
     let start = Instant::now();
     let last = loop {
         let d = c.diagnostics(&u);
-        if d.iter().any(|d| d["message"].as_str().unwrap().contains("typo4")) {
+        if d.iter()
+            .any(|d| d["message"].as_str().unwrap().contains("typo4"))
+        {
             break d;
         }
-        assert!(start.elapsed() < WAIT, "never published the last edit's check");
+        assert!(
+            start.elapsed() < WAIT,
+            "never published the last edit's check"
+        );
     };
-    assert!(last.iter().all(|d| !d["message"].as_str().unwrap().contains("typo3")));
+    assert!(last
+        .iter()
+        .all(|d| !d["message"].as_str().unwrap().contains("typo3")));
     // Requests wait for the current text's check, not an older one.
     let t4 = text.replacen("pre    v0\n", "pre    typo4\n", 1);
     let h = c.at("textDocument/hover", &u, pos16(&t4, "typo4", 0), json!({}));
     let text4 = h["contents"]["value"].as_str().unwrap_or("");
-    assert!(text4.contains("`typo4`") && text4.contains("not declared"), "{h}");
+    assert!(
+        text4.contains("`typo4`") && text4.contains("not declared"),
+        "{h}"
+    );
     assert!(c.finish().success());
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -130,5 +161,9 @@ fn a_client_that_leaves_without_shutdown_ends_the_server() {
     let _ = c.diagnostics(&u);
     drop(c.stdin.take());
     let status = c.wait();
-    assert_eq!(status.code(), Some(1), "no shutdown: exit 1 (the protocol's)");
+    assert_eq!(
+        status.code(),
+        Some(1),
+        "no shutdown: exit 1 (the protocol's)"
+    );
 }
