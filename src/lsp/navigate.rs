@@ -163,26 +163,28 @@ pub fn workspace_edit(changes: Changes) -> Result<Value, Fail> {
     })
 }
 
-#[allow(deprecated)] // `DocumentSymbol::deprecated` must be written to build one.
-fn symbol(
-    a: &Analyzed,
-    f: FileId,
-    name: &str,
+/// One outline entry: name, kind, the item's span and the name's span,
+/// a detail and children.
+struct Entry<'n> {
+    name: &'n str,
     kind: lt::SymbolKind,
     full: crate::syntax::ast::Span,
     sel: crate::syntax::ast::Span,
     detail: Option<String>,
     children: Option<Vec<lt::DocumentSymbol>>,
-) -> lt::DocumentSymbol {
+}
+
+#[allow(deprecated)] // `DocumentSymbol::deprecated` must be written to build one.
+fn symbol(a: &Analyzed, f: FileId, e: Entry<'_>) -> lt::DocumentSymbol {
     lt::DocumentSymbol {
-        name: name.to_string(),
-        detail,
-        kind,
+        name: e.name.to_string(),
+        detail: e.detail,
+        kind: e.kind,
         tags: None,
         deprecated: None,
-        range: a.range(f, full),
-        selection_range: a.range(f, sel),
-        children,
+        range: a.range(f, e.full),
+        selection_range: a.range(f, e.sel),
+        children: e.children,
     }
 }
 
@@ -199,12 +201,14 @@ pub fn document_symbols(a: &Analyzed) -> Result<Value, Fail> {
             ItemKind::Domain(d) => symbol(
                 a,
                 root,
-                &d.name,
-                lt::SymbolKind::MODULE,
-                item.span,
-                d.span,
-                Some("domain".into()),
-                None,
+                Entry {
+                    name: &d.name,
+                    kind: lt::SymbolKind::MODULE,
+                    full: item.span,
+                    sel: d.span,
+                    detail: Some("domain".into()),
+                    children: None,
+                },
             ),
             ItemKind::State(vars) => {
                 let children = vars
@@ -213,24 +217,28 @@ pub fn document_symbols(a: &Analyzed) -> Result<Value, Fail> {
                         symbol(
                             a,
                             root,
-                            &v.name,
-                            lt::SymbolKind::VARIABLE,
-                            v.span,
-                            v.span,
-                            None,
-                            None,
+                            Entry {
+                                name: &v.name,
+                                kind: lt::SymbolKind::VARIABLE,
+                                full: v.span,
+                                sel: v.span,
+                                detail: None,
+                                children: None,
+                            },
                         )
                     })
                     .collect();
                 symbol(
                     a,
                     root,
-                    "state",
-                    lt::SymbolKind::NAMESPACE,
-                    item.span,
-                    item.span,
-                    None,
-                    Some(children),
+                    Entry {
+                        name: "state",
+                        kind: lt::SymbolKind::NAMESPACE,
+                        full: item.span,
+                        sel: item.span,
+                        detail: None,
+                        children: Some(children),
+                    },
                 )
             }
             ItemKind::Skill(s) => {
@@ -244,63 +252,75 @@ pub fn document_symbols(a: &Analyzed) -> Result<Value, Fail> {
                 symbol(
                     a,
                     root,
-                    &s.name.name,
-                    kind,
-                    item.span,
-                    s.name.span,
-                    Some(detail.into()),
-                    None,
+                    Entry {
+                        name: &s.name.name,
+                        kind,
+                        full: item.span,
+                        sel: s.name.span,
+                        detail: Some(detail.into()),
+                        children: None,
+                    },
                 )
             }
             ItemKind::Use(u) => symbol(
                 a,
                 root,
-                &format!("use \"{}\"", u.path),
-                lt::SymbolKind::FILE,
-                item.span,
-                u.span,
-                None,
-                None,
+                Entry {
+                    name: &format!("use \"{}\"", u.path),
+                    kind: lt::SymbolKind::FILE,
+                    full: item.span,
+                    sel: u.span,
+                    detail: None,
+                    children: None,
+                },
             ),
             ItemKind::Start(_) => symbol(
                 a,
                 root,
-                "start",
-                lt::SymbolKind::OBJECT,
-                item.span,
-                item.span,
-                None,
-                None,
+                Entry {
+                    name: "start",
+                    kind: lt::SymbolKind::OBJECT,
+                    full: item.span,
+                    sel: item.span,
+                    detail: None,
+                    children: None,
+                },
             ),
             ItemKind::Curriculum(_) => symbol(
                 a,
                 root,
-                "curriculum",
-                lt::SymbolKind::ARRAY,
-                item.span,
-                item.span,
-                None,
-                None,
+                Entry {
+                    name: "curriculum",
+                    kind: lt::SymbolKind::ARRAY,
+                    full: item.span,
+                    sel: item.span,
+                    detail: None,
+                    children: None,
+                },
             ),
             ItemKind::Goal(_) => symbol(
                 a,
                 root,
-                "goal",
-                lt::SymbolKind::EVENT,
-                item.span,
-                item.span,
-                None,
-                None,
+                Entry {
+                    name: "goal",
+                    kind: lt::SymbolKind::EVENT,
+                    full: item.span,
+                    sel: item.span,
+                    detail: None,
+                    children: None,
+                },
             ),
             ItemKind::Noise(_) => symbol(
                 a,
                 root,
-                "noise",
-                lt::SymbolKind::CONSTANT,
-                item.span,
-                item.span,
-                None,
-                None,
+                Entry {
+                    name: "noise",
+                    kind: lt::SymbolKind::CONSTANT,
+                    full: item.span,
+                    sel: item.span,
+                    detail: None,
+                    children: None,
+                },
             ),
         };
         out.push(s);

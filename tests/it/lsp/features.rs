@@ -472,7 +472,7 @@ fn positions_are_right_in_both_encodings() {
         let last = sym.as_array().unwrap().last().unwrap();
         assert_eq!(last["name"], "c");
         let end = &last["range"]["end"];
-        let last_line = text.split('\n').last().unwrap();
+        let last_line = text.split('\n').next_back().unwrap();
         let units = if utf8 {
             last_line.len()
         } else {
