@@ -489,3 +489,28 @@ fn positions_are_right_in_both_encodings() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A library's belief about a primitive, shown with the skill's own
+/// condition when hovering the skill in the `use` block.
+#[test]
+fn hover_shows_a_librarys_belief_and_the_stated_condition() {
+    let p = PathBuf::from("tests/fixtures/check/ok/library.hpd");
+    let (u, text) = (uri(&p), std::fs::read_to_string(&p).unwrap());
+    let (mut c, _) = Client::init(false);
+    c.open(&u, &text);
+    let d = c.diagnostics(&u);
+    assert!(d.iter().all(|d| d["severity"] != 1), "{d:?}");
+    let h = c.at(
+        "textDocument/hover",
+        &u,
+        pos16(&text, "get_iron:", 0),
+        json!({}),
+    );
+    let hover = h["contents"]["value"].as_str().unwrap();
+    assert!(
+        hover.contains("belief (a library's `use` block): `stick`"),
+        "{hover}"
+    );
+    assert!(hover.contains("the skill's own condition: `"), "{hover}");
+    assert!(c.finish().success());
+}
