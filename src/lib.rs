@@ -29,6 +29,8 @@ pub mod learn;
 pub mod library;
 /// Checked AST → IR.
 pub mod lower;
+/// The language server (`hpdc lsp`): the checker's knowledge in editors.
+pub mod lsp;
 /// Writing output files atomically, safely (fmt, export, gen -o).
 pub mod outfile;
 /// Algorithm 1: hierarchical goal regression, lazy plans, the executor.

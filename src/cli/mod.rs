@@ -28,6 +28,7 @@ pub mod gen;
 pub mod graph;
 pub mod load;
 pub mod lower;
+pub mod lsp;
 pub mod out;
 pub mod plan;
 pub mod run;
@@ -84,6 +85,8 @@ pub enum Command {
     /// Semantic diff of two skill libraries or domains (exit 1 when they
     /// differ).
     Diff(diff::Args),
+    /// The language server for editors, on stdin and stdout.
+    Lsp(lsp::Args),
     /// Print a shell completion script.
     Completions(docs::CompletionsArgs),
     /// Print the manual page (roff), or write one per command.
@@ -106,7 +109,7 @@ impl Command {
             Command::Bench(a) => a.diagnostics.emitter_or(a.error_format()),
             Command::Env(a) => a.diagnostics.emitter(),
             Command::Diff(a) => a.diagnostics.emitter(),
-            Command::Gen(_) | Command::Completions(_) | Command::Man(_) => {
+            Command::Gen(_) | Command::Lsp(_) | Command::Completions(_) | Command::Man(_) => {
                 Emitter::new(MessageFormat::Human)
             }
         }
@@ -174,6 +177,7 @@ pub fn main() -> ExitCode {
         Command::Bench(a) => bench::run(a),
         Command::Env(a) => env::run(a),
         Command::Diff(a) => diff::run(a),
+        Command::Lsp(a) => lsp::run(a),
         Command::Completions(a) => docs::completions(a),
         Command::Man(a) => docs::man(a),
     };

@@ -19,6 +19,7 @@ mod format;
 mod gen;
 mod layers;
 mod lower;
+mod lsp;
 mod no_panic;
 mod plan;
 mod profiles;
