@@ -29,6 +29,8 @@ pub mod library;
 pub mod lower;
 /// Writing output files atomically, safely (fmt, export, gen -o).
 pub mod outfile;
+/// PDDL in (`import pddl`), PDDL and HDDL out, plans in PDDL's words.
+pub mod pddl;
 /// Algorithm 1: hierarchical goal regression, lazy plans, the executor.
 pub mod plan;
 /// The environment: the paper's transition `T = g ∘ f`.

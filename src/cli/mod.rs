@@ -28,6 +28,7 @@ pub mod graph;
 pub mod load;
 pub mod lower;
 pub mod out;
+pub mod pddl;
 pub mod plan;
 pub mod run;
 
@@ -79,6 +80,10 @@ pub enum Command {
     Bench(bench::Args),
     /// Serve a file's simulator over the environment protocol.
     Env(env::Args),
+    /// Read another format into a `.hpd` domain (`import pddl`).
+    Import(pddl::ImportArgs),
+    /// Write a `.hpd` domain in another format (`export pddl`, `export hddl`).
+    Export(pddl::ExportArgs),
     /// Print a shell completion script.
     Completions(docs::CompletionsArgs),
     /// Print the manual page (roff), or write one per command.
@@ -100,6 +105,8 @@ impl Command {
             Command::Graph(a) => a.diagnostics.emitter(),
             Command::Bench(a) => a.diagnostics.emitter_or(a.error_format()),
             Command::Env(a) => a.diagnostics.emitter(),
+            Command::Import(a) => a.diagnostics().emitter(),
+            Command::Export(a) => a.diagnostics().emitter(),
             Command::Gen(_) | Command::Completions(_) | Command::Man(_) => {
                 Emitter::new(MessageFormat::Human)
             }
@@ -161,6 +168,8 @@ pub fn main() -> ExitCode {
         Command::Gen(a) => gen::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Env(a) => env::run(a),
+        Command::Import(a) => pddl::import(a),
+        Command::Export(a) => pddl::export(a),
         Command::Completions(a) => docs::completions(a),
         Command::Man(a) => docs::man(a),
     };

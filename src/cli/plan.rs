@@ -56,6 +56,10 @@ pub struct Args {
     /// Step limit of the simulated plan (0 to 10⁶).
     #[arg(long, default_value_t = 100, allow_negative_numbers = true, value_parser = args::usize_in::<0, 1_000_000>)]
     pub max_steps: usize,
+    /// Also write the executed plan here, one `(action arg...)` per line
+    /// (PDDL plan format; an imported file's steps in its PDDL's words).
+    #[arg(long, value_name = "FILE")]
+    pub plan_out: Option<PathBuf>,
     #[command(flatten)]
     pub diagnostics: Diagnostics,
     #[command(flatten)]
@@ -105,6 +109,17 @@ pub fn render(
     seed: u64,
     max_steps: usize,
 ) -> Result<(String, bool), String> {
+    render_steps(domain, goal, rec_max, seed, max_steps).map(|(t, r, _)| (t, r))
+}
+
+/// [`render`], and the executed steps that succeeded (for `--plan-out`).
+pub fn render_steps(
+    domain: &Domain,
+    goal: &crate::ir::Cube,
+    rec_max: usize,
+    seed: u64,
+    max_steps: usize,
+) -> Result<(String, bool, Vec<crate::ir::SkillId>), String> {
     // Noise-free and failure-free: the plan as it would unfold if every
     // step did what its effect says.
     let mut quiet = domain.clone();
@@ -136,7 +151,7 @@ pub fn render(
     let events = agent.record.take().unwrap_or_default();
     if events.is_empty() && ep.executed.is_empty() {
         let _ = writeln!(out, "\nThe goal already holds at the start: nothing to do.");
-        return Ok((out, true));
+        return Ok((out, true, Vec::new()));
     }
     let mut calls = 0;
     for e in &events {
@@ -198,7 +213,14 @@ pub fn render(
     } else {
         let _ = writeln!(out, "\nThe goal is NOT reached within {max_steps} steps.");
     }
-    Ok((out, ep.reached))
+    let done = ep
+        .executed
+        .iter()
+        .zip(&ep.succeeded)
+        .filter(|(_, &ok)| ok)
+        .map(|(&p, _)| p)
+        .collect();
+    Ok((out, ep.reached, done))
 }
 
 pub fn run(a: Args) -> Result<(), CliError> {
@@ -211,8 +233,16 @@ pub fn run(a: Args) -> Result<(), CliError> {
     )?;
     let (goal, source) = load::goal(&mut input, a.goal.as_deref())?;
     load::check_reachable(&input, &goal, &source)?;
-    let (text, reached) = render(&input.domain, &goal, a.rec_max, a.seed, a.max_steps)
-        .map_err(|e| CliError::input("hpd::simulation_failed", e))?;
+    if let Some(p) = &a.plan_out {
+        load::check_output("--plan-out", p, &load::input_paths(&input))?;
+    }
+    let (text, reached, steps) =
+        render_steps(&input.domain, &goal, a.rec_max, a.seed, a.max_steps)
+            .map_err(|e| CliError::input("hpd::simulation_failed", e))?;
+    if let Some(p) = &a.plan_out {
+        let root = input.sources.get(input.root).text.clone();
+        super::pddl::write_plan(p, &input.domain, &root, &steps)?;
+    }
     out::stdout(&text)?;
     if reached {
         Ok(())

@@ -135,6 +135,11 @@ pub struct Args {
     /// Write the learned skills and conditions as a `.hpd` library.
     #[arg(long, value_name = "LIB")]
     pub export: Option<PathBuf>,
+    /// Write the test episode's executed plan (its steps that succeeded),
+    /// one `(action arg...)` per line: PDDL plan format, an imported
+    /// file's steps in its PDDL's words. With --runs, the first run's.
+    #[arg(long, value_name = "FILE")]
+    pub plan_out: Option<PathBuf>,
     /// Seed of every random choice (with --runs: the first seed).
     #[arg(long, default_value_t = 0, allow_negative_numbers = true)]
     pub seed: u64,
@@ -358,7 +363,22 @@ pub fn run(a: Args) -> Result<(), CliError> {
     if let Some(path) = &a.export {
         load::check_output("--export", path, &load::input_paths(&input))?;
     }
+    if let Some(path) = &a.plan_out {
+        load::check_output("--plan-out", path, &load::input_paths(&input))?;
+    }
     let results = train_all(&a, &input, &goal, world.as_ref())?;
+    if let Some(path) = &a.plan_out {
+        let r = &results[0];
+        let steps: Vec<usize> = r
+            .test_plan
+            .iter()
+            .zip(&r.test_succeeded)
+            .filter(|(_, &ok)| ok)
+            .filter_map(|(name, _)| input.domain.skill_id(name))
+            .collect();
+        let root = input.sources.get(input.root).text.clone();
+        super::pddl::write_plan(path, &input.domain, &root, &steps)?;
+    }
     let all_reached = results.iter().all(|r| r.goal_reached);
     let text = if a.runs == 1 {
         let r = &results[0];

@@ -68,6 +68,10 @@ pub struct RunResult {
     pub unlearned_goals: Vec<String>,
     /// The executed primitive names of the test episode.
     pub test_plan: Vec<String>,
+    /// Whether each step of `test_plan` succeeded (for `--plan-out`, which
+    /// writes only the steps that did; not in the JSON report).
+    #[serde(skip)]
+    pub test_succeeded: Vec<bool>,
     /// Planner calls in the test episode.
     pub plan_calls: usize,
     pub skills: Vec<SkillRow>,
@@ -176,6 +180,7 @@ pub fn run_result(
             .iter()
             .map(|&p| domain.skills[p].name.clone())
             .collect(),
+        test_succeeded: outcome.test.succeeded.clone(),
         plan_calls: outcome.test.plan_calls,
         skills: skill_table(domain, &outcome.library),
     }
