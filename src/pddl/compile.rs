@@ -232,10 +232,14 @@ pub fn compile(
     // Types: `object` is 0; parents by index.
     let mut type_names = vec!["object".to_string()];
     cx.types.insert("object".into(), 0);
+    // A supertype named only after `-` in `:types` is declared by that use,
+    // as in the PDDL files planners read.
     for t in &d.types {
-        if !cx.types.contains_key(&t.name.text) {
-            cx.types.insert(t.name.text.clone(), type_names.len());
-            type_names.push(t.name.text.clone());
+        for n in std::iter::once(&t.name).chain(&t.types) {
+            if !cx.types.contains_key(&n.text) {
+                cx.types.insert(n.text.clone(), type_names.len());
+                type_names.push(n.text.clone());
+            }
         }
     }
     let mut parents: Vec<Vec<usize>> = vec![Vec::new(); type_names.len()];

@@ -19,6 +19,7 @@ mod gen;
 mod layers;
 mod lower;
 mod no_panic;
+mod pddl;
 mod plan;
 /// Shared by `plan` and `export`: the paper's domains built in code.
 #[path = "../fixtures/plan/reference_domains.rs"]
