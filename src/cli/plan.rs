@@ -236,9 +236,8 @@ pub fn run(a: Args) -> Result<(), CliError> {
     if let Some(p) = &a.plan_out {
         load::check_output("--plan-out", p, &load::input_paths(&input))?;
     }
-    let (text, reached, steps) =
-        render_steps(&input.domain, &goal, a.rec_max, a.seed, a.max_steps)
-            .map_err(|e| CliError::input("hpd::simulation_failed", e))?;
+    let (text, reached, steps) = render_steps(&input.domain, &goal, a.rec_max, a.seed, a.max_steps)
+        .map_err(|e| CliError::input("hpd::simulation_failed", e))?;
     if let Some(p) = &a.plan_out {
         let root = input.sources.get(input.root).text.clone();
         super::pddl::write_plan(p, &input.domain, &root, &steps)?;

@@ -192,10 +192,12 @@ impl Ctx<'_> {
             Formula::Lit(a, pos) => self
                 .lit(file, a, *pos, params)
                 .map_or(CForm::True, CForm::Lit),
-            Formula::Eq(a, b, pos, _) => match (self.term(file, a, params), self.term(file, b, params)) {
-                (Some(x), Some(y)) => CForm::Eq(x, y, *pos),
-                _ => CForm::True,
-            },
+            Formula::Eq(a, b, pos, _) => {
+                match (self.term(file, a, params), self.term(file, b, params)) {
+                    (Some(x), Some(y)) => CForm::Eq(x, y, *pos),
+                    _ => CForm::True,
+                }
+            }
             Formula::And(fs) => CForm::And(fs.iter().map(|g| self.form(file, g, params)).collect()),
             Formula::Or(fs) => CForm::Or(fs.iter().map(|g| self.form(file, g, params)).collect()),
         }
@@ -224,7 +226,10 @@ pub fn compile(
                 pfile,
                 codes::DOMAIN_MISMATCH,
                 want,
-                format!("this problem is for domain `{}`, not `{}`", want.text, dn.text),
+                format!(
+                    "this problem is for domain `{}`, not `{}`",
+                    want.text, dn.text
+                ),
                 "give the problem's own domain file",
             );
         }
@@ -303,10 +308,7 @@ pub fn compile(
         } else {
             p.types.iter().filter_map(|t| cx.type_id(file, t)).collect()
         };
-        obj_types
-            .iter()
-            .map(|m| ts.iter().any(|&t| m[t]))
-            .collect()
+        obj_types.iter().map(|m| ts.iter().any(|&t| m[t])).collect()
     };
     let mut preds = Vec::new();
     for pr in &d.predicates {

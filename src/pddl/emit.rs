@@ -208,7 +208,11 @@ pub fn hpd_text(
     let mut skills = Namer::default();
     for a in &g.actions {
         let schema = &task.schemas[a.schema].name;
-        let args: Vec<&str> = a.args.iter().map(|&o| task.objects[o as usize].as_str()).collect();
+        let args: Vec<&str> = a
+            .args
+            .iter()
+            .map(|&o| task.objects[o as usize].as_str())
+            .collect();
         let mut parts = vec![schema.as_str()];
         parts.extend(&args);
         let name = skills.fresh(identifier(&parts));

@@ -99,7 +99,10 @@ impl<'t> Fix<'t> {
         let pred = key[0];
         self.by_pred[pred as usize].push(a);
         for (pos, &o) in key[1..].iter().enumerate() {
-            self.by_arg.entry((pred, pos as u32, o)).or_default().push(a);
+            self.by_arg
+                .entry((pred, pos as u32, o))
+                .or_default()
+                .push(a);
         }
         if self.task.fluent[pred as usize] {
             self.queue.push(a);
@@ -107,9 +110,27 @@ impl<'t> Fix<'t> {
     }
 
     fn lookup(&self, pred: u32, args: impl Iterator<Item = u32>) -> Option<u32> {
-        let mut key = vec![pred];
-        key.extend(args);
-        self.ids.get(&key).copied()
+        // Asked for every literal of every candidate action: the key is
+        // built on the stack (a heap `Vec` per call was most of the time).
+        let mut buf = [0u32; 16];
+        buf[0] = pred;
+        let mut n = 1;
+        let mut rest = Vec::new();
+        for a in args {
+            if n < buf.len() {
+                buf[n] = a;
+                n += 1;
+            } else {
+                rest.push(a);
+            }
+        }
+        if rest.is_empty() {
+            self.ids.get(&buf[..n]).copied()
+        } else {
+            let mut key = buf.to_vec();
+            key.extend(rest);
+            self.ids.get(&key).copied()
+        }
     }
 
     /// Relaxed truth of `f` under a full binding.
@@ -132,7 +153,13 @@ impl<'t> Fix<'t> {
 
     /// Every full binding extending `b` that satisfies the positive
     /// literals `todo` (indices into the schema's positives).
-    fn join(&self, s: usize, todo: &mut Vec<usize>, b: &mut Vec<Option<u32>>, out: &mut Vec<Vec<u32>>) {
+    fn join(
+        &self,
+        s: usize,
+        todo: &mut Vec<usize>,
+        b: &mut Vec<Option<u32>>,
+        out: &mut Vec<Vec<u32>>,
+    ) {
         let schema = &self.task.schemas[s];
         let Some(pick) = (0..todo.len()).max_by_key(|&k| {
             let l = &self.positives[s][todo[k]];
@@ -148,7 +175,11 @@ impl<'t> Fix<'t> {
         let li = todo.swap_remove(pick);
         let l = &self.positives[s][li];
         let bound: Vec<Option<u32>> = l.args.iter().map(|t| bind(t, b)).collect();
-        let candidates: &[u32] = match bound.iter().enumerate().find_map(|(p, o)| o.map(|o| (p, o))) {
+        let candidates: &[u32] = match bound
+            .iter()
+            .enumerate()
+            .find_map(|(p, o)| o.map(|o| (p, o)))
+        {
             Some((p, o)) => self
                 .by_arg
                 .get(&(l.pred, p as u32, o))
@@ -189,7 +220,14 @@ impl<'t> Fix<'t> {
         todo.swap(pick, last);
     }
 
-    fn product(&self, s: usize, free: &[usize], k: usize, b: &mut Vec<Option<u32>>, out: &mut Vec<Vec<u32>>) {
+    fn product(
+        &self,
+        s: usize,
+        free: &[usize],
+        k: usize,
+        b: &mut Vec<Option<u32>>,
+        out: &mut Vec<Vec<u32>>,
+    ) {
         if k == free.len() {
             let mut key = vec![s as u32];
             key.extend(b.iter().map(|o| o.unwrap_or(0)));
@@ -271,7 +309,10 @@ pub fn ground(task: &Task) -> Ground {
     }
     // Schemas no fluent atom can trigger: joined once, on static atoms.
     for s in 0..task.schemas.len() {
-        if fix.positives[s].iter().all(|l| !task.fluent[l.pred as usize]) {
+        if fix.positives[s]
+            .iter()
+            .all(|l| !task.fluent[l.pred as usize])
+        {
             let mut out = Vec::new();
             let mut todo: Vec<usize> = (0..fix.positives[s].len()).collect();
             let mut b = vec![None; task.schemas[s].allowed.len()];
@@ -393,7 +434,11 @@ fn finish(mut fix: Fix<'_>) -> Ground {
         if l.positive && task.fluent[l.pred as usize] {
             let mut key = vec![l.pred];
             key.extend(l.args.iter().map(|t| bind(t, &[]).unwrap_or(0)));
-            if fix.ids.get(&key).map_or(true, |&a| !fix.reached[a as usize]) {
+            if fix
+                .ids
+                .get(&key)
+                .map_or(true, |&a| !fix.reached[a as usize])
+            {
                 unreached_goal.push(key);
             }
         }

@@ -131,23 +131,29 @@ pub fn import(
     let goal_span = problem.goal.as_ref().map_or(Span::DUMMY, |(_, s)| *s);
     let goal = match goal_literals(&task, &g, *pfile, goal_span) {
         Ok(goal) => goal,
-        Err(d) => return Err(fail(sources, vec![d])),
+        Err(d) => return Err(fail(sources, vec![*d])),
     };
     let header = emit::Header {
         domain_file: &sources.get(*dfile).name,
         problem_file: &sources.get(*pfile).name,
     };
     let text = emit::hpd_text(&task, &g, &goal, curriculum, &header);
-    let hpd = crate::format::format_source(&text).map_err(|errs| {
+    // Printed from the tree (blank lines by the printer's fixed rule), not
+    // with `format_source`'s look back at the source: a third of the time
+    // at 100,000 skills went there.
+    let parsed = crate::syntax::parse(&text);
+    if !parsed.errors.is_empty() {
         // The emitter writes only what the grammar accepts; if it did not,
         // say so rather than write a broken file.
         let id = sources.add_virtual("<import output>", &text);
-        let ds = errs
+        let ds = parsed
+            .errors
             .iter()
             .map(|e| Diagnostic::from_miette(id, e))
             .collect();
-        fail(sources.clone(), ds)
-    })?;
+        return Err(fail(sources, ds));
+    }
+    let hpd = crate::format::print(&parsed.file);
     Ok(Imported {
         hpd,
         skills: g.actions.len(),
@@ -161,22 +167,24 @@ fn goal_literals(
     g: &ground::Ground,
     pfile: FileId,
     span: Span,
-) -> Result<Vec<(usize, bool)>, Diagnostic> {
+) -> Result<Vec<(usize, bool)>, Box<Diagnostic>> {
     if let Some(key) = g.unreached_goal.first() {
         let words: Vec<&str> = std::iter::once(task.preds[key[0] as usize].as_str())
             .chain(key[1..].iter().map(|&o| task.objects[o as usize].as_str()))
             .collect();
-        return Err(Diagnostic::error(
-            codes::UNREACHABLE_GOAL,
-            pfile,
-            span,
-            format!(
-                "the goal needs `({})`, which no action can make true, even ignoring deletes",
-                words.join(" ")
-            ),
-        )
-        .with_label("this goal")
-        .with_help("check the initial state and the actions that add this atom"));
+        return Err(Box::new(
+            Diagnostic::error(
+                codes::UNREACHABLE_GOAL,
+                pfile,
+                span,
+                format!(
+                    "the goal needs `({})`, which no action can make true, even ignoring deletes",
+                    words.join(" ")
+                ),
+            )
+            .with_label("this goal")
+            .with_help("check the initial state and the actions that add this atom"),
+        ));
     }
     let lits = match &g.goal {
         GCond::Lit(v, val) => vec![(*v, *val)],
@@ -188,27 +196,31 @@ fn goal_literals(
             })
             .collect(),
         GCond::True => {
-            return Err(Diagnostic::error(
-                codes::TRIVIAL_GOAL,
-                pfile,
-                span,
-                "the goal holds in every state: it is made only of facts no action changes",
-            )
-            .with_label("this goal")
-            .with_help("a `.hpd` goal needs a literal some skill can change"))
+            return Err(Box::new(
+                Diagnostic::error(
+                    codes::TRIVIAL_GOAL,
+                    pfile,
+                    span,
+                    "the goal holds in every state: it is made only of facts no action changes",
+                )
+                .with_label("this goal")
+                .with_help("a `.hpd` goal needs a literal some skill can change"),
+            ))
         }
         GCond::False => {
-            return Err(Diagnostic::error(
-                codes::UNREACHABLE_GOAL,
-                pfile,
-                span,
-                "the goal can never hold: a fact it needs is false and no action changes it",
-            )
-            .with_label("this goal")
-            .with_help("check the goal's static facts against `:init`"))
+            return Err(Box::new(
+                Diagnostic::error(
+                    codes::UNREACHABLE_GOAL,
+                    pfile,
+                    span,
+                    "the goal can never hold: a fact it needs is false and no action changes it",
+                )
+                .with_label("this goal")
+                .with_help("check the goal's static facts against `:init`"),
+            ))
         }
-        _ => {
-            return Err(Diagnostic::error(
+        _ => return Err(Box::new(
+            Diagnostic::error(
                 codes::UNSUPPORTED_DISJUNCTIVE_GOAL,
                 pfile,
                 span,
@@ -217,8 +229,8 @@ fn goal_literals(
             .with_label("this goal has alternatives after grounding")
             .with_help(
                 "write the goal as `(and ...)` of literals; disjunctions are fine in preconditions",
-            ))
-        }
+            ),
+        )),
     };
     Ok(lits)
 }

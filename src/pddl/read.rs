@@ -251,16 +251,14 @@ impl Reader {
                 ":constants" => d.constants = self.typed_list(rest, "a constant name", false),
                 ":predicates" => {
                     for p in rest {
-                        if let Some((Sx::Atom(_, _), args)) =
-                            p.list().and_then(|l| l.split_first().map(|(h, t)| (h, t)))
-                        {
-                            if let Some(name) = self.name(&p.list().unwrap()[0], "a predicate name")
-                            {
-                                let params = self.typed_list(args, "a `?variable`", true);
-                                d.predicates.push(Predicate { name, params });
+                        match p.list() {
+                            Some([head @ Sx::Atom(..), args @ ..]) => {
+                                if let Some(name) = self.name(head, "a predicate name") {
+                                    let params = self.typed_list(args, "a `?variable`", true);
+                                    d.predicates.push(Predicate { name, params });
+                                }
                             }
-                        } else {
-                            self.expected(p.span(), "a predicate `(name ?x ...)`", p);
+                            _ => self.expected(p.span(), "a predicate `(name ?x ...)`", p),
                         }
                     }
                 }
@@ -470,7 +468,11 @@ impl Reader {
                 },
                 Some(":precondition") => a.pre = self.gd(value, true),
                 Some(":effect") => self.effect(value, &mut a.effect),
-                _ => self.expected(key.span(), "`:parameters`, `:precondition` or `:effect`", key),
+                _ => self.expected(
+                    key.span(),
+                    "`:parameters`, `:precondition` or `:effect`",
+                    key,
+                ),
             }
             i += 2;
         }
@@ -500,8 +502,14 @@ impl Reader {
             }
         };
         match h {
-            "and" => join(args.iter().map(|a| self.gd(a, positive)).collect(), positive),
-            "or" => join(args.iter().map(|a| self.gd(a, positive)).collect(), !positive),
+            "and" => join(
+                args.iter().map(|a| self.gd(a, positive)).collect(),
+                positive,
+            ),
+            "or" => join(
+                args.iter().map(|a| self.gd(a, positive)).collect(),
+                !positive,
+            ),
             "not" => match args {
                 [x] => self.gd(x, !positive),
                 _ => {
@@ -640,13 +648,12 @@ impl Reader {
                 span,
                 "quantified effects (`forall`)",
             ),
-            Some(
-                op @ ("increase" | "decrease" | "assign" | "scale-up" | "scale-down"),
-            ) => self.unsupported(
-                codes::UNSUPPORTED_NUMERIC,
-                span,
-                &format!("numeric effects (`{op}`)"),
-            ),
+            Some(op @ ("increase" | "decrease" | "assign" | "scale-up" | "scale-down")) => self
+                .unsupported(
+                    codes::UNSUPPORTED_NUMERIC,
+                    span,
+                    &format!("numeric effects (`{op}`)"),
+                ),
             Some(_) => {
                 if let Some(a) = self.atom(items, span) {
                     out.push((a, true));

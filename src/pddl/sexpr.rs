@@ -131,19 +131,13 @@ fn prescan(file: FileId, text: &str) -> Result<(), Vec<Diagnostic>> {
                     );
                 }
             }
-            b')' => {
-                if open.pop().is_none() {
-                    errors.push(
-                        Diagnostic::error(
-                            codes::SYNTAX,
-                            file,
-                            Span::new(i, i + 1),
-                            "unmatched `)`",
-                        )
+            // The guard pops: a `)` that closes something is done here.
+            b')' if open.pop().is_none() => {
+                errors.push(
+                    Diagnostic::error(codes::SYNTAX, file, Span::new(i, i + 1), "unmatched `)`")
                         .with_label("nothing open to close here")
                         .with_help("remove it, or add the `(` it was meant to close"),
-                    );
-                }
+                );
             }
             _ => {}
         }

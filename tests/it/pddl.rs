@@ -31,8 +31,8 @@ fn tool(args: &[&Path]) -> (bool, String) {
         .args(args)
         .output()
         .expect("the validator starts");
-    let text = String::from_utf8_lossy(&out.stdout).into_owned()
-        + &String::from_utf8_lossy(&out.stderr);
+    let text =
+        String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr);
     (out.status.success(), text)
 }
 
@@ -86,7 +86,11 @@ fn imports_match_snapshots_and_are_canonical_checked_hpd() {
         );
         // The checker accepts it (warnings allowed).
         let (sources, ds) = hpdc::check::check_text(&format!("{name}.hpd"), &imported.hpd);
-        assert!(!ds.has_errors(), "{name}:\n{}", render_plain(&ds.0, &sources));
+        assert!(
+            !ds.has_errors(),
+            "{name}:\n{}",
+            render_plain(&ds.0, &sources)
+        );
         insta::assert_snapshot!(format!("import-{name}"), imported.hpd);
     }
 }
@@ -108,7 +112,12 @@ fn every_diagnostic_matches_its_snapshot() {
     let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
         .unwrap()
         .map(|e| e.unwrap().path())
-        .filter(|p| !p.file_name().unwrap().to_string_lossy().starts_with("base."))
+        .filter(|p| {
+            !p.file_name()
+                .unwrap()
+                .to_string_lossy()
+                .starts_with("base.")
+        })
         .collect();
     files.sort();
     assert!(files.len() >= 15);
@@ -144,7 +153,10 @@ fn cli_import_reports_and_exits_1_and_writes_nothing_on_error() {
     let r = hpdc(&["import", "pddl", &d, &p, "-o", out.to_str().unwrap()]);
     assert_eq!(r.status.code(), Some(1));
     let err = String::from_utf8_lossy(&r.stderr);
-    assert!(err.contains("pddl::unsupported_conditional_effects"), "{err}");
+    assert!(
+        err.contains("pddl::unsupported_conditional_effects"),
+        "{err}"
+    );
     assert!(err.contains("when.domain.pddl:7:"), "{err}");
     assert!(!out.exists());
     let r = hpdc(&["import", "pddl", &d, &p, "--message-format", "json"]);
@@ -172,7 +184,11 @@ fn plans_of_imported_problems_pass_the_independent_validator() {
             "-o",
             hpd.to_str().unwrap(),
         ]);
-        assert!(r.status.success(), "{name}: {}", String::from_utf8_lossy(&r.stderr));
+        assert!(
+            r.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&r.stderr)
+        );
         let r = hpdc(&[
             "plan",
             hpd.to_str().unwrap(),
@@ -189,7 +205,10 @@ fn plans_of_imported_problems_pass_the_independent_validator() {
                 valid += 1;
             }
             Some(3) => assert!(stdout.contains("NOT reached"), "{name}: {stdout}"),
-            other => panic!("{name}: exit {other:?}: {}", String::from_utf8_lossy(&r.stderr)),
+            other => panic!(
+                "{name}: exit {other:?}: {}",
+                String::from_utf8_lossy(&r.stderr)
+            ),
         }
     }
     assert!(valid >= 8, "only {valid} plans reached the goal");
@@ -248,7 +267,11 @@ fn export_then_import_lowers_to_the_same_primitives() {
         let original = hpdc::lower::load(Path::new(&f), &[]).unwrap().domain;
         let out = dir.path().join(f.replace('/', "_"));
         let r = hpdc(&["export", "pddl", &f, "-o", out.to_str().unwrap()]);
-        assert!(r.status.success(), "{f}: {}", String::from_utf8_lossy(&r.stderr));
+        assert!(
+            r.status.success(),
+            "{f}: {}",
+            String::from_utf8_lossy(&r.stderr)
+        );
         let back = pddl::import(
             &out.join("domain.pddl"),
             &out.join("problem.pddl"),
@@ -265,7 +288,14 @@ fn export_then_import_lowers_to_the_same_primitives() {
         // The exported files are PDDL the independent reader accepts, and
         // the validator accepts hpdc's plan of the original on them.
         let plan = out.join("plan");
-        let r = hpdc(&["plan", &f, "--max-steps", "1000", "--plan-out", plan.to_str().unwrap()]);
+        let r = hpdc(&[
+            "plan",
+            &f,
+            "--max-steps",
+            "1000",
+            "--plan-out",
+            plan.to_str().unwrap(),
+        ]);
         if r.status.success() {
             let (ok, text) = tool(&[
                 Path::new("validate"),
