@@ -446,7 +446,15 @@ impl Reader {
     }
 
     fn action(&mut self, items: &[Sx], span: Span) -> Option<Action> {
-        let name = self.name(items.get(1)?, "the action's name")?;
+        let Some(first) = items.get(1) else {
+            self.expected(
+                span,
+                "`(:action NAME :parameters ... :effect ...)`",
+                &items[0],
+            );
+            return None;
+        };
+        let name = self.name(first, "the action's name")?;
         let mut a = Action {
             name,
             params: Vec::new(),

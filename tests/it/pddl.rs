@@ -344,3 +344,83 @@ fn hddl_export_is_read_by_an_independent_hddl_parser() {
         )
     );
 }
+
+fn import_text(domain: &str, problem: &str) -> Result<pddl::Imported, String> {
+    let dir = tempfile::tempdir().unwrap();
+    let (d, p) = (dir.path().join("d.pddl"), dir.path().join("p.pddl"));
+    std::fs::write(&d, domain).unwrap();
+    std::fs::write(&p, problem).unwrap();
+    pddl::import(&d, &p, Curriculum::Goals).map_err(|e| render_plain(&e.diagnostics.0, &e.sources))
+}
+
+#[test]
+fn only_relaxed_reachable_actions_are_grounded_and_names_never_clash() {
+    let domain = "(define (domain chain)
+      (:predicates (at ?x) (link ?x ?y) (lit ?x))
+      (:action go :parameters (?x ?y)
+        :precondition (and (at ?x) (link ?x ?y)) :effect (and (at ?y) (not (at ?x))))
+      (:action light :parameters (?x)
+        :precondition (and (at ?x) (lit ?x)) :effect (not (lit ?x))))";
+    // n0 → n1 → n2; n3 is linked to nothing reachable, and `a-b` and
+    // `a_b` both sanitise to `a_b`.
+    let problem = "(define (problem c) (:domain chain) (:objects n0 n1 n2 n3 a-b a_b)
+      (:init (at n0) (link n0 n1) (link n1 n2) (link n3 n0) (link n2 a-b) (link n2 a_b)
+             (lit n1))
+      (:goal (and (at a_b) (not (lit n1)))))";
+    let hpd = import_text(domain, problem).unwrap().hpd;
+    let skills: Vec<&str> = hpd
+        .lines()
+        .filter_map(|l| l.strip_prefix("skill "))
+        .map(|l| l.split_whitespace().next().unwrap())
+        .collect();
+    assert_eq!(
+        skills,
+        [
+            "go_n0_n1",
+            "go_n1_n2",
+            "go_n2_a_b",
+            "go_n2_a_b_2",
+            "light_n1"
+        ],
+        "{hpd}"
+    );
+    assert!(
+        hpd.contains("// pddl: (go n2 a-b)\nskill go_n2_a_b "),
+        "{hpd}"
+    );
+    // `at n3` is never reached: not a variable; `link` is static: gone.
+    assert!(!hpd.contains("at_n3") && !hpd.contains("link"), "{hpd}");
+    // The mapping back to PDDL survives `hpdc fmt`.
+    let names = pddl::action_names(&hpdc::format::format_source(&hpd).unwrap());
+    assert_eq!(names["go_n2_a_b_2"], "(go n2 a_b)");
+    assert_eq!(names.len(), 5);
+}
+
+#[test]
+fn hostile_input_is_a_diagnostic_not_a_crash() {
+    let ok_domain =
+        std::fs::read_to_string(format!("{FIXTURES}/diagnostics/base.domain.pddl")).unwrap();
+    for (d, p) in [
+        ("(".repeat(100_000), "x".to_string()),
+        (
+            "\u{feff}(define (domain u))".to_string(),
+            "(define)".to_string(),
+        ),
+        ("".to_string(), "".to_string()),
+        (
+            ok_domain.clone(),
+            "(define (problem p) (:domain u) (:goal (and (p ?x))))".into(),
+        ),
+        (
+            ok_domain,
+            "(define (problem p) (:domain u) (:init (p)) (:goal ()))".into(),
+        ),
+        (
+            "(define (domain u) (:action))".to_string(),
+            "()".to_string(),
+        ),
+    ] {
+        let e = import_text(&d, &p).unwrap_err();
+        assert!(e.contains("pddl::"), "{e}");
+    }
+}
