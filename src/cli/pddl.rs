@@ -181,7 +181,7 @@ pub fn export(a: ExportArgs) -> Result<(), CliError> {
         pddl::export::to_pddl(&input.domain, &goal, &source)
     };
     let files = result.map_err(|e| {
-        CliError::input("pddl::cannot_export", e.message)
+        CliError::input(pddl::codes::CANNOT_EXPORT, e.message)
             .with_help(e.help)
             .in_file(&source)
     })?;

@@ -56,6 +56,39 @@ pub mod codes {
     pub const UNREACHABLE_GOAL: &str = "pddl::unreachable_goal";
     pub const TRIVIAL_GOAL: &str = "pddl::trivial_goal";
     pub const UNREADABLE: &str = "pddl::unreadable";
+    /// `export pddl`/`export hddl` refused the domain (a `pre ?`).
+    pub const CANNOT_EXPORT: &str = "pddl::cannot_export";
+
+    /// Every code, for the documentation test.
+    pub const ALL: &[&str] = &[
+        SYNTAX,
+        TOO_DEEP,
+        EXPECTED,
+        UNSUPPORTED_REQUIREMENT,
+        UNSUPPORTED_CONDITIONAL,
+        UNSUPPORTED_QUANTIFIERS,
+        UNSUPPORTED_NUMERIC,
+        UNSUPPORTED_DERIVED,
+        UNSUPPORTED_DURATIVE,
+        UNSUPPORTED_CONSTRAINTS,
+        UNSUPPORTED_PREFERENCES,
+        UNSUPPORTED_TIMED,
+        UNSUPPORTED_METRIC,
+        UNSUPPORTED_HIERARCHY,
+        UNSUPPORTED_EITHER,
+        UNSUPPORTED_DISJUNCTIVE_GOAL,
+        UNDEFINED_TYPE,
+        UNDEFINED_PREDICATE,
+        UNDEFINED_OBJECT,
+        UNDEFINED_VARIABLE,
+        WRONG_ARITY,
+        DUPLICATE,
+        DOMAIN_MISMATCH,
+        UNREACHABLE_GOAL,
+        TRIVIAL_GOAL,
+        UNREADABLE,
+        CANNOT_EXPORT,
+    ];
 }
 
 /// What `import` made.

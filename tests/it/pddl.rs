@@ -424,3 +424,14 @@ fn hostile_input_is_a_diagnostic_not_a_crash() {
         assert!(e.contains("pddl::"), "{e}");
     }
 }
+
+#[test]
+fn every_pddl_code_is_documented() {
+    let doc = std::fs::read_to_string("docs/diagnostics.md").unwrap();
+    for code in pddl::codes::ALL {
+        assert!(
+            doc.contains(code),
+            "{code} is missing from docs/diagnostics.md"
+        );
+    }
+}
