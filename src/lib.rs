@@ -33,6 +33,8 @@ pub mod lower;
 pub mod lsp;
 /// Writing output files atomically, safely (fmt, export, gen -o).
 pub mod outfile;
+/// PDDL in (`import pddl`), PDDL and HDDL out, plans in PDDL's words.
+pub mod pddl;
 /// Algorithm 1: hierarchical goal regression, lazy plans, the executor.
 pub mod plan;
 /// A learning session: the typed run spec, its profiles, and the one

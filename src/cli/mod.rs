@@ -30,6 +30,7 @@ pub mod load;
 pub mod lower;
 pub mod lsp;
 pub mod out;
+pub mod pddl;
 pub mod plan;
 pub mod run;
 
@@ -87,6 +88,10 @@ pub enum Command {
     Diff(diff::Args),
     /// The language server for editors, on stdin and stdout.
     Lsp(lsp::Args),
+    /// Read another format into a `.hpd` domain (`import pddl`).
+    Import(pddl::ImportArgs),
+    /// Write a `.hpd` domain in another format (`export pddl`, `export hddl`).
+    Export(pddl::ExportArgs),
     /// Print a shell completion script.
     Completions(docs::CompletionsArgs),
     /// Print the manual page (roff), or write one per command.
@@ -109,6 +114,8 @@ impl Command {
             Command::Bench(a) => a.diagnostics.emitter_or(a.error_format()),
             Command::Env(a) => a.diagnostics.emitter(),
             Command::Diff(a) => a.diagnostics.emitter(),
+            Command::Import(a) => a.diagnostics().emitter(),
+            Command::Export(a) => a.diagnostics().emitter(),
             Command::Gen(_) | Command::Lsp(_) | Command::Completions(_) | Command::Man(_) => {
                 Emitter::new(MessageFormat::Human)
             }
@@ -178,6 +185,8 @@ pub fn main() -> ExitCode {
         Command::Env(a) => env::run(a),
         Command::Diff(a) => diff::run(a),
         Command::Lsp(a) => lsp::run(a),
+        Command::Import(a) => pddl::import(a),
+        Command::Export(a) => pddl::export(a),
         Command::Completions(a) => docs::completions(a),
         Command::Man(a) => docs::man(a),
     };

@@ -21,6 +21,7 @@ mod layers;
 mod lower;
 mod lsp;
 mod no_panic;
+mod pddl;
 mod plan;
 mod profiles;
 /// Shared by `plan` and `export`: the paper's domains built in code.

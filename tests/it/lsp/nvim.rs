@@ -9,10 +9,20 @@ use super::*;
 #[test]
 fn neovim_gets_diagnostics_hover_definition_and_rename() {
     let nvim = std::env::var("NVIM").unwrap_or_else(|_| "nvim".to_string());
+    let runs = |nvim: &str| {
+        Command::new(nvim)
+            .arg("--version")
+            .output()
+            .is_ok_and(|o| o.status.success())
+    };
+    if !runs(&nvim) && std::env::var_os("NVIM").is_none() {
+        // The project installs what its tests need (Debian's package).
+        let _ = Command::new("bash").arg(".ci/nvim-env").status();
+    }
     let version = Command::new(&nvim).arg("--version").output();
     assert!(
         version.as_ref().is_ok_and(|o| o.status.success()),
-        "Neovim (`{nvim}`) is needed for this test and could not be run: install it (Debian: `apt-get install -y neovim`; .ci/run does)"
+        "Neovim (`{nvim}`) is needed for this test and could not be run: install it (`bash .ci/nvim-env`: Debian's `neovim`)"
     );
     let dir = project("nvim", &[]);
     for f in ["crafting.hpd", "crafting-expert.hpd"] {
