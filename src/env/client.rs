@@ -91,11 +91,6 @@ pub enum Exchange {
     },
 }
 
-/// Called after every exchange that returned a state: what was asked, the
-/// observed state, and the reply's `info` as written (JSON text). The hook
-/// interaction logs attach to.
-pub type Observer = Box<dyn FnMut(&Exchange, &State, Option<&str>)>;
-
 /// An environment reached over the protocol. Implements
 /// [`crate::sim::Environment`].
 pub struct ExternalEnvironment {
@@ -118,7 +113,9 @@ pub struct ExternalEnvironment {
     /// The reply being read (kept to reuse its allocation).
     buf: Vec<u8>,
     failed: Option<EnvError>,
-    observer: Option<Observer>,
+    /// The last reply's `info`, as written ([`Environment::info`]: what
+    /// `sim::observe` hands to interaction logs).
+    info: Option<String>,
     child_id: Option<u32>,
 }
 
@@ -177,7 +174,7 @@ impl ExternalEnvironment {
             steps: 0,
             buf: Vec::new(),
             failed: None,
-            observer: None,
+            info: None,
             child_id,
         };
         env.hello(domain)?;
@@ -234,11 +231,6 @@ impl ExternalEnvironment {
     /// The child process's id, for a command environment.
     pub fn child_id(&self) -> Option<u32> {
         self.child_id
-    }
-
-    /// Call `observer` after every exchange that returned a state.
-    pub fn set_observer(&mut self, observer: Observer) {
-        self.observer = Some(observer);
     }
 
     /// Say `close` and end the connection: a child gets a moment to exit,
@@ -352,8 +344,12 @@ impl ExternalEnvironment {
         });
         let result = match decoded {
             Ok((s, info)) => {
-                if let Some(obs) = &mut self.observer {
-                    obs(&x, &s, info);
+                match (info, &mut self.info) {
+                    (Some(i), Some(kept)) => {
+                        kept.clear();
+                        kept.push_str(i);
+                    }
+                    (i, kept) => *kept = i.map(str::to_string),
                 }
                 self.state.clone_from(&s);
                 Ok(s)
@@ -438,5 +434,9 @@ impl Environment for ExternalEnvironment {
             episode: self.episodes.saturating_sub(1),
         };
         self.state_exchange(&line, x)
+    }
+
+    fn info(&self) -> Option<&str> {
+        self.info.as_deref()
     }
 }

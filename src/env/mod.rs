@@ -22,7 +22,7 @@ pub mod protocol;
 pub mod server;
 mod transport;
 
-pub use client::{EnvSpec, Exchange, ExternalEnvironment, Observer, StderrSink, Target};
+pub use client::{EnvSpec, Exchange, ExternalEnvironment, StderrSink, Target};
 pub use error::{EnvError, EnvErrorKind};
 
 /// The protocol version hpdc speaks (`hello.protocol`).

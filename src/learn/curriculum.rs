@@ -168,10 +168,48 @@ pub struct Progress {
 /// model allows it; [`Trainer::with_memo`] takes a memo set up otherwise
 /// (one that refines every copy live, for comparisons). The results are
 /// the same either way.
-#[derive(Debug)]
 pub struct Trainer {
     memo: RefineMemo,
+    /// Told of every finished training episode and of the start of the
+    /// test (checkpoints and interaction logs, `learn::checkpoint`).
+    hook: Option<Hook>,
 }
+
+impl std::fmt::Debug for Trainer {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Trainer")
+            .field("memo", &self.memo)
+            .field("hook", &self.hook.is_some())
+            .finish()
+    }
+}
+
+/// What the trainer tells its hook ([`Trainer::set_hook`]).
+pub enum Milestone<'a> {
+    /// A training episode is over: learned from, experiments run, every
+    /// skill refined. Nothing of the run is in flight: a checkpoint taken
+    /// here is the whole learning state.
+    Episode(EpisodeEnd<'a>),
+    /// Training is over; the test episode comes next.
+    Test,
+}
+
+/// The trainer's position after a training episode.
+pub struct EpisodeEnd<'a> {
+    pub training: &'a Training,
+    /// The curriculum goal's index, and how it has gone so far.
+    pub goal_index: usize,
+    pub report: &'a GoalReport,
+    /// When the episode was learned from: its start state and the steps
+    /// skill learning was given (after [`without_idle_probes`]).
+    pub learned_from: Option<(&'a crate::ir::State, &'a [crate::ir::SkillId])>,
+    pub library: &'a SkillLibrary,
+    /// The agent's generator (its position is part of the state).
+    pub rng: &'a Rng64,
+}
+
+/// The trainer's hook: `Err` stops the run (the error is returned).
+pub type Hook = Box<dyn FnMut(&Milestone<'_>) -> Result<(), SimError>>;
 
 impl Trainer {
     /// A trainer whose memo keeps refinement results when `model`'s
@@ -183,7 +221,13 @@ impl Trainer {
     /// A trainer with the given memo ([`RefineMemo::new`]`(false)` refines
     /// every skill live after every episode).
     pub fn with_memo(memo: RefineMemo) -> Trainer {
-        Trainer { memo }
+        Trainer { memo, hook: None }
+    }
+
+    /// Tell `hook` of every finished training episode and of the start of
+    /// the test episode.
+    pub fn set_hook(&mut self, hook: Hook) {
+        self.hook = Some(hook);
     }
 
     /// The memo, for what it counted (refinements skipped).
@@ -208,9 +252,8 @@ impl Trainer {
         rng: &mut Rng64,
         progress: &mut dyn FnMut(Progress),
     ) -> Result<Training, SimError> {
-        let memo = &mut self.memo;
         let mut training = Training::default();
-        memo.begin(library);
+        self.memo.begin(library);
         let goals = domain.curriculum.len();
         let mut lab = (cfg.experiments > 0).then(|| Laboratory::new(cfg.seed));
         for (gi, goal) in domain.curriculum.iter().enumerate() {
@@ -241,10 +284,16 @@ impl Trainer {
                 report.episodes += 1;
                 let counts = counts_as_success(cfg, library, &*model, &ep, goal)
                     && !(cfg.random_start.is_some() && ep.executed.is_empty());
+                // What skill learning is given, for the hook (the same pure
+                // function `learn_from_episode` applies).
+                let mut learned_steps = None;
                 if counts {
                     report.successes += 1;
+                    if self.hook.is_some() {
+                        learned_steps = Some(without_idle_probes(library, &*model, &ep, goal));
+                    }
                     let learned = learn_from_episode(library, &*model, &ep, goal, rng);
-                    memo.learned(library, &learned);
+                    self.memo.learned(library, &learned);
                 }
                 if let Some(lab) = &mut lab {
                     let world: &mut dyn Environment = match &mut laboratory {
@@ -261,11 +310,22 @@ impl Trainer {
                         &*model,
                         rng,
                         &mut training.refine_counts,
-                        memo,
+                        &mut self.memo,
                     );
                 }
-                if report.successes >= cfg.successes_to_pass {
-                    report.passed = true;
+                let passed = report.successes >= cfg.successes_to_pass;
+                report.passed = passed;
+                if let Some(hook) = &mut self.hook {
+                    hook(&Milestone::Episode(EpisodeEnd {
+                        training: &training,
+                        goal_index: gi,
+                        report: &report,
+                        learned_from: learned_steps.as_deref().map(|s| (&ep.start, s)),
+                        library,
+                        rng: &*rng,
+                    }))?;
+                }
+                if passed {
                     break;
                 }
             }
@@ -572,6 +632,9 @@ impl Trainer {
         };
         if !cfg.keep_plan_between_episodes {
             agent.forget_plan();
+        }
+        if let Some(hook) = &mut self.hook {
+            hook(&Milestone::Test)?;
         }
         // Random starts and `--explore active` are for training; the test
         // starts from the world's own start and exploits.

@@ -16,6 +16,8 @@ use rand_chacha::ChaCha8Rng;
 use std::fmt;
 use std::sync::Arc;
 
+pub mod observe;
+
 /// The portable, seeded generator every random choice in hpdc uses.
 pub type Rng64 = ChaCha8Rng;
 
@@ -62,6 +64,10 @@ pub enum SimError {
     /// An external environment failed (`crate::env`): it names the
     /// environment and the exchange.
     Environment(Box<crate::env::EnvError>),
+    /// The run's observer stopped it between two exchanges
+    /// ([`observe::Observed`]): Ctrl-C, or a checkpoint that could not be
+    /// written. Whoever stopped it knows why and says so.
+    Stopped,
 }
 
 impl fmt::Display for SimError {
@@ -83,6 +89,7 @@ impl fmt::Display for SimError {
                 write!(f, "the environment cannot be put in a given state")
             }
             SimError::Environment(e) => write!(f, "{e}"),
+            SimError::Stopped => write!(f, "the run was stopped"),
         }
     }
 }
@@ -108,6 +115,12 @@ pub trait Environment {
     /// Put the world in state `s`; returns the observed state.
     fn set_state(&mut self, _s: &State) -> Result<State, SimError> {
         Err(SimError::CannotSetState)
+    }
+    /// The `info` of the last reply, as written (JSON text): what an
+    /// external environment chose to say about it. The built-in simulator
+    /// says nothing.
+    fn info(&self) -> Option<&str> {
+        None
     }
 }
 
@@ -370,6 +383,10 @@ impl Environment for RandomStart<'_> {
 
     fn set_state(&mut self, s: &State) -> Result<State, SimError> {
         self.world.set_state(s)
+    }
+
+    fn info(&self) -> Option<&str> {
+        self.world.info()
     }
 }
 

@@ -382,28 +382,30 @@ fn the_client_reaps_its_child_on_every_path() {
         match fault {
             "none" => {
                 assert!(second.unwrap().get(1), "make_b after make_a sets b");
-                // An observer sees every exchange's state and info.
-                let seen = std::rc::Rc::new(std::cell::RefCell::new(Vec::new()));
-                let log = std::rc::Rc::clone(&seen);
-                env.set_observer(Box::new(move |x, s, info| {
-                    log.borrow_mut()
-                        .push((*x, s.count(), info.map(str::to_string)));
-                }));
-                env.reset().unwrap();
-                env.step(0).unwrap();
+                // An observer sees every exchange's state and info
+                // (`sim::observe`, the one hook of logs and checkpoints).
+                let mut seen = Vec::new();
+                {
+                    let mut observed = hpdc::sim::observe::Observed::new(
+                        &mut env,
+                        Box::new(|e: &hpdc::sim::observe::Event<'_>| {
+                            seen.push((
+                                matches!(e.request, hpdc::sim::observe::Request::Reset),
+                                e.before.count(),
+                                e.after.count(),
+                                e.info.map(str::to_string),
+                            ));
+                            Ok(())
+                        }),
+                    );
+                    observed.reset().unwrap();
+                    observed.step(0).unwrap();
+                }
                 assert_eq!(
-                    *seen.borrow(),
+                    seen,
                     vec![
-                        (hpdc::env::Exchange::Reset { episode: 1 }, 0, None),
-                        (
-                            hpdc::env::Exchange::Step {
-                                skill: 0,
-                                episode: 1,
-                                step: 1
-                            },
-                            1,
-                            Some(r#"{"step": 3}"#.to_string())
-                        ),
+                        (true, 2, 0, None),
+                        (false, 0, 1, Some(r#"{"step": 3}"#.to_string())),
                     ]
                 );
                 env.close();
