@@ -16,7 +16,7 @@ use super::{load, out};
 use crate::env::server::{serve, ServeOptions, Served};
 use crate::env::{EnvSpec, ExternalEnvironment, StderrSink};
 use crate::ir::{Cube, Domain};
-use crate::learn::curriculum::{self, Progress, RunOutcome, TrainConfig};
+use crate::learn::curriculum::{Progress, RunOutcome, TrainConfig};
 use crate::library::{ConditionModel, SkillLibrary};
 use crate::sim::SimError;
 use std::io::{self, BufReader, BufWriter};
@@ -208,6 +208,7 @@ impl EnvOptions {
 /// for this run and closed after it, on every path). Fails with exit 4
 /// when the environment does, with a usage error when the run needs a
 /// capability it did not declare.
+#[allow(clippy::too_many_arguments)]
 pub fn run_in_environment(
     spec: &EnvSpec,
     domain: &Domain,
@@ -216,6 +217,7 @@ pub fn run_in_environment(
     cfg: &TrainConfig,
     goal: &Cube,
     progress: &mut dyn FnMut(Progress),
+    recorder: &super::record::Recorder,
 ) -> Result<RunOutcome, CliError> {
     let mut env = ExternalEnvironment::start(spec, domain)
         .map_err(|e| CliError::from(SimError::Environment(Box::new(e))))?;
@@ -239,8 +241,11 @@ pub fn run_in_environment(
             )));
         }
     }
-    let outcome = curriculum::Trainer::for_model(&*model)
-        .run_in(domain, library, model, cfg, goal, progress, &mut env, None)?;
+    // Observed (logs, checkpoints, Ctrl-C: `cli::record`); on any error
+    // the environment is dropped, which closes it and reaps its child.
+    let outcome = recorder.run(
+        domain, library, model, cfg, goal, progress, &mut env, None, false,
+    )?;
     env.close();
     Ok(outcome)
 }

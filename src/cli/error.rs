@@ -34,6 +34,8 @@ pub mod exit {
     /// A closed output pipe ended the program: 128 + SIGPIPE, the status a
     /// shell reports for `cat` in the same place.
     pub const CLOSED_PIPE: u8 = 141;
+    /// Ctrl-C stopped `run`: 128 + SIGINT, as a shell reports it.
+    pub const INTERRUPTED: u8 = 130;
 }
 
 /// Why a command did not succeed.
@@ -73,6 +75,8 @@ pub enum CliError {
     ClosedPipe,
     /// Several files' errors, in order (`fmt A B C`).
     Several(Vec<CliError>),
+    /// Ctrl-C stopped the run (`cli::interrupt`): what was kept, in words.
+    Interrupted(String),
 }
 
 impl CliError {
@@ -123,6 +127,7 @@ impl CliError {
             CliError::GoalNotReached => exit::GOAL_NOT_REACHED,
             CliError::Environment(_) => exit::ENVIRONMENT,
             CliError::ClosedPipe => exit::CLOSED_PIPE,
+            CliError::Interrupted(_) => exit::INTERRUPTED,
             CliError::Several(all) => all.iter().map(CliError::code).max().unwrap_or(exit::OK),
         }
     }
@@ -212,6 +217,7 @@ fn render_inner(e: &CliError, emitter: &Emitter) -> Result<(), CliError> {
         CliError::Usage(m) => line(m, None),
         // The message names the environment and says how it failed.
         CliError::Environment(m) => line(m, None),
+        CliError::Interrupted(m) => line(m, None),
         CliError::Write(w) => line(&w.to_string(), Some(w.help())),
         CliError::Output { stream, source } => {
             // Saying so on the stream that failed may fail again; stderr is

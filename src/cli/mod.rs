@@ -25,10 +25,13 @@ pub mod explain;
 pub mod fmt;
 pub mod gen;
 pub mod graph;
+pub mod interrupt;
+pub mod learn;
 pub mod load;
 pub mod lower;
 pub mod out;
 pub mod plan;
+pub mod record;
 pub mod run;
 
 pub use error::{exit, CliError};
@@ -42,8 +45,8 @@ pub use error::{exit, CliError};
     propagate_version = true,
     after_help = "Exit status: 0 success; 1 the input has errors (or `fmt --check` found \
                   differences, or output could not be written); 2 usage error; 3 `run` or \
-                  `plan` did not reach the goal; 4 the external environment failed; 141 a \
-                  closed output pipe ended the program."
+                  `plan` did not reach the goal; 4 the external environment failed; 130 Ctrl-C \
+                  stopped `run`; 141 a closed output pipe ended the program."
 )]
 pub struct Cli {
     /// Print only results and errors: no warnings, no progress.
@@ -79,6 +82,8 @@ pub enum Command {
     Bench(bench::Args),
     /// Serve a file's simulator over the environment protocol.
     Env(env::Args),
+    /// Learn conditions (and skills) offline from interaction logs.
+    Learn(learn::Args),
     /// Print a shell completion script.
     Completions(docs::CompletionsArgs),
     /// Print the manual page (roff), or write one per command.
@@ -100,6 +105,7 @@ impl Command {
             Command::Graph(a) => a.diagnostics.emitter(),
             Command::Bench(a) => a.diagnostics.emitter_or(a.error_format()),
             Command::Env(a) => a.diagnostics.emitter(),
+            Command::Learn(a) => a.diagnostics.emitter_or(a.error_format()),
             Command::Gen(_) | Command::Completions(_) | Command::Man(_) => {
                 Emitter::new(MessageFormat::Human)
             }
@@ -161,6 +167,7 @@ pub fn main() -> ExitCode {
         Command::Gen(a) => gen::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Env(a) => env::run(a),
+        Command::Learn(a) => learn::run(a),
         Command::Completions(a) => docs::completions(a),
         Command::Man(a) => docs::man(a),
     };

@@ -161,6 +161,8 @@ pub struct Args {
     #[command(flatten)]
     pub environment: super::env::EnvOptions,
     #[command(flatten)]
+    pub record: super::record::RecordArgs,
+    #[command(flatten)]
     pub diagnostics: Diagnostics,
     #[command(flatten)]
     pub source: SourceArgs,
@@ -263,12 +265,17 @@ fn one_run(
     } else {
         &mut known
     };
+    // Checkpoints, logs and Ctrl-C (`cli::record`): the settings a
+    // checkpoint is bound to, and a resumed checkpoint judged, first.
+    let settings = super::record::settings(a, &cfg, goal, world.is_some());
+    let recorder = super::record::Recorder::new(&a.record, domain, settings)?;
     let outcome = match world {
-        None => curriculum::Trainer::for_model(&*model)
+        None if !a.record.active() => curriculum::Trainer::for_model(&*model)
             .run(domain, library, model, &cfg, goal, progress)?,
-        Some(spec) => {
-            super::env::run_in_environment(spec, domain, library, model, &cfg, goal, progress)?
-        }
+        None => recorder.run_builtin(domain, library, model, &cfg, goal, progress)?,
+        Some(spec) => super::env::run_in_environment(
+            spec, domain, library, model, &cfg, goal, progress, &recorder,
+        )?,
     };
     let conds: Option<&dyn ConditionModel> = if learns { Some(&*model) } else { None };
     if let Some(path) = &a.export {
@@ -333,6 +340,7 @@ fn export(
 
 pub fn run(a: Args) -> Result<(), CliError> {
     usage_checks(&a)?;
+    a.record.usage_checks(a.runs, !a.no_learn_skills)?;
     let world = a.environment.spec()?;
     // An external environment is the truth for `pre ?`; the built-in
     // simulator has none, so without one `pre ?` is a located diagnostic.

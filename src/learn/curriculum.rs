@@ -339,6 +339,29 @@ impl Trainer {
         Ok(training)
     }
 
+    /// Skill learning from steps that were logged rather than executed now
+    /// (`hpdc learn --from LOG`): `steps` from `start` achieved `goal`, so
+    /// they become a learned skill (or another way of achieving one), and
+    /// every learned skill is refined, as at the end of a training
+    /// episode.
+    #[allow(clippy::too_many_arguments)]
+    pub fn learn_steps(
+        &mut self,
+        domain: &Domain,
+        library: &mut SkillLibrary,
+        model: &dyn ConditionModel,
+        start: &crate::ir::State,
+        goal: &Cube,
+        steps: &[crate::ir::SkillId],
+        rng: &mut Rng64,
+        counts: &mut [usize; 4],
+    ) {
+        self.memo.begin(library);
+        let learned = library.learn_trajectory(start, goal, steps, model, rng);
+        self.memo.learned(library, &learned);
+        refine_all(domain, library, model, rng, counts, &mut self.memo);
+    }
+
     /// The reference's end-of-episode update, through this trainer's memo
     /// (see the free [`refine_all`]).
     pub fn refine_all(

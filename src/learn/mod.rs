@@ -7,7 +7,9 @@
 
 pub mod conditions;
 pub mod curriculum;
+pub mod checkpoint;
 pub mod experiments;
+pub mod log;
 pub mod memo;
 pub mod refine;
 pub mod report;

@@ -1,0 +1,230 @@
+//! `hpdc learn FILE --from LOG.jsonl` (shared/design/cli.md): learn
+//! conditions, and skills where the log holds learned-from curriculum
+//! episodes, from logged interaction without any environment.
+//!
+//! What it is for: a robot's data, collected once with `run --log`, can be
+//! learned again later with another learner or other settings. Every
+//! logged step is shown to the condition learner in order, as the executor
+//! showed it online (state before, skill, success), so with the settings of
+//! the run that wrote the log the conditions learned are the run's. Each
+//! learned-from training episode becomes a learned skill and every skill is
+//! refined, as at the end of a training episode.
+//!
+//! What it must never do: start or need an environment, or skip a line it
+//! cannot read (a malformed line is an error naming the file and line).
+
+use super::args::{self, Diagnostics, Learner, SourceArgs};
+use super::error::CliError;
+use super::{load, out};
+use crate::learn::conditions::{new_learner, LearnerKind, LearnerParams};
+use crate::learn::curriculum::Trainer;
+use crate::learn::log::{Entry, Reader};
+use crate::learn::report::{condition_table, ConditionRow};
+use crate::library::SkillLibrary;
+use crate::sim::{rng_for, stream};
+use std::io::BufRead;
+use std::path::PathBuf;
+
+/// Arguments of `hpdc learn`.
+#[derive(clap::Args, Debug)]
+#[command(after_help = "Examples:
+  hpdc run examples/crafting.hpd --learn-conditions --log crafting.jsonl
+  hpdc learn examples/crafting.hpd --from crafting.jsonl --export crafting-learned.hpd
+  hpdc learn examples/crafting.hpd --from a.jsonl --from b.jsonl --condition-learner version-space
+
+The log format is described in docs/checkpoint.md.")]
+pub struct Args {
+    /// The domain file the log was written against.
+    pub file: PathBuf,
+    /// An interaction log (`hpdc run --log`); repeatable, read in order.
+    #[arg(long = "from", value_name = "LOG.jsonl", required = true)]
+    pub from: Vec<PathBuf>,
+    /// The condition learner.
+    #[arg(long, value_enum, default_value = "omp-gmm")]
+    pub condition_learner: Learner,
+    /// Gaussian mixture components K of the omp-gmm learner (1 to 64).
+    #[arg(long, default_value_t = 3, allow_negative_numbers = true, value_parser = args::usize_in::<1, 64>)]
+    pub gmm_components: usize,
+    /// OMP residual tolerance of the omp-gmm learner (0 to 10⁶).
+    #[arg(long, default_value_t = 3.0, allow_negative_numbers = true, value_parser = args::tolerance)]
+    pub omp_tolerance: f64,
+    /// Distinct successes omp-gmm needs before it fits its mixture.
+    #[arg(long, default_value_t = 2, allow_negative_numbers = true, value_parser = args::usize_in::<1, 1_000_000>)]
+    pub gmm_min_successes: usize,
+    /// omp-gmm learns from every step, repeated states included.
+    #[arg(long)]
+    pub every_sample: bool,
+    /// Learn conditions only: ignore the log's learned-from episodes.
+    #[arg(long)]
+    pub no_learn_skills: bool,
+    /// Seed of the learner's and skill learning's random choices (the
+    /// run's `--seed`).
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true)]
+    pub seed: u64,
+    /// Write the learned skills and conditions as a `.hpd` library.
+    #[arg(long, value_name = "LIB")]
+    pub export: Option<PathBuf>,
+    /// Print one JSON object instead of the human report.
+    #[arg(long)]
+    pub json: bool,
+    #[command(flatten)]
+    pub diagnostics: Diagnostics,
+    #[command(flatten)]
+    pub source: SourceArgs,
+}
+
+impl Args {
+    pub fn error_format(&self) -> crate::check::MessageFormat {
+        self.diagnostics.format_or(if self.json {
+            crate::check::MessageFormat::Json
+        } else {
+            crate::check::MessageFormat::Human
+        })
+    }
+}
+
+/// `hpdc learn --json`.
+#[derive(serde::Serialize)]
+struct Learned {
+    domain: String,
+    steps: usize,
+    episodes_learned_from: usize,
+    learned_skills: usize,
+    conditions: Vec<ConditionRow>,
+}
+
+pub fn run(a: Args) -> Result<(), CliError> {
+    // A log may be of a world with `pre ?`: nothing here simulates.
+    let input = load::load(
+        &a.file,
+        &[],
+        &a.source,
+        &a.diagnostics,
+        load::Purpose::Read,
+    )?;
+    if let Some(path) = &a.export {
+        load::check_output("--export", path, &load::input_paths(&input))?;
+    }
+    let domain = &input.domain;
+    let params = LearnerParams {
+        components: a.gmm_components,
+        omp_tolerance: a.omp_tolerance,
+        min_successes: a.gmm_min_successes,
+        every_sample: a.every_sample,
+        seed: a.seed,
+        ..LearnerParams::default()
+    };
+    let mut model = new_learner(LearnerKind::from(a.condition_learner), domain, &params);
+    let mut library = SkillLibrary::from_domain(domain);
+    let mut trainer = Trainer::for_model(&*model);
+    let mut rng = rng_for(a.seed, stream::AGENT);
+    let mut counts = [0; 4];
+    let reader = Reader::new(domain);
+    let (mut steps, mut episodes) = (0, 0);
+    for path in &a.from {
+        let name = path.display().to_string();
+        let file = std::fs::File::open(path).map_err(|e| {
+            CliError::input("hpd::log_unreadable", format!("cannot read {name}: {e}")).in_file(&name)
+        })?;
+        for (i, line) in std::io::BufReader::new(file).lines().enumerate() {
+            let line = line.map_err(|e| {
+                CliError::input(
+                    "hpd::log_unreadable",
+                    format!("{name}:{}: cannot read: {e}", i + 1),
+                )
+                .in_file(&name)
+            })?;
+            let entry = reader.line(&line).map_err(|why| {
+                CliError::input("hpd::bad_log_line", format!("{name}:{}: {why}", i + 1))
+                    .in_file(&name)
+                    .with_help(
+                        "every line of an interaction log is one JSON object as `hpdc run \
+                         --log` writes it (docs/checkpoint.md), against this domain",
+                    )
+            })?;
+            match entry {
+                None | Some(Entry::Episode) => {}
+                Some(Entry::Step {
+                    skill,
+                    before,
+                    success,
+                }) => {
+                    model.observe(skill, &before, success);
+                    steps += 1;
+                }
+                Some(Entry::Learned { goal, start, steps: learned }) => {
+                    if !a.no_learn_skills {
+                        trainer.learn_steps(
+                            domain,
+                            &mut library,
+                            &*model,
+                            &start,
+                            &goal,
+                            &learned,
+                            &mut rng,
+                            &mut counts,
+                        );
+                        episodes += 1;
+                    }
+                }
+            }
+        }
+    }
+    let conditions = condition_table(domain, &*model);
+    if let Some(path) = &a.export {
+        let command = super::run::command_line(std::env::args_os());
+        let opts = crate::export::ExportOptions::new(&a.file, path, Some(command));
+        crate::export::write_library(path, domain, &library, Some(&*model), &opts).map_err(
+            |e| match e {
+                crate::export::ExportError::Write(w) => CliError::Write(w),
+                other => CliError::input("hpd::export_failed", other.to_string())
+                    .with_help(other.help()),
+            },
+        )?;
+        out::note(&format!("wrote {}", path.display()))?;
+    }
+    let result = Learned {
+        domain: domain.name.clone(),
+        steps,
+        episodes_learned_from: episodes,
+        learned_skills: crate::learn::report::skill_table(domain, &library).len(),
+        conditions,
+    };
+    let text = if a.json {
+        serde_json::to_string_pretty(&result)
+            .map(|s| s + "\n")
+            .map_err(|e| CliError::input("hpd::internal", format!("cannot write JSON: {e}")))?
+    } else {
+        human(&result)
+    };
+    out::stdout(&text)
+}
+
+fn human(r: &Learned) -> String {
+    let mut out = format!(
+        "learned from {} logged steps and {} learned-from episodes of `{}`: {} skills\n\n\
+         Learned conditions (* where they differ from the truth):\n",
+        r.steps, r.episodes_learned_from, r.domain, r.learned_skills
+    );
+    let rows: Vec<Vec<String>> = r
+        .conditions
+        .iter()
+        .map(|c| {
+            vec![
+                if c.differs { "*".into() } else { String::new() },
+                c.skill.clone(),
+                c.learned.clone(),
+                c.truth.clone(),
+            ]
+        })
+        .collect();
+    out.push_str(&crate::table::render(
+        &["", "skill", "learned", "true"],
+        &rows,
+        crate::table::Style {
+            indent: "  ",
+            rule: true,
+        },
+    ));
+    out
+}

@@ -1,0 +1,458 @@
+//! `run --checkpoint`, `--resume` and `--log`, and Ctrl-C during a run.
+//!
+//! What it is for: wiring the run's world (built-in simulator or external
+//! environment) through the one observer hook (`sim::observe`) into the
+//! interaction log and the checkpoint's journal, resuming through
+//! `learn::checkpoint::Replay`, and writing the checkpoint after every
+//! training episode (atomically, `outfile`). The settings a checkpoint is
+//! bound to come from one function, [`settings`].
+//!
+//! What it must never do: use a checkpoint of another domain, version or
+//! settings (refused before the run starts, exit 1: the checkpoint is an
+//! input whose content does not fit, not a malformed command line), write a
+//! checkpoint that is not a whole finished episode, or leave the world
+//! open when the run stops (Ctrl-C ends it at the next exchange, the
+//! environment is closed by its owner).
+
+use super::error::CliError;
+use super::interrupt;
+use crate::ir::{Cube, Domain};
+use crate::learn::checkpoint::{self, Checkpoint, Position, Recorded, Replay};
+use crate::learn::curriculum::{Milestone, Progress, RunOutcome, TrainConfig, Trainer};
+use crate::learn::experiments::laboratory_simulator;
+use crate::learn::log::{Channel, Logger};
+use crate::library::{ConditionModel, SkillLibrary};
+use crate::sim::observe::{Event, Observed};
+use crate::sim::{Environment, SimError, Simulator};
+use std::cell::RefCell;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::rc::Rc;
+
+/// The flags of `hpdc run` this module owns.
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct RecordArgs {
+    /// After every training episode, write the whole learning state to
+    /// FILE (atomically: a kill at any moment leaves the last finished
+    /// episode). Format: docs/checkpoint.md.
+    #[arg(long, value_name = "FILE")]
+    pub checkpoint: Option<PathBuf>,
+    /// Continue the run that wrote checkpoint FILE (same file, options and
+    /// hpdc); it goes on checkpointing to FILE unless --checkpoint names
+    /// another.
+    #[arg(long, value_name = "FILE")]
+    pub resume: Option<PathBuf>,
+    /// Append every executed step to FILE (JSON lines: docs/checkpoint.md).
+    #[arg(long, value_name = "FILE.jsonl")]
+    pub log: Option<PathBuf>,
+}
+
+impl RecordArgs {
+    /// Whether a run must be observed (and Ctrl-C caught) at all.
+    pub fn active(&self) -> bool {
+        self.checkpoint.is_some() || self.resume.is_some() || self.log.is_some()
+    }
+
+    /// Flag combinations that cannot work.
+    pub fn usage_checks(&self, runs: u64, learn_skills: bool) -> Result<(), CliError> {
+        if runs > 1 && self.active() {
+            return Err(CliError::usage(
+                "--checkpoint, --resume and --log record one run; with --runs N give each \
+                 run its own command (--seed S --runs 1)",
+            ));
+        }
+        if !learn_skills && (self.checkpoint.is_some() || self.resume.is_some()) {
+            return Err(CliError::usage(
+                "--checkpoint and --resume keep training's state, and --no-learn-skills \
+                 does not train",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Every effective setting of a run, by name: what a checkpoint is bound
+/// to. The one place that says what "the same options" means.
+pub fn settings(
+    a: &super::run::Args,
+    cfg: &TrainConfig,
+    goal: &Cube,
+    external: bool,
+) -> Vec<(String, String)> {
+    let mut out = Vec::new();
+    if let Ok(serde_json::Value::Object(m)) = serde_json::to_value(cfg) {
+        for (k, v) in m {
+            out.push((k, v.to_string()));
+        }
+    }
+    let more = [
+        ("learn_conditions", a.learn_conditions.to_string()),
+        ("condition_learner", format!("{:?}", a.condition_learner)),
+        ("gmm_components", a.gmm_components.to_string()),
+        ("omp_tolerance", a.omp_tolerance.to_string()),
+        ("gmm_min_successes", a.gmm_min_successes.to_string()),
+        ("every_sample", a.every_sample.to_string()),
+        ("probe_order", format!("{:?}", a.probe_order)),
+        ("goal", serde_json::to_string(goal).unwrap_or_default()),
+        (
+            "world",
+            if external { "external" } else { "built-in" }.to_string(),
+        ),
+    ];
+    out.extend(more.into_iter().map(|(k, v)| (k.to_string(), v)));
+    out
+}
+
+/// A run's recording: where checkpoints and the log go, and the
+/// checkpoint it resumes from.
+pub struct Recorder {
+    checkpoint_to: Option<PathBuf>,
+    log: Option<PathBuf>,
+    resumed: Option<Checkpoint>,
+    settings: Vec<(String, String)>,
+}
+
+fn bad_checkpoint(path: &Path, what: String) -> CliError {
+    CliError::input(
+        "hpd::checkpoint_refused",
+        format!("checkpoint {}: {what}", path.display()),
+    )
+    .in_file(&path.display().to_string())
+}
+
+impl Recorder {
+    /// Read and judge the checkpoint to resume from, before anything runs.
+    pub fn new(
+        args: &RecordArgs,
+        domain: &Domain,
+        settings: Vec<(String, String)>,
+    ) -> Result<Recorder, CliError> {
+        let resumed = match &args.resume {
+            None => None,
+            Some(path) => {
+                let text = std::fs::read_to_string(path)
+                    .map_err(|e| bad_checkpoint(path, format!("cannot be read: {e}")))?;
+                let ck = Checkpoint::parse(&text).map_err(|e| bad_checkpoint(path, e))?;
+                if let Err(r) = ck.refuse(domain, &settings) {
+                    return Err(bad_checkpoint(path, format!("refused: {}", r.what)).with_help(r.help));
+                }
+                Some(ck)
+            }
+        };
+        Ok(Recorder {
+            checkpoint_to: args.checkpoint.clone().or_else(|| args.resume.clone()),
+            log: args.log.clone(),
+            resumed,
+            settings,
+        })
+    }
+
+    /// The run in the built-in simulator (and, with `--experiments`, its
+    /// laboratory simulator), both replayed forwards on resume.
+    #[allow(clippy::too_many_arguments)]
+    pub fn run_builtin(
+        &self,
+        domain: &Domain,
+        library: SkillLibrary,
+        model: &mut dyn ConditionModel,
+        cfg: &TrainConfig,
+        goal: &Cube,
+        progress: &mut dyn FnMut(Progress),
+    ) -> Result<RunOutcome, CliError> {
+        Simulator::validate(domain)?;
+        let mut world = Simulator::new(domain, cfg.seed);
+        let mut lab = (cfg.experiments > 0).then(|| laboratory_simulator(domain, cfg.seed));
+        let lab = lab.as_mut().map(|s| s as &mut dyn Environment);
+        self.run(
+            domain, library, model, cfg, goal, progress, &mut world, lab, true,
+        )
+    }
+
+    /// The paper's loop in `world` (and `lab`), observed: logged,
+    /// journaled, checkpointed after every training episode, stopped by
+    /// Ctrl-C. `forward`: replay the journal into the live world too (a
+    /// built-in simulator).
+    #[allow(clippy::too_many_arguments)]
+    pub fn run(
+        &self,
+        domain: &Domain,
+        library: SkillLibrary,
+        model: &mut dyn ConditionModel,
+        cfg: &TrainConfig,
+        goal: &Cube,
+        progress: &mut dyn FnMut(Progress),
+        world: &mut dyn Environment,
+        lab: Option<&mut dyn Environment>,
+        forward: bool,
+    ) -> Result<RunOutcome, CliError> {
+        interrupt::install();
+        let read = |entries: &[Recorded]| {
+            checkpoint::read_journal(domain, entries).map_err(|e| {
+                bad_checkpoint(self.resume_path(), format!("its journal is damaged: {e}"))
+            })
+        };
+        let (world_j, lab_j) = match &self.resumed {
+            Some(ck) => (read(&ck.world)?, read(&ck.laboratory)?),
+            None => (Vec::new(), Vec::new()),
+        };
+        let shared = Rc::new(RefCell::new(Shared {
+            logger: None,
+            log: None,
+            log_bytes: 0,
+            world: Vec::new(),
+            lab: Vec::new(),
+            replay: [world_j.len(), lab_j.len()],
+            stop: None,
+            verified: self.resumed.is_none(),
+        }));
+        if let Some(path) = &self.log {
+            let (file, bytes) = open_log(path, self.resumed.as_ref())?;
+            let mut s = shared.borrow_mut();
+            s.logger = Some(Logger::new(domain, cfg.success_rule));
+            s.log = Some((path.clone(), file));
+            s.log_bytes = bytes;
+        }
+        let mut replay_world = Replay::new(world, world_j, forward);
+        let mut lab_parts = lab.map(|l| Replay::new(l, lab_j, forward));
+        let mut trainer = Trainer::for_model(&*model);
+        trainer.set_hook(self.hook(domain, Rc::clone(&shared)));
+        let result = {
+            let mut observed_world = Observed::new(&mut replay_world, observer(domain, &shared, Channel::World));
+            let mut observed_lab = lab_parts
+                .as_mut()
+                .map(|l| Observed::new(l, observer(domain, &shared, Channel::Laboratory)));
+            trainer.run_in(
+                domain,
+                library,
+                model,
+                cfg,
+                goal,
+                progress,
+                &mut observed_world,
+                observed_lab.as_mut().map(|l| l as &mut dyn Environment),
+            )
+        };
+        let diverged = replay_world
+            .diverged()
+            .or_else(|| lab_parts.as_ref().and_then(|l| l.diverged()))
+            .map(str::to_string);
+        if let Some(d) = diverged {
+            return Err(self.diverged(d));
+        }
+        let mut s = shared.borrow_mut();
+        match result {
+            Ok(outcome) => {
+                let left = replay_world.left() + lab_parts.as_ref().map_or(0, |l| l.left());
+                if !s.verified || left > 0 {
+                    return Err(self.diverged(format!(
+                        "the resumed run did not reach the recorded position ({left} recorded \
+                         exchanges not replayed)"
+                    )));
+                }
+                Ok(outcome)
+            }
+            Err(SimError::Stopped) => Err(s.stop.take().unwrap_or_else(|| {
+                CliError::input("hpd::internal", "the run was stopped for no recorded reason")
+            })),
+            Err(e) => Err(e.into()),
+        }
+    }
+
+    fn resume_path(&self) -> &Path {
+        self.checkpoint_to.as_deref().unwrap_or(Path::new("?"))
+    }
+
+    fn diverged(&self, what: String) -> CliError {
+        bad_checkpoint(
+            self.resume_path(),
+            format!("replaying it did not give the run it recorded: {what}"),
+        )
+        .with_help("the checkpoint was edited, or written by a different build; start afresh")
+    }
+
+    /// The trainer's hook: an episode line in the log, and the checkpoint.
+    fn hook(&self, domain: &Domain, shared: Rc<RefCell<Shared>>) -> crate::learn::curriculum::Hook {
+        let resumed = self.resumed.as_ref().map(|c| c.position.clone());
+        let upto = resumed.as_ref().map_or(0, |p| p.episodes);
+        let to = self.checkpoint_to.clone();
+        let head = Checkpoint {
+            format: checkpoint::FORMAT.to_string(),
+            version: checkpoint::VERSION,
+            hpdc: env!("CARGO_PKG_VERSION").to_string(),
+            domain: domain.name.clone(),
+            domain_hash: checkpoint::domain_hash(domain),
+            settings: self.settings.clone(),
+            position: resumed.clone().unwrap_or_else(|| Position {
+                episodes: 0,
+                goal: 0,
+                goal_episodes: 0,
+                goal_successes: 0,
+                experiments: 0,
+                refine_counts: [0; 4],
+                composites: 0,
+                agent_draws: "0".into(),
+            }),
+            log_bytes: None,
+            world: Vec::new(),
+            laboratory: Vec::new(),
+        };
+        let mut head = Some(head);
+        let curriculum: Vec<Cube> = domain.curriculum.clone();
+        Box::new(move |m: &Milestone<'_>| {
+            let mut s = shared.borrow_mut();
+            let end = match m {
+                Milestone::Test => {
+                    if let Some(l) = &mut s.logger {
+                        l.test_begins();
+                    }
+                    return Ok(());
+                }
+                Milestone::Episode(end) => end,
+            };
+            let pos = Position::of(end);
+            if pos.episodes <= upto {
+                if pos.episodes == upto && Some(&pos) == resumed.as_ref() {
+                    s.verified = true;
+                } else if pos.episodes == upto {
+                    s.stop = Some(CliError::input(
+                        "hpd::checkpoint_refused",
+                        format!(
+                            "replaying the checkpoint did not reach its recorded position \
+                             (recorded {:?}, replayed {pos:?})",
+                            resumed
+                        ),
+                    ));
+                    return Err(SimError::Stopped);
+                }
+                return Ok(());
+            }
+            if let Some(logger) = &s.logger {
+                let line = logger.episode(pos.episodes, &curriculum[end.goal_index], end.learned_from);
+                s.append(&line)?;
+            }
+            if let (Some(path), Some(h)) = (&to, &mut head) {
+                h.position = pos;
+                h.log_bytes = s.log.as_ref().map(|_| s.log_bytes);
+                h.world = std::mem::take(&mut s.world);
+                h.laboratory = std::mem::take(&mut s.lab);
+                let text = h.to_text();
+                s.world = std::mem::take(&mut h.world);
+                s.lab = std::mem::take(&mut h.laboratory);
+                if let Err(e) = crate::outfile::write(path, text.as_bytes()) {
+                    s.stop = Some(CliError::Write(e));
+                    return Err(SimError::Stopped);
+                }
+            }
+            Ok(())
+        })
+    }
+}
+
+/// What the observers and the hook share.
+struct Shared {
+    logger: Option<Logger>,
+    log: Option<(PathBuf, std::fs::File)>,
+    log_bytes: u64,
+    /// The journals so far (replayed exchanges included).
+    world: Vec<Recorded>,
+    lab: Vec<Recorded>,
+    /// How many exchanges of each channel are replayed (not logged again).
+    replay: [usize; 2],
+    /// Why the run was stopped, for the command line.
+    stop: Option<CliError>,
+    /// A resumed run reached its checkpoint's position exactly.
+    verified: bool,
+}
+
+impl Shared {
+    fn append(&mut self, line: &str) -> Result<(), SimError> {
+        let Some((path, file)) = &mut self.log else {
+            return Ok(());
+        };
+        // One write per line: a kill cuts at most the last line, and a
+        // resumed run cuts back to the checkpoint's length anyway.
+        match file.write_all(line.as_bytes()) {
+            Ok(()) => {
+                self.log_bytes += line.len() as u64;
+                Ok(())
+            }
+            Err(e) => {
+                self.stop = Some(
+                    CliError::input(
+                        "hpd::log_failed",
+                        format!("cannot append to the log {}: {e}", path.display()),
+                    )
+                    .in_file(&path.display().to_string()),
+                );
+                Err(SimError::Stopped)
+            }
+        }
+    }
+}
+
+/// An observer of one channel: journal, log line, Ctrl-C.
+fn observer<'o>(
+    domain: &'o Domain,
+    shared: &Rc<RefCell<Shared>>,
+    channel: Channel,
+) -> crate::sim::observe::Observer<'o> {
+    let shared = Rc::clone(shared);
+    let slot = match channel {
+        Channel::World => 0,
+        Channel::Laboratory => 1,
+    };
+    Box::new(move |e: &Event<'_>| {
+        let mut s = shared.borrow_mut();
+        let entry = checkpoint::record(domain, e.request, e.after);
+        let journal = if slot == 0 { &mut s.world } else { &mut s.lab };
+        journal.push(entry);
+        let replayed = journal.len() <= s.replay[slot];
+        let line = s.logger.as_mut().and_then(|l| l.event(channel, e));
+        if let (Some(line), false) = (line, replayed) {
+            s.append(&line)?;
+        }
+        if interrupt::requested() {
+            s.stop = Some(CliError::Interrupted(
+                "interrupted (Ctrl-C): the environment is closed, and the checkpoint (with \
+                 --checkpoint) holds the last finished training episode"
+                    .to_string(),
+            ));
+            return Err(SimError::Stopped);
+        }
+        Ok(())
+    })
+}
+
+/// Open the log for appending; on resume, cut what the lost episode
+/// appended after the checkpoint. Returns the file and its length.
+fn open_log(path: &Path, resumed: Option<&Checkpoint>) -> Result<(std::fs::File, u64), CliError> {
+    let fail = |e: std::io::Error| {
+        CliError::input(
+            "hpd::log_failed",
+            format!("cannot open the log {}: {e}", path.display()),
+        )
+        .in_file(&path.display().to_string())
+    };
+    let file = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(path)
+        .map_err(fail)?;
+    let mut len = file.metadata().map_err(fail)?.len();
+    if let Some(keep) = resumed.and_then(|c| c.log_bytes) {
+        if len < keep {
+            return Err(CliError::input(
+                "hpd::log_failed",
+                format!(
+                    "the log {} is shorter ({len} bytes) than when the checkpoint was written \
+                     ({keep} bytes)",
+                    path.display()
+                ),
+            )
+            .with_help("resume with the log the interrupted run wrote"));
+        }
+        file.set_len(keep).map_err(fail)?;
+        len = keep;
+    }
+    Ok((file, len))
+}
