@@ -95,13 +95,7 @@ struct Learned {
 
 pub fn run(a: Args) -> Result<(), CliError> {
     // A log may be of a world with `pre ?`: nothing here simulates.
-    let input = load::load(
-        &a.file,
-        &[],
-        &a.source,
-        &a.diagnostics,
-        load::Purpose::Read,
-    )?;
+    let input = load::load(&a.file, &[], &a.source, &a.diagnostics, load::Purpose::Read)?;
     if let Some(path) = &a.export {
         load::check_output("--export", path, &load::input_paths(&input))?;
     }
@@ -124,7 +118,8 @@ pub fn run(a: Args) -> Result<(), CliError> {
     for path in &a.from {
         let name = path.display().to_string();
         let file = std::fs::File::open(path).map_err(|e| {
-            CliError::input("hpd::log_unreadable", format!("cannot read {name}: {e}")).in_file(&name)
+            CliError::input("hpd::log_unreadable", format!("cannot read {name}: {e}"))
+                .in_file(&name)
         })?;
         for (i, line) in std::io::BufReader::new(file).lines().enumerate() {
             let line = line.map_err(|e| {
@@ -152,7 +147,11 @@ pub fn run(a: Args) -> Result<(), CliError> {
                     model.observe(skill, &before, success);
                     steps += 1;
                 }
-                Some(Entry::Learned { goal, start, steps: learned }) => {
+                Some(Entry::Learned {
+                    goal,
+                    start,
+                    steps: learned,
+                }) => {
                     if !a.no_learn_skills {
                         trainer.learn_steps(
                             domain,
@@ -177,8 +176,9 @@ pub fn run(a: Args) -> Result<(), CliError> {
         crate::export::write_library(path, domain, &library, Some(&*model), &opts).map_err(
             |e| match e {
                 crate::export::ExportError::Write(w) => CliError::Write(w),
-                other => CliError::input("hpd::export_failed", other.to_string())
-                    .with_help(other.help()),
+                other => {
+                    CliError::input("hpd::export_failed", other.to_string()).with_help(other.help())
+                }
             },
         )?;
         out::note(&format!("wrote {}", path.display()))?;

@@ -71,7 +71,7 @@ pub enum Command {
     /// Plan from the start state with known conditions, without executing.
     Plan(plan::Args),
     /// Train on the curriculum, then solve the goal in a test episode.
-    Run(run::Args),
+    Run(Box<run::Args>),
     /// What do I need for GOAL? The chain of conditions from the start state.
     Explain(explain::Args),
     /// The skill dependency graph as Graphviz DOT.
@@ -161,7 +161,7 @@ pub fn main() -> ExitCode {
         Command::Fmt(a) => fmt::run(a),
         Command::Lower(a) => lower::run(a),
         Command::Plan(a) => plan::run(a),
-        Command::Run(a) => run::run(a),
+        Command::Run(a) => run::run(*a),
         Command::Explain(a) => explain::run(a),
         Command::Graph(a) => graph::run(a),
         Command::Gen(a) => gen::run(a),

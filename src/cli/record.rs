@@ -134,7 +134,9 @@ impl Recorder {
                     .map_err(|e| bad_checkpoint(path, format!("cannot be read: {e}")))?;
                 let ck = Checkpoint::parse(&text).map_err(|e| bad_checkpoint(path, e))?;
                 if let Err(r) = ck.refuse(domain, &settings) {
-                    return Err(bad_checkpoint(path, format!("refused: {}", r.what)).with_help(r.help));
+                    return Err(
+                        bad_checkpoint(path, format!("refused: {}", r.what)).with_help(r.help)
+                    );
                 }
                 Some(ck)
             }
@@ -217,7 +219,8 @@ impl Recorder {
         let mut trainer = Trainer::for_model(&*model);
         trainer.set_hook(self.hook(domain, Rc::clone(&shared)));
         let result = {
-            let mut observed_world = Observed::new(&mut replay_world, observer(domain, &shared, Channel::World));
+            let mut observed_world =
+                Observed::new(&mut replay_world, observer(domain, &shared, Channel::World));
             let mut observed_lab = lab_parts
                 .as_mut()
                 .map(|l| Observed::new(l, observer(domain, &shared, Channel::Laboratory)));
@@ -252,7 +255,10 @@ impl Recorder {
                 Ok(outcome)
             }
             Err(SimError::Stopped) => Err(s.stop.take().unwrap_or_else(|| {
-                CliError::input("hpd::internal", "the run was stopped for no recorded reason")
+                CliError::input(
+                    "hpd::internal",
+                    "the run was stopped for no recorded reason",
+                )
             })),
             Err(e) => Err(e.into()),
         }
@@ -327,7 +333,8 @@ impl Recorder {
                 return Ok(());
             }
             if let Some(logger) = &s.logger {
-                let line = logger.episode(pos.episodes, &curriculum[end.goal_index], end.learned_from);
+                let line =
+                    logger.episode(pos.episodes, &curriculum[end.goal_index], end.learned_from);
                 s.append(&line)?;
             }
             if let (Some(path), Some(h)) = (&to, &mut head) {

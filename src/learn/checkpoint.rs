@@ -202,7 +202,9 @@ pub fn domain_hash(domain: &Domain) -> String {
 
 /// A state as a `state_bits` string.
 pub fn bits_text(s: &State) -> String {
-    (0..s.len()).map(|i| if s.get(i) { '1' } else { '0' }).collect()
+    (0..s.len())
+        .map(|i| if s.get(i) { '1' } else { '0' })
+        .collect()
 }
 
 fn parse_bits(text: &str, n: usize) -> Result<State, String> {
@@ -211,7 +213,10 @@ fn parse_bits(text: &str, n: usize) -> Result<State, String> {
     }
     Ok(Bits::from_indices(
         n,
-        text.bytes().enumerate().filter(|(_, b)| *b == b'1').map(|(i, _)| i),
+        text.bytes()
+            .enumerate()
+            .filter(|(_, b)| *b == b'1')
+            .map(|(i, _)| i),
     ))
 }
 
@@ -249,7 +254,11 @@ pub fn read_journal(domain: &Domain, entries: &[Recorded]) -> Result<Vec<(Asked,
 }
 
 /// An exchange as the journal records it.
-pub fn record(domain: &Domain, request: crate::sim::observe::Request<'_>, after: &State) -> Recorded {
+pub fn record(
+    domain: &Domain,
+    request: crate::sim::observe::Request<'_>,
+    after: &State,
+) -> Recorded {
     use crate::sim::observe::Request;
     let observed = bits_text(after);
     match request {

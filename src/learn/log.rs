@@ -269,7 +269,11 @@ impl Reader {
         for v in names {
             match self.vars.get(v) {
                 Some(&i) => s.set(i, true),
-                None => return Err(format!("`{field}` names `{v}`, not a variable of the domain")),
+                None => {
+                    return Err(format!(
+                        "`{field}` names `{v}`, not a variable of the domain"
+                    ))
+                }
             }
         }
         Ok(s)
@@ -292,7 +296,10 @@ impl Reader {
         match l.kind.as_str() {
             "step" => {
                 let skill = self.skill(l.skill.as_deref().ok_or_else(|| missing("skill"))?)?;
-                let before = self.state(l.before.as_deref().ok_or_else(|| missing("before"))?, "before")?;
+                let before = self.state(
+                    l.before.as_deref().ok_or_else(|| missing("before"))?,
+                    "before",
+                )?;
                 let success = l.success.ok_or_else(|| missing("success"))?;
                 Ok(Some(Entry::Step {
                     skill,
@@ -311,7 +318,9 @@ impl Reader {
                         None => (lit.as_str(), true),
                     };
                     let Some(&v) = self.vars.get(name) else {
-                        return Err(format!("`goal` names `{name}`, not a variable of the domain"));
+                        return Err(format!(
+                            "`goal` names `{name}`, not a variable of the domain"
+                        ));
                     };
                     lits.push((v, value));
                 }

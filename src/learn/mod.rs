@@ -5,9 +5,9 @@
 //! What it must never do: consult the simulator's truth except through
 //! executing steps, or keep anything learned between independent runs.
 
+pub mod checkpoint;
 pub mod conditions;
 pub mod curriculum;
-pub mod checkpoint;
 pub mod experiments;
 pub mod log;
 pub mod memo;

@@ -151,7 +151,10 @@ mod tests {
             );
             assert_eq!(obs.reset().unwrap().count(), 0);
             assert!(obs.step(0).unwrap().get(0));
-            assert_eq!(obs.set_state(&Bits::from_indices(n, [1])).unwrap().count(), 1);
+            assert_eq!(
+                obs.set_state(&Bits::from_indices(n, [1])).unwrap().count(),
+                1
+            );
         }
         assert_eq!(
             seen,

@@ -5,6 +5,7 @@
 mod baselines;
 mod bench_cli;
 mod check;
+mod ckpt;
 mod cli_check;
 mod cli_fuzz;
 mod cli_io;
