@@ -204,6 +204,8 @@ impl Recorder {
             world: Vec::new(),
             lab: Vec::new(),
             replay: [world_j.len(), lab_j.len()],
+            seen: [0, 0],
+            journaling: self.checkpoint_to.is_some(),
             stop: None,
             verified: self.resumed.is_none(),
         }));
@@ -363,8 +365,13 @@ struct Shared {
     /// The journals so far (replayed exchanges included).
     world: Vec<Recorded>,
     lab: Vec<Recorded>,
-    /// How many exchanges of each channel are replayed (not logged again).
+    /// How many exchanges of each channel are replayed (not logged again),
+    /// and how many were seen.
     replay: [usize; 2],
+    seen: [usize; 2],
+    /// Whether to keep the journals (only a checkpoint needs them: a run
+    /// with only `--log` or `--env` keeps nothing per step).
+    journaling: bool,
     /// Why the run was stopped, for the command line.
     stop: Option<CliError>,
     /// A resumed run reached its checkpoint's position exactly.
@@ -410,10 +417,13 @@ fn observer<'o>(
     };
     Box::new(move |e: &Event<'_>| {
         let mut s = shared.borrow_mut();
-        let entry = checkpoint::record(domain, e.request, e.after);
-        let journal = if slot == 0 { &mut s.world } else { &mut s.lab };
-        journal.push(entry);
-        let replayed = journal.len() <= s.replay[slot];
+        if s.journaling {
+            let entry = checkpoint::record(domain, e.request, e.after);
+            let journal = if slot == 0 { &mut s.world } else { &mut s.lab };
+            journal.push(entry);
+        }
+        s.seen[slot] += 1;
+        let replayed = s.seen[slot] <= s.replay[slot];
         let line = s.logger.as_mut().and_then(|l| l.event(channel, e));
         if let (Some(line), false) = (line, replayed) {
             s.append(&line)?;

@@ -387,3 +387,83 @@ impl Environment for Replay<'_> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ir::{Condition, Effect, Precondition, Primitive, Skill, SkillKind};
+    use crate::sim::Simulator;
+
+    fn domain() -> Domain {
+        let n = 2;
+        let prim = |name: &str, e: usize| Skill {
+            name: name.into(),
+            kind: SkillKind::Primitive(Primitive {
+                pre: Precondition::Known(Condition::always(n)),
+                effect: Effect::from_literals(n, [(e, true)]),
+                fail: 0.0,
+                belief: None,
+            }),
+        };
+        Domain {
+            name: "t".into(),
+            vars: vec!["a".into(), "b".into()],
+            skills: vec![prim("make_a", 0), prim("make_b", 1)],
+            noise: 0.0,
+            start: Bits::zeros(n),
+            curriculum: vec![],
+            goal: None,
+        }
+    }
+
+    #[test]
+    fn a_replay_answers_from_the_journal_then_from_the_world_and_stops_on_a_mismatch() {
+        let d = domain();
+        let journal = vec![
+            Recorded::Reset {
+                observed: "00".into(),
+            },
+            // Recorded as the world answered then, whatever it would now.
+            Recorded::Step {
+                skill: "make_a".into(),
+                observed: "11".into(),
+            },
+        ];
+        let read = read_journal(&d, &journal).unwrap();
+        let mut sim = Simulator::new(&d, 0);
+        let mut r = Replay::new(&mut sim, read.clone(), false);
+        assert_eq!(r.reset().unwrap(), Bits::zeros(2));
+        assert_eq!(bits_text(&r.step(0).unwrap()), "11");
+        assert_eq!(r.left(), 0);
+        // Past the journal: the live world.
+        assert_eq!(bits_text(&r.step(1).unwrap()), "01");
+        // Forwards, the live world must agree with the journal.
+        let mut sim = Simulator::new(&d, 0);
+        let mut r = Replay::new(&mut sim, read.clone(), true);
+        r.reset().unwrap();
+        assert_eq!(r.step(0), Err(SimError::Stopped));
+        assert!(r.diverged().unwrap().contains("answers otherwise"));
+        // Another request than the recorded one stops the run.
+        let mut sim = Simulator::new(&d, 0);
+        let mut r = Replay::new(&mut sim, read, false);
+        r.reset().unwrap();
+        assert_eq!(r.step(1), Err(SimError::Stopped));
+        assert!(r.diverged().unwrap().contains("exchange 2"));
+        assert!(read_journal(
+            &d,
+            &[Recorded::Reset {
+                observed: "0".into()
+            }]
+        )
+        .is_err());
+    }
+
+    #[test]
+    fn the_domain_hash_is_stable_and_tells_domains_apart() {
+        let d = domain();
+        assert_eq!(domain_hash(&d), domain_hash(&d.clone()));
+        let mut other = d.clone();
+        other.noise = 0.1;
+        assert_ne!(domain_hash(&d), domain_hash(&other));
+    }
+}
