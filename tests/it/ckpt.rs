@@ -672,3 +672,43 @@ fn every_example_and_learner_through_hpdc_env_is_the_built_in_run() {
     }
     assert!(ran >= 5 * PROFILES.len(), "{ran}");
 }
+
+#[test]
+fn options_that_need_set_state_are_usage_errors_in_a_world_without_it() {
+    let dir = scratch("noset");
+    let pid_file = dir.join("pid");
+    let env = faulty(
+        "none",
+        &format!("--no-set-state --pid-file {}", pid_file.display()),
+    );
+    let tiny = "tests/fixtures/env/tiny.hpd";
+    let needs: &[&[&str]] = &[
+        &["--random-start"],
+        &[
+            "--learn-conditions",
+            "--condition-learner",
+            "version-space",
+            "--experiments",
+            "2",
+        ],
+    ];
+    for flags in needs {
+        let _ = std::fs::remove_file(&pid_file);
+        let mut args = vec!["run", tiny, "--env", &env];
+        args.extend_from_slice(flags);
+        let (code, _, err) = hpdc(&args);
+        assert_eq!(code, 2, "{flags:?}: {err}");
+        let flag = flags
+            .iter()
+            .find(|f| *f == &"--random-start" || *f == &"--experiments");
+        assert!(err.contains(flag.unwrap()), "{flags:?}: {err}");
+        assert!(err.contains("`set_state` capability"), "{flags:?}: {err}");
+        let pid: u32 = std::fs::read_to_string(&pid_file)
+            .unwrap()
+            .trim()
+            .parse()
+            .unwrap();
+        assert!(gone(pid), "{flags:?}: the environment outlived the refusal");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
