@@ -201,8 +201,8 @@ impl Recorder {
             logger: None,
             log: None,
             log_bytes: 0,
-            world: Vec::new(),
-            lab: Vec::new(),
+            world: String::new(),
+            lab: String::new(),
             replay: [world_j.len(), lab_j.len()],
             seen: [0, 0],
             journaling: self.checkpoint_to.is_some(),
@@ -301,6 +301,7 @@ impl Recorder {
                 agent_draws: "0".into(),
             }),
             log_bytes: None,
+            log_file: None,
             world: Vec::new(),
             laboratory: Vec::new(),
         };
@@ -342,11 +343,8 @@ impl Recorder {
             if let (Some(path), Some(h)) = (&to, &mut head) {
                 h.position = pos;
                 h.log_bytes = s.log.as_ref().map(|_| s.log_bytes);
-                h.world = std::mem::take(&mut s.world);
-                h.laboratory = std::mem::take(&mut s.lab);
-                let text = h.to_text();
-                s.world = std::mem::take(&mut h.world);
-                s.lab = std::mem::take(&mut h.laboratory);
+                h.log_file = s.log.as_ref().and_then(|(p, _)| log_identity(p));
+                let text = h.to_text_with(&s.world, &s.lab);
                 if let Err(e) = crate::outfile::write(path, text.as_bytes()) {
                     s.stop = Some(CliError::Write(e));
                     return Err(SimError::Stopped);
@@ -362,9 +360,10 @@ struct Shared {
     logger: Option<Logger>,
     log: Option<(PathBuf, std::fs::File)>,
     log_bytes: u64,
-    /// The journals so far (replayed exchanges included).
-    world: Vec<Recorded>,
-    lab: Vec<Recorded>,
+    /// The journals so far (replayed exchanges included), each entry's
+    /// JSON text, comma-separated ([`Checkpoint::to_text_with`]).
+    world: String,
+    lab: String,
     /// How many exchanges of each channel are replayed (not logged again),
     /// and how many were seen.
     replay: [usize; 2],
@@ -420,7 +419,12 @@ fn observer<'o>(
         if s.journaling {
             let entry = checkpoint::record(domain, e.request, e.after);
             let journal = if slot == 0 { &mut s.world } else { &mut s.lab };
-            journal.push(entry);
+            if !journal.is_empty() {
+                journal.push(',');
+            }
+            if let Ok(text) = serde_json::to_string(&entry) {
+                journal.push_str(&text);
+            }
         }
         s.seen[slot] += 1;
         let replayed = s.seen[slot] <= s.replay[slot];
@@ -440,6 +444,11 @@ fn observer<'o>(
     })
 }
 
+/// The log file as a checkpoint names it: its canonical path.
+fn log_identity(path: &Path) -> Option<String> {
+    crate::outfile::canonical(path).map(|p| p.display().to_string())
+}
+
 /// Open the log for appending; on resume, cut what the lost episode
 /// appended after the checkpoint. Returns the file and its length.
 fn open_log(path: &Path, resumed: Option<&Checkpoint>) -> Result<(std::fs::File, u64), CliError> {
@@ -456,7 +465,10 @@ fn open_log(path: &Path, resumed: Option<&Checkpoint>) -> Result<(std::fs::File,
         .open(path)
         .map_err(fail)?;
     let mut len = file.metadata().map_err(fail)?.len();
-    if let Some(keep) = resumed.and_then(|c| c.log_bytes) {
+    // Only the file the checkpoint's run wrote is ever cut: a log named
+    // anew is appended to as it is.
+    let same = |c: &&Checkpoint| c.log_file.is_some() && c.log_file == log_identity(path);
+    if let Some(keep) = resumed.filter(same).and_then(|c| c.log_bytes) {
         if len < keep {
             return Err(CliError::input(
                 "hpd::log_failed",

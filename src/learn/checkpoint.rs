@@ -95,8 +95,11 @@ pub struct Checkpoint {
     pub settings: Vec<(String, String)>,
     pub position: Position,
     /// The length of the `--log` file when the checkpoint was written (a
-    /// resumed run cuts what the lost episode appended).
+    /// resumed run cuts what the lost episode appended), and that file
+    /// (its canonical path: only that file is ever cut).
     pub log_bytes: Option<u64>,
+    #[serde(default)]
+    pub log_file: Option<String>,
     /// Exchanges with the world training acts in, in order.
     pub world: Vec<Recorded>,
     /// Exchanges with the built-in laboratory simulator (`--experiments`).
@@ -136,6 +139,27 @@ impl Checkpoint {
     /// The file's text.
     pub fn to_text(&self) -> String {
         serde_json::to_string(self).unwrap_or_default() + "\n"
+    }
+
+    /// The file's text with the journals given as their entries' JSON
+    /// texts joined by commas (each entry serialised once, when it was
+    /// recorded): rewriting the whole journal after every episode then
+    /// costs copying it, not serialising it again. `self`'s own journals
+    /// must be empty.
+    pub fn to_text_with(&self, world: &str, laboratory: &str) -> String {
+        let head = serde_json::to_string(self).unwrap_or_default();
+        const EMPTY: &str = "\"world\":[],\"laboratory\":[]}";
+        let Some(body) = head.strip_suffix(EMPTY) else {
+            return head + "\n";
+        };
+        let mut text = String::with_capacity(head.len() + world.len() + laboratory.len() + 32);
+        text.push_str(body);
+        text.push_str("\"world\":[");
+        text.push_str(world);
+        text.push_str("],\"laboratory\":[");
+        text.push_str(laboratory);
+        text.push_str("]}\n");
+        text
     }
 
     /// Whether this checkpoint may continue a run of `domain` with
@@ -456,6 +480,61 @@ mod tests {
             }]
         )
         .is_err());
+    }
+
+    #[test]
+    fn a_checkpoint_written_from_journal_texts_is_the_checkpoint() {
+        let world = vec![
+            Recorded::Reset {
+                observed: "00".into(),
+            },
+            Recorded::Step {
+                skill: "make_a".into(),
+                observed: "10".into(),
+            },
+        ];
+        let lab = vec![Recorded::SetState {
+            to: "01".into(),
+            observed: "01".into(),
+        }];
+        let join = |r: &[Recorded]| {
+            r.iter()
+                .map(|e| serde_json::to_string(e).unwrap())
+                .collect::<Vec<_>>()
+                .join(",")
+        };
+        let head = Checkpoint {
+            format: FORMAT.into(),
+            version: VERSION,
+            hpdc: "x".into(),
+            domain: "t".into(),
+            domain_hash: domain_hash(&domain()),
+            settings: vec![("seed".into(), "0".into())],
+            position: Position {
+                episodes: 1,
+                goal: 0,
+                goal_episodes: 1,
+                goal_successes: 1,
+                experiments: 0,
+                refine_counts: [1, 0, 0, 0],
+                composites: 1,
+                agent_draws: "12".into(),
+            },
+            log_bytes: Some(7),
+            log_file: Some("/tmp/l.jsonl".into()),
+            world: Vec::new(),
+            laboratory: Vec::new(),
+        };
+        let whole = Checkpoint {
+            world: world.clone(),
+            laboratory: lab.clone(),
+            ..head.clone()
+        };
+        assert_eq!(
+            head.to_text_with(&join(&world), &join(&lab)),
+            whole.to_text()
+        );
+        assert_eq!(Checkpoint::parse(&whole.to_text()).unwrap(), whole);
     }
 
     #[test]

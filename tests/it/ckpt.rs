@@ -712,3 +712,27 @@ fn options_that_need_set_state_are_usage_errors_in_a_world_without_it() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_resumed_run_cuts_only_the_log_its_checkpoint_wrote() {
+    let dir = scratch("logcut");
+    let (ck, a, b) = (dir.join("c.ckpt"), dir.join("a.jsonl"), dir.join("b.jsonl"));
+    let file = "examples/crafting.hpd";
+    let (code, _, err) = hpdc(&["run", file, "--checkpoint", &s(&ck), "--log", &s(&a)]);
+    assert_eq!(code, 0, "{err}");
+    let written = std::fs::metadata(&a).unwrap().len() as usize;
+    // Another file, longer than the checkpoint's log: appended to, not cut.
+    let other = "not this run's\n".repeat(written / 10);
+    std::fs::write(&b, &other).unwrap();
+    let (code, _, err) = hpdc(&["run", file, "--resume", &s(&ck), "--log", &s(&b)]);
+    assert_eq!(code, 0, "{err}");
+    let now = std::fs::read_to_string(&b).unwrap();
+    assert!(now.starts_with(&other) && now.len() > other.len());
+    // The same file is cut back to the checkpoint's length, then the test
+    // episode appended again: the uninterrupted log.
+    let before = std::fs::read(&a).unwrap();
+    let (code, _, err) = hpdc(&["run", file, "--resume", &s(&ck), "--log", &s(&a)]);
+    assert_eq!(code, 0, "{err}");
+    assert!(std::fs::read(&a).unwrap() == before);
+    let _ = std::fs::remove_dir_all(&dir);
+}
