@@ -53,6 +53,22 @@ impl RecordArgs {
         self.checkpoint.is_some() || self.resume.is_some() || self.log.is_some()
     }
 
+    /// Refuse, before training, a checkpoint or log path that is one of
+    /// the inputs (the domain, a file it uses, a library) or that could not
+    /// be written; and a log that is the checkpoint.
+    pub fn check_outputs(&self, inputs: &[PathBuf]) -> Result<(), CliError> {
+        let to = self.checkpoint.as_ref().or(self.resume.as_ref());
+        if let Some(path) = to {
+            super::load::check_output("--checkpoint", path, inputs)?;
+        }
+        if let Some(path) = &self.log {
+            let mut taken = inputs.to_vec();
+            taken.extend(to.cloned());
+            super::load::check_output("--log", path, &taken)?;
+        }
+        Ok(())
+    }
+
     /// Flag combinations that cannot work.
     pub fn usage_checks(&self, runs: u64, learn_skills: bool) -> Result<(), CliError> {
         if runs > 1 && self.active() {

@@ -366,6 +366,7 @@ pub fn run(a: Args) -> Result<(), CliError> {
     if let Some(path) = &a.export {
         load::check_output("--export", path, &load::input_paths(&input))?;
     }
+    a.record.check_outputs(&load::input_paths(&input))?;
     let results = train_all(&a, &input, &goal, world.as_ref())?;
     let all_reached = results.iter().all(|r| r.goal_reached);
     let text = if a.runs == 1 {

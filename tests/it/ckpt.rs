@@ -320,6 +320,9 @@ fn a_checkpoint_of_another_domain_version_or_settings_is_refused() {
     );
     // Recording flags that cannot work are usage errors.
     for bad in [
+        &["run", file, "--checkpoint", file][..],
+        &["run", file, "--log", file][..],
+        &["run", file, "--checkpoint", &cks, "--log", &cks][..],
         &["run", file, "--checkpoint", &cks, "--runs", "2"][..],
         &["run", file, "--log", &cks, "--runs", "2"][..],
         &["run", file, "--checkpoint", &cks, "--no-learn-skills"][..],
