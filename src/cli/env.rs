@@ -221,6 +221,7 @@ pub fn run_in_environment<'d>(
     domain: &'d Domain,
     goal: &Cube,
     progress: &mut dyn FnMut(Progress),
+    recorder: &super::record::Recorder,
 ) -> Result<Session<'d>, CliError> {
     let mut env = ExternalEnvironment::start(spec, domain)
         .map_err(|e| CliError::from(SimError::Environment(Box::new(e))))?;
@@ -244,7 +245,16 @@ pub fn run_in_environment<'d>(
             )));
         }
     }
-    let session = session::run(run, domain, goal, World::External(&mut env), progress)?;
+    // Observed (logs, checkpoints, Ctrl-C: `cli::record`); on any error
+    // the environment is dropped, which closes it and reaps its child.
+    let session = session::run_with(
+        run,
+        domain,
+        goal,
+        World::External(&mut env),
+        progress,
+        |p| recorder.drive(p),
+    )?;
     env.close();
     Ok(session)
 }

@@ -26,12 +26,15 @@ pub mod explain;
 pub mod fmt;
 pub mod gen;
 pub mod graph;
+pub mod interrupt;
+pub mod learn;
 pub mod load;
 pub mod lower;
 pub mod lsp;
 pub mod out;
 pub mod pddl;
 pub mod plan;
+pub mod record;
 pub mod run;
 
 pub use error::{exit, CliError};
@@ -45,8 +48,8 @@ pub use error::{exit, CliError};
     propagate_version = true,
     after_help = "Exit status: 0 success; 1 the input has errors (or `fmt --check` found \
                   differences, or output could not be written); 2 usage error; 3 `run` or \
-                  `plan` did not reach the goal; 4 the external environment failed; 141 a \
-                  closed output pipe ended the program."
+                  `plan` did not reach the goal; 4 the external environment failed; 130 Ctrl-C \
+                  stopped `run`; 141 a closed output pipe ended the program."
 )]
 pub struct Cli {
     /// Print only results and errors: no warnings, no progress.
@@ -92,6 +95,8 @@ pub enum Command {
     Import(pddl::ImportArgs),
     /// Write a `.hpd` domain in another format (`export pddl`, `export hddl`).
     Export(pddl::ExportArgs),
+    /// Learn conditions (and skills) offline from interaction logs.
+    Learn(learn::Args),
     /// Print a shell completion script.
     Completions(docs::CompletionsArgs),
     /// Print the manual page (roff), or write one per command.
@@ -116,6 +121,7 @@ impl Command {
             Command::Diff(a) => a.diagnostics.emitter(),
             Command::Import(a) => a.diagnostics().emitter(),
             Command::Export(a) => a.diagnostics().emitter(),
+            Command::Learn(a) => a.diagnostics.emitter_or(a.error_format()),
             Command::Gen(_) | Command::Lsp(_) | Command::Completions(_) | Command::Man(_) => {
                 Emitter::new(MessageFormat::Human)
             }
@@ -187,6 +193,7 @@ pub fn main() -> ExitCode {
         Command::Lsp(a) => lsp::run(a),
         Command::Import(a) => pddl::import(a),
         Command::Export(a) => pddl::export(a),
+        Command::Learn(a) => learn::run(a),
         Command::Completions(a) => docs::completions(a),
         Command::Man(a) => docs::man(a),
     };

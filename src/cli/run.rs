@@ -179,6 +179,8 @@ pub struct Args {
     #[command(flatten)]
     pub environment: super::env::EnvOptions,
     #[command(flatten)]
+    pub record: super::record::RecordArgs,
+    #[command(flatten)]
     pub diagnostics: Diagnostics,
     #[command(flatten)]
     pub source: SourceArgs,
@@ -272,9 +274,15 @@ fn one_run(
     world: Option<&EnvSpec>,
 ) -> Result<RunResult, CliError> {
     let domain = &input.domain;
+    // Checkpoints, logs and Ctrl-C (`cli::record`): the settings a
+    // checkpoint is bound to, and a resumed checkpoint judged, first.
+    let settings = super::record::settings(spec, goal, world.is_some());
+    let recorder = super::record::Recorder::new(&a.record, domain, settings)?;
     let session = match world {
-        None => session::run(spec, domain, goal, World::Simulator, progress)?,
-        Some(w) => super::env::run_in_environment(w, spec, domain, goal, progress)?,
+        None => session::run_with(spec, domain, goal, World::Simulator, progress, |p| {
+            recorder.drive(p)
+        })?,
+        Some(w) => super::env::run_in_environment(w, spec, domain, goal, progress, &recorder)?,
     };
     if let Some(path) = &a.export {
         // `usage_checks` refuses --export with --runs: this is the one run.
@@ -442,6 +450,7 @@ pub fn regenerate_command(
 
 pub fn run(a: Args) -> Result<(), CliError> {
     usage_checks(&a)?;
+    a.record.usage_checks(a.runs, !a.no_learn_skills)?;
     let world = a.environment.spec()?;
     // An external environment is the truth for `pre ?`; the built-in
     // simulator has none, so without one `pre ?` is a located diagnostic.
@@ -470,6 +479,7 @@ pub fn run(a: Args) -> Result<(), CliError> {
     if let Some(path) = &a.plan_out {
         load::check_output("--plan-out", path, &load::input_paths(&input))?;
     }
+    a.record.check_outputs(&load::input_paths(&input))?;
     let results = train_all(&a, &spec, &input, &goal, world.as_ref())?;
     if let Some(path) = &a.plan_out {
         let r = &results[0];

@@ -422,23 +422,55 @@ pub fn run<'d>(
     world: World<'_>,
     progress: &mut dyn FnMut(Progress),
 ) -> Result<Session<'d>, SimError> {
-    let cfg = spec.train_config();
-    let library = SkillLibrary::from_domain(domain);
-    let mut model = spec.model(domain);
-    let mut trainer = Trainer::for_model(&*model);
-    let outcome = match world {
-        World::Simulator => trainer.run(domain, library, model.as_mut(), &cfg, goal, progress)?,
+    run_with(spec, domain, goal, world, progress, train)
+}
+
+/// What a session hands whoever drives its trainer ([`run_with`]).
+pub struct Parts<'a, 'w, 'd> {
+    pub domain: &'d Domain,
+    pub library: SkillLibrary,
+    pub model: &'a mut (dyn ConditionModel + 'd),
+    pub cfg: &'a TrainConfig,
+    pub goal: &'a Cube,
+    pub progress: &'a mut dyn FnMut(Progress),
+    pub world: World<'w>,
+}
+
+/// The trainer driven plainly: the built-in simulator (and its
+/// laboratory), or the external environment.
+pub fn train(p: Parts<'_, '_, '_>) -> Result<RunOutcome, SimError> {
+    let mut trainer = Trainer::for_model(&*p.model);
+    match p.world {
+        World::Simulator => trainer.run(p.domain, p.library, p.model, p.cfg, p.goal, p.progress),
         World::External(env) => trainer.run_in(
-            domain,
-            library,
-            model.as_mut(),
-            &cfg,
-            goal,
-            progress,
-            env,
-            None,
-        )?,
-    };
+            p.domain, p.library, p.model, p.cfg, p.goal, p.progress, env, None,
+        ),
+    }
+}
+
+/// [`run`], with the trainer driven by `drive` (the command line observes
+/// it for logs, checkpoints and Ctrl-C: `cli::record`). The session still
+/// builds the library, the condition model and the configuration: one
+/// place for what a run is, whoever watches it.
+pub fn run_with<'w, 'd, E>(
+    spec: &RunSpec,
+    domain: &'d Domain,
+    goal: &Cube,
+    world: World<'w>,
+    progress: &mut dyn FnMut(Progress),
+    drive: impl FnOnce(Parts<'_, 'w, 'd>) -> Result<RunOutcome, E>,
+) -> Result<Session<'d>, E> {
+    let cfg = spec.train_config();
+    let mut model = spec.model(domain);
+    let outcome = drive(Parts {
+        domain,
+        library: SkillLibrary::from_domain(domain),
+        model: model.as_mut(),
+        cfg: &cfg,
+        goal,
+        progress,
+        world,
+    })?;
     Ok(Session {
         outcome,
         model,
