@@ -178,6 +178,18 @@ impl From<Explore> for crate::session::Explore {
     }
 }
 
+/// A switch's value: `--check-conditions` alone is `on`; `=off` turns off
+/// what a profile turns on.
+pub fn switch(s: &str) -> Result<bool, String> {
+    match s {
+        "on" | "true" | "yes" => Ok(true),
+        "off" | "false" | "no" => Ok(false),
+        _ => Err(format!(
+            "`{s}` is not a switch value: write `=on` or `=off`"
+        )),
+    }
+}
+
 /// `--choice`: how a random skill is chosen.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Choice {

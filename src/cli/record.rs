@@ -180,7 +180,7 @@ impl Recorder {
         progress: &mut dyn FnMut(Progress),
     ) -> Result<RunOutcome, CliError> {
         Simulator::validate(domain)?;
-        let mut world = Simulator::new(domain, cfg.seed);
+        let mut world = Simulator::new(domain, cfg.seed).keyed_noise(cfg.keyed_choice);
         let mut lab = (cfg.experiments > 0).then(|| laboratory_simulator(domain, cfg.seed));
         let lab = lab.as_mut().map(|s| s as &mut dyn Environment);
         self.run(

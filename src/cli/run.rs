@@ -72,8 +72,8 @@ pub struct Args {
     /// executed step, repeated states included (the paper's data set of a
     /// skill's executions), instead of the distinct (state, success) pairs
     /// the reference keeps.
-    #[arg(long)]
-    pub every_sample: bool,
+    #[arg(long, value_name = "on|off", num_args = 0..=1, require_equals = true, default_missing_value = "on", value_parser = args::switch)]
+    pub every_sample: Option<bool>,
     /// Probability of dropping one random element of a learned skill's plan
     /// when expanding it (the reference's exploration rule, dead code
     /// there; 0 is the faithful mode).
@@ -86,24 +86,24 @@ pub struct Args {
     pub success_rule: Option<SuccessRule>,
     /// Forget the current plan at the start of every episode (the
     /// reference keeps it from one episode to the next).
-    #[arg(long)]
-    pub fresh_plan: bool,
+    #[arg(long, value_name = "on|off", num_args = 0..=1, require_equals = true, default_missing_value = "on", value_parser = args::switch)]
+    pub fresh_plan: Option<bool>,
     /// Option (not the reference's behaviour): learn only from training
     /// episodes whose trajectory reaches the goal on its own (replayed
     /// without noise, each step believed to succeed); an episode that a
     /// noise flip finished or helped is not counted and the goal is tried
     /// again. The reference learns from it, making skills that rely on the
     /// flip.
-    #[arg(long)]
-    pub self_sufficient: bool,
+    #[arg(long, value_name = "on|off", num_args = 0..=1, require_equals = true, default_missing_value = "on", value_parser = args::switch)]
+    pub self_sufficient: Option<bool>,
     /// Option (not the reference's behaviour): before expanding a learned
     /// skill or executing a step at the head of the plan, check that its
     /// condition is believed to hold in the observed state; if not (a noise
     /// flip broke it, or an earlier element did not achieve it), plan
     /// afresh from that state instead of executing a step expected to fail.
     /// The reference replans only after a failed step and a random one.
-    #[arg(long)]
-    pub check_conditions: bool,
+    #[arg(long, value_name = "on|off", num_args = 0..=1, require_equals = true, default_missing_value = "on", value_parser = args::switch)]
+    pub check_conditions: Option<bool>,
     /// After a failed step in training, which skill to try: `random` (the
     /// reference) or `active`, a primitive whose outcome the condition
     /// learner cannot predict in the observed state (version-space only);
@@ -114,8 +114,8 @@ pub struct Args {
     /// In refinement, let a learned skill replace a group of steps only
     /// when its flattened plan is no longer than theirs (the reference
     /// accepts any whose effect covers them, side effects and all).
-    #[arg(long)]
-    pub tight_refinement: bool,
+    #[arg(long, value_name = "on|off", num_args = 0..=1, require_equals = true, default_missing_value = "on", value_parser = args::switch)]
+    pub tight_refinement: Option<bool>,
     /// Which skill a version-space probe (`--explore active|probe`) tries
     /// among those whose outcome it cannot predict: any (`random`) or one
     /// with the fewest distinct successes so far (`fewest-successes`).
@@ -437,6 +437,8 @@ pub fn regenerate_command(
                 }
             }
             (_, "on") => cmd.push(format!("--{k}")),
+            // A switch the profile turns on, turned off.
+            (_, "off") if default.is_some_and(|d| d == "on") => cmd.push(format!("--{k}=off")),
             _ => {
                 cmd.push(format!("--{k}"));
                 cmd.push(quote(x));

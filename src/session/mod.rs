@@ -28,26 +28,27 @@ pub use profiles::{
 
 /// What the user chose, flag by flag: `None` (or `false`) where a flag was
 /// not given, so the profile's value applies. Switches (`fresh_plan`, …)
-/// can only be turned on.
+/// are `Some(false)` when given `=off`: that turns off what a profile
+/// turns on.
 #[derive(Debug, Clone, Default)]
 pub struct Choices {
     pub profile: Option<&'static Profile>,
     pub rec_max: Option<usize>,
     pub max_steps: Option<usize>,
     pub success_rule: Option<SuccessRule>,
-    pub fresh_plan: bool,
-    pub check_conditions: bool,
+    pub fresh_plan: Option<bool>,
+    pub check_conditions: Option<bool>,
     pub explore_drop: Option<f64>,
     pub choice: Option<Choice>,
     pub train_steps: Option<usize>,
     pub random_start: Option<f64>,
-    pub self_sufficient: bool,
-    pub tight_refinement: bool,
+    pub self_sufficient: Option<bool>,
+    pub tight_refinement: Option<bool>,
     pub condition_learner: Option<LearnerChoice>,
     pub gmm_components: Option<usize>,
     pub omp_tolerance: Option<f64>,
     pub gmm_min_successes: Option<usize>,
-    pub every_sample: bool,
+    pub every_sample: Option<bool>,
     pub explore: Option<Explore>,
     pub probe_order: Option<ProbeOrder>,
     pub experiments: Option<usize>,
@@ -195,7 +196,7 @@ impl RunSpec {
                 components: choices.gmm_components.unwrap_or(d.gmm_components),
                 omp_tolerance: choices.omp_tolerance.unwrap_or(d.omp_tolerance),
                 min_successes: choices.gmm_min_successes.unwrap_or(d.gmm_min_successes),
-                every_sample: choices.every_sample || d.every_sample,
+                every_sample: choices.every_sample.unwrap_or(d.every_sample),
             },
             LearnerChoice::VersionSpace => LearnerSpec::VersionSpace {
                 explore: choices.explore.unwrap_or(d.explore),
@@ -211,8 +212,8 @@ impl RunSpec {
                 rec_max: choices.rec_max.unwrap_or(d.rec_max),
                 max_steps: choices.max_steps.unwrap_or(d.max_steps),
                 success_rule: choices.success_rule.unwrap_or(d.success_rule),
-                fresh_plan: choices.fresh_plan || d.fresh_plan,
-                check_conditions: choices.check_conditions || d.check_conditions,
+                fresh_plan: choices.fresh_plan.unwrap_or(d.fresh_plan),
+                check_conditions: choices.check_conditions.unwrap_or(d.check_conditions),
                 explore_drop: choices.explore_drop.unwrap_or(d.explore_drop),
                 choice: choices.choice.unwrap_or(d.choice),
             },
@@ -221,8 +222,8 @@ impl RunSpec {
                     .train_steps
                     .unwrap_or_else(|| d.train_steps.on(domain)),
                 random_start: choices.random_start.or(d.random_start),
-                self_sufficient: choices.self_sufficient || d.self_sufficient,
-                tight_refinement: choices.tight_refinement || d.tight_refinement,
+                self_sufficient: choices.self_sufficient.unwrap_or(d.self_sufficient),
+                tight_refinement: choices.tight_refinement.unwrap_or(d.tight_refinement),
                 successes_to_pass,
                 max_episodes_per_goal,
             }),
@@ -509,7 +510,7 @@ fn check_conflicts(
         ("gmm-components", c.gmm_components.is_some()),
         ("omp-tolerance", c.omp_tolerance.is_some()),
         ("gmm-min-successes", c.gmm_min_successes.is_some()),
-        ("every-sample", c.every_sample),
+        ("every-sample", c.every_sample.is_some()),
     ];
     let explore_text = c.explore.map(|e| format!("explore {}", explore_name(e)));
     let version_space_only: [(String, bool); 3] = [
@@ -553,9 +554,9 @@ fn check_conflicts(
         let training_only = [
             ("train-steps".to_string(), c.train_steps.is_some()),
             ("random-start".to_string(), c.random_start.is_some()),
-            ("self-sufficient".to_string(), c.self_sufficient),
-            ("tight-refinement".to_string(), c.tight_refinement),
-            ("fresh-plan".to_string(), c.fresh_plan),
+            ("self-sufficient".to_string(), c.self_sufficient.is_some()),
+            ("tight-refinement".to_string(), c.tight_refinement.is_some()),
+            ("fresh-plan".to_string(), c.fresh_plan.is_some()),
             ("experiments".to_string(), experiments_on),
             (explore_text.unwrap_or_default(), explore_on),
         ];

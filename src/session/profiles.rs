@@ -3,12 +3,13 @@
 //! training step limits the `reference` profile uses.
 //!
 //! What it is for: a profile is a complete set of defaults, so adding one
-//! (the `hpdc` profile of a later issue) is adding one entry to
+//! (as `hpdc` was) is adding one entry to
 //! [`PROFILES`]; the help text of every profile-dependent flag and the
 //! profile list of `hpdc run --help` are generated from the table.
 //!
 //! What it must never do: change a value of the `paper` profile (it is
-//! today's default, and every identity output depends on it), or match a
+//! the paper's method, and every identity output of `--profile paper`
+//! depends on it), or match a
 //! reference domain by name alone (a user's own `domain crafting` with
 //! other variables is not the reference's crafting).
 
@@ -134,13 +135,35 @@ const PAPER: Defaults = Defaults {
     experiments: 0,
 };
 
+/// The best measured on the paper's four domains and four user-style ones
+/// (issue #17; README, "Profiles", has the figures against `paper` on the
+/// same seeds): each change is an option of the paper's loop, not another
+/// method. Not the default yet: on the shipped external-environment
+/// example (`examples/env/coffee`) version-space plans 2–3× longer than
+/// omp-gmm, and `--check-conditions`, which the measurements favoured,
+/// can oscillate between two skills that undo each other (imported
+/// blocks, the garden fixture), so it is left out.
+const HPDC: Defaults = Defaults {
+    tight_refinement: true,
+    condition_learner: LearnerChoice::VersionSpace,
+    explore: Explore::Probe,
+    ..PAPER
+};
+
 /// Every profile; the first is the default. Adding a profile is adding an
 /// entry.
 pub const PROFILES: &[Profile] = &[
     Profile {
         name: "paper",
-        about: "the paper's stated settings (the default)",
+        about: "the paper's method as reference-behaviour.md states it (the default)",
         defaults: PAPER,
+    },
+    Profile {
+        name: "hpdc",
+        about: "the best measured on the paper's domains: the version-space learner with \
+                probes and refinement that never lengthens a plan (not yet the default: \
+                README, \"Profiles\")",
+        defaults: HPDC,
     },
     Profile {
         name: "reference",
@@ -315,6 +338,7 @@ fn describe(d: &Defaults, flag: &str) -> String {
         "fresh-plan" => on_off(d.fresh_plan),
         "check-conditions" => on_off(d.check_conditions),
         "explore-drop" => d.explore_drop.to_string(),
+        "choice" => super::choice_name(d.choice).to_string(),
         "train-steps" => match d.train_steps {
             StepLimit::Fixed(n) => n.to_string(),
             StepLimit::Reference { otherwise } => format!(
@@ -349,6 +373,7 @@ pub const PROFILE_FLAGS: &[&str] = &[
     "fresh-plan",
     "check-conditions",
     "explore-drop",
+    "choice",
     "train-steps",
     "random-start",
     "self-sufficient",

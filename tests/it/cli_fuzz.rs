@@ -175,8 +175,58 @@ fn spec() -> Vec<Spec> {
                 ),
                 ("--env-timeout", Float),
                 ("--env-log", File),
+                (
+                    "--profile",
+                    Word(&["paper", "hpdc", "reference", "fast", ""]),
+                ),
+                ("--choice", Word(&["indexed", "keyed", "nope"])),
+                ("--tight-refinement=off", Bool),
+                ("--check-conditions=on", Bool),
+                ("--fresh-plan=maybe", Bool),
+                ("--export-stats", Bool),
+                ("--plan-out", File),
+                ("--checkpoint", File),
+                ("--resume", File),
+                ("--log", File),
             ]),
         ),
+        (
+            "diff",
+            vec![File, File],
+            reads(vec![
+                ("--format", Word(&["human", "markdown", "json", "xml"])),
+                ("--json", Bool),
+            ]),
+        ),
+        (
+            "learn",
+            vec![File],
+            reads(vec![
+                ("--from", File),
+                (
+                    "--condition-learner",
+                    Word(&["omp-gmm", "version-space", "nope"]),
+                ),
+                ("--no-learn-skills", Bool),
+                ("--seed", Int),
+                ("--export", File),
+                ("--json", Bool),
+            ]),
+        ),
+        (
+            "import",
+            vec![Word(&["pddl", "hddl", "strips"]), File, File],
+            common(vec![
+                ("-o", File),
+                ("--curriculum", Word(&["goals", "none", "all"])),
+            ]),
+        ),
+        (
+            "export",
+            vec![Word(&["pddl", "hddl", "json"]), File],
+            common(vec![("-o", File), ("--skills", File), ("--goal", Goal)]),
+        ),
+        ("lsp", vec![], common(vec![])),
         ("explain", vec![File, Goal], reads(vec![("--skills", File)])),
         ("graph", vec![File], reads(vec![("--skills", File)])),
         (

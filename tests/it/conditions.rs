@@ -551,6 +551,8 @@ fn run_json(file: &str, learner: &str, extra: &[&str]) -> serde_json::Value {
         .args([
             "run",
             file,
+            "--profile",
+            "paper",
             "--learn-conditions",
             "--condition-learner",
             learner,
@@ -725,7 +727,15 @@ fn tight_refinement_gives_the_optimal_crafting_plan_with_known_conditions() {
     for extra in [&[][..], &["--tight-refinement"][..]] {
         let out = std::process::Command::new(env!("CARGO_BIN_EXE_hpdc"))
             .current_dir(env!("CARGO_MANIFEST_DIR"))
-            .args(["run", "examples/crafting.hpd", "--runs", "4", "--json"])
+            .args([
+                "run",
+                "examples/crafting.hpd",
+                "--profile",
+                "paper",
+                "--runs",
+                "4",
+                "--json",
+            ])
             .args(extra)
             .output()
             .expect("runs hpdc");

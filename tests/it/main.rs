@@ -18,6 +18,7 @@ mod export;
 mod export_checks;
 mod format;
 mod gen;
+mod hpdc_profile;
 mod layers;
 mod lower;
 mod lsp;

@@ -281,7 +281,7 @@ fn an_unknown_profile_is_a_usage_error_listing_the_profiles() {
         assert_eq!(code, 2, "{err}");
         assert!(out.is_empty());
         assert!(
-            err.contains("unknown profile `fast`") && err.contains("paper, reference"),
+            err.contains("unknown profile `fast`") && err.contains("paper, hpdc, reference"),
             "{err}"
         );
     }
@@ -293,14 +293,14 @@ fn run_help_explains_the_profiles_and_each_flags_defaults() {
     assert_eq!(code, 0);
     assert!(out.contains("--profile <NAME>"), "{out}");
     assert!(out.contains("Profiles (--profile NAME)"), "{out}");
-    for profile in ["paper", "reference"] {
+    for profile in ["paper", "hpdc", "reference"] {
         assert!(out.contains(&format!("\n  {profile} ")), "{profile}: {out}");
     }
     assert!(
-        out.contains("[default: paper 3; reference 1]"),
+        out.contains("[default: paper 3; hpdc 3; reference 1]"),
         "K per profile: {out}"
     );
-    assert!(out.contains("[default: paper contains; reference exact]"));
+    assert!(out.contains("[default: paper contains; hpdc contains; reference exact]"));
     assert!(
         out.contains("drawer 10"),
         "the reference's step limits: {out}"

@@ -1,0 +1,145 @@
+//! The `hpdc` profile (#17): what it must do better than `paper` on the
+//! same seeds, each row of README's "Profiles" table that can fail, and
+//! the user-style domains it is measured on (tests/fixtures/domains/, each
+//! with its optimum found by breadth-first search).
+
+use std::process::Command;
+
+fn runs(args: &[&str]) -> Vec<serde_json::Value> {
+    let o = Command::new(env!("CARGO_BIN_EXE_hpdc"))
+        .arg("run")
+        .args(args)
+        .arg("--json")
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("run hpdc");
+    assert!(
+        o.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("json");
+    v["runs"].as_array().cloned().unwrap_or_else(|| vec![v])
+}
+
+fn plan_lengths(rs: &[serde_json::Value]) -> Vec<u64> {
+    rs.iter()
+        .map(|r| r["plan_length"].as_u64().unwrap())
+        .collect()
+}
+
+fn right(r: &serde_json::Value) -> usize {
+    r["conditions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|c| c["learned"] == c["true"])
+        .count()
+}
+
+#[test]
+fn known_conditions_plan_the_optimum_on_crafting_and_baking() {
+    for (file, optimum) in [("examples/crafting.hpd", 13), ("examples/baking.hpd", 24)] {
+        let hpdc = runs(&[file, "--profile", "hpdc", "--runs", "4"]);
+        assert_eq!(plan_lengths(&hpdc), vec![optimum; 4], "{file}");
+        // The paper's method on the same seeds does not, every time.
+        let paper = runs(&[file, "--profile", "paper", "--runs", "4"]);
+        assert!(
+            plan_lengths(&paper).iter().any(|&l| l > optimum),
+            "{file}: {:?}",
+            plan_lengths(&paper)
+        );
+    }
+}
+
+#[test]
+fn learned_conditions_are_right_where_the_paper_gets_half() {
+    // baking: 30 of 30 conditions and the optimal plan in every run
+    // (paper: 18.5 of 30, 29.6 steps over seeds 0-9).
+    for r in runs(&[
+        "examples/baking.hpd",
+        "--profile",
+        "hpdc",
+        "--learn-conditions",
+        "--runs",
+        "2",
+    ]) {
+        assert_eq!(right(&r), 30, "{r}");
+        assert_eq!(r["plan_length"], 24);
+    }
+    // drawer: every condition (paper: 3 of 6).
+    for r in runs(&[
+        "examples/drawer.hpd",
+        "--profile",
+        "hpdc",
+        "--learn-conditions",
+        "--runs",
+        "2",
+    ]) {
+        assert_eq!(right(&r), 6, "{r}");
+    }
+    // crafting: at least 19 of 22 (paper: 5.3), near the optimum 13.
+    for r in runs(&[
+        "examples/crafting.hpd",
+        "--profile",
+        "hpdc",
+        "--learn-conditions",
+        "--runs",
+        "2",
+    ]) {
+        assert!(right(&r) >= 19, "{r}");
+        assert!(r["plan_length"].as_u64().unwrap() <= 17, "{r}");
+    }
+}
+
+#[test]
+fn a_switch_the_profile_turns_on_can_be_turned_off() {
+    let rs = runs(&[
+        "examples/drawer.hpd",
+        "--profile",
+        "hpdc",
+        "--tight-refinement=off",
+    ]);
+    assert_eq!(rs[0]["settings"]["tight-refinement"], "off");
+    let rs = runs(&["examples/drawer.hpd", "--profile", "hpdc"]);
+    assert_eq!(rs[0]["settings"]["tight-refinement"], "on");
+    assert_eq!(rs[0]["settings"]["profile"], "hpdc");
+}
+
+/// Each user-style domain: its stated optimum is what breadth-first search
+/// finds, and with known conditions both profiles reach its goal in most
+/// runs within 3× the optimum (noise recovery makes plans long: README,
+/// "Profiles", has the 10-seed means; neither profile is near 1.1× yet).
+#[test]
+fn user_style_domains_have_their_optimum_and_are_solved() {
+    for name in ["lab", "workshop", "kitchen", "garden"] {
+        let file = format!("tests/fixtures/domains/{name}.hpd");
+        let bfs = Command::new("python3")
+            .args(["tests/fixtures/domains/bfs.py", &file, "--verify"])
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .expect("python3 runs the BFS oracle");
+        assert!(
+            bfs.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&bfs.stdout)
+        );
+        let text = std::fs::read_to_string(&file).unwrap();
+        let optimum: f64 = text
+            .lines()
+            .find_map(|l| l.strip_prefix("// optimum: "))
+            .and_then(|l| l.split_whitespace().next())
+            .and_then(|n| n.parse().ok())
+            .expect("an optimum comment");
+        for profile in ["hpdc", "paper"] {
+            let rs = runs(&[&file, "--profile", profile, "--runs", "4"]);
+            let reached = rs.iter().filter(|r| r["goal_reached"] == true).count();
+            assert!(reached >= 3, "{name} {profile}: {reached} of 4");
+            let mean = plan_lengths(&rs).iter().sum::<u64>() as f64 / 4.0;
+            assert!(
+                mean <= 3.0 * optimum,
+                "{name} {profile}: {mean} steps, optimum {optimum}"
+            );
+        }
+    }
+}
