@@ -19,12 +19,11 @@ use super::interrupt;
 use crate::ir::{Cube, Domain};
 use crate::learn::checkpoint::{self, Checkpoint, Position, Recorded, Replay};
 use crate::learn::curriculum::{Milestone, Progress, RunOutcome, TrainConfig, Trainer};
-use crate::learn::experiments::laboratory_simulator;
 use crate::learn::log::{Channel, Logger};
 use crate::library::{ConditionModel, SkillLibrary};
 use crate::session::{self, Parts, RunSpec, World};
 use crate::sim::observe::{Event, Observed};
-use crate::sim::{Environment, SimError, Simulator};
+use crate::sim::{Environment, SimError};
 use std::cell::RefCell;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -179,9 +178,7 @@ impl Recorder {
         goal: &Cube,
         progress: &mut dyn FnMut(Progress),
     ) -> Result<RunOutcome, CliError> {
-        Simulator::validate(domain)?;
-        let mut world = Simulator::new(domain, cfg.seed).keyed_noise(cfg.keyed_choice);
-        let mut lab = (cfg.experiments > 0).then(|| laboratory_simulator(domain, cfg.seed));
+        let (mut world, mut lab) = crate::learn::curriculum::builtin_worlds(domain, cfg)?;
         let lab = lab.as_mut().map(|s| s as &mut dyn Environment);
         self.run(
             domain, library, model, cfg, goal, progress, &mut world, lab, true,

@@ -215,6 +215,20 @@ pub struct EpisodeEnd<'a> {
 /// The trainer's hook: `Err` stops the run (the error is returned).
 pub type Hook = Box<dyn FnMut(&Milestone<'_>) -> Result<(), SimError>>;
 
+/// The built-in world of a run: the domain's simulator (noise keyed as
+/// `cfg` says) and, with experiments, the laboratory simulator, each on
+/// its own random stream. The one place that makes them, for the plain
+/// trainer and for the recorded one (`cli::record`).
+pub fn builtin_worlds<'d>(
+    domain: &'d Domain,
+    cfg: &TrainConfig,
+) -> Result<(Simulator<'d>, Option<Simulator<'d>>), SimError> {
+    Simulator::validate(domain)?;
+    let world = Simulator::new(domain, cfg.seed).keyed_noise(cfg.keyed_choice);
+    let lab = (cfg.experiments > 0).then(|| laboratory_simulator(domain, cfg.seed));
+    Ok((world, lab))
+}
+
 impl Trainer {
     /// A trainer whose memo keeps refinement results when `model`'s
     /// answers are pure and fixed for the run ([`RefineMemo::for_model`]).
@@ -602,9 +616,7 @@ impl Trainer {
         goal: &Cube,
         progress: &mut dyn FnMut(Progress),
     ) -> Result<RunOutcome, SimError> {
-        Simulator::validate(domain)?;
-        let mut world = Simulator::new(domain, cfg.seed).keyed_noise(cfg.keyed_choice);
-        let mut lab = (cfg.experiments > 0).then(|| laboratory_simulator(domain, cfg.seed));
+        let (mut world, mut lab) = builtin_worlds(domain, cfg)?;
         let lab = lab.as_mut().map(|s| s as &mut dyn Environment);
         self.run_in(domain, library, model, cfg, goal, progress, &mut world, lab)
     }
