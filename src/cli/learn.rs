@@ -121,6 +121,15 @@ pub fn run(a: Args) -> Result<(), CliError> {
     let (mut steps, mut episodes) = (0, 0);
     for path in &a.from {
         let name = path.display().to_string();
+        // A log is a regular file: a device or pipe could block forever
+        // (`/dev/stdin`) or never end (`/dev/zero`, `/dev/full`).
+        if std::fs::metadata(path).is_ok_and(|m| !m.is_file()) {
+            return Err(CliError::input(
+                "hpd::log_unreadable",
+                format!("cannot read {name}: it is not a regular file (a device, pipe or socket)"),
+            )
+            .in_file(&name));
+        }
         let file = std::fs::File::open(path).map_err(|e| {
             CliError::input("hpd::log_unreadable", format!("cannot read {name}: {e}"))
                 .in_file(&name)

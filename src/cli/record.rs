@@ -104,6 +104,10 @@ pub fn settings(spec: &RunSpec, goal: &Cube, external: bool) -> Vec<(String, Str
     out
 }
 
+/// The largest checkpoint `--resume` reads (a checkpoint grows with the
+/// steps taken times the variables; 4 GiB is far past any run here).
+const CHECKPOINT_MAX_BYTES: u64 = 4 << 30;
+
 /// A run's recording: where checkpoints and the log go, and the
 /// checkpoint it resumes from.
 pub struct Recorder {
@@ -131,8 +135,9 @@ impl Recorder {
         let resumed = match &args.resume {
             None => None,
             Some(path) => {
-                let text = std::fs::read_to_string(path)
-                    .map_err(|e| bad_checkpoint(path, format!("cannot be read: {e}")))?;
+                // Only a regular file: a device could never end (`/dev/zero`).
+                let text = crate::check::source::read_text(path, CHECKPOINT_MAX_BYTES)
+                    .map_err(|(e, _)| bad_checkpoint(path, format!("cannot be read: {e}")))?;
                 let ck = Checkpoint::parse(&text).map_err(|e| bad_checkpoint(path, e))?;
                 if let Err(r) = ck.refuse(domain, &settings) {
                     return Err(

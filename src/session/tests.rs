@@ -55,7 +55,7 @@ fn notes_give_one_value_or_each_profiles() {
     assert_eq!(default_note("max-steps"), "[default: 100]");
     assert_eq!(
         default_note("gmm-components"),
-        "[default: paper 3; reference 1]"
+        "[default: paper 3; hpdc 3; reference 1]"
     );
     for f in PROFILE_FLAGS {
         assert!(!default_note(f).contains(": ]"), "{f}");

@@ -739,3 +739,15 @@ fn a_resumed_run_cuts_only_the_log_its_checkpoint_wrote() {
     assert!(std::fs::read(&a).unwrap() == before);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A log or checkpoint that is a device is refused at once, not read
+/// forever (the CLI fuzzer found `learn --from /dev/full` hanging).
+#[test]
+fn a_device_as_log_or_checkpoint_is_refused() {
+    let (code, _, err) = hpdc(&["learn", "examples/crafting.hpd", "--from", "/dev/zero"]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("not a regular file"), "{err}");
+    let (code, _, err) = hpdc(&["run", "examples/drawer.hpd", "--resume", "/dev/zero"]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("not a regular file"), "{err}");
+}
