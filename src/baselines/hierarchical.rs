@@ -11,7 +11,9 @@
 //!
 //! What it must never do: hold planner or learner logic of its own: it only
 //! runs a learning session (`session::run`), exactly as `hpdc run` does,
-//! with the profile `hpdc bench --profile` names.
+//! with the profile `hpdc bench --profile` names (the paper's unless
+//! told), or for the `hpdc-learn-skills` and `hpdc-learn-all` rows the
+//! default profile, so the table shows what a user gets beside the paper.
 
 use super::{prepare, Config, Method, MethodError, MethodResult};
 use crate::ir::Domain;
@@ -28,16 +30,32 @@ pub enum Variant {
 pub struct Hierarchical {
     variant: Variant,
     config: Config,
+    /// `Some(row name)`: the row runs the default profile, whatever
+    /// `--profile` says, under this name.
+    default_row: Option<&'static str>,
 }
 
 impl Hierarchical {
     pub fn new(variant: Variant, config: Config) -> Hierarchical {
-        Hierarchical { variant, config }
+        Hierarchical {
+            variant,
+            config,
+            default_row: None,
+        }
+    }
+
+    /// The same row with the default profile (`hpdc-learn-*`).
+    pub fn with_default_profile(mut self, name: &'static str) -> Hierarchical {
+        self.default_row = Some(name);
+        self
     }
 }
 
 impl Method for Hierarchical {
     fn name(&self) -> &'static str {
+        if let Some(name) = self.default_row {
+            return name;
+        }
         match self.variant {
             Variant::Given => "hierarchical-given",
             Variant::LearnSkills => "hierarchical-learn-skills",
@@ -55,11 +73,17 @@ impl Method for Hierarchical {
             ));
         }
         // The profile's session, with the table's shared budgets.
-        let choices = Choices {
-            profile: Some(self.config.profile),
-            rec_max: Some(self.config.rec_max),
-            max_steps: Some(self.config.max_steps),
-            ..Choices::default()
+        let choices = match self.default_row {
+            None => Choices {
+                profile: Some(self.config.profile),
+                rec_max: Some(self.config.rec_max),
+                max_steps: Some(self.config.max_steps),
+                ..Choices::default()
+            },
+            Some(_) => Choices {
+                max_steps: Some(self.config.max_steps),
+                ..Choices::default()
+            },
         };
         let mode = Mode {
             learn_skills: self.variant != Variant::Given,

@@ -119,7 +119,10 @@ impl Config {
             gamma: 0.99,
             dqn_decay_episodes: 1_000,
             rec_max: 3,
-            profile: crate::session::default_profile(),
+            // The table reproduces the paper's: its method's rows run the
+            // paper's profile unless `hpdc bench --profile` says otherwise;
+            // the `hpdc-*` rows always run the default profile.
+            profile: crate::session::profile_named("paper").expect("the paper profile exists"),
         }
     }
 
@@ -169,6 +172,8 @@ pub const NAMES: &[&str] = &[
     "hierarchical-given",
     "hierarchical-learn-skills",
     "hierarchical-learn-all",
+    "hpdc-learn-skills",
+    "hpdc-learn-all",
 ];
 
 /// The method called `name`, with settings `config`.
@@ -195,6 +200,14 @@ pub fn by_name(name: &str, config: &Config) -> Option<Box<dyn Method>> {
             hierarchical::Variant::LearnAll,
             c,
         )),
+        "hpdc-learn-skills" => Box::new(
+            hierarchical::Hierarchical::new(hierarchical::Variant::LearnSkills, c)
+                .with_default_profile("hpdc-learn-skills"),
+        ),
+        "hpdc-learn-all" => Box::new(
+            hierarchical::Hierarchical::new(hierarchical::Variant::LearnAll, c)
+                .with_default_profile("hpdc-learn-all"),
+        ),
         _ => return None,
     })
 }

@@ -64,8 +64,9 @@ pub struct Args {
     /// with --quick].
     #[arg(long, allow_negative_numbers = true, value_parser = args::usize_in::<1, 1_000_000>)]
     pub rollout_cap: Option<usize>,
-    /// The profile of the hierarchical rows' sessions (as `hpdc run
-    /// --profile`; below: Profiles) [default: paper].
+    /// The profile of the `hierarchical-*` rows' sessions (as `hpdc run
+    /// --profile`; below: Profiles) [default: paper, the table being the
+    /// paper's]; the `hpdc-*` rows always run the default profile.
     #[arg(long, value_name = "NAME", value_parser = args::profile)]
     pub profile: Option<&'static crate::session::Profile>,
     #[command(flatten)]

@@ -518,10 +518,14 @@ fn check_conflicts(
         ("probe-order".to_string(), c.probe_order.is_some()),
         ("experiments".to_string(), experiments_on),
     ];
+    // Without --learn-conditions the last check below says what is
+    // missing: with the default profile's version-space learner, "give
+    // --condition-learner omp-gmm" would send the user the wrong way.
     for (name, given) in omp_gmm_only {
-        if given && learner == LearnerChoice::VersionSpace {
+        if given && learns && learner == LearnerChoice::VersionSpace {
             return Err(Conflict(format!(
-                "{} is a setting of the omp-gmm learner and means nothing with {}",
+                "{} is a setting of the omp-gmm learner and means nothing with {}; give \
+                 --condition-learner omp-gmm (or --profile paper)",
                 flag(name),
                 learner_source(learner)
             )));

@@ -135,14 +135,12 @@ const PAPER: Defaults = Defaults {
     experiments: 0,
 };
 
-/// The best measured on the paper's four domains and four user-style ones
+/// The best measured on the paper's four domains and the user-style ones
 /// (issue #17; README, "Profiles", has the figures against `paper` on the
 /// same seeds): each change is an option of the paper's loop, not another
-/// method. Not the default yet: on the shipped external-environment
-/// example (`examples/env/coffee`) version-space plans 2–3× longer than
-/// omp-gmm, and `--check-conditions`, which the measurements favoured,
-/// can oscillate between two skills that undo each other (imported
-/// blocks, the garden fixture), so it is left out.
+/// method, and each assumes only what a real environment allows (executing
+/// skills and observing states: no random starts, no designed experiments).
+/// The default.
 const HPDC: Defaults = Defaults {
     tight_refinement: true,
     condition_learner: LearnerChoice::VersionSpace,
@@ -154,16 +152,15 @@ const HPDC: Defaults = Defaults {
 /// entry.
 pub const PROFILES: &[Profile] = &[
     Profile {
-        name: "paper",
-        about: "the paper's method as reference-behaviour.md states it (the default)",
-        defaults: PAPER,
+        name: "hpdc",
+        about: "the best measured (the default): the version-space learner with probes \
+                and refinement that never lengthens a plan (README, \"Profiles\")",
+        defaults: HPDC,
     },
     Profile {
-        name: "hpdc",
-        about: "the best measured on the paper's domains: the version-space learner with \
-                probes and refinement that never lengthens a plan (not yet the default: \
-                README, \"Profiles\")",
-        defaults: HPDC,
+        name: "paper",
+        about: "the paper's method as reference-behaviour.md states it",
+        defaults: PAPER,
     },
     Profile {
         name: "reference",

@@ -41,7 +41,7 @@ fn a_reference_domain_is_known_by_name_and_variables() {
 
 #[test]
 fn every_profile_has_a_distinct_name_and_the_first_is_paper() {
-    assert_eq!(default_profile().name, "paper");
+    assert_eq!(default_profile().name, "hpdc");
     for (i, p) in PROFILES.iter().enumerate() {
         assert!(PROFILES[..i].iter().all(|q| q.name != p.name), "{}", p.name);
         assert_eq!(profile_named(p.name), Ok(p));
@@ -55,7 +55,7 @@ fn notes_give_one_value_or_each_profiles() {
     assert_eq!(default_note("max-steps"), "[default: 100]");
     assert_eq!(
         default_note("gmm-components"),
-        "[default: paper 3; hpdc 3; reference 1]"
+        "[default: hpdc 3; paper 3; reference 1]"
     );
     for f in PROFILE_FLAGS {
         assert!(!default_note(f).contains(": ]"), "{f}");

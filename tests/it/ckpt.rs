@@ -249,7 +249,7 @@ fn a_checkpoint_of_another_domain_version_or_settings_is_refused() {
             file,
             "--learn-conditions",
             "--condition-learner",
-            "version-space",
+            "omp-gmm",
             "--resume",
             &cks,
         ],

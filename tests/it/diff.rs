@@ -433,10 +433,13 @@ fn git_shows_hpdc_diff_and_hides_reformatting() {
         ],
     );
     fs::write(dir.join(".gitattributes"), "*.hpd diff=hpd\n").unwrap();
-    export(&dir, "crafting.hpd", 1, "lib.hpd", &[]);
+    // The paper's profile: its libraries differ from seed to seed, which
+    // is what this test needs to see in `git diff`.
+    let paper = ["--profile", "paper"];
+    export(&dir, "crafting.hpd", 1, "lib.hpd", &paper);
     git(&dir, &["add", "-A"]);
     git(&dir, &["commit", "-qm", "seed 1"]);
-    export(&dir, "crafting.hpd", 2, "lib.hpd", &[]);
+    export(&dir, "crafting.hpd", 2, "lib.hpd", &paper);
     let d = text(&git(&dir, &["diff"]).stdout);
     assert!(d.contains("hpdc diff a/lib.hpd b/lib.hpd"), "{d}");
     assert!(d.contains("~ skill achieve_stone_pickaxe"), "{d}");

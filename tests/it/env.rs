@@ -495,6 +495,8 @@ fn the_example_environment_teaches_its_hidden_rules() {
         let mut args = vec![
             "run",
             "examples/env/coffee.hpd",
+            "--profile",
+            "paper",
             "--env",
             "python3 examples/env/coffee.py",
             "--env-log",

@@ -73,7 +73,8 @@ fn untimed((code, out, err): (i32, String, String)) -> (i32, String, String) {
 #[test]
 fn each_profiles_settings() {
     for (name, args) in [
-        ("paper", &["examples/drawer.hpd"][..]),
+        ("hpdc", &["examples/drawer.hpd"][..]),
+        ("paper", &["examples/drawer.hpd", "--profile", "paper"][..]),
         (
             "reference",
             &["examples/drawer.hpd", "--profile", "reference"][..],
@@ -141,7 +142,7 @@ fn a_flag_overrides_its_profiles_value_and_nothing_else() {
 }
 
 #[test]
-fn profile_paper_is_the_default_byte_for_byte() {
+fn profile_hpdc_is_the_default_byte_for_byte() {
     for extra in [
         &[][..],
         &["--json"][..],
@@ -150,7 +151,7 @@ fn profile_paper_is_the_default_byte_for_byte() {
         let mut plain = vec!["run", "examples/drawer.hpd", "--seed", "3"];
         plain.extend_from_slice(extra);
         let mut named = plain.clone();
-        named.extend_from_slice(&["--profile", "paper"]);
+        named.extend_from_slice(&["--profile", "hpdc"]);
         let (a, b) = (untimed(hpdc(&plain)), untimed(hpdc(&named)));
         assert_eq!(a.0, 0, "{}", a.2);
         assert_eq!(a, b, "{extra:?}");
@@ -174,6 +175,8 @@ fn the_reference_profile_uses_the_references_training_step_limit() {
     let by_flags = untimed(hpdc(&[
         "run",
         "examples/crafting.hpd",
+        "--profile",
+        "paper",
         "--rec-max",
         "2",
         "--success-rule",
@@ -236,10 +239,19 @@ fn every_meaningless_combination_is_a_usage_error_naming_both_flags() {
 fn the_same_flags_are_fine_where_they_mean_something() {
     for args in [
         &[
+            "--profile",
+            "paper",
             "--learn-conditions",
             "--gmm-components",
             "2",
             "--every-sample",
+        ][..],
+        &[
+            "--learn-conditions",
+            "--condition-learner",
+            "omp-gmm",
+            "--gmm-components",
+            "2",
         ][..],
         &[
             "--learn-conditions",
@@ -281,7 +293,7 @@ fn an_unknown_profile_is_a_usage_error_listing_the_profiles() {
         assert_eq!(code, 2, "{err}");
         assert!(out.is_empty());
         assert!(
-            err.contains("unknown profile `fast`") && err.contains("paper, hpdc, reference"),
+            err.contains("unknown profile `fast`") && err.contains("hpdc, paper, reference"),
             "{err}"
         );
     }
@@ -293,14 +305,14 @@ fn run_help_explains_the_profiles_and_each_flags_defaults() {
     assert_eq!(code, 0);
     assert!(out.contains("--profile <NAME>"), "{out}");
     assert!(out.contains("Profiles (--profile NAME)"), "{out}");
-    for profile in ["paper", "hpdc", "reference"] {
+    for profile in ["hpdc", "paper", "reference"] {
         assert!(out.contains(&format!("\n  {profile} ")), "{profile}: {out}");
     }
     assert!(
-        out.contains("[default: paper 3; hpdc 3; reference 1]"),
+        out.contains("[default: hpdc 3; paper 3; reference 1]"),
         "K per profile: {out}"
     );
-    assert!(out.contains("[default: paper contains; hpdc contains; reference exact]"));
+    assert!(out.contains("[default: hpdc contains; paper contains; reference exact]"));
     assert!(
         out.contains("drawer 10"),
         "the reference's step limits: {out}"

@@ -203,10 +203,16 @@ fn condition_learning_settings_and_files_are_checked() {
         ["--gmm-min-successes", "0"],
         ["--random-start", "0"],
         ["--random-start", "1e9"],
-        // omp-gmm (the default learner) designs no experiments.
+        // omp-gmm (the paper's learner) designs no experiments.
         ["--experiments", "5"],
     ] {
-        let mut all = vec!["run", "examples/crafting.hpd", "--learn-conditions"];
+        let mut all = vec![
+            "run",
+            "examples/crafting.hpd",
+            "--profile",
+            "paper",
+            "--learn-conditions",
+        ];
         all.extend(args);
         let (code, out, err) = hpdc(&all);
         assert_eq!(code, 2, "{args:?}: {err}");
