@@ -176,6 +176,10 @@ pub struct Args {
     /// Print one JSON object instead of the human report.
     #[arg(long)]
     pub json: bool,
+    /// Show the learned skills in the report as the paper's Table I
+    /// (`skill(v)`, effect, plan, flattened plan) instead of `.hpd` source.
+    #[arg(long, conflicts_with = "json")]
+    pub table: bool,
     #[command(flatten)]
     pub environment: super::env::EnvOptions,
     #[command(flatten)]
@@ -289,13 +293,21 @@ fn one_run(
         export(a, input, path, domain, &session, &spec.settings())?;
         out::note(&format!("wrote {}", path.display()))?;
     }
-    Ok(report::run_result(
+    let mut result = report::run_result(
         domain,
         goal,
         spec.seed,
         &session.outcome,
         session.conditions(),
-    ))
+    );
+    if !a.json && a.runs == 1 {
+        result.skills_source = Some(crate::export::skills_source(
+            domain,
+            &session.outcome.library,
+            session.conditions(),
+        ));
+    }
+    Ok(result)
 }
 
 fn export(
@@ -503,7 +515,14 @@ pub fn run(a: Args) -> Result<(), CliError> {
         if a.json {
             json(&WithSettings::new(r, &settings))?
         } else {
-            report::human(r)
+            report::human(
+                r,
+                if a.table {
+                    report::SkillsAs::Table
+                } else {
+                    report::SkillsAs::Source
+                },
+            )
         }
     } else {
         let m = report::summarise(results);

@@ -170,6 +170,32 @@ pub fn library_source(
     crate::format::print(&parsed.file)
 }
 
+/// Only the learned skills of [`library_source`], as the export writes
+/// them (same names, same canonical order), for `hpdc run`'s report: no
+/// header, no `use` block of beliefs, no notes.
+pub fn skills_source(
+    domain: &Domain,
+    library: &SkillLibrary,
+    conditions: Option<&dyn ConditionModel>,
+) -> String {
+    let mut file = library_ast(domain, library, conditions, &ExportOptions::default());
+    file.items
+        .retain(|i| matches!(i.kind, ast::ItemKind::Skill(_)));
+    let inside = |c: &ast::Comment| {
+        file.items
+            .iter()
+            .any(|i| i.span.start <= c.span.start && c.span.end <= i.span.end)
+    };
+    let comments: Vec<ast::Comment> = file
+        .comments
+        .iter()
+        .filter(|c| inside(c))
+        .cloned()
+        .collect();
+    file.comments = comments;
+    crate::format::print(&file)
+}
+
 /// Write the library to `path` atomically: a temporary file in the same
 /// directory, then a rename. On error nothing is left behind.
 pub fn write_library(

@@ -75,6 +75,11 @@ pub struct RunResult {
     /// Planner calls in the test episode.
     pub plan_calls: usize,
     pub skills: Vec<SkillRow>,
+    /// The learned skills as `.hpd` source with the export's names, for
+    /// the human report (the command line fills it in: only it may call
+    /// the exporter). Not in the JSON report, whose `skills` has them.
+    #[serde(skip)]
+    pub skills_source: Option<String>,
 }
 
 /// The learned skills of `library` as Table I rows, shortest first (ties in
@@ -183,6 +188,7 @@ pub fn run_result(
         test_succeeded: outcome.test.succeeded.clone(),
         plan_calls: outcome.test.plan_calls,
         skills: skill_table(domain, &outcome.library),
+        skills_source: None,
     }
 }
 
@@ -277,12 +283,27 @@ fn table(header: &[&str], rows: &[Vec<String>]) -> String {
     crate::table::render(header, rows, style)
 }
 
-/// The human report of one run.
-pub fn human(r: &RunResult) -> String {
+/// Columns the human reports fit in (shared/design/cli.md).
+pub const WIDTH: usize = 100;
+
+/// How [`human`] shows the learned skills.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SkillsAs {
+    /// `.hpd` source with the names the export uses (the default).
+    Source,
+    /// The paper's Table I: `skill(v)`, effect, plan, flattened plan.
+    Table,
+}
+
+/// The human report of one run: what happened, the test plan as a numbered
+/// list (failed steps marked), the learned skills, learned versus true
+/// conditions. Every line fits [`WIDTH`] columns except a name or literal
+/// longer than that on its own.
+pub fn human(r: &RunResult, skills_as: SkillsAs) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "{}: goal `{}` {} after {} step{} (seed {})",
+        "{}: goal `{}` {} in {} step{} (seed {})",
         r.domain,
         r.goal,
         if r.goal_reached {
@@ -294,20 +315,14 @@ pub fn human(r: &RunResult) -> String {
         if r.plan_length == 1 { "" } else { "s" },
         r.seed
     );
-    let _ = writeln!(out, "  training episodes: {}", r.train_episodes);
+    let mut training = format!("{} training episodes", r.train_episodes);
     if r.experiments > 0 {
-        let _ = writeln!(out, "  designed experiments: {}", r.experiments);
+        let _ = write!(training, ", {} designed experiments", r.experiments);
     }
+    let _ = writeln!(out, "  {training}");
     if !r.unlearned_goals.is_empty() {
-        let _ = writeln!(
-            out,
-            "  curriculum goals not learned: {}",
-            r.unlearned_goals
-                .iter()
-                .map(|g| format!("`{g}`"))
-                .collect::<Vec<_>>()
-                .join(", ")
-        );
+        let goals: Vec<String> = r.unlearned_goals.iter().map(|g| format!("`{g}`")).collect();
+        out.push_str(&wrapped("  curriculum goals not learned: ", &goals, ", "));
     }
     let _ = writeln!(
         out,
@@ -317,36 +332,68 @@ pub fn human(r: &RunResult) -> String {
         if r.plan_calls == 1 { "" } else { "s" },
         r.episode_time_s
     );
-    let _ = writeln!(out, "  test plan: {}", r.test_plan.join(", "));
+    let failed = r.test_succeeded.iter().filter(|ok| !**ok).count();
+    let _ = writeln!(
+        out,
+        "\nTest plan ({} step{}{}):",
+        r.test_plan.len(),
+        if r.test_plan.len() == 1 { "" } else { "s" },
+        match failed {
+            0 => String::new(),
+            n => format!(", {n} failed, marked x"),
+        }
+    );
+    out.push_str(&numbered(&r.test_plan, &r.test_succeeded));
     if !r.skills.is_empty() {
-        let _ = writeln!(out, "\nLearned skills ({}):", r.skills.len());
-        let rows: Vec<Vec<String>> = r
-            .skills
-            .iter()
-            .map(|s| {
-                vec![
-                    s.name.clone(),
-                    s.effect.clone(),
-                    s.plan.join(", "),
-                    s.flattened.join(", "),
-                ]
-            })
-            .collect();
-        out.push_str(&table(
-            &["skill", "effect", "plan", "flattened plan"],
-            &rows,
-        ));
+        match (skills_as, &r.skills_source) {
+            (SkillsAs::Source, Some(source)) => {
+                let shown = source.lines().filter(|l| l.starts_with("skill ")).count();
+                let _ = writeln!(
+                    out,
+                    "\nLearned skills ({shown}), as --export writes them:\n"
+                );
+                out.push_str(source);
+            }
+            _ => {
+                let _ = writeln!(out, "\nLearned skills ({}):", r.skills.len());
+                let rows: Vec<Vec<String>> = r
+                    .skills
+                    .iter()
+                    .map(|s| {
+                        vec![
+                            s.name.clone(),
+                            s.effect.clone(),
+                            s.plan.join(", "),
+                            s.flattened.join(", "),
+                        ]
+                    })
+                    .collect();
+                out.push_str(&table(
+                    &["skill", "effect", "plan", "flattened plan"],
+                    &rows,
+                ));
+            }
+        }
     }
     if let Some(conds) = &r.conditions {
+        let known = conds.iter().filter(|c| c.truth != "?").count();
+        let wrong = conds.iter().filter(|c| c.differs).count();
         let _ = writeln!(
             out,
-            "\nLearned conditions (* where they differ from the truth):"
+            "\nLearned conditions ({} primitive{}{}):",
+            conds.len(),
+            if conds.len() == 1 { "" } else { "s" },
+            if known == 0 {
+                String::new()
+            } else {
+                format!("; {} as true, {wrong} differ, marked x", known - wrong)
+            }
         );
         let rows: Vec<Vec<String>> = conds
             .iter()
             .map(|c| {
                 vec![
-                    if c.differs { "*".into() } else { String::new() },
+                    if c.differs { "x".into() } else { String::new() },
                     c.skill.clone(),
                     c.learned.clone(),
                     c.truth.clone(),
@@ -354,6 +401,75 @@ pub fn human(r: &RunResult) -> String {
             })
             .collect();
         out.push_str(&table(&["", "skill", "learned", "true"], &rows));
+    }
+    out
+}
+
+/// `items` after `lead`, joined by `sep`, wrapped at [`WIDTH`] with the
+/// continuation lines indented under the first item.
+fn wrapped(lead: &str, items: &[String], sep: &str) -> String {
+    let indent = " ".repeat(lead.chars().count().min(WIDTH / 2));
+    let mut out = String::new();
+    let mut line = lead.to_string();
+    let mut fresh = true;
+    for (i, item) in items.iter().enumerate() {
+        let piece = if i + 1 < items.len() {
+            format!("{item}{}", sep.trim_end())
+        } else {
+            item.clone()
+        };
+        let width = line.chars().count() + usize::from(!fresh) + piece.chars().count();
+        if !fresh && width > WIDTH {
+            out.push_str(line.trim_end());
+            out.push('\n');
+            line = indent.clone();
+            fresh = true;
+        }
+        if !fresh {
+            line.push(' ');
+        }
+        line.push_str(&piece);
+        fresh = false;
+    }
+    out.push_str(line.trim_end());
+    out.push('\n');
+    out
+}
+
+/// The steps as a numbered list in columns (down, then across) that fit
+/// [`WIDTH`]; a step that failed is marked `x`.
+fn numbered(steps: &[String], succeeded: &[bool]) -> String {
+    if steps.is_empty() {
+        return "  (no step)\n".to_string();
+    }
+    let digits = steps.len().to_string().len();
+    let ok = |i: usize| succeeded.get(i).copied().unwrap_or(true);
+    // The mark column only when some step failed.
+    let marks = (0..steps.len()).any(|i| !ok(i));
+    let cells: Vec<String> = steps
+        .iter()
+        .enumerate()
+        .map(|(i, s)| match (marks, ok(i)) {
+            (false, _) => format!("{:>digits$}  {s}", i + 1),
+            (true, true) => format!("{:>digits$}   {s}", i + 1),
+            (true, false) => format!("{:>digits$} x {s}", i + 1),
+        })
+        .collect();
+    let cell = cells.iter().map(|c| c.chars().count()).max().unwrap_or(0) + 3;
+    let columns = ((WIDTH - 2) / cell).max(1);
+    let rows = steps.len().div_ceil(columns);
+    let mut out = String::new();
+    for row in 0..rows {
+        let mut line = String::from("  ");
+        for col in 0..columns {
+            let Some(c) = cells.get(col * rows + row) else {
+                break;
+            };
+            line.push_str(c);
+            line.extend(std::iter::repeat(' ').take(cell - c.chars().count()));
+        }
+        out.push_str(line.trim_end());
+        out.push('\n');
     }
     out
 }

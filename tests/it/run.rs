@@ -264,13 +264,67 @@ fn unreachable_goal_is_refused_before_any_episode() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// The human report (cli.md): fits 100 columns, the test plan as a
+/// numbered list, the learned skills as `.hpd` source under the names the
+/// export gives them (the paper's Table I with `--table`), learned versus
+/// true conditions; a snapshot of each, timings masked.
 #[test]
-fn human_report_has_the_table() {
-    let (code, out, _) = hpdc(&["run", "examples/crafting.hpd"]);
-    assert_eq!(code, 0);
-    assert!(out.contains("goal `necklace` reached"), "{out}");
-    assert!(out.contains("Learned skills"), "{out}");
-    assert!(out.contains("skill(stick)"), "{out}");
+fn human_report_fits_100_columns_and_names_skills_as_the_export_does() {
+    let dir = std::env::temp_dir().join(format!("hpdc-report-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for (name, flags) in [
+        ("known", &["--seed", "0"][..]),
+        ("learned", &["--seed", "1", "--learn-conditions"][..]),
+    ] {
+        let lib = dir.join(format!("{name}.hpd"));
+        let lib_s = lib.to_string_lossy().into_owned();
+        let mut args = vec!["run", "examples/crafting.hpd"];
+        args.extend_from_slice(flags);
+        let (code, out, err) = hpdc(&args);
+        assert_eq!(code, 0, "{err}");
+        for line in out.lines() {
+            assert!(line.chars().count() <= 100, "{name}: too wide: {line}");
+        }
+        assert!(out.contains("goal `necklace` reached in "), "{out}");
+        assert!(out.contains("\nTest plan ("), "{out}");
+        assert!(
+            out.contains("\n   1  ") || out.contains("\n   1 x "),
+            "numbered: {out}"
+        );
+        let mut export = args.clone();
+        export.extend(["--export", &lib_s]);
+        assert_eq!(hpdc(&export).0, 0);
+        let skill_names = |text: &str| -> Vec<String> {
+            text.lines()
+                .filter_map(|l| l.strip_prefix("skill "))
+                .map(|l| l.trim_end_matches(" {").to_string())
+                .collect()
+        };
+        let exported = skill_names(&std::fs::read_to_string(&lib).unwrap());
+        assert!(!exported.is_empty());
+        assert_eq!(skill_names(&out), exported, "{name}");
+        let masked: String = out
+            .lines()
+            .map(|l| {
+                if l.contains("planning time:") {
+                    "  planning time: [masked]"
+                } else {
+                    l
+                }
+            })
+            .collect::<Vec<_>>()
+            .join("\n");
+        insta::assert_snapshot!(format!("human_report_{name}"), masked);
+        let mut table = args.clone();
+        table.push("--table");
+        let (code, out, _) = hpdc(&table);
+        assert_eq!(code, 0);
+        assert!(out.contains("skill(stick)"), "{out}");
+        assert!(!out.contains("skill achieve_"), "{out}");
+    }
+    let (code, _, err) = hpdc(&["run", "examples/drawer.hpd", "--table", "--json"]);
+    assert_eq!(code, 2, "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
