@@ -178,6 +178,25 @@ impl From<Explore> for crate::session::Explore {
     }
 }
 
+/// `--planner`: which planner makes the agent's plans.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Planner {
+    /// Algorithm 1, hierarchical goal regression (the paper's).
+    Regression,
+    /// A complete heuristic search over primitive skills under the
+    /// agent's belief (Algorithm 1 where it runs out of budget).
+    Search,
+}
+
+impl From<Planner> for crate::plan::PlannerKind {
+    fn from(p: Planner) -> Self {
+        match p {
+            Planner::Regression => Self::Regression,
+            Planner::Search => Self::Search,
+        }
+    }
+}
+
 /// A switch's value: `--check-conditions` alone is `on`; `=off` turns off
 /// what a profile turns on.
 pub fn switch(s: &str) -> Result<bool, String> {

@@ -134,6 +134,12 @@ pub struct Args {
     /// version-space only. Reported as `experiments`. 0 to 100000.
     #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = args::usize_in::<0, 100_000>)]
     pub experiments: Option<usize>,
+    /// Which planner makes the agent's plans: `regression` (the paper's
+    /// Algorithm 1) or `search` (a complete search over primitive skills
+    /// under the agent's belief, replanned after any surprise; Algorithm 1
+    /// where it runs out of budget).
+    #[arg(long, value_enum)]
+    pub planner: Option<args::Planner>,
     /// Write the learned skills and conditions as a `.hpd` library.
     #[arg(long, value_name = "LIB")]
     pub export: Option<PathBuf>,
@@ -250,6 +256,7 @@ fn choices(a: &Args) -> Choices {
         explore: a.explore.map(Into::into),
         probe_order: a.probe_order.map(Into::into),
         experiments: a.experiments,
+        planner: a.planner.map(Into::into),
     }
 }
 

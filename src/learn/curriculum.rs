@@ -19,7 +19,7 @@ use crate::learn::experiments::{laboratory_simulator, Laboratory};
 use crate::learn::memo::{RefineMemo, Visible};
 use crate::learn::refine::{refine, RefineCache, RefineOutcome};
 use crate::library::{CompositeId, ConditionModel, LearnOutcome, SkillLibrary, SkillRef};
-use crate::plan::{run_episode, Agent, EpisodeResult, SuccessRule, REC_MAX};
+use crate::plan::{run_episode, Agent, EpisodeResult, PlannerKind, SuccessRule, REC_MAX};
 use crate::sim::{rng_for, stream, Environment, RandomStart, Rng64, SimError, Simulator};
 
 /// Everything a run of the paper's loop can be told. Build one with
@@ -91,6 +91,9 @@ pub struct TrainConfig {
     /// experiments in states the condition model designs
     /// ([`crate::learn::experiments`]). 0: none. `--experiments`.
     pub experiments: usize,
+    /// Option: which planner makes the agent's plans
+    /// ([`Agent::planner`]). `--planner`.
+    pub planner: PlannerKind,
 }
 
 /// Default training step limit: the paper's test-episode limit. With the
@@ -122,6 +125,7 @@ impl TrainConfig {
             keyed_choice: false,
             random_start: None,
             experiments: 0,
+            planner: PlannerKind::Regression,
         }
     }
 
@@ -648,6 +652,7 @@ impl Trainer {
         agent.check_conditions = cfg.check_conditions;
         agent.explore_active = cfg.explore_active;
         agent.explore_probe = cfg.explore_probe;
+        agent.planner = cfg.planner;
         let training = if cfg.learn_skills {
             let mut starts = cfg
                 .random_start

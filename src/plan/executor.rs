@@ -14,6 +14,7 @@
 //! only), expand more of a plan than the head, or time anything but the
 //! planning calls as planning time.
 
+use super::search::{self, SearchFailed};
 use super::{random_skill, PlanFailed, Planner};
 use crate::ir::{Cube, Domain, SkillId, State};
 use crate::library::{ConditionModel, KnownConditions, Reuse, SkillLibrary, SkillRef};
@@ -147,6 +148,42 @@ pub struct Agent {
     /// look at every primitive, and an agent lives as long as one run with
     /// one model.
     fixed_reuse: Option<Reuse>,
+    /// Option `--planner`: which planner makes the plans
+    /// ([`PlannerKind`]).
+    pub planner: PlannerKind,
+    /// Work budget of one complete search ([`search::DEFAULT_WORK_BUDGET`]).
+    pub search_budget: usize,
+    /// The complete search's current plan, if the agent follows one.
+    searched: Option<SearchedPlan>,
+    /// The goal for which a search ran out of budget (or found none) this
+    /// episode: it is not searched again until the next episode, so a
+    /// domain too large for the search costs one budget per episode, not
+    /// one per step.
+    search_gave_up: Option<Cube>,
+    /// The step last returned came from the searched plan.
+    from_search: bool,
+}
+
+/// Which planner makes the agent's plans (`--planner`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+pub enum PlannerKind {
+    /// Algorithm 1 (hierarchical goal regression), the paper's.
+    #[default]
+    Regression,
+    /// A complete heuristic search over primitive skills under the agent's
+    /// belief ([`search`]), replanned from the observed state whenever a
+    /// step's outcome differs from what the belief predicted; Algorithm 1
+    /// where the search runs out of budget or finds no plan.
+    Search,
+}
+
+/// A plan of the complete search being followed: the steps still to go,
+/// head last, and the state the belief predicts before the head.
+#[derive(Debug, Clone)]
+struct SearchedPlan {
+    goal: Cube,
+    steps: Vec<SkillId>,
+    expected: State,
 }
 
 /// What [`Agent::expand_head_checked`] found at the head of the plan.
@@ -186,6 +223,11 @@ impl Agent {
             record: None,
             steps_taken: 0,
             fixed_reuse: None,
+            planner: PlannerKind::Regression,
+            search_budget: search::DEFAULT_WORK_BUDGET,
+            searched: None,
+            search_gave_up: None,
+            from_search: false,
         }
     }
 
@@ -198,6 +240,7 @@ impl Agent {
     /// An episode of at most `max_steps` steps starts: the probe budget.
     pub fn begin_episode(&mut self, max_steps: usize) {
         self.probing = None;
+        self.search_gave_up = None;
         self.probes_left = max_steps / PROBE_SHARE;
     }
 
@@ -205,6 +248,7 @@ impl Agent {
     pub fn forget_plan(&mut self) {
         self.stack.clear();
         self.active = false;
+        self.searched = None;
     }
 
     /// The current lazy plan, head first.
@@ -337,6 +381,7 @@ impl Agent {
         rng: &mut Rng64,
     ) -> Option<SkillId> {
         self.probing = None;
+        self.from_search = false;
         if self.explore_probe && self.probes_left > 0 {
             if let Some(k) = model.probe(s, rng) {
                 self.probes_left -= 1;
@@ -345,6 +390,12 @@ impl Agent {
             }
         }
         let library = planner.library();
+        if self.planner == PlannerKind::Search {
+            if let Some(k) = self.searched_step(library, model, s, goal) {
+                self.from_search = true;
+                return Some(k);
+            }
+        }
         // With `check_conditions`, whether this step already planned afresh
         // because the head was blocked.
         let mut replanned = false;
@@ -389,6 +440,59 @@ impl Agent {
         self.expand_head(library, rng)
     }
 
+    /// The next step of the complete search's plan from `s` to `goal`:
+    /// the current one's head while the world is where the belief said it
+    /// would be, else a fresh search from `s` (which, after a noise flip
+    /// or a failed step, is the shortest recovery the agent knows).
+    /// `None`: the search ran out of budget or found no plan (this episode,
+    /// for this goal), so Algorithm 1 plans instead.
+    fn searched_step(
+        &mut self,
+        library: &SkillLibrary,
+        model: &dyn ConditionModel,
+        s: &State,
+        goal: &Cube,
+    ) -> Option<SkillId> {
+        if let Some(p) = &self.searched {
+            if p.goal == *goal && p.expected == *s {
+                if let Some(&k) = p.steps.last() {
+                    return Some(k);
+                }
+            }
+        }
+        self.searched = None;
+        if self.search_gave_up.as_ref() == Some(goal) {
+            return None;
+        }
+        let t = Instant::now();
+        let (found, _) = search::search(library, model, s, goal, self.search_budget);
+        self.plan_time += t.elapsed();
+        self.plan_calls += 1;
+        match found {
+            Ok(mut steps) if !steps.is_empty() => {
+                if let Some(rec) = &mut self.record {
+                    rec.push(PlanEvent::Planned {
+                        step: self.steps_taken,
+                        plan: steps.iter().map(|&k| SkillRef::Primitive(k)).collect(),
+                    });
+                }
+                steps.reverse();
+                let head = *steps.last()?;
+                self.searched = Some(SearchedPlan {
+                    goal: goal.clone(),
+                    steps,
+                    expected: s.clone(),
+                });
+                Some(head)
+            }
+            Ok(_) => None,
+            Err(SearchFailed::Budget | SearchFailed::Unreachable) => {
+                self.search_gave_up = Some(goal.clone());
+                None
+            }
+        }
+    }
+
     /// Record the outcome of executing `skill` in `before` (observing
     /// `after`): judge success, feed the condition model, and advance or
     /// abandon the plan. Returns whether the step succeeded.
@@ -407,6 +511,27 @@ impl Agent {
         self.steps_taken += 1;
         if self.probing == Some(skill) {
             // An experiment: the plan goes on whatever its outcome.
+            // The searched plan goes on only if the probe left the world
+            // where it was.
+            if self.searched.as_ref().is_some_and(|p| p.expected != *after) {
+                self.searched = None;
+            }
+            return ok;
+        }
+        if self.from_search {
+            // The searched plan goes on only where the belief predicted
+            // the world would be; anywhere else (noise, a failed step,
+            // a wrong belief) the next step searches afresh.
+            if let Some(p) = &mut self.searched {
+                let mut predicted = before.clone();
+                library.primitive_effect_change(skill).apply(&mut predicted);
+                p.steps.pop();
+                if ok && predicted == *after && !p.steps.is_empty() {
+                    p.expected = predicted;
+                } else {
+                    self.searched = None;
+                }
+            }
             return ok;
         }
         if ok {

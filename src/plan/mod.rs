@@ -20,11 +20,12 @@ pub mod choice;
 pub mod executor;
 pub mod explain;
 pub mod graph;
+pub mod search;
 pub(crate) mod validate;
 
 pub use executor::{
     goal_regression_episode, run_episode, step_succeeded, Agent, EpisodeResult, PlanEvent,
-    SuccessRule,
+    PlannerKind, SuccessRule,
 };
 
 pub use choice::random_skill;

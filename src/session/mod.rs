@@ -20,7 +20,7 @@ use crate::ir::{Cube, Domain};
 use crate::learn::conditions::{mixed, new_learner, LearnerKind, LearnerParams};
 use crate::learn::curriculum::{Progress, RunOutcome, TrainConfig, Trainer};
 use crate::library::{ConditionModel, KnownConditions, SkillLibrary};
-use crate::plan::SuccessRule;
+use crate::plan::{PlannerKind, SuccessRule};
 use crate::sim::{Environment, SimError};
 pub use profiles::{
     default_profile, profile_named, Choice, Explore, LearnerChoice, ProbeOrder, Profile, PROFILES,
@@ -52,6 +52,7 @@ pub struct Choices {
     pub explore: Option<Explore>,
     pub probe_order: Option<ProbeOrder>,
     pub experiments: Option<usize>,
+    pub planner: Option<PlannerKind>,
 }
 
 /// What kind of session: whether it trains on the curriculum and whether
@@ -77,6 +78,8 @@ pub struct Acting {
     pub check_conditions: bool,
     pub explore_drop: f64,
     pub choice: Choice,
+    /// Which planner makes the plans (`--planner`).
+    pub planner: PlannerKind,
 }
 
 /// How the agent trains on the curriculum.
@@ -172,6 +175,13 @@ pub fn probe_order_name(p: ProbeOrder) -> &'static str {
     }
 }
 
+pub fn planner_name(p: PlannerKind) -> &'static str {
+    match p {
+        PlannerKind::Regression => "regression",
+        PlannerKind::Search => "search",
+    }
+}
+
 fn on_off(b: bool) -> String {
     if b { "on" } else { "off" }.to_string()
 }
@@ -216,6 +226,7 @@ impl RunSpec {
                 check_conditions: choices.check_conditions.unwrap_or(d.check_conditions),
                 explore_drop: choices.explore_drop.unwrap_or(d.explore_drop),
                 choice: choices.choice.unwrap_or(d.choice),
+                planner: choices.planner.unwrap_or(d.planner),
             },
             training: mode.learn_skills.then(|| Training {
                 train_steps: choices
@@ -255,7 +266,8 @@ impl RunSpec {
 
     /// The effective settings, in this fixed order: `profile`, `seed`;
     /// acting (`rec-max`, `max-steps`, `success-rule`, `fresh-plan`,
-    /// `check-conditions`, `explore-drop`); `learn-skills` and, when on,
+    /// `check-conditions`, `explore-drop`, `choice`, and `planner` unless it is
+    /// `regression`); `learn-skills` and, when on,
     /// training (`train-steps`, `random-start`, `self-sufficient`,
     /// `tight-refinement`, `successes-to-pass`, `max-episodes-per-goal`);
     /// `learn-conditions`, `condition-learner` (`none` when every
@@ -277,8 +289,14 @@ impl RunSpec {
             ("check-conditions", on_off(self.acting.check_conditions)),
             ("explore-drop", self.acting.explore_drop.to_string()),
             ("choice", choice_name(self.acting.choice).to_string()),
-            ("learn-skills", on_off(self.training.is_some())),
         ];
+        // Listed only when it is not the paper's planner: every output of
+        // `--profile paper` (and every checkpoint made before the setting
+        // existed, bound to this list) stays as it was.
+        if self.acting.planner != PlannerKind::Regression {
+            s.push(("planner", planner_name(self.acting.planner).to_string()));
+        }
+        s.push(("learn-skills", on_off(self.training.is_some())));
         if let Some(t) = &self.training {
             s.extend([
                 ("train-steps", t.train_steps.to_string()),
@@ -332,6 +350,7 @@ impl RunSpec {
         cfg.check_conditions = a.check_conditions;
         cfg.explore_drop = a.explore_drop;
         cfg.keyed_choice = a.choice == Choice::Keyed;
+        cfg.planner = a.planner;
         cfg.learn_skills = self.training.is_some();
         if let Some(t) = &self.training {
             cfg.train_steps = t.train_steps;

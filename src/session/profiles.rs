@@ -15,7 +15,7 @@
 
 use crate::ir::Domain;
 use crate::learn::curriculum::DEFAULT_TRAIN_STEPS;
-use crate::plan::SuccessRule;
+use crate::plan::{PlannerKind, SuccessRule};
 
 /// Which condition learner a run uses when it learns conditions.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -101,6 +101,7 @@ pub struct Defaults {
     pub explore: Explore,
     pub probe_order: ProbeOrder,
     pub experiments: usize,
+    pub planner: PlannerKind,
 }
 
 /// A named profile.
@@ -133,6 +134,7 @@ const PAPER: Defaults = Defaults {
     explore: Explore::Random,
     probe_order: ProbeOrder::Random,
     experiments: 0,
+    planner: PlannerKind::Regression,
 };
 
 /// The best measured on the paper's four domains and four user-style ones
@@ -147,6 +149,7 @@ const HPDC: Defaults = Defaults {
     tight_refinement: true,
     condition_learner: LearnerChoice::VersionSpace,
     explore: Explore::Probe,
+    planner: PlannerKind::Search,
     ..PAPER
 };
 
@@ -361,6 +364,7 @@ fn describe(d: &Defaults, flag: &str) -> String {
         "explore" => super::explore_name(d.explore).to_string(),
         "probe-order" => super::probe_order_name(d.probe_order).to_string(),
         "experiments" => d.experiments.to_string(),
+        "planner" => super::planner_name(d.planner).to_string(),
         _ => String::new(),
     }
 }
@@ -386,6 +390,7 @@ pub const PROFILE_FLAGS: &[&str] = &[
     "explore",
     "probe-order",
     "experiments",
+    "planner",
 ];
 
 /// `[default: …]` for `flag`: one value when every profile agrees,
