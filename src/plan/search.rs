@@ -34,6 +34,13 @@ use std::collections::{BTreeSet, BinaryHeap};
 /// hundred milliseconds of a debug build at worst.
 pub const DEFAULT_WORK_BUDGET: usize = 3_000_000;
 
+/// A* with h-max gets one part in this many of the budget: enough for a
+/// shortest plan on every fixture domain (at most 110,000 units, kitchen),
+/// while a domain it cannot finish (baking: 1.5 million units without an
+/// answer) leaves most of the budget to weighted A*, which finds the
+/// optimum there in a few thousand.
+const OPTIMAL_SHARE: usize = 10;
+
 /// Why no plan came back.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SearchFailed {
@@ -203,15 +210,15 @@ impl<'a> Search<'a> {
         agg(&self.cost, &self.goal_facts)
     }
 
-    /// The shortest plan found from `start`: A* with h-max on half the
-    /// budget, then weighted A* with h-add on what is left. `Ok(vec![])`
+    /// The shortest plan found from `start`: A* with h-max on a tenth of
+    /// the budget, then weighted A* with h-add on what is left. `Ok(vec![])`
     /// when the goal holds in `start`.
     pub fn run(&mut self, start: &State) -> Result<Vec<SkillId>, SearchFailed> {
         if self.goal.holds(start) {
             return Ok(Vec::new());
         }
         let total = self.budget;
-        match self.best_first(start, Estimate::Max, total / 2) {
+        match self.best_first(start, Estimate::Max, total / OPTIMAL_SHARE) {
             Err(SearchFailed::Budget) => {}
             done => return done,
         }
@@ -327,5 +334,6 @@ pub fn search(
 ) -> (Result<Vec<SkillId>, SearchFailed>, SearchStats) {
     let mut search = Search::new(library, model, goal, budget);
     let r = search.run(s);
+    if std::env::var("HPDC_SEARCH_DEBUG").is_ok() { eprintln!("search: {:?} len {:?}", search.stats, r.as_ref().map(|p| p.len())); }
     (r, search.stats)
 }
