@@ -80,6 +80,11 @@ pub enum CliError {
     Trouble(Box<CliError>),
     /// Ctrl-C stopped the run (`cli::interrupt`): what was kept, in words.
     Interrupted(String),
+    /// `run` or `plan` was asked for a goal no sequence of skills reaches
+    /// from the start (`hpd::unreachable_goal`, the chain `explain`
+    /// prints): rendered as those diagnostics, exit 3 — the run cannot
+    /// reach its goal, which is what 3 says (issue #17, "Bad input").
+    GoalUnreachable(Box<Failure>),
 }
 
 impl CliError {
@@ -111,6 +116,33 @@ impl CliError {
         self
     }
 
+    /// For `run` and `plan`: diagnostics that are only
+    /// `hpd::unreachable_goal` errors become [`CliError::GoalUnreachable`];
+    /// anything else is returned as it is.
+    pub fn unreachable_goal_is_not_reached(self) -> CliError {
+        use crate::check::{codes, Severity};
+        match self {
+            CliError::Diagnostics {
+                failure,
+                then: None,
+            } if failure
+                .diagnostics
+                .0
+                .iter()
+                .filter(|d| d.severity == Severity::Error)
+                .all(|d| d.code == codes::UNREACHABLE_GOAL)
+                && failure
+                    .diagnostics
+                    .0
+                    .iter()
+                    .any(|d| d.code == codes::UNREACHABLE_GOAL) =>
+            {
+                CliError::GoalUnreachable(failure)
+            }
+            other => other,
+        }
+    }
+
     pub fn diagnostics(failure: Failure) -> CliError {
         CliError::Diagnostics {
             failure: Box::new(failure),
@@ -127,7 +159,7 @@ impl CliError {
             | CliError::Write(_)
             | CliError::Output { .. } => exit::INPUT,
             CliError::Usage(_) => exit::USAGE,
-            CliError::GoalNotReached => exit::GOAL_NOT_REACHED,
+            CliError::GoalNotReached | CliError::GoalUnreachable(_) => exit::GOAL_NOT_REACHED,
             CliError::Environment(_) => exit::ENVIRONMENT,
             CliError::ClosedPipe => exit::CLOSED_PIPE,
             CliError::Interrupted(_) => exit::INTERRUPTED,
@@ -184,6 +216,9 @@ fn line(message: &str, help: Option<&str>) -> Result<(), CliError> {
 
 fn render_inner(e: &CliError, emitter: &Emitter) -> Result<(), CliError> {
     match e {
+        CliError::GoalUnreachable(failure) => {
+            out::diagnostics(emitter, &failure.diagnostics.0, &failure.sources)
+        }
         CliError::Diagnostics { failure, then } => {
             out::diagnostics(emitter, &failure.diagnostics.0, &failure.sources)?;
             match then {

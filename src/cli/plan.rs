@@ -230,9 +230,11 @@ pub fn run(a: Args) -> Result<(), CliError> {
         &a.source,
         &a.diagnostics,
         Purpose::Simulate,
-    )?;
+    )
+    .map_err(CliError::unreachable_goal_is_not_reached)?;
     let (goal, source) = load::goal(&mut input, a.goal.as_deref())?;
-    load::check_reachable(&input, &goal, &source)?;
+    load::check_reachable(&input, &goal, &source)
+        .map_err(CliError::unreachable_goal_is_not_reached)?;
     if let Some(p) = &a.plan_out {
         load::check_output("--plan-out", p, &load::input_paths(&input))?;
     }

@@ -468,9 +468,11 @@ pub fn run(a: Args) -> Result<(), CliError> {
     } else {
         Purpose::Simulate
     };
-    let mut input = load::load(&a.file, &a.skills, &a.source, &a.diagnostics, purpose)?;
+    let mut input = load::load(&a.file, &a.skills, &a.source, &a.diagnostics, purpose)
+        .map_err(CliError::unreachable_goal_is_not_reached)?;
     let (goal, source) = load::goal(&mut input, a.goal.as_deref())?;
-    load::check_reachable(&input, &goal, &source)?;
+    load::check_reachable(&input, &goal, &source)
+        .map_err(CliError::unreachable_goal_is_not_reached)?;
     let spec = spec_of(&a, &input.domain)?;
     if spec.learner.is_some() && spec.training.is_some() && input.domain.curriculum.is_empty() {
         // Conditions are learned while training on the curriculum; without

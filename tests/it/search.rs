@@ -135,8 +135,13 @@ fn the_search_plans_the_optimum_noise_free_for_every_curriculum_goal() {
         let goals = d.curriculum.iter().chain(d.goal.as_ref());
         for goal in goals {
             let best = bfs(&d, &d.start, goal, 2_000_000).expect("reachable");
-            let (found, stats) =
-                search::search(&library, &model, &d.start, goal, search::DEFAULT_WORK_BUDGET);
+            let (found, stats) = search::search(
+                &library,
+                &model,
+                &d.start,
+                goal,
+                search::DEFAULT_WORK_BUDGET,
+            );
             let plan = found.unwrap_or_else(|e| panic!("{file}: {e:?}"));
             assert!(runs_to_goal(&d, &d.start, goal, &plan), "{file}");
             assert_eq!(
@@ -177,7 +182,13 @@ fn the_search_says_unreachable_or_out_of_budget_and_never_hangs() {
     let library = SkillLibrary::primitives_only(&d);
     let model = KnownConditions { domain: &d };
     let goal = d.goal.clone().unwrap();
-    let (r, _) = search::search(&library, &model, &d.start, &goal, search::DEFAULT_WORK_BUDGET);
+    let (r, _) = search::search(
+        &library,
+        &model,
+        &d.start,
+        &goal,
+        search::DEFAULT_WORK_BUDGET,
+    );
     let plan = r.expect("a plan");
     assert!(runs_to_goal(&d, &d.start, &goal, &plan));
     assert!(plan.len() <= 42, "{} steps", plan.len());
@@ -212,6 +223,7 @@ fn the_hpdc_profile_plans_within_a_tenth_of_the_optimum() {
         ("workshop", [14, 13, 15, 14, 13, 15, 14, 14, 5, 11]),
         ("kitchen", [8, 16, 16, 16, 16, 16, 16, 16, 16, 16]),
         ("garden", [13, 13, 12, 12, 14, 12, 12, 12, 12, 10]),
+        ("darkroom", [14, 5, 14, 15, 15, 18, 15, 14, 16, 15]),
         ("crafting", [13; 10]),
         ("baking", [24; 10]),
         ("drawer", [6; 10]),
@@ -233,6 +245,59 @@ fn the_hpdc_profile_plans_within_a_tenth_of_the_optimum() {
         assert_eq!(got, lengths.to_vec(), "{name}");
         let mean = got.iter().sum::<u64>() as f64 / 10.0;
         assert!(mean <= 1.1 * optimum, "{name}: {mean} vs {optimum}");
-        assert_eq!(rs[0]["settings"]["planner"], "search", "{name}");
     }
+    let one = runs(&["examples/drawer.hpd", "--profile", "hpdc"]);
+    assert_eq!(one[0]["settings"]["planner"], "search");
+    // The paper's profile lists no planner: its outputs are as before.
+    let one = runs(&["examples/drawer.hpd", "--profile", "paper"]);
+    assert!(one[0]["settings"].get("planner").is_none());
+}
+
+fn hpdc(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_hpdc"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("run hpdc")
+}
+
+/// Issue #17, "Bad input": a goal the skills cannot reach is said to be
+/// unreachable with the chain `explain` prints, and `run` (and `plan`)
+/// exit 3, "did not reach the goal"; `check` still calls it an error of
+/// the input (exit 1).
+#[test]
+fn run_says_why_a_goal_is_unreachable_and_exits_3() {
+    let file = "tests/fixtures/plan/unreachable-goal.hpd";
+    let chain = "`tea_made` needs `pour_water`, which\n  │ needs `water_boiled`; no skill sets `water_boiled`";
+    let explain = hpdc(&["explain", file, "tea_made"]);
+    let explained = String::from_utf8_lossy(&explain.stderr).to_string()
+        + &String::from_utf8_lossy(&explain.stdout);
+    assert!(explained.contains(chain), "{explained}");
+    for cmd in ["run", "plan"] {
+        let o = hpdc(&[cmd, file]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(3), "{cmd}: {err}");
+        assert!(err.contains("hpd::unreachable_goal"), "{cmd}: {err}");
+        assert!(err.contains(chain), "{cmd}: {err}");
+        assert!(o.stdout.is_empty(), "{cmd}: nothing was run");
+    }
+    let o = hpdc(&["run", file, "--message-format", "json"]);
+    assert_eq!(o.status.code(), Some(3));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("one JSON diagnostic");
+    assert_eq!(v["code"], "hpd::unreachable_goal");
+    assert_eq!(hpdc(&["check", file]).status.code(), Some(1));
+    // An unreachable `--goal` on a domain whose own goal is fine: the
+    // same (the only sheet of paper is used up by exposing it).
+    let o = hpdc(&[
+        "run",
+        "tests/fixtures/domains/darkroom.hpd",
+        "--goal",
+        "paper_in_box & paper_exposed",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    assert!(
+        err.contains("`paper_exposed` needs `expose_paper`"),
+        "{err}"
+    );
 }
