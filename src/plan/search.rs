@@ -334,12 +334,5 @@ pub fn search(
 ) -> (Result<Vec<SkillId>, SearchFailed>, SearchStats) {
     let mut search = Search::new(library, model, goal, budget);
     let r = search.run(s);
-    if std::env::var("HPDC_SEARCH_DEBUG").is_ok() {
-        eprintln!(
-            "search: {:?} len {:?}",
-            search.stats,
-            r.as_ref().map(|p| p.len())
-        );
-    }
     (r, search.stats)
 }

@@ -163,7 +163,7 @@ fn the_search_says_unreachable_or_out_of_budget_and_never_hangs() {
     let v = d.vars.len();
     let unsettable = (0..v).find(|&x| {
         d.primitives()
-            .all(|k| d.skills[k].effect().set.get(x) == false)
+            .all(|k| !d.skills[k].effect().set.get(x))
             && !d.start.get(x)
     });
     if let Some(x) = unsettable {
@@ -300,4 +300,95 @@ fn run_says_why_a_goal_is_unreachable_and_exits_3() {
         err.contains("`paper_exposed` needs `expose_paper`"),
         "{err}"
     );
+}
+
+/// The world of `domain` without noise or flaky skills, that flips one
+/// variable after a chosen step: a surprise the agent did not plan for.
+struct Surprise<'d> {
+    sim: hpdc::sim::Simulator<'d>,
+    steps: usize,
+    flip_after: usize,
+    flip: usize,
+}
+
+impl hpdc::sim::Environment for Surprise<'_> {
+    fn reset(&mut self) -> Result<State, hpdc::sim::SimError> {
+        self.steps = 0;
+        self.sim.reset()
+    }
+    fn step(&mut self, skill: SkillId) -> Result<State, hpdc::sim::SimError> {
+        let mut s = self.sim.step(skill)?;
+        self.steps += 1;
+        if self.steps == self.flip_after {
+            s.toggle(self.flip);
+            self.sim.set_state(&s);
+        }
+        Ok(s)
+    }
+    fn state(&self) -> &State {
+        self.sim.state()
+    }
+    fn num_vars(&self) -> usize {
+        self.sim.num_vars()
+    }
+}
+
+fn noise_free(mut d: Domain) -> Domain {
+    d.noise = 0.0;
+    for s in &mut d.skills {
+        if let hpdc::ir::SkillKind::Primitive(p) = &mut s.kind {
+            p.fail = 0.0;
+        }
+    }
+    d
+}
+
+/// After a surprise, the searching agent's recovery is the shortest one
+/// from the state it observes: the episode is the steps before the flip
+/// plus the oracle's optimum from the state after it, for every variable
+/// flipped after every step of the first plan (garden and darkroom, whose
+/// goals delete and interfere).
+#[test]
+fn after_a_surprise_the_agent_replans_the_shortest_recovery() {
+    for file in [
+        "tests/fixtures/domains/garden.hpd",
+        "tests/fixtures/domains/darkroom.hpd",
+    ] {
+        let d = noise_free(load(file));
+        let goal = d.goal.clone().unwrap();
+        let library = SkillLibrary::primitives_only(&d);
+        let first = bfs(&d, &d.start, &goal, 100_000).unwrap();
+        for flip_after in 1..first.len() {
+            for flip in 0..d.num_vars() {
+                let mut env = Surprise {
+                    sim: hpdc::sim::Simulator::new(&d, 0),
+                    steps: 0,
+                    flip_after,
+                    flip,
+                };
+                let mut model = KnownConditions { domain: &d };
+                let mut agent = hpdc::plan::Agent::new(hpdc::plan::REC_MAX);
+                agent.planner = hpdc::plan::PlannerKind::Search;
+                let mut rng = hpdc::sim::rng_for(0, hpdc::sim::stream::AGENT);
+                let ep = hpdc::plan::run_episode(
+                    &mut env, &library, &mut model, &mut agent, &goal, 100, &mut rng,
+                )
+                .unwrap();
+                assert!(ep.reached, "{file}: flip {flip} after {flip_after}");
+                // Where the flip happened: replay the executed prefix.
+                let mut s = d.start.clone();
+                for &k in &ep.executed[..flip_after] {
+                    s = step(&d, k, &s).unwrap();
+                }
+                s.toggle(flip);
+                let rest = bfs(&d, &s, &goal, 100_000).expect("no dead end");
+                assert_eq!(
+                    ep.executed.len(),
+                    flip_after + rest.len(),
+                    "{file}: {} flipped after step {flip_after}",
+                    d.vars[flip]
+                );
+            }
+        }
+    }
 }
