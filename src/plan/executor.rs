@@ -162,6 +162,15 @@ pub struct Agent {
     search_gave_up: Option<Cube>,
     /// The step last returned came from the searched plan.
     from_search: bool,
+    /// While conditions are learned: (skill, state) pairs whose searched
+    /// step failed this episode, which the search then avoids (at most
+    /// [`MAX_REFUTED`], the latest). A learner's hypothesis can go on
+    /// predicting success where a step keeps failing (it weighs counted
+    /// evidence), and a search on it would retry the same step to the
+    /// step limit; Algorithm 1's random step after a failure breaks such a
+    /// loop by chance, this by reasoning. With known conditions a failure
+    /// is a flaky skill, and retrying it is right.
+    refuted: Vec<(SkillId, State)>,
 }
 
 /// Which planner makes the agent's plans (`--planner`).
@@ -198,6 +207,10 @@ enum Head {
 /// runs. Only a degenerate library can get here.
 const MAX_ATTEMPTS: usize = 1000;
 
+/// At most this many refuted (skill, state) pairs are kept per episode
+/// ([`Agent::refuted`]); the search scans them per successor.
+const MAX_REFUTED: usize = 64;
+
 /// `--explore probe` spends at most one step in this many on probes. A
 /// quarter leaves a training episode room for its plan on long-plan
 /// domains (random100-all plans 40-70 steps of its 100) while still
@@ -228,6 +241,7 @@ impl Agent {
             searched: None,
             search_gave_up: None,
             from_search: false,
+            refuted: Vec::new(),
         }
     }
 
@@ -241,6 +255,7 @@ impl Agent {
     pub fn begin_episode(&mut self, max_steps: usize) {
         self.probing = None;
         self.search_gave_up = None;
+        self.refuted.clear();
         self.probes_left = max_steps / PROBE_SHARE;
     }
 
@@ -465,7 +480,8 @@ impl Agent {
             return None;
         }
         let t = Instant::now();
-        let (found, _) = search::search(library, model, s, goal, self.search_budget);
+        let (found, _) =
+            search::search_refuted(library, model, s, goal, self.search_budget, &self.refuted);
         self.plan_time += t.elapsed();
         self.plan_calls += 1;
         match found {
@@ -486,6 +502,9 @@ impl Agent {
                 Some(head)
             }
             Ok(_) => None,
+            // No plan avoids the steps seen failing: Algorithm 1 takes
+            // this step, and the next searches again from where it leads.
+            Err(SearchFailed::Unreachable) if !self.refuted.is_empty() => None,
             Err(SearchFailed::Budget | SearchFailed::Unreachable) => {
                 self.search_gave_up = Some(goal.clone());
                 None
@@ -522,6 +541,14 @@ impl Agent {
             // The searched plan goes on only where the belief predicted
             // the world would be; anywhere else (noise, a failed step,
             // a wrong belief) the next step searches afresh.
+            if !ok && self.fixed_reuse.is_none() {
+                // (A model whose answers are fixed for the run learns
+                // nothing: known conditions.)
+                if self.refuted.len() == MAX_REFUTED {
+                    self.refuted.remove(0);
+                }
+                self.refuted.push((skill, before.clone()));
+            }
             if let Some(p) = &mut self.searched {
                 let mut predicted = before.clone();
                 library.primitive_effect_change(skill).apply(&mut predicted);

@@ -87,6 +87,10 @@ enum Estimate {
 /// The search over one library and model, for one goal.
 pub struct Search<'a> {
     model: &'a dyn ConditionModel,
+    /// (skill, state) pairs the agent also believes fail: steps it has
+    /// seen fail there this episode while its model still says they
+    /// succeed (a learner's wrong hypothesis).
+    refuted: &'a [(SkillId, State)],
     actions: Vec<Relaxed>,
     goal: Cube,
     goal_facts: Vec<Fact>,
@@ -112,6 +116,7 @@ impl<'a> Search<'a> {
         model: &'a dyn ConditionModel,
         goal: &Cube,
         budget: usize,
+        refuted: &'a [(SkillId, State)],
     ) -> Search<'a> {
         // Ascending ids: successors, and therefore ties, in skill order.
         let ids: BTreeSet<SkillId> = library
@@ -143,6 +148,7 @@ impl<'a> Search<'a> {
         let num_facts = 2 * library.num_vars();
         Search {
             model,
+            refuted,
             actions,
             goal: goal.clone(),
             goal_facts: facts_of(goal),
@@ -282,7 +288,11 @@ impl<'a> Search<'a> {
                     // A step that changes nothing is never part of a
                     // shortest plan; one the agent believes fails is not
                     // applicable.
-                    .filter(|a| !a.effect.holds_in(s) && !self.model.fails_in(a.id, s))
+                    .filter(|a| {
+                        !a.effect.holds_in(s)
+                            && !self.model.fails_in(a.id, s)
+                            && !self.refuted.iter().any(|(k, at)| *k == a.id && at == s)
+                    })
                     .map(|a| {
                         let mut next = s.clone();
                         a.effect.apply(&mut next);
@@ -332,7 +342,19 @@ pub fn search(
     goal: &Cube,
     budget: usize,
 ) -> (Result<Vec<SkillId>, SearchFailed>, SearchStats) {
-    let mut search = Search::new(library, model, goal, budget);
+    search_refuted(library, model, s, goal, budget, &[])
+}
+
+/// [`search`], with `refuted` (skill, state) pairs believed to fail too.
+pub fn search_refuted(
+    library: &SkillLibrary,
+    model: &dyn ConditionModel,
+    s: &State,
+    goal: &Cube,
+    budget: usize,
+    refuted: &[(SkillId, State)],
+) -> (Result<Vec<SkillId>, SearchFailed>, SearchStats) {
+    let mut search = Search::new(library, model, goal, budget, refuted);
     let r = search.run(s);
     (r, search.stats)
 }
