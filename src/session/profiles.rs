@@ -149,6 +149,8 @@ const HPDC: Defaults = Defaults {
     tight_refinement: true,
     condition_learner: LearnerChoice::VersionSpace,
     explore: Explore::Probe,
+    // Known conditions: within 1.1x of the optimum on every example and
+    // user-style fixture (paper: up to 3.3x); README, "The planner".
     planner: PlannerKind::Search,
     ..PAPER
 };
@@ -164,8 +166,8 @@ pub const PROFILES: &[Profile] = &[
     Profile {
         name: "hpdc",
         about: "the best measured on the paper's domains: the version-space learner with \
-                probes and refinement that never lengthens a plan (not yet the default: \
-                README, \"Profiles\")",
+                probes, refinement that never lengthens a plan, and the complete search \
+                planner (not yet the default: README, \"Profiles\")",
         defaults: HPDC,
     },
     Profile {
