@@ -235,12 +235,14 @@ fn unreachable_goal_is_refused_before_any_episode() {
     )
     .expect("write");
     let f = file.to_string_lossy().into_owned();
+    // Exit 3, "the goal was not reached" (issue #17, "Bad input"); the
+    // chain says why, as `explain` does.
     let (code, _, err) = hpdc(&["run", &f, "--goal", "b"]);
-    assert_eq!(code, 1);
+    assert_eq!(code, 3);
     assert!(err.contains("unreachable") && err.contains("`b`"), "{err}");
     // With --json the error is a JSON line on stdout, as the result would be.
     let (code, out, err) = hpdc(&["run", &f, "--goal", "b", "--json"]);
-    assert_eq!(code, 1);
+    assert_eq!(code, 3);
     let v: serde_json::Value = serde_json::from_str(out.trim()).expect("one JSON line");
     assert_eq!(v["code"], "hpd::unreachable_goal", "{out}");
     assert!(!err.contains("unreachable"), "{err}");
