@@ -127,12 +127,19 @@ fn the_oracle_finds_each_domains_stated_optimum() {
 }
 
 #[test]
-fn the_search_plans_the_optimum_noise_free_for_every_curriculum_goal() {
+fn the_search_plans_the_optimum_noise_free_for_every_goal() {
     for &(file, _) in DOMAINS {
         let d = load(file);
         let library = SkillLibrary::primitives_only(&d);
         let model = KnownConditions { domain: &d };
-        let goals = d.curriculum.iter().chain(d.goal.as_ref());
+        // Every curriculum goal on the small domains (the oracle is for up
+        // to ~25 variables); the test goal on baking and random100-any.
+        let curriculum = if d.num_vars() <= 25 {
+            &d.curriculum[..]
+        } else {
+            &[]
+        };
+        let goals = curriculum.iter().chain(d.goal.as_ref());
         for goal in goals {
             let best = bfs(&d, &d.start, goal, 2_000_000).expect("reachable");
             let (found, stats) = search::search(
@@ -161,11 +168,8 @@ fn the_search_says_unreachable_or_out_of_budget_and_never_hangs() {
     let library = SkillLibrary::primitives_only(&d);
     let model = KnownConditions { domain: &d };
     let v = d.vars.len();
-    let unsettable = (0..v).find(|&x| {
-        d.primitives()
-            .all(|k| !d.skills[k].effect().set.get(x))
-            && !d.start.get(x)
-    });
+    let unsettable = (0..v)
+        .find(|&x| d.primitives().all(|k| !d.skills[k].effect().set.get(x)) && !d.start.get(x));
     if let Some(x) = unsettable {
         let goal = Cube::from_literals(v, [(x, true)]);
         let (r, _) = search::search(&library, &model, &d.start, &goal, 1000);
