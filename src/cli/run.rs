@@ -134,6 +134,12 @@ pub struct Args {
     /// version-space only. Reported as `experiments`. 0 to 100000.
     #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = args::usize_in::<0, 100_000>)]
     pub experiments: Option<usize>,
+    /// Which planner makes the agent's plans: `regression` (the paper's
+    /// Algorithm 1) or `search` (a complete search over primitive skills
+    /// under the agent's belief, replanned after any surprise; Algorithm 1
+    /// where it runs out of budget).
+    #[arg(long, value_enum)]
+    pub planner: Option<args::Planner>,
     /// Write the learned skills and conditions as a `.hpd` library.
     #[arg(long, value_name = "LIB")]
     pub export: Option<PathBuf>,
@@ -254,6 +260,7 @@ fn choices(a: &Args) -> Choices {
         explore: a.explore.map(Into::into),
         probe_order: a.probe_order.map(Into::into),
         experiments: a.experiments,
+        planner: a.planner.map(Into::into),
     }
 }
 
@@ -473,9 +480,11 @@ pub fn run(a: Args) -> Result<(), CliError> {
     } else {
         Purpose::Simulate
     };
-    let mut input = load::load(&a.file, &a.skills, &a.source, &a.diagnostics, purpose)?;
+    let mut input = load::load(&a.file, &a.skills, &a.source, &a.diagnostics, purpose)
+        .map_err(CliError::unreachable_goal_is_not_reached)?;
     let (goal, source) = load::goal(&mut input, a.goal.as_deref())?;
-    load::check_reachable(&input, &goal, &source)?;
+    load::check_reachable(&input, &goal, &source)
+        .map_err(CliError::unreachable_goal_is_not_reached)?;
     let spec = spec_of(&a, &input.domain)?;
     if spec.learner.is_some() && spec.training.is_some() && input.domain.curriculum.is_empty() {
         // Conditions are learned while training on the curriculum; without

@@ -15,7 +15,7 @@
 
 use crate::ir::Domain;
 use crate::learn::curriculum::DEFAULT_TRAIN_STEPS;
-use crate::plan::SuccessRule;
+use crate::plan::{PlannerKind, SuccessRule};
 
 /// Which condition learner a run uses when it learns conditions.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -101,6 +101,7 @@ pub struct Defaults {
     pub explore: Explore,
     pub probe_order: ProbeOrder,
     pub experiments: usize,
+    pub planner: PlannerKind,
 }
 
 /// A named profile.
@@ -133,6 +134,7 @@ const PAPER: Defaults = Defaults {
     explore: Explore::Random,
     probe_order: ProbeOrder::Random,
     experiments: 0,
+    planner: PlannerKind::Regression,
 };
 
 /// The best measured on the paper's four domains and the user-style ones
@@ -145,6 +147,9 @@ const HPDC: Defaults = Defaults {
     tight_refinement: true,
     condition_learner: LearnerChoice::VersionSpace,
     explore: Explore::Probe,
+    // Known conditions: within 1.1x of the optimum on every example and
+    // user-style fixture (paper: up to 3.3x); README, "The planner".
+    planner: PlannerKind::Search,
     ..PAPER
 };
 
@@ -153,8 +158,9 @@ const HPDC: Defaults = Defaults {
 pub const PROFILES: &[Profile] = &[
     Profile {
         name: "hpdc",
-        about: "the best measured (the default): the version-space learner with probes \
-                and refinement that never lengthens a plan (README, \"Profiles\")",
+        about: "the best measured (the default): the complete search planner, the \
+                version-space learner with probes, and refinement that never lengthens a \
+                plan (README, \"Profiles\")",
         defaults: HPDC,
     },
     Profile {
@@ -358,6 +364,7 @@ fn describe(d: &Defaults, flag: &str) -> String {
         "explore" => super::explore_name(d.explore).to_string(),
         "probe-order" => super::probe_order_name(d.probe_order).to_string(),
         "experiments" => d.experiments.to_string(),
+        "planner" => super::planner_name(d.planner).to_string(),
         _ => String::new(),
     }
 }
@@ -383,6 +390,7 @@ pub const PROFILE_FLAGS: &[&str] = &[
     "explore",
     "probe-order",
     "experiments",
+    "planner",
 ];
 
 /// `[default: …]` for `flag`: one value when every profile agrees,
