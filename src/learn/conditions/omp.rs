@@ -150,28 +150,48 @@ impl Gram for GramProblem {
 }
 
 /// The Gram form of binary samples from counts: `ones[i]` = samples with
-/// `xᵢ` true, `xy[i]` = successes with `xᵢ` true, and the distinct rows
-/// with their multiplicities, from which a column's pair counts are
-/// counted on demand. Every entry is computed with exactly the operations
-/// [`GramProblem::from_sums`] uses (for 0/1 data `Σxᵢxᵢ = Σxᵢ`, and the
-/// counts are exact in `f64`), so a pursuit gives bit-identical fits while
-/// memory is `O(d)` plus the rows.
-pub struct CountGram<'a, R> {
+/// `xᵢ` true, `xy[i]` = successes with `xᵢ` true, and a source of a
+/// column's pair counts (`Σ m·xⱼ·x_c` for every `c`, over the distinct
+/// rows with their multiplicities `m`: [`pair_counts`], or a learner's
+/// counts kept up to date as samples arrive). Every entry is computed with
+/// exactly the operations [`GramProblem::from_sums`] uses (for 0/1 data
+/// `Σxᵢxᵢ = Σxᵢ`, and the counts are exact in `f64` whatever order they
+/// were summed in), so a pursuit gives bit-identical fits while memory is
+/// `O(d)` plus the rows.
+pub struct CountGram<'a, P> {
     n: f64,
     sums: &'a [f64],
     scale: Vec<f64>,
     xy: Vec<f64>,
     y_sq: f64,
-    rows: R,
+    pairs: P,
 }
 
-impl<'a, R, S> CountGram<'a, R>
+/// Column `j`'s pair counts over `rows` (each distinct sample with its
+/// multiplicity): for every `c`, `Σ m` over the rows where `xⱼ` and `x_c`
+/// are both true. Integer sums, so exact in any order.
+pub fn pair_counts<'a>(
+    rows: impl Iterator<Item = (&'a crate::ir::State, f64)>,
+    j: usize,
+    d: usize,
+) -> Vec<f64> {
+    let mut pairs = vec![0.0; d];
+    for (x, m) in rows {
+        if x.get(j) {
+            for c in x.ones_iter() {
+                pairs[c] += m;
+            }
+        }
+    }
+    pairs
+}
+
+impl<'a, P> CountGram<'a, P>
 where
-    R: Fn() -> S,
-    S: Iterator<Item = (&'a crate::ir::State, f64)>,
+    P: Fn(usize) -> Vec<f64>,
 {
-    /// `rows()` yields each distinct sample with its multiplicity (the
-    /// samples `sums` and `xy` count); `y_sum`, `y_sq` as in
+    /// `pairs(j)` gives column `j`'s pair counts ([`pair_counts`]) over
+    /// the samples `sums` and `xy` count; `y_sum`, `y_sq` as in
     /// [`GramProblem::from_sums`].
     pub fn new(
         n: f64,
@@ -180,7 +200,7 @@ where
         y_sum: f64,
         y_sq: f64,
         normalise: bool,
-        rows: R,
+        pairs: P,
     ) -> Self {
         let d = sums.len();
         let diag = |i: usize| sums[i] - sums[i] * sums[i] / n;
@@ -210,17 +230,16 @@ where
             scale,
             xy,
             y_sq: y_sq - y_sum * y_sum / n,
-            rows,
+            pairs,
             // `normalise` is folded into `scale` (1 when off: `x / (1·1)`
             // is `x`, so the unnormalised entries are unchanged too).
         }
     }
 }
 
-impl<'a, R, S> Gram for CountGram<'a, R>
+impl<'a, P> Gram for CountGram<'a, P>
 where
-    R: Fn() -> S,
-    S: Iterator<Item = (&'a crate::ir::State, f64)>,
+    P: Fn(usize) -> Vec<f64>,
 {
     fn d(&self) -> usize {
         self.sums.len()
@@ -239,14 +258,7 @@ where
         g / (self.scale[j] * self.scale[j])
     }
     fn column(&self, j: usize) -> Vec<f64> {
-        let mut pairs = vec![0.0; self.sums.len()];
-        for (x, m) in (self.rows)() {
-            if x.get(j) {
-                for c in x.ones_iter() {
-                    pairs[c] += m;
-                }
-            }
-        }
+        let mut pairs = (self.pairs)(j);
         let (sj, scale_j) = (self.sums[j], self.scale[j]);
         for (c, e) in pairs.iter_mut().enumerate() {
             let g = *e - self.sums[c] * sj / self.n;
@@ -523,8 +535,8 @@ mod tests {
             let y_sum: f64 = y.iter().sum();
             for normalise in [false, true] {
                 let want = GramProblem::from_samples(&dense, &y, n, d, normalise);
-                let got = CountGram::new(n as f64, &sums, &xy, y_sum, y_sum, normalise, || {
-                    counted.iter().map(|(x, m)| (x, *m))
+                let got = CountGram::new(n as f64, &sums, &xy, y_sum, y_sum, normalise, |j| {
+                    pair_counts(counted.iter().map(|(x, m)| (x, *m)), j, d)
                 });
                 for tol in [0.0, 0.5, 3.0] {
                     let (a, b) = (omp(&want, tol), omp(&got, tol));

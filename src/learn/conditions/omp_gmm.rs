@@ -39,13 +39,15 @@
 //! outside the seeded generators, or iterate a hash container.
 
 use super::gmm::{Gmm, GmmOptions};
-use super::omp::{omp, CountGram};
+use super::omp::{omp, pair_counts, CountGram};
 use super::LearnerParams;
+use crate::ir::hash::FastMap;
 use crate::ir::{Bits, Condition, Cube, Domain, SkillId, State, VarId};
 use crate::library::{ConditionModel, ConditionSummary};
 use crate::sim::{rng_for, stream, Rng64};
 use rand::Rng;
 use rand_distr::StandardNormal;
+use std::cell::RefCell;
 use std::collections::BTreeSet;
 
 /// Candidate conditions drawn from the mixture after each fit.
@@ -64,24 +66,42 @@ const JITTER_POINTS: usize = 256;
 #[derive(Debug, Clone)]
 pub struct OmpGmmSkill {
     n: usize,
-    seen: BTreeSet<(State, bool)>,
+    /// Every distinct state observed, once, in the order first seen, with
+    /// its multiplicity in the data set and which outcomes were seen
+    /// there (bit 0 success, bit 1 failure): the distinct (state, success)
+    /// pairs the reference keeps, each state stored once.
+    rows: Vec<State>,
+    mult: Vec<u32>,
+    outcomes: Vec<u8>,
+    /// The row of each state. Looked up, never iterated.
+    row_of: FastMap<State, u32>,
+    /// Distinct (state, success) pairs seen, and how many are successes.
+    distinct: usize,
+    distinct_successes: usize,
     /// Samples in the data set: the distinct ones, or with
     /// `every_sample` every observation.
     count: usize,
     /// The successful samples of the data set (repeated with
-    /// `every_sample`).
-    successes: Vec<State>,
-    failures: Vec<State>,
-    /// The failures restricted to the support, for `fails_in`.
+    /// `every_sample`), as rows, in the order observed.
+    successes: Vec<u32>,
+    failures: Vec<u32>,
+    /// The failures restricted to the support, for `fails_in`: each as
+    /// its values on the support's variables in support order
+    /// ([`project`]), a few bits where a masked state would be a copy of
+    /// every word (rebuilt at every support change, which was a sixth of
+    /// a 1,000-variable run).
     failure_proj: BTreeSet<Bits>,
     /// Counts for the Gram form: Σx and Σx·t per variable (0/1 data, so
-    /// exact in `f64`), and every sample of the data set by state with its
-    /// multiplicity, from which a column of Σxxᵀ is counted on demand.
+    /// exact in `f64`).
     sums: Vec<f64>,
     xy: Vec<f64>,
-    rows: std::collections::BTreeMap<State, f64>,
+    /// The pair counts (Σ m·xⱼ·x_c for every `c`) of the Gram columns the
+    /// last pursuit selected, kept up to date as samples arrive: the next
+    /// refit's pursuit reads them in `O(d)` instead of counting every row
+    /// again (most refits select the same columns). Integer counts, so
+    /// exactly the sums a count over the rows gives.
+    columns: Vec<(VarId, Vec<u32>)>,
     support: Vec<VarId>,
-    support_mask: Bits,
     candidates: Vec<Cube>,
     fitted: bool,
     refits: usize,
@@ -91,16 +111,20 @@ impl OmpGmmSkill {
     pub fn new(n: usize) -> OmpGmmSkill {
         OmpGmmSkill {
             n,
-            seen: BTreeSet::new(),
+            rows: Vec::new(),
+            mult: Vec::new(),
+            outcomes: Vec::new(),
+            row_of: FastMap::default(),
+            distinct: 0,
+            distinct_successes: 0,
             count: 0,
             successes: Vec::new(),
             failures: Vec::new(),
             failure_proj: BTreeSet::new(),
             sums: vec![0.0; n],
             xy: vec![0.0; n],
-            rows: Default::default(),
+            columns: Vec::new(),
             support: Vec::new(),
-            support_mask: Bits::zeros(n),
             candidates: Vec::new(),
             fitted: false,
             refits: 0,
@@ -112,7 +136,25 @@ impl OmpGmmSkill {
         if s.len() != self.n {
             return;
         }
-        let new = self.seen.insert((s.clone(), success));
+        let row = match self.row_of.get(s) {
+            Some(&r) => r,
+            None => {
+                let r = u32::try_from(self.rows.len()).unwrap_or(u32::MAX);
+                self.rows.push(s.clone());
+                self.mult.push(0);
+                self.outcomes.push(0);
+                self.row_of.insert(s.clone(), r);
+                r
+            }
+        };
+        let bit = if success { 1 } else { 2 };
+        let at = row as usize;
+        let new = self.outcomes[at] & bit == 0;
+        if new {
+            self.outcomes[at] |= bit;
+            self.distinct += 1;
+            self.distinct_successes += usize::from(success);
+        }
         if !new && !params.every_sample {
             return;
         }
@@ -123,13 +165,20 @@ impl OmpGmmSkill {
                 self.xy[i] += 1.0;
             }
         }
-        *self.rows.entry(s.clone()).or_insert(0.0) += 1.0;
+        self.mult[at] += 1;
+        for (j, column) in &mut self.columns {
+            if s.get(*j) {
+                for c in s.ones_iter() {
+                    column[c] += 1;
+                }
+            }
+        }
         if success {
-            self.successes.push(s.clone());
+            self.successes.push(row);
         } else if new {
             // `fails_in` needs each failed state once.
-            self.failure_proj.insert(s.and(&self.support_mask));
-            self.failures.push(s.clone());
+            self.failure_proj.insert(project(&self.support, s));
+            self.failures.push(row);
         }
         if self.count >= 3 && !self.successes.is_empty() && !self.failures.is_empty() {
             self.refit(params, rng);
@@ -140,7 +189,11 @@ impl OmpGmmSkill {
         self.refits += 1;
         let n_samples = self.count as f64;
         let n_succ = self.successes.len() as f64;
-        let rows = &self.rows;
+        let (rows, mult) = (&self.rows, &self.mult);
+        // The kept columns, and those the pursuit counts afresh: after the
+        // fit, the ones it selected are kept.
+        let kept = RefCell::new(std::mem::take(&mut self.columns));
+        let n = self.n;
         let problem = CountGram::new(
             n_samples,
             &self.sums,
@@ -148,17 +201,29 @@ impl OmpGmmSkill {
             n_succ,
             n_succ,
             params.normalise,
-            || rows.iter().map(|(x, m)| (x, *m)),
+            |j| {
+                if let Some((_, c)) = kept.borrow().iter().find(|(v, _)| *v == j) {
+                    return c.iter().map(|&x| f64::from(x)).collect();
+                }
+                let rows = rows.iter().zip(mult).map(|(x, &m)| (x, f64::from(m)));
+                let pairs = pair_counts(rows, j, n);
+                // Counts of samples: integers below 2³², exact either way.
+                let counts = pairs.iter().map(|&p| p as u32).collect();
+                kept.borrow_mut().push((j, counts));
+                pairs
+            },
         );
         let fit = omp(&problem, params.omp_tolerance);
+        let mut kept = kept.into_inner();
+        kept.retain(|(v, _)| fit.selected.contains(v));
+        self.columns = kept;
         let support = fit.support();
         if support != self.support {
             self.support = support;
-            self.support_mask = Bits::from_indices(self.n, self.support.iter().copied());
             self.failure_proj = self
                 .failures
                 .iter()
-                .map(|f| f.and(&self.support_mask))
+                .map(|&f| project(&self.support, &self.rows[f as usize]))
                 .collect();
         }
         let d = self.support.len();
@@ -172,7 +237,8 @@ impl OmpGmmSkill {
         let k = d.min(params.components.max(1)).min(m);
         let fitted = if m <= JITTER_POINTS {
             let mut x = Vec::with_capacity(m * d);
-            for s in &self.successes {
+            for &r in &self.successes {
+                let s = &self.rows[r as usize];
                 for &v in &self.support {
                     let jitter: f64 = rng.sample(StandardNormal);
                     x.push(if s.get(v) { 1.0 } else { 0.0 } + JITTER * jitter);
@@ -182,15 +248,18 @@ impl OmpGmmSkill {
         } else {
             // Many successes: their distinct patterns on the support, with
             // counts, and the jitter's variance added to every covariance.
+            // (Projected patterns sort as the masked states did: by the
+            // first variable where they differ, the one with it true last.)
             let mut patterns: std::collections::BTreeMap<Bits, f64> = Default::default();
-            for s in &self.successes {
-                *patterns.entry(s.and(&self.support_mask)).or_insert(0.0) += 1.0;
+            for &r in &self.successes {
+                let s = &self.rows[r as usize];
+                *patterns.entry(project(&self.support, s)).or_insert(0.0) += 1.0;
             }
             let mut x = Vec::with_capacity(patterns.len() * d);
             let mut w = Vec::with_capacity(patterns.len());
             for (p, c) in &patterns {
-                for &v in &self.support {
-                    x.push(if p.get(v) { 1.0 } else { 0.0 });
+                for i in 0..d {
+                    x.push(if p.get(i) { 1.0 } else { 0.0 });
                 }
                 w.push(*c);
             }
@@ -233,13 +302,16 @@ impl OmpGmmSkill {
         // With an empty support the projection is the whole state: an
         // exact match, as the reference does.
         if self.support.is_empty() {
-            return self.seen.contains(&(s.clone(), false));
+            return self
+                .row_of
+                .get(s)
+                .is_some_and(|&r| self.outcomes[r as usize] & 2 != 0);
         }
-        self.failure_proj.contains(&s.and(&self.support_mask))
+        self.failure_proj.contains(&project(&self.support, s))
     }
 
     pub fn is_ready(&self) -> bool {
-        self.fitted || (!self.seen.is_empty() && self.failures.is_empty())
+        self.fitted || (self.distinct > 0 && self.failures.is_empty())
     }
 
     /// The most frequent candidate (first on ties): a stable report of a
@@ -259,7 +331,7 @@ impl OmpGmmSkill {
     }
 
     pub fn summary(&self) -> ConditionSummary {
-        let condition = if self.seen.is_empty() {
+        let condition = if self.distinct == 0 {
             None
         } else {
             Some(Condition::from_cube(
@@ -269,8 +341,8 @@ impl OmpGmmSkill {
         };
         ConditionSummary {
             condition,
-            samples: self.seen.len(),
-            successes: self.seen.iter().filter(|(_, t)| *t).count(),
+            samples: self.distinct,
+            successes: self.distinct_successes,
             ready: self.is_ready(),
         }
     }
@@ -287,6 +359,16 @@ impl OmpGmmSkill {
     pub fn refits(&self) -> usize {
         self.refits
     }
+}
+
+/// `s`'s values on `support` (ascending variables), bit `i` for
+/// `support[i]`: what a state restricted to the support says, in a set of
+/// the support's size. Two projections order as the two masked states
+/// would (`Bits` orders by the lowest differing bit, and positions keep
+/// the variables' order).
+fn project(support: &[VarId], s: &State) -> Bits {
+    let on = support.iter().enumerate().filter(|(_, &v)| s.get(v));
+    Bits::from_indices(support.len(), on.map(|(i, _)| i))
 }
 
 /// `omp-gmm` over every primitive of a domain.
