@@ -112,6 +112,7 @@ pub fn run(a: Args) -> Result<(), CliError> {
         Learner::OmpGmm => LearnerKind::OmpGmm,
         Learner::VersionSpace => LearnerKind::VersionSpace,
     };
+    super::memory::check_learner(kind, domain, &a.file.display().to_string(), true)?;
     let mut model = new_learner(kind, domain, &params);
     let mut library = SkillLibrary::from_domain(domain);
     let mut trainer = Trainer::for_model(&*model);

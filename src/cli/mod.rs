@@ -31,6 +31,7 @@ pub mod learn;
 pub mod load;
 pub mod lower;
 pub mod lsp;
+pub mod memory;
 pub mod out;
 pub mod pddl;
 pub mod plan;

@@ -18,6 +18,7 @@ use super::out;
 use crate::check::MessageFormat;
 use crate::env::EnvSpec;
 use crate::ir::{Cube, Domain};
+use crate::learn::conditions::LearnerKind;
 use crate::learn::curriculum::Progress;
 use crate::learn::report::{self, RunResult};
 use crate::session::{self, Choices, Mode, RunSpec, Session, World};
@@ -474,6 +475,15 @@ pub fn run(a: Args) -> Result<(), CliError> {
              without --learn-conditions",
             a.file.display()
         )));
+    }
+    if let Some(learner) = &spec.learner {
+        // Refused before training rather than killed halfway (issue #21).
+        let kind = match learner {
+            crate::session::LearnerSpec::OmpGmm { .. } => LearnerKind::OmpGmm,
+            crate::session::LearnerSpec::VersionSpace { .. } => LearnerKind::VersionSpace,
+        };
+        let file = a.file.display().to_string();
+        super::memory::check_learner(kind, &input.domain, &file, a.learn_conditions)?;
     }
     if let Some(path) = &a.export {
         load::check_output("--export", path, &load::input_paths(&input))?;

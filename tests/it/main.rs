@@ -32,4 +32,5 @@ mod reference_domains;
 mod refine;
 mod refine_memo;
 mod run;
+mod scale;
 mod syntax;

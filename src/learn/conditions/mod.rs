@@ -93,3 +93,30 @@ pub fn new_learner<'d>(
         LearnerKind::VersionSpace => Box::new(VersionSpace::new(domain, params)),
     }
 }
+
+/// What a learner of `kind` keeps for `domain` before any sample, and
+/// touches as training goes (sample counts reach every variable): per
+/// primitive, `omp-gmm`'s two `f64` counts per variable plus the pair
+/// counts of the Gram columns it selects (`u32` per variable, taken as
+/// [`OMP_GMM_COLUMNS_KEPT`] columns), `version-space`'s two `usize` counts
+/// per variable and four bit sets. Samples and trajectories come on top:
+/// this is a floor, so a domain over it is refused before training starts
+/// rather than killed by the operating system halfway (`hpdc run`,
+/// `hpdc learn`; docs/performance.md).
+pub fn fixed_memory(kind: LearnerKind, domain: &Domain) -> u64 {
+    let n = domain.num_vars() as u64;
+    let primitives = domain.skills.iter().filter(|s| s.is_primitive()).count() as u64;
+    let per_variable = match kind {
+        // sums + xy, and the kept columns' pair counts.
+        LearnerKind::OmpGmm => 16 + 4 * OMP_GMM_COLUMNS_KEPT,
+        // succ_true + fail_true, and s_pos, s_neg, disj, disj_candidates
+        // (a bit each, rounded up to a byte for all four).
+        LearnerKind::VersionSpace => 16 + 1,
+    };
+    primitives.saturating_mul(n).saturating_mul(per_variable)
+}
+
+/// How many Gram columns [`fixed_memory`] takes an `omp-gmm` primitive to
+/// keep: the support OMP selects at tolerance 3 on the generated domains
+/// (a handful of variables; measured, docs/performance.md).
+pub const OMP_GMM_COLUMNS_KEPT: u64 = 8;
