@@ -1,6 +1,8 @@
 //! Condition learners: cost of observing one sample (and the refit it
-//! triggers) for 22- and 100-variable skills, as `hpdc run
-//! --learn-conditions` feeds them.
+//! triggers) for 22-, 100- and 1,000-variable skills, as `hpdc run
+//! --learn-conditions` feeds them. At 1,000 variables (issue #21) a refit
+//! reads the kept pair counts of the Gram columns it selected before
+//! instead of counting every sample again.
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use hpdc::ir::{Bits, Condition, Cube, Domain, Effect, Precondition, Primitive, Skill, SkillKind};
@@ -50,7 +52,7 @@ fn samples(n: usize, count: usize) -> Vec<(Bits, bool)> {
 }
 
 fn observe(c: &mut Criterion) {
-    for n in [22usize, 100] {
+    for n in [22usize, 100, 1000] {
         let d = domain(n);
         // 200 samples: more than a long crafting run gives one skill.
         let data = samples(n, 201);

@@ -42,7 +42,7 @@ use super::gmm::{Gmm, GmmOptions};
 use super::omp::{omp, pair_counts, CountGram};
 use super::LearnerParams;
 use crate::ir::hash::FastMap;
-use crate::ir::{Bits, Condition, Cube, Domain, SkillId, State, VarId};
+use crate::ir::{Condition, Cube, Domain, SkillId, State, VarId};
 use crate::library::{ConditionModel, ConditionSummary};
 use crate::sim::{rng_for, stream, Rng64};
 use rand::Rng;
@@ -87,10 +87,12 @@ pub struct OmpGmmSkill {
     failures: Vec<u32>,
     /// The failures restricted to the support, for `fails_in`: each as
     /// its values on the support's variables in support order
-    /// ([`project`]), a few bits where a masked state would be a copy of
-    /// every word (rebuilt at every support change, which was a sixth of
-    /// a 1,000-variable run).
-    failure_proj: BTreeSet<Bits>,
+    /// ([`Projection`]): the words the support touches, where a masked
+    /// state would be a copy of every word (rebuilt at every support
+    /// change, which was a sixth of a 1,000-variable run).
+    failure_proj: BTreeSet<Vec<u64>>,
+    /// The support's words and masks.
+    projection: Projection,
     /// Counts for the Gram form: Σx and Σx·t per variable (0/1 data, so
     /// exact in `f64`).
     sums: Vec<f64>,
@@ -121,6 +123,7 @@ impl OmpGmmSkill {
             successes: Vec::new(),
             failures: Vec::new(),
             failure_proj: BTreeSet::new(),
+            projection: Projection::default(),
             sums: vec![0.0; n],
             xy: vec![0.0; n],
             columns: Vec::new(),
@@ -177,7 +180,7 @@ impl OmpGmmSkill {
             self.successes.push(row);
         } else if new {
             // `fails_in` needs each failed state once.
-            self.failure_proj.insert(project(&self.support, s));
+            self.failure_proj.insert(self.projection.of(s));
             self.failures.push(row);
         }
         if self.count >= 3 && !self.successes.is_empty() && !self.failures.is_empty() {
@@ -220,10 +223,11 @@ impl OmpGmmSkill {
         let support = fit.support();
         if support != self.support {
             self.support = support;
+            self.projection = Projection::new(&self.support);
             self.failure_proj = self
                 .failures
                 .iter()
-                .map(|&f| project(&self.support, &self.rows[f as usize]))
+                .map(|&f| self.projection.of(&self.rows[f as usize]))
                 .collect();
         }
         let d = self.support.len();
@@ -248,18 +252,19 @@ impl OmpGmmSkill {
         } else {
             // Many successes: their distinct patterns on the support, with
             // counts, and the jitter's variance added to every covariance.
-            // (Projected patterns sort as the masked states did: by the
-            // first variable where they differ, the one with it true last.)
-            let mut patterns: std::collections::BTreeMap<Bits, f64> = Default::default();
+            // (Projected patterns sort as the masked states did: see
+            // `Projection::of`.) Each with a row that has it.
+            let mut patterns: std::collections::BTreeMap<Vec<u64>, (f64, u32)> = Default::default();
             for &r in &self.successes {
                 let s = &self.rows[r as usize];
-                *patterns.entry(project(&self.support, s)).or_insert(0.0) += 1.0;
+                patterns.entry(self.projection.of(s)).or_insert((0.0, r)).0 += 1.0;
             }
             let mut x = Vec::with_capacity(patterns.len() * d);
             let mut w = Vec::with_capacity(patterns.len());
-            for (p, c) in &patterns {
-                for i in 0..d {
-                    x.push(if p.get(i) { 1.0 } else { 0.0 });
+            for (c, r) in patterns.values() {
+                let p = &self.rows[*r as usize];
+                for &v in &self.support {
+                    x.push(if p.get(v) { 1.0 } else { 0.0 });
                 }
                 w.push(*c);
             }
@@ -307,7 +312,7 @@ impl OmpGmmSkill {
                 .get(s)
                 .is_some_and(|&r| self.outcomes[r as usize] & 2 != 0);
         }
-        self.failure_proj.contains(&project(&self.support, s))
+        self.failure_proj.contains(&self.projection.of(s))
     }
 
     pub fn is_ready(&self) -> bool {
@@ -361,14 +366,38 @@ impl OmpGmmSkill {
     }
 }
 
-/// `s`'s values on `support` (ascending variables), bit `i` for
-/// `support[i]`: what a state restricted to the support says, in a set of
-/// the support's size. Two projections order as the two masked states
-/// would (`Bits` orders by the lowest differing bit, and positions keep
-/// the variables' order).
-fn project(support: &[VarId], s: &State) -> Bits {
-    let on = support.iter().enumerate().filter(|(_, &v)| s.get(v));
-    Bits::from_indices(support.len(), on.map(|(i, _)| i))
+/// A state restricted to a support, as the words the support touches:
+/// whole-word masks, so projecting costs the support's words, not the
+/// state's.
+#[derive(Debug, Clone, Default)]
+struct Projection {
+    /// (word index, mask of the support's variables in it), ascending.
+    words: Vec<(usize, u64)>,
+}
+
+impl Projection {
+    fn new(support: &[VarId]) -> Projection {
+        let mut words: Vec<(usize, u64)> = Vec::new();
+        for &v in support {
+            let (w, bit) = (v / 64, 1u64 << (v % 64));
+            match words.last_mut() {
+                Some((last, mask)) if *last == w => *mask |= bit,
+                _ => words.push((w, bit)),
+            }
+        }
+        Projection { words }
+    }
+
+    /// `s` restricted to the support. Each word's bits are reversed, so
+    /// that two projections compare (lexicographically) as the two masked
+    /// states do as `Bits`: at the lowest differing variable, the one with
+    /// it true is the greater.
+    fn of(&self, s: &State) -> Vec<u64> {
+        self.words
+            .iter()
+            .map(|&(w, mask)| (s.word(w) & mask).reverse_bits())
+            .collect()
+    }
 }
 
 /// `omp-gmm` over every primitive of a domain.
