@@ -465,6 +465,7 @@ impl ConditionModel for OmpGmm {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::ir::Bits;
 
     fn state(n: usize, ones: &[usize]) -> State {
         Bits::from_indices(n, ones.iter().copied())
@@ -563,5 +564,83 @@ mod tests {
         let a = Cube::from_literals(4, [(0, true)]);
         assert_eq!(one.typical_condition(), Some(a.clone()));
         assert!(one.candidates().iter().all(|c| *c == a));
+    }
+
+    /// The kept pair counts must give the pursuit exactly what counting
+    /// every sample again gives: after every refit, the support equals the
+    /// one a dense Gram matrix of all the samples selects.
+    #[test]
+    fn kept_columns_select_what_a_dense_gram_selects() {
+        use crate::learn::conditions::omp::GramProblem;
+        use rand::SeedableRng;
+        let n = 40;
+        let p = LearnerParams::default();
+        let mut data = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let mut rng = rng_for(0, 0);
+        let mut k = OmpGmmSkill::new(n);
+        let mut samples: Vec<(State, bool)> = Vec::new();
+        let mut checked = 0;
+        for _ in 0..150 {
+            let mut s = Bits::zeros(n);
+            for v in 0..n {
+                if data.gen_bool(0.3) {
+                    s.set(v, true);
+                }
+            }
+            // Needs 1 and 2, with label noise.
+            let ok = (s.get(1) && s.get(2)) != data.gen_bool(0.1);
+            let before = k.refits();
+            k.observe(&s, ok, &p, &mut rng);
+            if !samples.contains(&(s.clone(), ok)) {
+                samples.push((s, ok));
+            }
+            if k.refits() == before {
+                continue;
+            }
+            let x: Vec<f64> = samples
+                .iter()
+                .flat_map(|(s, _)| (0..n).map(move |v| f64::from(u8::from(s.get(v)))))
+                .collect();
+            let y: Vec<f64> = samples
+                .iter()
+                .map(|(_, t)| f64::from(u8::from(*t)))
+                .collect();
+            let dense = GramProblem::from_samples(&x, &y, samples.len(), n, p.normalise);
+            assert_eq!(
+                k.support(),
+                omp(&dense, p.omp_tolerance).support().as_slice()
+            );
+            checked += 1;
+        }
+        assert!(checked > 100, "refits checked: {checked}");
+        assert!(!k.columns.is_empty(), "columns were kept between refits");
+    }
+
+    /// Projections order as the masked states do (the mixture's patterns
+    /// are read in that order), and agree on equality.
+    #[test]
+    fn projections_order_as_masked_states() {
+        use rand::SeedableRng;
+        let mut data = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        for _ in 0..200 {
+            let n = data.gen_range(1..300);
+            let support: Vec<VarId> = (0..n).filter(|_| data.gen_bool(0.1)).collect();
+            let mask = Bits::from_indices(n, support.iter().copied());
+            let proj = Projection::new(&support);
+            let mut random = || {
+                let mut s = Bits::zeros(n);
+                for v in 0..n {
+                    if data.gen_bool(0.5) {
+                        s.set(v, true);
+                    }
+                }
+                s
+            };
+            let (a, b) = (random(), random());
+            assert_eq!(
+                proj.of(&a).cmp(&proj.of(&b)),
+                a.and(&mask).cmp(&b.and(&mask))
+            );
+        }
     }
 }
