@@ -33,4 +33,5 @@ mod refine;
 mod refine_memo;
 mod run;
 mod search;
+mod scale;
 mod syntax;

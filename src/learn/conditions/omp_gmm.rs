@@ -39,13 +39,15 @@
 //! outside the seeded generators, or iterate a hash container.
 
 use super::gmm::{Gmm, GmmOptions};
-use super::omp::{omp, CountGram};
+use super::omp::{omp, pair_counts, CountGram};
 use super::LearnerParams;
-use crate::ir::{Bits, Condition, Cube, Domain, SkillId, State, VarId};
+use crate::ir::hash::FastMap;
+use crate::ir::{Condition, Cube, Domain, SkillId, State, VarId};
 use crate::library::{ConditionModel, ConditionSummary};
 use crate::sim::{rng_for, stream, Rng64};
 use rand::Rng;
 use rand_distr::StandardNormal;
+use std::cell::RefCell;
 use std::collections::BTreeSet;
 
 /// Candidate conditions drawn from the mixture after each fit.
@@ -64,24 +66,44 @@ const JITTER_POINTS: usize = 256;
 #[derive(Debug, Clone)]
 pub struct OmpGmmSkill {
     n: usize,
-    seen: BTreeSet<(State, bool)>,
+    /// Every distinct state observed, once, in the order first seen, with
+    /// its multiplicity in the data set and which outcomes were seen
+    /// there (bit 0 success, bit 1 failure): the distinct (state, success)
+    /// pairs the reference keeps, each state stored once.
+    rows: Vec<State>,
+    mult: Vec<u32>,
+    outcomes: Vec<u8>,
+    /// The row of each state. Looked up, never iterated.
+    row_of: FastMap<State, u32>,
+    /// Distinct (state, success) pairs seen, and how many are successes.
+    distinct: usize,
+    distinct_successes: usize,
     /// Samples in the data set: the distinct ones, or with
     /// `every_sample` every observation.
     count: usize,
     /// The successful samples of the data set (repeated with
-    /// `every_sample`).
-    successes: Vec<State>,
-    failures: Vec<State>,
-    /// The failures restricted to the support, for `fails_in`.
-    failure_proj: BTreeSet<Bits>,
+    /// `every_sample`), as rows, in the order observed.
+    successes: Vec<u32>,
+    failures: Vec<u32>,
+    /// The failures restricted to the support, for `fails_in`: each as
+    /// its values on the support's variables in support order
+    /// ([`Projection`]): the words the support touches, where a masked
+    /// state would be a copy of every word (rebuilt at every support
+    /// change, which was a sixth of a 1,000-variable run).
+    failure_proj: BTreeSet<Vec<u64>>,
+    /// The support's words and masks.
+    projection: Projection,
     /// Counts for the Gram form: Σx and Σx·t per variable (0/1 data, so
-    /// exact in `f64`), and every sample of the data set by state with its
-    /// multiplicity, from which a column of Σxxᵀ is counted on demand.
+    /// exact in `f64`).
     sums: Vec<f64>,
     xy: Vec<f64>,
-    rows: std::collections::BTreeMap<State, f64>,
+    /// The pair counts (Σ m·xⱼ·x_c for every `c`) of the Gram columns the
+    /// last pursuit selected, kept up to date as samples arrive: the next
+    /// refit's pursuit reads them in `O(d)` instead of counting every row
+    /// again (most refits select the same columns). Integer counts, so
+    /// exactly the sums a count over the rows gives.
+    columns: Vec<(VarId, Vec<u32>)>,
     support: Vec<VarId>,
-    support_mask: Bits,
     candidates: Vec<Cube>,
     fitted: bool,
     refits: usize,
@@ -91,16 +113,21 @@ impl OmpGmmSkill {
     pub fn new(n: usize) -> OmpGmmSkill {
         OmpGmmSkill {
             n,
-            seen: BTreeSet::new(),
+            rows: Vec::new(),
+            mult: Vec::new(),
+            outcomes: Vec::new(),
+            row_of: FastMap::default(),
+            distinct: 0,
+            distinct_successes: 0,
             count: 0,
             successes: Vec::new(),
             failures: Vec::new(),
             failure_proj: BTreeSet::new(),
+            projection: Projection::default(),
             sums: vec![0.0; n],
             xy: vec![0.0; n],
-            rows: Default::default(),
+            columns: Vec::new(),
             support: Vec::new(),
-            support_mask: Bits::zeros(n),
             candidates: Vec::new(),
             fitted: false,
             refits: 0,
@@ -112,7 +139,25 @@ impl OmpGmmSkill {
         if s.len() != self.n {
             return;
         }
-        let new = self.seen.insert((s.clone(), success));
+        let row = match self.row_of.get(s) {
+            Some(&r) => r,
+            None => {
+                let r = u32::try_from(self.rows.len()).unwrap_or(u32::MAX);
+                self.rows.push(s.clone());
+                self.mult.push(0);
+                self.outcomes.push(0);
+                self.row_of.insert(s.clone(), r);
+                r
+            }
+        };
+        let bit = if success { 1 } else { 2 };
+        let at = row as usize;
+        let new = self.outcomes[at] & bit == 0;
+        if new {
+            self.outcomes[at] |= bit;
+            self.distinct += 1;
+            self.distinct_successes += usize::from(success);
+        }
         if !new && !params.every_sample {
             return;
         }
@@ -123,13 +168,20 @@ impl OmpGmmSkill {
                 self.xy[i] += 1.0;
             }
         }
-        *self.rows.entry(s.clone()).or_insert(0.0) += 1.0;
+        self.mult[at] += 1;
+        for (j, column) in &mut self.columns {
+            if s.get(*j) {
+                for c in s.ones_iter() {
+                    column[c] += 1;
+                }
+            }
+        }
         if success {
-            self.successes.push(s.clone());
+            self.successes.push(row);
         } else if new {
             // `fails_in` needs each failed state once.
-            self.failure_proj.insert(s.and(&self.support_mask));
-            self.failures.push(s.clone());
+            self.failure_proj.insert(self.projection.of(s));
+            self.failures.push(row);
         }
         if self.count >= 3 && !self.successes.is_empty() && !self.failures.is_empty() {
             self.refit(params, rng);
@@ -140,7 +192,11 @@ impl OmpGmmSkill {
         self.refits += 1;
         let n_samples = self.count as f64;
         let n_succ = self.successes.len() as f64;
-        let rows = &self.rows;
+        let (rows, mult) = (&self.rows, &self.mult);
+        // The kept columns, and those the pursuit counts afresh: after the
+        // fit, the ones it selected are kept.
+        let kept = RefCell::new(std::mem::take(&mut self.columns));
+        let n = self.n;
         let problem = CountGram::new(
             n_samples,
             &self.sums,
@@ -148,17 +204,30 @@ impl OmpGmmSkill {
             n_succ,
             n_succ,
             params.normalise,
-            || rows.iter().map(|(x, m)| (x, *m)),
+            |j| {
+                if let Some((_, c)) = kept.borrow().iter().find(|(v, _)| *v == j) {
+                    return c.iter().map(|&x| f64::from(x)).collect();
+                }
+                let rows = rows.iter().zip(mult).map(|(x, &m)| (x, f64::from(m)));
+                let pairs = pair_counts(rows, j, n);
+                // Counts of samples: integers below 2³², exact either way.
+                let counts = pairs.iter().map(|&p| p as u32).collect();
+                kept.borrow_mut().push((j, counts));
+                pairs
+            },
         );
         let fit = omp(&problem, params.omp_tolerance);
+        let mut kept = kept.into_inner();
+        kept.retain(|(v, _)| fit.selected.contains(v));
+        self.columns = kept;
         let support = fit.support();
         if support != self.support {
             self.support = support;
-            self.support_mask = Bits::from_indices(self.n, self.support.iter().copied());
+            self.projection = Projection::new(&self.support);
             self.failure_proj = self
                 .failures
                 .iter()
-                .map(|f| f.and(&self.support_mask))
+                .map(|&f| self.projection.of(&self.rows[f as usize]))
                 .collect();
         }
         let d = self.support.len();
@@ -172,7 +241,8 @@ impl OmpGmmSkill {
         let k = d.min(params.components.max(1)).min(m);
         let fitted = if m <= JITTER_POINTS {
             let mut x = Vec::with_capacity(m * d);
-            for s in &self.successes {
+            for &r in &self.successes {
+                let s = &self.rows[r as usize];
                 for &v in &self.support {
                     let jitter: f64 = rng.sample(StandardNormal);
                     x.push(if s.get(v) { 1.0 } else { 0.0 } + JITTER * jitter);
@@ -182,13 +252,17 @@ impl OmpGmmSkill {
         } else {
             // Many successes: their distinct patterns on the support, with
             // counts, and the jitter's variance added to every covariance.
-            let mut patterns: std::collections::BTreeMap<Bits, f64> = Default::default();
-            for s in &self.successes {
-                *patterns.entry(s.and(&self.support_mask)).or_insert(0.0) += 1.0;
+            // (Projected patterns sort as the masked states did: see
+            // `Projection::of`.) Each with a row that has it.
+            let mut patterns: std::collections::BTreeMap<Vec<u64>, (f64, u32)> = Default::default();
+            for &r in &self.successes {
+                let s = &self.rows[r as usize];
+                patterns.entry(self.projection.of(s)).or_insert((0.0, r)).0 += 1.0;
             }
             let mut x = Vec::with_capacity(patterns.len() * d);
             let mut w = Vec::with_capacity(patterns.len());
-            for (p, c) in &patterns {
+            for (c, r) in patterns.values() {
+                let p = &self.rows[*r as usize];
                 for &v in &self.support {
                     x.push(if p.get(v) { 1.0 } else { 0.0 });
                 }
@@ -233,13 +307,16 @@ impl OmpGmmSkill {
         // With an empty support the projection is the whole state: an
         // exact match, as the reference does.
         if self.support.is_empty() {
-            return self.seen.contains(&(s.clone(), false));
+            return self
+                .row_of
+                .get(s)
+                .is_some_and(|&r| self.outcomes[r as usize] & 2 != 0);
         }
-        self.failure_proj.contains(&s.and(&self.support_mask))
+        self.failure_proj.contains(&self.projection.of(s))
     }
 
     pub fn is_ready(&self) -> bool {
-        self.fitted || (!self.seen.is_empty() && self.failures.is_empty())
+        self.fitted || (self.distinct > 0 && self.failures.is_empty())
     }
 
     /// The most frequent candidate (first on ties): a stable report of a
@@ -259,7 +336,7 @@ impl OmpGmmSkill {
     }
 
     pub fn summary(&self) -> ConditionSummary {
-        let condition = if self.seen.is_empty() {
+        let condition = if self.distinct == 0 {
             None
         } else {
             Some(Condition::from_cube(
@@ -269,8 +346,8 @@ impl OmpGmmSkill {
         };
         ConditionSummary {
             condition,
-            samples: self.seen.len(),
-            successes: self.seen.iter().filter(|(_, t)| *t).count(),
+            samples: self.distinct,
+            successes: self.distinct_successes,
             ready: self.is_ready(),
         }
     }
@@ -286,6 +363,40 @@ impl OmpGmmSkill {
 
     pub fn refits(&self) -> usize {
         self.refits
+    }
+}
+
+/// A state restricted to a support, as the words the support touches:
+/// whole-word masks, so projecting costs the support's words, not the
+/// state's.
+#[derive(Debug, Clone, Default)]
+struct Projection {
+    /// (word index, mask of the support's variables in it), ascending.
+    words: Vec<(usize, u64)>,
+}
+
+impl Projection {
+    fn new(support: &[VarId]) -> Projection {
+        let mut words: Vec<(usize, u64)> = Vec::new();
+        for &v in support {
+            let (w, bit) = (v / 64, 1u64 << (v % 64));
+            match words.last_mut() {
+                Some((last, mask)) if *last == w => *mask |= bit,
+                _ => words.push((w, bit)),
+            }
+        }
+        Projection { words }
+    }
+
+    /// `s` restricted to the support. Each word's bits are reversed, so
+    /// that two projections compare (lexicographically) as the two masked
+    /// states do as `Bits`: at the lowest differing variable, the one with
+    /// it true is the greater.
+    fn of(&self, s: &State) -> Vec<u64> {
+        self.words
+            .iter()
+            .map(|&(w, mask)| (s.word(w) & mask).reverse_bits())
+            .collect()
     }
 }
 
@@ -354,6 +465,7 @@ impl ConditionModel for OmpGmm {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::ir::Bits;
 
     fn state(n: usize, ones: &[usize]) -> State {
         Bits::from_indices(n, ones.iter().copied())
@@ -452,5 +564,83 @@ mod tests {
         let a = Cube::from_literals(4, [(0, true)]);
         assert_eq!(one.typical_condition(), Some(a.clone()));
         assert!(one.candidates().iter().all(|c| *c == a));
+    }
+
+    /// The kept pair counts must give the pursuit exactly what counting
+    /// every sample again gives: after every refit, the support equals the
+    /// one a dense Gram matrix of all the samples selects.
+    #[test]
+    fn kept_columns_select_what_a_dense_gram_selects() {
+        use crate::learn::conditions::omp::GramProblem;
+        use rand::SeedableRng;
+        let n = 40;
+        let p = LearnerParams::default();
+        let mut data = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let mut rng = rng_for(0, 0);
+        let mut k = OmpGmmSkill::new(n);
+        let mut samples: Vec<(State, bool)> = Vec::new();
+        let mut checked = 0;
+        for _ in 0..150 {
+            let mut s = Bits::zeros(n);
+            for v in 0..n {
+                if data.gen_bool(0.3) {
+                    s.set(v, true);
+                }
+            }
+            // Needs 1 and 2, with label noise.
+            let ok = (s.get(1) && s.get(2)) != data.gen_bool(0.1);
+            let before = k.refits();
+            k.observe(&s, ok, &p, &mut rng);
+            if !samples.contains(&(s.clone(), ok)) {
+                samples.push((s, ok));
+            }
+            if k.refits() == before {
+                continue;
+            }
+            let x: Vec<f64> = samples
+                .iter()
+                .flat_map(|(s, _)| (0..n).map(move |v| f64::from(u8::from(s.get(v)))))
+                .collect();
+            let y: Vec<f64> = samples
+                .iter()
+                .map(|(_, t)| f64::from(u8::from(*t)))
+                .collect();
+            let dense = GramProblem::from_samples(&x, &y, samples.len(), n, p.normalise);
+            assert_eq!(
+                k.support(),
+                omp(&dense, p.omp_tolerance).support().as_slice()
+            );
+            checked += 1;
+        }
+        assert!(checked > 100, "refits checked: {checked}");
+        assert!(!k.columns.is_empty(), "columns were kept between refits");
+    }
+
+    /// Projections order as the masked states do (the mixture's patterns
+    /// are read in that order), and agree on equality.
+    #[test]
+    fn projections_order_as_masked_states() {
+        use rand::SeedableRng;
+        let mut data = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        for _ in 0..200 {
+            let n = data.gen_range(1..300);
+            let support: Vec<VarId> = (0..n).filter(|_| data.gen_bool(0.1)).collect();
+            let mask = Bits::from_indices(n, support.iter().copied());
+            let proj = Projection::new(&support);
+            let mut random = || {
+                let mut s = Bits::zeros(n);
+                for v in 0..n {
+                    if data.gen_bool(0.5) {
+                        s.set(v, true);
+                    }
+                }
+                s
+            };
+            let (a, b) = (random(), random());
+            assert_eq!(
+                proj.of(&a).cmp(&proj.of(&b)),
+                a.and(&mask).cmp(&b.and(&mask))
+            );
+        }
     }
 }
