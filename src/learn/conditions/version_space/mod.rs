@@ -29,8 +29,14 @@
 //! world in and execute a skill, chosen by adaptive group testing so that
 //! every outcome settles literals (see [`VersionSpaceSkill::design`]).
 //!
-//! Failures in states where the skill's effect already held are skipped:
-//! the agent knows effects, and such a step "fails" whatever the condition.
+//! Steps in states where the skill's effect already held are skipped: the
+//! agent knows effects, and there success and failure look the same.
+//!
+//! A flaky skill (`fail p`) fails sometimes where its condition holds. `G`
+//! is therefore pruned ([`VersionSpaceSkill::prune`]): a literal whose
+//! failures are as well explained by the skill's own failure rate
+//! (estimated from the failures no literal explains) is dropped, so the
+//! learned condition keeps few literals that explain the data.
 //!
 //! What it must never do: look at the domain's true `pre`, use randomness
 //! (it is deterministic given its samples), or iterate a hash container.
@@ -58,6 +64,9 @@ const FAILURE_COST: u32 = 4;
 /// Failures (distinct violation sets) a negative literal must be violated
 /// in before it may enter `G`.
 const NEGATIVE_SUPPORT: usize = 3;
+/// How many log-likelihood units a literal of `G` must explain, per unit
+/// of its cost, to stay when `G` is pruned.
+const PRUNE_PRICE: f64 = 1.5;
 /// Search nodes for one exact hitting set before settling for the best
 /// found (the greedy cover at worst).
 const SEARCH_BUDGET: usize = 5_000;
@@ -109,6 +118,8 @@ pub struct VersionSpaceSkill {
     s_neg: Bits,
     /// The literal sets of `S` each failure violates (distinct).
     violations: BTreeSet<Bits>,
+    /// The minimum hitting set before [`VersionSpaceSkill::prune`].
+    hit: Cube,
     conj: Cube,
     unexplained: usize,
     /// Failures explained only by weakly supported negative literals.
@@ -136,6 +147,7 @@ impl VersionSpaceSkill {
             s_pos: Bits::zeros(n),
             s_neg: Bits::zeros(n),
             violations: BTreeSet::new(),
+            hit: Cube::empty(n),
             conj: Cube::empty(n),
             unexplained: 0,
             unsupported: 0,
@@ -153,7 +165,11 @@ impl VersionSpaceSkill {
         if s.len() != self.n || !self.seen.insert((s.clone(), success)) {
             return;
         }
-        if !success && self.effect.holds_in(s) {
+        // Where the effect already held, success and failure look the same
+        // to an agent that only observes states: the step is no evidence.
+        // Counting it as a success made skills that delete their own
+        // precondition (`cut_plank` deletes `plank`) lose it.
+        if self.effect.holds_in(s) {
             self.skipped += 1;
             return;
         }
@@ -185,14 +201,23 @@ impl VersionSpaceSkill {
             self.solve_conjunction(frequency);
         } else if !success {
             match self.violation(s) {
-                None => self.unexplained += 1,
+                None => {
+                    self.unexplained += 1;
+                    self.conj = self.prune(&self.hit);
+                }
                 Some(v) => {
                     let fresh = self.violations.insert(v);
-                    if fresh && self.conj.holds(s) {
+                    if fresh && self.hit.holds(s) {
                         self.solve_conjunction(frequency);
+                    } else if self.conj.holds(s) {
+                        self.conj = self.prune(&self.hit);
                     }
                 }
             }
+        } else if self.conj != self.hit {
+            // A success inside the pruned region changes the failure rate
+            // the pruning estimated.
+            self.conj = self.prune(&self.hit);
         }
         self.choose_mode(frequency);
     }
@@ -292,7 +317,63 @@ impl VersionSpaceSkill {
         let lits = chosen
             .ones_iter()
             .map(|l| if l < n { (l, true) } else { (l - n, false) });
-        self.conj = Cube::from_literals(n, lits);
+        self.hit = Cube::from_literals(n, lits);
+        self.conj = self.prune(&self.hit);
+    }
+
+    /// `G` without the literals a flaky skill's failure rate explains as
+    /// well: greedily drop the literal whose removal costs least
+    /// log-likelihood, while that loss is below the literal's price.
+    ///
+    /// The skill's failure rate where its condition holds is estimated from
+    /// the failures in states where all of `S` held (no conjunction within
+    /// `S` explains them: the skill is flaky) against its successes. A skill
+    /// never seen fail there is taken to be reliable and nothing is pruned:
+    /// every failure is then a refutation, as without pruning. Otherwise a
+    /// literal whose failures that rate explains as well as the literal
+    /// does (one or two of them) is dropped. Dropping too much is safe: the
+    /// planner is then optimistic, executes the skill there, and new
+    /// failures restore the literal.
+    fn prune(&self, hit: &Cube) -> Cube {
+        let (u, a) = (self.unexplained, self.successes.len());
+        if hit.is_empty() || u == 0 || a == 0 {
+            return hit.clone();
+        }
+        let rate = (u as f64 / (u + a) as f64).min(0.5);
+        let eps = self.noise.max(1e-3);
+        // Log-likelihood of a cube: inside it the skill fails at `rate`,
+        // outside it succeeds only by noise.
+        let (in_ok, in_fail) = ((1.0 - rate).ln(), rate.ln());
+        let (out_ok, out_fail) = (eps.ln(), (1.0 - eps).ln());
+        let score = |c: &Cube| {
+            let a = self.successes.iter().filter(|s| c.holds(s)).count() as f64;
+            let b = self.failures.iter().filter(|f| c.holds(f)).count() as f64;
+            let d = self.successes.len() as f64 - a;
+            let e = self.failures.len() as f64 - b;
+            a * in_ok + b * in_fail + d * out_ok + e * out_fail
+        };
+        let n = self.n;
+        let mut cur = hit.clone();
+        let mut cur_score = score(&cur);
+        loop {
+            let mut best: Option<(f64, Cube, f64)> = None;
+            for (v, value) in cur.literals() {
+                let cost = if value { POSITIVE_COST } else { NEGATIVE_COST };
+                let smaller = Cube::from_literals(n, cur.literals().filter(|&(w, _)| w != v));
+                let s = score(&smaller);
+                let gain = s - cur_score + PRUNE_PRICE * f64::from(cost);
+                if gain > 0.0 && best.as_ref().map_or(true, |(g, _, _)| gain > *g) {
+                    best = Some((gain, smaller, s));
+                }
+            }
+            match best {
+                Some((_, smaller, s)) => {
+                    cur = smaller;
+                    cur_score = s;
+                }
+                None => return cur,
+            }
+        }
     }
 
     /// Conjunction unless its unexplained failures are more than noise and
