@@ -223,20 +223,19 @@ impl VersionSpaceSkill {
     }
 
     /// `S`: the literals true (false) in all successes but as many as the
-    /// noise rate explains; never the skill's own effect variables.
+    /// noise rate explains; never the skill's own effect literals. The
+    /// opposite of an effect literal may be part of a condition: a skill
+    /// that deletes `plank` usually needs it (`cut_plank`).
     fn specific_boundary(&self) -> (Bits, Bits) {
         let n_s = self.successes.len();
         let k_s = tolerated(n_s, self.noise);
         let mut s_pos = Bits::zeros(self.n);
         let mut s_neg = Bits::zeros(self.n);
         for v in 0..self.n {
-            if self.effect_vars.get(v) {
-                continue;
-            }
-            if n_s - self.succ_true[v] <= k_s {
+            if n_s - self.succ_true[v] <= k_s && !self.effect.set.get(v) {
                 s_pos.set(v, true);
             }
-            if self.succ_true[v] <= k_s {
+            if self.succ_true[v] <= k_s && !self.effect.clear.get(v) {
                 s_neg.set(v, true);
             }
         }
@@ -387,7 +386,7 @@ impl VersionSpaceSkill {
         }
         let mut cand = Bits::zeros(n);
         for v in 0..n {
-            if !self.effect_vars.get(v) && self.succ_true[v] > 0 && self.fail_true[v] <= k_f {
+            if !self.effect.set.get(v) && self.succ_true[v] > 0 && self.fail_true[v] <= k_f {
                 cand.set(v, true);
             }
         }
