@@ -11,9 +11,10 @@
 //! timings depend on the machine.
 
 use super::curriculum::RunOutcome;
-use crate::ir::{Condition, Cube, Domain, Precondition};
-use crate::library::{ConditionModel, SkillLibrary, SkillRef};
+use crate::ir::{Condition, Cube, Domain, Precondition, State};
+use crate::library::{Certainty, ConditionModel, SkillLibrary, SkillRef};
 use serde::Serialize;
+use std::collections::BTreeSet;
 use std::fmt::Write as _;
 
 /// One learned skill as the paper's Table I shows it.
@@ -39,6 +40,122 @@ pub struct ConditionRow {
     #[serde(rename = "true")]
     pub truth: String,
     pub differs: bool,
+    /// Right, wrong, not identifiable from the states seen, or uncertain
+    /// ([`classify`]); only from a learner that keeps the states it saw.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub class: Option<ConditionClass>,
+    /// Whether the learner says its condition is settled (absent when it
+    /// cannot tell).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub settled: Option<bool>,
+    /// When not settled: the conditions still consistent with the data,
+    /// most general first.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub candidates: Vec<String>,
+}
+
+/// How a learned condition compares with the truth (issue #17).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ConditionClass {
+    /// The same condition (as sets of literal sets).
+    Right,
+    /// Different, but equal on every visited state where the skill's
+    /// effect did not already hold: the states seen cannot tell them
+    /// apart, so no learner could have done better without other start
+    /// states.
+    NotIdentifiable,
+    /// Different, and the learner says so: its condition is not settled.
+    Uncertain,
+    /// Different on a state the agent saw, and the learner believes it.
+    Wrong,
+}
+
+impl ConditionClass {
+    pub fn label(self) -> &'static str {
+        match self {
+            ConditionClass::Right => "right",
+            ConditionClass::NotIdentifiable => "not identifiable",
+            ConditionClass::Uncertain => "uncertain",
+            ConditionClass::Wrong => "wrong",
+        }
+    }
+}
+
+/// Classify a primitive's learned condition against its true one.
+/// `visited`: the states steps were executed in; `certainty`: what the
+/// learner says of its own condition (`None`: it cannot tell).
+pub fn classify(
+    domain: &Domain,
+    skill: crate::ir::SkillId,
+    learned: Option<&Condition>,
+    truth: &Condition,
+    certainty: Option<&Certainty>,
+    visited: &BTreeSet<State>,
+) -> ConditionClass {
+    let always = Condition::always(domain.num_vars());
+    let learned = learned.unwrap_or(&always);
+    if same_condition(learned, truth) {
+        return ConditionClass::Right;
+    }
+    let effect = domain.skills[skill].as_primitive().map(|p| &p.effect);
+    let agrees = visited
+        .iter()
+        .filter(|s| !effect.is_some_and(|e| e.holds_in(s)))
+        .all(|s| learned.holds(s) == truth.holds(s));
+    if agrees {
+        ConditionClass::NotIdentifiable
+    } else if certainty.is_some_and(|c| !c.settled) {
+        ConditionClass::Uncertain
+    } else {
+        ConditionClass::Wrong
+    }
+}
+
+/// Equal as sets of cubes (`a | b` and `b | a` are one condition; `none`
+/// is the empty cube or no cube at all).
+fn same_condition(a: &Condition, b: &Condition) -> bool {
+    let norm = |c: &Condition| -> Option<Vec<Cube>> {
+        (!c.is_always()).then(|| {
+            let mut cubes = c.cubes.clone();
+            cubes.sort();
+            cubes.dedup();
+            cubes
+        })
+    };
+    norm(a) == norm(b)
+}
+
+/// How many primitives fall in each [`ConditionClass`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+pub struct ClassCounts {
+    pub right: usize,
+    pub not_identifiable: usize,
+    pub uncertain: usize,
+    pub wrong: usize,
+}
+
+impl ClassCounts {
+    pub fn of(rows: &[ConditionRow]) -> Option<ClassCounts> {
+        let mut c = ClassCounts::default();
+        for r in rows {
+            match r.class? {
+                ConditionClass::Right => c.right += 1,
+                ConditionClass::NotIdentifiable => c.not_identifiable += 1,
+                ConditionClass::Uncertain => c.uncertain += 1,
+                ConditionClass::Wrong => c.wrong += 1,
+            }
+        }
+        Some(c)
+    }
+
+    /// `20 right, 2 not identifiable, 0 uncertain, 0 wrong`.
+    pub fn line(&self) -> String {
+        format!(
+            "{} right, {} not identifiable, {} uncertain, {} wrong",
+            self.right, self.not_identifiable, self.uncertain, self.wrong
+        )
+    }
 }
 
 /// One run's result; the JSON object of `hpdc run --json`.
@@ -64,6 +181,10 @@ pub struct RunResult {
     pub learned_skills: usize,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub conditions: Option<Vec<ConditionRow>>,
+    /// How many of `conditions` are right, not identifiable, uncertain and
+    /// wrong (only where each row has a class).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub condition_classes: Option<ClassCounts>,
     /// Curriculum goals not passed within their episode limit.
     pub unlearned_goals: Vec<String>,
     /// The executed primitive names of the test episode.
@@ -132,7 +253,33 @@ pub fn condition_table(domain: &Domain, model: &dyn ConditionModel) -> Vec<Condi
                     c
                 })
             };
+            let certainty = model.certainty(id);
+            let class = match (&truth, model.visited()) {
+                (Some(t), Some(visited)) => Some(classify(
+                    domain,
+                    id,
+                    learned.as_ref(),
+                    t,
+                    certainty.as_ref(),
+                    visited,
+                )),
+                _ => None,
+            };
+            let (settled, candidates) = match (&certainty, model.visited()) {
+                // Only from a learner (known conditions are settled).
+                (Some(c), Some(_)) => (
+                    Some(c.settled),
+                    c.candidates
+                        .iter()
+                        .map(|c| domain.condition_to_string(c))
+                        .collect(),
+                ),
+                _ => (None, Vec::new()),
+            };
             ConditionRow {
+                class,
+                settled,
+                candidates,
                 skill: domain.skills[id].name.clone(),
                 learned: show(&learned),
                 truth: match &truth {
@@ -155,6 +302,18 @@ pub fn run_result(
     outcome: &RunOutcome,
     conditions: Option<&dyn ConditionModel>,
 ) -> RunResult {
+    let mut r = run_result_rows(domain, goal, seed, outcome, conditions);
+    r.condition_classes = r.conditions.as_deref().and_then(ClassCounts::of);
+    r
+}
+
+fn run_result_rows(
+    domain: &Domain,
+    goal: &Cube,
+    seed: u64,
+    outcome: &RunOutcome,
+    conditions: Option<&dyn ConditionModel>,
+) -> RunResult {
     RunResult {
         domain: domain.name.clone(),
         goal: domain.cube_to_string(goal),
@@ -167,6 +326,7 @@ pub fn run_result(
         episode_time_s: outcome.test.wall_time.as_secs_f64(),
         learned_skills: outcome.library.learned().len(),
         conditions: conditions.map(|m| condition_table(domain, m)),
+        condition_classes: None,
         unlearned_goals: outcome
             .training
             .goals
@@ -342,6 +502,9 @@ pub fn human(r: &RunResult) -> String {
             out,
             "\nLearned conditions (* where they differ from the truth):"
         );
+        if let Some(c) = ClassCounts::of(conds) {
+            let _ = writeln!(out, "  {}", c.line());
+        }
         let rows: Vec<Vec<String>> = conds
             .iter()
             .map(|c| {

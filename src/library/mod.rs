@@ -31,7 +31,7 @@ pub mod model;
 pub use composites::{CompositeSkill, Composites, Origin, Trajectory};
 pub use condition::{ConditionMemo, MAX_DEPTH};
 pub use learning::LearnOutcome;
-pub use model::{ConditionModel, ConditionSummary, KnownConditions, Reuse};
+pub use model::{Certainty, ConditionModel, ConditionSummary, KnownConditions, Reuse};
 
 use crate::ir::{Cube, CubeWords, Domain, EffectWords, SkillId, State, VarId};
 use serde::Serialize;

@@ -11,6 +11,7 @@
 use crate::ir::{Condition, Cube, Domain, SkillId, State};
 use crate::sim::Rng64;
 use serde::Serialize;
+use std::collections::BTreeSet;
 
 /// What the agent believes about primitive skills' success conditions.
 ///
@@ -61,6 +62,41 @@ pub trait ConditionModel {
     /// callers ask once per run, planner or refinement, not per question.
     fn reuse(&self) -> Reuse {
         Reuse::Nothing
+    }
+    /// Whether `skill`'s condition is settled by the states seen, and the
+    /// candidates when not. `None`: the model cannot tell (a learner
+    /// without boundaries, such as `omp-gmm`).
+    fn certainty(&self, _skill: SkillId) -> Option<Certainty> {
+        None
+    }
+    /// Every distinct state a step was executed in, for telling a wrong
+    /// condition from one the states seen cannot identify. `None`: not
+    /// kept.
+    fn visited(&self) -> Option<&BTreeSet<State>> {
+        None
+    }
+}
+
+/// Whether a condition is settled, and the candidates when it is not (a
+/// sibling of [`ConditionSummary`], asked separately because summaries
+/// are built field by field in many places).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Certainty {
+    /// No state seen tells the candidates apart: executing the skill
+    /// anywhere the agent has been would not change what it believes.
+    pub settled: bool,
+    /// When not settled, the conditions still consistent with the data,
+    /// most general first (for a conjunction: the condition planned with,
+    /// then the most specific one the states seen can tell from it).
+    pub candidates: Vec<Condition>,
+}
+
+impl Certainty {
+    pub fn settled() -> Certainty {
+        Certainty {
+            settled: true,
+            candidates: Vec::new(),
+        }
     }
 }
 
@@ -156,6 +192,10 @@ impl ConditionModel for KnownConditions<'_> {
         self.believed(skill)
             .and_then(|c| c.cubes.iter().map(|k| k.distance(s)).min())
             .unwrap_or(0)
+    }
+
+    fn certainty(&self, _skill: SkillId) -> Option<Certainty> {
+        Some(Certainty::settled())
     }
 
     fn summary(&self, skill: SkillId) -> ConditionSummary {

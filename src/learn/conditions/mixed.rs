@@ -93,6 +93,14 @@ impl ConditionModel for Mixed<'_> {
         self.owner(skill).may_need(skill)
     }
 
+    fn certainty(&self, skill: SkillId) -> Option<crate::library::Certainty> {
+        self.owner(skill).certainty(skill)
+    }
+
+    fn visited(&self) -> Option<&std::collections::BTreeSet<State>> {
+        self.learner.visited()
+    }
+
     fn experiment(&self, rng: &mut Rng64) -> Option<(SkillId, State)> {
         self.learner
             .experiment(rng)

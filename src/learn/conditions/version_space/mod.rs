@@ -43,7 +43,7 @@
 
 use super::LearnerParams;
 use crate::ir::{Bits, Condition, Cube, Domain, Effect, SkillId, State};
-use crate::library::{ConditionModel, ConditionSummary};
+use crate::library::{Certainty, ConditionModel, ConditionSummary};
 use crate::sim::Rng64;
 use std::collections::BTreeSet;
 
@@ -548,6 +548,56 @@ impl VersionSpaceSkill {
         ))
     }
 
+    /// Whether the condition is settled by the states seen (`visited`:
+    /// every state any step was executed in), and the candidates when not.
+    ///
+    /// A conjunction is settled when no visited state (where the effect
+    /// did not already hold) tells `G` from `S`: in every one where `G`
+    /// holds, `S` does too, so executing the skill anywhere the agent has
+    /// been would confirm what it believes. Otherwise the candidates run
+    /// from `G` to `G` with every literal of `S` some visited state could
+    /// test (not the whole of `S`, whose literals no state seen varies are
+    /// not identifiable and would only add noise to the report). A skill
+    /// never seen succeed, or one planned with a disjunction, is never
+    /// settled.
+    pub fn certainty(&self, visited: &BTreeSet<State>) -> Certainty {
+        let unsettled = |candidates| Certainty {
+            settled: false,
+            candidates,
+        };
+        if self.successes.is_empty() {
+            return unsettled(Vec::new());
+        }
+        if self.mode == Mode::Disjunction {
+            let conj = Condition::from_cube(self.conj.clone());
+            let disj = self.hypothesis().unwrap_or_else(|| Condition::always(self.n));
+            return unsettled(vec![disj, conj]);
+        }
+        let mut testable_pos = Bits::zeros(self.n);
+        let mut testable_neg = Bits::zeros(self.n);
+        for s in visited {
+            if s.len() != self.n || self.effect.holds_in(s) || !self.conj.holds(s) {
+                continue;
+            }
+            testable_pos.or_assign(&self.s_pos.and_not(s));
+            testable_neg.or_assign(&self.s_neg.and(s));
+        }
+        if testable_pos.none() && testable_neg.none() {
+            return Certainty::settled();
+        }
+        let specific = Cube::from_literals(
+            self.n,
+            self.conj
+                .literals()
+                .chain(testable_pos.ones_iter().map(|v| (v, true)))
+                .chain(testable_neg.ones_iter().map(|v| (v, false))),
+        );
+        unsettled(vec![
+            Condition::from_cube(self.conj.clone()),
+            Condition::from_cube(specific),
+        ])
+    }
+
     /// Failures that no conjunction within `S` explains.
     pub fn unexplained(&self) -> usize {
         self.unexplained
@@ -694,6 +744,15 @@ impl ConditionModel for VersionSpace {
             }
         }
         None
+    }
+
+    fn certainty(&self, skill: SkillId) -> Option<Certainty> {
+        self.skill(skill)
+            .map(|k| k.certainty(&self.frequency.seen))
+    }
+
+    fn visited(&self) -> Option<&BTreeSet<State>> {
+        Some(&self.frequency.seen)
     }
 
     fn summary(&self, skill: SkillId) -> ConditionSummary {
