@@ -209,6 +209,24 @@ impl From<Choice> for crate::session::Choice {
     }
 }
 
+/// `--advance`: when the curriculum moves on from a goal.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Advance {
+    /// After 5 successes (the paper).
+    Successes,
+    /// Also once a success relied only on settled conditions.
+    Settled,
+}
+
+impl From<Advance> for crate::session::Advance {
+    fn from(a: Advance) -> Self {
+        match a {
+            Advance::Successes => Self::Successes,
+            Advance::Settled => Self::Settled,
+        }
+    }
+}
+
 /// `--probe-order`: which unpredictable skill a probe tries.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum ProbeOrder {

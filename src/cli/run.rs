@@ -121,6 +121,12 @@ pub struct Args {
     /// with the fewest distinct successes so far (`fewest-successes`).
     #[arg(long, value_enum)]
     pub probe_order: Option<ProbeOrder>,
+    /// When the curriculum moves on from a goal: after 5 successes
+    /// (`successes`, the paper), or also as soon as a success relied only
+    /// on primitives whose learned conditions are settled by the states
+    /// seen (`settled`; with known conditions every one is).
+    #[arg(long, value_enum)]
+    pub advance: Option<args::Advance>,
     /// Start training episodes from the file's start with Poisson(λ)
     /// random variables set (the reference's optional random start; λ 2
     /// when given without a value). The test episode starts from the file's
@@ -250,6 +256,7 @@ fn choices(a: &Args) -> Choices {
         explore: a.explore.map(Into::into),
         probe_order: a.probe_order.map(Into::into),
         experiments: a.experiments,
+        advance: a.advance.map(Into::into),
     }
 }
 

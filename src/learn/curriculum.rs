@@ -22,6 +22,27 @@ use crate::library::{CompositeId, ConditionModel, LearnOutcome, SkillLibrary, Sk
 use crate::plan::{run_episode, Agent, EpisodeResult, SuccessRule, REC_MAX};
 use crate::sim::{rng_for, stream, Environment, RandomStart, Rng64, SimError, Simulator};
 
+/// When the curriculum moves on from a goal (`--advance`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Advance {
+    /// After [`TrainConfig::successes_to_pass`] successes (the paper).
+    #[default]
+    Successes,
+    /// Also as soon as an episode succeeded and the condition of every
+    /// primitive its learned steps rely on is settled
+    /// ([`crate::library::ConditionModel::certainty`]): more episodes of
+    /// the same goal would confirm, not teach. Lifts the paper's floor of
+    /// five episodes per goal.
+    Settled,
+}
+
+impl Advance {
+    fn is_successes(&self) -> bool {
+        *self == Advance::Successes
+    }
+}
+
 /// Everything a run of the paper's loop can be told. Build one with
 /// [`TrainConfig::known_conditions`] or [`TrainConfig::learning_conditions`]
 /// and change fields.
@@ -42,6 +63,10 @@ pub struct TrainConfig {
     /// Successes after which a curriculum goal is passed (paper: 1 with
     /// known conditions, 5 when learning them).
     pub successes_to_pass: usize,
+    /// When else a curriculum goal is passed ([`Advance`]; not serialized
+    /// at the paper's value, so its settings stay as they were).
+    #[serde(skip_serializing_if = "Advance::is_successes")]
+    pub advance: Advance,
     /// Episodes after which a curriculum goal is given up (reference: 20
     /// with known conditions, 50 when learning them).
     pub max_episodes_per_goal: usize,
@@ -109,6 +134,7 @@ impl TrainConfig {
             train_steps: DEFAULT_TRAIN_STEPS,
             test_steps: 100,
             successes_to_pass: 1,
+            advance: Advance::Successes,
             max_episodes_per_goal: 20,
             explore_drop: 0.0,
             success_rule: SuccessRule::Contains,
@@ -154,6 +180,12 @@ pub struct Training {
     pub refine_counts: [usize; 4],
     /// Designed experiments run (`--experiments`).
     pub experiments: usize,
+    /// Probe steps after a reached goal (`--advance settled` with
+    /// `--explore probe`).
+    pub probes: usize,
+    /// Every step executed in training: episodes' steps and the probes
+    /// after them (not designed experiments).
+    pub steps: usize,
 }
 
 /// Progress of a run, for the command line's progress display.
@@ -299,16 +331,29 @@ impl Trainer {
                     ep = run_episode(env, library, model, agent, goal, cfg.train_steps, rng)?;
                 }
                 training.episodes += 1;
+                training.steps += ep.executed.len();
                 report.episodes += 1;
                 let counts = counts_as_success(cfg, library, &*model, &ep, goal)
                     && !(cfg.random_start.is_some() && ep.executed.is_empty());
                 // What skill learning is given, for the hook (the same pure
                 // function `learn_from_episode` applies).
                 let mut learned_steps = None;
+                let mut settled = false;
                 if counts {
                     report.successes += 1;
                     if self.hook.is_some() {
                         learned_steps = Some(without_idle_probes(library, &*model, &ep, goal));
+                    }
+                    if cfg.advance == Advance::Settled {
+                        let steps = without_idle_probes(library, &*model, &ep, goal);
+                        if cfg.explore_probe {
+                            let budget = cfg.train_steps.saturating_sub(ep.executed.len());
+                            let probes =
+                                probe_after_goal(env, library, model, &steps, budget, cfg, rng)?;
+                            training.probes += probes;
+                            training.steps += probes;
+                        }
+                        settled = relies_on_settled(&*model, &steps);
                     }
                     let learned = learn_from_episode(library, &*model, &ep, goal, rng);
                     self.memo.learned(library, &learned);
@@ -331,7 +376,7 @@ impl Trainer {
                         &mut self.memo,
                     );
                 }
-                let passed = report.successes >= cfg.successes_to_pass;
+                let passed = report.successes >= cfg.successes_to_pass || settled;
                 report.passed = passed;
                 if let Some(hook) = &mut self.hook {
                     hook(&Milestone::Episode(EpisodeEnd {
@@ -392,6 +437,49 @@ impl Trainer {
     ) {
         refine_all(domain, library, model, rng, counts, &mut self.memo);
     }
+}
+
+/// With `--advance settled` and probes: after a training episode reached
+/// its goal, spend what is left of its step budget asking questions in
+/// the states the agent's own plan reached. Each step executes the
+/// primitive the condition model cannot predict there (its hypotheses
+/// disagree: either outcome moves a boundary), preferring the ones the
+/// episode relied on, whose settling lets the curriculum advance. Stops
+/// when the model has no question in the current state. Returns the steps
+/// executed; the episode's trajectory, already learned from, is not
+/// touched, and the next episode starts afresh.
+fn probe_after_goal(
+    env: &mut dyn Environment,
+    library: &SkillLibrary,
+    model: &mut dyn ConditionModel,
+    relied: &[crate::ir::SkillId],
+    budget: usize,
+    cfg: &TrainConfig,
+    rng: &mut Rng64,
+) -> Result<usize, SimError> {
+    let mut steps = 0;
+    while steps < budget && !relies_on_settled(&*model, relied) {
+        let before = env.state().clone();
+        let Some(k) = model.probe(&before, rng) else {
+            break;
+        };
+        let after = env.step(k)?;
+        let effect = library.effect(SkillRef::Primitive(k));
+        let ok = crate::plan::step_succeeded(effect, &before, &after, cfg.success_rule);
+        model.observe(k, &before, ok);
+        steps += 1;
+    }
+    Ok(steps)
+}
+
+/// Whether the condition of every primitive in `steps` is settled (a
+/// model that cannot tell is taken as not settled).
+pub fn relies_on_settled(model: &dyn ConditionModel, steps: &[crate::ir::SkillId]) -> bool {
+    let mut seen = std::collections::BTreeSet::new();
+    steps
+        .iter()
+        .filter(|k| seen.insert(**k))
+        .all(|&k| model.certainty(k).is_some_and(|c| c.settled))
 }
 
 /// Whether a training episode is a success that counts towards passing its

@@ -18,6 +18,7 @@ pub mod profiles;
 
 use crate::ir::{Cube, Domain};
 use crate::learn::conditions::{mixed, new_learner, LearnerKind, LearnerParams};
+pub use crate::learn::curriculum::Advance;
 use crate::learn::curriculum::{Progress, RunOutcome, TrainConfig, Trainer};
 use crate::library::{ConditionModel, KnownConditions, SkillLibrary};
 use crate::plan::SuccessRule;
@@ -52,6 +53,7 @@ pub struct Choices {
     pub explore: Option<Explore>,
     pub probe_order: Option<ProbeOrder>,
     pub experiments: Option<usize>,
+    pub advance: Option<Advance>,
 }
 
 /// What kind of session: whether it trains on the curriculum and whether
@@ -91,6 +93,8 @@ pub struct Training {
     pub successes_to_pass: usize,
     /// Episodes after which a goal is given up (20, or 50 when learning).
     pub max_episodes_per_goal: usize,
+    /// When else a goal is passed (`--advance`).
+    pub advance: Advance,
 }
 
 /// The condition learner and only its own settings.
@@ -165,6 +169,13 @@ pub fn choice_name(c: Choice) -> &'static str {
     }
 }
 
+pub fn advance_name(a: Advance) -> &'static str {
+    match a {
+        Advance::Successes => "successes",
+        Advance::Settled => "settled",
+    }
+}
+
 pub fn probe_order_name(p: ProbeOrder) -> &'static str {
     match p {
         ProbeOrder::Random => "random",
@@ -226,6 +237,7 @@ impl RunSpec {
                 tight_refinement: choices.tight_refinement.unwrap_or(d.tight_refinement),
                 successes_to_pass,
                 max_episodes_per_goal,
+                advance: choices.advance.unwrap_or(d.advance),
             }),
             learn_conditions: mode.learn_conditions,
             learner,
@@ -291,6 +303,11 @@ impl RunSpec {
                 ("successes-to-pass", t.successes_to_pass.to_string()),
                 ("max-episodes-per-goal", t.max_episodes_per_goal.to_string()),
             ]);
+            // Said only when not the paper's rule, so the settings (and
+            // what is bound to them) of every earlier run stay as they were.
+            if t.advance != Advance::Successes {
+                s.push(("advance", advance_name(t.advance).to_string()));
+            }
         }
         s.push(("learn-conditions", on_off(self.learn_conditions)));
         match &self.learner {
@@ -340,6 +357,7 @@ impl RunSpec {
             cfg.tight_refinement = t.tight_refinement;
             cfg.successes_to_pass = t.successes_to_pass;
             cfg.max_episodes_per_goal = t.max_episodes_per_goal;
+            cfg.advance = t.advance;
         }
         if let Some(LearnerSpec::VersionSpace { explore, .. }) = &self.learner {
             cfg.explore_active = *explore != Explore::Random;
@@ -556,6 +574,7 @@ fn check_conflicts(
             ("random-start".to_string(), c.random_start.is_some()),
             ("self-sufficient".to_string(), c.self_sufficient.is_some()),
             ("tight-refinement".to_string(), c.tight_refinement.is_some()),
+            ("advance".to_string(), c.advance.is_some()),
             ("fresh-plan".to_string(), c.fresh_plan.is_some()),
             ("experiments".to_string(), experiments_on),
             (explore_text.unwrap_or_default(), explore_on),

@@ -14,7 +14,7 @@
 //! other variables is not the reference's crafting).
 
 use crate::ir::Domain;
-use crate::learn::curriculum::DEFAULT_TRAIN_STEPS;
+use crate::learn::curriculum::{Advance, DEFAULT_TRAIN_STEPS};
 use crate::plan::SuccessRule;
 
 /// Which condition learner a run uses when it learns conditions.
@@ -101,6 +101,7 @@ pub struct Defaults {
     pub explore: Explore,
     pub probe_order: ProbeOrder,
     pub experiments: usize,
+    pub advance: Advance,
 }
 
 /// A named profile.
@@ -133,6 +134,7 @@ const PAPER: Defaults = Defaults {
     explore: Explore::Random,
     probe_order: ProbeOrder::Random,
     experiments: 0,
+    advance: Advance::Successes,
 };
 
 /// The best measured on the paper's four domains and four user-style ones
@@ -361,6 +363,7 @@ fn describe(d: &Defaults, flag: &str) -> String {
         "explore" => super::explore_name(d.explore).to_string(),
         "probe-order" => super::probe_order_name(d.probe_order).to_string(),
         "experiments" => d.experiments.to_string(),
+        "advance" => super::advance_name(d.advance).to_string(),
         _ => String::new(),
     }
 }
@@ -386,6 +389,7 @@ pub const PROFILE_FLAGS: &[&str] = &[
     "explore",
     "probe-order",
     "experiments",
+    "advance",
 ];
 
 /// `[default: …]` for `flag`: one value when every profile agrees,
