@@ -14,7 +14,8 @@
 //! read the simulator's truth except by executing steps, or draw randomness
 //! other than the seeded generators derived from the run's seed.
 
-use crate::ir::{Cube, Domain};
+use crate::ir::{Cube, Domain, State};
+use std::collections::BTreeSet;
 use crate::learn::experiments::{laboratory_simulator, Laboratory};
 use crate::learn::memo::{RefineMemo, Visible};
 use crate::learn::refine::{refine, RefineCache, RefineOutcome};
@@ -313,6 +314,7 @@ impl Trainer {
                 successes: 0,
                 passed: false,
             };
+            let mut goal_states = std::collections::BTreeSet::new();
             while report.episodes < cfg.max_episodes_per_goal {
                 progress(Progress {
                     goal: gi,
@@ -322,6 +324,13 @@ impl Trainer {
                 if !cfg.keep_plan_between_episodes {
                     agent.forget_plan();
                 }
+                // With `--advance settled`, the states this goal's episodes
+                // executed steps in: what "settled" is judged on.
+                let mut rec = Recording {
+                    inner: &mut *env,
+                    states: (cfg.advance == Advance::Settled).then_some(&mut goal_states),
+                };
+                let env = &mut rec;
                 let mut ep = run_episode(env, library, model, agent, goal, cfg.train_steps, rng)?;
                 // A random start where the goal already holds is drawn again:
                 // nothing was executed, so it is no training episode.
@@ -353,7 +362,8 @@ impl Trainer {
                             training.probes += probes;
                             training.steps += probes;
                         }
-                        settled = relies_on_settled(&*model, &steps);
+                        let states = env.states.as_deref().unwrap_or(&EMPTY);
+                        settled = relies_on_settled(&*model, &steps, states);
                     }
                     let learned = learn_from_episode(library, &*model, &ep, goal, rng);
                     self.memo.learned(library, &learned);
@@ -449,7 +459,7 @@ impl Trainer {
 /// executed; the episode's trajectory, already learned from, is not
 /// touched, and the next episode starts afresh.
 fn probe_after_goal(
-    env: &mut dyn Environment,
+    env: &mut Recording<'_>,
     library: &SkillLibrary,
     model: &mut dyn ConditionModel,
     relied: &[crate::ir::SkillId],
@@ -458,7 +468,7 @@ fn probe_after_goal(
     rng: &mut Rng64,
 ) -> Result<usize, SimError> {
     let mut steps = 0;
-    while steps < budget && !relies_on_settled(&*model, relied) {
+    while steps < budget && !relies_on_settled(&*model, relied, env.states.as_deref().unwrap_or(&EMPTY)) {
         let before = env.state().clone();
         let Some(k) = model.probe(&before, rng) else {
             break;
@@ -472,14 +482,55 @@ fn probe_after_goal(
     Ok(steps)
 }
 
-/// Whether the condition of every primitive in `steps` is settled (a
-/// model that cannot tell is taken as not settled).
-pub fn relies_on_settled(model: &dyn ConditionModel, steps: &[crate::ir::SkillId]) -> bool {
-    let mut seen = std::collections::BTreeSet::new();
+/// Whether the condition of every primitive in `steps` is settled on
+/// `states` (a model that cannot tell is taken as not settled).
+pub fn relies_on_settled(
+    model: &dyn ConditionModel,
+    steps: &[crate::ir::SkillId],
+    states: &BTreeSet<State>,
+) -> bool {
+    let mut seen = BTreeSet::new();
     steps
         .iter()
         .filter(|k| seen.insert(**k))
-        .all(|&k| model.certainty(k).is_some_and(|c| c.settled))
+        .all(|&k| model.certainty_on(k, states).is_some_and(|c| c.settled))
+}
+
+static EMPTY: BTreeSet<State> = BTreeSet::new();
+
+/// An environment that also records the state every step starts in.
+struct Recording<'a> {
+    inner: &'a mut dyn Environment,
+    states: Option<&'a mut BTreeSet<State>>,
+}
+
+impl Environment for Recording<'_> {
+    fn num_vars(&self) -> usize {
+        self.inner.num_vars()
+    }
+    fn reset(&mut self) -> Result<State, SimError> {
+        self.inner.reset()
+    }
+    fn step(&mut self, skill: crate::ir::SkillId) -> Result<State, SimError> {
+        if let Some(states) = &mut self.states {
+            if !states.contains(self.inner.state()) {
+                states.insert(self.inner.state().clone());
+            }
+        }
+        self.inner.step(skill)
+    }
+    fn state(&self) -> &State {
+        self.inner.state()
+    }
+    fn can_set_state(&self) -> bool {
+        self.inner.can_set_state()
+    }
+    fn set_state(&mut self, s: &State) -> Result<State, SimError> {
+        self.inner.set_state(s)
+    }
+    fn info(&self) -> Option<&str> {
+        self.inner.info()
+    }
 }
 
 /// Whether a training episode is a success that counts towards passing its

@@ -69,6 +69,11 @@ pub trait ConditionModel {
     fn certainty(&self, _skill: SkillId) -> Option<Certainty> {
         None
     }
+    /// [`ConditionModel::certainty`] judged on `states` only (the curriculum
+    /// asks about the states one goal's episodes reached).
+    fn certainty_on(&self, skill: SkillId, _states: &BTreeSet<State>) -> Option<Certainty> {
+        self.certainty(skill)
+    }
     /// Every distinct state a step was executed in, for telling a wrong
     /// condition from one the states seen cannot identify. `None`: not
     /// kept.

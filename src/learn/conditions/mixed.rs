@@ -97,6 +97,14 @@ impl ConditionModel for Mixed<'_> {
         self.owner(skill).certainty(skill)
     }
 
+    fn certainty_on(
+        &self,
+        skill: SkillId,
+        states: &std::collections::BTreeSet<State>,
+    ) -> Option<crate::library::Certainty> {
+        self.owner(skill).certainty_on(skill, states)
+    }
+
     fn visited(&self) -> Option<&std::collections::BTreeSet<State>> {
         self.learner.visited()
     }

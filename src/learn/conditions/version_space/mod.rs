@@ -751,6 +751,10 @@ impl ConditionModel for VersionSpace {
             .map(|k| k.certainty(&self.frequency.seen))
     }
 
+    fn certainty_on(&self, skill: SkillId, states: &BTreeSet<State>) -> Option<Certainty> {
+        self.skill(skill).map(|k| k.certainty(states))
+    }
+
     fn visited(&self) -> Option<&BTreeSet<State>> {
         Some(&self.frequency.seen)
     }
