@@ -9,6 +9,7 @@ mod ckpt;
 mod cli_check;
 mod cli_fuzz;
 mod cli_io;
+mod cond_learning;
 mod conditions;
 mod diff;
 mod editors;

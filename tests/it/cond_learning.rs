@@ -1,0 +1,100 @@
+//! Learning conditions with the `hpdc` profile (#17, "Conditions that are
+//! right, or honestly uncertain"): per domain of issue #17's learning
+//! rows, the exact figures seeded runs reach — goals reached, plan length,
+//! training episodes, and how many learned conditions are right, not
+//! identifiable from the states seen, uncertain and wrong (`condition_classes`
+//! of `hpdc run --json`). The table is data: tests/fixtures/cond/learning.txt,
+//! one line per domain and option set. A change that moves a figure must
+//! change the table (the failure prints the line to paste).
+
+use std::process::Command;
+
+/// One row: `domain | flags | runs | reached | plan sum | episodes sum |
+/// right | not identifiable | uncertain | wrong` (sums over the runs).
+fn measure(domain: &str, flags: &str, runs: usize) -> String {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_hpdc"));
+    cmd.args(["run", domain, "--profile", "hpdc", "--learn-conditions", "--json"])
+        .args(["--runs", &runs.to_string()])
+        .args(flags.split_whitespace())
+        .current_dir(env!("CARGO_MANIFEST_DIR"));
+    let o = cmd.output().expect("run hpdc");
+    assert!(o.status.success(), "{domain} {flags}: {}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("json");
+    let rs = v["runs"].as_array().expect("runs");
+    let sum = |f: &dyn Fn(&serde_json::Value) -> u64| rs.iter().map(f).sum::<u64>();
+    let class = |name: &'static str| {
+        sum(&|r| {
+            r["condition_classes"][name]
+                .as_u64()
+                .unwrap_or_else(|| panic!("{domain}: no condition_classes in {r}"))
+        })
+    };
+    format!(
+        "{domain} | {flags} | {runs} | {} | {} | {} | {} | {} | {} | {}",
+        sum(&|r| u64::from(r["goal_reached"].as_bool().unwrap())),
+        sum(&|r| r["plan_length"].as_u64().unwrap()),
+        sum(&|r| r["train_episodes"].as_u64().unwrap()),
+        class("right"),
+        class("not_identifiable"),
+        class("uncertain"),
+        class("wrong"),
+    )
+}
+
+#[test]
+fn learning_figures_are_those_of_the_table() {
+    let table = include_str!("../fixtures/cond/learning.txt");
+    let mut wrong = Vec::new();
+    for line in table.lines().filter(|l| !l.trim().is_empty() && !l.starts_with('#')) {
+        let cells: Vec<&str> = line.split('|').map(str::trim).collect();
+        assert_eq!(cells.len(), 10, "bad fixture line: {line}");
+        let runs: usize = cells[2].parse().expect("runs");
+        let got = measure(cells[0], cells[1], runs);
+        let want: Vec<&str> = cells.clone();
+        let got_cells: Vec<&str> = got.split('|').map(str::trim).collect();
+        if got_cells != want {
+            wrong.push(format!("want {line}\n got {got}"));
+        }
+    }
+    assert!(wrong.is_empty(), "figures moved:\n{}", wrong.join("\n"));
+}
+
+#[test]
+fn the_json_says_what_is_uncertain_and_why() {
+    // kitchen seed 0: `take_milk` is planned with `fridge_open`, and the
+    // states seen cannot yet tell whether `!holding_milk` is needed too:
+    // both candidates are reported, and the condition is not counted as
+    // wrong.
+    let o = Command::new(env!("CARGO_BIN_EXE_hpdc"))
+        .args(["run", "tests/fixtures/domains/kitchen.hpd", "--profile", "hpdc"])
+        .args(["--learn-conditions", "--json", "--seed", "0"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("run hpdc");
+    assert!(o.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("json");
+    let rows = v["conditions"].as_array().expect("conditions");
+    let row = |skill: &str| {
+        rows.iter()
+            .find(|r| r["skill"] == skill)
+            .unwrap_or_else(|| panic!("no {skill}"))
+            .clone()
+    };
+    let milk = row("take_milk");
+    assert_eq!(milk["settled"], false, "{milk}");
+    assert_eq!(milk["class"], "uncertain", "{milk}");
+    assert_eq!(
+        milk["candidates"],
+        serde_json::json!(["fridge_open", "fridge_open & !holding_milk"])
+    );
+    // A flaky skill (`boil_water`, fail 0.2) keeps the one literal that
+    // explains its failures.
+    let boil = row("boil_water");
+    assert_eq!(boil["learned"], "kettle_full", "{boil}");
+    assert_eq!(boil["class"], "right");
+    // Executed only where its effect was the sole change it could make:
+    // `none` and the truth agree on every state seen.
+    let fridge = row("close_fridge");
+    assert_eq!(fridge["class"], "not_identifiable", "{fridge}");
+    assert!(fridge.get("candidates").is_none());
+}
