@@ -15,13 +15,13 @@
 //! other than the seeded generators derived from the run's seed.
 
 use crate::ir::{Cube, Domain, State};
-use std::collections::BTreeSet;
 use crate::learn::experiments::{laboratory_simulator, Laboratory};
 use crate::learn::memo::{RefineMemo, Visible};
 use crate::learn::refine::{refine, RefineCache, RefineOutcome};
 use crate::library::{CompositeId, ConditionModel, LearnOutcome, SkillLibrary, SkillRef};
 use crate::plan::{run_episode, Agent, EpisodeResult, SuccessRule, REC_MAX};
 use crate::sim::{rng_for, stream, Environment, RandomStart, Rng64, SimError, Simulator};
+use std::collections::BTreeSet;
 
 /// When the curriculum moves on from a goal (`--advance`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
@@ -468,7 +468,9 @@ fn probe_after_goal(
     rng: &mut Rng64,
 ) -> Result<usize, SimError> {
     let mut steps = 0;
-    while steps < budget && !relies_on_settled(&*model, relied, env.states.as_deref().unwrap_or(&EMPTY)) {
+    while steps < budget
+        && !relies_on_settled(&*model, relied, env.states.as_deref().unwrap_or(&EMPTY))
+    {
         let before = env.state().clone();
         let Some(k) = model.probe(&before, rng) else {
             break;

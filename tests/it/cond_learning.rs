@@ -13,14 +13,29 @@ use std::process::Command;
 /// right | not identifiable | uncertain | wrong` (sums over the runs).
 fn measure(domain: &str, flags: &str, runs: usize) -> String {
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_hpdc"));
-    cmd.args(["run", domain, "--profile", "hpdc", "--learn-conditions", "--json"])
-        .args(["--runs", &runs.to_string()])
-        .args(flags.split_whitespace())
-        .current_dir(env!("CARGO_MANIFEST_DIR"));
+    cmd.args([
+        "run",
+        domain,
+        "--profile",
+        "hpdc",
+        "--learn-conditions",
+        "--json",
+    ])
+    .args(["--runs", &runs.to_string()])
+    .args(flags.split_whitespace())
+    .current_dir(env!("CARGO_MANIFEST_DIR"));
     let o = cmd.output().expect("run hpdc");
-    assert!(o.status.success(), "{domain} {flags}: {}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        o.status.success(),
+        "{domain} {flags}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("json");
-    let rs = v["runs"].as_array().expect("runs");
+    // `--runs 1` prints the run itself.
+    let rs = v["runs"]
+        .as_array()
+        .cloned()
+        .unwrap_or_else(|| vec![v.clone()]);
     let sum = |f: &dyn Fn(&serde_json::Value) -> u64| rs.iter().map(f).sum::<u64>();
     let class = |name: &'static str| {
         sum(&|r| {
@@ -45,7 +60,10 @@ fn measure(domain: &str, flags: &str, runs: usize) -> String {
 fn learning_figures_are_those_of_the_table() {
     let table = include_str!("../fixtures/cond/learning.txt");
     let mut wrong = Vec::new();
-    for line in table.lines().filter(|l| !l.trim().is_empty() && !l.starts_with('#')) {
+    for line in table
+        .lines()
+        .filter(|l| !l.trim().is_empty() && !l.starts_with('#'))
+    {
         let cells: Vec<&str> = line.split('|').map(str::trim).collect();
         assert_eq!(cells.len(), 10, "bad fixture line: {line}");
         let runs: usize = cells[2].parse().expect("runs");
@@ -66,7 +84,12 @@ fn the_json_says_what_is_uncertain_and_why() {
     // both candidates are reported, and the condition is not counted as
     // wrong.
     let o = Command::new(env!("CARGO_BIN_EXE_hpdc"))
-        .args(["run", "tests/fixtures/domains/kitchen.hpd", "--profile", "hpdc"])
+        .args([
+            "run",
+            "tests/fixtures/domains/kitchen.hpd",
+            "--profile",
+            "hpdc",
+        ])
         .args(["--learn-conditions", "--json", "--seed", "0"])
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()

@@ -570,7 +570,9 @@ impl VersionSpaceSkill {
         }
         if self.mode == Mode::Disjunction {
             let conj = Condition::from_cube(self.conj.clone());
-            let disj = self.hypothesis().unwrap_or_else(|| Condition::always(self.n));
+            let disj = self
+                .hypothesis()
+                .unwrap_or_else(|| Condition::always(self.n));
             return unsettled(vec![disj, conj]);
         }
         let mut testable_pos = Bits::zeros(self.n);
@@ -747,8 +749,7 @@ impl ConditionModel for VersionSpace {
     }
 
     fn certainty(&self, skill: SkillId) -> Option<Certainty> {
-        self.skill(skill)
-            .map(|k| k.certainty(&self.frequency.seen))
+        self.skill(skill).map(|k| k.certainty(&self.frequency.seen))
     }
 
     fn certainty_on(&self, skill: SkillId, states: &BTreeSet<State>) -> Option<Certainty> {
@@ -808,6 +809,96 @@ mod tests {
         // A success in {x0} shrinks S to G: nothing is left to learn there.
         k.observe(&st(&[0]), true, &freq);
         assert!(!k.uncertain(&st(&[0, 2])));
+    }
+
+    #[test]
+    fn a_skill_that_deletes_its_precondition_keeps_it() {
+        // cut_plank: pre plank & saw, effect boards & !plank. `plank`
+        // is an effect variable, and its opposite may still be needed: a
+        // failure without plank (and without boards) refutes `saw` alone.
+        let (n, plank, saw, boards) = (4, 0, 1, 2);
+        let effect = Effect::from_literals(n, [(boards, true), (plank, false)]);
+        let mut k = VersionSpaceSkill::new(n, &effect, 0.0);
+        let st = |v: &[usize]| Bits::from_indices(n, v.iter().copied());
+        let freq = Frequency::new(n);
+        k.observe(&st(&[plank, saw]), true, &freq);
+        k.observe(&st(&[plank, saw, boards]), true, &freq);
+        k.observe(&st(&[saw]), false, &freq);
+        k.observe(&st(&[plank]), false, &freq);
+        // A second cut (boards, no plank): the effect already holds, so
+        // it is no evidence either way.
+        k.observe(&st(&[saw, boards]), false, &freq);
+        assert_eq!(k.failures.len(), 2);
+        let want = Cube::from_literals(n, [(plank, true), (saw, true)]);
+        assert_eq!(k.hypothesis(), Some(Condition::from_cube(want)));
+        // Nor is a "success" there.
+        k.observe(&st(&[boards, 3]), true, &freq);
+        assert_eq!(k.successes.len(), 2);
+    }
+
+    #[test]
+    fn a_flaky_skill_keeps_only_what_explains_its_failures() {
+        // pre x0; x1 happened to hold in every success. A failure without
+        // x1 puts it in `G`, as a refutation of a reliable skill must.
+        // A failure where every literal of `S` held shows the skill is
+        // flaky, and the failure rate then explains the one without x1.
+        let n = 6;
+        let effect = Effect::from_literals(n, [(5, true)]);
+        let mut k = VersionSpaceSkill::new(n, &effect, 0.0);
+        let st = |v: &[usize]| Bits::from_indices(n, v.iter().copied());
+        let freq = Frequency::new(n);
+        for s in [&[0, 1][..], &[0, 1, 2], &[0, 1, 3], &[0, 1, 2, 3]] {
+            k.observe(&st(s), true, &freq);
+        }
+        for s in [&[1][..], &[1, 2], &[1, 3], &[1, 2, 3]] {
+            k.observe(&st(s), false, &freq);
+        }
+        let cube = |l: &[(usize, bool)]| {
+            Some(Condition::from_cube(Cube::from_literals(
+                n,
+                l.iter().copied(),
+            )))
+        };
+        assert_eq!(k.hypothesis(), cube(&[(0, true)]));
+        k.observe(&st(&[0, 2]), false, &freq);
+        assert_eq!(
+            k.hypothesis(),
+            cube(&[(0, true), (1, true)]),
+            "reliable so far"
+        );
+        k.observe(&st(&[0, 1, 2]), false, &freq);
+        assert_eq!(k.unexplained(), 1);
+        assert_eq!(k.hypothesis(), cube(&[(0, true)]), "flaky: x1 is pruned");
+    }
+
+    #[test]
+    fn settled_when_no_state_seen_tells_the_candidates_apart() {
+        let n = 4;
+        let effect = Effect::from_literals(n, [(3, true)]);
+        let mut k = VersionSpaceSkill::new(n, &effect, 0.0);
+        let st = |v: &[usize]| Bits::from_indices(n, v.iter().copied());
+        let freq = Frequency::new(n);
+        assert!(!k.certainty(&BTreeSet::new()).settled, "nothing known");
+        k.observe(&st(&[0, 1]), true, &freq);
+        k.observe(&st(&[1]), false, &freq);
+        // G = x0, S = x0 & x1 & !x2.
+        let mut visited: BTreeSet<State> = [st(&[0, 1]), st(&[1])].into();
+        assert!(k.certainty(&visited).settled);
+        // A state seen where x0 holds and x1 does not: `x0` and
+        // `x0 & x1` differ there.
+        visited.insert(st(&[0]));
+        let c = k.certainty(&visited);
+        assert!(!c.settled);
+        let cube =
+            |l: &[(usize, bool)]| Condition::from_cube(Cube::from_literals(n, l.iter().copied()));
+        assert_eq!(
+            c.candidates,
+            vec![cube(&[(0, true)]), cube(&[(0, true), (1, true)])]
+        );
+        // States where the effect already holds do not count.
+        let mut v2: BTreeSet<State> = [st(&[0, 1])].into();
+        v2.insert(st(&[0, 3]));
+        assert!(k.certainty(&v2).settled);
     }
 
     #[test]
