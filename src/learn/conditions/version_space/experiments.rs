@@ -55,7 +55,7 @@ impl VersionSpaceSkill {
         if self.mode == Mode::Disjunction {
             return Some(self.with_effect_undone(self.disjunction_group()?)).filter(fresh);
         }
-        let in_s = literal_set(self.n, &self.s_pos, &self.s_neg);
+        let in_s = self.designable_s();
         let none = Bits::zeros(2 * self.n);
         let base = self.conjunction_state(&in_s, &none, Bits::zeros(self.n));
         if fresh(&base) {
@@ -101,6 +101,17 @@ impl VersionSpaceSkill {
         None
     }
 
+    /// The literals of `S` an experiment can vary: not those on the
+    /// skill's own effect variables, which every designed state sets
+    /// against the effect ([`VersionSpaceSkill::with_effect_undone`]).
+    fn designable_s(&self) -> Bits {
+        literal_set(
+            self.n,
+            &self.s_pos.and_not(&self.effect_vars),
+            &self.s_neg.and_not(&self.effect_vars),
+        )
+    }
+
     /// `fill` with the literals of `fixed` (`2n` bits) holding but those in
     /// `violated`, which are violated, and the effect undone.
     fn conjunction_state(&self, fixed: &Bits, violated: &Bits, fill: State) -> State {
@@ -128,7 +139,7 @@ impl VersionSpaceSkill {
     fn conjunction_group(&self) -> Option<ConjunctionTest> {
         let n = self.n;
         let n_s = self.successes.len();
-        let in_s = literal_set(n, &self.s_pos, &self.s_neg);
+        let in_s = self.designable_s();
         let all = Bits::from_indices(n, 0..n);
         // Per literal: the failures that violated it alone (distinct
         // states), and the successes that violated it.
