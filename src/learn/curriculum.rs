@@ -14,13 +14,35 @@
 //! read the simulator's truth except by executing steps, or draw randomness
 //! other than the seeded generators derived from the run's seed.
 
-use crate::ir::{Cube, Domain};
+use crate::ir::{Cube, Domain, State};
 use crate::learn::experiments::{laboratory_simulator, Laboratory};
 use crate::learn::memo::{RefineMemo, Visible};
 use crate::learn::refine::{refine, RefineCache, RefineOutcome};
 use crate::library::{CompositeId, ConditionModel, LearnOutcome, SkillLibrary, SkillRef};
 use crate::plan::{run_episode, Agent, EpisodeResult, PlannerKind, SuccessRule, REC_MAX};
 use crate::sim::{rng_for, stream, Environment, RandomStart, Rng64, SimError, Simulator};
+use std::collections::BTreeSet;
+
+/// When the curriculum moves on from a goal (`--advance`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Advance {
+    /// After [`TrainConfig::successes_to_pass`] successes (the paper).
+    #[default]
+    Successes,
+    /// Also as soon as an episode succeeded and the condition of every
+    /// primitive its learned steps rely on is settled
+    /// ([`crate::library::ConditionModel::certainty`]): more episodes of
+    /// the same goal would confirm, not teach. Lifts the paper's floor of
+    /// five episodes per goal.
+    Settled,
+}
+
+impl Advance {
+    fn is_successes(&self) -> bool {
+        *self == Advance::Successes
+    }
+}
 
 /// Everything a run of the paper's loop can be told. Build one with
 /// [`TrainConfig::known_conditions`] or [`TrainConfig::learning_conditions`]
@@ -42,6 +64,10 @@ pub struct TrainConfig {
     /// Successes after which a curriculum goal is passed (paper: 1 with
     /// known conditions, 5 when learning them).
     pub successes_to_pass: usize,
+    /// When else a curriculum goal is passed ([`Advance`]; not serialized
+    /// at the paper's value, so its settings stay as they were).
+    #[serde(skip_serializing_if = "Advance::is_successes")]
+    pub advance: Advance,
     /// Episodes after which a curriculum goal is given up (reference: 20
     /// with known conditions, 50 when learning them).
     pub max_episodes_per_goal: usize,
@@ -112,6 +138,7 @@ impl TrainConfig {
             train_steps: DEFAULT_TRAIN_STEPS,
             test_steps: 100,
             successes_to_pass: 1,
+            advance: Advance::Successes,
             max_episodes_per_goal: 20,
             explore_drop: 0.0,
             success_rule: SuccessRule::Contains,
@@ -158,6 +185,12 @@ pub struct Training {
     pub refine_counts: [usize; 4],
     /// Designed experiments run (`--experiments`).
     pub experiments: usize,
+    /// Probe steps after a reached goal (`--advance settled` with
+    /// `--explore probe`).
+    pub probes: usize,
+    /// Every step executed in training: episodes' steps and the probes
+    /// after them (not designed experiments).
+    pub steps: usize,
 }
 
 /// Progress of a run, for the command line's progress display.
@@ -285,6 +318,7 @@ impl Trainer {
                 successes: 0,
                 passed: false,
             };
+            let mut goal_states = std::collections::BTreeSet::new();
             while report.episodes < cfg.max_episodes_per_goal {
                 progress(Progress {
                     goal: gi,
@@ -294,6 +328,13 @@ impl Trainer {
                 if !cfg.keep_plan_between_episodes {
                     agent.forget_plan();
                 }
+                // With `--advance settled`, the states this goal's episodes
+                // executed steps in: what "settled" is judged on.
+                let mut rec = Recording {
+                    inner: &mut *env,
+                    states: (cfg.advance == Advance::Settled).then_some(&mut goal_states),
+                };
+                let env = &mut rec;
                 let mut ep = run_episode(env, library, model, agent, goal, cfg.train_steps, rng)?;
                 // A random start where the goal already holds is drawn again:
                 // nothing was executed, so it is no training episode.
@@ -303,16 +344,30 @@ impl Trainer {
                     ep = run_episode(env, library, model, agent, goal, cfg.train_steps, rng)?;
                 }
                 training.episodes += 1;
+                training.steps += ep.executed.len();
                 report.episodes += 1;
                 let counts = counts_as_success(cfg, library, &*model, &ep, goal)
                     && !(cfg.random_start.is_some() && ep.executed.is_empty());
                 // What skill learning is given, for the hook (the same pure
                 // function `learn_from_episode` applies).
                 let mut learned_steps = None;
+                let mut settled = false;
                 if counts {
                     report.successes += 1;
                     if self.hook.is_some() {
                         learned_steps = Some(without_idle_probes(library, &*model, &ep, goal));
+                    }
+                    if cfg.advance == Advance::Settled {
+                        let steps = without_idle_probes(library, &*model, &ep, goal);
+                        if cfg.explore_probe {
+                            let budget = cfg.train_steps.saturating_sub(ep.executed.len());
+                            let probes =
+                                probe_after_goal(env, library, model, &steps, budget, cfg, rng)?;
+                            training.probes += probes;
+                            training.steps += probes;
+                        }
+                        let states = env.states.as_deref().unwrap_or(&EMPTY);
+                        settled = relies_on_settled(&*model, &steps, states);
                     }
                     let learned = learn_from_episode(library, &*model, &ep, goal, rng);
                     self.memo.learned(library, &learned);
@@ -335,7 +390,7 @@ impl Trainer {
                         &mut self.memo,
                     );
                 }
-                let passed = report.successes >= cfg.successes_to_pass;
+                let passed = report.successes >= cfg.successes_to_pass || settled;
                 report.passed = passed;
                 if let Some(hook) = &mut self.hook {
                     hook(&Milestone::Episode(EpisodeEnd {
@@ -395,6 +450,92 @@ impl Trainer {
         counts: &mut [usize; 4],
     ) {
         refine_all(domain, library, model, rng, counts, &mut self.memo);
+    }
+}
+
+/// With `--advance settled` and probes: after a training episode reached
+/// its goal, spend what is left of its step budget asking questions in
+/// the states the agent's own plan reached. Each step executes the
+/// primitive the condition model cannot predict there (its hypotheses
+/// disagree: either outcome moves a boundary), preferring the ones the
+/// episode relied on, whose settling lets the curriculum advance. Stops
+/// when the model has no question in the current state. Returns the steps
+/// executed; the episode's trajectory, already learned from, is not
+/// touched, and the next episode starts afresh.
+fn probe_after_goal(
+    env: &mut Recording<'_>,
+    library: &SkillLibrary,
+    model: &mut dyn ConditionModel,
+    relied: &[crate::ir::SkillId],
+    budget: usize,
+    cfg: &TrainConfig,
+    rng: &mut Rng64,
+) -> Result<usize, SimError> {
+    let mut steps = 0;
+    while steps < budget
+        && !relies_on_settled(&*model, relied, env.states.as_deref().unwrap_or(&EMPTY))
+    {
+        let before = env.state().clone();
+        let Some(k) = model.probe(&before, rng) else {
+            break;
+        };
+        let after = env.step(k)?;
+        let effect = library.effect(SkillRef::Primitive(k));
+        let ok = crate::plan::step_succeeded(effect, &before, &after, cfg.success_rule);
+        model.observe(k, &before, ok);
+        steps += 1;
+    }
+    Ok(steps)
+}
+
+/// Whether the condition of every primitive in `steps` is settled on
+/// `states` (a model that cannot tell is taken as not settled).
+pub fn relies_on_settled(
+    model: &dyn ConditionModel,
+    steps: &[crate::ir::SkillId],
+    states: &BTreeSet<State>,
+) -> bool {
+    let mut seen = BTreeSet::new();
+    steps
+        .iter()
+        .filter(|k| seen.insert(**k))
+        .all(|&k| model.certainty_on(k, states).is_some_and(|c| c.settled))
+}
+
+static EMPTY: BTreeSet<State> = BTreeSet::new();
+
+/// An environment that also records the state every step starts in.
+struct Recording<'a> {
+    inner: &'a mut dyn Environment,
+    states: Option<&'a mut BTreeSet<State>>,
+}
+
+impl Environment for Recording<'_> {
+    fn num_vars(&self) -> usize {
+        self.inner.num_vars()
+    }
+    fn reset(&mut self) -> Result<State, SimError> {
+        self.inner.reset()
+    }
+    fn step(&mut self, skill: crate::ir::SkillId) -> Result<State, SimError> {
+        if let Some(states) = &mut self.states {
+            if !states.contains(self.inner.state()) {
+                states.insert(self.inner.state().clone());
+            }
+        }
+        self.inner.step(skill)
+    }
+    fn state(&self) -> &State {
+        self.inner.state()
+    }
+    fn can_set_state(&self) -> bool {
+        self.inner.can_set_state()
+    }
+    fn set_state(&mut self, s: &State) -> Result<State, SimError> {
+        self.inner.set_state(s)
+    }
+    fn info(&self) -> Option<&str> {
+        self.inner.info()
     }
 }
 

@@ -14,7 +14,7 @@
 //! other variables is not the reference's crafting).
 
 use crate::ir::Domain;
-use crate::learn::curriculum::DEFAULT_TRAIN_STEPS;
+use crate::learn::curriculum::{Advance, DEFAULT_TRAIN_STEPS};
 use crate::plan::{PlannerKind, SuccessRule};
 
 /// Which condition learner a run uses when it learns conditions.
@@ -102,6 +102,7 @@ pub struct Defaults {
     pub probe_order: ProbeOrder,
     pub experiments: usize,
     pub planner: PlannerKind,
+    pub advance: Advance,
 }
 
 /// A named profile.
@@ -135,6 +136,7 @@ const PAPER: Defaults = Defaults {
     probe_order: ProbeOrder::Random,
     experiments: 0,
     planner: PlannerKind::Regression,
+    advance: Advance::Successes,
 };
 
 /// The best measured on the paper's four domains and the user-style ones
@@ -365,6 +367,7 @@ fn describe(d: &Defaults, flag: &str) -> String {
         "probe-order" => super::probe_order_name(d.probe_order).to_string(),
         "experiments" => d.experiments.to_string(),
         "planner" => super::planner_name(d.planner).to_string(),
+        "advance" => super::advance_name(d.advance).to_string(),
         _ => String::new(),
     }
 }
@@ -391,6 +394,7 @@ pub const PROFILE_FLAGS: &[&str] = &[
     "probe-order",
     "experiments",
     "planner",
+    "advance",
 ];
 
 /// `[default: …]` for `flag`: one value when every profile agrees,

@@ -93,6 +93,22 @@ impl ConditionModel for Mixed<'_> {
         self.owner(skill).may_need(skill)
     }
 
+    fn certainty(&self, skill: SkillId) -> Option<crate::library::Certainty> {
+        self.owner(skill).certainty(skill)
+    }
+
+    fn certainty_on(
+        &self,
+        skill: SkillId,
+        states: &std::collections::BTreeSet<State>,
+    ) -> Option<crate::library::Certainty> {
+        self.owner(skill).certainty_on(skill, states)
+    }
+
+    fn visited(&self) -> Option<&std::collections::BTreeSet<State>> {
+        self.learner.visited()
+    }
+
     fn experiment(&self, rng: &mut Rng64) -> Option<(SkillId, State)> {
         self.learner
             .experiment(rng)

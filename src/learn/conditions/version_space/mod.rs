@@ -29,15 +29,21 @@
 //! world in and execute a skill, chosen by adaptive group testing so that
 //! every outcome settles literals (see [`VersionSpaceSkill::design`]).
 //!
-//! Failures in states where the skill's effect already held are skipped:
-//! the agent knows effects, and such a step "fails" whatever the condition.
+//! Steps in states where the skill's effect already held are skipped: the
+//! agent knows effects, and there success and failure look the same.
+//!
+//! A flaky skill (`fail p`) fails sometimes where its condition holds. `G`
+//! is therefore pruned ([`VersionSpaceSkill::prune`]): a literal whose
+//! failures are as well explained by the skill's own failure rate
+//! (estimated from the failures no literal explains) is dropped, so the
+//! learned condition keeps few literals that explain the data.
 //!
 //! What it must never do: look at the domain's true `pre`, use randomness
 //! (it is deterministic given its samples), or iterate a hash container.
 
 use super::LearnerParams;
 use crate::ir::{Bits, Condition, Cube, Domain, Effect, SkillId, State};
-use crate::library::{ConditionModel, ConditionSummary};
+use crate::library::{Certainty, ConditionModel, ConditionSummary};
 use crate::sim::Rng64;
 use std::collections::BTreeSet;
 
@@ -58,6 +64,9 @@ const FAILURE_COST: u32 = 4;
 /// Failures (distinct violation sets) a negative literal must be violated
 /// in before it may enter `G`.
 const NEGATIVE_SUPPORT: usize = 3;
+/// How many log-likelihood units a literal of `G` must explain, per unit
+/// of its cost, to stay when `G` is pruned.
+const PRUNE_PRICE: f64 = 1.5;
 /// Search nodes for one exact hitting set before settling for the best
 /// found (the greedy cover at worst).
 const SEARCH_BUDGET: usize = 5_000;
@@ -109,6 +118,8 @@ pub struct VersionSpaceSkill {
     s_neg: Bits,
     /// The literal sets of `S` each failure violates (distinct).
     violations: BTreeSet<Bits>,
+    /// The minimum hitting set before [`VersionSpaceSkill::prune`].
+    hit: Cube,
     conj: Cube,
     unexplained: usize,
     /// Failures explained only by weakly supported negative literals.
@@ -136,6 +147,7 @@ impl VersionSpaceSkill {
             s_pos: Bits::zeros(n),
             s_neg: Bits::zeros(n),
             violations: BTreeSet::new(),
+            hit: Cube::empty(n),
             conj: Cube::empty(n),
             unexplained: 0,
             unsupported: 0,
@@ -153,7 +165,11 @@ impl VersionSpaceSkill {
         if s.len() != self.n || !self.seen.insert((s.clone(), success)) {
             return;
         }
-        if !success && self.effect.holds_in(s) {
+        // Where the effect already held, success and failure look the same
+        // to an agent that only observes states: the step is no evidence.
+        // Counting it as a success made skills that delete their own
+        // precondition (`cut_plank` deletes `plank`) lose it.
+        if self.effect.holds_in(s) {
             self.skipped += 1;
             return;
         }
@@ -185,33 +201,41 @@ impl VersionSpaceSkill {
             self.solve_conjunction(frequency);
         } else if !success {
             match self.violation(s) {
-                None => self.unexplained += 1,
+                None => {
+                    self.unexplained += 1;
+                    self.conj = self.prune(&self.hit);
+                }
                 Some(v) => {
                     let fresh = self.violations.insert(v);
-                    if fresh && self.conj.holds(s) {
+                    if fresh && self.hit.holds(s) {
                         self.solve_conjunction(frequency);
+                    } else if self.conj.holds(s) {
+                        self.conj = self.prune(&self.hit);
                     }
                 }
             }
+        } else if self.conj != self.hit {
+            // A success inside the pruned region changes the failure rate
+            // the pruning estimated.
+            self.conj = self.prune(&self.hit);
         }
         self.choose_mode(frequency);
     }
 
     /// `S`: the literals true (false) in all successes but as many as the
-    /// noise rate explains; never the skill's own effect variables.
+    /// noise rate explains; never the skill's own effect literals. The
+    /// opposite of an effect literal may be part of a condition: a skill
+    /// that deletes `plank` usually needs it (`cut_plank`).
     fn specific_boundary(&self) -> (Bits, Bits) {
         let n_s = self.successes.len();
         let k_s = tolerated(n_s, self.noise);
         let mut s_pos = Bits::zeros(self.n);
         let mut s_neg = Bits::zeros(self.n);
         for v in 0..self.n {
-            if self.effect_vars.get(v) {
-                continue;
-            }
-            if n_s - self.succ_true[v] <= k_s {
+            if n_s - self.succ_true[v] <= k_s && !self.effect.set.get(v) {
                 s_pos.set(v, true);
             }
-            if self.succ_true[v] <= k_s {
+            if self.succ_true[v] <= k_s && !self.effect.clear.get(v) {
                 s_neg.set(v, true);
             }
         }
@@ -292,7 +316,63 @@ impl VersionSpaceSkill {
         let lits = chosen
             .ones_iter()
             .map(|l| if l < n { (l, true) } else { (l - n, false) });
-        self.conj = Cube::from_literals(n, lits);
+        self.hit = Cube::from_literals(n, lits);
+        self.conj = self.prune(&self.hit);
+    }
+
+    /// `G` without the literals a flaky skill's failure rate explains as
+    /// well: greedily drop the literal whose removal costs least
+    /// log-likelihood, while that loss is below the literal's price.
+    ///
+    /// The skill's failure rate where its condition holds is estimated from
+    /// the failures in states where all of `S` held (no conjunction within
+    /// `S` explains them: the skill is flaky) against its successes. A skill
+    /// never seen fail there is taken to be reliable and nothing is pruned:
+    /// every failure is then a refutation, as without pruning. Otherwise a
+    /// literal whose failures that rate explains as well as the literal
+    /// does (one or two of them) is dropped. Dropping too much is safe: the
+    /// planner is then optimistic, executes the skill there, and new
+    /// failures restore the literal.
+    fn prune(&self, hit: &Cube) -> Cube {
+        let (u, a) = (self.unexplained, self.successes.len());
+        if hit.is_empty() || u == 0 || a == 0 {
+            return hit.clone();
+        }
+        let rate = (u as f64 / (u + a) as f64).min(0.5);
+        let eps = self.noise.max(1e-3);
+        // Log-likelihood of a cube: inside it the skill fails at `rate`,
+        // outside it succeeds only by noise.
+        let (in_ok, in_fail) = ((1.0 - rate).ln(), rate.ln());
+        let (out_ok, out_fail) = (eps.ln(), (1.0 - eps).ln());
+        let score = |c: &Cube| {
+            let a = self.successes.iter().filter(|s| c.holds(s)).count() as f64;
+            let b = self.failures.iter().filter(|f| c.holds(f)).count() as f64;
+            let d = self.successes.len() as f64 - a;
+            let e = self.failures.len() as f64 - b;
+            a * in_ok + b * in_fail + d * out_ok + e * out_fail
+        };
+        let n = self.n;
+        let mut cur = hit.clone();
+        let mut cur_score = score(&cur);
+        loop {
+            let mut best: Option<(f64, Cube, f64)> = None;
+            for (v, value) in cur.literals() {
+                let cost = if value { POSITIVE_COST } else { NEGATIVE_COST };
+                let smaller = Cube::from_literals(n, cur.literals().filter(|&(w, _)| w != v));
+                let s = score(&smaller);
+                let gain = s - cur_score + PRUNE_PRICE * f64::from(cost);
+                if gain > 0.0 && best.as_ref().map_or(true, |(g, _, _)| gain > *g) {
+                    best = Some((gain, smaller, s));
+                }
+            }
+            match best {
+                Some((_, smaller, s)) => {
+                    cur = smaller;
+                    cur_score = s;
+                }
+                None => return cur,
+            }
+        }
     }
 
     /// Conjunction unless its unexplained failures are more than noise and
@@ -306,7 +386,7 @@ impl VersionSpaceSkill {
         }
         let mut cand = Bits::zeros(n);
         for v in 0..n {
-            if !self.effect_vars.get(v) && self.succ_true[v] > 0 && self.fail_true[v] <= k_f {
+            if !self.effect.set.get(v) && self.succ_true[v] > 0 && self.fail_true[v] <= k_f {
                 cand.set(v, true);
             }
         }
@@ -468,6 +548,58 @@ impl VersionSpaceSkill {
         ))
     }
 
+    /// Whether the condition is settled by the states seen (`visited`:
+    /// every state any step was executed in), and the candidates when not.
+    ///
+    /// A conjunction is settled when no visited state (where the effect
+    /// did not already hold) tells `G` from `S`: in every one where `G`
+    /// holds, `S` does too, so executing the skill anywhere the agent has
+    /// been would confirm what it believes. Otherwise the candidates run
+    /// from `G` to `G` with every literal of `S` some visited state could
+    /// test (not the whole of `S`, whose literals no state seen varies are
+    /// not identifiable and would only add noise to the report). A skill
+    /// never seen succeed, or one planned with a disjunction, is never
+    /// settled.
+    pub fn certainty(&self, visited: &BTreeSet<State>) -> Certainty {
+        let unsettled = |candidates| Certainty {
+            settled: false,
+            candidates,
+        };
+        if self.successes.is_empty() {
+            return unsettled(Vec::new());
+        }
+        if self.mode == Mode::Disjunction {
+            let conj = Condition::from_cube(self.conj.clone());
+            let disj = self
+                .hypothesis()
+                .unwrap_or_else(|| Condition::always(self.n));
+            return unsettled(vec![disj, conj]);
+        }
+        let mut testable_pos = Bits::zeros(self.n);
+        let mut testable_neg = Bits::zeros(self.n);
+        for s in visited {
+            if s.len() != self.n || self.effect.holds_in(s) || !self.conj.holds(s) {
+                continue;
+            }
+            testable_pos.or_assign(&self.s_pos.and_not(s));
+            testable_neg.or_assign(&self.s_neg.and(s));
+        }
+        if testable_pos.none() && testable_neg.none() {
+            return Certainty::settled();
+        }
+        let specific = Cube::from_literals(
+            self.n,
+            self.conj
+                .literals()
+                .chain(testable_pos.ones_iter().map(|v| (v, true)))
+                .chain(testable_neg.ones_iter().map(|v| (v, false))),
+        );
+        unsettled(vec![
+            Condition::from_cube(self.conj.clone()),
+            Condition::from_cube(specific),
+        ])
+    }
+
     /// Failures that no conjunction within `S` explains.
     pub fn unexplained(&self) -> usize {
         self.unexplained
@@ -616,6 +748,18 @@ impl ConditionModel for VersionSpace {
         None
     }
 
+    fn certainty(&self, skill: SkillId) -> Option<Certainty> {
+        self.skill(skill).map(|k| k.certainty(&self.frequency.seen))
+    }
+
+    fn certainty_on(&self, skill: SkillId, states: &BTreeSet<State>) -> Option<Certainty> {
+        self.skill(skill).map(|k| k.certainty(states))
+    }
+
+    fn visited(&self) -> Option<&BTreeSet<State>> {
+        Some(&self.frequency.seen)
+    }
+
     fn summary(&self, skill: SkillId) -> ConditionSummary {
         self.skill(skill).map_or(
             ConditionSummary {
@@ -665,6 +809,96 @@ mod tests {
         // A success in {x0} shrinks S to G: nothing is left to learn there.
         k.observe(&st(&[0]), true, &freq);
         assert!(!k.uncertain(&st(&[0, 2])));
+    }
+
+    #[test]
+    fn a_skill_that_deletes_its_precondition_keeps_it() {
+        // cut_plank: pre plank & saw, effect boards & !plank. `plank`
+        // is an effect variable, and its opposite may still be needed: a
+        // failure without plank (and without boards) refutes `saw` alone.
+        let (n, plank, saw, boards) = (4, 0, 1, 2);
+        let effect = Effect::from_literals(n, [(boards, true), (plank, false)]);
+        let mut k = VersionSpaceSkill::new(n, &effect, 0.0);
+        let st = |v: &[usize]| Bits::from_indices(n, v.iter().copied());
+        let freq = Frequency::new(n);
+        k.observe(&st(&[plank, saw]), true, &freq);
+        k.observe(&st(&[plank, saw, boards]), true, &freq);
+        k.observe(&st(&[saw]), false, &freq);
+        k.observe(&st(&[plank]), false, &freq);
+        // A second cut (boards, no plank): the effect already holds, so
+        // it is no evidence either way.
+        k.observe(&st(&[saw, boards]), false, &freq);
+        assert_eq!(k.failures.len(), 2);
+        let want = Cube::from_literals(n, [(plank, true), (saw, true)]);
+        assert_eq!(k.hypothesis(), Some(Condition::from_cube(want)));
+        // Nor is a "success" there.
+        k.observe(&st(&[boards, 3]), true, &freq);
+        assert_eq!(k.successes.len(), 2);
+    }
+
+    #[test]
+    fn a_flaky_skill_keeps_only_what_explains_its_failures() {
+        // pre x0; x1 happened to hold in every success. A failure without
+        // x1 puts it in `G`, as a refutation of a reliable skill must.
+        // A failure where every literal of `S` held shows the skill is
+        // flaky, and the failure rate then explains the one without x1.
+        let n = 6;
+        let effect = Effect::from_literals(n, [(5, true)]);
+        let mut k = VersionSpaceSkill::new(n, &effect, 0.0);
+        let st = |v: &[usize]| Bits::from_indices(n, v.iter().copied());
+        let freq = Frequency::new(n);
+        for s in [&[0, 1][..], &[0, 1, 2], &[0, 1, 3], &[0, 1, 2, 3]] {
+            k.observe(&st(s), true, &freq);
+        }
+        for s in [&[1][..], &[1, 2], &[1, 3], &[1, 2, 3]] {
+            k.observe(&st(s), false, &freq);
+        }
+        let cube = |l: &[(usize, bool)]| {
+            Some(Condition::from_cube(Cube::from_literals(
+                n,
+                l.iter().copied(),
+            )))
+        };
+        assert_eq!(k.hypothesis(), cube(&[(0, true)]));
+        k.observe(&st(&[0, 2]), false, &freq);
+        assert_eq!(
+            k.hypothesis(),
+            cube(&[(0, true), (1, true)]),
+            "reliable so far"
+        );
+        k.observe(&st(&[0, 1, 2]), false, &freq);
+        assert_eq!(k.unexplained(), 1);
+        assert_eq!(k.hypothesis(), cube(&[(0, true)]), "flaky: x1 is pruned");
+    }
+
+    #[test]
+    fn settled_when_no_state_seen_tells_the_candidates_apart() {
+        let n = 4;
+        let effect = Effect::from_literals(n, [(3, true)]);
+        let mut k = VersionSpaceSkill::new(n, &effect, 0.0);
+        let st = |v: &[usize]| Bits::from_indices(n, v.iter().copied());
+        let freq = Frequency::new(n);
+        assert!(!k.certainty(&BTreeSet::new()).settled, "nothing known");
+        k.observe(&st(&[0, 1]), true, &freq);
+        k.observe(&st(&[1]), false, &freq);
+        // G = x0, S = x0 & x1 & !x2.
+        let mut visited: BTreeSet<State> = [st(&[0, 1]), st(&[1])].into();
+        assert!(k.certainty(&visited).settled);
+        // A state seen where x0 holds and x1 does not: `x0` and
+        // `x0 & x1` differ there.
+        visited.insert(st(&[0]));
+        let c = k.certainty(&visited);
+        assert!(!c.settled);
+        let cube =
+            |l: &[(usize, bool)]| Condition::from_cube(Cube::from_literals(n, l.iter().copied()));
+        assert_eq!(
+            c.candidates,
+            vec![cube(&[(0, true)]), cube(&[(0, true), (1, true)])]
+        );
+        // States where the effect already holds do not count.
+        let mut v2: BTreeSet<State> = [st(&[0, 1])].into();
+        v2.insert(st(&[0, 3]));
+        assert!(k.certainty(&v2).settled);
     }
 
     #[test]
