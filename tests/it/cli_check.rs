@@ -543,7 +543,10 @@ fn unreachable_goals_agree_across_commands() {
         };
         let o = hpdc_in(&dir, &args);
         assert_no_panic(&o);
-        assert_eq!(o.status.code(), Some(1), "{cmd}");
+        // `run` and `plan` cannot reach it: exit 3 (issue #17, "Bad
+        // input"); `explain` reports an error of its argument.
+        let code = if cmd == "explain" { 1 } else { 3 };
+        assert_eq!(o.status.code(), Some(code), "{cmd}");
         let e = stderr(&o);
         assert!(e.contains("hpd::unreachable_goal"), "{cmd}: {e}");
         assert!(e.contains("no skill clears `box_open`"), "{cmd}: {e}");

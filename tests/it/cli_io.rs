@@ -810,7 +810,8 @@ fn unreachable_goal_is_a_diagnostic_on_the_goal_argument() {
         &dir,
         &["run", "u.hpd", "--goal", "y", "--message-format", "json"],
     );
-    assert_eq!(o.status.code(), Some(1));
+    // Exit 3: `run` cannot reach the goal (issue #17, "Bad input").
+    assert_eq!(o.status.code(), Some(3));
     let lines = json_lines(&o);
     let v = lines
         .iter()
