@@ -847,7 +847,7 @@ fn unreachable_goal_is_a_diagnostic_on_the_goal_argument() {
     );
     assert!(v["message"].as_str().unwrap().contains("`x  &  y`"), "{v}");
     let o = run(&dir, &["plan", "u.hpd", "--goal", "y"]);
-    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(o.status.code(), Some(3));
     let err = text(&o.stderr);
     assert!(
         err.contains("hpd::unreachable_goal") && err.contains("--goal"),
