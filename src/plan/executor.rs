@@ -541,10 +541,9 @@ impl Agent {
             // The searched plan goes on only where the belief predicted
             // the world would be; anywhere else (noise, a failed step,
             // a wrong belief) the next step searches afresh.
-            if !ok && self.fixed_reuse.is_none() && !model.fails_in(skill, before) {
-                // Only where the model, having seen the failure, still
-                // predicts success (a model whose answers are fixed for
-                // the run learns nothing: known conditions).
+            if !ok && self.fixed_reuse.is_none() {
+                // (A model whose answers are fixed for the run learns
+                // nothing: known conditions.)
                 if self.refuted.len() == MAX_REFUTED {
                     self.refuted.remove(0);
                 }
