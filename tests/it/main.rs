@@ -33,6 +33,6 @@ mod reference_domains;
 mod refine;
 mod refine_memo;
 mod run;
-mod search;
 mod scale;
+mod search;
 mod syntax;

@@ -35,7 +35,8 @@ const BIG: &str = "tests/fixtures/scale/random300.hpd";
 
 #[test]
 fn omp_gmm_over_the_limit_is_refused_and_version_space_offered() {
-    let (code, out, err, took) = hpdc_limited(3, &["run", BIG, "--learn-conditions"]);
+    let (code, out, err, took) =
+        hpdc_limited(3, &["run", BIG, "--profile", "paper", "--learn-conditions"]);
     assert_eq!(code, 1, "input error exit: {err}");
     assert!(out.is_empty(), "nothing trained, nothing reported: {out}");
     assert!(err.contains("hpd::learner_memory"), "{err}");
