@@ -491,12 +491,17 @@ fn the_example_environment_teaches_its_hidden_rules() {
     };
     let log = std::env::temp_dir().join(format!("hpdc-coffee-log-{}", std::process::id()));
     let log_s = log.to_string_lossy().into_owned();
-    for flags in [&[][..], &["--learn-conditions"][..]] {
+    // The default profile and the paper's, each with and without
+    // --learn-conditions (the file's `pre ?` are learned either way).
+    for flags in [
+        &[][..],
+        &["--learn-conditions"][..],
+        &["--profile", "paper"][..],
+        &["--profile", "paper", "--learn-conditions"][..],
+    ] {
         let mut args = vec![
             "run",
             "examples/env/coffee.hpd",
-            "--profile",
-            "paper",
             "--env",
             "python3 examples/env/coffee.py",
             "--env-log",
