@@ -543,6 +543,7 @@ pub fn human(r: &RunResult, skills_as: SkillsAs) -> String {
                 let _ = writeln!(out, "\nLearned conditions ({}):", c.line());
                 out.push_str(&classified(conds));
             }
+            // omp-gmm keeps no states: only "differs from the truth".
             None => {
                 let known = conds.iter().filter(|c| c.truth != "?").count();
                 let wrong = conds.iter().filter(|c| c.differs).count();
@@ -554,36 +555,33 @@ pub fn human(r: &RunResult, skills_as: SkillsAs) -> String {
                     if known == 0 {
                         String::new()
                     } else {
-                        format!("; {} as true, {wrong} differ, marked x", known - wrong)
+                        format!("; {} as true, {wrong} differ", known - wrong)
                     }
                 );
-                let rows: Vec<Vec<String>> = conds
-                    .iter()
-                    .map(|c| {
-                        vec![
-                            if c.differs { "x".into() } else { String::new() },
-                            c.skill.clone(),
-                            c.learned.clone(),
-                            c.truth.clone(),
-                        ]
-                    })
-                    .collect();
-                out.push_str(&table(&["", "skill", "learned", "true"], &rows));
+                out.push_str(&classified(conds));
             }
         }
     }
     out
 }
 
-/// The conditions with their classes, one primitive a row; where the
-/// learned condition is not the true one, the true one on the next line,
-/// and long conditions wrapped at a space, so every line fits [`WIDTH`].
+/// The conditions with their classes (or, from a learner that keeps no
+/// states, `differs` where they differ from the truth), one primitive a
+/// row; where the learned condition is not the true one, the true one on
+/// the next line, and long conditions wrapped at a space, so every line
+/// fits [`WIDTH`].
 fn classified(conds: &[ConditionRow]) -> String {
-    let class_w = conds
-        .iter()
-        .map(|c| c.class.map_or(0, |k| k.label().len()))
-        .max()
-        .unwrap_or(0);
+    let label = |c: &ConditionRow| match c.class {
+        Some(k) => k.label(),
+        None if c.differs => "differs",
+        None => "",
+    };
+    // Shown once: right, or nothing to compare with.
+    let agrees = |c: &ConditionRow| match c.class {
+        Some(k) => k == ConditionClass::Right,
+        None => !c.differs,
+    };
+    let class_w = conds.iter().map(|c| label(c).len()).max().unwrap_or(0);
     let skill_w = conds
         .iter()
         .map(|c| c.skill.chars().count())
@@ -599,10 +597,10 @@ fn classified(conds: &[ConditionRow]) -> String {
             }
             _ => c.learned.clone(),
         };
-        let class = c.class.map_or("", ConditionClass::label);
+        let class = label(c);
         let head = format!("  {class:<class_w$}  {:<skill_w$}  ", c.skill);
         let mut lines: Vec<(&str, String)> = Vec::new();
-        if c.class == Some(ConditionClass::Right) || c.truth == "?" {
+        if agrees(c) || c.truth == "?" {
             lines.extend(wrap_words(&learned, room + 7).into_iter().map(|l| ("", l)));
         } else {
             for (label, text) in [("learned", &learned), ("true", &c.truth)] {
@@ -617,7 +615,7 @@ fn classified(conds: &[ConditionRow]) -> String {
             } else {
                 " ".repeat(lead)
             };
-            let line = match (label.is_empty(), c.class == Some(ConditionClass::Right)) {
+            let line = match (label.is_empty(), agrees(c)) {
                 (true, true) => format!("{start}{text}"),
                 (true, false) if c.truth == "?" => format!("{start}{text}"),
                 (true, false) => format!("{start}         {text}"),

@@ -277,6 +277,11 @@ fn human_report_fits_100_columns_and_names_skills_as_the_export_does() {
     for (name, flags) in [
         ("known", &["--seed", "0"][..]),
         ("learned", &["--seed", "1", "--learn-conditions"][..]),
+        // omp-gmm keeps no states: conditions marked only where they differ.
+        (
+            "paper_learned",
+            &["--profile", "paper", "--seed", "1", "--learn-conditions"][..],
+        ),
     ] {
         let lib = dir.join(format!("{name}.hpd"));
         let lib_s = lib.to_string_lossy().into_owned();
