@@ -6,10 +6,9 @@
 
 use hpdc::compare::paper::TABLE_II;
 use serde_json::Value;
-use std::process::Command;
 
 fn bench(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_hpdc"))
+    crate::bin::command()
         .arg("bench")
         .args(args)
         .output()

@@ -8,32 +8,13 @@
 //! its file and line; and every example under every learner runs through
 //! `hpdc env` exactly as in the built-in simulator.
 
+use crate::bin::{hpdc, root, BIN};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-const BIN: &str = env!("CARGO_BIN_EXE_hpdc");
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn hpdc(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(BIN)
-        .args(args)
-        .current_dir(root())
-        .env("NO_COLOR", "1")
-        .output()
-        .expect("run hpdc");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
 fn spawn(args: &[&str]) -> Child {
-    Command::new(BIN)
+    crate::bin::command()
         .args(args)
         .current_dir(root())
         .env("NO_COLOR", "1")

@@ -6,27 +6,12 @@
 //! with `COLUMNS=100` inside its scratch folder and names files relative to
 //! it: what a test reads does not depend on where the checkout is.
 
+use crate::bin::{output as hpdc, output_in as hpdc_in};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 #[path = "../../benches/support/domain_gen.rs"]
 mod domain_gen;
-
-/// Run hpdc in `dir` at a fixed width, without colour.
-fn hpdc_in(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_hpdc"))
-        .args(args)
-        .current_dir(dir)
-        .env("NO_COLOR", "1")
-        .env("COLUMNS", "100")
-        .output()
-        .expect("run hpdc")
-}
-
-/// Run hpdc in the crate root.
-fn hpdc(args: &[&str]) -> Output {
-    hpdc_in(Path::new(env!("CARGO_MANIFEST_DIR")), args)
-}
 
 /// A scratch folder of its own per test (tests run in parallel).
 fn scratch(test: &str) -> PathBuf {
@@ -309,7 +294,7 @@ fn a_byte_order_mark_is_accepted_and_empty_no_color_is_unset() {
         "domain d\nstate { a }\nskill s { effect b }\n",
     );
     let plain = hpdc_in(&dir, &["check", "bad.hpd"]);
-    let empty = Command::new(env!("CARGO_BIN_EXE_hpdc"))
+    let empty = crate::bin::command()
         .args(["check", "bad.hpd"])
         .current_dir(&dir)
         .env("NO_COLOR", "")

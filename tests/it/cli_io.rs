@@ -5,6 +5,7 @@
 //! --check` diffs, and `--message-format json` on every command that reads
 //! files. Every test runs the binary in a temporary directory.
 
+use crate::bin::{command_in as hpdc, text};
 use std::fs;
 use std::os::unix::fs::{MetadataExt, PermissionsExt};
 use std::path::{Path, PathBuf};
@@ -14,18 +15,8 @@ use std::time::{Duration, Instant};
 const CRAFTING: &str = include_str!("../../examples/crafting.hpd");
 const CRAFTING_EXPERT: &str = include_str!("../../examples/crafting-expert.hpd");
 
-fn hpdc(dir: &Path) -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_hpdc"));
-    c.current_dir(dir).env("NO_COLOR", "1").stdin(Stdio::null());
-    c
-}
-
 fn run(dir: &Path, args: &[&str]) -> Output {
     hpdc(dir).args(args).output().expect("run hpdc")
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
 }
 
 /// A fresh scratch directory holding the crafting domain and its expert

@@ -7,12 +7,10 @@
 //! one line per domain and option set. A change that moves a figure must
 //! change the table (the failure prints the line to paste).
 
-use std::process::Command;
-
 /// One row: `domain | flags | runs | reached | plan sum | episodes sum |
 /// right | not identifiable | uncertain | wrong` (sums over the runs).
 fn measure(domain: &str, flags: &str, runs: usize) -> String {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_hpdc"));
+    let mut cmd = crate::bin::command();
     cmd.args([
         "run",
         domain,
@@ -83,7 +81,7 @@ fn the_json_says_what_is_uncertain_and_why() {
     // states seen cannot yet tell whether `!holding_milk` is needed too:
     // both candidates are reported, and the condition is not counted as
     // wrong.
-    let o = Command::new(env!("CARGO_BIN_EXE_hpdc"))
+    let o = crate::bin::command()
         .args([
             "run",
             "tests/fixtures/domains/kitchen.hpd",
@@ -126,7 +124,7 @@ fn the_json_says_what_is_uncertain_and_why() {
 /// confidently wrong conditions README's table counts).
 #[test]
 fn a_flaky_skill_gets_the_short_condition() {
-    let o = Command::new(env!("CARGO_BIN_EXE_hpdc"))
+    let o = crate::bin::command()
         .args(["run", "tests/fixtures/domains/kitchen.hpd"])
         .args(["--learn-conditions", "--json", "--seed", "1", "--runs", "3"])
         .current_dir(env!("CARGO_MANIFEST_DIR"))

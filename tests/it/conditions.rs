@@ -546,7 +546,7 @@ fn learners_are_deterministic_per_seed() {
 /// training step limits: crafting 20, baking 40): the parsed
 /// output, times removed (they differ between runs).
 fn run_json(file: &str, learner: &str, extra: &[&str]) -> serde_json::Value {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_hpdc"))
+    let out = crate::bin::command()
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .args([
             "run",
@@ -725,7 +725,7 @@ fn tight_refinement_gives_the_optimal_crafting_plan_with_known_conditions() {
     // crafting); `--tight-refinement` keeps only the steps the skill's
     // effect needs, so every seed plans the optimal 13.
     for extra in [&[][..], &["--tight-refinement"][..]] {
-        let out = std::process::Command::new(env!("CARGO_BIN_EXE_hpdc"))
+        let out = crate::bin::command()
             .current_dir(env!("CARGO_MANIFEST_DIR"))
             .args([
                 "run",

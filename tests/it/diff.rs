@@ -4,6 +4,7 @@
 //! warning for a changed domain, and git's diff driver and textconv with
 //! a real `git` repository.
 
+use crate::bin::{output_in as hpdc, text};
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -21,19 +22,6 @@ fn scratch(name: &str) -> PathBuf {
     fs::write(dir.join("crafting.hpd"), CRAFTING).unwrap();
     fs::write(dir.join("baking.hpd"), BAKING).unwrap();
     dir
-}
-
-fn hpdc(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_hpdc"))
-        .current_dir(dir)
-        .env("NO_COLOR", "1")
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
 }
 
 fn ok(o: Output) -> Output {

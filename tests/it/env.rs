@@ -6,30 +6,11 @@
 //! naming the environment and the exchange, exit code 4, and the process
 //! gone.
 
+use crate::bin::{hpdc, root, BIN};
 use std::io::{BufRead, BufReader, Read, Write};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
-
-const BIN: &str = env!("CARGO_BIN_EXE_hpdc");
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn hpdc(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(BIN)
-        .args(args)
-        .current_dir(root())
-        .env("NO_COLOR", "1")
-        .output()
-        .expect("run hpdc");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
 
 /// `hpdc env FILE --seed S` as an `--env` command.
 fn hpdc_env(file: &str, seed: u64) -> String {
@@ -132,7 +113,7 @@ fn through_hpdc_env_a_run_is_the_built_in_run_byte_for_byte() {
 
 #[test]
 fn over_tcp_a_run_is_the_built_in_run() {
-    let mut server = Command::new(BIN)
+    let mut server = crate::bin::command()
         .args([
             "env",
             "examples/crafting.hpd",
@@ -446,7 +427,7 @@ fn hpdc_env_refuses_pre_unknown_and_survives_a_closed_output() {
     assert_eq!(code, 1, "{err}");
     assert!(err.contains("`pre ?`"), "{err}");
     // The agent goes away without reading: the server ends quietly.
-    let mut child = Command::new(BIN)
+    let mut child = crate::bin::command()
         .args(["env", "examples/crafting.hpd"])
         .current_dir(root())
         .stdin(Stdio::piped())
@@ -569,7 +550,7 @@ fn the_documented_exchange_is_what_hpdc_env_replies() {
     let requests: Vec<&str> = block.lines().filter_map(|l| l.strip_prefix("> ")).collect();
     let replies: Vec<&str> = block.lines().filter_map(|l| l.strip_prefix("< ")).collect();
     assert!(requests.len() > 5 && requests.last() == Some(&r#"{"close":true}"#));
-    let mut child = Command::new(BIN)
+    let mut child = crate::bin::command()
         .args(["env", "tests/fixtures/env/tiny.hpd"])
         .current_dir(root())
         .stdin(Stdio::piped())

@@ -425,7 +425,7 @@ fn learned_conditions_export_checks_and_imports() {
     let o = ExportOptions::new(&domain_file, &lib_file, None);
     write_library(&lib_file, &d, &lib, Some(&model), &o).unwrap();
     let first = std::fs::read_to_string(&lib_file).unwrap();
-    let status = std::process::Command::new(env!("CARGO_BIN_EXE_hpdc"))
+    let status = crate::bin::command()
         .arg("check")
         .arg(&lib_file)
         .output()

@@ -4,6 +4,7 @@
 //! order), comments survive in order, and the shipped examples are
 //! already canonical (rustfmt's check on its own sources).
 
+use crate::bin::command as hpdc;
 use hpdc::format;
 use hpdc::syntax::{self, ast};
 
@@ -251,13 +252,6 @@ fn comments_survive_in_order() {
 }
 
 // ------------------------------------------------------------ hpdc fmt
-
-fn hpdc() -> std::process::Command {
-    let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_hpdc"));
-    // A fixed width: what the tests read does not depend on the terminal.
-    c.env("NO_COLOR", "1").env("COLUMNS", "100");
-    c
-}
 
 fn scratch_dir(name: &str) -> std::path::PathBuf {
     let dir = std::env::temp_dir().join(format!("hpdc-fmt-test-{}-{name}", std::process::id()));

@@ -1,12 +1,8 @@
 //! `hpdc gen random`: determinism, the paper's construction, the file it
 //! writes, and its usage errors.
 
+use crate::bin::command as hpdc;
 use hpdc::gen::{self, RandomParams, Semantics};
-use std::process::Command;
-
-fn hpdc() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_hpdc"))
-}
 
 fn params(vars: usize, seed: u64, semantics: Semantics) -> RandomParams {
     RandomParams {

@@ -6,7 +6,7 @@
 use std::process::Command;
 
 fn runs(args: &[&str]) -> Vec<serde_json::Value> {
-    let o = Command::new(env!("CARGO_BIN_EXE_hpdc"))
+    let o = crate::bin::command()
         .arg("run")
         .args(args)
         .arg("--json")

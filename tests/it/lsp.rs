@@ -44,7 +44,7 @@ fn read_message(r: &mut impl BufRead) -> Option<Value> {
 
 impl Client {
     fn start() -> Client {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_hpdc"))
+        let mut child = crate::bin::command()
             .arg("lsp")
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())

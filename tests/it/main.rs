@@ -4,6 +4,8 @@
 
 mod baselines;
 mod bench_cli;
+/// How every module runs the built binary.
+mod bin;
 mod check;
 mod ckpt;
 mod cli_check;

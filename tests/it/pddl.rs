@@ -4,6 +4,7 @@
 //! `.ci/pddl-env` makes), export → import round trips, HDDL read back by
 //! Unified Planning's HDDL reader.
 
+use crate::bin::output as hpdc;
 use hpdc::check::report::render_plain;
 use hpdc::pddl::{self, Curriculum};
 use std::path::{Path, PathBuf};
@@ -43,13 +44,6 @@ fn tool(args: &[&Path]) -> (bool, String) {
     let text =
         String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr);
     (out.status.success(), text)
-}
-
-fn hpdc(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_hpdc"))
-        .args(args)
-        .output()
-        .expect("hpdc starts")
 }
 
 /// Every (domain, problem) fixture pair, in name order.

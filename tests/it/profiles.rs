@@ -3,23 +3,8 @@
 //! usage errors naming both sides (tests/fixtures/profiles/conflicts.txt),
 //! the help text, and the reference's per-domain training step limits.
 
+use crate::bin::hpdc;
 use std::path::Path;
-use std::process::Command;
-
-fn hpdc(args: &[&str]) -> (i32, String, String) {
-    let o = Command::new(env!("CARGO_BIN_EXE_hpdc"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .env("NO_COLOR", "1")
-        .env("COLUMNS", "100")
-        .output()
-        .expect("run hpdc");
-    (
-        o.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&o.stdout).into_owned(),
-        String::from_utf8_lossy(&o.stderr).into_owned(),
-    )
-}
 
 /// `run --json`'s `settings` object for `args`, as `key = value` lines in
 /// its order (so a snapshot also pins the order).

@@ -2,23 +2,7 @@
 //! redacted), determinism, the expert-library targets, exit codes and bad
 //! input.
 
-use std::path::PathBuf;
-use std::process::Command;
-
-fn hpdc(args: &[&str]) -> (i32, String, String) {
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    let out = Command::new(env!("CARGO_BIN_EXE_hpdc"))
-        .args(args)
-        .current_dir(&root)
-        .env("NO_COLOR", "1")
-        .output()
-        .expect("run hpdc");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+use crate::bin::hpdc;
 
 fn json(args: &[&str]) -> (i32, serde_json::Value) {
     let (code, out, err) = hpdc(args);

@@ -5,7 +5,6 @@
 //! depend on the machine's memory.
 
 use std::path::PathBuf;
-use std::process::Command;
 use std::time::{Duration, Instant};
 
 /// `hpdc ARGS` under a memory limit of `limit_mib`: exit code, stdout,
@@ -13,7 +12,7 @@ use std::time::{Duration, Instant};
 fn hpdc_limited(limit_mib: u64, args: &[&str]) -> (i32, String, String, Duration) {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let start = Instant::now();
-    let out = Command::new(env!("CARGO_BIN_EXE_hpdc"))
+    let out = crate::bin::command()
         .args(args)
         .current_dir(&root)
         .env("NO_COLOR", "1")

@@ -9,12 +9,11 @@
 //! holds, and applies its effect; `fail` and noise ignored), over whole
 //! states, so it is only for domains whose reachable states are few.
 
+use crate::bin::{output as hpdc, root};
 use hpdc::ir::{Cube, Domain, Precondition, SkillId, State};
 use hpdc::library::{KnownConditions, SkillLibrary};
 use hpdc::plan::search;
 use std::collections::{HashMap, VecDeque};
-use std::path::PathBuf;
-use std::process::Command;
 
 /// Every domain measured: file, and the optimum the oracle must find.
 /// The fixtures state theirs in their first line; the examples' are the
@@ -31,10 +30,6 @@ const DOMAINS: &[(&str, Option<usize>)] = &[
     ("examples/drawer.hpd", Some(6)),
     ("examples/random100-any.hpd", Some(3)),
 ];
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
 
 fn load(file: &str) -> Domain {
     hpdc::lower::load(&root().join(file), &[])
@@ -199,7 +194,7 @@ fn the_search_says_unreachable_or_out_of_budget_and_never_hangs() {
 }
 
 fn runs(args: &[&str]) -> Vec<serde_json::Value> {
-    let o = Command::new(env!("CARGO_BIN_EXE_hpdc"))
+    let o = crate::bin::command()
         .arg("run")
         .args(args)
         .arg("--json")
@@ -255,14 +250,6 @@ fn the_hpdc_profile_plans_within_a_tenth_of_the_optimum() {
     // The paper's profile lists no planner: its outputs are as before.
     let one = runs(&["examples/drawer.hpd", "--profile", "paper"]);
     assert!(one[0]["settings"].get("planner").is_none());
-}
-
-fn hpdc(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_hpdc"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .expect("run hpdc")
 }
 
 /// Issue #17, "Bad input": a goal the skills cannot reach is said to be
