@@ -135,6 +135,7 @@ pub fn command() -> clap::Command {
     // The profile-dependent defaults are generated from the profile table.
     Cli::command()
         .mut_subcommand("run", args::with_profile_defaults)
+        .mut_subcommand("plan", args::with_profile_defaults)
         .mut_subcommand("bench", args::with_profile_defaults)
 }
 

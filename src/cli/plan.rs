@@ -13,6 +13,11 @@
 //! share sub-skills (a tree of 63 composites each `plan cK, cK` over the
 //! previous would be 2⁶³ lines).
 //!
+//! The planner is the profile's (`--profile`, default `hpdc`: the complete
+//! search, whose plan is one flat level; `paper`: Algorithm 1), so that
+//! `plan` shows the plan `run` would follow with known conditions;
+//! `--planner` and `--rec-max` override it as they do for `run`.
+//!
 //! What it must never do: expand a composite twice, recurse over the
 //! hierarchy (a chain of 100,000 composites must not overflow the stack),
 //! or print more flattened steps than `--max-steps`.
@@ -23,7 +28,7 @@ use super::load::{self, Purpose};
 use super::out;
 use crate::ir::{Domain, SkillKind};
 use crate::library::{CompositeId, KnownConditions, SkillLibrary, SkillRef, MAX_DEPTH};
-use crate::plan::{run_episode, Agent, PlanEvent};
+use crate::plan::{run_episode, Agent, PlanEvent, PlannerKind};
 use crate::sim::{rng_for, stream, Simulator};
 use std::collections::BTreeSet;
 use std::fmt::Write as _;
@@ -33,6 +38,7 @@ use std::path::PathBuf;
 #[derive(clap::Args, Debug)]
 #[command(after_help = "Examples:
   hpdc plan examples/crafting.hpd
+  hpdc plan examples/crafting.hpd --profile paper
   hpdc plan examples/crafting.hpd --skills examples/crafting-expert.hpd --goal stone_pickaxe
 
 Exit status: 0 when the simulated plan reaches the goal, 3 when it does not
@@ -47,9 +53,18 @@ pub struct Args {
     /// Skill libraries whose composites the planner may use; repeatable.
     #[arg(long = "skills", value_name = "LIB")]
     pub skills: Vec<PathBuf>,
+    /// The profile whose planner and planner settings are used (as for
+    /// `run`).
+    #[arg(long, value_name = "NAME", value_parser = args::profile)]
+    pub profile: Option<&'static crate::session::Profile>,
+    /// Which planner: `regression` (the paper's Algorithm 1) or `search`
+    /// (a complete search over primitive skills; Algorithm 1 where it runs
+    /// out of budget).
+    #[arg(long, value_enum)]
+    pub planner: Option<args::Planner>,
     /// Planner recursion limit (1 to 10000).
-    #[arg(long, default_value_t = crate::plan::REC_MAX, allow_negative_numbers = true, value_parser = args::usize_in::<1, 10_000>)]
-    pub rec_max: usize,
+    #[arg(long, allow_negative_numbers = true, value_parser = args::usize_in::<1, 10_000>)]
+    pub rec_max: Option<usize>,
     /// Seed of the planner's random choices (after a failed planner call).
     #[arg(long, default_value_t = 0, allow_negative_numbers = true)]
     pub seed: u64,
@@ -101,25 +116,37 @@ fn dag_lines(
     }
 }
 
+/// How `hpdc plan` plans: the planner, its recursion limit, the seed of
+/// its random choices and the step limit of the simulated plan.
+#[derive(Debug, Clone, Copy)]
+pub struct Planning {
+    pub planner: PlannerKind,
+    pub rec_max: usize,
+    pub seed: u64,
+    pub max_steps: usize,
+}
+
 /// The text `hpdc plan` prints, and whether the goal was reached.
 pub fn render(
     domain: &Domain,
     goal: &crate::ir::Cube,
-    rec_max: usize,
-    seed: u64,
-    max_steps: usize,
+    how: Planning,
 ) -> Result<(String, bool), String> {
-    render_steps(domain, goal, rec_max, seed, max_steps).map(|(t, r, _)| (t, r))
+    render_steps(domain, goal, how).map(|(t, r, _)| (t, r))
 }
 
 /// [`render`], and the executed steps that succeeded (for `--plan-out`).
 pub fn render_steps(
     domain: &Domain,
     goal: &crate::ir::Cube,
-    rec_max: usize,
-    seed: u64,
-    max_steps: usize,
+    how: Planning,
 ) -> Result<(String, bool, Vec<crate::ir::SkillId>), String> {
+    let Planning {
+        planner,
+        rec_max,
+        seed,
+        max_steps,
+    } = how;
     // Noise-free and failure-free: the plan as it would unfold if every
     // step did what its effect says.
     let mut quiet = domain.clone();
@@ -133,6 +160,7 @@ pub fn render_steps(
     let library = SkillLibrary::from_domain(&quiet);
     let mut model = KnownConditions { domain: &quiet };
     let mut agent = Agent::new(rec_max);
+    agent.planner = planner;
     agent.record = Some(Vec::new());
     let mut env = Simulator::new(&quiet, seed);
     let mut rng = rng_for(seed, stream::AGENT);
@@ -142,9 +170,13 @@ pub fn render_steps(
     .map_err(|e| e.to_string())?;
     let mut out = String::new();
     let mut expanded = BTreeSet::new();
+    let how = match planner {
+        PlannerKind::Regression => format!("rec_max {rec_max}"),
+        PlannerKind::Search => format!("search planner, rec_max {rec_max} where it gives up"),
+    };
     let _ = writeln!(
         out,
-        "Plan for `{}` from the start state of `{}` (known conditions, rec_max {rec_max}):",
+        "Plan for `{}` from the start state of `{}` (known conditions, {how}):",
         domain.cube_to_string(goal),
         domain.name
     );
@@ -153,6 +185,12 @@ pub fn render_steps(
         let _ = writeln!(out, "\nThe goal already holds at the start: nothing to do.");
         return Ok((out, true, Vec::new()));
     }
+    // The search's plans are flat sequences of primitives, not lazy.
+    let lazy = if planner == PlannerKind::Search {
+        ""
+    } else {
+        "lazy "
+    };
     let mut calls = 0;
     for e in &events {
         if !matches!(e, PlanEvent::AfterFailure { .. }) {
@@ -163,7 +201,7 @@ pub fn render_steps(
             PlanEvent::Planned { step, plan } => {
                 let _ = writeln!(
                     out,
-                    "\nPlanner call {} (before step {}): lazy plan of {} element{}",
+                    "\nPlanner call {} (before step {}): {lazy}plan of {} element{}",
                     i + 1,
                     step + 1,
                     plan.len(),
@@ -238,7 +276,14 @@ pub fn run(a: Args) -> Result<(), CliError> {
     if let Some(p) = &a.plan_out {
         load::check_output("--plan-out", p, &load::input_paths(&input))?;
     }
-    let (text, reached, steps) = render_steps(&input.domain, &goal, a.rec_max, a.seed, a.max_steps)
+    let profile = a.profile.unwrap_or_else(crate::session::default_profile);
+    let how = Planning {
+        planner: a.planner.map_or(profile.defaults.planner, Into::into),
+        rec_max: a.rec_max.unwrap_or(profile.defaults.rec_max),
+        seed: a.seed,
+        max_steps: a.max_steps,
+    };
+    let (text, reached, steps) = render_steps(&input.domain, &goal, how)
         .map_err(|e| CliError::input("hpd::simulation_failed", e))?;
     if let Some(p) = &a.plan_out {
         let root = input.sources.get(input.root).text.clone();

@@ -486,7 +486,9 @@ fn absurd_flag_values_are_usage_errors_naming_the_flag() {
 }
 
 /// 63 composites, each `plan cK, cK` over the previous: a 2⁶³-line tree,
-/// printed as a DAG in a few lines per composite.
+/// printed as a DAG in a few lines per composite (the paper's planner: the
+/// default's search plans over primitives, so it has no composites to
+/// print).
 #[test]
 fn plan_prints_shared_composites_once() {
     let dir = scratch("plan-dag");
@@ -498,7 +500,7 @@ fn plan_prints_shared_composites_once() {
     fs::write(dir.join("deep.hpd"), &src).unwrap();
     let start = Instant::now();
     let o = hpdc(&dir)
-        .args(["plan", "deep.hpd", "--goal", "b"])
+        .args(["plan", "--profile", "paper", "deep.hpd", "--goal", "b"])
         .output()
         .unwrap();
     no_panic(&o);
@@ -522,6 +524,8 @@ fn plan_prints_shared_composites_once() {
         &dir,
         &[
             "plan",
+            "--profile",
+            "paper",
             "crafting.hpd",
             "--skills",
             "lib.hpd",

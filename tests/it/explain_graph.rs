@@ -12,6 +12,8 @@ fn plan_snapshots() {
             "crafting_expert",
             vec![
                 "plan",
+                "--profile",
+                "paper",
                 "examples/crafting.hpd",
                 "--skills",
                 "examples/crafting-expert.hpd",
@@ -21,20 +23,43 @@ fn plan_snapshots() {
             "baking_expert",
             vec![
                 "plan",
+                "--profile",
+                "paper",
                 "examples/baking.hpd",
                 "--skills",
                 "examples/baking-expert.hpd",
             ],
         ),
-        ("drawer", vec!["plan", "examples/drawer.hpd"]),
+        (
+            "drawer",
+            vec!["plan", "--profile", "paper", "examples/drawer.hpd"],
+        ),
         (
             "crafting_flat",
-            vec!["plan", "examples/crafting.hpd", "--rec-max", "100"],
+            vec![
+                "plan",
+                "--profile",
+                "paper",
+                "examples/crafting.hpd",
+                "--rec-max",
+                "100",
+            ],
         ),
         (
             "crafting_stone_pickaxe",
-            vec!["plan", "examples/crafting.hpd", "--goal", "stone_pickaxe"],
+            vec![
+                "plan",
+                "--profile",
+                "paper",
+                "examples/crafting.hpd",
+                "--goal",
+                "stone_pickaxe",
+            ],
         ),
+        // The default profile plans with the complete search: the plan
+        // `run` follows with known conditions, one flat level.
+        ("crafting_search", vec!["plan", "examples/crafting.hpd"]),
+        ("drawer_search", vec!["plan", "examples/drawer.hpd"]),
     ] {
         let (code, out, err) = hpdc(&args);
         assert_eq!(code, 0, "{name}: {err}");
