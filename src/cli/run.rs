@@ -117,6 +117,12 @@ pub struct Args {
     /// accepts any whose effect covers them, side effects and all).
     #[arg(long, value_name = "on|off", num_args = 0..=1, require_equals = true, default_missing_value = "on", value_parser = args::switch)]
     pub tight_refinement: Option<bool>,
+    /// Put every refined plan in normal form: drop each step whose removal
+    /// keeps the skill's effect with a condition no stronger, and order
+    /// steps that commute by name, so runs that learned the same thing
+    /// export the same skills (README, "Reviewing learned libraries").
+    #[arg(long, value_name = "on|off", num_args = 0..=1, require_equals = true, default_missing_value = "on", value_parser = args::switch)]
+    pub normal_form: Option<bool>,
     /// Which skill a version-space probe (`--explore active|probe`) tries
     /// among those whose outcome it cannot predict: any (`random`) or one
     /// with the fewest distinct successes so far (`fewest-successes`).
@@ -259,6 +265,7 @@ fn choices(a: &Args) -> Choices {
         random_start: a.random_start,
         self_sufficient: a.self_sufficient,
         tight_refinement: a.tight_refinement,
+        normal_form: a.normal_form,
         condition_learner: a.condition_learner.map(Into::into),
         gmm_components: a.gmm_components,
         omp_tolerance: a.omp_tolerance,

@@ -103,6 +103,8 @@ pub struct TrainConfig {
     pub explore_probe: bool,
     /// Option: [`SkillLibrary::tight_refinement`]. `--tight-refinement`.
     pub tight_refinement: bool,
+    /// Option: [`SkillLibrary::normal_form`]. `--normal-form`.
+    pub normal_form: bool,
     /// Option: [`SkillLibrary::keyed_choice`] and the simulator's
     /// [`Simulator::keyed_noise`]. `--choice keyed`.
     pub keyed_choice: bool,
@@ -149,6 +151,7 @@ impl TrainConfig {
             explore_active: false,
             explore_probe: false,
             tight_refinement: false,
+            normal_form: false,
             keyed_choice: false,
             random_start: None,
             experiments: 0,
@@ -785,6 +788,7 @@ impl Trainer {
     ) -> Result<RunOutcome, SimError> {
         let mut library = library;
         library.tight_refinement = cfg.tight_refinement;
+        library.normal_form = cfg.normal_form;
         library.keyed_choice = cfg.keyed_choice;
         let mut rng = rng_for(cfg.seed, stream::AGENT);
         let mut agent = Agent::new(cfg.rec_max);

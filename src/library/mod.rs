@@ -86,6 +86,13 @@ pub struct SkillLibrary {
     /// its flattened plan is no longer than theirs, so a replacement never
     /// brings in work (side effects) the trajectory did not do.
     pub tight_refinement: bool,
+    /// Option `--normal-form` (not the reference's behaviour): a refined
+    /// plan is put in normal form (`learn::refine::normal`): idle steps
+    /// dropped, commuting steps in canonical order. Not saved in a
+    /// checkpoint (the trainer sets it from its configuration, as every
+    /// checkpoint before the option was made without it).
+    #[serde(skip)]
+    pub normal_form: bool,
     /// Option `--choice keyed` (not the reference's behaviour): a random
     /// skill is the candidate of lowest score under one draw, each
     /// candidate scored by its name (a composite by its flattened plan's
@@ -148,6 +155,7 @@ impl SkillLibrary {
             written: BTreeMap::new(),
             num_vars: n,
             tight_refinement: false,
+            normal_form: false,
             keyed_choice: false,
             name_keys: domain
                 .skills

@@ -45,6 +45,7 @@ pub struct Choices {
     pub random_start: Option<f64>,
     pub self_sufficient: Option<bool>,
     pub tight_refinement: Option<bool>,
+    pub normal_form: Option<bool>,
     pub condition_learner: Option<LearnerChoice>,
     pub gmm_components: Option<usize>,
     pub omp_tolerance: Option<f64>,
@@ -91,6 +92,8 @@ pub struct Training {
     pub random_start: Option<f64>,
     pub self_sufficient: bool,
     pub tight_refinement: bool,
+    /// A refined plan in normal form (`--normal-form`).
+    pub normal_form: bool,
     /// Successes after which a curriculum goal is passed (1 with known
     /// conditions, 5 when learning some).
     pub successes_to_pass: usize,
@@ -246,6 +249,7 @@ impl RunSpec {
                 random_start: choices.random_start.or(d.random_start),
                 self_sufficient: choices.self_sufficient.unwrap_or(d.self_sufficient),
                 tight_refinement: choices.tight_refinement.unwrap_or(d.tight_refinement),
+                normal_form: choices.normal_form.unwrap_or(d.normal_form),
                 successes_to_pass,
                 max_episodes_per_goal,
                 advance: choices.advance.unwrap_or(d.advance),
@@ -321,6 +325,11 @@ impl RunSpec {
                 ("successes-to-pass", t.successes_to_pass.to_string()),
                 ("max-episodes-per-goal", t.max_episodes_per_goal.to_string()),
             ]);
+            // Said only when on, so the settings (and what is bound to
+            // them) of `--profile paper` and earlier runs stay as they were.
+            if t.normal_form {
+                s.push(("normal-form", on_off(true)));
+            }
             // Said only when not the paper's rule, so the settings (and
             // what is bound to them) of every earlier run stay as they were.
             if t.advance != Advance::Successes {
@@ -374,6 +383,7 @@ impl RunSpec {
             cfg.random_start = t.random_start;
             cfg.self_sufficient = t.self_sufficient;
             cfg.tight_refinement = t.tight_refinement;
+            cfg.normal_form = t.normal_form;
             cfg.successes_to_pass = t.successes_to_pass;
             cfg.max_episodes_per_goal = t.max_episodes_per_goal;
             cfg.advance = t.advance;
@@ -597,6 +607,7 @@ fn check_conflicts(
             ("random-start".to_string(), c.random_start.is_some()),
             ("self-sufficient".to_string(), c.self_sufficient.is_some()),
             ("tight-refinement".to_string(), c.tight_refinement.is_some()),
+            ("normal-form".to_string(), c.normal_form.is_some()),
             ("advance".to_string(), c.advance.is_some()),
             ("fresh-plan".to_string(), c.fresh_plan.is_some()),
             ("experiments".to_string(), experiments_on),

@@ -93,6 +93,8 @@ pub struct Defaults {
     pub random_start: Option<f64>,
     pub self_sufficient: bool,
     pub tight_refinement: bool,
+    /// A refined plan in normal form (`learn::refine::normal`).
+    pub normal_form: bool,
     pub condition_learner: LearnerChoice,
     pub gmm_components: usize,
     pub omp_tolerance: f64,
@@ -127,6 +129,7 @@ const PAPER: Defaults = Defaults {
     random_start: None,
     self_sufficient: false,
     tight_refinement: false,
+    normal_form: false,
     condition_learner: LearnerChoice::OmpGmm,
     gmm_components: 3,
     omp_tolerance: 3.0,
@@ -147,6 +150,10 @@ const PAPER: Defaults = Defaults {
 /// The default.
 const HPDC: Defaults = Defaults {
     tight_refinement: true,
+    // Runs that learned the same thing keep the same plans, so exports of
+    // converged runs are the same file (issue #19; README, "Reviewing
+    // learned libraries").
+    normal_form: true,
     condition_learner: LearnerChoice::VersionSpace,
     explore: Explore::Probe,
     // Known conditions: within 1.1x of the optimum on every example and
@@ -358,6 +365,7 @@ fn describe(d: &Defaults, flag: &str) -> String {
         "random-start" => d.random_start.map_or("off".to_string(), |l| l.to_string()),
         "self-sufficient" => on_off(d.self_sufficient),
         "tight-refinement" => on_off(d.tight_refinement),
+        "normal-form" => on_off(d.normal_form),
         "condition-learner" => super::learner_name(d.condition_learner).to_string(),
         "gmm-components" => d.gmm_components.to_string(),
         "omp-tolerance" => d.omp_tolerance.to_string(),
@@ -385,6 +393,7 @@ pub const PROFILE_FLAGS: &[&str] = &[
     "random-start",
     "self-sufficient",
     "tight-refinement",
+    "normal-form",
     "condition-learner",
     "gmm-components",
     "omp-tolerance",

@@ -443,10 +443,19 @@ fn decide(
     let Some(plan_nodes) = g.plan_for(&desired) else {
         return Ok(Decision::Keep);
     };
-    if plan_nodes.len() == 1 {
+    let mut plan: Vec<SkillRef> = plan_nodes.iter().map(|&n| g.graph[n].skill).collect();
+    // `--normal-form`: idle steps out, commuting steps in canonical order,
+    // so runs that learned the same thing keep the same plan. Its
+    // questions draw from a copy of the generator: a sampling learner's
+    // answers vary, but the run's stream is the same with or without it.
+    if library.normal_form {
+        let mut side = rng.clone();
+        let mut oracle = |k: SkillId, s: &State| conditions.condition(k, s, &mut side);
+        plan = super::normal::normal_form(plan, &desired, &g.start, domain, facts, &mut oracle)?;
+    }
+    if plan.len() == 1 {
         return Ok(Decision::Useless);
     }
-    let plan: Vec<SkillRef> = plan_nodes.iter().map(|&n| g.graph[n].skill).collect();
     if facts.seq_len(&plan)? <= facts.seq_len(&trajectory.steps)? {
         // Reference: the skill's effect becomes what its new plan's steps
         // state, first step winning a conflict.

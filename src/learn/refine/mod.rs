@@ -23,12 +23,14 @@
 //!
 //! One file per job: [`graph`] the trajectory DAG and its replacements;
 //! [`store`] the graphs one pass shares between the copies of a skill;
-//! [`driver`] Algorithm 2 itself, for one copy. The facts refinement asks
+//! [`driver`] Algorithm 2 itself, for one copy; [`normal`] the normal form
+//! of a refined plan (`--normal-form`). The facts refinement asks
 //! of plans (lengths, effects, conditions) are the library's
 //! (`library::facts`).
 
 pub mod driver;
 pub mod graph;
+pub mod normal;
 pub mod store;
 
 pub use driver::refine;

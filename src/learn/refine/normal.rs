@@ -1,0 +1,246 @@
+//! The normal form of a learned skill's plan (`--normal-form`, on in the
+//! `hpdc` profile): what makes two runs that learned the same thing write
+//! the same skill (issue #19, seed-stable exports).
+//!
+//! What it is for: a refined plan keeps whatever its training trajectory
+//! did, and a noisy or exploring trajectory did more than the skill needs
+//! (`achieve_necklace` that also fetched `string`), in an order the seed
+//! chose (`get_string, get_wood` or `get_wood, get_string`). The normal
+//! form drops every step whose removal keeps the desired effect achieved
+//! with a derived condition no stronger (the condition worked backwards,
+//! [`crate::ir::compose::condition`]), then orders steps that commute
+//! canonically: each next step is the one of smallest stable name (what
+//! export calls it: a primitive's name, `achieve_…` for a learned skill)
+//! among those whose dependencies are placed.
+//!
+//! What it must never do: make a plan longer or its condition stronger,
+//! lose the desired effect, return a plan that cannot run from the
+//! trajectory's start state (each candidate is replayed noise-free from
+//! it, and kept only if every step finds its condition), or draw from the
+//! run's generator (the caller's oracle asks with a copy of it, so the
+//! run's random stream does not depend on how many questions it asked).
+
+use crate::ir::compose::{self, PlanSteps};
+use crate::ir::{Cube, Domain, SkillId, SparseCube, State};
+use crate::library::facts::{FactsError, SkillFacts};
+use crate::library::{SkillLibrary, SkillRef};
+use std::borrow::Cow;
+use std::collections::BTreeSet;
+
+/// The normal form of `plan` for desired effect `desired`, from `start`
+/// (the trajectory's start state); `plan` itself when it does not run
+/// from there or already is one.
+pub fn normal_form(
+    plan: Vec<SkillRef>,
+    desired: &Cube,
+    start: &State,
+    domain: &Domain,
+    facts: &mut SkillFacts<'_>,
+    oracle: &mut dyn FnMut(SkillId, &State) -> Cube,
+) -> Result<Vec<SkillRef>, FactsError> {
+    let mut eval = Eval {
+        desired,
+        start,
+        facts,
+        oracle,
+    };
+    let Some(mut best) = eval.run(&plan)? else {
+        return Ok(plan);
+    };
+    let mut plan = plan;
+    // Drop steps, first to last, until a whole sweep drops none: a drop
+    // can make an earlier step idle (it only served the dropped one).
+    loop {
+        let mut dropped = false;
+        let mut i = 0;
+        while i < plan.len() && plan.len() > 1 {
+            let mut shorter = plan.clone();
+            shorter.remove(i);
+            match eval.run(&shorter)? {
+                Some(found) if no_stronger(&found.cond, &best.cond) => {
+                    plan = shorter;
+                    best = found;
+                    dropped = true;
+                }
+                _ => i += 1,
+            }
+        }
+        if !dropped {
+            break;
+        }
+    }
+    let ordered = canonical_order(&plan, &best, domain, eval.facts.library());
+    if ordered != plan {
+        if let Some(found) = eval.run(&ordered)? {
+            if no_stronger(&found.cond, &best.cond) {
+                return Ok(ordered);
+            }
+        }
+    }
+    Ok(plan)
+}
+
+/// Whether condition `new` asks nothing `old` does not: each of its
+/// literals is one of `old`'s.
+fn no_stronger(new: &SparseCube, old: &SparseCube) -> bool {
+    new.literals().all(|(v, x)| old.value_of(v) == Some(x))
+}
+
+/// A plan as replayed: each step's condition (asked in the state before
+/// it) and effect, and the plan's derived condition.
+struct Replay {
+    conds: Vec<SparseCube>,
+    effects: Vec<SparseCube>,
+    cond: SparseCube,
+}
+
+struct Eval<'e, 'f, 'a> {
+    desired: &'e Cube,
+    start: &'e State,
+    facts: &'f mut SkillFacts<'a>,
+    oracle: &'e mut dyn FnMut(SkillId, &State) -> Cube,
+}
+
+impl Eval<'_, '_, '_> {
+    /// `plan` replayed noise-free from the start state: `None` when a step
+    /// does not find its condition there, or the composed effect lacks a
+    /// desired literal.
+    fn run(&mut self, plan: &[SkillRef]) -> Result<Option<Replay>, FactsError> {
+        let mut cur = self.start.clone();
+        let mut conds = Vec::with_capacity(plan.len());
+        let mut effects = Vec::with_capacity(plan.len());
+        let mut composed: Vec<(usize, bool)> = Vec::new();
+        for &r in plan {
+            let c = self.facts.sparse_condition(r, &cur, self.oracle)?;
+            if !c.literals().all(|(v, x)| cur.get(v) == x) {
+                return Ok(None);
+            }
+            let e = self.facts.effect(r)?;
+            e.apply(&mut cur);
+            let e = SparseCube::from_cube(&e.as_cube());
+            composed = crate::ir::sparse::then(&composed, e.as_slice());
+            conds.push(c);
+            effects.push(e);
+        }
+        let achieved = self
+            .desired
+            .literals()
+            .all(|l| composed.binary_search(&l).is_ok());
+        if !achieved {
+            return Ok(None);
+        }
+        let mut steps = Steps {
+            conds: &conds,
+            effects: &effects,
+        };
+        let cond = match compose::condition(&mut steps) {
+            Ok(c) => c.unwrap_or_default(),
+            Err(never) => match never {},
+        };
+        Ok(Some(Replay {
+            conds,
+            effects,
+            cond,
+        }))
+    }
+}
+
+struct Steps<'s> {
+    conds: &'s [SparseCube],
+    effects: &'s [SparseCube],
+}
+
+impl PlanSteps for Steps<'_> {
+    type Lits = SparseCube;
+    type Error = std::convert::Infallible;
+    fn len(&self) -> usize {
+        self.conds.len()
+    }
+    fn condition(&mut self, i: usize) -> Result<Cow<'_, SparseCube>, Self::Error> {
+        Ok(Cow::Borrowed(&self.conds[i]))
+    }
+    fn achieves(&mut self, i: usize) -> Result<Cow<'_, SparseCube>, Self::Error> {
+        Ok(Cow::Borrowed(&self.effects[i]))
+    }
+}
+
+/// The name export gives step `r`, as far as the learner knows it: a
+/// primitive's (or written skill's) own, `achieve_…` after a learned
+/// skill's index key (else its stated effect).
+fn stable_name(r: SkillRef, domain: &Domain, library: &SkillLibrary) -> String {
+    match r {
+        SkillRef::Primitive(k) => domain
+            .skills
+            .get(k)
+            .map_or_else(String::new, |s| s.name.clone()),
+        SkillRef::Composite(c) => {
+            let Some(k) = library.composites.get(c) else {
+                return String::new();
+            };
+            let lits: Vec<(usize, bool)> = match k.key {
+                Some(key) => vec![key],
+                None => k.effect.literals().collect(),
+            };
+            let parts: Vec<String> = lits
+                .into_iter()
+                .map(|(v, val)| {
+                    let name = domain.vars.get(v).map_or("", String::as_str);
+                    match val {
+                        true => name.to_string(),
+                        false => format!("not_{name}"),
+                    }
+                })
+                .collect();
+            format!("achieve_{}", parts.join("_and_"))
+        }
+    }
+}
+
+/// `plan`'s steps with commuting ones in canonical order: step `j` after
+/// an earlier step `i` that it depends on (one writes a variable the other
+/// needs, or both write one), and otherwise smallest stable name first
+/// (then the earlier step). The replay's conditions and effects decide.
+fn canonical_order(
+    plan: &[SkillRef],
+    replay: &Replay,
+    domain: &Domain,
+    library: &SkillLibrary,
+) -> Vec<SkillRef> {
+    let vars = |c: &SparseCube| -> BTreeSet<usize> { c.literals().map(|(v, _)| v).collect() };
+    let needs: Vec<BTreeSet<usize>> = replay.conds.iter().map(vars).collect();
+    let writes: Vec<BTreeSet<usize>> = replay.effects.iter().map(vars).collect();
+    let meets = |a: &BTreeSet<usize>, b: &BTreeSet<usize>| !a.is_disjoint(b);
+    let n = plan.len();
+    let mut waiting = vec![0usize; n];
+    let mut after: Vec<Vec<usize>> = vec![Vec::new(); n];
+    for j in 0..n {
+        for i in 0..j {
+            if meets(&writes[i], &needs[j])
+                || meets(&writes[j], &needs[i])
+                || meets(&writes[i], &writes[j])
+            {
+                waiting[j] += 1;
+                after[i].push(j);
+            }
+        }
+    }
+    let names: Vec<String> = plan
+        .iter()
+        .map(|&r| stable_name(r, domain, library))
+        .collect();
+    let mut ready: BTreeSet<(&str, usize)> = (0..n)
+        .filter(|&j| waiting[j] == 0)
+        .map(|j| (names[j].as_str(), j))
+        .collect();
+    let mut out = Vec::with_capacity(n);
+    while let Some((_, i)) = ready.pop_first() {
+        out.push(plan[i]);
+        for &j in &after[i] {
+            waiting[j] -= 1;
+            if waiting[j] == 0 {
+                ready.insert((names[j].as_str(), j));
+            }
+        }
+    }
+    out
+}
