@@ -169,29 +169,35 @@ fn the_regenerate_command_regenerates_the_file() {
     let _ = fs::remove_dir_all(&dir);
 }
 
-/// With keyed choice and the options that make known-condition learning
-/// converge, crafting and baking give the same library from seeds 0–4
-/// (measured: also with `--choice indexed`; see the report of #19).
+/// With the default profile (`hpdc`), crafting and baking give the same
+/// library from seeds 0–4, and so does baking while learning its
+/// conditions: the normal form of refined plans (`--normal-form`, on in
+/// `hpdc`) is what makes the last hold (without it seeds 2 and 3 keep
+/// steps in the order their trajectories took; README, "Reviewing
+/// learned libraries").
 #[test]
 fn converged_seeds_give_the_same_library() {
     let dir = scratch("seeds");
-    let flags = [
-        "--choice",
-        "keyed",
-        "--tight-refinement",
-        "--check-conditions",
-    ];
-    for domain in ["crafting", "baking"] {
+    for (domain, flags) in [
+        ("crafting", &[][..]),
+        ("baking", &[][..]),
+        ("baking", &["--learn-conditions"][..]),
+    ] {
         let file = format!("{domain}.hpd");
+        let tag = format!("{domain}{}", flags.len());
         for seed in 0..5 {
-            export(&dir, &file, seed, &format!("{domain}-{seed}.hpd"), &flags);
+            export(&dir, &file, seed, &format!("{tag}-{seed}.hpd"), flags);
         }
-        let first = body(&dir.join(format!("{domain}-0.hpd")));
+        let first = body(&dir.join(format!("{tag}-0.hpd")));
         for seed in 1..5 {
-            let other = dir.join(format!("{domain}-{seed}.hpd"));
-            assert_eq!(first, body(&other), "{domain}: seed 0 and seed {seed}");
+            let other = dir.join(format!("{tag}-{seed}.hpd"));
+            assert_eq!(
+                first,
+                body(&other),
+                "{domain} {flags:?}: seed 0 and seed {seed}"
+            );
             let header = differing_lines(
-                &fs::read_to_string(dir.join(format!("{domain}-0.hpd"))).unwrap(),
+                &fs::read_to_string(dir.join(format!("{tag}-0.hpd"))).unwrap(),
                 &fs::read_to_string(&other).unwrap(),
             );
             // Only the seed, in the settings and in the command.
@@ -201,20 +207,26 @@ fn converged_seeds_give_the_same_library() {
                 &dir,
                 &[
                     "diff",
-                    &format!("{domain}-0.hpd"),
-                    &format!("{domain}-{seed}.hpd"),
+                    &format!("{tag}-0.hpd"),
+                    &format!("{tag}-{seed}.hpd"),
                 ],
             );
             assert_eq!(o.status.code(), Some(0), "{}", text(&o.stdout));
         }
+        // The default profile's settings, the normal form among them.
+        let lib = fs::read_to_string(dir.join(format!("{tag}-0.hpd"))).unwrap();
+        assert!(
+            lib.contains("//     profile: hpdc") && lib.contains("//     normal-form: on"),
+            "{lib}"
+        );
     }
     let _ = fs::remove_dir_all(&dir);
 }
 
 /// Crafting plus a variable and a skill that no curriculum goal needs:
 /// the export's body does not change at all (it names neither), for
-/// every seed, with keyed choice; the header's fingerprint does, and
-/// `hpdc diff` says so.
+/// seeds 0–4, with the default profile; the header's fingerprint does,
+/// and `hpdc diff` says so.
 #[test]
 fn an_unrelated_skill_and_variable_change_only_the_fingerprint() {
     let dir = scratch("unrelated");
@@ -229,15 +241,9 @@ fn an_unrelated_skill_and_variable_change_only_the_fingerprint() {
     assert_ne!(edited, CRAFTING);
     fs::write(plus.join("crafting.hpd"), edited).unwrap();
     fs::write(plus.join("hpdc.toml"), "").unwrap();
-    let flags = [
-        "--choice",
-        "keyed",
-        "--tight-refinement",
-        "--check-conditions",
-    ];
     for seed in 0..5 {
-        export(&dir, "crafting.hpd", seed, "lib.hpd", &flags);
-        export(&plus, "crafting.hpd", seed, "lib.hpd", &flags);
+        export(&dir, "crafting.hpd", seed, "lib.hpd", &[]);
+        export(&plus, "crafting.hpd", seed, "lib.hpd", &[]);
         assert_eq!(
             body(&dir.join("lib.hpd")),
             body(&plus.join("lib.hpd")),

@@ -24,6 +24,7 @@ mod layers;
 mod lower;
 mod lsp;
 mod no_panic;
+mod normal_form;
 mod pddl;
 mod plan;
 mod profiles;
