@@ -9,16 +9,13 @@
 //! pin what it is for: trajectories that did the same thing in another
 //! order learn the same plan, and an idle step is dropped.
 
-#[path = "../support/mini.rs"]
-mod mini;
-
+use super::refine::mini::{self, Command};
 use hpdc::ir::Domain;
 use hpdc::learn::refine::normal::normal_form;
 use hpdc::learn::refine::{refine, RefineCache};
 use hpdc::library::facts::SkillFacts;
 use hpdc::library::{ConditionModel, KnownConditions, SkillLibrary, SkillRef};
 use hpdc::sim::rng_for;
-use mini::Command;
 use std::fmt::Write;
 
 /// Run `text` (every learned copy refined after each command); the

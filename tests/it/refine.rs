@@ -8,7 +8,7 @@
 //! and the final index. The named tests pin the cases the brief calls out.
 
 #[path = "../support/mini.rs"]
-mod mini;
+pub(crate) mod mini;
 
 use hpdc::ir::{Cube, Domain, SkillId, State};
 use hpdc::learn::refine::{RefineCache, RefineOutcome, TrajectoryGraph};
