@@ -99,6 +99,14 @@ pub struct Search<'a> {
     pub stats: SearchStats,
     /// Scratch costs of the estimate, one per fact.
     cost: Vec<u32>,
+    /// Per fact, the actions (indices into `actions`, ascending, each once)
+    /// whose believed condition reads it: when the fact's cost falls, only
+    /// they can change anything.
+    readers: Vec<Vec<u32>>,
+    /// Scratch of the estimate, one bit per action: whether a fact it reads
+    /// got cheaper since it was last evaluated (whole words, so a round
+    /// skips 64 clean actions at a time).
+    dirty: Vec<u64>,
 }
 
 fn facts_of(c: &Cube) -> Vec<Fact> {
@@ -128,7 +136,7 @@ impl<'a> Search<'a> {
                 SkillRef::Composite(_) => None,
             })
             .collect();
-        let actions = ids
+        let actions: Vec<Relaxed> = ids
             .into_iter()
             .map(|id| {
                 let alternatives = model
@@ -146,6 +154,16 @@ impl<'a> Search<'a> {
             })
             .collect();
         let num_facts = 2 * library.num_vars();
+        let mut readers: Vec<Vec<u32>> = vec![Vec::new(); num_facts];
+        for (i, a) in actions.iter().enumerate() {
+            for &f in a.alternatives.iter().flatten().flatten() {
+                let r = &mut readers[f as usize];
+                if r.last() != Some(&(i as u32)) {
+                    r.push(i as u32);
+                }
+            }
+        }
+        let dirty = vec![0u64; actions.len().div_ceil(64)];
         Search {
             model,
             refuted,
@@ -156,6 +174,8 @@ impl<'a> Search<'a> {
             budget,
             stats: SearchStats::default(),
             cost: vec![INF; num_facts],
+            readers,
+            dirty,
         }
     }
 
@@ -185,10 +205,30 @@ impl<'a> Search<'a> {
         };
         // Rounds of relaxation in skill order until nothing improves
         // (Bellman-Ford on the fact graph; in order, most costs settle in
-        // the first rounds).
+        // the first rounds). An action none of whose facts got cheaper
+        // since it was last evaluated would compute the same cost and
+        // improve nothing, so only dirty actions are evaluated: the costs
+        // after every action, the rounds and the work counted are those of
+        // evaluating every action in every round (a search's result
+        // depends on the work, through its budget), at the cost of what
+        // changes (issue #21: at 300 variables three quarters of a run was
+        // this loop).
+        let len = self.actions.len();
+        self.dirty.fill(!0);
+        if len % 64 != 0 {
+            if let Some(last) = self.dirty.last_mut() {
+                *last = (1u64 << (len % 64)) - 1;
+            }
+        }
         loop {
             let mut changed = false;
-            for a in &self.actions {
+            let mut from = 0;
+            // In skill order: an action dirtied by an earlier one in this
+            // round is evaluated in this round, one before it in the next.
+            while let Some(i) = next_dirty(&self.dirty, from) {
+                from = i + 1;
+                self.dirty[i / 64] &= !(1u64 << (i % 64));
+                let a = &self.actions[i];
                 let c = match &a.alternatives {
                     None => 0,
                     Some(alts) => alts
@@ -205,6 +245,9 @@ impl<'a> Search<'a> {
                     if next < self.cost[f as usize] {
                         self.cost[f as usize] = next;
                         changed = true;
+                        for &r in &self.readers[f as usize] {
+                            self.dirty[r as usize / 64] |= 1u64 << (r % 64);
+                        }
                     }
                 }
             }
@@ -330,6 +373,19 @@ impl<'a> Search<'a> {
             }
         }
         Err(SearchFailed::Unreachable)
+    }
+}
+
+/// The first set bit at or after `from` in `words`.
+fn next_dirty(words: &[u64], from: usize) -> Option<usize> {
+    let mut w = from / 64;
+    let mut bits = words.get(w)? & (!0u64 << (from % 64));
+    loop {
+        if bits != 0 {
+            return Some(w * 64 + bits.trailing_zeros() as usize);
+        }
+        w += 1;
+        bits = *words.get(w)?;
     }
 }
 
