@@ -414,3 +414,99 @@ pub fn search_refuted(
     let r = search.run(s);
     (r, search.stats)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ir::SkillId;
+    use crate::library::KnownConditions;
+    use crate::sim::{rng_for, Simulator};
+
+    /// The estimate as first written: every action in every round.
+    fn every_action_every_round(search: &mut Search, s: &State, kind: Estimate) -> u32 {
+        let n = search.num_facts / 2;
+        let mut cost = vec![INF; search.num_facts];
+        for v in 0..n {
+            cost[2 * v + usize::from(s.get(v))] = 0;
+        }
+        search.stats.work += n / 16 + 1;
+        let agg = |cost: &[u32], facts: &[Fact]| -> u32 {
+            let mut acc = 0u32;
+            for &f in facts {
+                let c = cost[f as usize];
+                if c == INF {
+                    return INF;
+                }
+                acc = match kind {
+                    Estimate::Max => acc.max(c),
+                    Estimate::Add => acc.saturating_add(c),
+                };
+            }
+            acc
+        };
+        loop {
+            let mut changed = false;
+            for a in &search.actions {
+                let c = match &a.alternatives {
+                    None => 0,
+                    Some(alts) => alts.iter().map(|c| agg(&cost, c)).min().unwrap_or(INF),
+                };
+                if c == INF {
+                    continue;
+                }
+                for &f in &a.adds {
+                    if c + 1 < cost[f as usize] {
+                        cost[f as usize] = c + 1;
+                        changed = true;
+                    }
+                }
+            }
+            search.stats.work += search.actions.len();
+            if !changed {
+                break;
+            }
+        }
+        agg(&cost, &search.goal_facts)
+    }
+
+    #[test]
+    fn the_estimate_and_its_work_are_those_of_evaluating_every_action() {
+        // Skills listed in every order relative to what they need (the
+        // kitchen's deletes and negative conditions, random100-all's
+        // chains), estimates from the states of noisy random walks: the
+        // dirty-action estimate must give the same value and count the
+        // same work, since the search's budget depends on it.
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        for file in [
+            "tests/fixtures/domains/kitchen.hpd",
+            "examples/random100-all.hpd",
+        ] {
+            let d = crate::lower::load(&root.join(file), &[])
+                .expect("loads")
+                .domain;
+            let library = SkillLibrary::primitives_only(&d);
+            let model = KnownConditions { domain: &d };
+            for goal in d.curriculum.iter().chain(d.goal.as_ref()) {
+                let mut a = Search::new(&library, &model, goal, DEFAULT_WORK_BUDGET, &[]);
+                let mut b = Search::new(&library, &model, goal, DEFAULT_WORK_BUDGET, &[]);
+                let mut sim = Simulator::new(&d, 7);
+                sim.set_state(&d.start);
+                let mut rng = rng_for(7, 1);
+                let prims: Vec<SkillId> = d.primitives().collect();
+                for step in 0..60 {
+                    use rand::Rng;
+                    let k = prims[rng.gen_range(0..prims.len())];
+                    let s = sim.step_in_place(k).expect("a primitive").clone();
+                    let kind = if step % 2 == 0 {
+                        Estimate::Max
+                    } else {
+                        Estimate::Add
+                    };
+                    let want = every_action_every_round(&mut b, &s, kind);
+                    assert_eq!(a.estimate(&s, kind), want, "{file}");
+                    assert_eq!(a.stats.work, b.stats.work, "{file}");
+                }
+            }
+        }
+    }
+}
