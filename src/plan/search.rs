@@ -99,6 +99,8 @@ pub struct Search<'a> {
     pub stats: SearchStats,
     /// Scratch costs of the estimate, one per fact.
     cost: Vec<u32>,
+    /// The costs of the facts in the state where every variable is false.
+    all_false: Vec<u32>,
     /// Per fact, the actions (indices into `actions`, ascending, each once)
     /// whose believed condition reads it: when the fact's cost falls, only
     /// they can change anything.
@@ -174,6 +176,9 @@ impl<'a> Search<'a> {
             budget,
             stats: SearchStats::default(),
             cost: vec![INF; num_facts],
+            all_false: (0..num_facts)
+                .map(|f| if f % 2 == 0 { 0 } else { INF })
+                .collect(),
             readers,
             dirty,
         }
@@ -183,10 +188,12 @@ impl<'a> Search<'a> {
     /// when nothing is ever deleted, so it is unreachable).
     fn estimate(&mut self, s: &State, kind: Estimate) -> u32 {
         let n = self.num_facts / 2;
-        for v in 0..n {
-            let val = s.get(v);
-            self.cost[2 * v + usize::from(val)] = 0;
-            self.cost[2 * v + usize::from(!val)] = INF;
+        // Every variable false, then the true ones: a copy and a pass over
+        // the state's ones instead of a pass over every variable.
+        self.cost.copy_from_slice(&self.all_false);
+        for v in s.ones_iter() {
+            self.cost[2 * v] = INF;
+            self.cost[2 * v + 1] = 0;
         }
         self.stats.work += n / 16 + 1;
         let agg = |cost: &[u32], facts: &[Fact]| -> u32 {

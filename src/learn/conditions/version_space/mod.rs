@@ -42,7 +42,7 @@
 //! (it is deterministic given its samples), or iterate a hash container.
 
 use super::LearnerParams;
-use crate::ir::{Bits, Condition, Cube, Domain, Effect, SkillId, State};
+use crate::ir::{Bits, Condition, Cube, CubeWords, Domain, Effect, EffectWords, SkillId, State};
 use crate::library::{Certainty, ConditionModel, ConditionSummary};
 use crate::sim::Rng64;
 use std::collections::BTreeSet;
@@ -105,6 +105,9 @@ pub struct VersionSpaceSkill {
     /// The skill's own effect variables: never part of its condition.
     effect_vars: Bits,
     effect: Effect,
+    /// The effect on whole words: [`VersionSpaceSkill::uncertain`] tests it
+    /// for every primitive on every probe.
+    effect_words: EffectWords,
     noise: f64,
     seen: BTreeSet<(State, bool)>,
     successes: Vec<State>,
@@ -121,6 +124,8 @@ pub struct VersionSpaceSkill {
     /// The minimum hitting set before [`VersionSpaceSkill::prune`].
     hit: Cube,
     conj: Cube,
+    /// `conj` on its nonzero words (set with it, by [`Self::set_conj`]).
+    conj_words: CubeWords,
     unexplained: usize,
     /// Failures explained only by weakly supported negative literals.
     unsupported: usize,
@@ -136,6 +141,7 @@ impl VersionSpaceSkill {
             n,
             effect_vars: effect.mask(),
             effect: effect.clone(),
+            effect_words: EffectWords::of(effect),
             noise,
             seen: BTreeSet::new(),
             successes: Vec::new(),
@@ -149,6 +155,7 @@ impl VersionSpaceSkill {
             violations: BTreeSet::new(),
             hit: Cube::empty(n),
             conj: Cube::empty(n),
+            conj_words: CubeWords::default(),
             unexplained: 0,
             unsupported: 0,
             disj_candidates: Bits::zeros(n),
@@ -203,21 +210,21 @@ impl VersionSpaceSkill {
             match self.violation(s) {
                 None => {
                     self.unexplained += 1;
-                    self.conj = self.prune(&self.hit);
+                    self.set_conj(self.prune(&self.hit));
                 }
                 Some(v) => {
                     let fresh = self.violations.insert(v);
                     if fresh && self.hit.holds(s) {
                         self.solve_conjunction(frequency);
                     } else if self.conj.holds(s) {
-                        self.conj = self.prune(&self.hit);
+                        self.set_conj(self.prune(&self.hit));
                     }
                 }
             }
         } else if self.conj != self.hit {
             // A success inside the pruned region changes the failure rate
             // the pruning estimated.
-            self.conj = self.prune(&self.hit);
+            self.set_conj(self.prune(&self.hit));
         }
         self.choose_mode(frequency);
     }
@@ -317,7 +324,12 @@ impl VersionSpaceSkill {
             .ones_iter()
             .map(|l| if l < n { (l, true) } else { (l - n, false) });
         self.hit = Cube::from_literals(n, lits);
-        self.conj = self.prune(&self.hit);
+        self.set_conj(self.prune(&self.hit));
+    }
+
+    fn set_conj(&mut self, conj: Cube) {
+        self.conj_words = CubeWords::of(&conj);
+        self.conj = conj;
     }
 
     /// `G` without the literals a flaky skill's failure rate explains as
@@ -464,7 +476,7 @@ impl VersionSpaceSkill {
             return self.failure_set.contains(s);
         }
         match self.mode {
-            Mode::Conjunction => !self.conj.holds(s),
+            Mode::Conjunction => !self.conj_words.holds(s),
             // Optimistic: any variable not refuted by failures may do.
             Mode::Disjunction => !self.disj_candidates.intersects(s),
         }
@@ -510,25 +522,54 @@ impl VersionSpaceSkill {
     /// `G`). A skill never seen succeed is unknown everywhere; a state
     /// already seen for the skill, or where its effect holds, teaches
     /// nothing.
+    ///
+    /// Every probe asks this of every primitive, so the cheap tests come
+    /// first and the lookup of `s` among the samples last (issue #21).
     pub fn uncertain(&self, s: &State) -> bool {
-        if s.len() != self.n || self.effect.holds_in(s) {
+        if s.len() != self.n || self.effect_words.holds_in(s) {
             return false;
         }
-        if self.seen.contains(&(s.clone(), true)) || self.seen.contains(&(s.clone(), false)) {
-            return false;
-        }
-        if self.successes.is_empty() {
+        let open = if self.successes.is_empty() {
             // Preconditions are mostly positive: a state whose true
             // variables all were true in a recorded failure most likely
             // fails too.
-            return !self.failures.iter().any(|f| s.is_subset(f));
-        }
-        match self.mode {
-            Mode::Conjunction => {
-                let specific = self.s_pos.is_subset(s) && !self.s_neg.intersects(s);
-                self.conj.holds(s) && !specific
+            !self.inside_a_failure(s)
+        } else {
+            match self.mode {
+                Mode::Conjunction => {
+                    self.conj_words.holds(s)
+                        && !(self.s_pos.is_subset(s) && !self.s_neg.intersects(s))
+                }
+                Mode::Disjunction => self.disj_candidates.intersects(s) && !self.disj.intersects(s),
             }
-            Mode::Disjunction => self.disj_candidates.intersects(s) && !self.disj.intersects(s),
+        };
+        open && {
+            let mut key = (s.clone(), true);
+            !self.seen.contains(&key) && {
+                key.1 = false;
+                !self.seen.contains(&key)
+            }
+        }
+    }
+
+    /// Whether every variable true in `s` was true in one recorded
+    /// failure. Only failures where the rarest (in failures) of those
+    /// variables is true can hold them all; one that none holds says so at
+    /// once.
+    fn inside_a_failure(&self, s: &State) -> bool {
+        let mut rarest: Option<(usize, usize)> = None;
+        for v in s.ones_iter() {
+            let c = self.fail_true[v];
+            if c == 0 {
+                return false;
+            }
+            if rarest.map_or(true, |(best, _)| c < best) {
+                rarest = Some((c, v));
+            }
+        }
+        match rarest {
+            None => !self.failures.is_empty(),
+            Some((_, v)) => self.failures.iter().any(|f| f.get(v) && s.is_subset(f)),
         }
     }
 
