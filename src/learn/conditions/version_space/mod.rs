@@ -39,9 +39,11 @@
 //! learned condition keeps few literals that explain the data.
 //!
 //! What it must never do: look at the domain's true `pre`, use randomness
-//! (it is deterministic given its samples), or iterate a hash container.
+//! (it is deterministic given its samples), or iterate a hash container
+//! (the sample set is lookups only).
 
 use super::LearnerParams;
+use crate::ir::hash::FastSet;
 use crate::ir::{Bits, Condition, Cube, CubeWords, Domain, Effect, EffectWords, SkillId, State};
 use crate::library::{Certainty, ConditionModel, ConditionSummary};
 use crate::sim::Rng64;
@@ -109,10 +111,17 @@ pub struct VersionSpaceSkill {
     /// for every primitive on every probe.
     effect_words: EffectWords,
     noise: f64,
-    seen: BTreeSet<(State, bool)>,
+    /// Every (state, outcome) sampled. Lookups only, never iterated (the
+    /// probe asks it of every primitive; a hash is one pass over the state).
+    seen: FastSet<(State, bool)>,
     successes: Vec<State>,
     failures: Vec<State>,
     failure_set: BTreeSet<State>,
+    /// While no success is recorded: the failures no other failure holds
+    /// (a state inside a failure is inside one of these), for
+    /// [`VersionSpaceSkill::uncertain`]. States grow along an episode, so
+    /// this is far shorter than `failures`.
+    maximal_failures: Vec<State>,
     succ_true: Vec<usize>,
     fail_true: Vec<usize>,
     skipped: usize,
@@ -143,10 +152,11 @@ impl VersionSpaceSkill {
             effect: effect.clone(),
             effect_words: EffectWords::of(effect),
             noise,
-            seen: BTreeSet::new(),
+            seen: FastSet::default(),
             successes: Vec::new(),
             failures: Vec::new(),
             failure_set: BTreeSet::new(),
+            maximal_failures: Vec::new(),
             succ_true: vec![0; n],
             fail_true: vec![0; n],
             skipped: 0,
@@ -190,9 +200,14 @@ impl VersionSpaceSkill {
         }
         if success {
             self.successes.push(s.clone());
+            self.maximal_failures = Vec::new();
         } else {
             self.failures.push(s.clone());
             self.failure_set.insert(s.clone());
+            if self.successes.is_empty() && !self.maximal_failures.iter().any(|m| s.is_subset(m)) {
+                self.maximal_failures.retain(|m| !m.is_subset(s));
+                self.maximal_failures.push(s.clone());
+            }
         }
         if self.successes.is_empty() {
             return;
@@ -568,8 +583,11 @@ impl VersionSpaceSkill {
             }
         }
         match rarest {
-            None => !self.failures.is_empty(),
-            Some((_, v)) => self.failures.iter().any(|f| f.get(v) && s.is_subset(f)),
+            None => !self.maximal_failures.is_empty(),
+            Some((_, v)) => self
+                .maximal_failures
+                .iter()
+                .any(|f| f.get(v) && s.is_subset(f)),
         }
     }
 
