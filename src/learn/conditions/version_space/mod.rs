@@ -122,6 +122,12 @@ pub struct VersionSpaceSkill {
     /// [`VersionSpaceSkill::uncertain`]. States grow along an episode, so
     /// this is far shorter than `failures`.
     maximal_failures: Vec<State>,
+    /// While no success is recorded: the variables true in some failure.
+    /// A state with a variable outside it is inside no failure.
+    failure_union: Bits,
+    /// [`state_hash`] of every state in `seen`: a state whose hash is not
+    /// here was never sampled, without hashing it again per primitive.
+    seen_hashes: FastSet<u64>,
     succ_true: Vec<usize>,
     fail_true: Vec<usize>,
     skipped: usize,
@@ -157,6 +163,8 @@ impl VersionSpaceSkill {
             failures: Vec::new(),
             failure_set: BTreeSet::new(),
             maximal_failures: Vec::new(),
+            failure_union: Bits::zeros(n),
+            seen_hashes: FastSet::default(),
             succ_true: vec![0; n],
             fail_true: vec![0; n],
             skipped: 0,
@@ -182,6 +190,7 @@ impl VersionSpaceSkill {
         if s.len() != self.n || !self.seen.insert((s.clone(), success)) {
             return;
         }
+        self.seen_hashes.insert(state_hash(s));
         // Where the effect already held, success and failure look the same
         // to an agent that only observes states: the step is no evidence.
         // Counting it as a success made skills that delete their own
@@ -201,12 +210,16 @@ impl VersionSpaceSkill {
         if success {
             self.successes.push(s.clone());
             self.maximal_failures = Vec::new();
+            self.failure_union = Bits::zeros(0);
         } else {
             self.failures.push(s.clone());
             self.failure_set.insert(s.clone());
             if self.successes.is_empty() && !self.maximal_failures.iter().any(|m| s.is_subset(m)) {
                 self.maximal_failures.retain(|m| !m.is_subset(s));
                 self.maximal_failures.push(s.clone());
+            }
+            if self.successes.is_empty() {
+                self.failure_union.or_assign(s);
             }
         }
         if self.successes.is_empty() {
@@ -541,6 +554,12 @@ impl VersionSpaceSkill {
     /// Every probe asks this of every primitive, so the cheap tests come
     /// first and the lookup of `s` among the samples last (issue #21).
     pub fn uncertain(&self, s: &State) -> bool {
+        self.uncertain_hashed(s, state_hash(s))
+    }
+
+    /// [`Self::uncertain`], given `s`'s [`state_hash`] (a probe hashes the
+    /// state once for every primitive).
+    fn uncertain_hashed(&self, s: &State, hash: u64) -> bool {
         if s.len() != self.n || self.effect_words.holds_in(s) {
             return false;
         }
@@ -558,37 +577,21 @@ impl VersionSpaceSkill {
                 Mode::Disjunction => self.disj_candidates.intersects(s) && !self.disj.intersects(s),
             }
         };
-        open && {
-            let mut key = (s.clone(), true);
-            !self.seen.contains(&key) && {
-                key.1 = false;
-                !self.seen.contains(&key)
-            }
+        open && !(self.seen_hashes.contains(&hash) && self.was_sampled(s))
+    }
+
+    fn was_sampled(&self, s: &State) -> bool {
+        let mut key = (s.clone(), true);
+        self.seen.contains(&key) || {
+            key.1 = false;
+            self.seen.contains(&key)
         }
     }
 
     /// Whether every variable true in `s` was true in one recorded
-    /// failure. Only failures where the rarest (in failures) of those
-    /// variables is true can hold them all; one that none holds says so at
-    /// once.
+    /// failure (only asked while no success is recorded).
     fn inside_a_failure(&self, s: &State) -> bool {
-        let mut rarest: Option<(usize, usize)> = None;
-        for v in s.ones_iter() {
-            let c = self.fail_true[v];
-            if c == 0 {
-                return false;
-            }
-            if rarest.map_or(true, |(best, _)| c < best) {
-                rarest = Some((c, v));
-            }
-        }
-        match rarest {
-            None => !self.maximal_failures.is_empty(),
-            Some((_, v)) => self
-                .maximal_failures
-                .iter()
-                .any(|f| f.get(v) && s.is_subset(f)),
-        }
+        s.is_subset(&self.failure_union) && self.maximal_failures.iter().any(|f| s.is_subset(f))
     }
 
     /// `S` as a cube, while the learner plans with a conjunction and has
@@ -702,6 +705,14 @@ impl Frequency {
     }
 }
 
+/// A state's hash, the same in every run (lookups only).
+fn state_hash(s: &State) -> u64 {
+    use std::hash::{Hash, Hasher};
+    let mut h = rustc_hash::FxHasher::default();
+    s.hash(&mut h);
+    h.finish()
+}
+
 /// A literal set over `2n` bits: `v` is the literal `v`, `n + v` is `!v`.
 fn literal_set(n: usize, pos: &Bits, neg: &Bits) -> Bits {
     let mut l = Bits::zeros(2 * n);
@@ -769,8 +780,9 @@ impl ConditionModel for VersionSpace {
 
     fn probe(&self, s: &State, rng: &mut Rng64) -> Option<SkillId> {
         use rand::Rng;
+        let hash = state_hash(s);
         let mut open: Vec<SkillId> = (0..self.skills.len())
-            .filter(|&k| self.skill(k).is_some_and(|l| l.uncertain(s)))
+            .filter(|&k| self.skill(k).is_some_and(|l| l.uncertain_hashed(s, hash)))
             .collect();
         if open.is_empty() {
             return None;
