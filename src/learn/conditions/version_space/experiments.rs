@@ -162,9 +162,9 @@ impl VersionSpaceSkill {
         };
         let contradicted = |l: usize| {
             if l < n {
-                n_s - self.succ_true[l]
+                n_s - self.succ_true(l)
             } else {
-                self.succ_true[l - n]
+                self.succ_true(l - n)
             }
         };
         let mut kept = Bits::zeros(2 * n);
@@ -225,7 +225,7 @@ impl VersionSpaceSkill {
     fn disjunction_group(&self) -> Option<Bits> {
         let mut possible = Bits::zeros(self.n);
         for v in 0..self.n {
-            if self.fail_true[v] == 0 && !self.effect_vars.get(v) {
+            if self.fail_true(v) == 0 && !self.effect_vars.get(v) {
                 possible.set(v, true);
             }
         }

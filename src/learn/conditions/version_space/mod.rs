@@ -128,8 +128,13 @@ pub struct VersionSpaceSkill {
     /// [`state_hash`] of every state in `seen`: a state whose hash is not
     /// here was never sampled, without hashing it again per primitive.
     seen_hashes: FastSet<u64>,
-    succ_true: Vec<usize>,
-    fail_true: Vec<usize>,
+    /// Per variable, in how many successes (failures) it was true; empty
+    /// until the first sample that counts (read through
+    /// [`Self::succ_true`] / [`Self::fail_true`]): at 10,000 variables
+    /// and skills, dense counts for every skill were 1.6 GB before the
+    /// first episode (issue #21).
+    succ_counts: Vec<u32>,
+    fail_counts: Vec<u32>,
     skipped: usize,
     // The hypotheses, recomputed on every informative sample.
     s_pos: Bits,
@@ -165,8 +170,8 @@ impl VersionSpaceSkill {
             maximal_failures: Vec::new(),
             failure_union: Bits::zeros(n),
             seen_hashes: FastSet::default(),
-            succ_true: vec![0; n],
-            fail_true: vec![0; n],
+            succ_counts: Vec::new(),
+            fail_counts: Vec::new(),
             skipped: 0,
             s_pos: Bits::zeros(n),
             s_neg: Bits::zeros(n),
@@ -200,10 +205,13 @@ impl VersionSpaceSkill {
             return;
         }
         let counts = if success {
-            &mut self.succ_true
+            &mut self.succ_counts
         } else {
-            &mut self.fail_true
+            &mut self.fail_counts
         };
+        if counts.is_empty() {
+            *counts = vec![0; self.n];
+        }
         for v in s.ones_iter() {
             counts[v] += 1;
         }
@@ -267,10 +275,10 @@ impl VersionSpaceSkill {
         let mut s_pos = Bits::zeros(self.n);
         let mut s_neg = Bits::zeros(self.n);
         for v in 0..self.n {
-            if n_s - self.succ_true[v] <= k_s && !self.effect.set.get(v) {
+            if n_s - self.succ_true(v) <= k_s && !self.effect.set.get(v) {
                 s_pos.set(v, true);
             }
-            if self.succ_true[v] <= k_s && !self.effect.clear.get(v) {
+            if self.succ_true(v) <= k_s && !self.effect.clear.get(v) {
                 s_neg.set(v, true);
             }
         }
@@ -355,6 +363,16 @@ impl VersionSpaceSkill {
         self.set_conj(self.prune(&self.hit));
     }
 
+    /// In how many recorded successes `v` was true.
+    fn succ_true(&self, v: usize) -> usize {
+        self.succ_counts.get(v).map_or(0, |&c| c as usize)
+    }
+
+    /// In how many recorded failures `v` was true.
+    fn fail_true(&self, v: usize) -> usize {
+        self.fail_counts.get(v).map_or(0, |&c| c as usize)
+    }
+
     fn set_conj(&mut self, conj: Cube) {
         self.conj_words = CubeWords::of(&conj);
         self.conj = conj;
@@ -426,7 +444,7 @@ impl VersionSpaceSkill {
         }
         let mut cand = Bits::zeros(n);
         for v in 0..n {
-            if !self.effect.set.get(v) && self.succ_true[v] > 0 && self.fail_true[v] <= k_f {
+            if !self.effect.set.get(v) && self.succ_true(v) > 0 && self.fail_true(v) <= k_f {
                 cand.set(v, true);
             }
         }
@@ -444,11 +462,11 @@ impl VersionSpaceSkill {
         // A candidate true in a failure misclassifies it if chosen: it
         // costs that much more, so a variable never seen in a failure
         // covers the same successes first.
-        let fail_true = &self.fail_true;
+        let fail_true = |v: usize| self.fail_true(v);
         let disj = min_hitting_set(
             &sets,
             n,
-            &|v| POSITIVE_COST + FAILURE_COST * fail_true[v] as u32,
+            &|v| POSITIVE_COST + FAILURE_COST * fail_true(v) as u32,
             &|v| frequency.states - frequency.true_count[v],
         );
         let false_hits = self.failures.iter().filter(|f| f.intersects(&disj)).count();
@@ -485,7 +503,7 @@ impl VersionSpaceSkill {
                 let pick = self
                     .disj
                     .ones_iter()
-                    .max_by_key(|&v| (s.get(v), self.succ_true[v], std::cmp::Reverse(v)));
+                    .max_by_key(|&v| (s.get(v), self.succ_true(v), std::cmp::Reverse(v)));
                 match pick {
                     Some(v) => Cube::from_literals(self.n, [(v, true)]),
                     None => Cube::empty(self.n),
