@@ -589,8 +589,9 @@ impl VersionSpaceSkill {
         } else {
             match self.mode {
                 Mode::Conjunction => {
+                    // G holds and S does not.
                     self.conj_words.holds(s)
-                        && !(self.s_pos.is_subset(s) && !self.s_neg.intersects(s))
+                        && (!self.s_pos.is_subset(s) || self.s_neg.intersects(s))
                 }
                 Mode::Disjunction => self.disj_candidates.intersects(s) && !self.disj.intersects(s),
             }
