@@ -902,6 +902,31 @@ mod tests {
     }
 
     #[test]
+    fn before_a_success_uncertain_is_outside_every_failure_and_unseen() {
+        // The probe's shortcuts (maximal failures, their union, the hash
+        // of the samples) against the definition, in every state of six
+        // variables, after failures that hold one another and some that
+        // do not.
+        let n = 6;
+        let effect = Effect::from_literals(n, [(5, true)]);
+        let mut k = VersionSpaceSkill::new(n, &effect, 0.0);
+        let st = |v: &[usize]| Bits::from_indices(n, v.iter().copied());
+        let freq = Frequency::new(n);
+        let failures = [&[0][..], &[0, 1], &[2], &[0, 1, 3], &[2, 4], &[1, 4]];
+        for f in failures {
+            k.observe(&st(f), false, &freq);
+            for bits in 0u32..(1 << n) {
+                let s = st(&(0..n).filter(|&v| bits >> v & 1 == 1).collect::<Vec<_>>());
+                let want = !s.get(5)
+                    && !k.failures.iter().any(|f| s.is_subset(f))
+                    && !k.seen.contains(&(s.clone(), false));
+                assert_eq!(k.uncertain(&s), want, "{f:?} {s:?}");
+            }
+        }
+        assert_eq!(k.maximal_failures.len(), 3, "{{0,1,3}}, {{2,4}}, {{1,4}}");
+    }
+
+    #[test]
     fn a_skill_that_deletes_its_precondition_keeps_it() {
         // cut_plank: pre plank & saw, effect boards & !plank. `plank`
         // is an effect variable, and its opposite may still be needed: a
