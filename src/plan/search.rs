@@ -99,6 +99,16 @@ pub struct Search<'a> {
     pub stats: SearchStats,
     /// Scratch costs of the estimate, one per fact.
     cost: Vec<u32>,
+    /// The costs of the facts in the state where every variable is false.
+    all_false: Vec<u32>,
+    /// Per fact, the actions (indices into `actions`, ascending, each once)
+    /// whose believed condition reads it: when the fact's cost falls, only
+    /// they can change anything.
+    readers: Vec<Vec<u32>>,
+    /// Scratch of the estimate, one bit per action: whether a fact it reads
+    /// got cheaper since it was last evaluated (whole words, so a round
+    /// skips 64 clean actions at a time).
+    dirty: Vec<u64>,
 }
 
 fn facts_of(c: &Cube) -> Vec<Fact> {
@@ -128,7 +138,7 @@ impl<'a> Search<'a> {
                 SkillRef::Composite(_) => None,
             })
             .collect();
-        let actions = ids
+        let actions: Vec<Relaxed> = ids
             .into_iter()
             .map(|id| {
                 let alternatives = model
@@ -146,6 +156,16 @@ impl<'a> Search<'a> {
             })
             .collect();
         let num_facts = 2 * library.num_vars();
+        let mut readers: Vec<Vec<u32>> = vec![Vec::new(); num_facts];
+        for (i, a) in actions.iter().enumerate() {
+            for &f in a.alternatives.iter().flatten().flatten() {
+                let r = &mut readers[f as usize];
+                if r.last() != Some(&(i as u32)) {
+                    r.push(i as u32);
+                }
+            }
+        }
+        let dirty = vec![0u64; actions.len().div_ceil(64)];
         Search {
             model,
             refuted,
@@ -156,6 +176,11 @@ impl<'a> Search<'a> {
             budget,
             stats: SearchStats::default(),
             cost: vec![INF; num_facts],
+            all_false: (0..num_facts)
+                .map(|f| if f % 2 == 0 { 0 } else { INF })
+                .collect(),
+            readers,
+            dirty,
         }
     }
 
@@ -163,10 +188,12 @@ impl<'a> Search<'a> {
     /// when nothing is ever deleted, so it is unreachable).
     fn estimate(&mut self, s: &State, kind: Estimate) -> u32 {
         let n = self.num_facts / 2;
-        for v in 0..n {
-            let val = s.get(v);
-            self.cost[2 * v + usize::from(val)] = 0;
-            self.cost[2 * v + usize::from(!val)] = INF;
+        // Every variable false, then the true ones: a copy and a pass over
+        // the state's ones instead of a pass over every variable.
+        self.cost.copy_from_slice(&self.all_false);
+        for v in s.ones_iter() {
+            self.cost[2 * v] = INF;
+            self.cost[2 * v + 1] = 0;
         }
         self.stats.work += n / 16 + 1;
         let agg = |cost: &[u32], facts: &[Fact]| -> u32 {
@@ -185,10 +212,30 @@ impl<'a> Search<'a> {
         };
         // Rounds of relaxation in skill order until nothing improves
         // (Bellman-Ford on the fact graph; in order, most costs settle in
-        // the first rounds).
+        // the first rounds). An action none of whose facts got cheaper
+        // since it was last evaluated would compute the same cost and
+        // improve nothing, so only dirty actions are evaluated: the costs
+        // after every action, the rounds and the work counted are those of
+        // evaluating every action in every round (a search's result
+        // depends on the work, through its budget), at the cost of what
+        // changes (issue #21: at 300 variables three quarters of a run was
+        // this loop).
+        let len = self.actions.len();
+        self.dirty.fill(!0);
+        if len % 64 != 0 {
+            if let Some(last) = self.dirty.last_mut() {
+                *last = (1u64 << (len % 64)) - 1;
+            }
+        }
         loop {
             let mut changed = false;
-            for a in &self.actions {
+            let mut from = 0;
+            // In skill order: an action dirtied by an earlier one in this
+            // round is evaluated in this round, one before it in the next.
+            while let Some(i) = next_dirty(&self.dirty, from) {
+                from = i + 1;
+                self.dirty[i / 64] &= !(1u64 << (i % 64));
+                let a = &self.actions[i];
                 let c = match &a.alternatives {
                     None => 0,
                     Some(alts) => alts
@@ -205,6 +252,9 @@ impl<'a> Search<'a> {
                     if next < self.cost[f as usize] {
                         self.cost[f as usize] = next;
                         changed = true;
+                        for &r in &self.readers[f as usize] {
+                            self.dirty[r as usize / 64] |= 1u64 << (r % 64);
+                        }
                     }
                 }
             }
@@ -333,6 +383,19 @@ impl<'a> Search<'a> {
     }
 }
 
+/// The first set bit at or after `from` in `words`.
+fn next_dirty(words: &[u64], from: usize) -> Option<usize> {
+    let mut w = from / 64;
+    let mut bits = words.get(w)? & (!0u64 << (from % 64));
+    loop {
+        if bits != 0 {
+            return Some(w * 64 + bits.trailing_zeros() as usize);
+        }
+        w += 1;
+        bits = *words.get(w)?;
+    }
+}
+
 /// The shortest plan the agent can find from `s` to `goal` under `model`
 /// (see [`Search`]), and what it cost.
 pub fn search(
@@ -357,4 +420,100 @@ pub fn search_refuted(
     let mut search = Search::new(library, model, goal, budget, refuted);
     let r = search.run(s);
     (r, search.stats)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ir::SkillId;
+    use crate::library::KnownConditions;
+    use crate::sim::{rng_for, Simulator};
+
+    /// The estimate as first written: every action in every round.
+    fn every_action_every_round(search: &mut Search, s: &State, kind: Estimate) -> u32 {
+        let n = search.num_facts / 2;
+        let mut cost = vec![INF; search.num_facts];
+        for v in 0..n {
+            cost[2 * v + usize::from(s.get(v))] = 0;
+        }
+        search.stats.work += n / 16 + 1;
+        let agg = |cost: &[u32], facts: &[Fact]| -> u32 {
+            let mut acc = 0u32;
+            for &f in facts {
+                let c = cost[f as usize];
+                if c == INF {
+                    return INF;
+                }
+                acc = match kind {
+                    Estimate::Max => acc.max(c),
+                    Estimate::Add => acc.saturating_add(c),
+                };
+            }
+            acc
+        };
+        loop {
+            let mut changed = false;
+            for a in &search.actions {
+                let c = match &a.alternatives {
+                    None => 0,
+                    Some(alts) => alts.iter().map(|c| agg(&cost, c)).min().unwrap_or(INF),
+                };
+                if c == INF {
+                    continue;
+                }
+                for &f in &a.adds {
+                    if c + 1 < cost[f as usize] {
+                        cost[f as usize] = c + 1;
+                        changed = true;
+                    }
+                }
+            }
+            search.stats.work += search.actions.len();
+            if !changed {
+                break;
+            }
+        }
+        agg(&cost, &search.goal_facts)
+    }
+
+    #[test]
+    fn the_estimate_and_its_work_are_those_of_evaluating_every_action() {
+        // Skills listed in every order relative to what they need (the
+        // kitchen's deletes and negative conditions, random100-all's
+        // chains), estimates from the states of noisy random walks: the
+        // dirty-action estimate must give the same value and count the
+        // same work, since the search's budget depends on it.
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        for file in [
+            "tests/fixtures/domains/kitchen.hpd",
+            "examples/random100-all.hpd",
+        ] {
+            let d = crate::lower::load(&root.join(file), &[])
+                .expect("loads")
+                .domain;
+            let library = SkillLibrary::primitives_only(&d);
+            let model = KnownConditions { domain: &d };
+            for goal in d.curriculum.iter().chain(d.goal.as_ref()) {
+                let mut a = Search::new(&library, &model, goal, DEFAULT_WORK_BUDGET, &[]);
+                let mut b = Search::new(&library, &model, goal, DEFAULT_WORK_BUDGET, &[]);
+                let mut sim = Simulator::new(&d, 7);
+                sim.set_state(&d.start);
+                let mut rng = rng_for(7, 1);
+                let prims: Vec<SkillId> = d.primitives().collect();
+                for step in 0..60 {
+                    use rand::Rng;
+                    let k = prims[rng.gen_range(0..prims.len())];
+                    let s = sim.step_in_place(k).expect("a primitive").clone();
+                    let kind = if step % 2 == 0 {
+                        Estimate::Max
+                    } else {
+                        Estimate::Add
+                    };
+                    let want = every_action_every_round(&mut b, &s, kind);
+                    assert_eq!(a.estimate(&s, kind), want, "{file}");
+                    assert_eq!(a.stats.work, b.stats.work, "{file}");
+                }
+            }
+        }
+    }
 }

@@ -39,10 +39,12 @@
 //! learned condition keeps few literals that explain the data.
 //!
 //! What it must never do: look at the domain's true `pre`, use randomness
-//! (it is deterministic given its samples), or iterate a hash container.
+//! (it is deterministic given its samples), or iterate a hash container
+//! (the sample set is lookups only).
 
 use super::LearnerParams;
-use crate::ir::{Bits, Condition, Cube, Domain, Effect, SkillId, State};
+use crate::ir::hash::FastSet;
+use crate::ir::{Bits, Condition, Cube, CubeWords, Domain, Effect, EffectWords, SkillId, State};
 use crate::library::{Certainty, ConditionModel, ConditionSummary};
 use crate::sim::Rng64;
 use std::collections::BTreeSet;
@@ -105,13 +107,34 @@ pub struct VersionSpaceSkill {
     /// The skill's own effect variables: never part of its condition.
     effect_vars: Bits,
     effect: Effect,
+    /// The effect on whole words: [`VersionSpaceSkill::uncertain`] tests it
+    /// for every primitive on every probe.
+    effect_words: EffectWords,
     noise: f64,
-    seen: BTreeSet<(State, bool)>,
+    /// Every (state, outcome) sampled. Lookups only, never iterated (the
+    /// probe asks it of every primitive; a hash is one pass over the state).
+    seen: FastSet<(State, bool)>,
     successes: Vec<State>,
     failures: Vec<State>,
     failure_set: BTreeSet<State>,
-    succ_true: Vec<usize>,
-    fail_true: Vec<usize>,
+    /// While no success is recorded: the failures no other failure holds
+    /// (a state inside a failure is inside one of these), for
+    /// [`VersionSpaceSkill::uncertain`]. States grow along an episode, so
+    /// this is far shorter than `failures`.
+    maximal_failures: Vec<State>,
+    /// While no success is recorded: the variables true in some failure.
+    /// A state with a variable outside it is inside no failure.
+    failure_union: Bits,
+    /// [`state_hash`] of every state in `seen`: a state whose hash is not
+    /// here was never sampled, without hashing it again per primitive.
+    seen_hashes: FastSet<u64>,
+    /// Per variable, in how many successes (failures) it was true; empty
+    /// until the first sample that counts (read through
+    /// [`Self::succ_true`] / [`Self::fail_true`]): at 10,000 variables
+    /// and skills, dense counts for every skill were 1.6 GB before the
+    /// first episode (issue #21).
+    succ_counts: Vec<u32>,
+    fail_counts: Vec<u32>,
     skipped: usize,
     // The hypotheses, recomputed on every informative sample.
     s_pos: Bits,
@@ -121,6 +144,8 @@ pub struct VersionSpaceSkill {
     /// The minimum hitting set before [`VersionSpaceSkill::prune`].
     hit: Cube,
     conj: Cube,
+    /// `conj` on its nonzero words (set with it, by [`Self::set_conj`]).
+    conj_words: CubeWords,
     unexplained: usize,
     /// Failures explained only by weakly supported negative literals.
     unsupported: usize,
@@ -136,19 +161,24 @@ impl VersionSpaceSkill {
             n,
             effect_vars: effect.mask(),
             effect: effect.clone(),
+            effect_words: EffectWords::of(effect),
             noise,
-            seen: BTreeSet::new(),
+            seen: FastSet::default(),
             successes: Vec::new(),
             failures: Vec::new(),
             failure_set: BTreeSet::new(),
-            succ_true: vec![0; n],
-            fail_true: vec![0; n],
+            maximal_failures: Vec::new(),
+            failure_union: Bits::zeros(n),
+            seen_hashes: FastSet::default(),
+            succ_counts: Vec::new(),
+            fail_counts: Vec::new(),
             skipped: 0,
             s_pos: Bits::zeros(n),
             s_neg: Bits::zeros(n),
             violations: BTreeSet::new(),
             hit: Cube::empty(n),
             conj: Cube::empty(n),
+            conj_words: CubeWords::default(),
             unexplained: 0,
             unsupported: 0,
             disj_candidates: Bits::zeros(n),
@@ -165,6 +195,7 @@ impl VersionSpaceSkill {
         if s.len() != self.n || !self.seen.insert((s.clone(), success)) {
             return;
         }
+        self.seen_hashes.insert(state_hash(s));
         // Where the effect already held, success and failure look the same
         // to an agent that only observes states: the step is no evidence.
         // Counting it as a success made skills that delete their own
@@ -174,18 +205,30 @@ impl VersionSpaceSkill {
             return;
         }
         let counts = if success {
-            &mut self.succ_true
+            &mut self.succ_counts
         } else {
-            &mut self.fail_true
+            &mut self.fail_counts
         };
+        if counts.is_empty() {
+            *counts = vec![0; self.n];
+        }
         for v in s.ones_iter() {
             counts[v] += 1;
         }
         if success {
             self.successes.push(s.clone());
+            self.maximal_failures = Vec::new();
+            self.failure_union = Bits::zeros(0);
         } else {
             self.failures.push(s.clone());
             self.failure_set.insert(s.clone());
+            if self.successes.is_empty() && !self.maximal_failures.iter().any(|m| s.is_subset(m)) {
+                self.maximal_failures.retain(|m| !m.is_subset(s));
+                self.maximal_failures.push(s.clone());
+            }
+            if self.successes.is_empty() {
+                self.failure_union.or_assign(s);
+            }
         }
         if self.successes.is_empty() {
             return;
@@ -203,21 +246,21 @@ impl VersionSpaceSkill {
             match self.violation(s) {
                 None => {
                     self.unexplained += 1;
-                    self.conj = self.prune(&self.hit);
+                    self.set_conj(self.prune(&self.hit));
                 }
                 Some(v) => {
                     let fresh = self.violations.insert(v);
                     if fresh && self.hit.holds(s) {
                         self.solve_conjunction(frequency);
                     } else if self.conj.holds(s) {
-                        self.conj = self.prune(&self.hit);
+                        self.set_conj(self.prune(&self.hit));
                     }
                 }
             }
         } else if self.conj != self.hit {
             // A success inside the pruned region changes the failure rate
             // the pruning estimated.
-            self.conj = self.prune(&self.hit);
+            self.set_conj(self.prune(&self.hit));
         }
         self.choose_mode(frequency);
     }
@@ -232,10 +275,10 @@ impl VersionSpaceSkill {
         let mut s_pos = Bits::zeros(self.n);
         let mut s_neg = Bits::zeros(self.n);
         for v in 0..self.n {
-            if n_s - self.succ_true[v] <= k_s && !self.effect.set.get(v) {
+            if n_s - self.succ_true(v) <= k_s && !self.effect.set.get(v) {
                 s_pos.set(v, true);
             }
-            if self.succ_true[v] <= k_s && !self.effect.clear.get(v) {
+            if self.succ_true(v) <= k_s && !self.effect.clear.get(v) {
                 s_neg.set(v, true);
             }
         }
@@ -317,7 +360,22 @@ impl VersionSpaceSkill {
             .ones_iter()
             .map(|l| if l < n { (l, true) } else { (l - n, false) });
         self.hit = Cube::from_literals(n, lits);
-        self.conj = self.prune(&self.hit);
+        self.set_conj(self.prune(&self.hit));
+    }
+
+    /// In how many recorded successes `v` was true.
+    fn succ_true(&self, v: usize) -> usize {
+        self.succ_counts.get(v).map_or(0, |&c| c as usize)
+    }
+
+    /// In how many recorded failures `v` was true.
+    fn fail_true(&self, v: usize) -> usize {
+        self.fail_counts.get(v).map_or(0, |&c| c as usize)
+    }
+
+    fn set_conj(&mut self, conj: Cube) {
+        self.conj_words = CubeWords::of(&conj);
+        self.conj = conj;
     }
 
     /// `G` without the literals a flaky skill's failure rate explains as
@@ -386,7 +444,7 @@ impl VersionSpaceSkill {
         }
         let mut cand = Bits::zeros(n);
         for v in 0..n {
-            if !self.effect.set.get(v) && self.succ_true[v] > 0 && self.fail_true[v] <= k_f {
+            if !self.effect.set.get(v) && self.succ_true(v) > 0 && self.fail_true(v) <= k_f {
                 cand.set(v, true);
             }
         }
@@ -404,11 +462,11 @@ impl VersionSpaceSkill {
         // A candidate true in a failure misclassifies it if chosen: it
         // costs that much more, so a variable never seen in a failure
         // covers the same successes first.
-        let fail_true = &self.fail_true;
+        let fail_true = |v: usize| self.fail_true(v);
         let disj = min_hitting_set(
             &sets,
             n,
-            &|v| POSITIVE_COST + FAILURE_COST * fail_true[v] as u32,
+            &|v| POSITIVE_COST + FAILURE_COST * fail_true(v) as u32,
             &|v| frequency.states - frequency.true_count[v],
         );
         let false_hits = self.failures.iter().filter(|f| f.intersects(&disj)).count();
@@ -445,7 +503,7 @@ impl VersionSpaceSkill {
                 let pick = self
                     .disj
                     .ones_iter()
-                    .max_by_key(|&v| (s.get(v), self.succ_true[v], std::cmp::Reverse(v)));
+                    .max_by_key(|&v| (s.get(v), self.succ_true(v), std::cmp::Reverse(v)));
                 match pick {
                     Some(v) => Cube::from_literals(self.n, [(v, true)]),
                     None => Cube::empty(self.n),
@@ -464,7 +522,7 @@ impl VersionSpaceSkill {
             return self.failure_set.contains(s);
         }
         match self.mode {
-            Mode::Conjunction => !self.conj.holds(s),
+            Mode::Conjunction => !self.conj_words.holds(s),
             // Optimistic: any variable not refuted by failures may do.
             Mode::Disjunction => !self.disj_candidates.intersects(s),
         }
@@ -510,26 +568,49 @@ impl VersionSpaceSkill {
     /// `G`). A skill never seen succeed is unknown everywhere; a state
     /// already seen for the skill, or where its effect holds, teaches
     /// nothing.
+    ///
+    /// Every probe asks this of every primitive, so the cheap tests come
+    /// first and the lookup of `s` among the samples last (issue #21).
     pub fn uncertain(&self, s: &State) -> bool {
-        if s.len() != self.n || self.effect.holds_in(s) {
+        self.uncertain_hashed(s, state_hash(s))
+    }
+
+    /// [`Self::uncertain`], given `s`'s [`state_hash`] (a probe hashes the
+    /// state once for every primitive).
+    fn uncertain_hashed(&self, s: &State, hash: u64) -> bool {
+        if s.len() != self.n || self.effect_words.holds_in(s) {
             return false;
         }
-        if self.seen.contains(&(s.clone(), true)) || self.seen.contains(&(s.clone(), false)) {
-            return false;
-        }
-        if self.successes.is_empty() {
+        let open = if self.successes.is_empty() {
             // Preconditions are mostly positive: a state whose true
             // variables all were true in a recorded failure most likely
             // fails too.
-            return !self.failures.iter().any(|f| s.is_subset(f));
-        }
-        match self.mode {
-            Mode::Conjunction => {
-                let specific = self.s_pos.is_subset(s) && !self.s_neg.intersects(s);
-                self.conj.holds(s) && !specific
+            !self.inside_a_failure(s)
+        } else {
+            match self.mode {
+                Mode::Conjunction => {
+                    // G holds and S does not.
+                    self.conj_words.holds(s)
+                        && (!self.s_pos.is_subset(s) || self.s_neg.intersects(s))
+                }
+                Mode::Disjunction => self.disj_candidates.intersects(s) && !self.disj.intersects(s),
             }
-            Mode::Disjunction => self.disj_candidates.intersects(s) && !self.disj.intersects(s),
+        };
+        open && !(self.seen_hashes.contains(&hash) && self.was_sampled(s))
+    }
+
+    fn was_sampled(&self, s: &State) -> bool {
+        let mut key = (s.clone(), true);
+        self.seen.contains(&key) || {
+            key.1 = false;
+            self.seen.contains(&key)
         }
+    }
+
+    /// Whether every variable true in `s` was true in one recorded
+    /// failure (only asked while no success is recorded).
+    fn inside_a_failure(&self, s: &State) -> bool {
+        s.is_subset(&self.failure_union) && self.maximal_failures.iter().any(|f| s.is_subset(f))
     }
 
     /// `S` as a cube, while the learner plans with a conjunction and has
@@ -643,6 +724,14 @@ impl Frequency {
     }
 }
 
+/// A state's hash, the same in every run (lookups only).
+fn state_hash(s: &State) -> u64 {
+    use std::hash::{Hash, Hasher};
+    let mut h = rustc_hash::FxHasher::default();
+    s.hash(&mut h);
+    h.finish()
+}
+
 /// A literal set over `2n` bits: `v` is the literal `v`, `n + v` is `!v`.
 fn literal_set(n: usize, pos: &Bits, neg: &Bits) -> Bits {
     let mut l = Bits::zeros(2 * n);
@@ -710,8 +799,9 @@ impl ConditionModel for VersionSpace {
 
     fn probe(&self, s: &State, rng: &mut Rng64) -> Option<SkillId> {
         use rand::Rng;
+        let hash = state_hash(s);
         let mut open: Vec<SkillId> = (0..self.skills.len())
-            .filter(|&k| self.skill(k).is_some_and(|l| l.uncertain(s)))
+            .filter(|&k| self.skill(k).is_some_and(|l| l.uncertain_hashed(s, hash)))
             .collect();
         if open.is_empty() {
             return None;
@@ -809,6 +899,31 @@ mod tests {
         // A success in {x0} shrinks S to G: nothing is left to learn there.
         k.observe(&st(&[0]), true, &freq);
         assert!(!k.uncertain(&st(&[0, 2])));
+    }
+
+    #[test]
+    fn before_a_success_uncertain_is_outside_every_failure_and_unseen() {
+        // The probe's shortcuts (maximal failures, their union, the hash
+        // of the samples) against the definition, in every state of six
+        // variables, after failures that hold one another and some that
+        // do not.
+        let n = 6;
+        let effect = Effect::from_literals(n, [(5, true)]);
+        let mut k = VersionSpaceSkill::new(n, &effect, 0.0);
+        let st = |v: &[usize]| Bits::from_indices(n, v.iter().copied());
+        let freq = Frequency::new(n);
+        let failures = [&[0][..], &[0, 1], &[2], &[0, 1, 3], &[2, 4], &[1, 4]];
+        for f in failures {
+            k.observe(&st(f), false, &freq);
+            for bits in 0u32..(1 << n) {
+                let s = st(&(0..n).filter(|&v| bits >> v & 1 == 1).collect::<Vec<_>>());
+                let want = !s.get(5)
+                    && !k.failures.iter().any(|f| s.is_subset(f))
+                    && !k.seen.contains(&(s.clone(), false));
+                assert_eq!(k.uncertain(&s), want, "{f:?} {s:?}");
+            }
+        }
+        assert_eq!(k.maximal_failures.len(), 3, "{{0,1,3}}, {{2,4}}, {{1,4}}");
     }
 
     #[test]
