@@ -171,6 +171,29 @@ pub struct Agent {
     /// loop by chance, this by reasoning. With known conditions a failure
     /// is a flaky skill, and retrying it is right.
     refuted: Vec<(SkillId, State)>,
+    /// The search's view of the primitives, kept for the run when the
+    /// model's answers are fixed for it ([`Agent::fixed_reuse`]): making it
+    /// reads every primitive's condition, most of a search at 100,000
+    /// variables. Primitives never leave the index, and an agent lives
+    /// for one run with one model.
+    prepared: PreparedSearch,
+}
+
+/// [`search::Prepared`], kept by the agent; a copy of an agent makes its
+/// own when it first searches.
+#[derive(Default)]
+struct PreparedSearch(Option<search::Prepared>);
+
+impl Clone for PreparedSearch {
+    fn clone(&self) -> PreparedSearch {
+        PreparedSearch(None)
+    }
+}
+
+impl std::fmt::Debug for PreparedSearch {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(if self.0.is_some() { "Prepared" } else { "None" })
+    }
 }
 
 /// Which planner makes the agent's plans (`--planner`).
@@ -242,6 +265,7 @@ impl Agent {
             search_gave_up: None,
             from_search: false,
             refuted: Vec::new(),
+            prepared: PreparedSearch::default(),
         }
     }
 
@@ -480,8 +504,14 @@ impl Agent {
             return None;
         }
         let t = Instant::now();
+        let mut fresh = None;
+        let prepared = match (self.fixed_reuse, &mut self.prepared.0) {
+            (Some(_), Some(p)) => p,
+            (Some(_), kept) => kept.insert(search::Prepared::new(library, model)),
+            (None, _) => fresh.insert(search::Prepared::new(library, model)),
+        };
         let (found, _) =
-            search::search_refuted(library, model, s, goal, self.search_budget, &self.refuted);
+            search::search_prepared(prepared, model, s, goal, self.search_budget, &self.refuted);
         self.plan_time += t.elapsed();
         self.plan_calls += 1;
         match found {

@@ -60,18 +60,12 @@ pub struct SearchStats {
     pub work: usize,
 }
 
-/// A fact is a literal: `2 * variable + value`.
-type Fact = u32;
+use super::relaxed::{Aggregate, Fact, Relaxation, RelaxedSkill, INF};
 
-const INF: u32 = u32::MAX;
-
-/// One primitive as the relaxed estimate sees it: its believed condition
-/// as alternatives of facts (`None`: no condition, always applicable) and
-/// the facts its effect makes true.
-struct Relaxed {
+/// One primitive as the search expands it: the facts its effect makes
+/// true and its effect as words.
+struct Step {
     id: SkillId,
-    alternatives: Option<Vec<Vec<Fact>>>,
-    adds: Vec<Fact>,
     effect: EffectWords,
 }
 
@@ -84,40 +78,28 @@ enum Estimate {
     Add,
 }
 
-/// The search over one library and model, for one goal.
-pub struct Search<'a> {
-    model: &'a dyn ConditionModel,
-    /// (skill, state) pairs the agent also believes fail: steps it has
-    /// seen fail there this episode while its model still says they
-    /// succeed (a learner's wrong hypothesis).
-    refuted: &'a [(SkillId, State)],
-    actions: Vec<Relaxed>,
-    goal: Cube,
-    goal_facts: Vec<Fact>,
-    num_facts: usize,
-    budget: usize,
-    pub stats: SearchStats,
-    /// Scratch costs of the estimate, one per fact.
-    cost: Vec<u32>,
+impl Estimate {
+    fn aggregate(self) -> Aggregate {
+        match self {
+            Estimate::Max => Aggregate::Max,
+            Estimate::Add => Aggregate::Add,
+        }
+    }
 }
 
-fn facts_of(c: &Cube) -> Vec<Fact> {
-    c.literals()
-        .map(|(v, val)| (2 * v + usize::from(val)) as Fact)
-        .collect()
+/// What a search reads of the library and the model before it starts:
+/// every primitive with an effect (the ones in the index), in ascending
+/// id order, with its believed condition as the relaxed estimate sees it.
+/// Built once per search, or once per run for a model whose answers are
+/// fixed for the run ([`Prepared::new`] reads every primitive's
+/// condition: at 100,000 variables that was most of a search).
+pub struct Prepared {
+    steps: Vec<Step>,
+    relaxation: Relaxation,
 }
 
-impl<'a> Search<'a> {
-    /// A search towards `goal` over `library`'s primitives (every
-    /// primitive with an effect: the ones in its index), with `budget`
-    /// work units.
-    pub fn new(
-        library: &SkillLibrary,
-        model: &'a dyn ConditionModel,
-        goal: &Cube,
-        budget: usize,
-        refuted: &'a [(SkillId, State)],
-    ) -> Search<'a> {
+impl Prepared {
+    pub fn new(library: &SkillLibrary, model: &dyn ConditionModel) -> Prepared {
         // Ascending ids: successors, and therefore ties, in skill order.
         let ids: BTreeSet<SkillId> = library
             .index()
@@ -128,92 +110,83 @@ impl<'a> Search<'a> {
                 SkillRef::Composite(_) => None,
             })
             .collect();
-        let actions = ids
-            .into_iter()
-            .map(|id| {
-                let alternatives = model
-                    .summary(id)
-                    .condition
-                    .filter(|c: &Condition| !c.is_always())
-                    .map(|c| c.cubes.iter().map(facts_of).collect());
-                let effect_cube = library.effect(SkillRef::Primitive(id));
-                Relaxed {
-                    id,
-                    alternatives,
-                    adds: facts_of(effect_cube),
-                    effect: library.primitive_effect_change(id).clone(),
-                }
-            })
-            .collect();
-        let num_facts = 2 * library.num_vars();
+        let mut steps = Vec::with_capacity(ids.len());
+        let mut relaxed = Vec::with_capacity(ids.len());
+        for id in ids {
+            let alternatives = model
+                .summary(id)
+                .condition
+                .filter(|c: &Condition| !c.is_always())
+                .map(|c| c.cubes.iter().map(facts_of).collect());
+            let effect_cube = library.effect(SkillRef::Primitive(id));
+            relaxed.push(RelaxedSkill {
+                alternatives,
+                adds: facts_of(effect_cube),
+            });
+            steps.push(Step {
+                id,
+                effect: library.primitive_effect_change(id).clone(),
+            });
+        }
+        Prepared {
+            steps,
+            relaxation: Relaxation::new(library.num_vars(), &relaxed),
+        }
+    }
+}
+
+/// The search over one library and model, for one goal.
+pub struct Search<'a> {
+    model: &'a dyn ConditionModel,
+    /// (skill, state) pairs the agent also believes fail: steps it has
+    /// seen fail there this episode while its model still says they
+    /// succeed (a learner's wrong hypothesis).
+    refuted: &'a [(SkillId, State)],
+    prepared: &'a mut Prepared,
+    goal: Cube,
+    goal_facts: Vec<Fact>,
+    budget: usize,
+    /// Work is exact until it reaches the whole budget; past that it is a
+    /// lower bound (see [`Search::best_first`]).
+    pub stats: SearchStats,
+}
+
+fn facts_of(c: &Cube) -> Vec<Fact> {
+    c.literals()
+        .map(|(v, val)| (2 * v + usize::from(val)) as Fact)
+        .collect()
+}
+
+impl<'a> Search<'a> {
+    /// A search towards `goal` over `prepared`'s primitives (made from the
+    /// same `model`), with `budget` work units.
+    pub fn new(
+        prepared: &'a mut Prepared,
+        model: &'a dyn ConditionModel,
+        goal: &Cube,
+        budget: usize,
+        refuted: &'a [(SkillId, State)],
+    ) -> Search<'a> {
         Search {
             model,
             refuted,
-            actions,
+            prepared,
             goal: goal.clone(),
             goal_facts: facts_of(goal),
-            num_facts,
             budget,
             stats: SearchStats::default(),
-            cost: vec![INF; num_facts],
         }
     }
 
     /// The relaxed estimate of `s` (`INF`: the goal is unreachable even
     /// when nothing is ever deleted, so it is unreachable).
     fn estimate(&mut self, s: &State, kind: Estimate) -> u32 {
-        let n = self.num_facts / 2;
-        for v in 0..n {
-            let val = s.get(v);
-            self.cost[2 * v + usize::from(val)] = 0;
-            self.cost[2 * v + usize::from(!val)] = INF;
-        }
-        self.stats.work += n / 16 + 1;
-        let agg = |cost: &[u32], facts: &[Fact]| -> u32 {
-            let mut acc = 0u32;
-            for &f in facts {
-                let c = cost[f as usize];
-                if c == INF {
-                    return INF;
-                }
-                acc = match kind {
-                    Estimate::Max => acc.max(c),
-                    Estimate::Add => acc.saturating_add(c),
-                };
-            }
-            acc
-        };
-        // Rounds of relaxation in skill order until nothing improves
-        // (Bellman-Ford on the fact graph; in order, most costs settle in
-        // the first rounds).
-        loop {
-            let mut changed = false;
-            for a in &self.actions {
-                let c = match &a.alternatives {
-                    None => 0,
-                    Some(alts) => alts
-                        .iter()
-                        .map(|cube| agg(&self.cost, cube))
-                        .min()
-                        .unwrap_or(INF),
-                };
-                if c == INF {
-                    continue;
-                }
-                let next = c.saturating_add(1);
-                for &f in &a.adds {
-                    if next < self.cost[f as usize] {
-                        self.cost[f as usize] = next;
-                        changed = true;
-                    }
-                }
-            }
-            self.stats.work += self.actions.len();
-            if !changed {
-                break;
-            }
-        }
-        agg(&self.cost, &self.goal_facts)
+        let (h, work) = self
+            .prepared
+            .relaxation
+            .estimate(s, &self.goal_facts, kind.aggregate());
+        self.stats.work += work;
+        h
     }
 
     /// The shortest plan found from `start`: A* with h-max on a tenth of
@@ -233,6 +206,20 @@ impl<'a> Search<'a> {
     }
 
     /// One best-first search until `limit` total work units.
+    ///
+    /// The budget is checked when a node is taken off the open list, so the
+    /// expansion that crosses it still estimates every new successor, and
+    /// on a domain of 100,000 variables one expansion has thousands (each
+    /// estimate reads every skill). Past the whole budget, though, the
+    /// next node taken off is the last: a goal gives its plan, anything else
+    /// "out of budget". So once the work reaches both `limit` and the whole
+    /// budget, a new successor that is not a goal (estimate 0 exactly when
+    /// the goal holds) goes on the open list *pending*, at the smallest key
+    /// its estimate could give (1); a pending node reaching the top of the
+    /// list is estimated then, and only when it could come before the best
+    /// goal node on the list. The node taken off last, and so the result,
+    /// is the same as estimating every successor; the work counted is then
+    /// a lower bound of what that would count.
     fn best_first(
         &mut self,
         start: &State,
@@ -254,16 +241,51 @@ impl<'a> Search<'a> {
         if h0 == INF {
             return Err(SearchFailed::Unreachable);
         }
-        // The estimate of each node, computed once.
+        // The estimate of each node, computed once; `pending`: not yet
+        // (see above), `hs` holds 1 until it is.
         let mut hs: Vec<u32> = vec![h0];
+        let mut pending: Vec<bool> = vec![false];
         // (f, h, node number): the smallest first, so ties go to the
         // estimate closest to the goal, then to the node made first.
         let mut open: BinaryHeap<Reverse<(u64, u32, u32, u32)>> = BinaryHeap::new();
         open.push(Reverse((weight * u64::from(h0), h0, 0, 0)));
-        while let Some(Reverse((_, _, node, g_then))) = open.pop() {
+        // The smallest key of a goal node on the open list, once pending
+        // nodes exist (then no node is expanded again).
+        let mut best_goal: Option<Option<(u64, u32, u32, u32)>> = None;
+        while let Some(Reverse(key)) = open.pop() {
+            let (_, _, node, g_then) = key;
             let node = node as usize;
             if g_then != g[node] {
                 continue; // a better path reached it since
+            }
+            if pending[node] {
+                let goal_key = *best_goal.get_or_insert_with(|| {
+                    open.iter()
+                        .map(|Reverse(k)| *k)
+                        .filter(|&(_, h, k, gt)| {
+                            h == 0 && !pending[k as usize] && gt == g[k as usize]
+                        })
+                        .min()
+                });
+                pending[node] = false;
+                let h = self.estimate(&states[node], kind);
+                hs[node] = h;
+                if h == INF {
+                    continue; // a dead end under the belief
+                }
+                let exact = (
+                    u64::from(g_then) + weight * u64::from(h),
+                    h,
+                    node as u32,
+                    g_then,
+                );
+                match goal_key {
+                    // It comes off after the best goal, which ends the search.
+                    Some(best) if exact > best => continue,
+                    // A node that is not a goal comes off next (this one,
+                    // or one before it): past the budget.
+                    _ => return Err(SearchFailed::Budget),
+                }
             }
             if self.goal.holds(&states[node]) {
                 let mut plan = Vec::new();
@@ -279,11 +301,12 @@ impl<'a> Search<'a> {
                 return Err(SearchFailed::Budget);
             }
             self.stats.expanded += 1;
-            self.stats.work += self.actions.len();
+            self.stats.work += self.prepared.steps.len();
             let g_next = g[node] + 1;
             let successors: Vec<(SkillId, State)> = {
                 let s = &states[node];
-                self.actions
+                self.prepared
+                    .steps
                     .iter()
                     // A step that changes nothing is never part of a
                     // shortest plan; one the agent believes fails is not
@@ -318,8 +341,16 @@ impl<'a> Search<'a> {
                     }
                 };
                 if hs.len() <= idx as usize {
-                    let h = self.estimate(&states[idx as usize], kind);
-                    hs.push(h);
+                    let at = &states[idx as usize];
+                    let past_budget = self.stats.work >= limit && self.stats.work >= self.budget;
+                    if past_budget && !self.goal.holds(at) {
+                        hs.push(1);
+                        pending.push(true);
+                    } else {
+                        let h = self.estimate(at, kind);
+                        hs.push(h);
+                        pending.push(false);
+                    }
                 }
                 let h = hs[idx as usize];
                 if h == INF {
@@ -354,7 +385,21 @@ pub fn search_refuted(
     budget: usize,
     refuted: &[(SkillId, State)],
 ) -> (Result<Vec<SkillId>, SearchFailed>, SearchStats) {
-    let mut search = Search::new(library, model, goal, budget, refuted);
+    let mut prepared = Prepared::new(library, model);
+    search_prepared(&mut prepared, model, s, goal, budget, refuted)
+}
+
+/// [`search_refuted`] over primitives prepared beforehand (from the same
+/// library and model: [`Prepared::new`]).
+pub fn search_prepared(
+    prepared: &mut Prepared,
+    model: &dyn ConditionModel,
+    s: &State,
+    goal: &Cube,
+    budget: usize,
+    refuted: &[(SkillId, State)],
+) -> (Result<Vec<SkillId>, SearchFailed>, SearchStats) {
+    let mut search = Search::new(prepared, model, goal, budget, refuted);
     let r = search.run(s);
     (r, search.stats)
 }

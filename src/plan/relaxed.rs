@@ -1,0 +1,336 @@
+//! The search's relaxed estimate (h-max, h-add): the cost of each fact when
+//! nothing is ever deleted, by rounds of relaxation over the skills in
+//! skill order until a round improves nothing.
+//!
+//! What it is for: [`super::search`] computes one estimate per state it
+//! generates, and at thousands of variables the estimate was nearly all of
+//! a training run (86% at 1,000 variables, 94% at 100,000). A round of the
+//! reference formulation evaluates every skill; here a round evaluates only
+//! the skills whose condition facts changed since they were last evaluated
+//! (in the same round at an earlier position, or in the previous round at a
+//! later one), in the same order. A skill whose condition facts did not
+//! change computes the same cost as last time, and its effects already
+//! cost no more than that, so skipping it changes nothing: every cost, and
+//! which rounds changed something, are exactly those of evaluating every
+//! skill every round. The work counted (the search's budget) is therefore
+//! the same too: `n / 16 + 1` for the reset, plus every skill for each round
+//! the reference formulation would run.
+//!
+//! What it must never do: give a cost, a round count or a work figure
+//! different from evaluating every skill every round
+//! (`tests::same_costs_rounds_and_work_as_every_skill_every_round`).
+
+use crate::ir::State;
+
+/// A fact is a literal: `2 * variable + value`.
+pub(super) type Fact = u32;
+
+pub(super) const INF: u32 = u32::MAX;
+
+/// Which aggregate a condition's facts take.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub(super) enum Aggregate {
+    /// The largest fact cost (h-max).
+    Max,
+    /// The sum of fact costs, saturating (h-add).
+    Add,
+}
+
+/// The skills as the estimate sees them, in skill order, flattened into
+/// offsets (a skill's condition alternatives, each alternative's facts,
+/// its effect's facts), plus for each fact the skills whose condition
+/// reads it.
+pub(super) struct Relaxation {
+    num_vars: usize,
+    /// Per skill `i`: its alternatives are `alt_start[i]..alt_start[i + 1]`;
+    /// `always[i]`: no condition at all (cost 0, whatever the state).
+    alt_start: Vec<u32>,
+    always: Vec<bool>,
+    /// Per alternative `a`: its facts are `fact_start[a]..fact_start[a + 1]`
+    /// of `facts`.
+    fact_start: Vec<u32>,
+    facts: Vec<Fact>,
+    /// Per skill: its effect's facts are `add_start[i]..add_start[i + 1]`.
+    add_start: Vec<u32>,
+    adds: Vec<Fact>,
+    /// Per fact: the skills (positions, ascending, each once) whose
+    /// condition contains it.
+    watch_start: Vec<u32>,
+    watchers: Vec<u32>,
+    /// Scratch: the cost of each fact.
+    cost: Vec<u32>,
+    /// Scratch: the round stamp each skill is scheduled for.
+    scheduled: Vec<u32>,
+    stamp: u32,
+    next: Vec<u32>,
+    current: std::collections::BinaryHeap<std::cmp::Reverse<u32>>,
+}
+
+/// One skill for [`Relaxation::new`]: its condition as alternatives of
+/// facts (`None`: always applicable) and its effect's facts.
+pub(super) struct RelaxedSkill {
+    pub alternatives: Option<Vec<Vec<Fact>>>,
+    pub adds: Vec<Fact>,
+}
+
+impl Relaxation {
+    pub(super) fn new(num_vars: usize, skills: &[RelaxedSkill]) -> Relaxation {
+        let num_facts = 2 * num_vars;
+        let mut r = Relaxation {
+            num_vars,
+            alt_start: vec![0],
+            always: Vec::with_capacity(skills.len()),
+            fact_start: vec![0],
+            facts: Vec::new(),
+            add_start: vec![0],
+            adds: Vec::new(),
+            watch_start: Vec::new(),
+            watchers: Vec::new(),
+            cost: vec![INF; num_facts],
+            scheduled: vec![0; skills.len()],
+            stamp: 0,
+            next: Vec::new(),
+            current: std::collections::BinaryHeap::new(),
+        };
+        let mut count = vec![0u32; num_facts + 1];
+        let mut readers: Vec<(Fact, u32)> = Vec::new();
+        for (i, k) in skills.iter().enumerate() {
+            r.always.push(k.alternatives.is_none());
+            let mut read: Vec<Fact> = Vec::new();
+            for alt in k.alternatives.iter().flatten() {
+                r.facts.extend_from_slice(alt);
+                r.fact_start.push(r.facts.len() as u32);
+                read.extend_from_slice(alt);
+            }
+            r.alt_start.push(r.fact_start.len() as u32 - 1);
+            r.adds.extend_from_slice(&k.adds);
+            r.add_start.push(r.adds.len() as u32);
+            read.sort_unstable();
+            read.dedup();
+            for f in read {
+                count[f as usize] += 1;
+                readers.push((f, i as u32));
+            }
+        }
+        // Counting sort by fact; skills were visited in order, so each
+        // fact's readers stay ascending.
+        let mut start = 0u32;
+        for c in count.iter_mut() {
+            let n = *c;
+            *c = start;
+            start += n;
+        }
+        r.watch_start = count.clone();
+        r.watchers = vec![0; readers.len()];
+        for (f, i) in readers {
+            let at = &mut count[f as usize];
+            r.watchers[*at as usize] = i;
+            *at += 1;
+        }
+        r
+    }
+
+    fn len(&self) -> usize {
+        self.always.len()
+    }
+
+    /// Skill `i`'s cost under the current fact costs (`INF`: no
+    /// alternative is reachable).
+    fn skill_cost(&self, i: usize, kind: Aggregate) -> u32 {
+        if self.always[i] {
+            return 0;
+        }
+        let (a0, a1) = (self.alt_start[i] as usize, self.alt_start[i + 1] as usize);
+        let mut best = INF;
+        for a in a0..a1 {
+            let (f0, f1) = (self.fact_start[a] as usize, self.fact_start[a + 1] as usize);
+            best = best.min(aggregate(&self.cost, &self.facts[f0..f1], kind));
+        }
+        best
+    }
+
+    /// Evaluate skill `i` (at position `i` of round `stamp`): lower the
+    /// costs of its effects, and schedule the skills that read a lowered
+    /// fact for their next evaluation. Whether anything was lowered.
+    fn evaluate(&mut self, i: usize, kind: Aggregate, first_round: bool) -> bool {
+        let c = self.skill_cost(i, kind);
+        if c == INF {
+            return false;
+        }
+        let next_cost = c.saturating_add(1);
+        let mut changed = false;
+        for e in self.add_start[i] as usize..self.add_start[i + 1] as usize {
+            let f = self.adds[e] as usize;
+            if next_cost >= self.cost[f] {
+                continue;
+            }
+            self.cost[f] = next_cost;
+            changed = true;
+            for w in self.watch_start[f] as usize..self.watch_start[f + 1] as usize {
+                let q = self.watchers[w];
+                if (q as usize) > i {
+                    // Later in this round: the first round evaluates every
+                    // skill anyway, and the rest of the list is later too
+                    // (ascending).
+                    if first_round {
+                        break;
+                    }
+                    if self.scheduled[q as usize] != self.stamp {
+                        self.scheduled[q as usize] = self.stamp;
+                        self.current.push(std::cmp::Reverse(q));
+                    }
+                } else if self.scheduled[q as usize] != self.stamp + 1 {
+                    self.scheduled[q as usize] = self.stamp + 1;
+                    self.next.push(q);
+                }
+            }
+        }
+        changed
+    }
+
+    /// The estimate of `goal` from `s`, and the work units the reference
+    /// formulation counts for it.
+    pub(super) fn estimate(&mut self, s: &State, goal: &[Fact], kind: Aggregate) -> (u32, usize) {
+        let n = self.num_vars;
+        let words = s.words();
+        for v in 0..n {
+            let val = (words.get(v / 64).copied().unwrap_or(0) >> (v % 64)) & 1 == 1;
+            self.cost[2 * v + usize::from(val)] = 0;
+            self.cost[2 * v + usize::from(!val)] = INF;
+        }
+        let mut work = n / 16 + 1;
+        // Each round's stamp must be new: start afresh (and clear the
+        // marks) long before the counter could wrap.
+        if self.stamp > u32::MAX / 2 {
+            self.stamp = 0;
+            self.scheduled.iter_mut().for_each(|x| *x = 0);
+        }
+        self.next.clear();
+        self.current.clear();
+        self.stamp += 1;
+        let mut changed = false;
+        for i in 0..self.len() {
+            changed |= self.evaluate(i, kind, true);
+        }
+        work += self.len();
+        while changed {
+            // The next round: what the last one scheduled, in order.
+            self.stamp += 1;
+            changed = false;
+            let mut due = std::mem::take(&mut self.next);
+            self.current.extend(due.drain(..).map(std::cmp::Reverse));
+            self.next = due;
+            while let Some(std::cmp::Reverse(i)) = self.current.pop() {
+                changed |= self.evaluate(i as usize, kind, false);
+            }
+            work += self.len();
+        }
+        (aggregate(&self.cost, goal, kind), work)
+    }
+}
+
+fn aggregate(cost: &[u32], facts: &[Fact], kind: Aggregate) -> u32 {
+    let mut acc = 0u32;
+    for &f in facts {
+        let c = cost[f as usize];
+        if c == INF {
+            return INF;
+        }
+        acc = match kind {
+            Aggregate::Max => acc.max(c),
+            Aggregate::Add => acc.saturating_add(c),
+        };
+    }
+    acc
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::rng_for;
+    use rand::Rng;
+
+    /// The reference formulation: every skill, every round, until a round
+    /// changes nothing.
+    fn every_round(
+        n: usize,
+        skills: &[RelaxedSkill],
+        s: &State,
+        goal: &[Fact],
+        kind: Aggregate,
+    ) -> (u32, usize, Vec<u32>) {
+        let mut cost = vec![INF; 2 * n];
+        for v in 0..n {
+            let val = s.get(v);
+            cost[2 * v + usize::from(val)] = 0;
+            cost[2 * v + usize::from(!val)] = INF;
+        }
+        let mut work = n / 16 + 1;
+        loop {
+            let mut changed = false;
+            for k in skills {
+                let c = match &k.alternatives {
+                    None => 0,
+                    Some(alts) => alts
+                        .iter()
+                        .map(|a| aggregate(&cost, a, kind))
+                        .min()
+                        .unwrap_or(INF),
+                };
+                if c == INF {
+                    continue;
+                }
+                for &f in &k.adds {
+                    if c.saturating_add(1) < cost[f as usize] {
+                        cost[f as usize] = c + 1;
+                        changed = true;
+                    }
+                }
+            }
+            work += skills.len();
+            if !changed {
+                break;
+            }
+        }
+        (aggregate(&cost, goal, kind), work, cost)
+    }
+
+    #[test]
+    fn same_costs_rounds_and_work_as_every_skill_every_round() {
+        let mut rng = rng_for(7, 0);
+        for case in 0..300 {
+            let n = rng.gen_range(1..40);
+            let facts = 2 * n as u32;
+            let m = rng.gen_range(0..30);
+            let skills: Vec<RelaxedSkill> = (0..m)
+                .map(|_| RelaxedSkill {
+                    alternatives: (!rng.gen_bool(0.1)).then(|| {
+                        (0..rng.gen_range(0..3))
+                            .map(|_| {
+                                (0..rng.gen_range(0..4))
+                                    .map(|_| rng.gen_range(0..facts))
+                                    .collect()
+                            })
+                            .collect()
+                    }),
+                    adds: (0..rng.gen_range(0..3))
+                        .map(|_| rng.gen_range(0..facts))
+                        .collect(),
+                })
+                .collect();
+            let mut relaxed = Relaxation::new(n, &skills);
+            // Several states through the same scratch, as the search uses it.
+            for _ in 0..4 {
+                let s = State::from_indices(n, (0..n).filter(|_| rng.gen_bool(0.3)));
+                let goal: Vec<Fact> = (0..rng.gen_range(0..4))
+                    .map(|_| rng.gen_range(0..facts))
+                    .collect();
+                for kind in [Aggregate::Max, Aggregate::Add] {
+                    let (h, work, cost) = every_round(n, &skills, &s, &goal, kind);
+                    assert_eq!(relaxed.estimate(&s, &goal, kind), (h, work), "case {case}");
+                    assert_eq!(relaxed.cost, cost, "case {case}");
+                }
+            }
+        }
+    }
+}
