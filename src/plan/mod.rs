@@ -20,6 +20,7 @@ pub mod choice;
 pub mod executor;
 pub mod explain;
 pub mod graph;
+mod nodes;
 mod relaxed;
 pub mod search;
 pub(crate) mod validate;

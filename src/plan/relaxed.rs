@@ -57,6 +57,14 @@ pub(super) struct Relaxation {
     /// condition contains it.
     watch_start: Vec<u32>,
     watchers: Vec<u32>,
+    /// Per fact: the skills whose effect makes it true.
+    achiever_start: Vec<u32>,
+    achievers: Vec<u32>,
+    /// Every skill that makes a fact true comes before every skill whose
+    /// condition reads it (the random task graphs, in skill order). Then the
+    /// first round computes every cost, and a second round changes nothing
+    /// (see [`Relaxation::estimate_in`]).
+    forward: bool,
     /// Scratch: the cost of each fact.
     cost: Vec<u32>,
     /// Scratch: the round stamp each skill is scheduled for.
@@ -86,6 +94,9 @@ impl Relaxation {
             adds: Vec::new(),
             watch_start: Vec::new(),
             watchers: Vec::new(),
+            achiever_start: Vec::new(),
+            achievers: Vec::new(),
+            forward: true,
             cost: vec![INF; num_facts],
             scheduled: vec![0; skills.len()],
             stamp: 0,
@@ -127,7 +138,123 @@ impl Relaxation {
             r.watchers[*at as usize] = i;
             *at += 1;
         }
+        let (achiever_start, achievers) = by_fact(
+            num_facts,
+            skills.iter().enumerate().flat_map(|(i, k)| {
+                let mut adds = k.adds.clone();
+                adds.sort_unstable();
+                adds.dedup();
+                adds.into_iter().map(move |f| (f, i as u32))
+            }),
+        );
+        r.achiever_start = achiever_start;
+        r.achievers = achievers;
+        r.forward = (0..num_facts).all(|f| {
+            let readers = &r.watchers[r.watch_start[f] as usize..r.watch_start[f + 1] as usize];
+            let made = &r.achievers[r.achiever_start[f] as usize..r.achiever_start[f + 1] as usize];
+            match (readers.first(), made.last()) {
+                (Some(&first_reader), Some(&last_maker)) => last_maker < first_reader,
+                _ => true,
+            }
+        });
         r
+    }
+
+    /// What [`Relaxation::estimate_in`] needs for `goal`: `None` unless the
+    /// relaxation is forward.
+    pub(super) fn cone(&self, goal: &[Fact]) -> Option<Cone> {
+        if !self.forward {
+            return None;
+        }
+        let mut fact_in = vec![false; self.cost.len()];
+        let mut skill_in = vec![false; self.len()];
+        let mut facts: Vec<Fact> = Vec::new();
+        let mut todo: Vec<Fact> = Vec::new();
+        for &f in goal {
+            if !fact_in[f as usize] {
+                fact_in[f as usize] = true;
+                todo.push(f);
+            }
+        }
+        while let Some(f) = todo.pop() {
+            facts.push(f);
+            let f = f as usize;
+            for e in self.achiever_start[f] as usize..self.achiever_start[f + 1] as usize {
+                let i = self.achievers[e] as usize;
+                if skill_in[i] {
+                    continue;
+                }
+                skill_in[i] = true;
+                let a0 = self.alt_start[i] as usize;
+                let a1 = self.alt_start[i + 1] as usize;
+                for &c in &self.facts[self.fact_start[a0] as usize..self.fact_start[a1] as usize] {
+                    if !fact_in[c as usize] {
+                        fact_in[c as usize] = true;
+                        todo.push(c);
+                    }
+                }
+            }
+        }
+        let skills = (0..self.len() as u32)
+            .filter(|&i| skill_in[i as usize])
+            .collect();
+        Some(Cone { facts, skills })
+    }
+
+    /// [`Relaxation::estimate`] of a forward relaxation, through `cone`
+    /// ([`Relaxation::cone`] of the same goal): one pass in skill order
+    /// over the skills the goal's cost can depend on (the achievers of its
+    /// facts, of their condition facts, and so on), which gives those facts
+    /// the costs every round of every skill gives them. The work counted is
+    /// the same too: one round, and a second one exactly when the first
+    /// lowers a cost, that is when some skill whose condition holds in `s`
+    /// makes a fact true that is false in `s` (the first lowering can only
+    /// come from such a skill, and such a skill always lowers one).
+    pub(super) fn estimate_in(
+        &mut self,
+        cone: &Cone,
+        s: &State,
+        goal: &[Fact],
+        kind: Aggregate,
+    ) -> (u32, usize) {
+        let words = s.words();
+        let holds = |f: Fact| {
+            let v = (f / 2) as usize;
+            let val = (words.get(v / 64).copied().unwrap_or(0) >> (v % 64)) & 1 == 1;
+            val == (f % 2 == 1)
+        };
+        for &f in &cone.facts {
+            self.cost[f as usize] = if holds(f) { 0 } else { INF };
+        }
+        for &i in &cone.skills {
+            let i = i as usize;
+            let c = self.skill_cost(i, kind);
+            if c == INF {
+                continue;
+            }
+            let next_cost = c.saturating_add(1);
+            for e in self.add_start[i] as usize..self.add_start[i + 1] as usize {
+                let f = self.adds[e] as usize;
+                if next_cost < self.cost[f] {
+                    self.cost[f] = next_cost;
+                }
+            }
+        }
+        let lowers = (0..self.len()).any(|i| {
+            let applicable = self.always[i]
+                || (self.alt_start[i] as usize..self.alt_start[i + 1] as usize).any(|a| {
+                    self.facts[self.fact_start[a] as usize..self.fact_start[a + 1] as usize]
+                        .iter()
+                        .all(|&f| holds(f))
+                });
+            applicable
+                && self.adds[self.add_start[i] as usize..self.add_start[i + 1] as usize]
+                    .iter()
+                    .any(|&f| !holds(f))
+        });
+        let rounds = 1 + usize::from(lowers);
+        let work = self.num_vars / 16 + 1 + rounds * self.len();
+        (aggregate(&self.cost, goal, kind), work)
     }
 
     fn len(&self) -> usize {
@@ -229,6 +356,31 @@ impl Relaxation {
     }
 }
 
+/// The facts and skills (ascending) a goal's relaxed cost depends on.
+pub(super) struct Cone {
+    facts: Vec<Fact>,
+    skills: Vec<u32>,
+}
+
+/// `(fact, skill)` pairs, skills ascending, as offsets per fact.
+fn by_fact(num_facts: usize, pairs: impl Iterator<Item = (Fact, u32)>) -> (Vec<u32>, Vec<u32>) {
+    let pairs: Vec<(Fact, u32)> = pairs.collect();
+    let mut start = vec![0u32; num_facts + 1];
+    for &(f, _) in &pairs {
+        start[f as usize + 1] += 1;
+    }
+    for f in 0..num_facts {
+        start[f + 1] += start[f];
+    }
+    let mut at = start.clone();
+    let mut out = vec![0u32; pairs.len()];
+    for (f, i) in pairs {
+        out[at[f as usize] as usize] = i;
+        at[f as usize] += 1;
+    }
+    (start, out)
+}
+
 fn aggregate(cost: &[u32], facts: &[Fact], kind: Aggregate) -> u32 {
     let mut acc = 0u32;
     for &f in facts {
@@ -295,9 +447,31 @@ mod tests {
         (aggregate(&cost, goal, kind), work, cost)
     }
 
+    /// Drop every condition fact made by the same or a later skill.
+    fn forward_only(skills: Vec<RelaxedSkill>) -> Vec<RelaxedSkill> {
+        let made: Vec<Vec<Fact>> = skills.iter().map(|k| k.adds.clone()).collect();
+        skills
+            .into_iter()
+            .enumerate()
+            .map(|(i, k)| RelaxedSkill {
+                alternatives: k.alternatives.map(|alts| {
+                    alts.into_iter()
+                        .map(|alt| {
+                            alt.into_iter()
+                                .filter(|f| made[i..].iter().all(|m| !m.contains(f)))
+                                .collect()
+                        })
+                        .collect()
+                }),
+                adds: k.adds,
+            })
+            .collect()
+    }
+
     #[test]
     fn same_costs_rounds_and_work_as_every_skill_every_round() {
         let mut rng = rng_for(7, 0);
+        let mut forward = 0;
         for case in 0..300 {
             let n = rng.gen_range(1..40);
             let facts = 2 * n as u32;
@@ -318,6 +492,13 @@ mod tests {
                         .collect(),
                 })
                 .collect();
+            // Half the cases forward, as the random task graphs are: skill
+            // `i` makes facts only skills after it read.
+            let skills: Vec<RelaxedSkill> = if case % 2 == 0 {
+                skills
+            } else {
+                forward_only(skills)
+            };
             let mut relaxed = Relaxation::new(n, &skills);
             // Several states through the same scratch, as the search uses it.
             for _ in 0..4 {
@@ -329,8 +510,14 @@ mod tests {
                     let (h, work, cost) = every_round(n, &skills, &s, &goal, kind);
                     assert_eq!(relaxed.estimate(&s, &goal, kind), (h, work), "case {case}");
                     assert_eq!(relaxed.cost, cost, "case {case}");
+                    if let Some(cone) = relaxed.cone(&goal) {
+                        forward += 1;
+                        let got = relaxed.estimate_in(&cone, &s, &goal, kind);
+                        assert_eq!(got, (h, work), "case {case} (forward)");
+                    }
                 }
             }
         }
+        assert!(forward > 300, "forward cases: {forward}");
     }
 }

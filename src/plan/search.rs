@@ -22,7 +22,6 @@
 //! 10,000-variable domain gets an answer — possibly "out of budget" — in
 //! bounded time; the caller then plans hierarchically).
 
-use crate::ir::hash::FastMap;
 use crate::ir::{Condition, Cube, EffectWords, SkillId, State};
 use crate::library::{ConditionModel, SkillLibrary, SkillRef};
 use std::cmp::Reverse;
@@ -60,7 +59,8 @@ pub struct SearchStats {
     pub work: usize,
 }
 
-use super::relaxed::{Aggregate, Fact, Relaxation, RelaxedSkill, INF};
+use super::nodes::{Nodes, Reached};
+use super::relaxed::{Aggregate, Cone, Fact, Relaxation, RelaxedSkill, INF};
 
 /// One primitive as the search expands it: the facts its effect makes
 /// true and its effect as words.
@@ -145,6 +145,9 @@ pub struct Search<'a> {
     prepared: &'a mut Prepared,
     goal: Cube,
     goal_facts: Vec<Fact>,
+    /// The skills the goal's estimate depends on, when the relaxation is
+    /// forward ([`Relaxation::cone`]).
+    cone: Option<Cone>,
     budget: usize,
     /// Work is exact until it reaches the whole budget; past that it is a
     /// lower bound (see [`Search::best_first`]).
@@ -167,26 +170,18 @@ impl<'a> Search<'a> {
         budget: usize,
         refuted: &'a [(SkillId, State)],
     ) -> Search<'a> {
+        let goal_facts = facts_of(goal);
+        let cone = prepared.relaxation.cone(&goal_facts);
         Search {
             model,
             refuted,
             prepared,
             goal: goal.clone(),
-            goal_facts: facts_of(goal),
+            goal_facts,
+            cone,
             budget,
             stats: SearchStats::default(),
         }
-    }
-
-    /// The relaxed estimate of `s` (`INF`: the goal is unreachable even
-    /// when nothing is ever deleted, so it is unreachable).
-    fn estimate(&mut self, s: &State, kind: Estimate) -> u32 {
-        let (h, work) = self
-            .prepared
-            .relaxation
-            .estimate(s, &self.goal_facts, kind.aggregate());
-        self.stats.work += work;
-        h
     }
 
     /// The shortest plan found from `start`: A* with h-max on a tenth of
@@ -230,14 +225,34 @@ impl<'a> Search<'a> {
             Estimate::Max => 1u64,
             Estimate::Add => 2,
         };
-        // Node table: state, parent node, the skill that led here, g.
-        let mut states: Vec<State> = vec![start.clone()];
-        let mut parent: Vec<(u32, SkillId)> = vec![(u32::MAX, 0)];
-        let mut g: Vec<u32> = vec![0];
-        // Lookups only (never iterated): state → node number.
-        let mut seen: FastMap<State, u32> = FastMap::default();
-        seen.insert(start.clone(), 0);
-        let h0 = self.estimate(start, kind);
+        let agg = kind.aggregate();
+        let Search {
+            model,
+            refuted,
+            prepared,
+            goal,
+            goal_facts,
+            cone,
+            budget,
+            stats,
+        } = self;
+        let Prepared { steps, relaxation } = &mut **prepared;
+        let effects: Vec<&EffectWords> = steps.iter().map(|a| &a.effect).collect();
+        let goal_words: Vec<(usize, u64, u64)> = goal
+            .mask
+            .nonzero_words()
+            .map(|(i, m)| (i, m, goal.values.word(i)))
+            .collect();
+        let mut estimate = |s: &State, stats: &mut SearchStats| -> u32 {
+            let (h, work) = match cone {
+                Some(cone) => relaxation.estimate_in(cone, s, goal_facts, agg),
+                None => relaxation.estimate(s, goal_facts, agg),
+            };
+            stats.work += work;
+            h
+        };
+        let mut nodes = Nodes::new(start);
+        let h0 = estimate(start, stats);
         if h0 == INF {
             return Err(SearchFailed::Unreachable);
         }
@@ -252,10 +267,11 @@ impl<'a> Search<'a> {
         // The smallest key of a goal node on the open list, once pending
         // nodes exist (then no node is expanded again).
         let mut best_goal: Option<Option<(u64, u32, u32, u32)>> = None;
+        let mut applicable: Vec<usize> = Vec::new();
         while let Some(Reverse(key)) = open.pop() {
             let (_, _, node, g_then) = key;
             let node = node as usize;
-            if g_then != g[node] {
+            if g_then != nodes.g[node] {
                 continue; // a better path reached it since
             }
             if pending[node] {
@@ -263,12 +279,12 @@ impl<'a> Search<'a> {
                     open.iter()
                         .map(|Reverse(k)| *k)
                         .filter(|&(_, h, k, gt)| {
-                            h == 0 && !pending[k as usize] && gt == g[k as usize]
+                            h == 0 && !pending[k as usize] && gt == nodes.g[k as usize]
                         })
                         .min()
                 });
                 pending[node] = false;
-                let h = self.estimate(&states[node], kind);
+                let h = estimate(nodes.state(node, &effects), stats);
                 hs[node] = h;
                 if h == INF {
                     continue; // a dead end under the belief
@@ -287,67 +303,51 @@ impl<'a> Search<'a> {
                     _ => return Err(SearchFailed::Budget),
                 }
             }
-            if self.goal.holds(&states[node]) {
+            if goal.holds(nodes.state(node, &effects)) {
                 let mut plan = Vec::new();
                 let mut at = node;
-                while parent[at].0 != u32::MAX {
-                    plan.push(parent[at].1);
-                    at = parent[at].0 as usize;
+                while nodes.parent[at].0 != u32::MAX {
+                    plan.push(nodes.parent[at].1);
+                    at = nodes.parent[at].0 as usize;
                 }
                 plan.reverse();
                 return Ok(plan);
             }
-            if self.stats.work >= limit {
+            if stats.work >= limit {
                 return Err(SearchFailed::Budget);
             }
-            self.stats.expanded += 1;
-            self.stats.work += self.prepared.steps.len();
-            let g_next = g[node] + 1;
-            let successors: Vec<(SkillId, State)> = {
-                let s = &states[node];
-                self.prepared
-                    .steps
-                    .iter()
-                    // A step that changes nothing is never part of a
-                    // shortest plan; one the agent believes fails is not
-                    // applicable.
-                    .filter(|a| {
-                        !a.effect.holds_in(s)
-                            && !self.model.fails_in(a.id, s)
-                            && !self.refuted.iter().any(|(k, at)| *k == a.id && at == s)
-                    })
-                    .map(|a| {
-                        let mut next = s.clone();
-                        a.effect.apply(&mut next);
-                        (a.id, next)
-                    })
-                    .collect()
-            };
-            for (id, next) in successors {
-                let idx = match seen.get(&next).copied() {
-                    Some(k) if g[k as usize] <= g_next => continue,
-                    Some(k) => {
-                        g[k as usize] = g_next;
-                        parent[k as usize] = (node as u32, id);
+            stats.expanded += 1;
+            stats.work += steps.len();
+            let g_next = nodes.g[node] + 1;
+            applicable.clear();
+            {
+                let s = nodes.state(node, &effects);
+                // A step that changes nothing is never part of a shortest
+                // plan; one the agent believes fails is not applicable.
+                applicable.extend(steps.iter().enumerate().filter_map(|(i, a)| {
+                    (!a.effect.holds_in(s)
+                        && !model.fails_in(a.id, s)
+                        && !refuted.iter().any(|(k, at)| *k == a.id && at == s))
+                    .then_some(i)
+                }));
+            }
+            for &step in &applicable {
+                let id = steps[step].id;
+                let idx = match nodes.reach(node, &effects, step, id, g_next) {
+                    Reached::Seen(k) if nodes.g[k as usize] <= g_next => continue,
+                    Reached::Seen(k) => {
+                        nodes.improve(k as usize, node, step, id, g_next);
                         k
                     }
-                    None => {
-                        let k = states.len() as u32;
-                        seen.insert(next.clone(), k);
-                        states.push(next);
-                        parent.push((node as u32, id));
-                        g.push(g_next);
-                        k
-                    }
+                    Reached::New(k) => k,
                 };
                 if hs.len() <= idx as usize {
-                    let at = &states[idx as usize];
-                    let past_budget = self.stats.work >= limit && self.stats.work >= self.budget;
-                    if past_budget && !self.goal.holds(at) {
+                    let past_budget = stats.work >= limit && stats.work >= *budget;
+                    if past_budget && !nodes.holds_after(node, &effects, step, &goal_words) {
                         hs.push(1);
                         pending.push(true);
                     } else {
-                        let h = self.estimate(at, kind);
+                        let h = estimate(nodes.state(idx as usize, &effects), stats);
                         hs.push(h);
                         pending.push(false);
                     }
