@@ -507,7 +507,7 @@ impl Agent {
         let mut fresh = None;
         let prepared = match (self.fixed_reuse, &mut self.prepared.0) {
             (Some(_), Some(p)) => p,
-            (Some(_), kept) => kept.insert(search::Prepared::new(library, model)),
+            (Some(_), kept) => kept.insert(search::Prepared::fixed(library, model)),
             (None, _) => fresh.insert(search::Prepared::new(library, model)),
         };
         let (found, _) =

@@ -22,7 +22,7 @@
 //! 10,000-variable domain gets an answer — possibly "out of budget" — in
 //! bounded time; the caller then plans hierarchically).
 
-use crate::ir::{Condition, Cube, EffectWords, SkillId, State};
+use crate::ir::{Condition, Cube, CubeWords, EffectWords, SkillId, State};
 use crate::library::{ConditionModel, SkillLibrary, SkillRef};
 use std::cmp::Reverse;
 use std::collections::{BTreeSet, BinaryHeap};
@@ -96,6 +96,11 @@ impl Estimate {
 pub struct Prepared {
     steps: Vec<Step>,
     relaxation: Relaxation,
+    /// For a model whose answers are fixed for the run
+    /// ([`Prepared::fixed`]): per step, its condition as words (`None`: no
+    /// condition), which is what the model's `fails_in` answers from.
+    /// Asking the model was most of an expansion at 10,000 variables.
+    fixed: Option<Vec<Option<Vec<CubeWords>>>>,
 }
 
 impl Prepared {
@@ -131,7 +136,26 @@ impl Prepared {
         Prepared {
             steps,
             relaxation: Relaxation::new(library.num_vars(), &relaxed),
+            fixed: None,
         }
+    }
+
+    /// [`Prepared::new`] for a model whose answers are fixed for the run
+    /// (known conditions, [`crate::library::Reuse::Fixed`]): a step fails
+    /// in `s` exactly when its stated condition (the model's
+    /// [`ConditionModel::summary`]) does not hold there.
+    pub fn fixed(library: &SkillLibrary, model: &dyn ConditionModel) -> Prepared {
+        let mut p = Prepared::new(library, model);
+        p.fixed = Some(
+            p.steps
+                .iter()
+                .map(|a| {
+                    let c = model.summary(a.id).condition?;
+                    Some(c.cubes.iter().map(CubeWords::of).collect())
+                })
+                .collect(),
+        );
+        p
     }
 }
 
@@ -236,7 +260,12 @@ impl<'a> Search<'a> {
             budget,
             stats,
         } = self;
-        let Prepared { steps, relaxation } = &mut **prepared;
+        let Prepared {
+            steps,
+            relaxation,
+            fixed,
+        } = &mut **prepared;
+        let fixed = &*fixed;
         let effects: Vec<&EffectWords> = steps.iter().map(|a| &a.effect).collect();
         let goal_words: Vec<(usize, u64, u64)> = goal
             .mask
@@ -325,8 +354,14 @@ impl<'a> Search<'a> {
                 // A step that changes nothing is never part of a shortest
                 // plan; one the agent believes fails is not applicable.
                 applicable.extend(steps.iter().enumerate().filter_map(|(i, a)| {
+                    let fails = || match fixed {
+                        Some(known) => known[i]
+                            .as_ref()
+                            .is_some_and(|cubes| !cubes.iter().any(|c| c.holds(s))),
+                        None => model.fails_in(a.id, s),
+                    };
                     (!a.effect.holds_in(s)
-                        && !model.fails_in(a.id, s)
+                        && !fails()
                         && !refuted.iter().any(|(k, at)| *k == a.id && at == s))
                     .then_some(i)
                 }));
