@@ -163,6 +163,15 @@ impl Nodes {
         Reached::New(k)
     }
 
+    /// Which effect (position in the caller's list) led to node `k` (the
+    /// start: none, `usize::MAX`).
+    pub fn via(&self, k: usize) -> usize {
+        match self.via[k] {
+            NONE => usize::MAX,
+            v => v as usize,
+        }
+    }
+
     /// A better path reached node `k`: from `from` by `step` (skill `id`).
     pub fn improve(&mut self, k: usize, from: usize, step: usize, id: SkillId, g: u32) {
         // The state stays what it is (made, or to be made from the new

@@ -60,6 +60,7 @@ pub struct SearchStats {
 }
 
 use super::nodes::{Nodes, Reached};
+use crate::ir::hash::FastMap;
 use super::relaxed::{Aggregate, Cone, Fact, Relaxation, RelaxedSkill, INF};
 
 /// One primitive as the search expands it: the facts its effect makes
@@ -101,6 +102,25 @@ pub struct Prepared {
     /// condition), which is what the model's `fails_in` answers from.
     /// Asking the model was most of an expansion at 10,000 variables.
     fixed: Option<Vec<Option<Vec<CubeWords>>>>,
+    /// With `fixed`: per variable, the steps whose condition or effect
+    /// mentions it.
+    readers: Readers,
+}
+
+/// Steps by variable, as offsets.
+#[derive(Default)]
+struct Readers {
+    start: Vec<u32>,
+    steps: Vec<u32>,
+}
+
+impl Readers {
+    fn of(&self, v: usize) -> &[u32] {
+        match (self.start.get(v), self.start.get(v + 1)) {
+            (Some(&a), Some(&b)) => &self.steps[a as usize..b as usize],
+            _ => &[],
+        }
+    }
 }
 
 impl Prepared {
@@ -137,6 +157,7 @@ impl Prepared {
             steps,
             relaxation: Relaxation::new(library.num_vars(), &relaxed),
             fixed: None,
+            readers: Readers::default(),
         }
     }
 
@@ -155,6 +176,37 @@ impl Prepared {
                 })
                 .collect(),
         );
+        let n = library.num_vars();
+        let mut by_var: Vec<Vec<u32>> = vec![Vec::new(); n];
+        for (i, a) in p.steps.iter().enumerate() {
+            let mut vars: Vec<usize> = Vec::new();
+            for &(w, set, clear) in a.effect.words() {
+                let mut bits = set | clear;
+                while bits != 0 {
+                    vars.push(w * 64 + bits.trailing_zeros() as usize);
+                    bits &= bits - 1;
+                }
+            }
+            if let Some(Some(Some(cubes))) = p.fixed.as_ref().map(|f| f.get(i)) {
+                for c in cubes {
+                    vars.extend(c.literals().map(|(v, _)| v));
+                }
+            }
+            vars.sort_unstable();
+            vars.dedup();
+            for v in vars {
+                if let Some(list) = by_var.get_mut(v) {
+                    list.push(i as u32);
+                }
+            }
+        }
+        let mut start = vec![0u32];
+        let mut steps = Vec::new();
+        for list in by_var {
+            steps.extend(list);
+            start.push(steps.len() as u32);
+        }
+        p.readers = Readers { start, steps };
         p
     }
 }
@@ -176,6 +228,10 @@ pub struct Search<'a> {
     /// Work is exact until it reaches the whole budget; past that it is a
     /// lower bound (see [`Search::best_first`]).
     pub stats: SearchStats,
+    /// Tests: every successor estimated, every estimate over every skill
+    /// (the formulation the shortcuts must agree with).
+    #[cfg(test)]
+    plain: bool,
 }
 
 fn facts_of(c: &Cube) -> Vec<Fact> {
@@ -205,6 +261,8 @@ impl<'a> Search<'a> {
             cone,
             budget,
             stats: SearchStats::default(),
+            #[cfg(test)]
+            plain: false,
         }
     }
 
@@ -250,6 +308,14 @@ impl<'a> Search<'a> {
             Estimate::Add => 2,
         };
         let agg = kind.aggregate();
+        #[cfg(test)]
+        if self.plain {
+            self.cone = None;
+        }
+        #[cfg(test)]
+        let plain = self.plain;
+        #[cfg(not(test))]
+        let plain = false;
         let Search {
             model,
             refuted,
@@ -259,13 +325,15 @@ impl<'a> Search<'a> {
             cone,
             budget,
             stats,
+            ..
         } = self;
         let Prepared {
             steps,
             relaxation,
             fixed,
+            readers,
         } = &mut **prepared;
-        let fixed = &*fixed;
+        let (fixed, readers) = (&*fixed, &*readers);
         let effects: Vec<&EffectWords> = steps.iter().map(|a| &a.effect).collect();
         let goal_words: Vec<(usize, u64, u64)> = goal
             .mask
@@ -297,6 +365,8 @@ impl<'a> Search<'a> {
         // nodes exist (then no node is expanded again).
         let mut best_goal: Option<Option<(u64, u32, u32, u32)>> = None;
         let mut applicable: Vec<usize> = Vec::new();
+        // The applicable steps of each expanded node (lookups only).
+        let mut applicable_at: FastMap<u32, Vec<u32>> = FastMap::default();
         while let Some(Reverse(key)) = open.pop() {
             let (_, _, node, g_then) = key;
             let node = node as usize;
@@ -349,22 +419,78 @@ impl<'a> Search<'a> {
             stats.work += steps.len();
             let g_next = nodes.g[node] + 1;
             applicable.clear();
-            {
-                let s = nodes.state(node, &effects);
-                // A step that changes nothing is never part of a shortest
-                // plan; one the agent believes fails is not applicable.
-                applicable.extend(steps.iter().enumerate().filter_map(|(i, a)| {
-                    let fails = || match fixed {
-                        Some(known) => known[i]
-                            .as_ref()
-                            .is_some_and(|cubes| !cubes.iter().any(|c| c.holds(s))),
-                        None => model.fails_in(a.id, s),
-                    };
-                    (!a.effect.holds_in(s)
-                        && !fails()
-                        && !refuted.iter().any(|(k, at)| *k == a.id && at == s))
-                    .then_some(i)
-                }));
+            // With a fixed model a step's applicability reads only the
+            // variables of its condition and effect: a node's applicable
+            // steps are its parent's, asked again only for the steps that
+            // read a variable the last step wrote (`readers`), in the same
+            // (step) order. Expanding every step was most of a search at
+            // 100,000 variables.
+            let derived = match (fixed, nodes.parent[node].0) {
+                (Some(known), p) if p != u32::MAX && refuted.is_empty() => {
+                    let via = nodes.via(node);
+                    let parent_list = applicable_at.get(&p).cloned();
+                    parent_list.map(|before| {
+                        let s = nodes.state(node, &effects);
+                        let ask = |i: usize| {
+                            !steps[i].effect.holds_in(s)
+                                && !known[i]
+                                    .as_ref()
+                                    .is_some_and(|cubes| !cubes.iter().any(|c| c.holds(s)))
+                        };
+                        let mut again: Vec<u32> = Vec::new();
+                        for &(w, set, clear) in steps[via].effect.words() {
+                            let mut bits = set | clear;
+                            while bits != 0 {
+                                let v = w * 64 + bits.trailing_zeros() as usize;
+                                bits &= bits - 1;
+                                again.extend_from_slice(readers.of(v));
+                            }
+                        }
+                        again.sort_unstable();
+                        again.dedup();
+                        let mut out = Vec::with_capacity(before.len() + again.len());
+                        let (mut a, mut b) = (0, 0);
+                        while a < before.len() || b < again.len() {
+                            let x = before.get(a).copied().unwrap_or(u32::MAX);
+                            let y = again.get(b).copied().unwrap_or(u32::MAX);
+                            if x < y {
+                                out.push(x);
+                                a += 1;
+                            } else {
+                                if ask(y as usize) {
+                                    out.push(y);
+                                }
+                                b += 1;
+                                a += usize::from(x == y);
+                            }
+                        }
+                        out
+                    })
+                }
+                _ => None,
+            };
+            match derived {
+                Some(list) => applicable.extend(list.iter().map(|&i| i as usize)),
+                None => {
+                    let s = nodes.state(node, &effects);
+                    // A step that changes nothing is never part of a shortest
+                    // plan; one the agent believes fails is not applicable.
+                    applicable.extend(steps.iter().enumerate().filter_map(|(i, a)| {
+                        let fails = || match fixed {
+                            Some(known) => known[i]
+                                .as_ref()
+                                .is_some_and(|cubes| !cubes.iter().any(|c| c.holds(s))),
+                            None => model.fails_in(a.id, s),
+                        };
+                        (!a.effect.holds_in(s)
+                            && !fails()
+                            && !refuted.iter().any(|(k, at)| *k == a.id && at == s))
+                        .then_some(i)
+                    }));
+                }
+            }
+            if fixed.is_some() && refuted.is_empty() {
+                applicable_at.insert(node as u32, applicable.iter().map(|&i| i as u32).collect());
             }
             for &step in &applicable {
                 let id = steps[step].id;
@@ -377,7 +503,7 @@ impl<'a> Search<'a> {
                     Reached::New(k) => k,
                 };
                 if hs.len() <= idx as usize {
-                    let past_budget = stats.work >= limit && stats.work >= *budget;
+                    let past_budget = !plain && stats.work >= limit && stats.work >= *budget;
                     if past_budget && !nodes.holds_after(node, &effects, step, &goal_words) {
                         hs.push(1);
                         pending.push(true);
@@ -437,4 +563,46 @@ pub fn search_prepared(
     let mut search = Search::new(prepared, model, goal, budget, refuted);
     let r = search.run(s);
     (r, search.stats)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::library::KnownConditions;
+
+    /// The shortcuts (estimates over the goal's cone, successors left
+    /// unestimated past the budget, lazy states) give the same result as
+    /// estimating everything over every skill, on a forward domain and on
+    /// ones that are not, with budgets that run out at every stage.
+    #[test]
+    fn shortcuts_give_the_plain_search_result() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let mut budget_runs = 0;
+        for (file, goals) in [
+            ("examples/random100-all.hpd", 12),
+            ("examples/crafting.hpd", 40),
+            ("examples/baking.hpd", 40),
+        ] {
+            let d = crate::lower::load(&root.join(file), &[])
+                .unwrap_or_else(|_| panic!("{file} loads"))
+                .domain;
+            let library = SkillLibrary::primitives_only(&d);
+            let model = KnownConditions { domain: &d };
+            let curriculum = d.curriculum.iter().take(goals);
+            for goal in curriculum.chain(d.goal.as_ref()) {
+                for budget in [300, 3_000, 30_000, 300_000] {
+                    let mut fast = Prepared::fixed(&library, &model);
+                    let mut search = Search::new(&mut fast, &model, goal, budget, &[]);
+                    let got = search.run(&d.start);
+                    let mut plain = Prepared::new(&library, &model);
+                    let mut reference = Search::new(&mut plain, &model, goal, budget, &[]);
+                    reference.plain = true;
+                    let want = reference.run(&d.start);
+                    assert_eq!(got, want, "{file} budget {budget}");
+                    budget_runs += usize::from(want == Err(SearchFailed::Budget));
+                }
+            }
+        }
+        assert!(budget_runs > 5, "budget ran out {budget_runs} times");
+    }
 }
