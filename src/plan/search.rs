@@ -60,8 +60,8 @@ pub struct SearchStats {
 }
 
 use super::nodes::{Nodes, Reached};
-use crate::ir::hash::FastMap;
 use super::relaxed::{Aggregate, Cone, Fact, Relaxation, RelaxedSkill, INF};
+use crate::ir::hash::FastMap;
 
 /// One primitive as the search expands it: the facts its effect makes
 /// true and its effect as words.
