@@ -16,7 +16,8 @@
 //! at 100, 1,000 and 2,000 variables (it grows too fast for more within the
 //! timeout) and `--tight-refinement` at 100, 1,000 and 10,000.
 //! `HPDC_SCALE_OPTIONS` picks one mode for every size instead: empty for
-//! the faithful mode, `tight`, or `tight,check` (with
+//! the faithful mode, `tight`, `tight,search` (the complete search
+//! planner, the default profile's), or `tight,check` (with
 //! `--check-conditions`); `HPDC_SCALE_SIZES=100,1000,10000,100000` sets the
 //! sizes of every mode. Each size is stopped after `HPDC_SCALE_TIMEOUT`
 //! seconds (default 120).
@@ -126,6 +127,11 @@ fn one(n: usize) {
     let options = std::env::var("HPDC_SCALE_OPTIONS").unwrap_or_default();
     cfg.tight_refinement = options.split(',').any(|o| o == "tight");
     cfg.check_conditions = options.split(',').any(|o| o == "check");
+    // `search`: the default profile's planner (issue #21: skill learning
+    // with it at 1,000 to 100,000 variables).
+    if options.split(',').any(|o| o == "search") {
+        cfg.planner = hpdc::plan::PlannerKind::Search;
+    }
     let mut known = KnownConditions { domain: &domain };
     let t = Instant::now();
     let out = curriculum::Trainer::for_model(&known).run(
