@@ -22,8 +22,7 @@
 //! 10,000-variable domain gets an answer — possibly "out of budget" — in
 //! bounded time; the caller then plans hierarchically).
 
-use crate::ir::hash::FastMap;
-use crate::ir::{Condition, Cube, EffectWords, SkillId, State};
+use crate::ir::{Condition, Cube, CubeWords, EffectWords, SkillId, State};
 use crate::library::{ConditionModel, SkillLibrary, SkillRef};
 use std::cmp::Reverse;
 use std::collections::{BTreeSet, BinaryHeap};
@@ -60,18 +59,14 @@ pub struct SearchStats {
     pub work: usize,
 }
 
-/// A fact is a literal: `2 * variable + value`.
-type Fact = u32;
+use super::nodes::{Nodes, Reached};
+use super::relaxed::{Aggregate, Cone, Fact, Relaxation, RelaxedSkill, INF};
+use crate::ir::hash::FastMap;
 
-const INF: u32 = u32::MAX;
-
-/// One primitive as the relaxed estimate sees it: its believed condition
-/// as alternatives of facts (`None`: no condition, always applicable) and
-/// the facts its effect makes true.
-struct Relaxed {
+/// One primitive as the search expands it: the facts its effect makes
+/// true and its effect as words.
+struct Step {
     id: SkillId,
-    alternatives: Option<Vec<Vec<Fact>>>,
-    adds: Vec<Fact>,
     effect: EffectWords,
 }
 
@@ -84,50 +79,52 @@ enum Estimate {
     Add,
 }
 
-/// The search over one library and model, for one goal.
-pub struct Search<'a> {
-    model: &'a dyn ConditionModel,
-    /// (skill, state) pairs the agent also believes fail: steps it has
-    /// seen fail there this episode while its model still says they
-    /// succeed (a learner's wrong hypothesis).
-    refuted: &'a [(SkillId, State)],
-    actions: Vec<Relaxed>,
-    goal: Cube,
-    goal_facts: Vec<Fact>,
-    num_facts: usize,
-    budget: usize,
-    pub stats: SearchStats,
-    /// Scratch costs of the estimate, one per fact.
-    cost: Vec<u32>,
-    /// The costs of the facts in the state where every variable is false.
-    all_false: Vec<u32>,
-    /// Per fact, the actions (indices into `actions`, ascending, each once)
-    /// whose believed condition reads it: when the fact's cost falls, only
-    /// they can change anything.
-    readers: Vec<Vec<u32>>,
-    /// Scratch of the estimate, one bit per action: whether a fact it reads
-    /// got cheaper since it was last evaluated (whole words, so a round
-    /// skips 64 clean actions at a time).
-    dirty: Vec<u64>,
+impl Estimate {
+    fn aggregate(self) -> Aggregate {
+        match self {
+            Estimate::Max => Aggregate::Max,
+            Estimate::Add => Aggregate::Add,
+        }
+    }
 }
 
-fn facts_of(c: &Cube) -> Vec<Fact> {
-    c.literals()
-        .map(|(v, val)| (2 * v + usize::from(val)) as Fact)
-        .collect()
+/// What a search reads of the library and the model before it starts:
+/// every primitive with an effect (the ones in the index), in ascending
+/// id order, with its believed condition as the relaxed estimate sees it.
+/// Built once per search, or once per run for a model whose answers are
+/// fixed for the run ([`Prepared::new`] reads every primitive's
+/// condition: at 100,000 variables that was most of a search).
+pub struct Prepared {
+    steps: Vec<Step>,
+    relaxation: Relaxation,
+    /// For a model whose answers are fixed for the run
+    /// ([`Prepared::fixed`]): per step, its condition as words (`None`: no
+    /// condition), which is what the model's `fails_in` answers from.
+    /// Asking the model was most of an expansion at 10,000 variables.
+    fixed: Option<Vec<Option<Vec<CubeWords>>>>,
+    /// With `fixed`: per variable, the steps whose condition or effect
+    /// mentions it.
+    readers: Readers,
 }
 
-impl<'a> Search<'a> {
-    /// A search towards `goal` over `library`'s primitives (every
-    /// primitive with an effect: the ones in its index), with `budget`
-    /// work units.
-    pub fn new(
-        library: &SkillLibrary,
-        model: &'a dyn ConditionModel,
-        goal: &Cube,
-        budget: usize,
-        refuted: &'a [(SkillId, State)],
-    ) -> Search<'a> {
+/// Steps by variable, as offsets.
+#[derive(Default)]
+struct Readers {
+    start: Vec<u32>,
+    steps: Vec<u32>,
+}
+
+impl Readers {
+    fn of(&self, v: usize) -> &[u32] {
+        match (self.start.get(v), self.start.get(v + 1)) {
+            (Some(&a), Some(&b)) => &self.steps[a as usize..b as usize],
+            _ => &[],
+        }
+    }
+}
+
+impl Prepared {
+    pub fn new(library: &SkillLibrary, model: &dyn ConditionModel) -> Prepared {
         // Ascending ids: successors, and therefore ties, in skill order.
         let ids: BTreeSet<SkillId> = library
             .index()
@@ -138,132 +135,135 @@ impl<'a> Search<'a> {
                 SkillRef::Composite(_) => None,
             })
             .collect();
-        let actions: Vec<Relaxed> = ids
-            .into_iter()
-            .map(|id| {
-                let alternatives = model
-                    .summary(id)
-                    .condition
-                    .filter(|c: &Condition| !c.is_always())
-                    .map(|c| c.cubes.iter().map(facts_of).collect());
-                let effect_cube = library.effect(SkillRef::Primitive(id));
-                Relaxed {
-                    id,
-                    alternatives,
-                    adds: facts_of(effect_cube),
-                    effect: library.primitive_effect_change(id).clone(),
-                }
-            })
-            .collect();
-        let num_facts = 2 * library.num_vars();
-        let mut readers: Vec<Vec<u32>> = vec![Vec::new(); num_facts];
-        for (i, a) in actions.iter().enumerate() {
-            for &f in a.alternatives.iter().flatten().flatten() {
-                let r = &mut readers[f as usize];
-                if r.last() != Some(&(i as u32)) {
-                    r.push(i as u32);
-                }
-            }
+        let mut steps = Vec::with_capacity(ids.len());
+        let mut relaxed = Vec::with_capacity(ids.len());
+        for id in ids {
+            let alternatives = model
+                .summary(id)
+                .condition
+                .filter(|c: &Condition| !c.is_always())
+                .map(|c| c.cubes.iter().map(facts_of).collect());
+            let effect_cube = library.effect(SkillRef::Primitive(id));
+            relaxed.push(RelaxedSkill {
+                alternatives,
+                adds: facts_of(effect_cube),
+            });
+            steps.push(Step {
+                id,
+                effect: library.primitive_effect_change(id).clone(),
+            });
         }
-        let dirty = vec![0u64; actions.len().div_ceil(64)];
-        Search {
-            model,
-            refuted,
-            actions,
-            goal: goal.clone(),
-            goal_facts: facts_of(goal),
-            num_facts,
-            budget,
-            stats: SearchStats::default(),
-            cost: vec![INF; num_facts],
-            all_false: (0..num_facts)
-                .map(|f| if f % 2 == 0 { 0 } else { INF })
-                .collect(),
-            readers,
-            dirty,
+        Prepared {
+            steps,
+            relaxation: Relaxation::new(library.num_vars(), &relaxed),
+            fixed: None,
+            readers: Readers::default(),
         }
     }
 
-    /// The relaxed estimate of `s` (`INF`: the goal is unreachable even
-    /// when nothing is ever deleted, so it is unreachable).
-    fn estimate(&mut self, s: &State, kind: Estimate) -> u32 {
-        let n = self.num_facts / 2;
-        // Every variable false, then the true ones: a copy and a pass over
-        // the state's ones instead of a pass over every variable.
-        self.cost.copy_from_slice(&self.all_false);
-        for v in s.ones_iter() {
-            self.cost[2 * v] = INF;
-            self.cost[2 * v + 1] = 0;
-        }
-        self.stats.work += n / 16 + 1;
-        let agg = |cost: &[u32], facts: &[Fact]| -> u32 {
-            let mut acc = 0u32;
-            for &f in facts {
-                let c = cost[f as usize];
-                if c == INF {
-                    return INF;
-                }
-                acc = match kind {
-                    Estimate::Max => acc.max(c),
-                    Estimate::Add => acc.saturating_add(c),
-                };
-            }
-            acc
-        };
-        // Rounds of relaxation in skill order until nothing improves
-        // (Bellman-Ford on the fact graph; in order, most costs settle in
-        // the first rounds). An action none of whose facts got cheaper
-        // since it was last evaluated would compute the same cost and
-        // improve nothing, so only dirty actions are evaluated: the costs
-        // after every action, the rounds and the work counted are those of
-        // evaluating every action in every round (a search's result
-        // depends on the work, through its budget), at the cost of what
-        // changes (issue #21: at 300 variables three quarters of a run was
-        // this loop).
-        let len = self.actions.len();
-        self.dirty.fill(!0);
-        if len % 64 != 0 {
-            if let Some(last) = self.dirty.last_mut() {
-                *last = (1u64 << (len % 64)) - 1;
-            }
-        }
-        loop {
-            let mut changed = false;
-            let mut from = 0;
-            // In skill order: an action dirtied by an earlier one in this
-            // round is evaluated in this round, one before it in the next.
-            while let Some(i) = next_dirty(&self.dirty, from) {
-                from = i + 1;
-                self.dirty[i / 64] &= !(1u64 << (i % 64));
-                let a = &self.actions[i];
-                let c = match &a.alternatives {
-                    None => 0,
-                    Some(alts) => alts
-                        .iter()
-                        .map(|cube| agg(&self.cost, cube))
-                        .min()
-                        .unwrap_or(INF),
-                };
-                if c == INF {
-                    continue;
-                }
-                let next = c.saturating_add(1);
-                for &f in &a.adds {
-                    if next < self.cost[f as usize] {
-                        self.cost[f as usize] = next;
-                        changed = true;
-                        for &r in &self.readers[f as usize] {
-                            self.dirty[r as usize / 64] |= 1u64 << (r % 64);
-                        }
-                    }
+    /// [`Prepared::new`] for a model whose answers are fixed for the run
+    /// (known conditions, [`crate::library::Reuse::Fixed`]): a step fails
+    /// in `s` exactly when its stated condition (the model's
+    /// [`ConditionModel::summary`]) does not hold there.
+    pub fn fixed(library: &SkillLibrary, model: &dyn ConditionModel) -> Prepared {
+        let mut p = Prepared::new(library, model);
+        p.fixed = Some(
+            p.steps
+                .iter()
+                .map(|a| {
+                    let c = model.summary(a.id).condition?;
+                    Some(c.cubes.iter().map(CubeWords::of).collect())
+                })
+                .collect(),
+        );
+        let n = library.num_vars();
+        let mut by_var: Vec<Vec<u32>> = vec![Vec::new(); n];
+        for (i, a) in p.steps.iter().enumerate() {
+            let mut vars: Vec<usize> = Vec::new();
+            for &(w, set, clear) in a.effect.words() {
+                let mut bits = set | clear;
+                while bits != 0 {
+                    vars.push(w * 64 + bits.trailing_zeros() as usize);
+                    bits &= bits - 1;
                 }
             }
-            self.stats.work += self.actions.len();
-            if !changed {
-                break;
+            if let Some(Some(Some(cubes))) = p.fixed.as_ref().map(|f| f.get(i)) {
+                for c in cubes {
+                    vars.extend(c.literals().map(|(v, _)| v));
+                }
+            }
+            vars.sort_unstable();
+            vars.dedup();
+            for v in vars {
+                if let Some(list) = by_var.get_mut(v) {
+                    list.push(i as u32);
+                }
             }
         }
-        agg(&self.cost, &self.goal_facts)
+        let mut start = vec![0u32];
+        let mut steps = Vec::new();
+        for list in by_var {
+            steps.extend(list);
+            start.push(steps.len() as u32);
+        }
+        p.readers = Readers { start, steps };
+        p
+    }
+}
+
+/// The search over one library and model, for one goal.
+pub struct Search<'a> {
+    model: &'a dyn ConditionModel,
+    /// (skill, state) pairs the agent also believes fail: steps it has
+    /// seen fail there this episode while its model still says they
+    /// succeed (a learner's wrong hypothesis).
+    refuted: &'a [(SkillId, State)],
+    prepared: &'a mut Prepared,
+    goal: Cube,
+    goal_facts: Vec<Fact>,
+    /// The skills the goal's estimate depends on, when the relaxation is
+    /// forward ([`Relaxation::cone`]).
+    cone: Option<Cone>,
+    budget: usize,
+    /// Work is exact until it reaches the whole budget; past that it is a
+    /// lower bound (see [`Search::best_first`]).
+    pub stats: SearchStats,
+    /// Tests: every successor estimated, every estimate over every skill
+    /// (the formulation the shortcuts must agree with).
+    #[cfg(test)]
+    plain: bool,
+}
+
+fn facts_of(c: &Cube) -> Vec<Fact> {
+    c.literals()
+        .map(|(v, val)| (2 * v + usize::from(val)) as Fact)
+        .collect()
+}
+
+impl<'a> Search<'a> {
+    /// A search towards `goal` over `prepared`'s primitives (made from the
+    /// same `model`), with `budget` work units.
+    pub fn new(
+        prepared: &'a mut Prepared,
+        model: &'a dyn ConditionModel,
+        goal: &Cube,
+        budget: usize,
+        refuted: &'a [(SkillId, State)],
+    ) -> Search<'a> {
+        let goal_facts = facts_of(goal);
+        let cone = prepared.relaxation.cone(&goal_facts);
+        Search {
+            model,
+            refuted,
+            prepared,
+            goal: goal.clone(),
+            goal_facts,
+            cone,
+            budget,
+            stats: SearchStats::default(),
+            #[cfg(test)]
+            plain: false,
+        }
     }
 
     /// The shortest plan found from `start`: A* with h-max on a tenth of
@@ -283,6 +283,20 @@ impl<'a> Search<'a> {
     }
 
     /// One best-first search until `limit` total work units.
+    ///
+    /// The budget is checked when a node is taken off the open list, so the
+    /// expansion that crosses it still estimates every new successor, and
+    /// on a domain of 100,000 variables one expansion has thousands (each
+    /// estimate reads every skill). Past the whole budget, though, the
+    /// next node taken off is the last: a goal gives its plan, anything else
+    /// "out of budget". So once the work reaches both `limit` and the whole
+    /// budget, a new successor that is not a goal (estimate 0 exactly when
+    /// the goal holds) goes on the open list *pending*, at the smallest key
+    /// its estimate could give (1); a pending node reaching the top of the
+    /// list is estimated then, and only when it could come before the best
+    /// goal node on the list. The node taken off last, and so the result,
+    /// is the same as estimating every successor; the work counted is then
+    /// a lower bound of what that would count.
     fn best_first(
         &mut self,
         start: &State,
@@ -293,83 +307,211 @@ impl<'a> Search<'a> {
             Estimate::Max => 1u64,
             Estimate::Add => 2,
         };
-        // Node table: state, parent node, the skill that led here, g.
-        let mut states: Vec<State> = vec![start.clone()];
-        let mut parent: Vec<(u32, SkillId)> = vec![(u32::MAX, 0)];
-        let mut g: Vec<u32> = vec![0];
-        // Lookups only (never iterated): state → node number.
-        let mut seen: FastMap<State, u32> = FastMap::default();
-        seen.insert(start.clone(), 0);
-        let h0 = self.estimate(start, kind);
+        let agg = kind.aggregate();
+        #[cfg(test)]
+        if self.plain {
+            self.cone = None;
+        }
+        #[cfg(test)]
+        let plain = self.plain;
+        #[cfg(not(test))]
+        let plain = false;
+        let Search {
+            model,
+            refuted,
+            prepared,
+            goal,
+            goal_facts,
+            cone,
+            budget,
+            stats,
+            ..
+        } = self;
+        let Prepared {
+            steps,
+            relaxation,
+            fixed,
+            readers,
+        } = &mut **prepared;
+        let (fixed, readers) = (&*fixed, &*readers);
+        let effects: Vec<&EffectWords> = steps.iter().map(|a| &a.effect).collect();
+        let goal_words: Vec<(usize, u64, u64)> = goal
+            .mask
+            .nonzero_words()
+            .map(|(i, m)| (i, m, goal.values.word(i)))
+            .collect();
+        let mut estimate = |s: &State, stats: &mut SearchStats| -> u32 {
+            let (h, work) = match cone {
+                Some(cone) => relaxation.estimate_in(cone, s, goal_facts, agg),
+                None => relaxation.estimate(s, goal_facts, agg),
+            };
+            stats.work += work;
+            h
+        };
+        let mut nodes = Nodes::new(start);
+        let h0 = estimate(start, stats);
         if h0 == INF {
             return Err(SearchFailed::Unreachable);
         }
-        // The estimate of each node, computed once.
+        // The estimate of each node, computed once; `pending`: not yet
+        // (see above), `hs` holds 1 until it is.
         let mut hs: Vec<u32> = vec![h0];
+        let mut pending: Vec<bool> = vec![false];
         // (f, h, node number): the smallest first, so ties go to the
         // estimate closest to the goal, then to the node made first.
         let mut open: BinaryHeap<Reverse<(u64, u32, u32, u32)>> = BinaryHeap::new();
         open.push(Reverse((weight * u64::from(h0), h0, 0, 0)));
-        while let Some(Reverse((_, _, node, g_then))) = open.pop() {
+        // The smallest key of a goal node on the open list, once pending
+        // nodes exist (then no node is expanded again).
+        let mut best_goal: Option<Option<(u64, u32, u32, u32)>> = None;
+        let mut applicable: Vec<usize> = Vec::new();
+        // The applicable steps of each expanded node (lookups only).
+        let mut applicable_at: FastMap<u32, Vec<u32>> = FastMap::default();
+        while let Some(Reverse(key)) = open.pop() {
+            let (_, _, node, g_then) = key;
             let node = node as usize;
-            if g_then != g[node] {
+            if g_then != nodes.g[node] {
                 continue; // a better path reached it since
             }
-            if self.goal.holds(&states[node]) {
+            if pending[node] {
+                let goal_key = *best_goal.get_or_insert_with(|| {
+                    open.iter()
+                        .map(|Reverse(k)| *k)
+                        .filter(|&(_, h, k, gt)| {
+                            h == 0 && !pending[k as usize] && gt == nodes.g[k as usize]
+                        })
+                        .min()
+                });
+                pending[node] = false;
+                let h = estimate(nodes.state(node, &effects), stats);
+                hs[node] = h;
+                if h == INF {
+                    continue; // a dead end under the belief
+                }
+                let exact = (
+                    u64::from(g_then) + weight * u64::from(h),
+                    h,
+                    node as u32,
+                    g_then,
+                );
+                match goal_key {
+                    // It comes off after the best goal, which ends the search.
+                    Some(best) if exact > best => continue,
+                    // A node that is not a goal comes off next (this one,
+                    // or one before it): past the budget.
+                    _ => return Err(SearchFailed::Budget),
+                }
+            }
+            if goal.holds(nodes.state(node, &effects)) {
                 let mut plan = Vec::new();
                 let mut at = node;
-                while parent[at].0 != u32::MAX {
-                    plan.push(parent[at].1);
-                    at = parent[at].0 as usize;
+                while nodes.parent[at].0 != u32::MAX {
+                    plan.push(nodes.parent[at].1);
+                    at = nodes.parent[at].0 as usize;
                 }
                 plan.reverse();
                 return Ok(plan);
             }
-            if self.stats.work >= limit {
+            if stats.work >= limit {
                 return Err(SearchFailed::Budget);
             }
-            self.stats.expanded += 1;
-            self.stats.work += self.actions.len();
-            let g_next = g[node] + 1;
-            let successors: Vec<(SkillId, State)> = {
-                let s = &states[node];
-                self.actions
-                    .iter()
-                    // A step that changes nothing is never part of a
-                    // shortest plan; one the agent believes fails is not
-                    // applicable.
-                    .filter(|a| {
-                        !a.effect.holds_in(s)
-                            && !self.model.fails_in(a.id, s)
-                            && !self.refuted.iter().any(|(k, at)| *k == a.id && at == s)
+            stats.expanded += 1;
+            stats.work += steps.len();
+            let g_next = nodes.g[node] + 1;
+            applicable.clear();
+            // With a fixed model a step's applicability reads only the
+            // variables of its condition and effect: a node's applicable
+            // steps are its parent's, asked again only for the steps that
+            // read a variable the last step wrote (`readers`), in the same
+            // (step) order. Expanding every step was most of a search at
+            // 100,000 variables.
+            let derived = match (fixed, nodes.parent[node].0) {
+                (Some(known), p) if p != u32::MAX && refuted.is_empty() => {
+                    let via = nodes.via(node);
+                    let parent_list = applicable_at.get(&p).cloned();
+                    parent_list.map(|before| {
+                        let s = nodes.state(node, &effects);
+                        let ask = |i: usize| {
+                            !steps[i].effect.holds_in(s)
+                                && !known[i]
+                                    .as_ref()
+                                    .is_some_and(|cubes| !cubes.iter().any(|c| c.holds(s)))
+                        };
+                        let mut again: Vec<u32> = Vec::new();
+                        for &(w, set, clear) in steps[via].effect.words() {
+                            let mut bits = set | clear;
+                            while bits != 0 {
+                                let v = w * 64 + bits.trailing_zeros() as usize;
+                                bits &= bits - 1;
+                                again.extend_from_slice(readers.of(v));
+                            }
+                        }
+                        again.sort_unstable();
+                        again.dedup();
+                        let mut out = Vec::with_capacity(before.len() + again.len());
+                        let (mut a, mut b) = (0, 0);
+                        while a < before.len() || b < again.len() {
+                            let x = before.get(a).copied().unwrap_or(u32::MAX);
+                            let y = again.get(b).copied().unwrap_or(u32::MAX);
+                            if x < y {
+                                out.push(x);
+                                a += 1;
+                            } else {
+                                if ask(y as usize) {
+                                    out.push(y);
+                                }
+                                b += 1;
+                                a += usize::from(x == y);
+                            }
+                        }
+                        out
                     })
-                    .map(|a| {
-                        let mut next = s.clone();
-                        a.effect.apply(&mut next);
-                        (a.id, next)
-                    })
-                    .collect()
+                }
+                _ => None,
             };
-            for (id, next) in successors {
-                let idx = match seen.get(&next).copied() {
-                    Some(k) if g[k as usize] <= g_next => continue,
-                    Some(k) => {
-                        g[k as usize] = g_next;
-                        parent[k as usize] = (node as u32, id);
+            match derived {
+                Some(list) => applicable.extend(list.iter().map(|&i| i as usize)),
+                None => {
+                    let s = nodes.state(node, &effects);
+                    // A step that changes nothing is never part of a shortest
+                    // plan; one the agent believes fails is not applicable.
+                    applicable.extend(steps.iter().enumerate().filter_map(|(i, a)| {
+                        let fails = || match fixed {
+                            Some(known) => known[i]
+                                .as_ref()
+                                .is_some_and(|cubes| !cubes.iter().any(|c| c.holds(s))),
+                            None => model.fails_in(a.id, s),
+                        };
+                        (!a.effect.holds_in(s)
+                            && !fails()
+                            && !refuted.iter().any(|(k, at)| *k == a.id && at == s))
+                        .then_some(i)
+                    }));
+                }
+            }
+            if fixed.is_some() && refuted.is_empty() {
+                applicable_at.insert(node as u32, applicable.iter().map(|&i| i as u32).collect());
+            }
+            for &step in &applicable {
+                let id = steps[step].id;
+                let idx = match nodes.reach(node, &effects, step, id, g_next) {
+                    Reached::Seen(k) if nodes.g[k as usize] <= g_next => continue,
+                    Reached::Seen(k) => {
+                        nodes.improve(k as usize, node, step, id, g_next);
                         k
                     }
-                    None => {
-                        let k = states.len() as u32;
-                        seen.insert(next.clone(), k);
-                        states.push(next);
-                        parent.push((node as u32, id));
-                        g.push(g_next);
-                        k
-                    }
+                    Reached::New(k) => k,
                 };
                 if hs.len() <= idx as usize {
-                    let h = self.estimate(&states[idx as usize], kind);
-                    hs.push(h);
+                    let past_budget = !plain && stats.work >= limit && stats.work >= *budget;
+                    if past_budget && !nodes.holds_after(node, &effects, step, &goal_words) {
+                        hs.push(1);
+                        pending.push(true);
+                    } else {
+                        let h = estimate(nodes.state(idx as usize, &effects), stats);
+                        hs.push(h);
+                        pending.push(false);
+                    }
                 }
                 let h = hs[idx as usize];
                 if h == INF {
@@ -380,19 +522,6 @@ impl<'a> Search<'a> {
             }
         }
         Err(SearchFailed::Unreachable)
-    }
-}
-
-/// The first set bit at or after `from` in `words`.
-fn next_dirty(words: &[u64], from: usize) -> Option<usize> {
-    let mut w = from / 64;
-    let mut bits = words.get(w)? & (!0u64 << (from % 64));
-    loop {
-        if bits != 0 {
-            return Some(w * 64 + bits.trailing_zeros() as usize);
-        }
-        w += 1;
-        bits = *words.get(w)?;
     }
 }
 
@@ -417,7 +546,21 @@ pub fn search_refuted(
     budget: usize,
     refuted: &[(SkillId, State)],
 ) -> (Result<Vec<SkillId>, SearchFailed>, SearchStats) {
-    let mut search = Search::new(library, model, goal, budget, refuted);
+    let mut prepared = Prepared::new(library, model);
+    search_prepared(&mut prepared, model, s, goal, budget, refuted)
+}
+
+/// [`search_refuted`] over primitives prepared beforehand (from the same
+/// library and model: [`Prepared::new`]).
+pub fn search_prepared(
+    prepared: &mut Prepared,
+    model: &dyn ConditionModel,
+    s: &State,
+    goal: &Cube,
+    budget: usize,
+    refuted: &[(SkillId, State)],
+) -> (Result<Vec<SkillId>, SearchFailed>, SearchStats) {
+    let mut search = Search::new(prepared, model, goal, budget, refuted);
     let r = search.run(s);
     (r, search.stats)
 }
@@ -425,95 +568,41 @@ pub fn search_refuted(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ir::SkillId;
     use crate::library::KnownConditions;
-    use crate::sim::{rng_for, Simulator};
 
-    /// The estimate as first written: every action in every round.
-    fn every_action_every_round(search: &mut Search, s: &State, kind: Estimate) -> u32 {
-        let n = search.num_facts / 2;
-        let mut cost = vec![INF; search.num_facts];
-        for v in 0..n {
-            cost[2 * v + usize::from(s.get(v))] = 0;
-        }
-        search.stats.work += n / 16 + 1;
-        let agg = |cost: &[u32], facts: &[Fact]| -> u32 {
-            let mut acc = 0u32;
-            for &f in facts {
-                let c = cost[f as usize];
-                if c == INF {
-                    return INF;
-                }
-                acc = match kind {
-                    Estimate::Max => acc.max(c),
-                    Estimate::Add => acc.saturating_add(c),
-                };
-            }
-            acc
-        };
-        loop {
-            let mut changed = false;
-            for a in &search.actions {
-                let c = match &a.alternatives {
-                    None => 0,
-                    Some(alts) => alts.iter().map(|c| agg(&cost, c)).min().unwrap_or(INF),
-                };
-                if c == INF {
-                    continue;
-                }
-                for &f in &a.adds {
-                    if c + 1 < cost[f as usize] {
-                        cost[f as usize] = c + 1;
-                        changed = true;
-                    }
-                }
-            }
-            search.stats.work += search.actions.len();
-            if !changed {
-                break;
-            }
-        }
-        agg(&cost, &search.goal_facts)
-    }
-
+    /// The shortcuts (estimates over the goal's cone, successors left
+    /// unestimated past the budget, lazy states) give the same result as
+    /// estimating everything over every skill, on a forward domain and on
+    /// ones that are not, with budgets that run out at every stage.
     #[test]
-    fn the_estimate_and_its_work_are_those_of_evaluating_every_action() {
-        // Skills listed in every order relative to what they need (the
-        // kitchen's deletes and negative conditions, random100-all's
-        // chains), estimates from the states of noisy random walks: the
-        // dirty-action estimate must give the same value and count the
-        // same work, since the search's budget depends on it.
+    fn shortcuts_give_the_plain_search_result() {
         let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-        for file in [
-            "tests/fixtures/domains/kitchen.hpd",
-            "examples/random100-all.hpd",
+        let mut budget_runs = 0;
+        for (file, goals) in [
+            ("examples/random100-all.hpd", 12),
+            ("examples/crafting.hpd", 40),
+            ("examples/baking.hpd", 40),
         ] {
             let d = crate::lower::load(&root.join(file), &[])
-                .expect("loads")
+                .unwrap_or_else(|_| panic!("{file} loads"))
                 .domain;
             let library = SkillLibrary::primitives_only(&d);
             let model = KnownConditions { domain: &d };
-            for goal in d.curriculum.iter().chain(d.goal.as_ref()) {
-                let mut a = Search::new(&library, &model, goal, DEFAULT_WORK_BUDGET, &[]);
-                let mut b = Search::new(&library, &model, goal, DEFAULT_WORK_BUDGET, &[]);
-                let mut sim = Simulator::new(&d, 7);
-                sim.set_state(&d.start);
-                let mut rng = rng_for(7, 1);
-                let prims: Vec<SkillId> = d.primitives().collect();
-                for step in 0..60 {
-                    use rand::Rng;
-                    let k = prims[rng.gen_range(0..prims.len())];
-                    let s = sim.step_in_place(k).expect("a primitive").clone();
-                    let kind = if step % 2 == 0 {
-                        Estimate::Max
-                    } else {
-                        Estimate::Add
-                    };
-                    let want = every_action_every_round(&mut b, &s, kind);
-                    assert_eq!(a.estimate(&s, kind), want, "{file}");
-                    assert_eq!(a.stats.work, b.stats.work, "{file}");
+            let curriculum = d.curriculum.iter().take(goals);
+            for goal in curriculum.chain(d.goal.as_ref()) {
+                for budget in [300, 3_000, 30_000, 300_000] {
+                    let mut fast = Prepared::fixed(&library, &model);
+                    let mut search = Search::new(&mut fast, &model, goal, budget, &[]);
+                    let got = search.run(&d.start);
+                    let mut plain = Prepared::new(&library, &model);
+                    let mut reference = Search::new(&mut plain, &model, goal, budget, &[]);
+                    reference.plain = true;
+                    let want = reference.run(&d.start);
+                    assert_eq!(got, want, "{file} budget {budget}");
+                    budget_runs += usize::from(want == Err(SearchFailed::Budget));
                 }
             }
         }
+        assert!(budget_runs > 5, "budget ran out {budget_runs} times");
     }
 }
