@@ -6,7 +6,8 @@
 //! randomness other than the generator it is handed (for the variables no
 //! test fixes).
 
-use super::{literal_set, Mode, VersionSpaceSkill};
+use super::frequency::literal_set;
+use super::{Mode, VersionSpaceSkill};
 use crate::ir::{Bits, State};
 use crate::sim::Rng64;
 

@@ -133,3 +133,33 @@ impl Search<'_> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::min_hitting_set;
+    use crate::ir::Bits;
+
+    #[test]
+    fn hitting_set_is_minimum_not_greedy() {
+        // After dropping the superset {0,1,3}, greedy takes 0 (ties go
+        // low) and then needs 1 and 2; {1, 2} alone meets every set.
+        let n = 6;
+        let sets: Vec<Bits> = [
+            vec![0, 1],
+            vec![0, 2],
+            vec![0, 3, 1],
+            vec![1, 4],
+            vec![2, 5],
+        ]
+        .iter()
+        .map(|v| Bits::from_indices(n, v.iter().copied()))
+        .collect();
+        let h = min_hitting_set(&sets, n, &|_| 1, &|_| 0);
+        assert_eq!(h.ones_iter().collect::<Vec<_>>(), vec![1, 2]);
+        assert!(min_hitting_set(&[], n, &|_| 1, &|_| 0).none());
+        // Equal covers: the lower rank wins.
+        let sets = vec![Bits::from_indices(n, [0, 3])];
+        let h = min_hitting_set(&sets, n, &|_| 1, &|e| if e == 3 { 0 } else { 5 });
+        assert_eq!(h.ones_iter().collect::<Vec<_>>(), vec![3]);
+    }
+}

@@ -1,0 +1,384 @@
+//! How one sample moves a primitive skill's version space: the specific
+//! boundary `S`, the violation sets of the failures, the general boundary
+//! `G` (a minimum-cost hitting set, then pruned of what a flaky skill's
+//! failure rate explains) and the choice between the conjunction and the
+//! disjunction of variables.
+//!
+//! What it must never do: look at the domain's true `pre`, use randomness,
+//! iterate a hash container, or reorder the floating-point operations of
+//! [`VersionSpaceSkill::prune`] (runs must stay byte-identical).
+
+use super::frequency::{literal_set, state_hash, Frequency};
+use super::{
+    min_hitting_set, tolerated, Mode, VersionSpaceSkill, FAILURE_COST, NEGATIVE_COST,
+    NEGATIVE_SUPPORT, POSITIVE_COST, PRUNE_PRICE,
+};
+use crate::ir::{Bits, Cube, CubeWords, State};
+use std::collections::BTreeSet;
+
+impl VersionSpaceSkill {
+    /// Record one sample. `frequency` says, per variable, how often it was
+    /// seen true across every skill's samples (it breaks ties between
+    /// equally good hypotheses; see [`Frequency`]).
+    pub fn observe(&mut self, s: &State, success: bool, frequency: &Frequency) {
+        if s.len() != self.n || !self.seen.insert((s.clone(), success)) {
+            return;
+        }
+        self.seen_hashes.insert(state_hash(s));
+        // Where the effect already held, success and failure look the same
+        // to an agent that only observes states: the step is no evidence.
+        // Counting it as a success made skills that delete their own
+        // precondition (`cut_plank` deletes `plank`) lose it.
+        if self.effect.holds_in(s) {
+            self.skipped += 1;
+            return;
+        }
+        let counts = if success {
+            &mut self.succ_counts
+        } else {
+            &mut self.fail_counts
+        };
+        if counts.is_empty() {
+            *counts = vec![0; self.n];
+        }
+        for v in s.ones_iter() {
+            counts[v] += 1;
+        }
+        if success {
+            self.successes.push(s.clone());
+            self.maximal_failures = Vec::new();
+            self.failure_union = Bits::zeros(0);
+        } else {
+            self.failures.push(s.clone());
+            self.failure_set.insert(s.clone());
+            if self.successes.is_empty() && !self.maximal_failures.iter().any(|m| s.is_subset(m)) {
+                self.maximal_failures.retain(|m| !m.is_subset(s));
+                self.maximal_failures.push(s.clone());
+            }
+            if self.successes.is_empty() {
+                self.failure_union.or_assign(s);
+            }
+        }
+        if self.successes.is_empty() {
+            return;
+        }
+        // Recompute only what the sample can change: `S` moves only with a
+        // contradicting success (or a new tolerance), and `G` stays a
+        // minimum hitting set when the new failure already violates it.
+        let (s_pos, s_neg) = self.specific_boundary();
+        if s_pos != self.s_pos || s_neg != self.s_neg || self.successes.len() == 1 {
+            self.s_pos = s_pos;
+            self.s_neg = s_neg;
+            self.rebuild_violations();
+            self.solve_conjunction(frequency);
+        } else if !success {
+            match self.violation(s) {
+                None => {
+                    self.unexplained += 1;
+                    self.set_conj(self.prune(&self.hit));
+                }
+                Some(v) => {
+                    let fresh = self.violations.insert(v);
+                    if fresh && self.hit.holds(s) {
+                        self.solve_conjunction(frequency);
+                    } else if self.conj.holds(s) {
+                        self.set_conj(self.prune(&self.hit));
+                    }
+                }
+            }
+        } else if self.conj != self.hit {
+            // A success inside the pruned region changes the failure rate
+            // the pruning estimated.
+            self.set_conj(self.prune(&self.hit));
+        }
+        self.choose_mode(frequency);
+    }
+
+    /// `S`: the literals true (false) in all successes but as many as the
+    /// noise rate explains; never the skill's own effect literals. The
+    /// opposite of an effect literal may be part of a condition: a skill
+    /// that deletes `plank` usually needs it (`cut_plank`).
+    fn specific_boundary(&self) -> (Bits, Bits) {
+        let n_s = self.successes.len();
+        let k_s = tolerated(n_s, self.noise);
+        let mut s_pos = Bits::zeros(self.n);
+        let mut s_neg = Bits::zeros(self.n);
+        for v in 0..self.n {
+            if n_s - self.succ_true(v) <= k_s && !self.effect.set.get(v) {
+                s_pos.set(v, true);
+            }
+            if self.succ_true(v) <= k_s && !self.effect.clear.get(v) {
+                s_neg.set(v, true);
+            }
+        }
+        (s_pos, s_neg)
+    }
+
+    /// The literals of `S` a failure violates (`None`: none of them).
+    pub(super) fn violation(&self, f: &State) -> Option<Bits> {
+        let pos = self.s_pos.and_not(f);
+        let neg = self.s_neg.and(f);
+        if pos.none() && neg.none() {
+            return None;
+        }
+        Some(literal_set(self.n, &pos, &neg))
+    }
+
+    fn rebuild_violations(&mut self) {
+        let mut violations = BTreeSet::new();
+        let mut unexplained = 0;
+        for f in &self.failures {
+            match self.violation(f) {
+                None => unexplained += 1,
+                Some(v) => {
+                    violations.insert(v);
+                }
+            }
+        }
+        self.violations = violations;
+        self.unexplained = unexplained;
+    }
+
+    /// `G`: a minimum-cost hitting set of the violations.
+    fn solve_conjunction(&mut self, frequency: &Frequency) {
+        let n = self.n;
+        let cost = |lit: usize| {
+            if lit < n {
+                POSITIVE_COST
+            } else {
+                NEGATIVE_COST
+            }
+        };
+        // Ties go to the literal that holds in more observed states.
+        let rank = |lit: usize| {
+            if lit < n {
+                frequency.states - frequency.true_count[lit]
+            } else {
+                frequency.true_count[lit - n]
+            }
+        };
+        // A negative literal must be violated by several failures before it
+        // may explain any: one failure in a state where some rare variable
+        // happened to be true is more likely label noise (a success the
+        // success rule judged a failure) than a precondition `!v`.
+        let mut neg_support = vec![0usize; n];
+        for v in &self.violations {
+            for l in v.ones_iter().filter(|&l| l >= n) {
+                neg_support[l - n] += 1;
+            }
+        }
+        let mut weak = Bits::zeros(2 * n);
+        for (v, &c) in neg_support.iter().enumerate() {
+            if c > 0 && c < NEGATIVE_SUPPORT {
+                weak.set(n + v, true);
+            }
+        }
+        let mut sets: Vec<Bits> = Vec::with_capacity(self.violations.len());
+        let mut unsupported = 0;
+        for v in &self.violations {
+            let kept = v.and_not(&weak);
+            if kept.none() {
+                unsupported += 1;
+            } else {
+                sets.push(kept);
+            }
+        }
+        self.unsupported = unsupported;
+        let chosen = min_hitting_set(&sets, 2 * n, &cost, &rank);
+        let lits = chosen
+            .ones_iter()
+            .map(|l| if l < n { (l, true) } else { (l - n, false) });
+        self.hit = Cube::from_literals(n, lits);
+        self.set_conj(self.prune(&self.hit));
+    }
+
+    /// In how many recorded successes `v` was true.
+    pub(super) fn succ_true(&self, v: usize) -> usize {
+        self.succ_counts.get(v).map_or(0, |&c| c as usize)
+    }
+
+    /// In how many recorded failures `v` was true.
+    pub(super) fn fail_true(&self, v: usize) -> usize {
+        self.fail_counts.get(v).map_or(0, |&c| c as usize)
+    }
+
+    fn set_conj(&mut self, conj: Cube) {
+        self.conj_words = CubeWords::of(&conj);
+        self.conj = conj;
+    }
+
+    /// `G` without the literals a flaky skill's failure rate explains as
+    /// well: greedily drop the literal whose removal costs least
+    /// log-likelihood, while that loss is below the literal's price.
+    ///
+    /// The skill's failure rate where its condition holds is estimated from
+    /// the failures in states where all of `S` held (no conjunction within
+    /// `S` explains them: the skill is flaky) against its successes. A skill
+    /// never seen fail there is taken to be reliable and nothing is pruned:
+    /// every failure is then a refutation, as without pruning. Otherwise a
+    /// literal whose failures that rate explains as well as the literal
+    /// does (one or two of them) is dropped. Dropping too much is safe: the
+    /// planner is then optimistic, executes the skill there, and new
+    /// failures restore the literal.
+    fn prune(&self, hit: &Cube) -> Cube {
+        let (u, a) = (self.unexplained, self.successes.len());
+        if hit.is_empty() || u == 0 || a == 0 {
+            return hit.clone();
+        }
+        let rate = (u as f64 / (u + a) as f64).min(0.5);
+        let eps = self.noise.max(1e-3);
+        // Log-likelihood of a cube: inside it the skill fails at `rate`,
+        // outside it succeeds only by noise.
+        let (in_ok, in_fail) = ((1.0 - rate).ln(), rate.ln());
+        let (out_ok, out_fail) = (eps.ln(), (1.0 - eps).ln());
+        let score = |c: &Cube| {
+            let a = self.successes.iter().filter(|s| c.holds(s)).count() as f64;
+            let b = self.failures.iter().filter(|f| c.holds(f)).count() as f64;
+            let d = self.successes.len() as f64 - a;
+            let e = self.failures.len() as f64 - b;
+            a * in_ok + b * in_fail + d * out_ok + e * out_fail
+        };
+        let n = self.n;
+        let mut cur = hit.clone();
+        let mut cur_score = score(&cur);
+        loop {
+            let mut best: Option<(f64, Cube, f64)> = None;
+            for (v, value) in cur.literals() {
+                let cost = if value { POSITIVE_COST } else { NEGATIVE_COST };
+                let smaller = Cube::from_literals(n, cur.literals().filter(|&(w, _)| w != v));
+                let s = score(&smaller);
+                let gain = s - cur_score + PRUNE_PRICE * f64::from(cost);
+                if gain > 0.0 && best.as_ref().map_or(true, |(g, _, _)| gain > *g) {
+                    best = Some((gain, smaller, s));
+                }
+            }
+            match best {
+                Some((_, smaller, s)) => {
+                    cur = smaller;
+                    cur_score = s;
+                }
+                None => return cur,
+            }
+        }
+    }
+
+    /// Conjunction unless its unexplained failures are more than noise and
+    /// a disjunction of variables misclassifies fewer samples.
+    fn choose_mode(&mut self, frequency: &Frequency) {
+        let n = self.n;
+        let k_f = tolerated(self.failures.len(), self.noise);
+        self.mode = Mode::Conjunction;
+        if self.unexplained + self.unsupported <= k_f {
+            return;
+        }
+        let mut cand = Bits::zeros(n);
+        for v in 0..n {
+            if !self.effect.set.get(v) && self.succ_true(v) > 0 && self.fail_true(v) <= k_f {
+                cand.set(v, true);
+            }
+        }
+        let mut covers: BTreeSet<Bits> = BTreeSet::new();
+        let mut uncovered = 0;
+        for s in &self.successes {
+            let c = cand.and(s);
+            if c.none() {
+                uncovered += 1;
+            } else {
+                covers.insert(c);
+            }
+        }
+        let sets: Vec<Bits> = covers.into_iter().collect();
+        // A candidate true in a failure misclassifies it if chosen: it
+        // costs that much more, so a variable never seen in a failure
+        // covers the same successes first.
+        let fail_true = |v: usize| self.fail_true(v);
+        let disj = min_hitting_set(
+            &sets,
+            n,
+            &|v| POSITIVE_COST + FAILURE_COST * fail_true(v) as u32,
+            &|v| frequency.states - frequency.true_count[v],
+        );
+        let false_hits = self.failures.iter().filter(|f| f.intersects(&disj)).count();
+        // The conjunction misclassifies its unexplained failures and the
+        // successes its literals tolerate as noise.
+        let conj_success_errors: usize = self
+            .successes
+            .iter()
+            .filter(|s| !self.conj.holds(s))
+            .count();
+        let conj_errors = self.unexplained + self.unsupported + conj_success_errors;
+        let disj_errors = uncovered + false_hits;
+        self.disj_candidates = cand;
+        self.disj = disj;
+        self.disj_errors = disj_errors;
+        if disj_errors < conj_errors && self.disj.any() {
+            self.mode = Mode::Disjunction;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{Frequency, VersionSpaceSkill};
+    use crate::ir::{Bits, Condition, Cube, Effect};
+
+    #[test]
+    fn a_skill_that_deletes_its_precondition_keeps_it() {
+        // cut_plank: pre plank & saw, effect boards & !plank. `plank`
+        // is an effect variable, and its opposite may still be needed: a
+        // failure without plank (and without boards) refutes `saw` alone.
+        let (n, plank, saw, boards) = (4, 0, 1, 2);
+        let effect = Effect::from_literals(n, [(boards, true), (plank, false)]);
+        let mut k = VersionSpaceSkill::new(n, &effect, 0.0);
+        let st = |v: &[usize]| Bits::from_indices(n, v.iter().copied());
+        let freq = Frequency::new(n);
+        k.observe(&st(&[plank, saw]), true, &freq);
+        k.observe(&st(&[plank, saw, boards]), true, &freq);
+        k.observe(&st(&[saw]), false, &freq);
+        k.observe(&st(&[plank]), false, &freq);
+        // A second cut (boards, no plank): the effect already holds, so
+        // it is no evidence either way.
+        k.observe(&st(&[saw, boards]), false, &freq);
+        assert_eq!(k.failures.len(), 2);
+        let want = Cube::from_literals(n, [(plank, true), (saw, true)]);
+        assert_eq!(k.hypothesis(), Some(Condition::from_cube(want)));
+        // Nor is a "success" there.
+        k.observe(&st(&[boards, 3]), true, &freq);
+        assert_eq!(k.successes.len(), 2);
+    }
+
+    #[test]
+    fn a_flaky_skill_keeps_only_what_explains_its_failures() {
+        // pre x0; x1 happened to hold in every success. A failure without
+        // x1 puts it in `G`, as a refutation of a reliable skill must.
+        // A failure where every literal of `S` held shows the skill is
+        // flaky, and the failure rate then explains the one without x1.
+        let n = 6;
+        let effect = Effect::from_literals(n, [(5, true)]);
+        let mut k = VersionSpaceSkill::new(n, &effect, 0.0);
+        let st = |v: &[usize]| Bits::from_indices(n, v.iter().copied());
+        let freq = Frequency::new(n);
+        for s in [&[0, 1][..], &[0, 1, 2], &[0, 1, 3], &[0, 1, 2, 3]] {
+            k.observe(&st(s), true, &freq);
+        }
+        for s in [&[1][..], &[1, 2], &[1, 3], &[1, 2, 3]] {
+            k.observe(&st(s), false, &freq);
+        }
+        let cube = |l: &[(usize, bool)]| {
+            Some(Condition::from_cube(Cube::from_literals(
+                n,
+                l.iter().copied(),
+            )))
+        };
+        assert_eq!(k.hypothesis(), cube(&[(0, true)]));
+        k.observe(&st(&[0, 2]), false, &freq);
+        assert_eq!(
+            k.hypothesis(),
+            cube(&[(0, true), (1, true)]),
+            "reliable so far"
+        );
+        k.observe(&st(&[0, 1, 2]), false, &freq);
+        assert_eq!(k.unexplained(), 1);
+        assert_eq!(k.hypothesis(), cube(&[(0, true)]), "flaky: x1 is pruned");
+    }
+}

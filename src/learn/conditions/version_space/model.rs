@@ -1,0 +1,133 @@
+//! The `version-space` [`ConditionModel`]: one [`VersionSpaceSkill`] per
+//! primitive of a domain, the [`Frequency`] of the states every skill has
+//! seen, and the choice of the skill a probe or an experiment tries.
+//!
+//! What it must never do: draw from any generator but the one it is handed,
+//! look at the domain's true `pre`, or iterate a hash container.
+
+use super::frequency::{state_hash, Frequency};
+use super::VersionSpaceSkill;
+use crate::ir::{Cube, Domain, SkillId, State};
+use crate::learn::conditions::LearnerParams;
+use crate::library::{Certainty, ConditionModel, ConditionSummary};
+use crate::sim::Rng64;
+use std::collections::BTreeSet;
+
+/// `version-space` over every primitive of a domain.
+pub struct VersionSpace {
+    n: usize,
+    skills: Vec<Option<VersionSpaceSkill>>,
+    frequency: Frequency,
+    probe_fewest: bool,
+}
+
+impl VersionSpace {
+    pub fn new(domain: &Domain, params: &LearnerParams) -> VersionSpace {
+        let n = domain.num_vars();
+        let skills = domain
+            .skills
+            .iter()
+            .map(|s| {
+                s.as_primitive()
+                    .map(|p| VersionSpaceSkill::new(n, &p.effect, params.noise_rate))
+            })
+            .collect();
+        VersionSpace {
+            n,
+            skills,
+            frequency: Frequency::new(n),
+            probe_fewest: params.probe_fewest,
+        }
+    }
+
+    pub fn skill(&self, skill: SkillId) -> Option<&VersionSpaceSkill> {
+        self.skills.get(skill).and_then(Option::as_ref)
+    }
+}
+
+impl ConditionModel for VersionSpace {
+    fn condition(&self, skill: SkillId, s: &State, _rng: &mut Rng64) -> Cube {
+        self.skill(skill)
+            .map_or_else(|| Cube::empty(self.n), |k| k.condition(s))
+    }
+
+    fn fails_in(&self, skill: SkillId, s: &State) -> bool {
+        self.skill(skill).is_some_and(|k| k.fails_in(s))
+    }
+
+    fn is_ready(&self, skill: SkillId) -> bool {
+        self.skill(skill).is_some_and(VersionSpaceSkill::is_ready)
+    }
+
+    fn observe(&mut self, skill: SkillId, s: &State, success: bool) {
+        if let Some(Some(k)) = self.skills.get_mut(skill) {
+            self.frequency.add(s);
+            k.observe(s, success, &self.frequency);
+        }
+    }
+
+    fn probe(&self, s: &State, rng: &mut Rng64) -> Option<SkillId> {
+        use rand::Rng;
+        let hash = state_hash(s);
+        let mut open: Vec<SkillId> = (0..self.skills.len())
+            .filter(|&k| self.skill(k).is_some_and(|l| l.uncertain_hashed(s, hash)))
+            .collect();
+        if open.is_empty() {
+            return None;
+        }
+        if self.probe_fewest {
+            // The least known skills first: what they learn from a probe
+            // is most, and skills no goal needs get their turn.
+            let fewest = open
+                .iter()
+                .filter_map(|&k| self.skill(k).map(|l| l.successes.len()))
+                .min()
+                .unwrap_or(0);
+            open.retain(|&k| self.skill(k).is_some_and(|l| l.successes.len() == fewest));
+        }
+        Some(open[rng.gen_range(0..open.len())])
+    }
+
+    fn may_need(&self, skill: SkillId) -> Option<Cube> {
+        self.skill(skill)?.specific()
+    }
+
+    fn experiment(&self, rng: &mut Rng64) -> Option<(SkillId, State)> {
+        use rand::Rng;
+        // A skill in turn at random among those with something to test.
+        let mut open: Vec<SkillId> = (0..self.skills.len())
+            .filter(|&k| self.skill(k).is_some())
+            .collect();
+        while !open.is_empty() {
+            let k = open.swap_remove(rng.gen_range(0..open.len()));
+            if let Some(x) = self.skill(k).and_then(|l| l.design(rng)) {
+                return Some((k, x));
+            }
+        }
+        None
+    }
+
+    fn certainty(&self, skill: SkillId) -> Option<Certainty> {
+        self.skill(skill).map(|k| k.certainty(&self.frequency.seen))
+    }
+
+    fn certainty_on(&self, skill: SkillId, states: &BTreeSet<State>) -> Option<Certainty> {
+        self.skill(skill).map(|k| k.certainty(states))
+    }
+
+    fn visited(&self) -> Option<&BTreeSet<State>> {
+        Some(&self.frequency.seen)
+    }
+
+    fn summary(&self, skill: SkillId) -> ConditionSummary {
+        self.skill(skill).map_or(
+            ConditionSummary {
+                condition: None,
+                samples: 0,
+                successes: 0,
+                ready: false,
+            },
+            VersionSpaceSkill::summary,
+        )
+    }
+}
