@@ -59,3 +59,15 @@ pub fn hpdc(args: &[&str]) -> (i32, String, String) {
 pub fn text(b: &[u8]) -> String {
     String::from_utf8_lossy(b).into_owned()
 }
+
+/// `hpdc run ARGS --json` in the crate root, which must succeed: one JSON
+/// object per run (`runs` with `--runs N`, else the single object).
+pub fn runs(args: &[&str]) -> Vec<serde_json::Value> {
+    let mut all = vec!["run"];
+    all.extend_from_slice(args);
+    all.push("--json");
+    let o = output(&all);
+    assert!(o.status.success(), "{args:?}: {}", text(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("json");
+    v["runs"].as_array().cloned().unwrap_or_else(|| vec![v])
+}

@@ -3,24 +3,8 @@
 //! the user-style domains it is measured on (tests/fixtures/domains/, each
 //! with its optimum found by breadth-first search).
 
+use crate::bin::runs;
 use std::process::Command;
-
-fn runs(args: &[&str]) -> Vec<serde_json::Value> {
-    let o = crate::bin::command()
-        .arg("run")
-        .args(args)
-        .arg("--json")
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("run hpdc");
-    assert!(
-        o.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("json");
-    v["runs"].as_array().cloned().unwrap_or_else(|| vec![v])
-}
 
 fn plan_lengths(rs: &[serde_json::Value]) -> Vec<u64> {
     rs.iter()

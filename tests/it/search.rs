@@ -9,7 +9,7 @@
 //! holds, and applies its effect; `fail` and noise ignored), over whole
 //! states, so it is only for domains whose reachable states are few.
 
-use crate::bin::{output as hpdc, root};
+use crate::bin::{output as hpdc, root, runs};
 use hpdc::ir::{Cube, Domain, Precondition, SkillId, State};
 use hpdc::library::{KnownConditions, SkillLibrary};
 use hpdc::plan::search;
@@ -191,23 +191,6 @@ fn the_search_says_unreachable_or_out_of_budget_and_never_hangs() {
     let plan = r.expect("a plan");
     assert!(runs_to_goal(&d, &d.start, &goal, &plan));
     assert!(plan.len() <= 42, "{} steps", plan.len());
-}
-
-fn runs(args: &[&str]) -> Vec<serde_json::Value> {
-    let o = crate::bin::command()
-        .arg("run")
-        .args(args)
-        .arg("--json")
-        .current_dir(root())
-        .output()
-        .expect("run hpdc");
-    assert!(
-        o.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("json");
-    v["runs"].as_array().cloned().unwrap_or_else(|| vec![v])
 }
 
 /// The hpdc profile's test plans with known conditions, seeds 0–9: the
