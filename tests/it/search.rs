@@ -25,6 +25,7 @@ const DOMAINS: &[(&str, Option<usize>)] = &[
     ("tests/fixtures/domains/kitchen.hpd", None),
     ("tests/fixtures/domains/garden.hpd", None),
     ("tests/fixtures/domains/darkroom.hpd", None),
+    ("tests/fixtures/domains/rover.hpd", None),
     ("examples/crafting.hpd", Some(13)),
     ("examples/baking.hpd", Some(24)),
     ("examples/drawer.hpd", Some(6)),
@@ -206,6 +207,10 @@ fn the_hpdc_profile_plans_within_a_tenth_of_the_optimum() {
         ("kitchen", [8, 16, 16, 16, 16, 16, 16, 16, 16, 16]),
         ("garden", [13, 13, 12, 12, 14, 12, 12, 12, 12, 10]),
         ("darkroom", [14, 5, 14, 15, 15, 18, 15, 14, 16, 15]),
+        // Written in the third session from the language contract alone
+        // (a tool put back before the data can be sent, a flaky drill, a
+        // disjunctive condition).
+        ("rover", [8, 8, 8, 9, 9, 5, 8, 8, 10, 8]),
         ("crafting", [13; 10]),
         ("baking", [24; 10]),
         ("drawer", [6; 10]),
