@@ -118,8 +118,28 @@ impl Gmm {
         self.weights.len()
     }
 
-    /// `log(w_j N(x | μ_j, Σ_j))` for every component.
-    fn weighted_log_probs(&self, point: &[f64], out: &mut [f64], buf: &mut [f64]) {
+    /// Per component, `log w_j` and `log |Σ_j|`: the same for every point
+    /// of one E-step, so computed once ([`Gmm::weighted_log_probs`]).
+    fn log_terms(&self) -> Vec<(f64, f64)> {
+        (0..self.components())
+            .map(|j| {
+                (
+                    self.weights[j].ln(),
+                    log_det_from_cholesky(&self.chol[j], self.d),
+                )
+            })
+            .collect()
+    }
+
+    /// `log(w_j N(x | μ_j, Σ_j))` for every component (`terms` from
+    /// [`Gmm::log_terms`]).
+    fn weighted_log_probs(
+        &self,
+        terms: &[(f64, f64)],
+        point: &[f64],
+        out: &mut [f64],
+        buf: &mut [f64],
+    ) {
         let d = self.d;
         for (j, o) in out.iter_mut().enumerate().take(self.components()) {
             for t in 0..d {
@@ -127,8 +147,8 @@ impl Gmm {
             }
             forward_substitute(&self.chol[j], d, buf);
             let maha: f64 = buf.iter().map(|v| v * v).sum();
-            let log_det = log_det_from_cholesky(&self.chol[j], d);
-            *o = self.weights[j].ln() - 0.5 * (d as f64 * LN_2PI + log_det + maha);
+            let (log_w, log_det) = terms[j];
+            *o = log_w - 0.5 * (d as f64 * LN_2PI + log_det + maha);
         }
     }
 
@@ -137,8 +157,9 @@ impl Gmm {
         let mut lp = vec![0.0; self.components()];
         let mut buf = vec![0.0; self.d];
         let mut total = 0.0;
+        let terms = self.log_terms();
         for i in 0..n {
-            self.weighted_log_probs(&x[i * self.d..(i + 1) * self.d], &mut lp, &mut buf);
+            self.weighted_log_probs(&terms, &x[i * self.d..(i + 1) * self.d], &mut lp, &mut buf);
             total += log_sum_exp(&lp);
         }
         total / n as f64
@@ -150,8 +171,9 @@ impl Gmm {
         let mut lp = vec![0.0; k];
         let mut buf = vec![0.0; self.d];
         let mut total = 0.0;
+        let terms = self.log_terms();
         for (i, wi) in w.iter().enumerate() {
-            self.weighted_log_probs(&x[i * self.d..(i + 1) * self.d], &mut lp, &mut buf);
+            self.weighted_log_probs(&terms, &x[i * self.d..(i + 1) * self.d], &mut lp, &mut buf);
             let norm = log_sum_exp(&lp);
             total += wi * norm;
             for j in 0..k {
@@ -179,20 +201,31 @@ impl Gmm {
             mean.iter_mut().for_each(|m| *m /= nk);
             let cov = &mut self.covariances[j];
             cov.iter_mut().for_each(|c| *c = 0.0);
+            // The lower triangle only (what `cholesky` reads), mirrored at
+            // the end: the same operations in the same order for every
+            // entry it keeps, so the factor is bit-identical, at half the
+            // work of the mixture's refits (issue #21).
+            let mut diff = vec![0.0; d];
             for i in 0..n {
                 let r = w[i] * resp[i * k + j];
+                for t in 0..d {
+                    diff[t] = x[i * d + t] - mean[t];
+                }
                 for a in 0..d {
-                    let da = x[i * d + a] - mean[a];
-                    for b in 0..d {
-                        cov[a * d + b] += r * da * (x[i * d + b] - mean[b]);
+                    let ra = r * diff[a];
+                    for b in 0..=a {
+                        cov[a * d + b] += ra * diff[b];
                     }
                 }
             }
             for a in 0..d {
-                for b in 0..d {
+                for b in 0..=a {
                     cov[a * d + b] /= nk;
                 }
                 cov[a * d + a] += opts.reg_covar;
+                for b in 0..a {
+                    cov[b * d + a] = cov[a * d + b];
+                }
             }
             self.chol[j] = cholesky(cov, d)?;
             self.weights[j] = nk / total;

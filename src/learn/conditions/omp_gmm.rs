@@ -48,7 +48,7 @@ use crate::sim::{rng_for, stream, Rng64};
 use rand::Rng;
 use rand_distr::StandardNormal;
 use std::cell::RefCell;
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 
 /// Candidate conditions drawn from the mixture after each fit.
 const CANDIDATES: usize = 20;
@@ -91,6 +91,14 @@ pub struct OmpGmmSkill {
     /// state would be a copy of every word (rebuilt at every support
     /// change, which was a sixth of a 1,000-variable run).
     failure_proj: BTreeSet<Vec<u64>>,
+    /// The successes restricted to the support, each distinct pattern with
+    /// how many successes have it and the first row that does (in the
+    /// order of `successes`): the mixture's data past [`JITTER_POINTS`].
+    /// Kept up to date as successes arrive and rebuilt at a support change,
+    /// where projecting every success at every refit was a fifth of a
+    /// 1,000-variable omp-gmm run (issue #21). Counts of 1.0 summed, so
+    /// exact in `f64` and the same map a fresh count gives.
+    success_patterns: BTreeMap<Vec<u64>, (f64, u32)>,
     /// The support's words and masks.
     projection: Projection,
     /// Counts for the Gram form: Σx and Σx·t per variable (0/1 data, so
@@ -123,6 +131,7 @@ impl OmpGmmSkill {
             successes: Vec::new(),
             failures: Vec::new(),
             failure_proj: BTreeSet::new(),
+            success_patterns: BTreeMap::new(),
             projection: Projection::default(),
             sums: vec![0.0; n],
             xy: vec![0.0; n],
@@ -178,6 +187,10 @@ impl OmpGmmSkill {
         }
         if success {
             self.successes.push(row);
+            self.success_patterns
+                .entry(self.projection.of(s))
+                .or_insert((0.0, row))
+                .0 += 1.0;
         } else if new {
             // `fails_in` needs each failed state once.
             self.failure_proj.insert(self.projection.of(s));
@@ -229,6 +242,13 @@ impl OmpGmmSkill {
                 .iter()
                 .map(|&f| self.projection.of(&self.rows[f as usize]))
                 .collect();
+            self.success_patterns.clear();
+            for &r in &self.successes {
+                self.success_patterns
+                    .entry(self.projection.of(&self.rows[r as usize]))
+                    .or_insert((0.0, r))
+                    .0 += 1.0;
+            }
         }
         let d = self.support.len();
         let m = self.successes.len();
@@ -254,11 +274,7 @@ impl OmpGmmSkill {
             // counts, and the jitter's variance added to every covariance.
             // (Projected patterns sort as the masked states did: see
             // `Projection::of`.) Each with a row that has it.
-            let mut patterns: std::collections::BTreeMap<Vec<u64>, (f64, u32)> = Default::default();
-            for &r in &self.successes {
-                let s = &self.rows[r as usize];
-                patterns.entry(self.projection.of(s)).or_insert((0.0, r)).0 += 1.0;
-            }
+            let patterns = &self.success_patterns;
             let mut x = Vec::with_capacity(patterns.len() * d);
             let mut w = Vec::with_capacity(patterns.len());
             for (c, r) in patterns.values() {
@@ -614,6 +630,44 @@ mod tests {
         }
         assert!(checked > 100, "refits checked: {checked}");
         assert!(!k.columns.is_empty(), "columns were kept between refits");
+    }
+
+    /// The success patterns kept from sample to sample are the map a
+    /// fresh count of every success under the current support gives, with
+    /// the same first row per pattern, through support changes and with
+    /// repeated samples (`every_sample`).
+    #[test]
+    fn kept_success_patterns_are_a_fresh_count() {
+        use rand::SeedableRng;
+        let n = 30;
+        let p = LearnerParams {
+            every_sample: true,
+            ..LearnerParams::default()
+        };
+        let mut data = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let mut rng = rng_for(0, 0);
+        let mut k = OmpGmmSkill::new(n);
+        let mut supports = BTreeSet::new();
+        for _ in 0..400 {
+            let mut s = Bits::zeros(n);
+            for v in 0..n {
+                if data.gen_bool(0.4) {
+                    s.set(v, true);
+                }
+            }
+            let ok = (s.get(3) || s.get(4)) != data.gen_bool(0.15);
+            k.observe(&s, ok, &p, &mut rng);
+            let mut fresh: BTreeMap<Vec<u64>, (f64, u32)> = BTreeMap::new();
+            for &r in &k.successes {
+                fresh
+                    .entry(k.projection.of(&k.rows[r as usize]))
+                    .or_insert((0.0, r))
+                    .0 += 1.0;
+            }
+            assert_eq!(k.success_patterns, fresh);
+            supports.insert(k.support.clone());
+        }
+        assert!(supports.len() > 2, "the support changed: {supports:?}");
     }
 
     /// Projections order as the masked states do (the mixture's patterns
