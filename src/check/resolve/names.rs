@@ -142,7 +142,10 @@ impl<'a> Resolver<'a> {
             }
             return None;
         }
-        if self.scope_broken[f.0 as usize] {
+        // A keyword where a name belongs was diagnosed by the parser
+        // (`hpd::keyword_as_name`); that it names nothing is the same
+        // mistake, not a second one.
+        if self.scope_broken[f.0 as usize] || crate::syntax::KEYWORDS.contains(&id.name.as_str()) {
             return None;
         }
         let candidates = self
@@ -179,7 +182,7 @@ impl<'a> Resolver<'a> {
                 return Some(s);
             }
         }
-        if self.scope_broken[f.0 as usize] {
+        if self.scope_broken[f.0 as usize] || crate::syntax::KEYWORDS.contains(&id.name.as_str()) {
             return None;
         }
         let candidates = self
