@@ -98,7 +98,7 @@ fn a_switch_the_profile_turns_on_can_be_turned_off() {
 /// "Profiles", has the 10-seed means; neither profile is near 1.1× yet).
 #[test]
 fn user_style_domains_have_their_optimum_and_are_solved() {
-    for name in ["lab", "workshop", "kitchen", "garden", "rover"] {
+    for name in ["lab", "workshop", "kitchen", "garden", "rover", "shed"] {
         let file = format!("tests/fixtures/domains/{name}.hpd");
         let bfs = Command::new("python3")
             .args(["tests/fixtures/domains/bfs.py", &file, "--verify"])

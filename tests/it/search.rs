@@ -26,6 +26,7 @@ const DOMAINS: &[(&str, Option<usize>)] = &[
     ("tests/fixtures/domains/garden.hpd", None),
     ("tests/fixtures/domains/darkroom.hpd", None),
     ("tests/fixtures/domains/rover.hpd", None),
+    ("tests/fixtures/domains/shed.hpd", None),
     ("examples/crafting.hpd", Some(13)),
     ("examples/baking.hpd", Some(24)),
     ("examples/drawer.hpd", Some(6)),
@@ -211,6 +212,9 @@ fn the_hpdc_profile_plans_within_a_tenth_of_the_optimum() {
         // (a tool put back before the data can be sent, a flaky drill, a
         // disjunctive condition).
         ("rover", [8, 8, 8, 9, 9, 5, 8, 8, 10, 8]),
+        // Fourth session, the same way: tools put back before the shed
+        // closes, either tool cuts (a disjunction), a jamming saw.
+        ("shed", [10, 9, 10, 10, 9, 9, 9, 9, 8, 9]),
         ("crafting", [13; 10]),
         ("baking", [24; 10]),
         ("drawer", [6; 10]),
