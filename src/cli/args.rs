@@ -273,7 +273,19 @@ pub fn profile(s: &str) -> Result<&'static crate::session::Profile, String> {
 /// `[default: …]` of every profile-dependent flag of `cmd`, generated
 /// from the profile table, appended to the flag's help.
 pub fn with_profile_defaults(cmd: clap::Command) -> clap::Command {
-    let profiles = crate::session::profiles::profiles_help();
+    // `plan` trains nothing: its profile list names only the settings it
+    // has (the planner's). The training commands list every setting a
+    // profile changes (`bench` runs whole profiles without their flags).
+    let plans_only = cmd.get_name() == "plan";
+    let flags: Vec<&str> = crate::session::profiles::PROFILE_FLAGS
+        .iter()
+        .copied()
+        .filter(|f| {
+            let id = f.replace('-', "_");
+            !plans_only || cmd.get_arguments().any(|a| a.get_id() == id.as_str())
+        })
+        .collect();
+    let profiles = crate::session::profiles::profiles_help(&flags);
     let after = match cmd.get_after_help() {
         Some(examples) => format!("{examples}\n\n{profiles}"),
         None => profiles,

@@ -425,8 +425,11 @@ pub fn default_note(flag: &str) -> String {
     }
 }
 
-/// The profile list of `hpdc run --help` and `hpdc bench --help`.
-pub fn profiles_help() -> String {
+/// The profile list of a command's `--help` (`run`, `bench`, `plan`,
+/// `learn`): for each profile, how it differs from the default in the
+/// settings `flags` (those the command has; `plan` has only the planner's,
+/// so its list does not name learning settings it ignores).
+pub fn profiles_help(flags: &[&str]) -> String {
     let mut text = String::from(
         "Profiles (--profile NAME): a value for every setting; a flag given overrides its \
          profile's value. `settings` in --json lists the effective ones.\n",
@@ -434,6 +437,7 @@ pub fn profiles_help() -> String {
     for (i, p) in PROFILES.iter().enumerate() {
         let differs: Vec<String> = PROFILE_FLAGS
             .iter()
+            .filter(|f| flags.contains(f))
             .filter(|f| i > 0 && describe(&p.defaults, f) != describe(&PROFILES[0].defaults, f))
             .map(|f| format!("--{f} {}", describe(&p.defaults, f)))
             .collect();

@@ -304,6 +304,19 @@ fn run_help_explains_the_profiles_and_each_flags_defaults() {
     );
     let (_, short, _) = hpdc(&["run", "-h"]);
     assert!(short.contains("Profiles (--profile NAME)"), "{short}");
+    assert!(out.contains("--condition-learner omp-gmm, --explore random, --planner regression"));
+    // `plan` trains nothing: its list names only the planner's settings.
+    let (code, plan, _) = hpdc(&["plan", "--help"]);
+    assert_eq!(code, 0);
+    assert!(
+        plan.contains("(differs from hpdc: --planner regression)"),
+        "{plan}"
+    );
+    assert!(
+        plan.contains("(differs from hpdc: --rec-max 2, --planner regression)"),
+        "{plan}"
+    );
+    assert!(!plan.contains("--condition-learner"), "{plan}");
 }
 
 #[test]
