@@ -591,9 +591,15 @@ fn classified(conds: &[ConditionRow]) -> String {
     let room = WIDTH.saturating_sub(lead + 7).max(20);
     let mut out = String::new();
     for c in conds {
+        // The range planned with … most specific, then the other
+        // plausible conditions (another hitting set, a wider disjunction).
         let learned = match c.candidates.as_slice() {
-            [first, .., last] if c.class != Some(ConditionClass::Right) => {
-                format!("{first} … {last}")
+            [first, rest @ ..] if !rest.is_empty() && c.class != Some(ConditionClass::Right) => {
+                let mut text = format!("{first} … {}", rest[0]);
+                for other in &rest[1..] {
+                    text.push_str(&format!("; or {other}"));
+                }
+                text
             }
             _ => c.learned.clone(),
         };

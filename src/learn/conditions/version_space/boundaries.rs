@@ -11,7 +11,7 @@
 use super::frequency::{literal_set, state_hash, Frequency};
 use super::{
     min_hitting_set, tolerated, Mode, VersionSpaceSkill, FAILURE_COST, NEGATIVE_COST,
-    NEGATIVE_SUPPORT, POSITIVE_COST, PRUNE_PRICE,
+    negative_support, POSITIVE_COST, PRUNE_PRICE, WEAK_EVIDENCE,
 };
 use crate::ir::{Bits, Cube, CubeWords, State};
 use std::collections::BTreeSet;
@@ -92,6 +92,58 @@ impl VersionSpaceSkill {
             self.set_conj(self.prune(&self.hit));
         }
         self.choose_mode(frequency);
+        self.update_plausible();
+    }
+
+    /// `core` and `required`: what every plausible conjunction must hold.
+    ///
+    /// `G` is one smallest hitting set of the violations; others may
+    /// explain the same failures (`pipette_in_rack` or `!holding_pipette`
+    /// when the two always went together), and in a flaky skill a literal
+    /// whose only support is a failure or two in states where the rest of
+    /// `G` held may be the skill's own failure rate. A literal `l` of `G`
+    /// is weak when the skill has failed where all of `S` held (it is
+    /// flaky) and `rate^f < WEAK_EVIDENCE` does not hold, `f` the failures
+    /// where `G` without `l` held, `rate` a pessimistic estimate of the
+    /// failure rate. A reliable skill's single refutation stays decisive.
+    fn update_plausible(&mut self) {
+        let n = self.n;
+        let (u, a) = (self.unexplained, self.successes.len());
+        let mut core = self.conj.clone();
+        if u > 0 && !self.conj.is_empty() {
+            let rate = (u + 1) as f64 / (u + a + 2) as f64;
+            let lits: Vec<(usize, bool)> = self.conj.literals().collect();
+            let weak: Vec<(usize, bool)> = lits
+                .iter()
+                .copied()
+                .filter(|&(v, value)| {
+                    let f = self
+                        .failures
+                        .iter()
+                        .filter(|s| {
+                            s.get(v) != value
+                                && lits.iter().all(|&(w, x)| w == v || s.get(w) == x)
+                        })
+                        .count();
+                    rate.powi(f as i32) >= WEAK_EVIDENCE
+                })
+                .collect();
+            if !weak.is_empty() {
+                core = Cube::from_literals(n, lits.iter().copied().filter(|l| !weak.contains(l)));
+            }
+        }
+        let core_lits = literal_set(
+            n,
+            &Bits::from_indices(n, core.literals().filter(|l| l.1).map(|l| l.0)),
+            &Bits::from_indices(n, core.literals().filter(|l| !l.1).map(|l| l.0)),
+        );
+        self.required = self
+            .violations
+            .iter()
+            .filter(|v| v.intersects(&core_lits))
+            .cloned()
+            .collect();
+        self.core = core;
     }
 
     /// `S`: the literals true (false) in all successes but as many as the
@@ -169,7 +221,7 @@ impl VersionSpaceSkill {
         }
         let mut weak = Bits::zeros(2 * n);
         for (v, &c) in neg_support.iter().enumerate() {
-            if c > 0 && c < NEGATIVE_SUPPORT {
+            if c > 0 && c < negative_support() {
                 weak.set(n + v, true);
             }
         }

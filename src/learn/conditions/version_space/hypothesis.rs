@@ -7,7 +7,7 @@
 //! reads it), look at the domain's true `pre`, or iterate a hash container
 //! (the samples are lookups only).
 
-use super::frequency::state_hash;
+use super::frequency::{literal_set, state_hash};
 use super::{Mode, VersionSpaceSkill};
 use crate::ir::{Bits, Condition, Cube, State};
 use crate::library::{Certainty, ConditionSummary};
@@ -116,9 +116,10 @@ impl VersionSpaceSkill {
         } else {
             match self.mode {
                 Mode::Conjunction => {
-                    // G holds and S does not.
-                    self.conj_words.holds(s)
-                        && (!self.s_pos.is_subset(s) || self.s_neg.intersects(s))
+                    // S does not hold and some plausible conjunction does
+                    // (G, another hitting set, or G without a weak literal).
+                    !self.specific_holds(s)
+                        && (self.conj_words.holds(s) || self.plausible_at(s))
                 }
                 Mode::Disjunction => self.disj_candidates.intersects(s) && !self.disj.intersects(s),
             }
@@ -156,19 +157,45 @@ impl VersionSpaceSkill {
         ))
     }
 
+    /// Whether every literal of `S` holds in `s`.
+    fn specific_holds(&self, s: &State) -> bool {
+        self.s_pos.is_subset(s) && !self.s_neg.intersects(s)
+    }
+
+    /// Whether some plausible conjunction within `S` holds in `s`: the
+    /// literals of `S` true there hit every violation `core` hits.
+    fn plausible_at(&self, s: &State) -> bool {
+        // `core` is within `S` and hits every required violation.
+        if self.core.holds(s) {
+            return true;
+        }
+        let held = literal_set(self.n, &self.s_pos.and(s), &self.s_neg.and_not(s));
+        self.required.iter().all(|v| v.intersects(&held))
+    }
+
     /// Whether the condition is settled by the states seen (`visited`:
     /// every state any step was executed in), and the candidates when not.
     ///
     /// A conjunction is settled when no visited state (where the effect
-    /// did not already hold) tells `G` from `S`: in every one where `G`
-    /// holds, `S` does too, so executing the skill anywhere the agent has
-    /// been would confirm what it believes. Otherwise the candidates run
-    /// from `G` to `G` with every literal of `S` some visited state could
-    /// test (not the whole of `S`, whose literals no state seen varies are
-    /// not identifiable and would only add noise to the report). A skill
-    /// never seen succeed, or one planned with a disjunction, is never
-    /// settled.
-    pub fn certainty(&self, visited: &BTreeSet<State>) -> Certainty {
+    /// did not already hold) tells two plausible conjunctions apart: every
+    /// one lies between a hitting set of the violations and `S`, so a state
+    /// where `S` fails and the literals of `S` that hold still hit every
+    /// required violation is one where executing the skill would teach
+    /// something. That covers `G` holding there, another hitting set
+    /// holding there (`pipette_in_rack` against `!holding_pipette`), and
+    /// `G` without a weak literal of a flaky skill. The candidates run
+    /// from `G` to `G` with every literal of `S` such a state could test,
+    /// then each other hitting set such states satisfy.
+    ///
+    /// With `disjunctions`, a state where `G` fails and the skill was never
+    /// executed also unsettles it when a variable true there was never true
+    /// in a failure: `G | v` explains every sample as well (a disjunctive
+    /// truth such as `light_on | safelight_on` looks like `light_on` until
+    /// the skill runs with only the other), and is listed last. The report
+    /// asks with it; `--advance settled` judges conjunctions only.
+    /// A skill never seen succeed, or one planned with a disjunction, is
+    /// never settled.
+    pub fn certainty(&self, visited: &BTreeSet<State>, disjunctions: bool) -> Certainty {
         let unsettled = |candidates| Certainty {
             settled: false,
             candidates,
@@ -183,29 +210,117 @@ impl VersionSpaceSkill {
                 .unwrap_or_else(|| Condition::always(self.n));
             return unsettled(vec![disj, conj]);
         }
-        let mut testable_pos = Bits::zeros(self.n);
-        let mut testable_neg = Bits::zeros(self.n);
+        let n = self.n;
+        let mut testable_pos = Bits::zeros(n);
+        let mut testable_neg = Bits::zeros(n);
+        let mut others: BTreeSet<Cube> = BTreeSet::new();
+        let mut disjuncts = Bits::zeros(n);
+        let lits: Vec<(usize, bool)> = self.conj.literals().collect();
+        // Per literal `l` of `G`: the variables true in a failure where
+        // the rest of `G` held. `G` with `l` widened to `l | v` explains
+        // every sample unless `v` is among them.
+        let refuted_with: Vec<Bits> = if disjunctions {
+            lits.iter()
+                .map(|&(v, _)| {
+                    let mut u = Bits::zeros(n);
+                    for f in &self.failures {
+                        if lits.iter().all(|&(w, x)| w == v || f.get(w) == x) {
+                            u.or_assign(f);
+                        }
+                    }
+                    u
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let mut widened: BTreeSet<Cube> = BTreeSet::new();
         for s in visited {
-            if s.len() != self.n || self.effect.holds_in(s) || !self.conj.holds(s) {
+            if s.len() != n || self.effect.holds_in(s) {
                 continue;
             }
-            testable_pos.or_assign(&self.s_pos.and_not(s));
-            testable_neg.or_assign(&self.s_neg.and(s));
+            let g = self.conj.holds(s);
+            if !self.specific_holds(s) && (g || self.plausible_at(s)) {
+                testable_pos.or_assign(&self.s_pos.and_not(s));
+                testable_neg.or_assign(&self.s_neg.and(s));
+                if !g && others.len() < 2 {
+                    others.insert(self.hitting_set_in(s));
+                }
+            } else if disjunctions && !g && !self.was_sampled(s) {
+                for v in s.ones_iter() {
+                    if self.fail_true(v) == 0 && !self.effect_vars.get(v) {
+                        disjuncts.set(v, true);
+                    }
+                }
+                let failing: Vec<usize> = (0..lits.len())
+                    .filter(|&i| s.get(lits[i].0) != lits[i].1)
+                    .collect();
+                if let [i] = failing[..] {
+                    let (l, _) = lits[i];
+                    let open = s.and_not(&refuted_with[i]).and_not(&self.effect_vars);
+                    for v in open.ones_iter().filter(|&v| v != l) {
+                        if widened.len() < super::DISJUNCT_CANDIDATES {
+                            let rest = lits.iter().copied().filter(|&(w, _)| w != l);
+                            widened.insert(Cube::from_literals(n, rest.chain([(v, true)])));
+                        }
+                    }
+                }
+            }
         }
-        if testable_pos.none() && testable_neg.none() {
+        if testable_pos.none() && testable_neg.none() && disjuncts.none() && widened.is_empty() {
             return Certainty::settled();
         }
-        let specific = Cube::from_literals(
-            self.n,
-            self.conj
-                .literals()
-                .chain(testable_pos.ones_iter().map(|v| (v, true)))
-                .chain(testable_neg.ones_iter().map(|v| (v, false))),
+        let general = Condition::from_cube(self.conj.clone());
+        let mut candidates = vec![general.clone()];
+        if testable_pos.any() || testable_neg.any() {
+            let specific = Cube::from_literals(
+                n,
+                self.conj
+                    .literals()
+                    .chain(testable_pos.ones_iter().map(|v| (v, true)))
+                    .chain(testable_neg.ones_iter().map(|v| (v, false))),
+            );
+            candidates.push(Condition::from_cube(specific));
+        }
+        candidates.extend(
+            others
+                .into_iter()
+                .filter(|c| *c != self.conj)
+                .map(Condition::from_cube),
         );
-        unsettled(vec![
-            Condition::from_cube(self.conj.clone()),
-            Condition::from_cube(specific),
-        ])
+        if disjuncts.any() || !widened.is_empty() {
+            let mut wider = general;
+            let extra = disjuncts
+                .ones_iter()
+                .take(super::DISJUNCT_CANDIDATES)
+                .map(|v| Cube::from_literals(n, [(v, true)]));
+            wider.cubes.extend(extra);
+            wider.cubes.extend(widened);
+            candidates.push(wider);
+        }
+        unsettled(candidates)
+    }
+
+    /// A smallest conjunction of the literals of `S` true in `s` that hits
+    /// every required violation (a plausible condition holding in `s`).
+    fn hitting_set_in(&self, s: &State) -> Cube {
+        let n = self.n;
+        let held = literal_set(n, &self.s_pos.and(s), &self.s_neg.and_not(s));
+        let sets: Vec<Bits> = self.required.iter().map(|v| v.and(&held)).collect();
+        let cost = |l: usize| {
+            if l < n {
+                super::POSITIVE_COST
+            } else {
+                super::NEGATIVE_COST
+            }
+        };
+        let chosen = super::min_hitting_set(&sets, 2 * n, &cost, &|l| l);
+        Cube::from_literals(
+            n,
+            chosen
+                .ones_iter()
+                .map(|l| if l < n { (l, true) } else { (l - n, false) }),
+        )
     }
 
     /// Failures that no conjunction within `S` explains.
@@ -277,16 +392,16 @@ mod tests {
         let mut k = VersionSpaceSkill::new(n, &effect, 0.0);
         let st = |v: &[usize]| Bits::from_indices(n, v.iter().copied());
         let freq = Frequency::new(n);
-        assert!(!k.certainty(&BTreeSet::new()).settled, "nothing known");
+        assert!(!k.certainty(&BTreeSet::new(), true).settled, "nothing known");
         k.observe(&st(&[0, 1]), true, &freq);
         k.observe(&st(&[1]), false, &freq);
         // G = x0, S = x0 & x1 & !x2.
         let mut visited: BTreeSet<State> = [st(&[0, 1]), st(&[1])].into();
-        assert!(k.certainty(&visited).settled);
+        assert!(k.certainty(&visited, true).settled);
         // A state seen where x0 holds and x1 does not: `x0` and
         // `x0 & x1` differ there.
         visited.insert(st(&[0]));
-        let c = k.certainty(&visited);
+        let c = k.certainty(&visited, true);
         assert!(!c.settled);
         let cube =
             |l: &[(usize, bool)]| Condition::from_cube(Cube::from_literals(n, l.iter().copied()));
@@ -297,6 +412,6 @@ mod tests {
         // States where the effect already holds do not count.
         let mut v2: BTreeSet<State> = [st(&[0, 1])].into();
         v2.insert(st(&[0, 3]));
-        assert!(k.certainty(&v2).settled);
+        assert!(k.certainty(&v2, true).settled);
     }
 }

@@ -78,10 +78,24 @@ const NEGATIVE_COST: u32 = 3;
 const FAILURE_COST: u32 = 4;
 /// Failures (distinct violation sets) a negative literal must be violated
 /// in before it may enter `G`.
-const NEGATIVE_SUPPORT: usize = 3;
+fn negative_support() -> usize { knob("NEG_SUPPORT", 3) }
+// TEMPKNOB
+pub fn knob(name: &str, default: usize) -> usize {
+    use std::sync::OnceLock;
+    static K: OnceLock<std::collections::BTreeMap<String, usize>> = OnceLock::new();
+    let m = K.get_or_init(|| std::env::vars().filter_map(|(k, v)| Some((k.strip_prefix("K_")?.to_string(), v.parse().ok()?))).collect());
+    m.get(name).copied().unwrap_or(default)
+}
 /// How many log-likelihood units a literal of `G` must explain, per unit
 /// of its cost, to stay when `G` is pruned.
 const PRUNE_PRICE: f64 = 1.5;
+/// A literal of `G` whose only support is failures a flaky skill's rate
+/// explains with at least this probability is weak: `G` may keep it, but
+/// the learner does not claim it as settled.
+const WEAK_EVIDENCE: f64 = 0.01;
+/// How many disjuncts the report lists for a condition that a disjunction
+/// would explain as well as the conjunction.
+const DISJUNCT_CANDIDATES: usize = 4;
 /// Search nodes for one exact hitting set before settling for the best
 /// found (the greedy cover at worst).
 const SEARCH_BUDGET: usize = 5_000;
@@ -159,6 +173,14 @@ pub struct VersionSpaceSkill {
     conj: Cube,
     /// `conj` on its nonzero words (set with it, by [`Self::set_conj`]).
     conj_words: CubeWords,
+    /// `G` without its weak literals: those a flaky skill's failure rate
+    /// explains as well ([`Self::update_plausible`]). Some conjunction
+    /// between `core` and `S` holds wherever every violation in
+    /// `required` has a literal that holds.
+    core: Cube,
+    /// The violation sets `core` hits: every plausible conjunction hits
+    /// them (the others are explained by noise or a weak literal).
+    required: Vec<Bits>,
     unexplained: usize,
     /// Failures explained only by weakly supported negative literals.
     unsupported: usize,
@@ -192,6 +214,8 @@ impl VersionSpaceSkill {
             hit: Cube::empty(n),
             conj: Cube::empty(n),
             conj_words: CubeWords::default(),
+            core: Cube::empty(n),
+            required: Vec::new(),
             unexplained: 0,
             unsupported: 0,
             disj_candidates: Bits::zeros(n),

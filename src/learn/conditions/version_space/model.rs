@@ -108,11 +108,11 @@ impl ConditionModel for VersionSpace {
     }
 
     fn certainty(&self, skill: SkillId) -> Option<Certainty> {
-        self.skill(skill).map(|k| k.certainty(&self.frequency.seen))
+        self.skill(skill).map(|k| k.certainty(&self.frequency.seen, true))
     }
 
     fn certainty_on(&self, skill: SkillId, states: &BTreeSet<State>) -> Option<Certainty> {
-        self.skill(skill).map(|k| k.certainty(states))
+        self.skill(skill).map(|k| k.certainty(states, false))
     }
 
     fn visited(&self) -> Option<&BTreeSet<State>> {
