@@ -322,6 +322,7 @@ fn one_run(
         &session.outcome,
         session.conditions(),
     );
+    result.conditions_right_by_step = session.conditions_right_by_step();
     if !a.json && a.runs == 1 {
         result.skills_source = Some(crate::export::skills_source(
             domain,

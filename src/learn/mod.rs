@@ -13,3 +13,4 @@ pub mod log;
 pub mod memo;
 pub mod refine;
 pub mod report;
+pub mod right_by_step;

@@ -114,7 +114,7 @@ pub fn classify(
 
 /// Equal as sets of cubes (`a | b` and `b | a` are one condition; `none`
 /// is the empty cube or no cube at all).
-fn same_condition(a: &Condition, b: &Condition) -> bool {
+pub(crate) fn same_condition(a: &Condition, b: &Condition) -> bool {
     let norm = |c: &Condition| -> Option<Vec<Cube>> {
         (!c.is_always()).then(|| {
             let mut cubes = c.cubes.clone();
@@ -185,6 +185,11 @@ pub struct RunResult {
     /// wrong (only where each row has a class).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub condition_classes: Option<ClassCounts>,
+    /// Per primitive with a stated condition, the training step after
+    /// which the learned condition was right and stayed right
+    /// (`learn::right_by_step`; version-space runs only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub conditions_right_by_step: Option<Vec<crate::learn::right_by_step::StepRight>>,
     /// Curriculum goals not passed within their episode limit.
     pub unlearned_goals: Vec<String>,
     /// The executed primitive names of the test episode.
@@ -332,6 +337,7 @@ fn run_result_rows(
         learned_skills: outcome.library.learned().len(),
         conditions: conditions.map(|m| condition_table(domain, m)),
         condition_classes: None,
+        conditions_right_by_step: None,
         unlearned_goals: outcome
             .training
             .goals
@@ -595,9 +601,17 @@ fn classified(conds: &[ConditionRow]) -> String {
         // plausible conditions (another hitting set, a wider disjunction).
         let learned = match c.candidates.as_slice() {
             [first, rest @ ..] if !rest.is_empty() && c.class != Some(ConditionClass::Right) => {
-                let mut text = format!("{first} … {}", rest[0]);
-                for other in &rest[1..] {
-                    text.push_str(&format!("; or {other}"));
+                let mut text = first.clone();
+                for (i, other) in rest.iter().enumerate() {
+                    // The second is the most specific conjunction (a range
+                    // from the first) unless it is already a disjunction.
+                    let sep = if i == 0 && !other.contains(" | ") {
+                        " … "
+                    } else {
+                        "; or "
+                    };
+                    text.push_str(sep);
+                    text.push_str(other);
                 }
                 text
             }

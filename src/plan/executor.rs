@@ -280,7 +280,7 @@ impl Agent {
         self.probing = None;
         self.search_gave_up = None;
         self.refuted.clear();
-        self.probes_left = max_steps / crate::learn::conditions::version_space::knob("SHARE", PROBE_SHARE);
+        self.probes_left = max_steps / PROBE_SHARE;
     }
 
     /// Drop the current plan: the next step plans afresh.
@@ -419,9 +419,9 @@ impl Agent {
         goal: &Cube,
         rng: &mut Rng64,
     ) -> Option<SkillId> {
-        let after_probe = self.probing.take().is_some() && crate::learn::conditions::version_space::knob("ALT", 0) == 1;
+        self.probing = None;
         self.from_search = false;
-        if self.explore_probe && self.probes_left > 0 && !after_probe {
+        if self.explore_probe && self.probes_left > 0 {
             if let Some(k) = model.probe(s, rng) {
                 self.probes_left -= 1;
                 self.probing = Some(k);

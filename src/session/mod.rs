@@ -20,9 +20,12 @@ use crate::ir::{Cube, Domain};
 use crate::learn::conditions::{mixed, new_learner, LearnerKind, LearnerParams};
 pub use crate::learn::curriculum::Advance;
 use crate::learn::curriculum::{Progress, RunOutcome, TrainConfig, Trainer};
+use crate::learn::right_by_step::{RightByStep, StepRecord, StepRight};
 use crate::library::{ConditionModel, KnownConditions, SkillLibrary};
 use crate::plan::{PlannerKind, SuccessRule};
 use crate::sim::{Environment, SimError};
+use std::cell::RefCell;
+use std::rc::Rc;
 pub use profiles::{
     default_profile, profile_named, Choice, Explore, LearnerChoice, ProbeOrder, Profile, PROFILES,
 };
@@ -451,6 +454,18 @@ pub struct Session<'d> {
     /// Whether conditions were learned (then `model` is worth reporting
     /// and exporting).
     pub learned_conditions: bool,
+    /// What `model` recorded of conditions right per step (version-space).
+    pub right_by_step: Option<Rc<RefCell<StepRecord>>>,
+}
+
+impl Session<'_> {
+    /// `conditions_right_by_step`: the record up to the end of training
+    /// (the test episode's steps are the last observed).
+    pub fn conditions_right_by_step(&self) -> Option<Vec<StepRight>> {
+        let record = self.right_by_step.as_ref()?.borrow();
+        let test = self.outcome.test.executed.len();
+        Some(record.rows(record.observed().saturating_sub(test)))
+    }
 }
 
 impl Session<'_> {
@@ -510,6 +525,14 @@ pub fn run_with<'w, 'd, E>(
 ) -> Result<Session<'d>, E> {
     let cfg = spec.train_config();
     let mut model = spec.model(domain);
+    // Conditions right per training step (issue #17), for the
+    // version-space learner: the wrapper changes no answer.
+    let mut right_by_step = None;
+    if matches!(spec.learner, Some(LearnerSpec::VersionSpace { .. })) {
+        let (wrapped, record) = RightByStep::new(domain, model);
+        model = Box::new(wrapped);
+        right_by_step = Some(record);
+    }
     let outcome = drive(Parts {
         domain,
         library: SkillLibrary::from_domain(domain),
@@ -523,6 +546,7 @@ pub fn run_with<'w, 'd, E>(
         outcome,
         model,
         learned_conditions: spec.learner.is_some(),
+        right_by_step,
     })
 }
 

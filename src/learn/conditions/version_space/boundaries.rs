@@ -11,7 +11,7 @@
 use super::frequency::{literal_set, state_hash, Frequency};
 use super::{
     min_hitting_set, tolerated, Mode, VersionSpaceSkill, FAILURE_COST, NEGATIVE_COST,
-    negative_support, POSITIVE_COST, PRUNE_PRICE, WEAK_EVIDENCE,
+    DISJUNCTION_SUPPORT, NEGATIVE_SUPPORT, POSITIVE_COST, PRUNE_PRICE, WEAK_EVIDENCE,
 };
 use crate::ir::{Bits, Cube, CubeWords, State};
 use std::collections::BTreeSet;
@@ -220,18 +220,23 @@ impl VersionSpaceSkill {
             }
         }
         let mut weak = Bits::zeros(2 * n);
+        let mut excluded = Bits::zeros(2 * n);
         for (v, &c) in neg_support.iter().enumerate() {
-            if c > 0 && c < negative_support() {
+            if c > 0 && c < DISJUNCTION_SUPPORT {
                 weak.set(n + v, true);
+            }
+            if c > 0 && c < NEGATIVE_SUPPORT {
+                excluded.set(n + v, true);
             }
         }
         let mut sets: Vec<Bits> = Vec::with_capacity(self.violations.len());
         let mut unsupported = 0;
         for v in &self.violations {
-            let kept = v.and_not(&weak);
-            if kept.none() {
+            if v.and_not(&weak).none() {
                 unsupported += 1;
-            } else {
+            }
+            let kept = v.and_not(&excluded);
+            if kept.any() {
                 sets.push(kept);
             }
         }

@@ -105,9 +105,18 @@ impl VersionSpaceSkill {
     /// [`Self::uncertain`], given `s`'s [`state_hash`] (a probe hashes the
     /// state once for every primitive).
     pub(super) fn uncertain_hashed(&self, s: &State, hash: u64) -> bool {
+        self.openness(s, hash) > 0
+    }
+
+    /// 0: executing the skill in `s` teaches nothing; 1: it would (see
+    /// [`Self::uncertain`]); 2: it would, and `s` is where `G` fails but
+    /// another plausible conjunction holds — a state the agent's own
+    /// plans rarely reach (it plans with `G`), so the probe takes it first.
+    pub(super) fn openness(&self, s: &State, hash: u64) -> u8 {
         if s.len() != self.n || self.effect_words.holds_in(s) {
-            return false;
+            return 0;
         }
+        let mut rare = false;
         let open = if self.successes.is_empty() {
             // Preconditions are mostly positive: a state whose true
             // variables all were true in a recorded failure most likely
@@ -119,12 +128,21 @@ impl VersionSpaceSkill {
                     // S does not hold and some plausible conjunction does
                     // (G, another hitting set, or G without a weak literal).
                     !self.specific_holds(s)
-                        && (self.conj_words.holds(s) || self.plausible_at(s))
+                        && (self.conj_words.holds(s) || {
+                            rare = self.plausible_at(s);
+                            rare
+                        })
                 }
                 Mode::Disjunction => self.disj_candidates.intersects(s) && !self.disj.intersects(s),
             }
         };
-        open && !(self.seen_hashes.contains(&hash) && self.was_sampled(s))
+        if !open || (self.seen_hashes.contains(&hash) && self.was_sampled(s)) {
+            0
+        } else if rare {
+            2
+        } else {
+            1
+        }
     }
 
     fn was_sampled(&self, s: &State) -> bool {
@@ -290,12 +308,17 @@ impl VersionSpaceSkill {
         );
         if disjuncts.any() || !widened.is_empty() {
             let mut wider = general;
-            let extra = disjuncts
+            let singles = disjuncts
                 .ones_iter()
-                .take(super::DISJUNCT_CANDIDATES)
                 .map(|v| Cube::from_literals(n, [(v, true)]));
-            wider.cubes.extend(extra);
-            wider.cubes.extend(widened);
+            for cube in widened.into_iter().chain(singles) {
+                if wider.cubes.len() > super::DISJUNCT_CANDIDATES {
+                    break;
+                }
+                if !wider.cubes.contains(&cube) {
+                    wider.cubes.push(cube);
+                }
+            }
             candidates.push(wider);
         }
         unsettled(candidates)

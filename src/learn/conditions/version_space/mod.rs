@@ -77,15 +77,18 @@ const NEGATIVE_COST: u32 = 3;
 /// Extra cost, per failure it was true in, of a variable in a disjunction.
 const FAILURE_COST: u32 = 4;
 /// Failures (distinct violation sets) a negative literal must be violated
-/// in before it may enter `G`.
-fn negative_support() -> usize { knob("NEG_SUPPORT", 3) }
-// TEMPKNOB
-pub fn knob(name: &str, default: usize) -> usize {
-    use std::sync::OnceLock;
-    static K: OnceLock<std::collections::BTreeMap<String, usize>> = OnceLock::new();
-    let m = K.get_or_init(|| std::env::vars().filter_map(|(k, v)| Some((k.strip_prefix("K_")?.to_string(), v.parse().ok()?))).collect());
-    m.get(name).copied().unwrap_or(default)
-}
+/// in before it may enter `G`: labels are exact in a simulator whose noise
+/// flips state variables (never the executed skill's effect), so one
+/// failure is nearly enough, but a single one in a state where some rare
+/// variable happened to be true is as often a flaky skill (3 before:
+/// measured over seeds 0-9 of the user-style fixtures, 2 gets more of
+/// `!holding_x` right without losing a goal).
+const NEGATIVE_SUPPORT: usize = 2;
+/// Failures explained only by negative literals violated in fewer than
+/// this many are evidence for a disjunction ([`Mode::Disjunction`]): in the
+/// reference random domain's "any parent" conditions a conjunction explains
+/// such failures with a rare negative literal.
+const DISJUNCTION_SUPPORT: usize = 3;
 /// How many log-likelihood units a literal of `G` must explain, per unit
 /// of its cost, to stay when `G` is pruned.
 const PRUNE_PRICE: f64 = 1.5;
@@ -95,7 +98,7 @@ const PRUNE_PRICE: f64 = 1.5;
 const WEAK_EVIDENCE: f64 = 0.01;
 /// How many disjuncts the report lists for a condition that a disjunction
 /// would explain as well as the conjunction.
-const DISJUNCT_CANDIDATES: usize = 4;
+const DISJUNCT_CANDIDATES: usize = 3;
 /// Search nodes for one exact hitting set before settling for the best
 /// found (the greedy cover at worst).
 const SEARCH_BUDGET: usize = 5_000;

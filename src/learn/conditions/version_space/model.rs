@@ -69,8 +69,16 @@ impl ConditionModel for VersionSpace {
     fn probe(&self, s: &State, rng: &mut Rng64) -> Option<SkillId> {
         use rand::Rng;
         let hash = state_hash(s);
+        let rank: Vec<u8> = (0..self.skills.len())
+            .map(|k| self.skill(k).map_or(0, |l| l.openness(s, hash)))
+            .collect();
+        // A state where only another plausible conjunction holds is rare
+        // (plans follow `G`): such skills get the probe first. Measured
+        // over seeds 0-9: crafting's plan 15.7 -> 13.0 with the wider
+        // probe, random100-all 6 -> 8 goals of 10.
+        let best = rank.iter().copied().max().unwrap_or(0);
         let mut open: Vec<SkillId> = (0..self.skills.len())
-            .filter(|&k| self.skill(k).is_some_and(|l| l.uncertain_hashed(s, hash)))
+            .filter(|&k| if best == 2 { rank[k] == 2 } else { rank[k] > 0 })
             .collect();
         if open.is_empty() {
             return None;
