@@ -24,11 +24,11 @@ use crate::learn::right_by_step::{RightByStep, StepRecord, StepRight};
 use crate::library::{ConditionModel, KnownConditions, SkillLibrary};
 use crate::plan::{PlannerKind, SuccessRule};
 use crate::sim::{Environment, SimError};
-use std::cell::RefCell;
-use std::rc::Rc;
 pub use profiles::{
     default_profile, profile_named, Choice, Explore, LearnerChoice, ProbeOrder, Profile, PROFILES,
 };
+use std::cell::RefCell;
+use std::rc::Rc;
 
 /// What the user chose, flag by flag: `None` (or `false`) where a flag was
 /// not given, so the profile's value applies. Switches (`fresh_plan`, …)

@@ -8,7 +8,11 @@
 //! change the table (the failure prints the line to paste).
 
 /// One row: `domain | flags | runs | reached | plan sum | episodes sum |
-/// right | not identifiable | uncertain | wrong` (sums over the runs).
+/// right | not identifiable | uncertain | wrong | right after training |
+/// steps to right` (sums over the runs; the last two from
+/// `conditions_right_by_step`: how many primitives' conditions were right
+/// at the end of training, and the sum of the training steps after which
+/// each was right and stayed right).
 fn measure(domain: &str, flags: &str, runs: usize) -> String {
     let mut cmd = crate::bin::command();
     cmd.args([
@@ -42,8 +46,19 @@ fn measure(domain: &str, flags: &str, runs: usize) -> String {
                 .unwrap_or_else(|| panic!("{domain}: no condition_classes in {r}"))
         })
     };
+    let by_step: Vec<Option<u64>> = rs
+        .iter()
+        .flat_map(|r| {
+            r["conditions_right_by_step"]
+                .as_array()
+                .unwrap_or_else(|| panic!("{domain}: no conditions_right_by_step in {r}"))
+                .iter()
+                .map(|row| row["step"].as_u64())
+                .collect::<Vec<_>>()
+        })
+        .collect();
     format!(
-        "{domain} | {flags} | {runs} | {} | {} | {} | {} | {} | {} | {}",
+        "{domain} | {flags} | {runs} | {} | {} | {} | {} | {} | {} | {} | {} | {}",
         sum(&|r| u64::from(r["goal_reached"].as_bool().unwrap())),
         sum(&|r| r["plan_length"].as_u64().unwrap()),
         sum(&|r| r["train_episodes"].as_u64().unwrap()),
@@ -51,6 +66,8 @@ fn measure(domain: &str, flags: &str, runs: usize) -> String {
         class("not_identifiable"),
         class("uncertain"),
         class("wrong"),
+        by_step.iter().flatten().count(),
+        by_step.iter().flatten().sum::<u64>(),
     )
 }
 
@@ -63,7 +80,7 @@ fn learning_figures_are_those_of_the_table() {
         .filter(|l| !l.trim().is_empty() && !l.starts_with('#'))
     {
         let cells: Vec<&str> = line.split('|').map(str::trim).collect();
-        assert_eq!(cells.len(), 10, "bad fixture line: {line}");
+        assert_eq!(cells.len(), 12, "bad fixture line: {line}");
         let runs: usize = cells[2].parse().expect("runs");
         let got = measure(cells[0], cells[1], runs);
         let want: Vec<&str> = cells.clone();

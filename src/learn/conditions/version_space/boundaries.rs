@@ -10,8 +10,8 @@
 
 use super::frequency::{literal_set, state_hash, Frequency};
 use super::{
-    min_hitting_set, tolerated, Mode, VersionSpaceSkill, FAILURE_COST, NEGATIVE_COST,
-    DISJUNCTION_SUPPORT, NEGATIVE_SUPPORT, POSITIVE_COST, PRUNE_PRICE, WEAK_EVIDENCE,
+    min_hitting_set, tolerated, Mode, VersionSpaceSkill, DISJUNCTION_SUPPORT, FAILURE_COST,
+    NEGATIVE_COST, NEGATIVE_SUPPORT, POSITIVE_COST, PRUNE_PRICE, WEAK_EVIDENCE,
 };
 use crate::ir::{Bits, Cube, CubeWords, State};
 use std::collections::BTreeSet;
@@ -121,8 +121,7 @@ impl VersionSpaceSkill {
                         .failures
                         .iter()
                         .filter(|s| {
-                            s.get(v) != value
-                                && lits.iter().all(|&(w, x)| w == v || s.get(w) == x)
+                            s.get(v) != value && lits.iter().all(|&(w, x)| w == v || s.get(w) == x)
                         })
                         .count();
                     rate.powi(f as i32) >= WEAK_EVIDENCE

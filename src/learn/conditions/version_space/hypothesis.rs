@@ -253,12 +253,14 @@ impl VersionSpaceSkill {
             Vec::new()
         };
         let mut widened: BTreeSet<Cube> = BTreeSet::new();
+        let mut ambiguous = false;
         for s in visited {
             if s.len() != n || self.effect.holds_in(s) {
                 continue;
             }
             let g = self.conj.holds(s);
             if !self.specific_holds(s) && (g || self.plausible_at(s)) {
+                ambiguous = true;
                 testable_pos.or_assign(&self.s_pos.and_not(s));
                 testable_neg.or_assign(&self.s_neg.and(s));
                 if !g && others.len() < 2 {
@@ -285,11 +287,14 @@ impl VersionSpaceSkill {
                 }
             }
         }
-        if testable_pos.none() && testable_neg.none() && disjuncts.none() && widened.is_empty() {
+        if !ambiguous && disjuncts.none() && widened.is_empty() {
             return Certainty::settled();
         }
         let general = Condition::from_cube(self.conj.clone());
         let mut candidates = vec![general.clone()];
+        // Literals of `G` itself failing in a state are no news.
+        testable_pos.and_not_assign(&self.conj.values);
+        testable_neg.and_not_assign(&self.conj.mask.and_not(&self.conj.values));
         if testable_pos.any() || testable_neg.any() {
             let specific = Cube::from_literals(
                 n,
@@ -415,7 +420,10 @@ mod tests {
         let mut k = VersionSpaceSkill::new(n, &effect, 0.0);
         let st = |v: &[usize]| Bits::from_indices(n, v.iter().copied());
         let freq = Frequency::new(n);
-        assert!(!k.certainty(&BTreeSet::new(), true).settled, "nothing known");
+        assert!(
+            !k.certainty(&BTreeSet::new(), true).settled,
+            "nothing known"
+        );
         k.observe(&st(&[0, 1]), true, &freq);
         k.observe(&st(&[1]), false, &freq);
         // G = x0, S = x0 & x1 & !x2.
@@ -436,5 +444,98 @@ mod tests {
         let mut v2: BTreeSet<State> = [st(&[0, 1])].into();
         v2.insert(st(&[0, 3]));
         assert!(k.certainty(&v2, true).settled);
+    }
+
+    #[test]
+    fn another_hitting_set_unsettles_and_is_probed() {
+        // pre !x1 (x0 = "on the rack", x1 = "held": they went together in
+        // every sample). A failure with x1 and without x0 violates both:
+        // G picks the positive x0, and `!x1` explains it as well.
+        let n = 4;
+        let effect = Effect::from_literals(n, [(3, true)]);
+        let mut k = VersionSpaceSkill::new(n, &effect, 0.0);
+        let st = |v: &[usize]| Bits::from_indices(n, v.iter().copied());
+        let freq = Frequency::new(n);
+        k.observe(&st(&[0]), true, &freq);
+        k.observe(&st(&[0, 2]), true, &freq);
+        k.observe(&st(&[1]), false, &freq);
+        let cube =
+            |l: &[(usize, bool)]| Condition::from_cube(Cube::from_literals(n, l.iter().copied()));
+        assert_eq!(k.hypothesis(), Some(cube(&[(0, true)])));
+        // Neither x0 nor x1 (a flipped state): G fails, `!x1` holds.
+        let odd = st(&[2]);
+        assert!(k.uncertain(&odd), "another plausible conjunction holds");
+        let visited: BTreeSet<State> = [st(&[0]), st(&[1]), odd.clone()].into();
+        let c = k.certainty(&visited, false);
+        assert!(!c.settled);
+        assert!(
+            c.candidates.contains(&cube(&[(1, false)])),
+            "{:?}",
+            c.candidates
+        );
+        // Executing it there refutes `x0`.
+        k.observe(&odd, true, &Frequency::new(n));
+        assert!(k.condition(&odd).holds(&odd));
+    }
+
+    #[test]
+    fn a_state_only_a_disjunction_explains_is_not_settled() {
+        // pre x0 | x1: every success had x0, the failure had neither. A
+        // state with only x1 was visited but the skill never ran there.
+        let n = 4;
+        let effect = Effect::from_literals(n, [(3, true)]);
+        let mut k = VersionSpaceSkill::new(n, &effect, 0.0);
+        let st = |v: &[usize]| Bits::from_indices(n, v.iter().copied());
+        let freq = Frequency::new(n);
+        k.observe(&st(&[0]), true, &freq);
+        k.observe(&st(&[0, 2]), true, &freq);
+        k.observe(&st(&[2]), false, &freq);
+        let visited: BTreeSet<State> = [st(&[0]), st(&[2]), st(&[1])].into();
+        assert!(k.certainty(&visited, false).settled, "as a conjunction");
+        let c = k.certainty(&visited, true);
+        assert!(!c.settled);
+        let wider = c.candidates.last().expect("candidates");
+        assert!(
+            wider.holds(&st(&[1])) && !wider.holds(&st(&[2])),
+            "{wider:?}"
+        );
+    }
+
+    #[test]
+    fn a_flaky_skills_lone_refutation_is_weak() {
+        // pre x0, flaky: it failed once where all of S held, and once in
+        // {x0} without x1 (which every success had). G keeps x1, but two
+        // failures at the skill's own failure rate explain it: unsettled.
+        let n = 6;
+        let effect = Effect::from_literals(n, [(5, true)]);
+        let mut k = VersionSpaceSkill::new(n, &effect, 0.0);
+        let st = |v: &[usize]| Bits::from_indices(n, v.iter().copied());
+        let freq = Frequency::new(n);
+        let successes = [
+            &[0, 1][..],
+            &[0, 1, 2],
+            &[0, 1, 3],
+            &[0, 1, 4],
+            &[0, 1, 2, 3],
+        ];
+        for s in successes.into_iter().chain([&[0, 1, 2, 4][..]]) {
+            k.observe(&st(s), true, &freq);
+        }
+        k.observe(&st(&[1, 2]), false, &freq);
+        k.observe(&st(&[1, 3]), false, &freq);
+        k.observe(&st(&[0, 1]), false, &freq);
+        k.observe(&st(&[0]), false, &freq);
+        k.observe(&st(&[0, 2]), false, &freq);
+        assert_eq!(k.unexplained(), 1);
+        let cube =
+            |l: &[(usize, bool)]| Condition::from_cube(Cube::from_literals(n, l.iter().copied()));
+        assert_eq!(
+            k.hypothesis(),
+            Some(cube(&[(0, true), (1, true)])),
+            "not pruned"
+        );
+        let visited: BTreeSet<State> = [st(&[0, 1]), st(&[0]), st(&[0, 3])].into();
+        assert!(!k.certainty(&visited, false).settled);
+        assert!(k.uncertain(&st(&[0, 3])), "G without the weak x1 holds");
     }
 }

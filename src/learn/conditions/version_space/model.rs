@@ -116,7 +116,8 @@ impl ConditionModel for VersionSpace {
     }
 
     fn certainty(&self, skill: SkillId) -> Option<Certainty> {
-        self.skill(skill).map(|k| k.certainty(&self.frequency.seen, true))
+        self.skill(skill)
+            .map(|k| k.certainty(&self.frequency.seen, true))
     }
 
     fn certainty_on(&self, skill: SkillId, states: &BTreeSet<State>) -> Option<Certainty> {
