@@ -95,8 +95,9 @@ fn learning_figures_are_those_of_the_table() {
 #[test]
 fn the_json_says_what_is_uncertain_and_why() {
     // kitchen seed 0: `take_milk` is planned with `fridge_open`, and the
-    // states seen cannot yet tell whether `!holding_milk` is needed too:
-    // both candidates are reported, and the condition is not counted as
+    // states seen cannot yet tell whether `!holding_milk` is needed too,
+    // nor whether a disjunction with a variable no failure had would do:
+    // every candidate is reported, and the condition is not counted as
     // wrong.
     let o = crate::bin::command()
         .args([
@@ -125,7 +126,8 @@ fn the_json_says_what_is_uncertain_and_why() {
         milk["candidates"],
         serde_json::json!([
             "fridge_open",
-            "fridge_open & milk_in_fridge & !holding_milk"
+            "fridge_open & !holding_milk",
+            "fridge_open | toast_buttered | toast | water_boiled"
         ])
     );
     // Executed only where its effect was the sole change it could make:
