@@ -135,6 +135,25 @@ fn the_json_says_what_is_uncertain_and_why() {
     let fridge = row("close_fridge");
     assert_eq!(fridge["class"], "not_identifiable", "{fridge}");
     assert!(fridge.get("candidates").is_none());
+    // Conditions right per training step: `fill_kettle` (no condition)
+    // is right before any step, `pour_water` after some, and the
+    // uncertain `take_milk` is not right when training ends.
+    let steps = v["conditions_right_by_step"].as_array().expect("by step");
+    let step = |skill: &str| {
+        steps
+            .iter()
+            .find(|r| r["skill"] == skill)
+            .unwrap_or_else(|| panic!("no {skill} in {steps:?}"))["step"]
+            .clone()
+    };
+    assert_eq!(step("fill_kettle"), 0);
+    assert!(step("pour_water").as_u64().is_some_and(|s| s > 0));
+    assert!(step("take_milk").is_null());
+    assert_eq!(
+        steps.len(),
+        rows.len(),
+        "one row per primitive with a truth"
+    );
 }
 
 /// A flaky skill (kitchen's `boil_water`, fail 0.2) keeps the one literal
