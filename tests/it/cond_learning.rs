@@ -8,7 +8,11 @@
 //! change the table (the failure prints the line to paste).
 
 /// One row: `domain | flags | runs | reached | plan sum | episodes sum |
-/// right | not identifiable | uncertain | wrong` (sums over the runs).
+/// right | not identifiable | uncertain | wrong | right after training |
+/// steps to right` (sums over the runs; the last two from
+/// `conditions_right_by_step`: how many primitives' conditions were right
+/// at the end of training, and the sum of the training steps after which
+/// each was right and stayed right).
 fn measure(domain: &str, flags: &str, runs: usize) -> String {
     let mut cmd = crate::bin::command();
     cmd.args([
@@ -42,8 +46,19 @@ fn measure(domain: &str, flags: &str, runs: usize) -> String {
                 .unwrap_or_else(|| panic!("{domain}: no condition_classes in {r}"))
         })
     };
+    let by_step: Vec<Option<u64>> = rs
+        .iter()
+        .flat_map(|r| {
+            r["conditions_right_by_step"]
+                .as_array()
+                .unwrap_or_else(|| panic!("{domain}: no conditions_right_by_step in {r}"))
+                .iter()
+                .map(|row| row["step"].as_u64())
+                .collect::<Vec<_>>()
+        })
+        .collect();
     format!(
-        "{domain} | {flags} | {runs} | {} | {} | {} | {} | {} | {} | {}",
+        "{domain} | {flags} | {runs} | {} | {} | {} | {} | {} | {} | {} | {} | {}",
         sum(&|r| u64::from(r["goal_reached"].as_bool().unwrap())),
         sum(&|r| r["plan_length"].as_u64().unwrap()),
         sum(&|r| r["train_episodes"].as_u64().unwrap()),
@@ -51,6 +66,8 @@ fn measure(domain: &str, flags: &str, runs: usize) -> String {
         class("not_identifiable"),
         class("uncertain"),
         class("wrong"),
+        by_step.iter().flatten().count(),
+        by_step.iter().flatten().sum::<u64>(),
     )
 }
 
@@ -63,7 +80,7 @@ fn learning_figures_are_those_of_the_table() {
         .filter(|l| !l.trim().is_empty() && !l.starts_with('#'))
     {
         let cells: Vec<&str> = line.split('|').map(str::trim).collect();
-        assert_eq!(cells.len(), 10, "bad fixture line: {line}");
+        assert_eq!(cells.len(), 12, "bad fixture line: {line}");
         let runs: usize = cells[2].parse().expect("runs");
         let got = measure(cells[0], cells[1], runs);
         let want: Vec<&str> = cells.clone();
@@ -78,8 +95,9 @@ fn learning_figures_are_those_of_the_table() {
 #[test]
 fn the_json_says_what_is_uncertain_and_why() {
     // kitchen seed 0: `take_milk` is planned with `fridge_open`, and the
-    // states seen cannot yet tell whether `!holding_milk` is needed too:
-    // both candidates are reported, and the condition is not counted as
+    // states seen cannot yet tell whether `!holding_milk` is needed too,
+    // nor whether a disjunction with a variable no failure had would do:
+    // every candidate is reported, and the condition is not counted as
     // wrong.
     let o = crate::bin::command()
         .args([
@@ -108,7 +126,8 @@ fn the_json_says_what_is_uncertain_and_why() {
         milk["candidates"],
         serde_json::json!([
             "fridge_open",
-            "fridge_open & milk_in_fridge & !holding_milk"
+            "fridge_open & !holding_milk",
+            "fridge_open | toast_buttered | toast | water_boiled"
         ])
     );
     // Executed only where its effect was the sole change it could make:
@@ -116,6 +135,25 @@ fn the_json_says_what_is_uncertain_and_why() {
     let fridge = row("close_fridge");
     assert_eq!(fridge["class"], "not_identifiable", "{fridge}");
     assert!(fridge.get("candidates").is_none());
+    // Conditions right per training step: `fill_kettle` (no condition)
+    // is right before any step, `pour_water` after some, and the
+    // uncertain `take_milk` is not right when training ends.
+    let steps = v["conditions_right_by_step"].as_array().expect("by step");
+    let step = |skill: &str| {
+        steps
+            .iter()
+            .find(|r| r["skill"] == skill)
+            .unwrap_or_else(|| panic!("no {skill} in {steps:?}"))["step"]
+            .clone()
+    };
+    assert_eq!(step("fill_kettle"), 0);
+    assert!(step("pour_water").as_u64().is_some_and(|s| s > 0));
+    assert!(step("take_milk").is_null());
+    assert_eq!(
+        steps.len(),
+        rows.len(),
+        "one row per primitive with a truth"
+    );
 }
 
 /// A flaky skill (kitchen's `boil_water`, fail 0.2) keeps the one literal

@@ -7,7 +7,7 @@
 //! reads it), look at the domain's true `pre`, or iterate a hash container
 //! (the samples are lookups only).
 
-use super::frequency::state_hash;
+use super::frequency::{literal_set, state_hash};
 use super::{Mode, VersionSpaceSkill};
 use crate::ir::{Bits, Condition, Cube, State};
 use crate::library::{Certainty, ConditionSummary};
@@ -105,9 +105,18 @@ impl VersionSpaceSkill {
     /// [`Self::uncertain`], given `s`'s [`state_hash`] (a probe hashes the
     /// state once for every primitive).
     pub(super) fn uncertain_hashed(&self, s: &State, hash: u64) -> bool {
+        self.openness(s, hash) > 0
+    }
+
+    /// 0: executing the skill in `s` teaches nothing; 1: it would (see
+    /// [`Self::uncertain`]); 2: it would, and `s` is where `G` fails but
+    /// another plausible conjunction holds — a state the agent's own
+    /// plans rarely reach (it plans with `G`), so the probe takes it first.
+    pub(super) fn openness(&self, s: &State, hash: u64) -> u8 {
         if s.len() != self.n || self.effect_words.holds_in(s) {
-            return false;
+            return 0;
         }
+        let mut rare = false;
         let open = if self.successes.is_empty() {
             // Preconditions are mostly positive: a state whose true
             // variables all were true in a recorded failure most likely
@@ -116,14 +125,24 @@ impl VersionSpaceSkill {
         } else {
             match self.mode {
                 Mode::Conjunction => {
-                    // G holds and S does not.
-                    self.conj_words.holds(s)
-                        && (!self.s_pos.is_subset(s) || self.s_neg.intersects(s))
+                    // S does not hold and some plausible conjunction does
+                    // (G, another hitting set, or G without a weak literal).
+                    !self.specific_holds(s)
+                        && (self.conj_words.holds(s) || {
+                            rare = self.plausible_at(s);
+                            rare
+                        })
                 }
                 Mode::Disjunction => self.disj_candidates.intersects(s) && !self.disj.intersects(s),
             }
         };
-        open && !(self.seen_hashes.contains(&hash) && self.was_sampled(s))
+        if !open || (self.seen_hashes.contains(&hash) && self.was_sampled(s)) {
+            0
+        } else if rare {
+            2
+        } else {
+            1
+        }
     }
 
     fn was_sampled(&self, s: &State) -> bool {
@@ -156,19 +175,45 @@ impl VersionSpaceSkill {
         ))
     }
 
+    /// Whether every literal of `S` holds in `s`.
+    fn specific_holds(&self, s: &State) -> bool {
+        self.s_pos.is_subset(s) && !self.s_neg.intersects(s)
+    }
+
+    /// Whether some plausible conjunction within `S` holds in `s`: the
+    /// literals of `S` true there hit every violation `core` hits.
+    fn plausible_at(&self, s: &State) -> bool {
+        // `core` is within `S` and hits every required violation.
+        if self.core.holds(s) {
+            return true;
+        }
+        let held = literal_set(self.n, &self.s_pos.and(s), &self.s_neg.and_not(s));
+        self.required.iter().all(|v| v.intersects(&held))
+    }
+
     /// Whether the condition is settled by the states seen (`visited`:
     /// every state any step was executed in), and the candidates when not.
     ///
     /// A conjunction is settled when no visited state (where the effect
-    /// did not already hold) tells `G` from `S`: in every one where `G`
-    /// holds, `S` does too, so executing the skill anywhere the agent has
-    /// been would confirm what it believes. Otherwise the candidates run
-    /// from `G` to `G` with every literal of `S` some visited state could
-    /// test (not the whole of `S`, whose literals no state seen varies are
-    /// not identifiable and would only add noise to the report). A skill
-    /// never seen succeed, or one planned with a disjunction, is never
-    /// settled.
-    pub fn certainty(&self, visited: &BTreeSet<State>) -> Certainty {
+    /// did not already hold) tells two plausible conjunctions apart: every
+    /// one lies between a hitting set of the violations and `S`, so a state
+    /// where `S` fails and the literals of `S` that hold still hit every
+    /// required violation is one where executing the skill would teach
+    /// something. That covers `G` holding there, another hitting set
+    /// holding there (`pipette_in_rack` against `!holding_pipette`), and
+    /// `G` without a weak literal of a flaky skill. The candidates run
+    /// from `G` to `G` with every literal of `S` such a state could test,
+    /// then each other hitting set such states satisfy.
+    ///
+    /// With `disjunctions`, a state where `G` fails and the skill was never
+    /// executed also unsettles it when a variable true there was never true
+    /// in a failure: `G | v` explains every sample as well (a disjunctive
+    /// truth such as `light_on | safelight_on` looks like `light_on` until
+    /// the skill runs with only the other), and is listed last. The report
+    /// asks with it; `--advance settled` judges conjunctions only.
+    /// A skill never seen succeed, or one planned with a disjunction, is
+    /// never settled.
+    pub fn certainty(&self, visited: &BTreeSet<State>, disjunctions: bool) -> Certainty {
         let unsettled = |candidates| Certainty {
             settled: false,
             candidates,
@@ -183,29 +228,127 @@ impl VersionSpaceSkill {
                 .unwrap_or_else(|| Condition::always(self.n));
             return unsettled(vec![disj, conj]);
         }
-        let mut testable_pos = Bits::zeros(self.n);
-        let mut testable_neg = Bits::zeros(self.n);
+        let n = self.n;
+        let mut testable_pos = Bits::zeros(n);
+        let mut testable_neg = Bits::zeros(n);
+        let mut others: BTreeSet<Cube> = BTreeSet::new();
+        let mut disjuncts = Bits::zeros(n);
+        let lits: Vec<(usize, bool)> = self.conj.literals().collect();
+        // Per literal `l` of `G`: the variables true in a failure where
+        // the rest of `G` held. `G` with `l` widened to `l | v` explains
+        // every sample unless `v` is among them.
+        let refuted_with: Vec<Bits> = if disjunctions {
+            lits.iter()
+                .map(|&(v, _)| {
+                    let mut u = Bits::zeros(n);
+                    for f in &self.failures {
+                        if lits.iter().all(|&(w, x)| w == v || f.get(w) == x) {
+                            u.or_assign(f);
+                        }
+                    }
+                    u
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let mut widened: BTreeSet<Cube> = BTreeSet::new();
+        let mut ambiguous = false;
         for s in visited {
-            if s.len() != self.n || self.effect.holds_in(s) || !self.conj.holds(s) {
+            if s.len() != n || self.effect.holds_in(s) {
                 continue;
             }
-            testable_pos.or_assign(&self.s_pos.and_not(s));
-            testable_neg.or_assign(&self.s_neg.and(s));
+            let g = self.conj.holds(s);
+            if !self.specific_holds(s) && (g || self.plausible_at(s)) {
+                ambiguous = true;
+                testable_pos.or_assign(&self.s_pos.and_not(s));
+                testable_neg.or_assign(&self.s_neg.and(s));
+                if !g && others.len() < 2 {
+                    others.insert(self.hitting_set_in(s));
+                }
+            } else if disjunctions && !g && !self.was_sampled(s) {
+                for v in s.ones_iter() {
+                    if self.fail_true(v) == 0 && !self.effect_vars.get(v) {
+                        disjuncts.set(v, true);
+                    }
+                }
+                let failing: Vec<usize> = (0..lits.len())
+                    .filter(|&i| s.get(lits[i].0) != lits[i].1)
+                    .collect();
+                if let [i] = failing[..] {
+                    let (l, _) = lits[i];
+                    let open = s.and_not(&refuted_with[i]).and_not(&self.effect_vars);
+                    for v in open.ones_iter().filter(|&v| v != l) {
+                        if widened.len() < super::DISJUNCT_CANDIDATES {
+                            let rest = lits.iter().copied().filter(|&(w, _)| w != l);
+                            widened.insert(Cube::from_literals(n, rest.chain([(v, true)])));
+                        }
+                    }
+                }
+            }
         }
-        if testable_pos.none() && testable_neg.none() {
+        if !ambiguous && disjuncts.none() && widened.is_empty() {
             return Certainty::settled();
         }
-        let specific = Cube::from_literals(
-            self.n,
-            self.conj
-                .literals()
-                .chain(testable_pos.ones_iter().map(|v| (v, true)))
-                .chain(testable_neg.ones_iter().map(|v| (v, false))),
+        let general = Condition::from_cube(self.conj.clone());
+        let mut candidates = vec![general.clone()];
+        // Literals of `G` itself failing in a state are no news.
+        testable_pos.and_not_assign(&self.conj.values);
+        testable_neg.and_not_assign(&self.conj.mask.and_not(&self.conj.values));
+        if testable_pos.any() || testable_neg.any() {
+            let specific = Cube::from_literals(
+                n,
+                self.conj
+                    .literals()
+                    .chain(testable_pos.ones_iter().map(|v| (v, true)))
+                    .chain(testable_neg.ones_iter().map(|v| (v, false))),
+            );
+            candidates.push(Condition::from_cube(specific));
+        }
+        candidates.extend(
+            others
+                .into_iter()
+                .filter(|c| *c != self.conj)
+                .map(Condition::from_cube),
         );
-        unsettled(vec![
-            Condition::from_cube(self.conj.clone()),
-            Condition::from_cube(specific),
-        ])
+        if disjuncts.any() || !widened.is_empty() {
+            let mut wider = general;
+            let singles = disjuncts
+                .ones_iter()
+                .map(|v| Cube::from_literals(n, [(v, true)]));
+            for cube in widened.into_iter().chain(singles) {
+                if wider.cubes.len() > super::DISJUNCT_CANDIDATES {
+                    break;
+                }
+                if !wider.cubes.contains(&cube) {
+                    wider.cubes.push(cube);
+                }
+            }
+            candidates.push(wider);
+        }
+        unsettled(candidates)
+    }
+
+    /// A smallest conjunction of the literals of `S` true in `s` that hits
+    /// every required violation (a plausible condition holding in `s`).
+    fn hitting_set_in(&self, s: &State) -> Cube {
+        let n = self.n;
+        let held = literal_set(n, &self.s_pos.and(s), &self.s_neg.and_not(s));
+        let sets: Vec<Bits> = self.required.iter().map(|v| v.and(&held)).collect();
+        let cost = |l: usize| {
+            if l < n {
+                super::POSITIVE_COST
+            } else {
+                super::NEGATIVE_COST
+            }
+        };
+        let chosen = super::min_hitting_set(&sets, 2 * n, &cost, &|l| l);
+        Cube::from_literals(
+            n,
+            chosen
+                .ones_iter()
+                .map(|l| if l < n { (l, true) } else { (l - n, false) }),
+        )
     }
 
     /// Failures that no conjunction within `S` explains.
@@ -277,16 +420,19 @@ mod tests {
         let mut k = VersionSpaceSkill::new(n, &effect, 0.0);
         let st = |v: &[usize]| Bits::from_indices(n, v.iter().copied());
         let freq = Frequency::new(n);
-        assert!(!k.certainty(&BTreeSet::new()).settled, "nothing known");
+        assert!(
+            !k.certainty(&BTreeSet::new(), true).settled,
+            "nothing known"
+        );
         k.observe(&st(&[0, 1]), true, &freq);
         k.observe(&st(&[1]), false, &freq);
         // G = x0, S = x0 & x1 & !x2.
         let mut visited: BTreeSet<State> = [st(&[0, 1]), st(&[1])].into();
-        assert!(k.certainty(&visited).settled);
+        assert!(k.certainty(&visited, true).settled);
         // A state seen where x0 holds and x1 does not: `x0` and
         // `x0 & x1` differ there.
         visited.insert(st(&[0]));
-        let c = k.certainty(&visited);
+        let c = k.certainty(&visited, true);
         assert!(!c.settled);
         let cube =
             |l: &[(usize, bool)]| Condition::from_cube(Cube::from_literals(n, l.iter().copied()));
@@ -297,6 +443,99 @@ mod tests {
         // States where the effect already holds do not count.
         let mut v2: BTreeSet<State> = [st(&[0, 1])].into();
         v2.insert(st(&[0, 3]));
-        assert!(k.certainty(&v2).settled);
+        assert!(k.certainty(&v2, true).settled);
+    }
+
+    #[test]
+    fn another_hitting_set_unsettles_and_is_probed() {
+        // pre !x1 (x0 = "on the rack", x1 = "held": they went together in
+        // every sample). A failure with x1 and without x0 violates both:
+        // G picks the positive x0, and `!x1` explains it as well.
+        let n = 4;
+        let effect = Effect::from_literals(n, [(3, true)]);
+        let mut k = VersionSpaceSkill::new(n, &effect, 0.0);
+        let st = |v: &[usize]| Bits::from_indices(n, v.iter().copied());
+        let freq = Frequency::new(n);
+        k.observe(&st(&[0]), true, &freq);
+        k.observe(&st(&[0, 2]), true, &freq);
+        k.observe(&st(&[1]), false, &freq);
+        let cube =
+            |l: &[(usize, bool)]| Condition::from_cube(Cube::from_literals(n, l.iter().copied()));
+        assert_eq!(k.hypothesis(), Some(cube(&[(0, true)])));
+        // Neither x0 nor x1 (a flipped state): G fails, `!x1` holds.
+        let odd = st(&[2]);
+        assert!(k.uncertain(&odd), "another plausible conjunction holds");
+        let visited: BTreeSet<State> = [st(&[0]), st(&[1]), odd.clone()].into();
+        let c = k.certainty(&visited, false);
+        assert!(!c.settled);
+        assert!(
+            c.candidates.contains(&cube(&[(1, false)])),
+            "{:?}",
+            c.candidates
+        );
+        // Executing it there refutes `x0`.
+        k.observe(&odd, true, &Frequency::new(n));
+        assert!(k.condition(&odd).holds(&odd));
+    }
+
+    #[test]
+    fn a_state_only_a_disjunction_explains_is_not_settled() {
+        // pre x0 | x1: every success had x0, the failure had neither. A
+        // state with only x1 was visited but the skill never ran there.
+        let n = 4;
+        let effect = Effect::from_literals(n, [(3, true)]);
+        let mut k = VersionSpaceSkill::new(n, &effect, 0.0);
+        let st = |v: &[usize]| Bits::from_indices(n, v.iter().copied());
+        let freq = Frequency::new(n);
+        k.observe(&st(&[0]), true, &freq);
+        k.observe(&st(&[0, 2]), true, &freq);
+        k.observe(&st(&[2]), false, &freq);
+        let visited: BTreeSet<State> = [st(&[0]), st(&[2]), st(&[1])].into();
+        assert!(k.certainty(&visited, false).settled, "as a conjunction");
+        let c = k.certainty(&visited, true);
+        assert!(!c.settled);
+        let wider = c.candidates.last().expect("candidates");
+        assert!(
+            wider.holds(&st(&[1])) && !wider.holds(&st(&[2])),
+            "{wider:?}"
+        );
+    }
+
+    #[test]
+    fn a_flaky_skills_lone_refutation_is_weak() {
+        // pre x0, flaky: it failed once where all of S held, and once in
+        // {x0} without x1 (which every success had). G keeps x1, but two
+        // failures at the skill's own failure rate explain it: unsettled.
+        let n = 6;
+        let effect = Effect::from_literals(n, [(5, true)]);
+        let mut k = VersionSpaceSkill::new(n, &effect, 0.0);
+        let st = |v: &[usize]| Bits::from_indices(n, v.iter().copied());
+        let freq = Frequency::new(n);
+        let successes = [
+            &[0, 1][..],
+            &[0, 1, 2],
+            &[0, 1, 3],
+            &[0, 1, 4],
+            &[0, 1, 2, 3],
+        ];
+        for s in successes.into_iter().chain([&[0, 1, 2, 4][..]]) {
+            k.observe(&st(s), true, &freq);
+        }
+        k.observe(&st(&[1, 2]), false, &freq);
+        k.observe(&st(&[1, 3]), false, &freq);
+        k.observe(&st(&[0, 1]), false, &freq);
+        k.observe(&st(&[0]), false, &freq);
+        k.observe(&st(&[0, 2]), false, &freq);
+        assert_eq!(k.unexplained(), 1);
+        let cube =
+            |l: &[(usize, bool)]| Condition::from_cube(Cube::from_literals(n, l.iter().copied()));
+        assert_eq!(
+            k.hypothesis(),
+            Some(cube(&[(0, true), (1, true)])),
+            "not pruned"
+        );
+        let visited: BTreeSet<State> = [st(&[0, 1]), st(&[0]), st(&[0, 3])].into();
+        assert!(!k.certainty(&visited, false).settled);
+        assert!(k.uncertain(&st(&[0, 3])), "G without the weak x1 holds");
     }
 }

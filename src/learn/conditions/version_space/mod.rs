@@ -77,11 +77,28 @@ const NEGATIVE_COST: u32 = 3;
 /// Extra cost, per failure it was true in, of a variable in a disjunction.
 const FAILURE_COST: u32 = 4;
 /// Failures (distinct violation sets) a negative literal must be violated
-/// in before it may enter `G`.
-const NEGATIVE_SUPPORT: usize = 3;
+/// in before it may enter `G`: labels are exact in a simulator whose noise
+/// flips state variables (never the executed skill's effect), so one
+/// failure is nearly enough, but a single one in a state where some rare
+/// variable happened to be true is as often a flaky skill (3 before:
+/// measured over seeds 0-9 of the user-style fixtures, 2 gets more of
+/// `!holding_x` right without losing a goal).
+const NEGATIVE_SUPPORT: usize = 2;
+/// Failures explained only by negative literals violated in fewer than
+/// this many are evidence for a disjunction ([`Mode::Disjunction`]): in the
+/// reference random domain's "any parent" conditions a conjunction explains
+/// such failures with a rare negative literal.
+const DISJUNCTION_SUPPORT: usize = 3;
 /// How many log-likelihood units a literal of `G` must explain, per unit
 /// of its cost, to stay when `G` is pruned.
 const PRUNE_PRICE: f64 = 1.5;
+/// A literal of `G` whose only support is failures a flaky skill's rate
+/// explains with at least this probability is weak: `G` may keep it, but
+/// the learner does not claim it as settled.
+const WEAK_EVIDENCE: f64 = 0.01;
+/// How many disjuncts the report lists for a condition that a disjunction
+/// would explain as well as the conjunction.
+const DISJUNCT_CANDIDATES: usize = 3;
 /// Search nodes for one exact hitting set before settling for the best
 /// found (the greedy cover at worst).
 const SEARCH_BUDGET: usize = 5_000;
@@ -159,6 +176,14 @@ pub struct VersionSpaceSkill {
     conj: Cube,
     /// `conj` on its nonzero words (set with it, by [`Self::set_conj`]).
     conj_words: CubeWords,
+    /// `G` without its weak literals: those a flaky skill's failure rate
+    /// explains as well ([`Self::update_plausible`]). Some conjunction
+    /// between `core` and `S` holds wherever every violation in
+    /// `required` has a literal that holds.
+    core: Cube,
+    /// The violation sets `core` hits: every plausible conjunction hits
+    /// them (the others are explained by noise or a weak literal).
+    required: Vec<Bits>,
     unexplained: usize,
     /// Failures explained only by weakly supported negative literals.
     unsupported: usize,
@@ -192,6 +217,8 @@ impl VersionSpaceSkill {
             hit: Cube::empty(n),
             conj: Cube::empty(n),
             conj_words: CubeWords::default(),
+            core: Cube::empty(n),
+            required: Vec::new(),
             unexplained: 0,
             unsupported: 0,
             disj_candidates: Bits::zeros(n),
