@@ -80,6 +80,14 @@ pub trait ConditionModel {
     fn visited(&self) -> Option<&BTreeSet<State>> {
         None
     }
+    /// A number that changes whenever the condition of any primitive's
+    /// [`ConditionModel::summary`] may have changed, so that a caller may
+    /// keep what it derived from the summaries (the search's relaxed
+    /// estimate) while the number stays the same. `None`: no such promise;
+    /// ask again every time.
+    fn summaries_version(&self) -> Option<u64> {
+        None
+    }
 }
 
 /// Whether a condition is settled, and the candidates when it is not (a

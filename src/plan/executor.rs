@@ -180,13 +180,15 @@ pub struct Agent {
 }
 
 /// [`search::Prepared`], kept by the agent; a copy of an agent makes its
-/// own when it first searches.
+/// own when it first searches. With a learning model, the
+/// [`ConditionModel::summaries_version`] it was made at (`None`: made for
+/// a fixed model, or not kept).
 #[derive(Default)]
-struct PreparedSearch(Option<search::Prepared>);
+struct PreparedSearch(Option<search::Prepared>, Option<u64>);
 
 impl Clone for PreparedSearch {
     fn clone(&self) -> PreparedSearch {
-        PreparedSearch(None)
+        PreparedSearch(None, None)
     }
 }
 
@@ -505,9 +507,21 @@ impl Agent {
         }
         let t = Instant::now();
         let mut fresh = None;
-        let prepared = match (self.fixed_reuse, &mut self.prepared.0) {
+        // A learning model's view is made again only when a summary may
+        // have changed: making it reads every primitive's condition, which
+        // was most of a search at 1,000 variables (issue #21), while most
+        // steps change no summary (a failure of a skill never seen
+        // succeed leaves it "always").
+        let version = model.summaries_version();
+        let PreparedSearch(kept, kept_version) = &mut self.prepared;
+        let prepared = match (self.fixed_reuse, kept) {
             (Some(_), Some(p)) => p,
             (Some(_), kept) => kept.insert(search::Prepared::fixed(library, model)),
+            (None, Some(p)) if version.is_some() && *kept_version == version => p,
+            (None, kept) if version.is_some() => {
+                *kept_version = version;
+                kept.insert(search::Prepared::new(library, model))
+            }
             (None, _) => fresh.insert(search::Prepared::new(library, model)),
         };
         let (found, _) =

@@ -11,6 +11,7 @@ mod ckpt;
 mod cli_check;
 mod cli_fuzz;
 mod cli_io;
+mod cond1k;
 mod cond_learning;
 mod conditions;
 mod diff;

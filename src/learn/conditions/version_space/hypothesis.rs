@@ -4,7 +4,8 @@
 //! the specific boundary as a cube, and whether the states seen settle it.
 //!
 //! What it must never do: change the learner's state (every function here
-//! reads it), look at the domain's true `pre`, or iterate a hash container
+//! reads it; the probe's hint of which failure a state was last inside is
+//! a cache that changes no answer), look at the domain's true `pre`, or iterate a hash container
 //! (the samples are lookups only).
 
 use super::frequency::state_hash;
@@ -79,6 +80,19 @@ impl VersionSpaceSkill {
         })
     }
 
+    /// Everything [`Self::hypothesis`] is made from, to tell whether an
+    /// observation changed it (the search keeps its estimate's view of
+    /// every primitive while no summary changes).
+    pub(super) fn summary_key(&self) -> (bool, bool, Mode, Cube, Bits) {
+        (
+            self.seen.is_empty(),
+            self.successes.is_empty(),
+            self.mode,
+            self.conj.clone(),
+            self.disj.clone(),
+        )
+    }
+
     pub fn summary(&self) -> ConditionSummary {
         ConditionSummary {
             condition: self.hypothesis(),
@@ -137,7 +151,24 @@ impl VersionSpaceSkill {
     /// Whether every variable true in `s` was true in one recorded
     /// failure (only asked while no success is recorded).
     fn inside_a_failure(&self, s: &State) -> bool {
-        s.is_subset(&self.failure_union) && self.maximal_failures.iter().any(|f| s.is_subset(f))
+        if !s.is_subset(&self.failure_union) {
+            return false;
+        }
+        let hint = self.inside_hint.get() as usize;
+        if self
+            .maximal_failures
+            .get(hint)
+            .is_some_and(|f| s.is_subset(f))
+        {
+            return true;
+        }
+        match self.maximal_failures.iter().position(|f| s.is_subset(f)) {
+            Some(i) => {
+                self.inside_hint.set(i as u32);
+                true
+            }
+            None => false,
+        }
     }
 
     /// `S` as a cube, while the learner plans with a conjunction and has

@@ -138,6 +138,11 @@ pub struct VersionSpaceSkill {
     /// While no success is recorded: the variables true in some failure.
     /// A state with a variable outside it is inside no failure.
     failure_union: Bits,
+    /// The position in `maximal_failures` of the failure the last state
+    /// found inside one was inside: consecutive probes ask about states a
+    /// step apart, which are mostly inside the same failure (a hint only:
+    /// checked before it is believed, whatever the list became since).
+    inside_hint: std::cell::Cell<u32>,
     /// [`frequency::state_hash`] of every state in `seen`: a state whose hash is not
     /// here was never sampled, without hashing it again per primitive.
     seen_hashes: FastSet<u64>,
@@ -182,6 +187,7 @@ impl VersionSpaceSkill {
             failure_set: BTreeSet::new(),
             maximal_failures: Vec::new(),
             failure_union: Bits::zeros(n),
+            inside_hint: std::cell::Cell::new(0),
             seen_hashes: FastSet::default(),
             succ_counts: Vec::new(),
             fail_counts: Vec::new(),

@@ -19,6 +19,9 @@ pub struct VersionSpace {
     skills: Vec<Option<VersionSpaceSkill>>,
     frequency: Frequency,
     probe_fewest: bool,
+    /// [`ConditionModel::summaries_version`]: bumped by an observation
+    /// that changes the observed skill's summary condition.
+    summaries_version: u64,
 }
 
 impl VersionSpace {
@@ -37,6 +40,7 @@ impl VersionSpace {
             skills,
             frequency: Frequency::new(n),
             probe_fewest: params.probe_fewest,
+            summaries_version: 0,
         }
     }
 
@@ -62,7 +66,11 @@ impl ConditionModel for VersionSpace {
     fn observe(&mut self, skill: SkillId, s: &State, success: bool) {
         if let Some(Some(k)) = self.skills.get_mut(skill) {
             self.frequency.add(s);
+            let before = k.summary_key();
             k.observe(s, success, &self.frequency);
+            if k.summary_key() != before {
+                self.summaries_version += 1;
+            }
         }
     }
 
@@ -117,6 +125,10 @@ impl ConditionModel for VersionSpace {
 
     fn visited(&self) -> Option<&BTreeSet<State>> {
         Some(&self.frequency.seen)
+    }
+
+    fn summaries_version(&self) -> Option<u64> {
+        Some(self.summaries_version)
     }
 
     fn summary(&self, skill: SkillId) -> ConditionSummary {
