@@ -18,7 +18,9 @@
 //!
 //! What it must never do: give a cost, a round count or a work figure
 //! different from evaluating every skill every round
-//! (`tests::same_costs_rounds_and_work_as_every_skill_every_round`).
+//! (`tests::same_costs_rounds_and_work_as_every_skill_every_round`) —
+//! except [`Relaxation::estimate_cone`], whose costs are the same but whose
+//! work is what it reads (the deferred search while learning).
 
 use crate::ir::State;
 
@@ -257,6 +259,43 @@ impl Relaxation {
         (aggregate(&self.cost, goal, kind), work)
     }
 
+    /// [`Relaxation::estimate_in`] (the same estimate), counting the work
+    /// it does rather than the reference formulation's: the cone's facts
+    /// and skills, once each. The search's deferred mode uses it while
+    /// conditions are learned, where a goal's cone is a few dozen skills
+    /// of thousands and counting every skill per estimate spent the whole
+    /// budget on one or two expansions (issue #21).
+    pub(super) fn estimate_cone(
+        &mut self,
+        cone: &Cone,
+        s: &State,
+        goal: &[Fact],
+        kind: Aggregate,
+    ) -> (u32, usize) {
+        let words = s.words();
+        for &f in &cone.facts {
+            let v = (f / 2) as usize;
+            let val = (words.get(v / 64).copied().unwrap_or(0) >> (v % 64)) & 1 == 1;
+            self.cost[f as usize] = if val == (f % 2 == 1) { 0 } else { INF };
+        }
+        for &i in &cone.skills {
+            let i = i as usize;
+            let c = self.skill_cost(i, kind);
+            if c == INF {
+                continue;
+            }
+            let next_cost = c.saturating_add(1);
+            for e in self.add_start[i] as usize..self.add_start[i + 1] as usize {
+                let f = self.adds[e] as usize;
+                if next_cost < self.cost[f] {
+                    self.cost[f] = next_cost;
+                }
+            }
+        }
+        let work = cone.facts.len() + cone.skills.len() + 1;
+        (aggregate(&self.cost, goal, kind), work)
+    }
+
     fn len(&self) -> usize {
         self.always.len()
     }
@@ -447,6 +486,16 @@ mod tests {
         (aggregate(&cost, goal, kind), work, cost)
     }
 
+    impl Relaxation {
+        fn cost_of(&self, cone: &Cone) -> Vec<u32> {
+            cone.facts.iter().map(|&f| self.cost[f as usize]).collect()
+        }
+    }
+
+    fn cone_costs(cost: &[u32], cone: &Cone) -> Vec<u32> {
+        cone.facts.iter().map(|&f| cost[f as usize]).collect()
+    }
+
     /// Drop every condition fact made by the same or a later skill.
     fn forward_only(skills: Vec<RelaxedSkill>) -> Vec<RelaxedSkill> {
         let made: Vec<Vec<Fact>> = skills.iter().map(|k| k.adds.clone()).collect();
@@ -514,6 +563,9 @@ mod tests {
                         forward += 1;
                         let got = relaxed.estimate_in(&cone, &s, &goal, kind);
                         assert_eq!(got, (h, work), "case {case} (forward)");
+                        let (h_cone, _) = relaxed.estimate_cone(&cone, &s, &goal, kind);
+                        assert_eq!(h_cone, h, "case {case} (cone)");
+                        assert_eq!(relaxed.cost_of(&cone), cone_costs(&cost, &cone));
                     }
                 }
             }

@@ -340,8 +340,10 @@ impl<'a> Search<'a> {
             .nonzero_words()
             .map(|(i, m)| (i, m, goal.values.word(i)))
             .collect();
+        let lazy = !plain && fixed.is_none();
         let mut estimate = |s: &State, stats: &mut SearchStats| -> u32 {
             let (h, work) = match cone {
+                Some(cone) if lazy => relaxation.estimate_cone(cone, s, goal_facts, agg),
                 Some(cone) => relaxation.estimate_in(cone, s, goal_facts, agg),
                 None => relaxation.estimate(s, goal_facts, agg),
             };
@@ -373,7 +375,30 @@ impl<'a> Search<'a> {
             if g_then != nodes.g[node] {
                 continue; // a better path reached it since
             }
-            if pending[node] {
+            if pending[node] && lazy {
+                // Deferred: estimated now that it is the smallest key. It
+                // is expanded now if the estimate is the bound it was
+                // listed at, else listed again at its exact key.
+                if stats.work >= limit {
+                    return Err(SearchFailed::Budget);
+                }
+                pending[node] = false;
+                let h = estimate(nodes.state(node, &effects), stats);
+                hs[node] = h;
+                if h == INF {
+                    continue; // a dead end under the belief
+                }
+                let exact = (
+                    u64::from(g_then) + weight * u64::from(h),
+                    h,
+                    node as u32,
+                    g_then,
+                );
+                if exact != key {
+                    open.push(Reverse(exact));
+                    continue;
+                }
+            } else if pending[node] {
                 let goal_key = *best_goal.get_or_insert_with(|| {
                     open.iter()
                         .map(|Reverse(k)| *k)
@@ -502,7 +527,14 @@ impl<'a> Search<'a> {
                     }
                     Reached::New(k) => k,
                 };
-                if hs.len() <= idx as usize {
+                if hs.len() <= idx as usize && lazy {
+                    // Listed at the smallest estimate a state where the
+                    // goal does not hold can have (1), estimated when
+                    // taken off (deferred, see `best_first`); a goal's is 0.
+                    let at_goal = nodes.holds_after(node, &effects, step, &goal_words);
+                    hs.push(u32::from(!at_goal));
+                    pending.push(!at_goal);
+                } else if hs.len() <= idx as usize {
                     let past_budget = !plain && stats.work >= limit && stats.work >= *budget;
                     if past_budget && !nodes.holds_after(node, &effects, step, &goal_words) {
                         hs.push(1);

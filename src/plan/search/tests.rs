@@ -40,3 +40,59 @@ fn shortcuts_give_the_plain_search_result() {
     }
     assert!(budget_runs > 5, "budget ran out {budget_runs} times");
 }
+
+/// While learning, successors are estimated only when taken off the open
+/// list, and an estimate counts what it reads: wherever the plain search
+/// finds a plan or proves there is none within its budget, the deferred one
+/// gives the same answer (or, having finished A* where the plain one ran
+/// out of its share, a shorter plan) with no more work; where the plain
+/// one runs out, the deferred one may still answer.
+#[test]
+fn deferred_estimates_give_the_plain_answer_with_less_work() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let (mut less, mut rescued) = (0, 0);
+    for (file, goals) in [
+        ("examples/random100-all.hpd", 12),
+        ("examples/crafting.hpd", 40),
+        ("examples/baking.hpd", 40),
+    ] {
+        let d = crate::lower::load(&root.join(file), &[])
+            .unwrap_or_else(|_| panic!("{file} loads"))
+            .domain;
+        let library = SkillLibrary::primitives_only(&d);
+        let model = KnownConditions { domain: &d };
+        let curriculum = d.curriculum.iter().take(goals);
+        for goal in curriculum.chain(d.goal.as_ref()) {
+            for budget in [3_000, 30_000, 300_000, 3_000_000] {
+                // `Prepared::new` is what a learning agent searches with.
+                let mut deferred = Prepared::new(&library, &model);
+                let mut search = Search::new(&mut deferred, &model, goal, budget, &[]);
+                let got = search.run(&d.start);
+                let mut plain = Prepared::new(&library, &model);
+                let mut reference = Search::new(&mut plain, &model, goal, budget, &[]);
+                reference.plain = true;
+                let want = reference.run(&d.start);
+                if want == Err(SearchFailed::Budget) {
+                    rescued += usize::from(got.is_ok());
+                    continue;
+                }
+                assert!(search.stats.work <= reference.stats.work, "{file}");
+                match (&got, &want) {
+                    // The plain search left A* with h-max for lack of
+                    // budget; the deferred one finished it: a shortest plan.
+                    (Ok(a), Ok(b)) if a != b => {
+                        assert!(a.len() <= b.len(), "{file} budget {budget}");
+                        continue;
+                    }
+                    _ => assert_eq!(got, want, "{file} budget {budget}"),
+                }
+                less += usize::from(search.stats.work < reference.stats.work);
+            }
+        }
+    }
+    assert!(less > 50, "less work in {less} searches");
+    assert!(
+        rescued > 0,
+        "no search answered where the plain one ran out"
+    );
+}
