@@ -168,6 +168,12 @@ impl Relaxation {
         if !self.forward {
             return None;
         }
+        Some(self.cone_of(goal))
+    }
+
+    /// The facts and skills `goal`'s relaxed cost depends on, forward or
+    /// not (for [`Relaxation::estimate_cone`]).
+    pub(super) fn cone_of(&self, goal: &[Fact]) -> Cone {
         let mut fact_in = vec![false; self.cost.len()];
         let mut skill_in = vec![false; self.len()];
         let mut facts: Vec<Fact> = Vec::new();
@@ -200,7 +206,7 @@ impl Relaxation {
         let skills = (0..self.len() as u32)
             .filter(|&i| skill_in[i as usize])
             .collect();
-        Some(Cone { facts, skills })
+        Cone { facts, skills }
     }
 
     /// [`Relaxation::estimate`] of a forward relaxation, through `cone`
@@ -259,9 +265,10 @@ impl Relaxation {
         (aggregate(&self.cost, goal, kind), work)
     }
 
-    /// [`Relaxation::estimate_in`] (the same estimate), counting the work
-    /// it does rather than the reference formulation's: the cone's facts
-    /// and skills, once each. The search's deferred mode uses it while
+    /// The estimate of [`Relaxation::estimate`] through `cone`
+    /// ([`Relaxation::cone_of`] of the same goal), forward or not, counting
+    /// the work it does rather than the reference formulation's: the
+    /// cone's facts, and its skills once per pass. The search's deferred mode uses it while
     /// conditions are learned, where a goal's cone is a few dozen skills
     /// of thousands and counting every skill per estimate spent the whole
     /// budget on one or two expansions (issue #21).
@@ -278,21 +285,32 @@ impl Relaxation {
             let val = (words.get(v / 64).copied().unwrap_or(0) >> (v % 64)) & 1 == 1;
             self.cost[f as usize] = if val == (f % 2 == 1) { 0 } else { INF };
         }
-        for &i in &cone.skills {
-            let i = i as usize;
-            let c = self.skill_cost(i, kind);
-            if c == INF {
-                continue;
-            }
-            let next_cost = c.saturating_add(1);
-            for e in self.add_start[i] as usize..self.add_start[i + 1] as usize {
-                let f = self.adds[e] as usize;
-                if next_cost < self.cost[f] {
-                    self.cost[f] = next_cost;
+        // Passes over the cone in skill order until one lowers nothing
+        // (forward: the first pass gives every cost, see `estimate_in`):
+        // the costs of the cone's facts depend on the cone's skills only.
+        let mut work = cone.facts.len() + 1;
+        loop {
+            let mut lowered = false;
+            for &i in &cone.skills {
+                let i = i as usize;
+                let c = self.skill_cost(i, kind);
+                if c == INF {
+                    continue;
+                }
+                let next_cost = c.saturating_add(1);
+                for e in self.add_start[i] as usize..self.add_start[i + 1] as usize {
+                    let f = self.adds[e] as usize;
+                    if next_cost < self.cost[f] {
+                        self.cost[f] = next_cost;
+                        lowered = true;
+                    }
                 }
             }
+            work += cone.skills.len();
+            if self.forward || !lowered {
+                break;
+            }
         }
-        let work = cone.facts.len() + cone.skills.len() + 1;
         (aggregate(&self.cost, goal, kind), work)
     }
 
@@ -559,6 +577,14 @@ mod tests {
                     let (h, work, cost) = every_round(n, &skills, &s, &goal, kind);
                     assert_eq!(relaxed.estimate(&s, &goal, kind), (h, work), "case {case}");
                     assert_eq!(relaxed.cost, cost, "case {case}");
+                    let any = relaxed.cone_of(&goal);
+                    let (h_any, _) = relaxed.estimate_cone(&any, &s, &goal, kind);
+                    assert_eq!(h_any, h, "case {case} (cone of any relaxation)");
+                    assert_eq!(
+                        relaxed.cost_of(&any),
+                        cone_costs(&cost, &any),
+                        "case {case}"
+                    );
                     if let Some(cone) = relaxed.cone(&goal) {
                         forward += 1;
                         let got = relaxed.estimate_in(&cone, &s, &goal, kind);

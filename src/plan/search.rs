@@ -251,7 +251,12 @@ impl<'a> Search<'a> {
         refuted: &'a [(SkillId, State)],
     ) -> Search<'a> {
         let goal_facts = facts_of(goal);
-        let cone = prepared.relaxation.cone(&goal_facts);
+        // While learning (deferred estimates, `best_first`) every estimate
+        // goes through the goal's cone, forward or not.
+        let cone = match prepared.fixed {
+            None => Some(prepared.relaxation.cone_of(&goal_facts)),
+            Some(_) => prepared.relaxation.cone(&goal_facts),
+        };
         Search {
             model,
             refuted,

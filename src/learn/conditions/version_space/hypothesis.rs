@@ -47,7 +47,13 @@ impl VersionSpaceSkill {
             return false;
         }
         if self.successes.is_empty() {
-            return self.failure_set.contains(s);
+            // The search asks this of every primitive in every state it
+            // expands: a state with a variable no failure had is none of
+            // them, found without the ordered lookup (whose comparisons
+            // were a third of a learning run at 1,000 variables).
+            return s.is_subset(&self.failure_union)
+                && self.seen_hashes.contains(&state_hash(s))
+                && self.failure_set.contains(s);
         }
         match self.mode {
             Mode::Conjunction => !self.conj_words.holds(s),
