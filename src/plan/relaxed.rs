@@ -318,6 +318,10 @@ impl Relaxation {
         self.always.len()
     }
 
+    pub(super) fn num_vars(&self) -> usize {
+        self.num_vars
+    }
+
     /// Skill `i`'s cost under the current fact costs (`INF`: no
     /// alternative is reachable).
     fn skill_cost(&self, i: usize, kind: Aggregate) -> u32 {

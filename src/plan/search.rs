@@ -224,6 +224,14 @@ pub struct Search<'a> {
     /// The skills the goal's estimate depends on, when the relaxation is
     /// forward ([`Relaxation::cone`]).
     cone: Option<Cone>,
+    /// Successors are estimated when taken off the open list, and an
+    /// estimate counts the cone it reads ([`Relaxation::estimate_cone`]):
+    /// while conditions are learned, on a domain where one eager expansion
+    /// would spend more than A*'s share of the budget (every primitive is
+    /// believed to run anywhere before its first success, so every one is
+    /// a successor). Elsewhere the eager search is kept as it was: the
+    /// same plans on every shipped example.
+    deferred: bool,
     budget: usize,
     /// Work is exact until it reaches the whole budget; past that it is a
     /// lower bound (see [`Search::best_first`]).
@@ -251,11 +259,20 @@ impl<'a> Search<'a> {
         refuted: &'a [(SkillId, State)],
     ) -> Search<'a> {
         let goal_facts = facts_of(goal);
-        // While learning (deferred estimates, `best_first`) every estimate
-        // goes through the goal's cone, forward or not.
-        let cone = match prepared.fixed {
-            None => Some(prepared.relaxation.cone_of(&goal_facts)),
-            Some(_) => prepared.relaxation.cone(&goal_facts),
+        let deferred = prepared.fixed.is_none() && {
+            // One eager expansion estimates every successor at least at
+            // one round over every skill: where that is more than A*'s
+            // share of the budget, the eager search cannot expand even its
+            // start (1,000 variables: ~1.06M units against 300,000).
+            let (k, n) = (prepared.steps.len(), prepared.relaxation.num_vars());
+            k.saturating_mul(n / 16 + 1 + k) > budget / OPTIMAL_SHARE
+        };
+        // Deferred, every estimate goes through the goal's cone, forward
+        // or not.
+        let cone = if deferred {
+            Some(prepared.relaxation.cone_of(&goal_facts))
+        } else {
+            prepared.relaxation.cone(&goal_facts)
         };
         Search {
             model,
@@ -264,6 +281,7 @@ impl<'a> Search<'a> {
             goal: goal.clone(),
             goal_facts,
             cone,
+            deferred,
             budget,
             stats: SearchStats::default(),
             #[cfg(test)]
@@ -328,6 +346,7 @@ impl<'a> Search<'a> {
             goal,
             goal_facts,
             cone,
+            deferred,
             budget,
             stats,
             ..
@@ -345,7 +364,7 @@ impl<'a> Search<'a> {
             .nonzero_words()
             .map(|(i, m)| (i, m, goal.values.word(i)))
             .collect();
-        let lazy = !plain && fixed.is_none();
+        let lazy = !plain && *deferred;
         let mut estimate = |s: &State, stats: &mut SearchStats| -> u32 {
             let (h, work) = match cone {
                 Some(cone) if lazy => relaxation.estimate_cone(cone, s, goal_facts, agg),

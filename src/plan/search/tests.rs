@@ -67,6 +67,9 @@ fn deferred_estimates_give_the_plain_answer_with_less_work() {
                 // `Prepared::new` is what a learning agent searches with.
                 let mut deferred = Prepared::new(&library, &model);
                 let mut search = Search::new(&mut deferred, &model, goal, budget, &[]);
+                // At the default budget the shipped examples keep the
+                // eager search (their learning runs stay as they were).
+                assert!(budget < DEFAULT_WORK_BUDGET || !search.deferred, "{file}");
                 let got = search.run(&d.start);
                 let mut plain = Prepared::new(&library, &model);
                 let mut reference = Search::new(&mut plain, &model, goal, budget, &[]);
@@ -90,7 +93,7 @@ fn deferred_estimates_give_the_plain_answer_with_less_work() {
             }
         }
     }
-    assert!(less > 50, "less work in {less} searches");
+    assert!(less > 20, "less work in {less} searches");
     assert!(
         rescued > 0,
         "no search answered where the plain one ran out"
