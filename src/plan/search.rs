@@ -224,6 +224,14 @@ pub struct Search<'a> {
     /// The skills the goal's estimate depends on, when the relaxation is
     /// forward ([`Relaxation::cone`]).
     cone: Option<Cone>,
+    /// Successors are estimated when taken off the open list, and an
+    /// estimate counts the cone it reads ([`Relaxation::estimate_cone`]):
+    /// while conditions are learned, on a domain where one eager expansion
+    /// would spend more than A*'s share of the budget (every primitive is
+    /// believed to run anywhere before its first success, so every one is
+    /// a successor). Elsewhere the eager search is kept as it was: the
+    /// same plans on every shipped example.
+    deferred: bool,
     budget: usize,
     /// Work is exact until it reaches the whole budget; past that it is a
     /// lower bound (see [`Search::best_first`]).
@@ -251,7 +259,21 @@ impl<'a> Search<'a> {
         refuted: &'a [(SkillId, State)],
     ) -> Search<'a> {
         let goal_facts = facts_of(goal);
-        let cone = prepared.relaxation.cone(&goal_facts);
+        let deferred = prepared.fixed.is_none() && {
+            // One eager expansion estimates every successor at least at
+            // one round over every skill: where that is more than A*'s
+            // share of the budget, the eager search cannot expand even its
+            // start (1,000 variables: ~1.06M units against 300,000).
+            let (k, n) = (prepared.steps.len(), prepared.relaxation.num_vars());
+            k.saturating_mul(n / 16 + 1 + k) > budget / OPTIMAL_SHARE
+        };
+        // Deferred, every estimate goes through the goal's cone, forward
+        // or not.
+        let cone = if deferred {
+            Some(prepared.relaxation.cone_of(&goal_facts))
+        } else {
+            prepared.relaxation.cone(&goal_facts)
+        };
         Search {
             model,
             refuted,
@@ -259,6 +281,7 @@ impl<'a> Search<'a> {
             goal: goal.clone(),
             goal_facts,
             cone,
+            deferred,
             budget,
             stats: SearchStats::default(),
             #[cfg(test)]
@@ -323,6 +346,7 @@ impl<'a> Search<'a> {
             goal,
             goal_facts,
             cone,
+            deferred,
             budget,
             stats,
             ..
@@ -340,8 +364,10 @@ impl<'a> Search<'a> {
             .nonzero_words()
             .map(|(i, m)| (i, m, goal.values.word(i)))
             .collect();
+        let lazy = !plain && *deferred;
         let mut estimate = |s: &State, stats: &mut SearchStats| -> u32 {
             let (h, work) = match cone {
+                Some(cone) if lazy => relaxation.estimate_cone(cone, s, goal_facts, agg),
                 Some(cone) => relaxation.estimate_in(cone, s, goal_facts, agg),
                 None => relaxation.estimate(s, goal_facts, agg),
             };
@@ -373,7 +399,30 @@ impl<'a> Search<'a> {
             if g_then != nodes.g[node] {
                 continue; // a better path reached it since
             }
-            if pending[node] {
+            if pending[node] && lazy {
+                // Deferred: estimated now that it is the smallest key. It
+                // is expanded now if the estimate is the bound it was
+                // listed at, else listed again at its exact key.
+                if stats.work >= limit {
+                    return Err(SearchFailed::Budget);
+                }
+                pending[node] = false;
+                let h = estimate(nodes.state(node, &effects), stats);
+                hs[node] = h;
+                if h == INF {
+                    continue; // a dead end under the belief
+                }
+                let exact = (
+                    u64::from(g_then) + weight * u64::from(h),
+                    h,
+                    node as u32,
+                    g_then,
+                );
+                if exact != key {
+                    open.push(Reverse(exact));
+                    continue;
+                }
+            } else if pending[node] {
                 let goal_key = *best_goal.get_or_insert_with(|| {
                     open.iter()
                         .map(|Reverse(k)| *k)
@@ -502,7 +551,14 @@ impl<'a> Search<'a> {
                     }
                     Reached::New(k) => k,
                 };
-                if hs.len() <= idx as usize {
+                if hs.len() <= idx as usize && lazy {
+                    // Listed at the smallest estimate a state where the
+                    // goal does not hold can have (1), estimated when
+                    // taken off (deferred, see `best_first`); a goal's is 0.
+                    let at_goal = nodes.holds_after(node, &effects, step, &goal_words);
+                    hs.push(u32::from(!at_goal));
+                    pending.push(!at_goal);
+                } else if hs.len() <= idx as usize {
                     let past_budget = !plain && stats.work >= limit && stats.work >= *budget;
                     if past_budget && !nodes.holds_after(node, &effects, step, &goal_words) {
                         hs.push(1);
