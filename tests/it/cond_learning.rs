@@ -127,7 +127,7 @@ fn the_json_says_what_is_uncertain_and_why() {
         serde_json::json!([
             "fridge_open",
             "fridge_open & !holding_milk",
-            "fridge_open | toast_buttered | toast | water_boiled"
+            "fridge_open | holding_knife | toast | toaster_plugged"
         ])
     );
     // Executed only where its effect was the sole change it could make:

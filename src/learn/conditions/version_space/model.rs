@@ -80,14 +80,13 @@ impl ConditionModel for VersionSpace {
         let rank: Vec<u8> = (0..self.skills.len())
             .map(|k| self.skill(k).map_or(0, |l| l.openness(s, hash)))
             .collect();
-        // A state where only another plausible conjunction holds is rare
-        // (plans follow `G`): such skills get the probe first. Measured
-        // over seeds 0-9: crafting's plan 15.7 -> 13.0 with the wider
-        // probe, random100-all 6 -> 8 goals of 10.
-        let best = rank.iter().copied().max().unwrap_or(0);
-        let mut open: Vec<SkillId> = (0..self.skills.len())
-            .filter(|&k| if best == 2 { rank[k] == 2 } else { rank[k] > 0 })
-            .collect();
+        // Every skill whose outcome is open here, alike: where `G` holds
+        // or only another plausible conjunction does. (Preferring the
+        // second kind, rare on the agent's own plans, was measured over
+        // seeds 0-9: random100-all 5 -> 8 goals of 10, but a generated
+        // 100-variable domain `gen random --vars 100 --seed 5` 8 -> 3 and
+        // the shed fixture 10 -> 9, garden 14.4 -> 15.8 steps: not kept.)
+        let mut open: Vec<SkillId> = (0..self.skills.len()).filter(|&k| rank[k] > 0).collect();
         if open.is_empty() {
             return None;
         }
