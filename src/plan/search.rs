@@ -399,13 +399,25 @@ impl<'a> Search<'a> {
             if g_then != nodes.g[node] {
                 continue; // a better path reached it since
             }
-            if pending[node] && lazy {
-                // Deferred: estimated now that it is the smallest key. It
-                // is expanded now if the estimate is the bound it was
-                // listed at, else listed again at its exact key.
-                if stats.work >= limit {
-                    return Err(SearchFailed::Budget);
-                }
+            if pending[node] {
+                // Listed unestimated at the smallest key it could have:
+                // deferred (`lazy`), or past the whole budget. Estimated
+                // now that it is the smallest key.
+                let goal_key = if lazy {
+                    if stats.work >= limit {
+                        return Err(SearchFailed::Budget);
+                    }
+                    None
+                } else {
+                    *best_goal.get_or_insert_with(|| {
+                        open.iter()
+                            .map(|Reverse(k)| *k)
+                            .filter(|&(_, h, k, gt)| {
+                                h == 0 && !pending[k as usize] && gt == nodes.g[k as usize]
+                            })
+                            .min()
+                    })
+                };
                 pending[node] = false;
                 let h = estimate(nodes.state(node, &effects), stats);
                 hs[node] = h;
@@ -418,37 +430,21 @@ impl<'a> Search<'a> {
                     node as u32,
                     g_then,
                 );
-                if exact != key {
-                    open.push(Reverse(exact));
-                    continue;
-                }
-            } else if pending[node] {
-                let goal_key = *best_goal.get_or_insert_with(|| {
-                    open.iter()
-                        .map(|Reverse(k)| *k)
-                        .filter(|&(_, h, k, gt)| {
-                            h == 0 && !pending[k as usize] && gt == nodes.g[k as usize]
-                        })
-                        .min()
-                });
-                pending[node] = false;
-                let h = estimate(nodes.state(node, &effects), stats);
-                hs[node] = h;
-                if h == INF {
-                    continue; // a dead end under the belief
-                }
-                let exact = (
-                    u64::from(g_then) + weight * u64::from(h),
-                    h,
-                    node as u32,
-                    g_then,
-                );
-                match goal_key {
-                    // It comes off after the best goal, which ends the search.
-                    Some(best) if exact > best => continue,
-                    // A node that is not a goal comes off next (this one,
-                    // or one before it): past the budget.
-                    _ => return Err(SearchFailed::Budget),
+                if lazy {
+                    // Expanded now if the estimate is the bound it was
+                    // listed at, else listed again at its exact key.
+                    if exact != key {
+                        open.push(Reverse(exact));
+                        continue;
+                    }
+                } else {
+                    match goal_key {
+                        // It comes off after the best goal, which ends the search.
+                        Some(best) if exact > best => continue,
+                        // A node that is not a goal comes off next (this one,
+                        // or one before it): past the budget.
+                        _ => return Err(SearchFailed::Budget),
+                    }
                 }
             }
             if goal.holds(nodes.state(node, &effects)) {
