@@ -131,7 +131,8 @@ impl VersionSpaceSkill {
     /// 0: executing the skill in `s` teaches nothing; 1: it would (see
     /// [`Self::uncertain`]); 2: it would, and `s` is where `G` fails but
     /// another plausible conjunction holds — a state the agent's own
-    /// plans rarely reach (it plans with `G`), so the probe takes it first.
+    /// plans rarely reach (it plans with `G`). The probe takes both kinds
+    /// alike (`model.rs::probe` says why).
     pub(super) fn openness(&self, s: &State, hash: u64) -> u8 {
         if s.len() != self.n || self.effect_words.holds_in(s) {
             return 0;
