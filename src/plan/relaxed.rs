@@ -231,23 +231,8 @@ impl Relaxation {
             let val = (words.get(v / 64).copied().unwrap_or(0) >> (v % 64)) & 1 == 1;
             val == (f % 2 == 1)
         };
-        for &f in &cone.facts {
-            self.cost[f as usize] = if holds(f) { 0 } else { INF };
-        }
-        for &i in &cone.skills {
-            let i = i as usize;
-            let c = self.skill_cost(i, kind);
-            if c == INF {
-                continue;
-            }
-            let next_cost = c.saturating_add(1);
-            for e in self.add_start[i] as usize..self.add_start[i + 1] as usize {
-                let f = self.adds[e] as usize;
-                if next_cost < self.cost[f] {
-                    self.cost[f] = next_cost;
-                }
-            }
-        }
+        self.start_cone(cone, s);
+        self.cone_pass(cone, kind);
         let lowers = (0..self.len()).any(|i| {
             let applicable = self.always[i]
                 || (self.alt_start[i] as usize..self.alt_start[i + 1] as usize).any(|a| {
@@ -279,39 +264,53 @@ impl Relaxation {
         goal: &[Fact],
         kind: Aggregate,
     ) -> (u32, usize) {
-        let words = s.words();
-        for &f in &cone.facts {
-            let v = (f / 2) as usize;
-            let val = (words.get(v / 64).copied().unwrap_or(0) >> (v % 64)) & 1 == 1;
-            self.cost[f as usize] = if val == (f % 2 == 1) { 0 } else { INF };
-        }
+        self.start_cone(cone, s);
         // Passes over the cone in skill order until one lowers nothing
         // (forward: the first pass gives every cost, see `estimate_in`):
         // the costs of the cone's facts depend on the cone's skills only.
         let mut work = cone.facts.len() + 1;
         loop {
-            let mut lowered = false;
-            for &i in &cone.skills {
-                let i = i as usize;
-                let c = self.skill_cost(i, kind);
-                if c == INF {
-                    continue;
-                }
-                let next_cost = c.saturating_add(1);
-                for e in self.add_start[i] as usize..self.add_start[i + 1] as usize {
-                    let f = self.adds[e] as usize;
-                    if next_cost < self.cost[f] {
-                        self.cost[f] = next_cost;
-                        lowered = true;
-                    }
-                }
-            }
+            let lowered = self.cone_pass(cone, kind);
             work += cone.skills.len();
             if self.forward || !lowered {
                 break;
             }
         }
         (aggregate(&self.cost, goal, kind), work)
+    }
+
+    /// Sets the cost of each of the cone's facts to 0 where it holds in `s`
+    /// and to infinity elsewhere: where every cone estimate starts.
+    fn start_cone(&mut self, cone: &Cone, s: &State) {
+        let words = s.words();
+        for &f in &cone.facts {
+            let v = (f / 2) as usize;
+            let val = (words.get(v / 64).copied().unwrap_or(0) >> (v % 64)) & 1 == 1;
+            self.cost[f as usize] = if val == (f % 2 == 1) { 0 } else { INF };
+        }
+    }
+
+    /// One pass over the cone's skills in skill order, each lowering the
+    /// costs of its add facts to its own cost plus one; whether any cost
+    /// was lowered (the fixpoint's stopping test).
+    fn cone_pass(&mut self, cone: &Cone, kind: Aggregate) -> bool {
+        let mut lowered = false;
+        for &i in &cone.skills {
+            let i = i as usize;
+            let c = self.skill_cost(i, kind);
+            if c == INF {
+                continue;
+            }
+            let next_cost = c.saturating_add(1);
+            for e in self.add_start[i] as usize..self.add_start[i + 1] as usize {
+                let f = self.adds[e] as usize;
+                if next_cost < self.cost[f] {
+                    self.cost[f] = next_cost;
+                    lowered = true;
+                }
+            }
+        }
+        lowered
     }
 
     fn len(&self) -> usize {
