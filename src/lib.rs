@@ -31,6 +31,8 @@ pub mod library;
 pub mod lower;
 /// The language server (`hpdc lsp`): the checker's knowledge in editors.
 pub mod lsp;
+/// Portable `exp` and `ln` (the same bits on every machine).
+pub mod math;
 /// Writing output files atomically, safely (fmt, export, gen -o).
 pub mod outfile;
 /// PDDL in (`import pddl`), PDDL and HDDL out, plans in PDDL's words.

@@ -16,6 +16,7 @@ use super::{
     planning_episode, prepare, random_action, Config, FnAgent, Method, MethodError, MethodResult,
 };
 use crate::ir::{Cube, Domain, SkillId, State};
+use crate::math;
 use crate::sim::{rng_for, stream, Rng64, Simulator};
 
 pub struct Mcts {
@@ -71,7 +72,7 @@ impl Search<'_, '_> {
     /// compares with `>=`).
     fn best_child(&self, node: usize, c: f64) -> usize {
         let parent = &self.nodes[node];
-        let ln_n = (parent.visits as f64).ln();
+        let ln_n = math::ln(parent.visits as f64);
         let mut best = parent.children[0];
         let mut best_value = f64::NEG_INFINITY;
         for &ch in &parent.children {

@@ -11,6 +11,7 @@
 //! any randomness but its own seeded generator, or execute a composite.
 
 use crate::ir::{CubeWords, Domain, EffectWords, SkillId, SkillKind, State};
+use crate::math;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::fmt;
@@ -319,7 +320,7 @@ impl<'d> Simulator<'d> {
 
 /// A Poisson(`lambda`) draw (Knuth's product of uniforms; λ is small).
 fn poisson(lambda: f64, rng: &mut Rng64) -> usize {
-    let limit = (-lambda).exp();
+    let limit = math::exp(-lambda);
     let mut k = 0;
     let mut p: f64 = rng.gen();
     while p > limit && k < 10_000 {

@@ -852,9 +852,29 @@ fn unreachable_goal_is_a_diagnostic_on_the_goal_argument() {
 }
 
 /// `println!` and friends panic on a closed or full output: nothing in the
-/// crate uses them (tests and benchmarks may).
+/// crate uses them (tests and benchmarks may). The platform's `exp`, `ln`
+/// and kin differ in their last bits between C libraries, so a seeded run
+/// would print other bytes elsewhere: the crate calls `hpdc::math` instead
+/// (src/math.rs, the one file allowed to name them).
 #[test]
-fn no_print_macros_in_the_crate() {
+fn no_print_macros_or_platform_maths_in_the_crate() {
+    const PRINTS: [&str; 5] = ["println!", "eprintln!", "print!(", "eprint!(", "dbg!("];
+    const PLATFORM_MATHS: [&str; 14] = [
+        ".exp()",
+        ".ln()",
+        ".log(",
+        ".log2()",
+        ".log10()",
+        ".exp2()",
+        ".exp_m1()",
+        ".ln_1p()",
+        ".powf(",
+        ".sin()",
+        ".cos()",
+        ".tan()",
+        ".tanh()",
+        ".cbrt()",
+    ];
     let mut todo = vec![Path::new(env!("CARGO_MANIFEST_DIR")).join("src")];
     let mut offenders = Vec::new();
     while let Some(dir) = todo.pop() {
@@ -869,10 +889,9 @@ fn no_print_macros_in_the_crate() {
             }
             for (i, line) in fs::read_to_string(&path).unwrap().lines().enumerate() {
                 let code = line.split("//").next().unwrap_or("");
-                if ["println!", "eprintln!", "print!(", "eprint!(", "dbg!("]
-                    .iter()
-                    .any(|m| code.contains(m))
-                {
+                let maths =
+                    !path.ends_with("math.rs") && PLATFORM_MATHS.iter().any(|m| code.contains(m));
+                if maths || PRINTS.iter().any(|m| code.contains(m)) {
                     offenders.push(format!("{}:{}: {line}", path.display(), i + 1));
                 }
             }

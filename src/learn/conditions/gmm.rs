@@ -14,6 +14,7 @@
 //! components), or draw from anything but the generator it is handed.
 
 use super::linalg::{cholesky, forward_substitute, log_det_from_cholesky};
+use crate::math;
 use crate::sim::Rng64;
 use rand::Rng;
 use rand_distr::StandardNormal;
@@ -124,7 +125,7 @@ impl Gmm {
         (0..self.components())
             .map(|j| {
                 (
-                    self.weights[j].ln(),
+                    math::ln(self.weights[j]),
                     log_det_from_cholesky(&self.chol[j], self.d),
                 )
             })
@@ -177,7 +178,7 @@ impl Gmm {
             let norm = log_sum_exp(&lp);
             total += wi * norm;
             for j in 0..k {
-                resp[i * k + j] = (lp[j] - norm).exp();
+                resp[i * k + j] = math::exp(lp[j] - norm);
             }
         }
         total / w.iter().sum::<f64>()
@@ -268,7 +269,7 @@ fn log_sum_exp(v: &[f64]) -> f64 {
     if !m.is_finite() {
         return m;
     }
-    m + v.iter().map(|x| (x - m).exp()).sum::<f64>().ln()
+    m + math::ln(v.iter().map(|&x| math::exp(x - m)).sum::<f64>())
 }
 
 fn sq_dist(a: &[f64], b: &[f64]) -> f64 {
@@ -300,7 +301,7 @@ pub fn kmeans(x: &[f64], w: &[f64], d: usize, k: usize, rng: &mut Rng64) -> Vec<
     let mut closest: Vec<f64> = (0..n)
         .map(|i| w[i] * sq_dist(point(i), &centres[0]))
         .collect();
-    let trials = 2 + (k as f64).ln() as usize;
+    let trials = 2 + math::ln(k as f64) as usize;
     while centres.len() < k {
         let pot: f64 = closest.iter().sum();
         let mut best: Option<(f64, usize, Vec<f64>)> = None;

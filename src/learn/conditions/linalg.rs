@@ -62,7 +62,7 @@ pub fn cholesky_solve(l: &[f64], n: usize, b: &mut [f64]) {
 
 /// `log det(L Lᵀ)` from the Cholesky factor.
 pub fn log_det_from_cholesky(l: &[f64], n: usize) -> f64 {
-    (0..n).map(|i| 2.0 * l[i * n + i].ln()).sum()
+    (0..n).map(|i| 2.0 * crate::math::ln(l[i * n + i])).sum()
 }
 
 #[cfg(test)]
@@ -77,7 +77,7 @@ mod tests {
         let mut b = [2.0, -1.0];
         cholesky_solve(&l, 2, &mut b);
         assert!((b[0] - 1.0).abs() < 1e-12 && (b[1] + 1.0).abs() < 1e-12);
-        assert!((log_det_from_cholesky(&l, 2) - 8.0f64.ln()).abs() < 1e-12);
+        assert!((log_det_from_cholesky(&l, 2) - crate::math::ln(8.0)).abs() < 1e-12);
     }
 
     #[test]

@@ -14,6 +14,7 @@ use super::{
     NEGATIVE_COST, NEGATIVE_SUPPORT, POSITIVE_COST, PRUNE_PRICE, WEAK_EVIDENCE,
 };
 use crate::ir::{Bits, Cube, CubeWords, State};
+use crate::math;
 use std::collections::BTreeSet;
 
 impl VersionSpaceSkill {
@@ -285,8 +286,8 @@ impl VersionSpaceSkill {
         let eps = self.noise.max(1e-3);
         // Log-likelihood of a cube: inside it the skill fails at `rate`,
         // outside it succeeds only by noise.
-        let (in_ok, in_fail) = ((1.0 - rate).ln(), rate.ln());
-        let (out_ok, out_fail) = (eps.ln(), (1.0 - eps).ln());
+        let (in_ok, in_fail) = (math::ln(1.0 - rate), math::ln(rate));
+        let (out_ok, out_fail) = (math::ln(eps), math::ln(1.0 - eps));
         let score = |c: &Cube| {
             let a = self.successes.iter().filter(|s| c.holds(s)).count() as f64;
             let b = self.failures.iter().filter(|f| c.holds(f)).count() as f64;
