@@ -25,7 +25,7 @@
 
 use crate::ir::Domain;
 use crate::library::{ConditionModel, SkillLibrary, SkillRef};
-use crate::plan::executor::{step_succeeded, SuccessRule};
+use crate::plan::{step_succeeded, SuccessRule};
 use crate::sim::{rng_for, stream, Environment, Rng64, SimError, Simulator};
 
 /// The stream experiments' states are drawn from, and their count.

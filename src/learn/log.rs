@@ -18,7 +18,7 @@
 
 use crate::ir::{Bits, Cube, Domain, SkillId, SkillKind, State};
 use crate::library::{SkillLibrary, SkillRef};
-use crate::plan::executor::{step_succeeded, SuccessRule};
+use crate::plan::{step_succeeded, SuccessRule};
 use crate::sim::observe::{Event, Request};
 use serde::{Deserialize, Serialize};
 use serde_json::value::RawValue;

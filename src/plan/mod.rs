@@ -17,6 +17,7 @@
 //! not have to (laziness is what makes plans adapt to noise).
 
 pub mod choice;
+pub mod episode;
 pub mod executor;
 pub mod explain;
 pub mod graph;
@@ -25,10 +26,10 @@ mod relaxed;
 pub mod search;
 pub(crate) mod validate;
 
-pub use executor::{
-    goal_regression_episode, run_episode, step_succeeded, Agent, EpisodeResult, PlanEvent,
-    PlannerKind, SuccessRule,
+pub use episode::{
+    goal_regression_episode, run_episode, step_succeeded, EpisodeResult, SuccessRule,
 };
+pub use executor::{Agent, PlanEvent, PlannerKind};
 
 pub use choice::random_skill;
 
