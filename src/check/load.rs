@@ -34,7 +34,8 @@ pub const MAX_FILE_BYTES: u64 = 64 << 20;
 pub struct LoadOptions {
     /// The project root. `None`: for each file named on the command line,
     /// the nearest folder at or above its own that holds [`ROOT_MARKER`],
-    /// else the file's own folder.
+    /// else the current directory when the file is below it, else the
+    /// file's own folder ([`project_root`]).
     pub root: Option<PathBuf>,
     /// Let `use` name files outside the project root.
     pub allow_outside_root: bool,
@@ -81,10 +82,20 @@ impl Default for LoadOptions {
 }
 
 /// The project root of a file named on the command line: the nearest
-/// folder at or above its own with a [`ROOT_MARKER`], else its folder.
+/// folder at or above its own with a [`ROOT_MARKER`], else the current
+/// directory when the file is below it, else the file's folder.
 /// Canonical (symbolic links resolved), or `None` when the folder does not
 /// exist.
+///
+/// Why the current directory: `hpdc run domains/d.hpd --export libs/l.hpd`
+/// writes `use "../domains/d.hpd"`, and `hpdc check libs/l.hpd` from the
+/// same folder must read it back without flags or a marker file; the
+/// person running hpdc chose that folder, so files below it are theirs.
 pub fn project_root(file: &Path) -> Option<PathBuf> {
+    project_root_from(file, std::env::current_dir().ok().as_deref())
+}
+
+fn project_root_from(file: &Path, cwd: Option<&Path>) -> Option<PathBuf> {
     let canon = std::fs::canonicalize(file).ok()?;
     let folder = canon.parent()?.to_path_buf();
     let mut at = Some(folder.as_path());
@@ -94,7 +105,11 @@ pub fn project_root(file: &Path) -> Option<PathBuf> {
         }
         at = dir.parent();
     }
-    Some(folder)
+    let cwd = cwd.and_then(|c| std::fs::canonicalize(c).ok());
+    match cwd {
+        Some(c) if folder.starts_with(&c) => Some(c),
+        _ => Some(folder),
+    }
 }
 
 /// One `use` item of a file, and the file it names once read.
@@ -613,11 +628,24 @@ mod tests {
             .skip(1)
             .find(|d| d.join(ROOT_MARKER).is_file())
             .map(Path::to_path_buf);
-        assert_eq!(project_root(&file), Some(above.unwrap_or(deep.clone())));
+        assert_eq!(
+            project_root_from(&file, None),
+            Some(above.clone().unwrap_or(deep.clone()))
+        );
+        // Unmarked, a file below the current directory has it as its root
+        // (an exported library's `use "../domain.hpd"` stays readable).
+        assert_eq!(
+            project_root_from(&file, Some(&base)),
+            Some(above.clone().unwrap_or(base.clone()))
+        );
+        assert_eq!(
+            project_root_from(&file, Some(&base.join("elsewhere"))),
+            Some(above.unwrap_or(deep.clone()))
+        );
         std::fs::write(base.join(ROOT_MARKER), "").unwrap();
-        assert_eq!(project_root(&file), Some(base.clone()));
+        assert_eq!(project_root_from(&file, None), Some(base.clone()));
         std::fs::write(base.join("a").join(ROOT_MARKER), "").unwrap();
-        assert_eq!(project_root(&file), Some(base.join("a")));
+        assert_eq!(project_root_from(&file, Some(&base)), Some(base.join("a")));
         let _ = std::fs::remove_dir_all(&base);
     }
 }

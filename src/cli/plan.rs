@@ -228,7 +228,8 @@ pub fn render_steps(
             }
         }
     }
-    let _ = writeln!(out, "\nFlattened plan ({} steps):", ep.executed.len());
+    let steps = |n: usize| format!("{n} step{}", if n == 1 { "" } else { "s" });
+    let _ = writeln!(out, "\nFlattened plan ({}):", steps(ep.executed.len()));
     for (i, (&p, &ok)) in ep.executed.iter().zip(&ep.succeeded).enumerate() {
         let _ = writeln!(
             out,
@@ -245,8 +246,8 @@ pub fn render_steps(
     if ep.reached {
         let _ = writeln!(
             out,
-            "\nThe goal is reached after {} steps.",
-            ep.executed.len()
+            "\nThe goal is reached after {}.",
+            steps(ep.executed.len())
         );
     } else {
         let _ = writeln!(out, "\nThe goal is NOT reached within {max_steps} steps.");

@@ -246,10 +246,14 @@ fn goal_literals(
                     codes::UNREACHABLE_GOAL,
                     pfile,
                     span,
-                    "the goal can never hold: a fact it needs is false and no action changes it",
+                    "the goal can never hold: it needs a fact both true and false, or a fact \
+                     that is false and no action changes",
                 )
                 .with_label("this goal")
-                .with_help("check the goal's static facts against `:init`"),
+                .with_help(
+                    "check the goal for an atom and its `(not ...)` together, and its static \
+                     facts against `:init`",
+                ),
             ))
         }
         _ => return Err(Box::new(

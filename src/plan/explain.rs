@@ -73,6 +73,10 @@ pub fn explain(domain: &Domain, goal: &Cube) -> String {
     for &l in &goal_lits {
         explain_literal(domain, s0, l, 1, &mut seen, &mut order, &mut out);
     }
+    // One skill can achieve several goal literals (`effect a, !b`): it is
+    // one step, not two.
+    let mut listed = vec![false; domain.skills.len()];
+    order.retain(|&id| !std::mem::replace(&mut listed[id], true));
     if order.is_empty() {
         let _ = writeln!(out, "Nothing to do: it holds at the start.");
     } else {
@@ -87,8 +91,46 @@ pub fn explain(domain: &Domain, goal: &Cube) -> String {
             if names.len() == 1 { "" } else { "s" },
             names.join(", ")
         );
+        if let Some(why) = order_fails(domain, goal, &order) {
+            let _ = writeln!(
+                out,
+                "Note: this order ignores what steps undo; followed from the start,\n  \
+                 {why}.\n  `hpdc plan` gives an order that works."
+            );
+        }
     }
     out
+}
+
+/// Why following `order` from the start state with the believed conditions
+/// does not reach `goal` (the chain above is delete-relaxed: a skill that
+/// clears a literal a later step needs is not accounted for), or `None`
+/// when it does. A `pre ?` skill is taken to succeed.
+fn order_fails(domain: &Domain, goal: &Cube, order: &[SkillId]) -> Option<String> {
+    let mut s = domain.start.clone();
+    for &id in order {
+        if let Some(cond) = domain.believed(id) {
+            if !cond.holds(&s) {
+                let missing = cond
+                    .closest_cube(&s)
+                    .map(|c| c.unsatisfied_in(&s))
+                    .map(|c| and_list(&c.literals().map(|l| lit(domain, l)).collect::<Vec<_>>()))
+                    .unwrap_or_default();
+                return Some(format!(
+                    "`{}` would fail: it needs {missing}, which an earlier step undid",
+                    domain.skills[id].name
+                ));
+            }
+        }
+        domain.skills[id].effect().apply(&mut s);
+    }
+    let missing = goal.unsatisfied_in(&s);
+    (!missing.is_empty()).then(|| {
+        format!(
+            "the goal does not hold at the end ({} undone)",
+            and_list(&missing.literals().map(|l| lit(domain, l)).collect::<Vec<_>>())
+        )
+    })
 }
 
 fn explain_literal(
