@@ -110,9 +110,11 @@ fn served_help(mut e: CliError) -> CliError {
 
 /// The environment's log line at the end of a connection.
 fn say_served(peer: &str, served: Served) -> Result<(), CliError> {
+    let n = |k, what: &str| format!("{k} {what}{}", if k == 1 { "" } else { "s" });
     out::status(&format!(
-        "hpdc env:{peer} served {} episodes, {} steps",
-        served.episodes, served.steps
+        "hpdc env:{peer} served {}, {}",
+        n(served.episodes, "episode"),
+        n(served.steps, "step")
     ))
 }
 

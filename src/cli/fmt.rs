@@ -150,6 +150,11 @@ fn report_difference(name: &str, src: &str, formatted: &str) -> Result<(), CliEr
         .header(name, &format!("{name} (formatted)"))
         .to_string();
     out::stdout(&diff)?;
+    // Otherwise a CRLF file's diff shows every line removed and added again,
+    // looking the same: say what differs.
+    if src.contains("\r\n") {
+        out::stdout("\\ the file's line endings are CRLF; the canonical form's are LF\n")?;
+    }
     Err(CliError::Differences)
 }
 

@@ -263,10 +263,14 @@ pub fn run(a: Args) -> Result<(), CliError> {
 }
 
 fn human(r: &Learned) -> String {
+    let n = |k: usize, what: &str| format!("{k} {what}{}", if k == 1 { "" } else { "s" });
     let mut out = format!(
-        "learned from {} logged steps and {} learned-from episodes of `{}`: {} skills\n\n\
+        "learned from {} and {} of `{}`: {}\n\n\
          Learned conditions (* where they differ from the truth):\n",
-        r.steps, r.episodes_learned_from, r.domain, r.learned_skills
+        n(r.steps, "logged step"),
+        n(r.episodes_learned_from, "learned-from episode"),
+        r.domain,
+        n(r.learned_skills, "skill")
     );
     let rows: Vec<Vec<String>> = r
         .conditions

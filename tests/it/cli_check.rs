@@ -304,6 +304,41 @@ fn a_byte_order_mark_is_accepted_and_empty_no_color_is_unset() {
     assert_eq!(stderr(&empty), stderr(&plain));
 }
 
+/// Without an `hpdc.toml`, a file below the current directory has it as
+/// its root: `run domains/d.hpd --export libs/l.hpd` writes `use
+/// "../domains/d.hpd"`, and `check libs/l.hpd` from the same folder reads
+/// it back (the outsider's audit: it was `hpd::use_outside_root`). From
+/// inside `libs/` the rule still holds. The scratch folder is outside this
+/// checkout, whose own hpdc.toml would be the root.
+#[test]
+fn an_export_rechecks_from_the_folder_it_was_made_in() {
+    let dir = std::env::temp_dir().join(format!("hpdc-cwd-root-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    if dir.ancestors().any(|d| d.join("hpdc.toml").is_file()) {
+        panic!("{} is inside a marked project", dir.display());
+    }
+    write(
+        &dir,
+        "domains/d.hpd",
+        "domain d\nstate { a, b }\nskill sa { effect a }\nskill sb { pre a effect b }\n\
+         curriculum { a, b }\ngoal b\n",
+    );
+    std::fs::create_dir_all(dir.join("libs")).expect("libs");
+    let o = hpdc_in(&dir, &["run", "domains/d.hpd", "--export", "libs/l.hpd"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let lib = std::fs::read_to_string(dir.join("libs/l.hpd")).expect("export");
+    assert!(lib.contains("use \"../domains/d.hpd\""), "{lib}");
+    let o = hpdc_in(&dir, &["check", "libs/l.hpd"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let o = hpdc_in(
+        &dir.join("libs"),
+        &["check", "--message-format", "json", "l.hpd"],
+    );
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert_eq!(json_lines(&o)[0]["code"], "hpd::use_outside_root");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// `use` stays inside the project root: the nearest folder at or above
 /// the checked file's with an `hpdc.toml` (else the file's folder; see
 /// `check::load`'s unit test), or `--root`; leaving it needs

@@ -691,6 +691,15 @@ fn fmt_check_prints_a_unified_diff() {
         "{out}"
     );
     assert_eq!(fs::read_to_string(dir.join("m.hpd")).unwrap(), MESSY);
+    // A CRLF file otherwise canonical: the diff says why it differs.
+    fs::write(dir.join("crlf.hpd"), "domain d\r\nstate { a }\r\n").unwrap();
+    let o = run(&dir, &["fmt", "--check", "crlf.hpd"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        text(&o.stdout).ends_with("\\ the file's line endings are CRLF; the canonical form's are LF\n"),
+        "{}",
+        text(&o.stdout)
+    );
     let _ = fs::remove_dir_all(&dir);
 }
 

@@ -60,6 +60,8 @@ fn plan_snapshots() {
         // `run` follows with known conditions, one flat level.
         ("crafting_search", vec!["plan", "examples/crafting.hpd"]),
         ("drawer_search", vec!["plan", "examples/drawer.hpd"]),
+        // "1 step", not "1 steps".
+        ("one_step", vec!["plan", "tests/fixtures/explain/swap.hpd"]),
     ] {
         let (code, out, err) = hpdc(&args);
         assert_eq!(code, 0, "{name}: {err}");
@@ -112,6 +114,20 @@ fn explain_snapshots() {
             "drawer_closed & !drawer_open",
         ),
         ("random_any", "examples/random100-any.hpd", "v20"),
+        // The outsider's audit: the delete-relaxed order is said to be one
+        // when a step undoes what a later one needs, and one skill that
+        // achieves two goal literals is listed once.
+        (
+            "undo_oven",
+            "tests/fixtures/explain/oven.hpd",
+            "cookies_baked & !oven_door_open",
+        ),
+        (
+            "undo_lamp",
+            "tests/fixtures/explain/lamp.hpd",
+            "room_lit & !lamp_on",
+        ),
+        ("one_skill_two_literals", "tests/fixtures/explain/swap.hpd", "a & !b"),
     ] {
         let (code, out, err) = hpdc(&["explain", file, goal]);
         assert_eq!(code, 0, "{name}: {err}");
