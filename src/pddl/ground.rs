@@ -504,9 +504,9 @@ fn simplify(fix: &Fix<'_>, var_of: &[Option<usize>], f: &CForm, b: &[Option<u32>
             // `(and (on ?a) (not (on ?b)))` bound with ?a = ?b can never
             // hold: that ground action is never applicable, not a skill
             // with an unsatisfiable condition (which `hpdc check` rejects).
-            let contradictory = parts.iter().any(|p| {
-                matches!(p, GCond::Lit(v, pos) if parts.contains(&GCond::Lit(*v, !*pos)))
-            });
+            let contradictory = parts
+                .iter()
+                .any(|p| matches!(p, GCond::Lit(v, pos) if parts.contains(&GCond::Lit(*v, !*pos))));
             if contradictory {
                 return GCond::False;
             }

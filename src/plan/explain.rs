@@ -128,7 +128,12 @@ fn order_fails(domain: &Domain, goal: &Cube, order: &[SkillId]) -> Option<String
     (!missing.is_empty()).then(|| {
         format!(
             "the goal does not hold at the end ({} undone)",
-            and_list(&missing.literals().map(|l| lit(domain, l)).collect::<Vec<_>>())
+            and_list(
+                &missing
+                    .literals()
+                    .map(|l| lit(domain, l))
+                    .collect::<Vec<_>>()
+            )
         )
     })
 }

@@ -696,7 +696,8 @@ fn fmt_check_prints_a_unified_diff() {
     let o = run(&dir, &["fmt", "--check", "crlf.hpd"]);
     assert_eq!(o.status.code(), Some(1));
     assert!(
-        text(&o.stdout).ends_with("\\ the file's line endings are CRLF; the canonical form's are LF\n"),
+        text(&o.stdout)
+            .ends_with("\\ the file's line endings are CRLF; the canonical form's are LF\n"),
         "{}",
         text(&o.stdout)
     );

@@ -127,7 +127,11 @@ fn explain_snapshots() {
             "tests/fixtures/explain/lamp.hpd",
             "room_lit & !lamp_on",
         ),
-        ("one_skill_two_literals", "tests/fixtures/explain/swap.hpd", "a & !b"),
+        (
+            "one_skill_two_literals",
+            "tests/fixtures/explain/swap.hpd",
+            "a & !b",
+        ),
     ] {
         let (code, out, err) = hpdc(&["explain", file, goal]);
         assert_eq!(code, 0, "{name}: {err}");
