@@ -107,7 +107,9 @@ fn project_root_from(file: &Path, cwd: Option<&Path>) -> Option<PathBuf> {
     }
     let cwd = cwd.and_then(|c| std::fs::canonicalize(c).ok());
     match cwd {
-        Some(c) if folder.starts_with(&c) => Some(c),
+        // Not the filesystem's root: run from `/`, every file is below it
+        // and the rule would allow any `use`.
+        Some(c) if c.parent().is_some() && folder.starts_with(&c) => Some(c),
         _ => Some(folder),
     }
 }
@@ -637,6 +639,11 @@ mod tests {
         assert_eq!(
             project_root_from(&file, Some(&base)),
             Some(above.clone().unwrap_or(base.clone()))
+        );
+        // Run from the filesystem's root, that is not the project's.
+        assert_eq!(
+            project_root_from(&file, Some(Path::new("/"))),
+            Some(above.clone().unwrap_or(deep.clone()))
         );
         assert_eq!(
             project_root_from(&file, Some(&base.join("elsewhere"))),

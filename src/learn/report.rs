@@ -481,9 +481,19 @@ pub fn human(r: &RunResult, skills_as: SkillsAs) -> String {
         if r.plan_length == 1 { "" } else { "s" },
         r.seed
     );
-    let mut training = format!("{} training episodes", r.train_episodes);
+    let s = |n: usize| if n == 1 { "" } else { "s" };
+    let mut training = format!(
+        "{} training episode{}",
+        r.train_episodes,
+        s(r.train_episodes)
+    );
     if r.experiments > 0 {
-        let _ = write!(training, ", {} designed experiments", r.experiments);
+        let _ = write!(
+            training,
+            ", {} designed experiment{}",
+            r.experiments,
+            s(r.experiments)
+        );
     }
     let _ = writeln!(out, "  {training}");
     if !r.unlearned_goals.is_empty() {

@@ -212,6 +212,13 @@ fn condition_learning_settings_and_files_are_checked() {
     // Without --learn-conditions the same file runs (known conditions).
     let (code, _, err) = hpdc(&["run", file, "--json"]);
     assert_eq!(code, 0, "{err}");
+    // Counts of one are singular in the report.
+    let (code, out, err) = hpdc(&["run", "tests/fixtures/run/one_goal.hpd"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("reached in 1 step (") && out.contains("\n  1 training episode\n"),
+        "{out}"
+    );
 }
 
 #[test]
