@@ -149,6 +149,9 @@ impl ConditionModel for RightByStep<'_> {
     fn summary(&self, skill: SkillId) -> ConditionSummary {
         self.inner.summary(skill)
     }
+    fn planning_condition(&self, skill: SkillId) -> Option<Condition> {
+        self.inner.planning_condition(skill)
+    }
     fn probe(&self, s: &State, rng: &mut Rng64) -> Option<SkillId> {
         self.inner.probe(s, rng)
     }
@@ -172,5 +175,11 @@ impl ConditionModel for RightByStep<'_> {
     }
     fn visited(&self) -> Option<&BTreeSet<State>> {
         self.inner.visited()
+    }
+    // Forwarded so the search keeps its view of the primitives while no
+    // summary changes (without it every search of a version-space run
+    // read every primitive again: issue #21).
+    fn summaries_version(&self) -> Option<u64> {
+        self.inner.summaries_version()
     }
 }

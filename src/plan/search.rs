@@ -139,8 +139,7 @@ impl Prepared {
         let mut relaxed = Vec::with_capacity(ids.len());
         for id in ids {
             let alternatives = model
-                .summary(id)
-                .condition
+                .planning_condition(id)
                 .filter(|c: &Condition| !c.is_always())
                 .map(|c| c.cubes.iter().map(facts_of).collect());
             let effect_cube = library.effect(SkillRef::Primitive(id));
