@@ -139,7 +139,8 @@ impl Prepared {
         let mut relaxed = Vec::with_capacity(ids.len());
         for id in ids {
             let alternatives = model
-                .planning_condition(id)
+                .summary(id)
+                .condition
                 .filter(|c: &Condition| !c.is_always())
                 .map(|c| c.cubes.iter().map(facts_of).collect());
             let effect_cube = library.effect(SkillRef::Primitive(id));

@@ -57,9 +57,6 @@ impl VersionSpaceSkill {
             }
             if self.successes.is_empty() {
                 self.failure_union.or_assign(s);
-                if s.count() > self.largest_failure.count() {
-                    self.largest_failure = s.clone();
-                }
             }
         }
         if self.successes.is_empty() {
@@ -96,35 +93,6 @@ impl VersionSpaceSkill {
         }
         self.choose_mode(frequency);
         self.update_plausible();
-    }
-
-    /// Before the first success: the condition to plan with grows from
-    /// the largest failure. A failure in `f` says some literal false in
-    /// `f` is required; preconditions are mostly positive and, in a
-    /// curriculum, made of what earlier goals made true (`achieved`: every
-    /// variable some skill's success set). So the agent tries the skill
-    /// next where all of the largest failure's achieved variables hold and
-    /// something more does ([`Self::fails_in`]): each failure then rules
-    /// out every state it holds, where trying the states a step or two
-    /// from the start (any one the skill had not failed in, the belief
-    /// before) ruled out one state each, and a goal took ~130 failures of
-    /// its skill before the first success (issue #21,
-    /// docs/performance.md). Returns whether the condition changed.
-    pub(super) fn set_achieved(&mut self, achieved: &Bits) -> bool {
-        if !self.successes.is_empty() || self.largest_failure.len() != self.n {
-            return false;
-        }
-        let vars = self
-            .largest_failure
-            .and(achieved)
-            .and_not(&self.effect_vars);
-        let grown = Cube::from_literals(self.n, vars.ones_iter().map(|v| (v, true)));
-        if grown == self.grown {
-            return false;
-        }
-        self.grown_words = CubeWords::of(&grown);
-        self.grown = grown;
-        true
     }
 
     /// `core` and `required`: what every plausible conjunction must hold.

@@ -160,16 +160,6 @@ pub struct VersionSpaceSkill {
     /// step apart, which are mostly inside the same failure (a hint only:
     /// checked before it is believed, whatever the list became since).
     inside_hint: std::cell::Cell<u32>,
-    /// While no success is recorded: the recorded failure with the most
-    /// variables true (the first of them on ties).
-    largest_failure: State,
-    /// While no success is recorded: the condition planned with
-    /// ([`Self::planning_condition`]): the variables of `largest_failure`
-    /// that some skill's success has made true ([`Self::set_achieved`]).
-    /// Empty until a failure with such a variable.
-    grown: Cube,
-    /// `grown` on its nonzero words (set with it).
-    grown_words: CubeWords,
     /// [`frequency::state_hash`] of every state in `seen`: a state whose hash is not
     /// here was never sampled, without hashing it again per primitive.
     seen_hashes: FastSet<u64>,
@@ -223,9 +213,6 @@ impl VersionSpaceSkill {
             maximal_failures: Vec::new(),
             failure_union: Bits::zeros(n),
             inside_hint: std::cell::Cell::new(0),
-            largest_failure: Bits::zeros(n),
-            grown: Cube::empty(n),
-            grown_words: CubeWords::default(),
             seen_hashes: FastSet::default(),
             succ_counts: Vec::new(),
             fail_counts: Vec::new(),

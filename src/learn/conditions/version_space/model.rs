@@ -22,10 +22,6 @@ pub struct VersionSpace {
     /// [`ConditionModel::summaries_version`]: bumped by an observation
     /// that changes the observed skill's summary condition.
     summaries_version: u64,
-    /// Every variable some primitive's success has set: what the
-    /// curriculum has made true, from which a never-succeeded skill's
-    /// planning condition grows ([`VersionSpaceSkill::set_achieved`]).
-    achieved: crate::ir::Bits,
 }
 
 impl VersionSpace {
@@ -45,7 +41,6 @@ impl VersionSpace {
             frequency: Frequency::new(n),
             probe_fewest: params.probe_fewest,
             summaries_version: 0,
-            achieved: crate::ir::Bits::zeros(n),
         }
     }
 
@@ -73,25 +68,8 @@ impl ConditionModel for VersionSpace {
             self.frequency.add(s);
             let before = k.summary_key();
             k.observe(s, success, &self.frequency);
-            let wider = success && !k.effect.set.is_subset(&self.achieved);
-            if wider {
-                self.achieved.or_assign(&k.effect.set);
-            } else {
-                k.set_achieved(&self.achieved);
-            }
             if k.summary_key() != before {
                 self.summaries_version += 1;
-            }
-            if wider {
-                // Rare (a skill's first success): every skill not yet seen
-                // succeed may plan with more.
-                let mut changed = false;
-                for l in self.skills.iter_mut().flatten() {
-                    changed |= l.set_achieved(&self.achieved);
-                }
-                if changed {
-                    self.summaries_version += 1;
-                }
             }
         }
     }
@@ -123,11 +101,6 @@ impl ConditionModel for VersionSpace {
             open.retain(|&k| self.skill(k).is_some_and(|l| l.successes.len() == fewest));
         }
         Some(open[rng.gen_range(0..open.len())])
-    }
-
-    fn planning_condition(&self, skill: SkillId) -> Option<crate::ir::Condition> {
-        self.skill(skill)
-            .and_then(VersionSpaceSkill::planning_condition)
     }
 
     fn may_need(&self, skill: SkillId) -> Option<Cube> {
