@@ -47,7 +47,11 @@ fn the_conditions_right_wrapper_passes_the_summaries_version_on() {
         let before = wrapped.summaries_version();
         bare.observe(k, &s, ok);
         wrapped.observe(k, &s, ok);
-        assert_eq!(wrapped.summaries_version(), bare.summaries_version(), "step {step}");
+        assert_eq!(
+            wrapped.summaries_version(),
+            bare.summaries_version(),
+            "step {step}"
+        );
         bumps += usize::from(wrapped.summaries_version() != before);
         s = after;
     }
