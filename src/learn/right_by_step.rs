@@ -173,4 +173,10 @@ impl ConditionModel for RightByStep<'_> {
     fn visited(&self) -> Option<&BTreeSet<State>> {
         self.inner.visited()
     }
+    // Forwarded so the search keeps its view of the primitives while no
+    // summary changes (without it every search of a version-space run
+    // read every primitive again: issue #21).
+    fn summaries_version(&self) -> Option<u64> {
+        self.inner.summaries_version()
+    }
 }
