@@ -109,6 +109,13 @@ impl ConditionModel for Mixed<'_> {
         self.learner.visited()
     }
 
+    // The stated summaries never change, so the learner's version is the
+    // whole model's: the search keeps its view of the primitives between
+    // searches here too (issue #21; `RightByStep` forwards it likewise).
+    fn summaries_version(&self) -> Option<u64> {
+        self.learner.summaries_version()
+    }
+
     fn experiment(&self, rng: &mut Rng64) -> Option<(SkillId, State)> {
         self.learner
             .experiment(rng)
@@ -163,16 +170,21 @@ mod tests {
         let mut m = Mixed::new(&d, learner);
         let none = Bits::zeros(2);
         let a = Bits::from_indices(2, [0]);
-        // Stated: believed from the start, and nothing observed changes it.
+        // Stated: believed from the start, and nothing observed changes it
+        // (nor the version the search keeps its view of the summaries by).
         assert!(m.summary(0).ready);
+        let v0 = m.summaries_version();
+        assert!(v0.is_some());
         m.observe(0, &a, false);
         assert_eq!(m.summary(0).samples, 0);
+        assert_eq!(m.summaries_version(), v0);
         assert!(!m.fails_in(0, &none));
         // Unstated: learned from what is observed.
         assert_eq!(m.summary(1).samples, 0);
         m.observe(1, &none, false);
         m.observe(1, &a, true);
         assert_eq!(m.summary(1).samples, 2);
+        assert_ne!(m.summaries_version(), v0);
         let learned = m.summary(1).condition.expect("a condition is learned");
         assert!(learned.holds(&a) && !learned.holds(&none), "{learned:?}");
         // A learner inside: nothing it answers may be kept.
