@@ -422,6 +422,15 @@ pub(super) struct Cone {
     skills: Vec<u32>,
 }
 
+impl Cone {
+    /// The skills (positions, ascending) whose effects the goal's cost can
+    /// depend on: the only ones a plan towards the goal needs (a step
+    /// outside makes no fact any step of the cone or the goal reads).
+    pub(super) fn skills(&self) -> &[u32] {
+        &self.skills
+    }
+}
+
 /// `(fact, skill)` pairs, skills ascending, as offsets per fact.
 fn by_fact(num_facts: usize, pairs: impl Iterator<Item = (Fact, u32)>) -> (Vec<u32>, Vec<u32>) {
     let pairs: Vec<(Fact, u32)> = pairs.collect();

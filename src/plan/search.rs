@@ -232,6 +232,16 @@ pub struct Search<'a> {
     /// a successor). Elsewhere the eager search is kept as it was: the
     /// same plans on every shipped example.
     deferred: bool,
+    /// With a model whose answers are fixed for the run, only the goal's
+    /// cone is expanded: per step, whether it is in it. A step outside the
+    /// cone makes no fact that the goal or any condition of the cone
+    /// reads, so removing it from a plan leaves a plan (one step shorter):
+    /// no shortest plan uses one, and none is needed to reach the goal.
+    /// Expansions and estimates then count the cone they read. At 100,000
+    /// variables an expansion scanned every step and made a successor of
+    /// each of the ~14,000 applicable at the start, for goals whose cone
+    /// is a few dozen skills (issue #21).
+    in_cone: Option<Vec<bool>>,
     budget: usize,
     /// Work is exact until it reaches the whole budget; past that it is a
     /// lower bound (see [`Search::best_first`]).
@@ -267,12 +277,23 @@ impl<'a> Search<'a> {
             let (k, n) = (prepared.steps.len(), prepared.relaxation.num_vars());
             k.saturating_mul(n / 16 + 1 + k) > budget / OPTIMAL_SHARE
         };
-        // Deferred, every estimate goes through the goal's cone, forward
-        // or not.
-        let cone = if deferred {
+        let pruned = prepared.fixed.is_some();
+        // Deferred or pruned, every estimate goes through the goal's cone,
+        // forward or not.
+        let cone = if deferred || pruned {
             Some(prepared.relaxation.cone_of(&goal_facts))
         } else {
             prepared.relaxation.cone(&goal_facts)
+        };
+        let in_cone = match (&cone, pruned) {
+            (Some(c), true) => {
+                let mut mark = vec![false; prepared.steps.len()];
+                for &i in c.skills() {
+                    mark[i as usize] = true;
+                }
+                Some(mark)
+            }
+            _ => None,
         };
         Search {
             model,
@@ -282,6 +303,7 @@ impl<'a> Search<'a> {
             goal_facts,
             cone,
             deferred,
+            in_cone,
             budget,
             stats: SearchStats::default(),
             #[cfg(test)]
@@ -334,6 +356,7 @@ impl<'a> Search<'a> {
         #[cfg(test)]
         if self.plain {
             self.cone = None;
+            self.in_cone = None;
         }
         #[cfg(test)]
         let plain = self.plain;
@@ -347,6 +370,7 @@ impl<'a> Search<'a> {
             goal_facts,
             cone,
             deferred,
+            in_cone,
             budget,
             stats,
             ..
@@ -365,9 +389,17 @@ impl<'a> Search<'a> {
             .map(|(i, m)| (i, m, goal.values.word(i)))
             .collect();
         let lazy = !plain && *deferred;
+        let in_cone = in_cone.as_deref();
+        // The steps an expansion looks at: the goal's cone when pruned.
+        let scanned: Vec<u32> = match (in_cone, &*cone) {
+            (Some(_), Some(c)) => c.skills().to_vec(),
+            _ => (0..steps.len() as u32).collect(),
+        };
         let mut estimate = |s: &State, stats: &mut SearchStats| -> u32 {
             let (h, work) = match cone {
-                Some(cone) if lazy => relaxation.estimate_cone(cone, s, goal_facts, agg),
+                Some(cone) if lazy || in_cone.is_some() => {
+                    relaxation.estimate_cone(cone, s, goal_facts, agg)
+                }
                 Some(cone) => relaxation.estimate_in(cone, s, goal_facts, agg),
                 None => relaxation.estimate(s, goal_facts, agg),
             };
@@ -461,7 +493,7 @@ impl<'a> Search<'a> {
                 return Err(SearchFailed::Budget);
             }
             stats.expanded += 1;
-            stats.work += steps.len();
+            stats.work += scanned.len();
             let g_next = nodes.g[node] + 1;
             applicable.clear();
             // With a fixed model a step's applicability reads only the
@@ -488,7 +520,12 @@ impl<'a> Search<'a> {
                             while bits != 0 {
                                 let v = w * 64 + bits.trailing_zeros() as usize;
                                 bits &= bits - 1;
-                                again.extend_from_slice(readers.of(v));
+                                match in_cone {
+                                    Some(mark) => again.extend(
+                                        readers.of(v).iter().filter(|&&i| mark[i as usize]),
+                                    ),
+                                    None => again.extend_from_slice(readers.of(v)),
+                                }
                             }
                         }
                         again.sort_unstable();
@@ -520,7 +557,8 @@ impl<'a> Search<'a> {
                     let s = nodes.state(node, &effects);
                     // A step that changes nothing is never part of a shortest
                     // plan; one the agent believes fails is not applicable.
-                    applicable.extend(steps.iter().enumerate().filter_map(|(i, a)| {
+                    applicable.extend(scanned.iter().filter_map(|&i| {
+                        let (i, a) = (i as usize, &steps[i as usize]);
                         let fails = || match fixed {
                             Some(known) => known[i]
                                 .as_ref()

@@ -5,14 +5,34 @@
 use super::*;
 use crate::library::KnownConditions;
 
-/// The shortcuts (estimates over the goal's cone, successors left
-/// unestimated past the budget, lazy states) give the same result as
-/// estimating everything over every skill, on a forward domain and on
-/// ones that are not, with budgets that run out at every stage.
+/// Whether `plan` takes `start` to `goal` under known conditions, every
+/// step's condition holding and its effect changing something.
+fn valid(d: &crate::ir::Domain, plan: &[SkillId], goal: &Cube) -> bool {
+    let library = SkillLibrary::primitives_only(d);
+    let model = KnownConditions { domain: d };
+    let mut s = d.start.clone();
+    for &k in plan {
+        let effect = library.primitive_effect_change(k);
+        if model.fails_in(k, &s) || effect.holds_in(&s) {
+            return false;
+        }
+        effect.apply(&mut s);
+    }
+    goal.holds(&s)
+}
+
+/// With known conditions the search expands only the goal's cone, with the
+/// shortcuts (estimates over the cone, successors left unestimated past
+/// the budget, lazy states, incremental applicability): wherever the plain
+/// search (every step, every estimate over every skill) proves a goal
+/// unreachable so does it; wherever the plain one finds a plan it finds a
+/// valid one too, no longer in total, and it answers at least as often,
+/// with budgets that run out at every stage.
 #[test]
-fn shortcuts_give_the_plain_search_result() {
+fn the_cone_search_answers_where_the_plain_search_does() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let mut budget_runs = 0;
+    let (mut budget_runs, mut answered, mut plain_answered) = (0, 0, 0);
+    let (mut len, mut plain_len) = (0, 0);
     for (file, goals) in [
         ("examples/random100-all.hpd", 12),
         ("examples/crafting.hpd", 40),
@@ -33,12 +53,25 @@ fn shortcuts_give_the_plain_search_result() {
                 let mut reference = Search::new(&mut plain, &model, goal, budget, &[]);
                 reference.plain = true;
                 let want = reference.run(&d.start);
-                assert_eq!(got, want, "{file} budget {budget}");
                 budget_runs += usize::from(want == Err(SearchFailed::Budget));
+                if want == Err(SearchFailed::Unreachable) {
+                    assert_eq!(got, want, "{file} budget {budget}");
+                }
+                if let Ok(p) = &got {
+                    assert!(valid(&d, p, goal), "{file} budget {budget}: {p:?}");
+                    answered += 1;
+                }
+                if let (Ok(p), Ok(q)) = (&got, &want) {
+                    len += p.len();
+                    plain_len += q.len();
+                }
+                plain_answered += usize::from(want.is_ok());
             }
         }
     }
     assert!(budget_runs > 5, "budget ran out {budget_runs} times");
+    assert!(answered >= plain_answered, "{answered} < {plain_answered}");
+    assert!(len <= plain_len, "{len} > {plain_len}");
 }
 
 /// While learning, successors are estimated only when taken off the open
