@@ -237,10 +237,12 @@ pub struct Search<'a> {
     /// cone makes no fact that the goal or any condition of the cone
     /// reads, so removing it from a plan leaves a plan (one step shorter):
     /// no shortest plan uses one, and none is needed to reach the goal.
-    /// Expansions and estimates then count the cone they read. At 100,000
-    /// variables an expansion scanned every step and made a successor of
-    /// each of the ~14,000 applicable at the start, for goals whose cone
-    /// is a few dozen skills (issue #21).
+    /// Work is still counted in the reference formulation's units (every
+    /// step per expansion, every skill per estimate round), so a search
+    /// ends within the budget where it did for the same expansions. At
+    /// 100,000 variables an expansion scanned every step and made, hashed
+    /// and estimated a successor of each of the ~14,000 applicable at the
+    /// start, for goals whose cone is a few dozen skills (issue #21).
     in_cone: Option<Vec<bool>>,
     budget: usize,
     /// Work is exact until it reaches the whole budget; past that it is a
@@ -277,24 +279,28 @@ impl<'a> Search<'a> {
             let (k, n) = (prepared.steps.len(), prepared.relaxation.num_vars());
             k.saturating_mul(n / 16 + 1 + k) > budget / OPTIMAL_SHARE
         };
-        let pruned = prepared.fixed.is_some();
-        // Deferred or pruned, every estimate goes through the goal's cone,
-        // forward or not.
-        let cone = if deferred || pruned {
+        // Deferred, every estimate goes through the goal's cone, forward
+        // or not.
+        let cone = if deferred {
             Some(prepared.relaxation.cone_of(&goal_facts))
         } else {
             prepared.relaxation.cone(&goal_facts)
         };
-        let in_cone = match (&cone, pruned) {
-            (Some(c), true) => {
-                let mut mark = vec![false; prepared.steps.len()];
-                for &i in c.skills() {
-                    mark[i as usize] = true;
+        let in_cone = prepared.fixed.is_some().then(|| {
+            let of_goal;
+            let c = match &cone {
+                Some(c) => c,
+                None => {
+                    of_goal = prepared.relaxation.cone_of(&goal_facts);
+                    &of_goal
                 }
-                Some(mark)
+            };
+            let mut mark = vec![false; prepared.steps.len()];
+            for &i in c.skills() {
+                mark[i as usize] = true;
             }
-            _ => None,
-        };
+            mark
+        });
         Search {
             model,
             refuted,
@@ -391,15 +397,15 @@ impl<'a> Search<'a> {
         let lazy = !plain && *deferred;
         let in_cone = in_cone.as_deref();
         // The steps an expansion looks at: the goal's cone when pruned.
-        let scanned: Vec<u32> = match (in_cone, &*cone) {
-            (Some(_), Some(c)) => c.skills().to_vec(),
-            _ => (0..steps.len() as u32).collect(),
+        let scanned: Vec<u32> = match in_cone {
+            Some(mark) => (0..steps.len() as u32)
+                .filter(|&i| mark[i as usize])
+                .collect(),
+            None => (0..steps.len() as u32).collect(),
         };
         let mut estimate = |s: &State, stats: &mut SearchStats| -> u32 {
             let (h, work) = match cone {
-                Some(cone) if lazy || in_cone.is_some() => {
-                    relaxation.estimate_cone(cone, s, goal_facts, agg)
-                }
+                Some(cone) if lazy => relaxation.estimate_cone(cone, s, goal_facts, agg),
                 Some(cone) => relaxation.estimate_in(cone, s, goal_facts, agg),
                 None => relaxation.estimate(s, goal_facts, agg),
             };
@@ -493,7 +499,9 @@ impl<'a> Search<'a> {
                 return Err(SearchFailed::Budget);
             }
             stats.expanded += 1;
-            stats.work += scanned.len();
+            // The reference formulation's units (every step), pruned or
+            // not: the budget ends a search after the expansions it did.
+            stats.work += steps.len();
             let g_next = nodes.g[node] + 1;
             applicable.clear();
             // With a fixed model a step's applicability reads only the
