@@ -88,7 +88,7 @@ impl Nodes {
     }
 
     /// Node `k`'s state (made now from its parent's if not yet).
-    pub fn state(&mut self, k: usize, effects: &[&EffectWords]) -> &State {
+    pub fn state(&mut self, k: usize, effects: &[EffectWords]) -> &State {
         if self.states[k].is_none() {
             let p = self.parent[k].0 as usize;
             let mut s = self.state(p, effects).clone();
@@ -103,12 +103,12 @@ impl Nodes {
     pub fn holds_after(
         &mut self,
         k: usize,
-        effects: &[&EffectWords],
+        effects: &[EffectWords],
         step: usize,
         cube_words: &[(usize, u64, u64)],
     ) -> bool {
         let s = self.state(k, effects);
-        let e = effects[step];
+        let e = &effects[step];
         cube_words
             .iter()
             .all(|&(i, m, v)| (word_after(s, e, i) ^ v) & m == 0)
@@ -120,12 +120,12 @@ impl Nodes {
     pub fn reach(
         &mut self,
         from: usize,
-        effects: &[&EffectWords],
+        effects: &[EffectWords],
         step: usize,
         id: SkillId,
         g: u32,
     ) -> Reached {
-        let e = effects[step];
+        let e = &effects[step];
         let h0 = self.hash[from];
         let h = {
             let s = self.state(from, effects);

@@ -176,6 +176,9 @@ impl Relaxation {
     pub(super) fn cone_of(&self, goal: &[Fact]) -> Cone {
         let mut fact_in = vec![false; self.cost.len()];
         let mut skill_in = vec![false; self.len()];
+        // The cone's skills as found; sorted below (a scan of every skill
+        // was most of a search's set-up at 100,000 variables).
+        let mut skills: Vec<u32> = Vec::new();
         let mut facts: Vec<Fact> = Vec::new();
         let mut todo: Vec<Fact> = Vec::new();
         for &f in goal {
@@ -193,6 +196,7 @@ impl Relaxation {
                     continue;
                 }
                 skill_in[i] = true;
+                skills.push(i as u32);
                 let a0 = self.alt_start[i] as usize;
                 let a1 = self.alt_start[i + 1] as usize;
                 for &c in &self.facts[self.fact_start[a0] as usize..self.fact_start[a1] as usize] {
@@ -203,9 +207,7 @@ impl Relaxation {
                 }
             }
         }
-        let skills = (0..self.len() as u32)
-            .filter(|&i| skill_in[i as usize])
-            .collect();
+        skills.sort_unstable();
         Cone { facts, skills }
     }
 

@@ -63,11 +63,10 @@ use super::nodes::{Nodes, Reached};
 use super::relaxed::{Aggregate, Cone, Fact, Relaxation, RelaxedSkill, INF};
 use crate::ir::hash::FastMap;
 
-/// One primitive as the search expands it: the facts its effect makes
-/// true and its effect as words.
+/// One primitive as the search expands it (its effect as words is
+/// [`Prepared::effects`] at the same position).
 struct Step {
     id: SkillId,
-    effect: EffectWords,
 }
 
 /// Which estimate and weight a phase uses.
@@ -96,6 +95,10 @@ impl Estimate {
 /// condition: at 100,000 variables that was most of a search).
 pub struct Prepared {
     steps: Vec<Step>,
+    /// Per step, its effect as words: the node table reads them by
+    /// position, kept here so that a search does not collect them (at
+    /// 100,000 variables a list of every step per search phase).
+    effects: Vec<EffectWords>,
     relaxation: Relaxation,
     /// For a model whose answers are fixed for the run
     /// ([`Prepared::fixed`]): per step, its condition as words (`None`: no
@@ -136,6 +139,7 @@ impl Prepared {
             })
             .collect();
         let mut steps = Vec::with_capacity(ids.len());
+        let mut effects = Vec::with_capacity(ids.len());
         let mut relaxed = Vec::with_capacity(ids.len());
         for id in ids {
             let alternatives = model
@@ -148,13 +152,12 @@ impl Prepared {
                 alternatives,
                 adds: facts_of(effect_cube),
             });
-            steps.push(Step {
-                id,
-                effect: library.primitive_effect_change(id).clone(),
-            });
+            steps.push(Step { id });
+            effects.push(library.primitive_effect_change(id).clone());
         }
         Prepared {
             steps,
+            effects,
             relaxation: Relaxation::new(library.num_vars(), &relaxed),
             fixed: None,
             readers: Readers::default(),
@@ -178,9 +181,9 @@ impl Prepared {
         );
         let n = library.num_vars();
         let mut by_var: Vec<Vec<u32>> = vec![Vec::new(); n];
-        for (i, a) in p.steps.iter().enumerate() {
+        for (i, effect) in p.effects.iter().enumerate() {
             let mut vars: Vec<usize> = Vec::new();
-            for &(w, set, clear) in a.effect.words() {
+            for &(w, set, clear) in effect.words() {
                 let mut bits = set | clear;
                 while bits != 0 {
                     vars.push(w * 64 + bits.trailing_zeros() as usize);
@@ -244,6 +247,9 @@ pub struct Search<'a> {
     /// and estimated a successor of each of the ~14,000 applicable at the
     /// start, for goals whose cone is a few dozen skills (issue #21).
     in_cone: Option<Vec<bool>>,
+    /// With `in_cone`: the cone's steps, ascending (what an expansion
+    /// scans).
+    scanned: Option<Vec<u32>>,
     budget: usize,
     /// Work is exact until it reaches the whole budget; past that it is a
     /// lower bound (see [`Search::best_first`]).
@@ -286,7 +292,7 @@ impl<'a> Search<'a> {
         } else {
             prepared.relaxation.cone(&goal_facts)
         };
-        let in_cone = prepared.fixed.is_some().then(|| {
+        let (in_cone, scanned) = if prepared.fixed.is_some() {
             let of_goal;
             let c = match &cone {
                 Some(c) => c,
@@ -299,8 +305,10 @@ impl<'a> Search<'a> {
             for &i in c.skills() {
                 mark[i as usize] = true;
             }
-            mark
-        });
+            (Some(mark), Some(c.skills().to_vec()))
+        } else {
+            (None, None)
+        };
         Search {
             model,
             refuted,
@@ -310,6 +318,7 @@ impl<'a> Search<'a> {
             cone,
             deferred,
             in_cone,
+            scanned,
             budget,
             stats: SearchStats::default(),
             #[cfg(test)]
@@ -363,6 +372,7 @@ impl<'a> Search<'a> {
         if self.plain {
             self.cone = None;
             self.in_cone = None;
+            self.scanned = None;
         }
         #[cfg(test)]
         let plain = self.plain;
@@ -377,18 +387,20 @@ impl<'a> Search<'a> {
             cone,
             deferred,
             in_cone,
+            scanned,
             budget,
             stats,
             ..
         } = self;
         let Prepared {
             steps,
+            effects,
             relaxation,
             fixed,
             readers,
         } = &mut **prepared;
         let (fixed, readers) = (&*fixed, &*readers);
-        let effects: Vec<&EffectWords> = steps.iter().map(|a| &a.effect).collect();
+        let effects = &effects[..];
         let goal_words: Vec<(usize, u64, u64)> = goal
             .mask
             .nonzero_words()
@@ -397,11 +409,13 @@ impl<'a> Search<'a> {
         let lazy = !plain && *deferred;
         let in_cone = in_cone.as_deref();
         // The steps an expansion looks at: the goal's cone when pruned.
-        let scanned: Vec<u32> = match in_cone {
-            Some(mark) => (0..steps.len() as u32)
-                .filter(|&i| mark[i as usize])
-                .collect(),
-            None => (0..steps.len() as u32).collect(),
+        let every: Vec<u32>;
+        let scanned: &[u32] = match scanned {
+            Some(list) => list,
+            None => {
+                every = (0..steps.len() as u32).collect();
+                &every
+            }
         };
         let mut estimate = |s: &State, stats: &mut SearchStats| -> u32 {
             let (h, work) = match cone {
@@ -457,7 +471,7 @@ impl<'a> Search<'a> {
                     })
                 };
                 pending[node] = false;
-                let h = estimate(nodes.state(node, &effects), stats);
+                let h = estimate(nodes.state(node, effects), stats);
                 hs[node] = h;
                 if h == INF {
                     continue; // a dead end under the belief
@@ -485,7 +499,7 @@ impl<'a> Search<'a> {
                     }
                 }
             }
-            if goal.holds(nodes.state(node, &effects)) {
+            if goal.holds(nodes.state(node, effects)) {
                 let mut plan = Vec::new();
                 let mut at = node;
                 while nodes.parent[at].0 != u32::MAX {
@@ -515,15 +529,15 @@ impl<'a> Search<'a> {
                     let via = nodes.via(node);
                     let parent_list = applicable_at.get(&p).cloned();
                     parent_list.map(|before| {
-                        let s = nodes.state(node, &effects);
+                        let s = nodes.state(node, effects);
                         let ask = |i: usize| {
-                            !steps[i].effect.holds_in(s)
+                            !effects[i].holds_in(s)
                                 && !known[i]
                                     .as_ref()
                                     .is_some_and(|cubes| !cubes.iter().any(|c| c.holds(s)))
                         };
                         let mut again: Vec<u32> = Vec::new();
-                        for &(w, set, clear) in steps[via].effect.words() {
+                        for &(w, set, clear) in effects[via].words() {
                             let mut bits = set | clear;
                             while bits != 0 {
                                 let v = w * 64 + bits.trailing_zeros() as usize;
@@ -562,7 +576,7 @@ impl<'a> Search<'a> {
             match derived {
                 Some(list) => applicable.extend(list.iter().map(|&i| i as usize)),
                 None => {
-                    let s = nodes.state(node, &effects);
+                    let s = nodes.state(node, effects);
                     // A step that changes nothing is never part of a shortest
                     // plan; one the agent believes fails is not applicable.
                     applicable.extend(scanned.iter().filter_map(|&i| {
@@ -573,7 +587,7 @@ impl<'a> Search<'a> {
                                 .is_some_and(|cubes| !cubes.iter().any(|c| c.holds(s))),
                             None => model.fails_in(a.id, s),
                         };
-                        (!a.effect.holds_in(s)
+                        (!effects[i].holds_in(s)
                             && !fails()
                             && !refuted.iter().any(|(k, at)| *k == a.id && at == s))
                         .then_some(i)
@@ -585,7 +599,7 @@ impl<'a> Search<'a> {
             }
             for &step in &applicable {
                 let id = steps[step].id;
-                let idx = match nodes.reach(node, &effects, step, id, g_next) {
+                let idx = match nodes.reach(node, effects, step, id, g_next) {
                     Reached::Seen(k) if nodes.g[k as usize] <= g_next => continue,
                     Reached::Seen(k) => {
                         nodes.improve(k as usize, node, step, id, g_next);
@@ -597,16 +611,16 @@ impl<'a> Search<'a> {
                     // Listed at the smallest estimate a state where the
                     // goal does not hold can have (1), estimated when
                     // taken off (deferred, see `best_first`); a goal's is 0.
-                    let at_goal = nodes.holds_after(node, &effects, step, &goal_words);
+                    let at_goal = nodes.holds_after(node, effects, step, &goal_words);
                     hs.push(u32::from(!at_goal));
                     pending.push(!at_goal);
                 } else if hs.len() <= idx as usize {
                     let past_budget = !plain && stats.work >= limit && stats.work >= *budget;
-                    if past_budget && !nodes.holds_after(node, &effects, step, &goal_words) {
+                    if past_budget && !nodes.holds_after(node, effects, step, &goal_words) {
                         hs.push(1);
                         pending.push(true);
                     } else {
-                        let h = estimate(nodes.state(idx as usize, &effects), stats);
+                        let h = estimate(nodes.state(idx as usize, effects), stats);
                         hs.push(h);
                         pending.push(false);
                     }
