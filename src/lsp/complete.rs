@@ -102,6 +102,30 @@ fn place(text: &str, at: usize) -> Place {
     Place::TopLevel
 }
 
+/// The skill whose `{ … }` the cursor at `at` is in, if any: a plan never
+/// offers its own skill (a plan that names itself is `hpd::plan_cycle`).
+fn enclosing_skill(text: &str, at: usize) -> Option<&str> {
+    let before = &text[..at];
+    let mut depth = 0usize;
+    let open = before.char_indices().rev().find_map(|(i, c)| match c {
+        '}' => {
+            depth += 1;
+            None
+        }
+        '{' if depth == 0 => Some(i),
+        '{' => {
+            depth -= 1;
+            None
+        }
+        _ => None,
+    })?;
+    let mut words = before[..open]
+        .rsplit(|c: char| !is_ident(c))
+        .filter(|w| !w.is_empty());
+    let name = words.next()?;
+    (words.next() == Some("skill")).then_some(name)
+}
+
 fn keyword(word: &str) -> lt::CompletionItem {
     lt::CompletionItem {
         label: word.to_string(),
@@ -203,6 +227,9 @@ pub fn completion(a: &Analyzed, p: lt::CompletionParams) -> Result<Value, Fail> 
         Place::NewName => Vec::new(),
         Place::Skills { line_start } => {
             let mut v = names(Kind::Skill, lt::CompletionItemKind::FUNCTION);
+            if let Some(own) = enclosing_skill(text, start) {
+                v.retain(|item| item.label != own);
+            }
             if line_start {
                 v.extend(clauses());
             }
@@ -251,6 +278,34 @@ mod tests {
         ];
         for (text, want) in cases {
             assert_eq!(place(text, text.len()), want, "{text:?}");
+        }
+    }
+
+    #[test]
+    fn a_plan_is_inside_its_own_skill() {
+        let cases = [
+            ("skill make_tea { plan boil, ", Some("make_tea")),
+            (
+                "skill a {
+    pre x
+    plan b, ",
+                Some("a"),
+            ),
+            (
+                "skill a { effect x }
+skill b { plan ",
+                Some("b"),
+            ),
+            (
+                "skill a { effect x }
+",
+                None,
+            ),
+            ("use \"lib.hpd\" { pre s: ", None),
+            ("", None),
+        ];
+        for (text, want) in cases {
+            assert_eq!(enclosing_skill(text, text.len()), want, "{text:?}");
         }
     }
 }

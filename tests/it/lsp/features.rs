@@ -127,7 +127,8 @@ fn the_examples_check_clean_and_every_feature_answers() {
         code_count(&expert, "get_wood")
     );
 
-    // Completion: skills after `plan`, variables after `pre`.
+    // Completion: skills after `plan`, variables after `pre`; never the
+    // skill whose plan it is (that would be `hpd::plan_cycle`).
     let plan_at = pos16(&expert, "plan   get_wood", 0).add(7);
     let items = c.at("textDocument/completion", &expert_uri, plan_at, json!({}));
     let labels: Vec<&str> = items["items"]
@@ -137,8 +138,12 @@ fn the_examples_check_clean_and_every_feature_answers() {
         .map(|i| i["label"].as_str().unwrap())
         .collect();
     assert!(
-        labels.contains(&"get_wood") && labels.contains(&"make_stick_kit"),
+        labels.contains(&"get_wood") && labels.contains(&"make_necklace_kit"),
         "{labels:?}"
+    );
+    assert!(
+        !labels.contains(&"make_stick_kit"),
+        "the plan's own skill offered: {labels:?}"
     );
     assert!(
         !labels.contains(&"wood"),
