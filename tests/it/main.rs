@@ -3,7 +3,6 @@
 //! is one former `tests/NAME.rs`; the fixtures stay in `tests/fixtures/`.
 
 mod baselines;
-mod belief;
 mod bench_cli;
 /// How every module runs the built binary.
 mod bin;
