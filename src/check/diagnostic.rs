@@ -256,6 +256,7 @@ pub mod codes {
     pub const EFFECT_ALWAYS_HOLDS: &str = "hpd::effect_always_holds";
     pub const CONSTANT_VARIABLE: &str = "hpd::constant_variable";
     pub const UNUSED_COMPOSITE: &str = "hpd::unused_composite";
+    pub const PRE_STRICTER_THAN_PLAN: &str = "hpd::pre_stricter_than_plan";
     pub const LIBRARY_DOMAIN_CHANGED: &str = "hpd::library_domain_changed";
 
     /// (code, severity, one line saying what it means).
@@ -297,6 +298,7 @@ pub mod codes {
         (EFFECT_ALWAYS_HOLDS, "warning", "a skill's effect already holds wherever its precondition holds, so it never changes anything"),
         (CONSTANT_VARIABLE, "warning", "no skill can change a variable"),
         (UNUSED_COMPOSITE, "warning", "a composite of a domain file is in no plan and its effect helps no curriculum entry or goal"),
+        (PRE_STRICTER_THAN_PLAN, "warning", "a composite's stated `pre` (one conjunction) asks for literals its plan does not need, so the planner will not use it where it would work"),
         (LIBRARY_DOMAIN_CHANGED, "warning", "an exported library's header records a domain fingerprint that the file it `use`s no longer has: the library was learned on another version of the domain"),
     ];
 }

@@ -14,6 +14,7 @@ pub mod effect_plan_mismatch;
 pub mod library_domain_changed;
 pub mod plan_cannot_run;
 pub mod plan_cycle;
+pub mod pre_stricter_than_plan;
 pub mod unreachable_goal;
 pub mod unused_composite;
 
@@ -37,5 +38,6 @@ pub fn warnings(cx: &Context<'_>, out: &mut Vec<Diagnostic>) {
     effect_always_holds::check(cx, out);
     constant_variable::check(cx, out);
     unused_composite::check(cx, out);
+    pre_stricter_than_plan::check(cx, out);
     library_domain_changed::check(cx, out);
 }
