@@ -230,7 +230,13 @@ pub fn parse_goal_literals(domain: &ir::Domain, text: &str) -> Result<WrittenGoa
     let found = |i: usize| -> (Span, String) {
         match text[i..].chars().next() {
             Some(c) => (Span::new(i, i + c.len_utf8()), format!("`{c}`")),
-            None => (Span::new(i, i), "the end".to_string()),
+            // At the end: the last character written, since miette draws
+            // no caret under an empty span at the end of the text (`a &`
+            // points at the `&`).
+            None => match text.trim_end().char_indices().next_back() {
+                Some((j, c)) => (Span::new(j, j + c.len_utf8()), "the end".to_string()),
+                None => (Span::new(i, i), "the end".to_string()),
+            },
         }
     };
     loop {
@@ -256,6 +262,7 @@ pub fn parse_goal_literals(domain: &ir::Domain, text: &str) -> Result<WrittenGoa
                 );
             } else {
                 let (span, what) = found(name_start);
+                let at_end = name_start >= text.trim_end().len();
                 diags.push(
                     Diagnostic::error(
                         codes::SYNTAX,
@@ -263,7 +270,11 @@ pub fn parse_goal_literals(domain: &ir::Domain, text: &str) -> Result<WrittenGoa
                         span,
                         format!("expected a variable name, found {what}"),
                     )
-                    .with_label("expected a variable")
+                    .with_label(if at_end {
+                        "expected a variable after this"
+                    } else {
+                        "expected a variable"
+                    })
                     .with_help("a goal is literals joined by `&`: `a & !b`"),
                 );
             }

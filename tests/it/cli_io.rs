@@ -851,6 +851,23 @@ fn unreachable_goal_is_a_diagnostic_on_the_goal_argument() {
         "{v}"
     );
     assert!(v["message"].as_str().unwrap().contains("`x  &  y`"), "{v}");
+    // A goal that stops short (`x & `) points at what it stopped after,
+    // inside the text as typed (an empty span at its end gets no caret).
+    let o = run(
+        &dir,
+        &["run", "u.hpd", "--goal", "x & ", "--message-format", "json"],
+    );
+    assert_eq!(o.status.code(), Some(1));
+    let lines = json_lines(&o);
+    let v = lines
+        .iter()
+        .find(|v| v["code"] == "hpd::syntax")
+        .expect("a syntax error");
+    assert_eq!(v["span"], serde_json::json!({"start": 2, "end": 3}), "{v}");
+    assert_eq!(
+        v["labels"][0]["message"], "expected a variable after this",
+        "{v}"
+    );
     let o = run(&dir, &["plan", "u.hpd", "--goal", "y"]);
     assert_eq!(o.status.code(), Some(3));
     let err = text(&o.stderr);
