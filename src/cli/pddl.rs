@@ -193,13 +193,41 @@ pub fn export(a: ExportArgs) -> Result<(), CliError> {
         ))
     })?;
     let inputs = load::input_paths(&input);
-    for (name, text) in [("domain", &files.domain), ("problem", &files.problem)] {
-        let path = common.output.join(format!("{name}.{ext}"));
-        load::check_output("-o", &path, &inputs)?;
+    let outputs = [("domain", &files.domain), ("problem", &files.problem)]
+        .map(|(name, text)| (common.output.join(format!("{name}.{ext}")), text));
+    // Every destination is checked before either is written, so a refusal
+    // leaves the folder as it was.
+    for (path, _) in &outputs {
+        load::check_output("-o", path, &inputs)?;
+        refuse_foreign(path)?;
+    }
+    for (path, text) in outputs {
         crate::outfile::write(&path, text.as_bytes())?;
         out::note(&format!("wrote {}", path.display()))?;
     }
     Ok(())
+}
+
+/// An existing file at an export's destination is replaced only when an
+/// earlier export wrote it (its first line says so): a hand-written
+/// `domain.pddl` in the folder is the user's work, not ours to replace.
+fn refuse_foreign(path: &Path) -> Result<(), CliError> {
+    use std::io::Read as _;
+    let Ok(file) = std::fs::File::open(path) else {
+        return Ok(());
+    };
+    let mut start = Vec::new();
+    let _ = file
+        .take(pddl::export::EXPORTED_BY.len() as u64)
+        .read_to_end(&mut start);
+    if start == pddl::export::EXPORTED_BY.as_bytes() {
+        return Ok(());
+    }
+    Err(CliError::usage(format!(
+        "-o {}: the file exists and was not written by `hpdc export`; nothing was written\n  \
+         help: write to another folder (`-o DIR`), or move the file away first",
+        path.display()
+    )))
 }
 
 /// `--plan-out FILE`: the executed steps that succeeded, one `(action

@@ -160,11 +160,17 @@ fn requirements(needs: &Needs, hierarchy: bool) -> String {
     r
 }
 
+/// How every exported file starts. `hpdc export` overwrites a file in
+/// its output folder only when it starts with this (an earlier export),
+/// so a hand-written `domain.pddl` there is never lost.
+pub const EXPORTED_BY: &str = "; Exported by `hpdc export ";
+
+fn first_line(source: &str, d: &Domain, what: &str) -> String {
+    format!("{EXPORTED_BY}{what}` from {source} (domain {}).\n", d.name)
+}
+
 fn header(source: &str, d: &Domain, what: &str) -> String {
-    let mut h = format!(
-        "; Exported by `hpdc export {what}` from {source} (domain {}).\n",
-        d.name
-    );
+    let mut h = first_line(source, d, what);
     let fails = d
         .skills
         .iter()
@@ -223,9 +229,16 @@ fn actions(d: &Domain, names: &Names, body: &mut String, needs: &mut Needs) {
     }
 }
 
-fn problem(d: &Domain, names: &Names, goal: &Cube, htn: Option<&str>, needs: &mut Needs) -> String {
+fn problem(
+    d: &Domain,
+    names: &Names,
+    goal: &Cube,
+    htn: Option<&str>,
+    needs: &mut Needs,
+    first: String,
+) -> String {
     let mut p = format!(
-        "(define (problem {}-problem)\n  (:domain {})\n",
+        "{first}(define (problem {}-problem)\n  (:domain {})\n",
         pddl_name(&d.name),
         pddl_name(&d.name)
     );
@@ -256,7 +269,14 @@ pub fn to_pddl(d: &Domain, goal: &Cube, source: &str) -> Result<Exported, Export
     };
     let mut body = String::new();
     actions(d, &names, &mut body, &mut needs);
-    let problem = problem(d, &names, goal, None, &mut needs);
+    let problem = problem(
+        d,
+        &names,
+        goal,
+        None,
+        &mut needs,
+        first_line(source, d, "pddl"),
+    );
     let domain = format!(
         "{}(define (domain {})\n  {}\n{}{body})\n",
         header(source, d, "pddl"),
@@ -306,7 +326,14 @@ pub fn to_hddl(d: &Domain, goal: &Cube, source: &str) -> Result<Exported, Export
         }
     }
     let htn = top.map(|(i, _)| names.skills[i].as_str());
-    let problem = problem(d, &names, goal, htn, &mut needs);
+    let problem = problem(
+        d,
+        &names,
+        goal,
+        htn,
+        &mut needs,
+        first_line(source, d, "hddl"),
+    );
     let domain = format!(
         "{}(define (domain {})\n  {}\n{}{tasks}{methods}{body})\n",
         header(source, d, "hddl"),

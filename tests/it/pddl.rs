@@ -319,6 +319,36 @@ fn export_then_import_lowers_to_the_same_primitives() {
 }
 
 #[test]
+fn export_replaces_its_own_files_but_never_a_hand_written_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().to_str().unwrap();
+    let export = || hpdc(&["export", "pddl", "examples/drawer.hpd", "-o", out]);
+    // Exporting twice into one folder replaces the first export.
+    assert!(export().status.success());
+    let first = std::fs::read(dir.path().join("problem.pddl")).unwrap();
+    assert!(export().status.success());
+    assert_eq!(
+        std::fs::read(dir.path().join("problem.pddl")).unwrap(),
+        first
+    );
+    // A problem.pddl the user wrote is refused before anything is
+    // written: domain.pddl is not touched either.
+    let mine = "(define (problem mine) (:domain drawer) (:init) (:goal (and)))\n";
+    std::fs::write(dir.path().join("problem.pddl"), mine).unwrap();
+    std::fs::remove_file(dir.path().join("domain.pddl")).unwrap();
+    let r = export();
+    assert_eq!(r.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(err.contains("not written by `hpdc export`"), "{err}");
+    assert!(err.contains("nothing was written"), "{err}");
+    assert_eq!(
+        std::fs::read_to_string(dir.path().join("problem.pddl")).unwrap(),
+        mine
+    );
+    assert!(!dir.path().join("domain.pddl").exists());
+}
+
+#[test]
 fn hddl_export_is_read_by_an_independent_hddl_parser() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("h");
