@@ -99,6 +99,10 @@ pub struct SkillDef {
     /// Span of the name in `skill NAME`.
     pub span: Span,
     pub body: Body,
+    /// Errors reported while the body was resolved (an undeclared name in
+    /// `pre`, a probability out of range...): the body leaves out what
+    /// they are about, so a reader of it (hover) must say it is partial.
+    pub body_errors: usize,
 }
 
 impl SkillDef {

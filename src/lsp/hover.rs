@@ -89,10 +89,22 @@ fn needs(s: &SkillDef, lit: (usize, bool)) -> bool {
 
 fn skill(m: &Model, s: &SkillDef) -> String {
     let mut out = Vec::new();
+    let partial = match s.body_errors {
+        0 => None,
+        1 => Some("1 error".to_string()),
+        n => Some(format!("{n} errors")),
+    };
+    let partial = partial.map(|n| {
+        format!(
+            "- **incomplete**: this skill has {n} (see the diagnostics); \
+             what follows leaves out what they are about"
+        )
+    });
     match &s.body {
         Body::Primitive(p) => {
             out.push(format!("**skill `{}`** (primitive)", s.name));
             out.push(String::new());
+            out.extend(partial);
             let pre = match &p.pre {
                 Precondition::Known(d) => dnf_text(m, d),
                 Precondition::Unknown => "? (only an environment knows)".to_string(),
@@ -118,6 +130,7 @@ fn skill(m: &Model, s: &SkillDef) -> String {
         Body::Composite(c) => {
             out.push(format!("**skill `{}`** (composite)", s.name));
             out.push(String::new());
+            out.extend(partial);
             match &c.derived {
                 Some(d) => {
                     out.push(format!("- derived pre: `{}`", m.cube_text(&d.pre)));

@@ -219,15 +219,18 @@ impl<'a> Resolver<'a> {
         }
         // Bodies after every name is declared: a plan may name a skill
         // written further down.
-        let mut bodies: Vec<(SkillId, Body)> = Vec::new();
+        let mut bodies: Vec<(SkillId, Body, usize)> = Vec::new();
         for (f, s, id) in decls {
+            let errors = self.diags.error_count();
             let body = self.skill_body(f, s);
+            let errors = self.diags.error_count() - errors;
             if let (Some(id), Some(body)) = (id, body) {
-                bodies.push((id, body));
+                bodies.push((id, body, errors));
             }
         }
-        for (id, body) in bodies {
+        for (id, body, errors) in bodies {
             self.model.skills[id].body = body;
+            self.model.skills[id].body_errors = errors;
         }
         for &f in &files {
             self.beliefs(f);

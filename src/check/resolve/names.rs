@@ -94,6 +94,7 @@ impl<'a> Resolver<'a> {
                 fail: 0.0,
                 belief: None,
             }),
+            body_errors: 0,
         });
         Some(id)
     }

@@ -519,3 +519,31 @@ fn hover_shows_a_librarys_belief_and_the_stated_condition() {
     assert!(hover.contains("the skill's own condition: `"), "{hover}");
     assert!(c.finish().success());
 }
+
+/// A skill whose body has an error (an undeclared name in `pre`) is
+/// hovered as incomplete, not as if its condition were "none"; a clean
+/// skill beside it is not.
+#[test]
+fn hover_says_a_skill_with_errors_is_incomplete() {
+    let text = "domain d\nstate { a, b }\nskill broken { pre ghost effect a }\nskill fine { pre a effect b }\nstart { }\ngoal b\n";
+    let dir = project("hover-partial", &[("d.hpd", text)]);
+    let u = uri(&dir.join("d.hpd"));
+    let (mut c, _) = Client::init(false);
+    c.open(&u, text);
+    let d = c.diagnostics(&u);
+    assert!(d.iter().any(|d| d["severity"] == 1), "{d:?}");
+    let hover = |c: &mut Client, needle| {
+        let h = c.at("textDocument/hover", &u, pos16(text, needle, 0), json!({}));
+        h["contents"]["value"].as_str().unwrap().to_string()
+    };
+    let broken = hover(&mut c, "broken");
+    assert!(
+        broken.contains("**incomplete**: this skill has 1 error"),
+        "{broken}"
+    );
+    let fine = hover(&mut c, "fine");
+    assert!(!fine.contains("incomplete"), "{fine}");
+    assert!(fine.contains("- pre: `a`"), "{fine}");
+    assert!(c.finish().success());
+    let _ = std::fs::remove_dir_all(&dir);
+}
