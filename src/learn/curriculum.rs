@@ -314,6 +314,10 @@ impl Trainer {
         self.memo.begin(library);
         let goals = domain.curriculum.len();
         let mut lab = (cfg.experiments > 0).then(|| Laboratory::new(cfg.seed));
+        // MEASUREMENT SWITCH (temporary): which states "settled" is judged on.
+        let variant = std::env::var("HPDC_SETTLED_ON").unwrap_or_else(|_| "goal".into());
+        let second = std::env::var("HPDC_SETTLED_SECOND").is_ok();
+        let mut run_states = BTreeSet::new();
         for (gi, goal) in domain.curriculum.iter().enumerate() {
             let mut report = GoalReport {
                 goal: goal.clone(),
@@ -333,9 +337,15 @@ impl Trainer {
                 }
                 // With `--advance settled`, the states this goal's episodes
                 // executed steps in: what "settled" is judged on.
+                let mut episode_states = BTreeSet::from([domain.start.clone()]);
+                let judged = match variant.as_str() {
+                    "all" => &mut run_states,
+                    "plan_start" => &mut episode_states,
+                    _ => &mut goal_states,
+                };
                 let mut rec = Recording {
                     inner: &mut *env,
-                    states: (cfg.advance == Advance::Settled).then_some(&mut goal_states),
+                    states: (cfg.advance == Advance::Settled).then_some(judged),
                 };
                 let env = &mut rec;
                 let mut ep = run_episode(env, library, model, agent, goal, cfg.train_steps, rng)?;
@@ -370,7 +380,8 @@ impl Trainer {
                             training.steps += probes;
                         }
                         let states = env.states.as_deref().unwrap_or(&EMPTY);
-                        settled = relies_on_settled(&*model, &steps, states);
+                        settled = relies_on_settled(&*model, &steps, states)
+                            && (!second || report.successes >= 2);
                     }
                     let learned = learn_from_episode(library, &*model, &ep, goal, rng);
                     self.memo.learned(library, &learned);
@@ -475,13 +486,22 @@ fn probe_after_goal(
     rng: &mut Rng64,
 ) -> Result<usize, SimError> {
     let mut steps = 0;
+    let prefer = std::env::var("HPDC_SETTLED_PROBE_RELIED").is_ok();
+    let mut tried = BTreeSet::new();
     while steps < budget
         && !relies_on_settled(&*model, relied, env.states.as_deref().unwrap_or(&EMPTY))
     {
         let before = env.state().clone();
-        let Some(k) = model.probe(&before, rng) else {
+        let here = BTreeSet::from([before.clone()]);
+        let open_relied = relied.iter().copied().find(|&k| {
+            prefer
+                && !tried.contains(&(k, before.clone()))
+                && model.certainty_on(k, &here).is_some_and(|c| !c.settled)
+        });
+        let Some(k) = open_relied.or_else(|| model.probe(&before, rng)) else {
             break;
         };
+        tried.insert((k, before.clone()));
         let after = env.step(k)?;
         let effect = library.effect(SkillRef::Primitive(k));
         let ok = crate::plan::step_succeeded(effect, &before, &after, cfg.success_rule);
