@@ -31,10 +31,14 @@ pub enum Advance {
     #[default]
     Successes,
     /// Also as soon as an episode succeeded and the condition of every
-    /// primitive its learned steps rely on is settled
-    /// ([`crate::library::ConditionModel::certainty`]): more episodes of
-    /// the same goal would confirm, not teach. Lifts the paper's floor of
-    /// five episodes per goal.
+    /// primitive its learned steps rely on is settled on the states the
+    /// goal's episodes executed steps in
+    /// ([`crate::library::ConditionModel::certainty_on`]: no such state,
+    /// other than one where the skill already ran, would tell two of its
+    /// candidates apart): more episodes of the same goal would confirm,
+    /// not teach. Lifts the paper's floor of five episodes per goal.
+    /// Judging on every state of the run instead was measured and not kept
+    /// (README, "`--advance`").
     Settled,
 }
 
@@ -314,10 +318,6 @@ impl Trainer {
         self.memo.begin(library);
         let goals = domain.curriculum.len();
         let mut lab = (cfg.experiments > 0).then(|| Laboratory::new(cfg.seed));
-        // MEASUREMENT SWITCH (temporary): which states "settled" is judged on.
-        let variant = std::env::var("HPDC_SETTLED_ON").unwrap_or_else(|_| "goal".into());
-        let second = std::env::var("HPDC_SETTLED_SECOND").is_ok();
-        let mut run_states = BTreeSet::new();
         for (gi, goal) in domain.curriculum.iter().enumerate() {
             let mut report = GoalReport {
                 goal: goal.clone(),
@@ -337,15 +337,9 @@ impl Trainer {
                 }
                 // With `--advance settled`, the states this goal's episodes
                 // executed steps in: what "settled" is judged on.
-                let mut episode_states = BTreeSet::from([domain.start.clone()]);
-                let judged = match variant.as_str() {
-                    "all" => &mut run_states,
-                    "plan_start" => &mut episode_states,
-                    _ => &mut goal_states,
-                };
                 let mut rec = Recording {
                     inner: &mut *env,
-                    states: (cfg.advance == Advance::Settled).then_some(judged),
+                    states: (cfg.advance == Advance::Settled).then_some(&mut goal_states),
                 };
                 let env = &mut rec;
                 let mut ep = run_episode(env, library, model, agent, goal, cfg.train_steps, rng)?;
@@ -380,8 +374,7 @@ impl Trainer {
                             training.steps += probes;
                         }
                         let states = env.states.as_deref().unwrap_or(&EMPTY);
-                        settled = relies_on_settled(&*model, &steps, states)
-                            && (!second || report.successes >= 2);
+                        settled = relies_on_settled(&*model, &steps, states);
                     }
                     let learned = learn_from_episode(library, &*model, &ep, goal, rng);
                     self.memo.learned(library, &learned);
@@ -486,22 +479,13 @@ fn probe_after_goal(
     rng: &mut Rng64,
 ) -> Result<usize, SimError> {
     let mut steps = 0;
-    let prefer = std::env::var("HPDC_SETTLED_PROBE_RELIED").is_ok();
-    let mut tried = BTreeSet::new();
     while steps < budget
         && !relies_on_settled(&*model, relied, env.states.as_deref().unwrap_or(&EMPTY))
     {
         let before = env.state().clone();
-        let here = BTreeSet::from([before.clone()]);
-        let open_relied = relied.iter().copied().find(|&k| {
-            prefer
-                && !tried.contains(&(k, before.clone()))
-                && model.certainty_on(k, &here).is_some_and(|c| !c.settled)
-        });
-        let Some(k) = open_relied.or_else(|| model.probe(&before, rng)) else {
+        let Some(k) = model.probe(&before, rng) else {
             break;
         };
-        tried.insert((k, before.clone()));
         let after = env.step(k)?;
         let effect = library.effect(SkillRef::Primitive(k));
         let ok = crate::plan::step_succeeded(effect, &before, &after, cfg.success_rule);

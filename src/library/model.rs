@@ -70,7 +70,9 @@ pub trait ConditionModel {
         None
     }
     /// [`ConditionModel::certainty`] judged on `states` only (the curriculum
-    /// asks about the states one goal's episodes reached).
+    /// asks about the states one goal's episodes reached), as conjunctions,
+    /// and not unsettled by a state where the skill was already executed
+    /// (nothing is left to ask there).
     fn certainty_on(&self, skill: SkillId, _states: &BTreeSet<State>) -> Option<Certainty> {
         self.certainty(skill)
     }

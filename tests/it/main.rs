@@ -2,6 +2,7 @@
 //! dependencies instead of one per file (see README, "Tests"). Each module
 //! is one former `tests/NAME.rs`; the fixtures stay in `tests/fixtures/`.
 
+mod advance;
 mod baselines;
 mod bench_cli;
 /// How every module runs the built binary.

@@ -252,6 +252,22 @@ impl VersionSpaceSkill {
     /// A skill never seen succeed, or one planned with a disjunction, is
     /// never settled.
     pub fn certainty(&self, visited: &BTreeSet<State>, disjunctions: bool) -> Certainty {
+        self.certainty_with(visited, disjunctions, false)
+    }
+
+    /// [`Self::certainty`], and with `skip_sampled` a state where the skill
+    /// was already executed does not unsettle it: its outcome there is
+    /// recorded, and executing it again would teach nothing the probe would
+    /// ask for (`openness` closes such states too). `--advance settled`
+    /// judges so: without it, a state where a flaky skill's failure left
+    /// `G` standing kept the goal unsettled until the paper's floor, with
+    /// no question the agent could ask (README, "`--advance`").
+    pub fn certainty_with(
+        &self,
+        visited: &BTreeSet<State>,
+        disjunctions: bool,
+        skip_sampled: bool,
+    ) -> Certainty {
         let unsettled = |candidates| Certainty {
             settled: false,
             candidates,
@@ -297,7 +313,10 @@ impl VersionSpaceSkill {
                 continue;
             }
             let g = self.conj.holds(s);
-            if !self.specific_holds(s) && (g || self.plausible_at(s)) {
+            if !self.specific_holds(s)
+                && (g || self.plausible_at(s))
+                && !(skip_sampled && self.was_sampled(s))
+            {
                 ambiguous = true;
                 testable_pos.or_assign(&self.s_pos.and_not(s));
                 testable_neg.or_assign(&self.s_neg.and(s));
@@ -575,5 +594,14 @@ mod tests {
         let visited: BTreeSet<State> = [st(&[0, 1]), st(&[0]), st(&[0, 3])].into();
         assert!(!k.certainty(&visited, false).settled);
         assert!(k.uncertain(&st(&[0, 3])), "G without the weak x1 holds");
+        // Where it already ran, its outcome is recorded and nothing is
+        // left to ask there: `--advance settled` judges so.
+        let ran: BTreeSet<State> = [st(&[0, 1]), st(&[0])].into();
+        assert!(!k.certainty(&ran, false).settled);
+        assert!(k.certainty_with(&ran, false, true).settled);
+        assert!(
+            !k.certainty_with(&visited, false, true).settled,
+            "it never ran in {{x0, x3}}"
+        );
     }
 }

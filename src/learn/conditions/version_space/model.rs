@@ -128,7 +128,8 @@ impl ConditionModel for VersionSpace {
     }
 
     fn certainty_on(&self, skill: SkillId, states: &BTreeSet<State>) -> Option<Certainty> {
-        self.skill(skill).map(|k| k.certainty(states, false))
+        self.skill(skill)
+            .map(|k| k.certainty_with(states, false, true))
     }
 
     fn visited(&self) -> Option<&BTreeSet<State>> {
