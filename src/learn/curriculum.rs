@@ -31,10 +31,14 @@ pub enum Advance {
     #[default]
     Successes,
     /// Also as soon as an episode succeeded and the condition of every
-    /// primitive its learned steps rely on is settled
-    /// ([`crate::library::ConditionModel::certainty`]): more episodes of
-    /// the same goal would confirm, not teach. Lifts the paper's floor of
-    /// five episodes per goal.
+    /// primitive its learned steps rely on is settled on the states the
+    /// goal's episodes executed steps in
+    /// ([`crate::library::ConditionModel::certainty_on`]: no such state,
+    /// other than one where the skill already ran, would tell two of its
+    /// candidates apart): more episodes of the same goal would confirm,
+    /// not teach. Lifts the paper's floor of five episodes per goal.
+    /// Judging on every state of the run instead was measured and not kept
+    /// (README, "`--advance`").
     Settled,
 }
 
