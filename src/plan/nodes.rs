@@ -83,6 +83,27 @@ impl Nodes {
         }
     }
 
+    /// [`Nodes::new`] in place: every table emptied, their memory kept
+    /// (a learning agent searches on most steps, and growing the lookup
+    /// again each time was a twentieth of a run at 1,000 variables).
+    pub fn reset(&mut self, start: &State) {
+        let h = state_hash(start);
+        self.states.clear();
+        self.parent.clear();
+        self.via.clear();
+        self.g.clear();
+        self.hash.clear();
+        self.seen.clear();
+        self.same.clear();
+        self.states.push(Some(start.clone()));
+        self.parent.push((NONE, 0));
+        self.via.push(NONE);
+        self.g.push(0);
+        self.hash.push(h);
+        self.seen.insert(h, 0);
+        self.same.push(NONE);
+    }
+
     pub fn len(&self) -> usize {
         self.g.len()
     }

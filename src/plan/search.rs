@@ -25,7 +25,7 @@
 use crate::ir::{Condition, Cube, CubeWords, EffectWords, SkillId, State};
 use crate::library::{ConditionModel, SkillLibrary, SkillRef};
 use std::cmp::Reverse;
-use std::collections::{BTreeSet, BinaryHeap};
+use std::collections::BTreeSet;
 
 /// Default work budget of one search: units are "one skill looked at"
 /// (a successor tried, or one skill's relaxed cost in an estimate). About
@@ -59,9 +59,12 @@ pub struct SearchStats {
     pub work: usize,
 }
 
-use super::nodes::{Nodes, Reached};
+use super::nodes::Reached;
 use super::relaxed::{Aggregate, Cone, Fact, Relaxation, RelaxedSkill, INF};
-use crate::ir::hash::FastMap;
+use scratch::Scratch;
+
+#[path = "search/scratch.rs"]
+mod scratch;
 
 /// One primitive as the search expands it (its effect as words is
 /// [`Prepared::effects`] at the same position).
@@ -108,6 +111,9 @@ pub struct Prepared {
     /// With `fixed`: per variable, the steps whose condition or effect
     /// mentions it.
     readers: Readers,
+    /// The last search's tables and estimates, for the next over this
+    /// view ([`scratch`]).
+    scratch: Scratch,
 }
 
 /// Steps by variable, as offsets.
@@ -161,6 +167,7 @@ impl Prepared {
             relaxation: Relaxation::new(library.num_vars(), &relaxed),
             fixed: None,
             readers: Readers::default(),
+            scratch: Scratch::default(),
         }
     }
 
@@ -292,6 +299,17 @@ impl<'a> Search<'a> {
         } else {
             prepared.relaxation.cone(&goal_facts)
         };
+        // While conditions are learned and every successor is estimated,
+        // the next search over this view (the next failed step's) is
+        // mostly towards the same goal from nearby states: its estimates
+        // are kept. Deferred estimates read a cone of a few dozen skills,
+        // cheaper than a lookup; a fixed model's view lives for a run of
+        // many goals.
+        if prepared.fixed.is_none() && !deferred {
+            prepared.scratch.memo.keep_for(&goal_facts);
+        } else {
+            prepared.scratch.memo.off();
+        }
         let (in_cone, scanned) = if prepared.fixed.is_some() {
             let of_goal;
             let c = match &cone {
@@ -398,7 +416,20 @@ impl<'a> Search<'a> {
             relaxation,
             fixed,
             readers,
+            scratch,
         } = &mut **prepared;
+        let Scratch {
+            nodes,
+            hs,
+            pending,
+            open,
+            applicable,
+            applicable_at,
+            memo,
+        } = scratch;
+        // (Tests: the plain formulation computes every estimate.)
+        let remember = memo.is_on() && !plain;
+        let max = matches!(kind, Estimate::Max);
         let (fixed, readers) = (&*fixed, &*readers);
         let effects = &effects[..];
         let goal_words: Vec<(usize, u64, u64)> = goal
@@ -418,33 +449,42 @@ impl<'a> Search<'a> {
             }
         };
         let mut estimate = |s: &State, stats: &mut SearchStats| -> u32 {
-            let (h, work) = match cone {
-                Some(cone) if lazy => relaxation.estimate_cone(cone, s, goal_facts, agg),
-                Some(cone) => relaxation.estimate_in(cone, s, goal_facts, agg),
-                None => relaxation.estimate(s, goal_facts, agg),
-            };
+            let remembered = if remember { memo.get(max, s) } else { None };
+            let (h, work) = remembered.unwrap_or_else(|| {
+                let fresh = match cone {
+                    Some(cone) if lazy => relaxation.estimate_cone(cone, s, goal_facts, agg),
+                    Some(cone) => relaxation.estimate_in(cone, s, goal_facts, agg),
+                    None => relaxation.estimate(s, goal_facts, agg),
+                };
+                if remember {
+                    memo.put(max, s, fresh);
+                }
+                fresh
+            });
             stats.work += work;
             h
         };
-        let mut nodes = Nodes::new(start);
+        let nodes = scratch_nodes(nodes, start);
         let h0 = estimate(start, stats);
         if h0 == INF {
             return Err(SearchFailed::Unreachable);
         }
         // The estimate of each node, computed once; `pending`: not yet
         // (see above), `hs` holds 1 until it is.
-        let mut hs: Vec<u32> = vec![h0];
-        let mut pending: Vec<bool> = vec![false];
+        hs.clear();
+        hs.push(h0);
+        pending.clear();
+        pending.push(false);
         // (f, h, node number): the smallest first, so ties go to the
         // estimate closest to the goal, then to the node made first.
-        let mut open: BinaryHeap<Reverse<(u64, u32, u32, u32)>> = BinaryHeap::new();
+        open.clear();
         open.push(Reverse((weight * u64::from(h0), h0, 0, 0)));
         // The smallest key of a goal node on the open list, once pending
         // nodes exist (then no node is expanded again).
         let mut best_goal: Option<Option<(u64, u32, u32, u32)>> = None;
-        let mut applicable: Vec<usize> = Vec::new();
+        applicable.clear();
         // The applicable steps of each expanded node (lookups only).
-        let mut applicable_at: FastMap<u32, Vec<u32>> = FastMap::default();
+        applicable_at.clear();
         while let Some(Reverse(key)) = open.pop() {
             let (_, _, node, g_then) = key;
             let node = node as usize;
@@ -597,7 +637,7 @@ impl<'a> Search<'a> {
             if fixed.is_some() && refuted.is_empty() {
                 applicable_at.insert(node as u32, applicable.iter().map(|&i| i as u32).collect());
             }
-            for &step in &applicable {
+            for &step in applicable.iter() {
                 let id = steps[step].id;
                 let idx = match nodes.reach(node, effects, step, id, g_next) {
                     Reached::Seen(k) if nodes.g[k as usize] <= g_next => continue,
@@ -634,6 +674,21 @@ impl<'a> Search<'a> {
             }
         }
         Err(SearchFailed::Unreachable)
+    }
+}
+
+/// The node table of `slot` for a search from `start`, emptied (made the
+/// first time).
+fn scratch_nodes<'n>(
+    slot: &'n mut Option<super::nodes::Nodes>,
+    start: &State,
+) -> &'n mut super::nodes::Nodes {
+    match slot {
+        Some(n) => {
+            n.reset(start);
+            n
+        }
+        slot => slot.insert(super::nodes::Nodes::new(start)),
     }
 }
 

@@ -143,6 +143,12 @@ impl VersionSpaceSkill {
             .filter(|v| v.intersects(&core_lits))
             .cloned()
             .collect();
+        self.required_words = self
+            .required
+            .iter()
+            .map(|v| split_literal_words(n, v, &self.s_pos, &self.s_neg))
+            .collect();
+        self.core_words = CubeWords::of(&core);
         self.core = core;
     }
 
@@ -372,6 +378,42 @@ impl VersionSpaceSkill {
             self.mode = Mode::Disjunction;
         }
     }
+}
+
+/// A literal set over `2n` bits (`v`: the literal `v`, `n + v`: `!v`) as
+/// variable words `(word, positive, negative)` with a nonzero part,
+/// ascending, each part within `pos` (`neg`).
+fn split_literal_words(n: usize, lits: &Bits, pos: &Bits, neg: &Bits) -> Vec<(u32, u64, u64)> {
+    let mut out: Vec<(u32, u64, u64)> = Vec::new();
+    let mut add = |v: usize, positive: bool| {
+        let w = (v / 64) as u32;
+        let bit = 1u64 << (v % 64);
+        let at = match out.binary_search_by_key(&w, |e| e.0) {
+            Ok(i) => i,
+            Err(i) => {
+                out.insert(i, (w, 0, 0));
+                i
+            }
+        };
+        if positive {
+            out[at].1 |= bit;
+        } else {
+            out[at].2 |= bit;
+        }
+    };
+    for l in lits.ones_iter() {
+        if l < n {
+            add(l, true);
+        } else {
+            add(l - n, false);
+        }
+    }
+    for e in &mut out {
+        e.1 &= pos.word(e.0 as usize);
+        e.2 &= neg.word(e.0 as usize);
+    }
+    out.retain(|e| e.1 | e.2 != 0);
+    out
 }
 
 #[cfg(test)]

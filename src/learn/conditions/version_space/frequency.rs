@@ -55,13 +55,22 @@ pub(super) fn state_hash(s: &State) -> u64 {
 }
 
 /// A literal set over `2n` bits: `v` is the literal `v`, `n + v` is `!v`.
+///
+/// Built on whole words (dense, as bit by bit before): `neg` is shifted
+/// by `n` bits into place. Bit by bit it was a fifth of a learning run at
+/// 1,000 variables (issue #21).
 pub(super) fn literal_set(n: usize, pos: &Bits, neg: &Bits) -> Bits {
     let mut l = Bits::zeros(2 * n);
-    for v in pos.ones_iter() {
-        l.set(v, true);
+    let out = l.words_mut();
+    let (q, r) = (n / 64, n % 64);
+    for (i, w) in pos.nonzero_words() {
+        out[i] |= w;
     }
-    for v in neg.ones_iter() {
-        l.set(n + v, true);
+    for (i, w) in neg.nonzero_words() {
+        out[i + q] |= w << r;
+        if r > 0 && i + q + 1 < out.len() {
+            out[i + q + 1] |= w >> (64 - r);
+        }
     }
     l
 }

@@ -222,11 +222,17 @@ impl VersionSpaceSkill {
     /// literals of `S` true there hit every violation `core` hits.
     fn plausible_at(&self, s: &State) -> bool {
         // `core` is within `S` and hits every required violation.
-        if self.core.holds(s) {
+        if self.core_words.holds(s) {
             return true;
         }
-        let held = literal_set(self.n, &self.s_pos.and(s), &self.s_neg.and_not(s));
-        self.required.iter().all(|v| v.intersects(&held))
+        // A violation's literal is held where it is a literal of `S`
+        // (`required_words` keeps only those) true in `s`.
+        self.required_words.iter().all(|v| {
+            v.iter().any(|&(w, pos, neg)| {
+                let x = s.word(w as usize);
+                (pos & x) | (neg & !x) != 0
+            })
+        })
     }
 
     /// Whether the condition is settled by the states seen (`visited`:

@@ -189,6 +189,15 @@ pub struct VersionSpaceSkill {
     /// The violation sets `core` hits: every plausible conjunction hits
     /// them (the others are explained by noise or a weak literal).
     required: Vec<Bits>,
+    /// `core` on its nonzero words (set with it).
+    core_words: CubeWords,
+    /// `required` on variable words, for the probe's
+    /// [`Self::plausible_at`], asked of every primitive on every step:
+    /// per violation, its `(word, positive literals, negative literals)`
+    /// with a nonzero part, within `S` (set with `required`). Building a
+    /// `2n`-bit literal set bit by bit for each question was a quarter of
+    /// a learning run at 1,000 variables (issue #21).
+    required_words: Vec<Vec<(u32, u64, u64)>>,
     unexplained: usize,
     /// Failures explained only by weakly supported negative literals.
     unsupported: usize,
@@ -225,6 +234,8 @@ impl VersionSpaceSkill {
             conj_words: CubeWords::default(),
             core: Cube::empty(n),
             required: Vec::new(),
+            core_words: CubeWords::default(),
+            required_words: Vec::new(),
             unexplained: 0,
             unsupported: 0,
             disj_candidates: Bits::zeros(n),
