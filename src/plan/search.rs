@@ -22,10 +22,9 @@
 //! 10,000-variable domain gets an answer — possibly "out of budget" — in
 //! bounded time; the caller then plans hierarchically).
 
-use crate::ir::{Condition, Cube, CubeWords, EffectWords, SkillId, State};
-use crate::library::{ConditionModel, SkillLibrary, SkillRef};
+use crate::ir::{Cube, SkillId, State};
+use crate::library::{ConditionModel, SkillLibrary};
 use std::cmp::Reverse;
-use std::collections::BTreeSet;
 
 /// Default work budget of one search: units are "one skill looked at"
 /// (a successor tried, or one skill's relaxed cost in an estimate). About
@@ -60,17 +59,16 @@ pub struct SearchStats {
 }
 
 use super::nodes::Reached;
-use super::relaxed::{Aggregate, Cone, Fact, Relaxation, RelaxedSkill, INF};
+use super::relaxed::{Aggregate, Cone, Fact, INF};
 use scratch::Scratch;
 
 #[path = "search/scratch.rs"]
 mod scratch;
 
-/// One primitive as the search expands it (its effect as words is
-/// [`Prepared::effects`] at the same position).
-struct Step {
-    id: SkillId,
-}
+#[path = "search/prepared.rs"]
+mod prepared;
+use prepared::facts_of;
+pub use prepared::Prepared;
 
 /// Which estimate and weight a phase uses.
 #[derive(Clone, Copy)]
@@ -87,137 +85,6 @@ impl Estimate {
             Estimate::Max => Aggregate::Max,
             Estimate::Add => Aggregate::Add,
         }
-    }
-}
-
-/// What a search reads of the library and the model before it starts:
-/// every primitive with an effect (the ones in the index), in ascending
-/// id order, with its believed condition as the relaxed estimate sees it.
-/// Built once per search, or once per run for a model whose answers are
-/// fixed for the run ([`Prepared::new`] reads every primitive's
-/// condition: at 100,000 variables that was most of a search).
-pub struct Prepared {
-    steps: Vec<Step>,
-    /// Per step, its effect as words: the node table reads them by
-    /// position, kept here so that a search does not collect them (at
-    /// 100,000 variables a list of every step per search phase).
-    effects: Vec<EffectWords>,
-    relaxation: Relaxation,
-    /// For a model whose answers are fixed for the run
-    /// ([`Prepared::fixed`]): per step, its condition as words (`None`: no
-    /// condition), which is what the model's `fails_in` answers from.
-    /// Asking the model was most of an expansion at 10,000 variables.
-    fixed: Option<Vec<Option<Vec<CubeWords>>>>,
-    /// With `fixed`: per variable, the steps whose condition or effect
-    /// mentions it.
-    readers: Readers,
-    /// The last search's tables and estimates, for the next over this
-    /// view ([`scratch`]).
-    scratch: Scratch,
-}
-
-/// Steps by variable, as offsets.
-#[derive(Default)]
-struct Readers {
-    start: Vec<u32>,
-    steps: Vec<u32>,
-}
-
-impl Readers {
-    fn of(&self, v: usize) -> &[u32] {
-        match (self.start.get(v), self.start.get(v + 1)) {
-            (Some(&a), Some(&b)) => &self.steps[a as usize..b as usize],
-            _ => &[],
-        }
-    }
-}
-
-impl Prepared {
-    pub fn new(library: &SkillLibrary, model: &dyn ConditionModel) -> Prepared {
-        // Ascending ids: successors, and therefore ties, in skill order.
-        let ids: BTreeSet<SkillId> = library
-            .index()
-            .values()
-            .flatten()
-            .filter_map(|r| match r {
-                SkillRef::Primitive(id) => Some(*id),
-                SkillRef::Composite(_) => None,
-            })
-            .collect();
-        let mut steps = Vec::with_capacity(ids.len());
-        let mut effects = Vec::with_capacity(ids.len());
-        let mut relaxed = Vec::with_capacity(ids.len());
-        for id in ids {
-            let alternatives = model
-                .summary(id)
-                .condition
-                .filter(|c: &Condition| !c.is_always())
-                .map(|c| c.cubes.iter().map(facts_of).collect());
-            let effect_cube = library.effect(SkillRef::Primitive(id));
-            relaxed.push(RelaxedSkill {
-                alternatives,
-                adds: facts_of(effect_cube),
-            });
-            steps.push(Step { id });
-            effects.push(library.primitive_effect_change(id).clone());
-        }
-        Prepared {
-            steps,
-            effects,
-            relaxation: Relaxation::new(library.num_vars(), &relaxed),
-            fixed: None,
-            readers: Readers::default(),
-            scratch: Scratch::default(),
-        }
-    }
-
-    /// [`Prepared::new`] for a model whose answers are fixed for the run
-    /// (known conditions, [`crate::library::Reuse::Fixed`]): a step fails
-    /// in `s` exactly when its stated condition (the model's
-    /// [`ConditionModel::summary`]) does not hold there.
-    pub fn fixed(library: &SkillLibrary, model: &dyn ConditionModel) -> Prepared {
-        let mut p = Prepared::new(library, model);
-        p.fixed = Some(
-            p.steps
-                .iter()
-                .map(|a| {
-                    let c = model.summary(a.id).condition?;
-                    Some(c.cubes.iter().map(CubeWords::of).collect())
-                })
-                .collect(),
-        );
-        let n = library.num_vars();
-        let mut by_var: Vec<Vec<u32>> = vec![Vec::new(); n];
-        for (i, effect) in p.effects.iter().enumerate() {
-            let mut vars: Vec<usize> = Vec::new();
-            for &(w, set, clear) in effect.words() {
-                let mut bits = set | clear;
-                while bits != 0 {
-                    vars.push(w * 64 + bits.trailing_zeros() as usize);
-                    bits &= bits - 1;
-                }
-            }
-            if let Some(Some(Some(cubes))) = p.fixed.as_ref().map(|f| f.get(i)) {
-                for c in cubes {
-                    vars.extend(c.literals().map(|(v, _)| v));
-                }
-            }
-            vars.sort_unstable();
-            vars.dedup();
-            for v in vars {
-                if let Some(list) = by_var.get_mut(v) {
-                    list.push(i as u32);
-                }
-            }
-        }
-        let mut start = vec![0u32];
-        let mut steps = Vec::new();
-        for list in by_var {
-            steps.extend(list);
-            start.push(steps.len() as u32);
-        }
-        p.readers = Readers { start, steps };
-        p
     }
 }
 
@@ -265,12 +132,6 @@ pub struct Search<'a> {
     /// (the formulation the shortcuts must agree with).
     #[cfg(test)]
     plain: bool,
-}
-
-fn facts_of(c: &Cube) -> Vec<Fact> {
-    c.literals()
-        .map(|(v, val)| (2 * v + usize::from(val)) as Fact)
-        .collect()
 }
 
 impl<'a> Search<'a> {
@@ -416,6 +277,7 @@ impl<'a> Search<'a> {
             relaxation,
             fixed,
             readers,
+            one_word,
             scratch,
         } = &mut **prepared;
         let Scratch {
@@ -430,7 +292,8 @@ impl<'a> Search<'a> {
         // (Tests: the plain formulation computes every estimate.)
         let remember = memo.is_on() && !plain;
         let max = matches!(kind, Estimate::Max);
-        let (fixed, readers) = (&*fixed, &*readers);
+        let (fixed, readers, one_word) = (&*fixed, &*readers, &one_word[..]);
+        let mut refuted_here: Vec<SkillId> = Vec::new();
         let effects = &effects[..];
         let goal_words: Vec<(usize, u64, u64)> = goal
             .mask
@@ -617,6 +480,12 @@ impl<'a> Search<'a> {
                 Some(list) => applicable.extend(list.iter().map(|&i| i as usize)),
                 None => {
                     let s = nodes.state(node, effects);
+                    // The steps refuted in this very state, found once per
+                    // expansion rather than per step (up to 64 state
+                    // comparisons for each of thousands of steps).
+                    refuted_here.clear();
+                    refuted_here.extend(refuted.iter().filter(|(_, at)| at == s).map(|p| p.0));
+                    let dense = s.dense_words();
                     // A step that changes nothing is never part of a shortest
                     // plan; one the agent believes fails is not applicable.
                     applicable.extend(scanned.iter().filter_map(|&i| {
@@ -627,10 +496,14 @@ impl<'a> Search<'a> {
                                 .is_some_and(|cubes| !cubes.iter().any(|c| c.holds(s))),
                             None => model.fails_in(a.id, s),
                         };
-                        (!effects[i].holds_in(s)
-                            && !fails()
-                            && !refuted.iter().any(|(k, at)| *k == a.id && at == s))
-                        .then_some(i)
+                        let done = match (one_word[i], dense) {
+                            ((w, set, clear), Some(sw)) if w != u32::MAX => {
+                                let x = sw[w as usize];
+                                set & !x == 0 && clear & x == 0
+                            }
+                            _ => effects[i].holds_in(s),
+                        };
+                        (!done && !fails() && !refuted_here.contains(&a.id)).then_some(i)
                     }));
                 }
             }

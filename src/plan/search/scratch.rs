@@ -51,9 +51,12 @@ impl Default for Scratch {
     }
 }
 
-/// At most this many state words are remembered (32 MB); past it the memo
-/// starts again empty.
-const MEMO_WORDS: usize = 1 << 22;
+/// At most about this many bytes are remembered (16 MB); past it the memo
+/// starts again empty. An entry costs its state's words and about 112
+/// bytes besides (the state's header and allocation, the estimate, the
+/// table's slot): a cap on words alone let 100-variable states take 40 MB.
+const MEMO_BYTES: usize = 16 << 20;
+const ENTRY_BYTES: usize = 112;
 
 /// Relaxed estimates by state, for one goal: h-max and h-add apart, each
 /// with the work it counted.
@@ -63,7 +66,11 @@ pub(super) struct EstimateMemo {
     goal: Option<Vec<Fact>>,
     max: FastMap<State, (u32, usize)>,
     add: FastMap<State, (u32, usize)>,
-    words: usize,
+    /// What the entries cost, roughly ([`MEMO_BYTES`]).
+    bytes: usize,
+    /// Tests: how many estimates were answered from the memo.
+    #[cfg(test)]
+    pub hits: usize,
 }
 
 impl EstimateMemo {
@@ -89,21 +96,26 @@ impl EstimateMemo {
     fn clear(&mut self) {
         self.max.clear();
         self.add.clear();
-        self.words = 0;
+        self.bytes = 0;
     }
 
     /// The remembered `(estimate, work)` of `s` (`max`: h-max, else h-add).
-    pub fn get(&self, max: bool, s: &State) -> Option<(u32, usize)> {
+    pub fn get(&mut self, max: bool, s: &State) -> Option<(u32, usize)> {
         let map = if max { &self.max } else { &self.add };
-        map.get(s).copied()
+        let found = map.get(s).copied();
+        #[cfg(test)]
+        {
+            self.hits += usize::from(found.is_some());
+        }
+        found
     }
 
     pub fn put(&mut self, max: bool, s: &State, value: (u32, usize)) {
-        let w = s.len().div_ceil(64).max(1);
-        if self.words + w > MEMO_WORDS {
+        let bytes = 8 * s.len().div_ceil(64) + ENTRY_BYTES;
+        if self.bytes + bytes > MEMO_BYTES {
             self.clear();
         }
-        self.words += w;
+        self.bytes += bytes;
         let map = if max { &mut self.max } else { &mut self.add };
         map.insert(s.clone(), value);
     }

@@ -132,3 +132,61 @@ fn deferred_estimates_give_the_plain_answer_with_less_work() {
         "no search answered where the plain one ran out"
     );
 }
+
+/// While conditions are learned, a view kept across searches (as the agent
+/// keeps it while [`ConditionModel::summaries_version`] stays the same)
+/// remembers its tables and estimates: after random steps on a shipped
+/// example, every search over it gives the plan, the expansions and the
+/// work of a search over a view made afresh, from repeated and nearby
+/// states, towards goals that change.
+#[test]
+fn a_kept_view_searches_as_a_fresh_one() {
+    use crate::learn::conditions::{version_space::VersionSpace, LearnerParams};
+    use rand::Rng;
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let d = crate::lower::load(&root.join("examples/random100-all.hpd"), &[])
+        .expect("random100-all loads")
+        .domain;
+    let library = SkillLibrary::primitives_only(&d);
+    let truth = KnownConditions { domain: &d };
+    let mut model = VersionSpace::new(&d, &LearnerParams::default());
+    let mut rng = crate::sim::rng_for(3, 0);
+    let goals: Vec<&Cube> = d.curriculum.iter().take(6).collect();
+    let primitives: Vec<SkillId> = d.primitives().collect();
+    let mut kept: Option<(Prepared, Option<u64>)> = None;
+    let mut s = d.start.clone();
+    let (mut searches, mut answered, mut hits) = (0, 0, 0);
+    for step in 0..400 {
+        let k = primitives[rng.gen_range(0..primitives.len())];
+        let ok = !truth.fails_in(k, &s);
+        model.observe(k, &s, ok);
+        if ok {
+            library.primitive_effect_change(k).apply(&mut s);
+        }
+        if step % 3 != 0 {
+            continue;
+        }
+        let version = model.summaries_version();
+        if kept.as_ref().map(|k| k.1) != Some(version) {
+            hits += kept.as_ref().map_or(0, |k| k.0.scratch.memo.hits);
+            kept = Some((Prepared::new(&library, &model), version));
+        }
+        let view = &mut kept.as_mut().expect("made above").0;
+        // The same state twice, towards two goals in turn.
+        for goal in [goals[step % 6], goals[(step + 1) % 6], goals[step % 6]] {
+            let mut search = Search::new(&mut *view, &model, goal, 30_000, &[]);
+            let got = search.run(&s);
+            let got_stats = search.stats;
+            let mut fresh = Prepared::new(&library, &model);
+            let mut reference = Search::new(&mut fresh, &model, goal, 30_000, &[]);
+            let want = reference.run(&s);
+            assert_eq!(got, want, "step {step}");
+            assert_eq!(got_stats, reference.stats, "step {step}");
+            searches += 1;
+            answered += usize::from(got.is_ok());
+        }
+    }
+    hits += kept.map_or(0, |k| k.0.scratch.memo.hits);
+    assert!(searches > 300 && answered > 30, "{searches} {answered}");
+    assert!(hits > 1000, "estimates remembered: {hits}");
+}
