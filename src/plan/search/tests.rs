@@ -172,13 +172,19 @@ fn a_kept_view_searches_as_a_fresh_one() {
             kept = Some((Prepared::new(&library, &model), version));
         }
         let view = &mut kept.as_mut().expect("made above").0;
-        // The same state twice, towards two goals in turn.
-        for goal in [goals[step % 6], goals[(step + 1) % 6], goals[step % 6]] {
-            let mut search = Search::new(&mut *view, &model, goal, 30_000, &[]);
+        // The same state twice, towards a goal that changes every 30
+        // steps (as the curriculum's does).
+        let goal = goals[(step / 30) % goals.len()];
+        for goal in [goal, goal] {
+            // The agent's budget: eager estimates on this domain (the
+            // memo is for them; deferred ones are not remembered).
+            let budget = DEFAULT_WORK_BUDGET;
+            let mut search = Search::new(&mut *view, &model, goal, budget, &[]);
+            assert!(!search.deferred);
             let got = search.run(&s);
             let got_stats = search.stats;
             let mut fresh = Prepared::new(&library, &model);
-            let mut reference = Search::new(&mut fresh, &model, goal, 30_000, &[]);
+            let mut reference = Search::new(&mut fresh, &model, goal, budget, &[]);
             let want = reference.run(&s);
             assert_eq!(got, want, "step {step}");
             assert_eq!(got_stats, reference.stats, "step {step}");
@@ -187,6 +193,6 @@ fn a_kept_view_searches_as_a_fresh_one() {
         }
     }
     hits += kept.map_or(0, |k| k.0.scratch.memo.hits);
-    assert!(searches > 300 && answered > 30, "{searches} {answered}");
+    assert!(searches > 200 && answered > 30, "{searches} {answered}");
     assert!(hits > 1000, "estimates remembered: {hits}");
 }
