@@ -27,6 +27,7 @@ use std::collections::BinaryHeap;
 pub(super) type Key = (u64, u32, u32, u32);
 
 /// A search's tables, emptied by each best-first phase before use.
+#[derive(Default)]
 pub(super) struct Scratch {
     pub nodes: Option<Nodes>,
     pub hs: Vec<u32>,
@@ -35,20 +36,6 @@ pub(super) struct Scratch {
     pub applicable: Vec<usize>,
     pub applicable_at: FastMap<u32, Vec<u32>>,
     pub memo: EstimateMemo,
-}
-
-impl Default for Scratch {
-    fn default() -> Scratch {
-        Scratch {
-            nodes: None,
-            hs: Vec::new(),
-            pending: Vec::new(),
-            open: BinaryHeap::new(),
-            applicable: Vec::new(),
-            applicable_at: FastMap::default(),
-            memo: EstimateMemo::default(),
-        }
-    }
 }
 
 /// At most about this many bytes are remembered (16 MB); past it the memo
