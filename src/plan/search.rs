@@ -22,10 +22,9 @@
 //! 10,000-variable domain gets an answer — possibly "out of budget" — in
 //! bounded time; the caller then plans hierarchically).
 
-use crate::ir::{Condition, Cube, CubeWords, EffectWords, SkillId, State};
-use crate::library::{ConditionModel, SkillLibrary, SkillRef};
+use crate::ir::{Cube, SkillId, State};
+use crate::library::{ConditionModel, SkillLibrary};
 use std::cmp::Reverse;
-use std::collections::{BTreeSet, BinaryHeap};
 
 /// Default work budget of one search: units are "one skill looked at"
 /// (a successor tried, or one skill's relaxed cost in an estimate). About
@@ -59,15 +58,17 @@ pub struct SearchStats {
     pub work: usize,
 }
 
-use super::nodes::{Nodes, Reached};
-use super::relaxed::{Aggregate, Cone, Fact, Relaxation, RelaxedSkill, INF};
-use crate::ir::hash::FastMap;
+use super::nodes::Reached;
+use super::relaxed::{Aggregate, Cone, Fact, INF};
+use scratch::Scratch;
 
-/// One primitive as the search expands it (its effect as words is
-/// [`Prepared::effects`] at the same position).
-struct Step {
-    id: SkillId,
-}
+#[path = "search/scratch.rs"]
+mod scratch;
+
+#[path = "search/prepared.rs"]
+mod prepared;
+use prepared::facts_of;
+pub use prepared::Prepared;
 
 /// Which estimate and weight a phase uses.
 #[derive(Clone, Copy)]
@@ -84,133 +85,6 @@ impl Estimate {
             Estimate::Max => Aggregate::Max,
             Estimate::Add => Aggregate::Add,
         }
-    }
-}
-
-/// What a search reads of the library and the model before it starts:
-/// every primitive with an effect (the ones in the index), in ascending
-/// id order, with its believed condition as the relaxed estimate sees it.
-/// Built once per search, or once per run for a model whose answers are
-/// fixed for the run ([`Prepared::new`] reads every primitive's
-/// condition: at 100,000 variables that was most of a search).
-pub struct Prepared {
-    steps: Vec<Step>,
-    /// Per step, its effect as words: the node table reads them by
-    /// position, kept here so that a search does not collect them (at
-    /// 100,000 variables a list of every step per search phase).
-    effects: Vec<EffectWords>,
-    relaxation: Relaxation,
-    /// For a model whose answers are fixed for the run
-    /// ([`Prepared::fixed`]): per step, its condition as words (`None`: no
-    /// condition), which is what the model's `fails_in` answers from.
-    /// Asking the model was most of an expansion at 10,000 variables.
-    fixed: Option<Vec<Option<Vec<CubeWords>>>>,
-    /// With `fixed`: per variable, the steps whose condition or effect
-    /// mentions it.
-    readers: Readers,
-}
-
-/// Steps by variable, as offsets.
-#[derive(Default)]
-struct Readers {
-    start: Vec<u32>,
-    steps: Vec<u32>,
-}
-
-impl Readers {
-    fn of(&self, v: usize) -> &[u32] {
-        match (self.start.get(v), self.start.get(v + 1)) {
-            (Some(&a), Some(&b)) => &self.steps[a as usize..b as usize],
-            _ => &[],
-        }
-    }
-}
-
-impl Prepared {
-    pub fn new(library: &SkillLibrary, model: &dyn ConditionModel) -> Prepared {
-        // Ascending ids: successors, and therefore ties, in skill order.
-        let ids: BTreeSet<SkillId> = library
-            .index()
-            .values()
-            .flatten()
-            .filter_map(|r| match r {
-                SkillRef::Primitive(id) => Some(*id),
-                SkillRef::Composite(_) => None,
-            })
-            .collect();
-        let mut steps = Vec::with_capacity(ids.len());
-        let mut effects = Vec::with_capacity(ids.len());
-        let mut relaxed = Vec::with_capacity(ids.len());
-        for id in ids {
-            let alternatives = model
-                .summary(id)
-                .condition
-                .filter(|c: &Condition| !c.is_always())
-                .map(|c| c.cubes.iter().map(facts_of).collect());
-            let effect_cube = library.effect(SkillRef::Primitive(id));
-            relaxed.push(RelaxedSkill {
-                alternatives,
-                adds: facts_of(effect_cube),
-            });
-            steps.push(Step { id });
-            effects.push(library.primitive_effect_change(id).clone());
-        }
-        Prepared {
-            steps,
-            effects,
-            relaxation: Relaxation::new(library.num_vars(), &relaxed),
-            fixed: None,
-            readers: Readers::default(),
-        }
-    }
-
-    /// [`Prepared::new`] for a model whose answers are fixed for the run
-    /// (known conditions, [`crate::library::Reuse::Fixed`]): a step fails
-    /// in `s` exactly when its stated condition (the model's
-    /// [`ConditionModel::summary`]) does not hold there.
-    pub fn fixed(library: &SkillLibrary, model: &dyn ConditionModel) -> Prepared {
-        let mut p = Prepared::new(library, model);
-        p.fixed = Some(
-            p.steps
-                .iter()
-                .map(|a| {
-                    let c = model.summary(a.id).condition?;
-                    Some(c.cubes.iter().map(CubeWords::of).collect())
-                })
-                .collect(),
-        );
-        let n = library.num_vars();
-        let mut by_var: Vec<Vec<u32>> = vec![Vec::new(); n];
-        for (i, effect) in p.effects.iter().enumerate() {
-            let mut vars: Vec<usize> = Vec::new();
-            for &(w, set, clear) in effect.words() {
-                let mut bits = set | clear;
-                while bits != 0 {
-                    vars.push(w * 64 + bits.trailing_zeros() as usize);
-                    bits &= bits - 1;
-                }
-            }
-            if let Some(Some(Some(cubes))) = p.fixed.as_ref().map(|f| f.get(i)) {
-                for c in cubes {
-                    vars.extend(c.literals().map(|(v, _)| v));
-                }
-            }
-            vars.sort_unstable();
-            vars.dedup();
-            for v in vars {
-                if let Some(list) = by_var.get_mut(v) {
-                    list.push(i as u32);
-                }
-            }
-        }
-        let mut start = vec![0u32];
-        let mut steps = Vec::new();
-        for list in by_var {
-            steps.extend(list);
-            start.push(steps.len() as u32);
-        }
-        p.readers = Readers { start, steps };
-        p
     }
 }
 
@@ -260,12 +134,6 @@ pub struct Search<'a> {
     plain: bool,
 }
 
-fn facts_of(c: &Cube) -> Vec<Fact> {
-    c.literals()
-        .map(|(v, val)| (2 * v + usize::from(val)) as Fact)
-        .collect()
-}
-
 impl<'a> Search<'a> {
     /// A search towards `goal` over `prepared`'s primitives (made from the
     /// same `model`), with `budget` work units.
@@ -292,6 +160,17 @@ impl<'a> Search<'a> {
         } else {
             prepared.relaxation.cone(&goal_facts)
         };
+        // While conditions are learned and every successor is estimated,
+        // the next search over this view (the next failed step's) is
+        // mostly towards the same goal from nearby states: its estimates
+        // are kept. Deferred estimates read a cone of a few dozen skills,
+        // cheaper than a lookup; a fixed model's view lives for a run of
+        // many goals.
+        if prepared.fixed.is_none() && !deferred {
+            prepared.scratch.memo.keep_for(&goal_facts);
+        } else {
+            prepared.scratch.memo.off();
+        }
         let (in_cone, scanned) = if prepared.fixed.is_some() {
             let of_goal;
             let c = match &cone {
@@ -398,8 +277,23 @@ impl<'a> Search<'a> {
             relaxation,
             fixed,
             readers,
+            one_word,
+            scratch,
         } = &mut **prepared;
-        let (fixed, readers) = (&*fixed, &*readers);
+        let Scratch {
+            nodes,
+            hs,
+            pending,
+            open,
+            applicable,
+            applicable_at,
+            memo,
+        } = scratch;
+        // (Tests: the plain formulation computes every estimate.)
+        let remember = memo.is_on() && !plain;
+        let max = matches!(kind, Estimate::Max);
+        let (fixed, readers, one_word) = (&*fixed, &*readers, &one_word[..]);
+        let mut refuted_here: Vec<SkillId> = Vec::new();
         let effects = &effects[..];
         let goal_words: Vec<(usize, u64, u64)> = goal
             .mask
@@ -418,33 +312,42 @@ impl<'a> Search<'a> {
             }
         };
         let mut estimate = |s: &State, stats: &mut SearchStats| -> u32 {
-            let (h, work) = match cone {
-                Some(cone) if lazy => relaxation.estimate_cone(cone, s, goal_facts, agg),
-                Some(cone) => relaxation.estimate_in(cone, s, goal_facts, agg),
-                None => relaxation.estimate(s, goal_facts, agg),
-            };
+            let remembered = if remember { memo.get(max, s) } else { None };
+            let (h, work) = remembered.unwrap_or_else(|| {
+                let fresh = match cone {
+                    Some(cone) if lazy => relaxation.estimate_cone(cone, s, goal_facts, agg),
+                    Some(cone) => relaxation.estimate_in(cone, s, goal_facts, agg),
+                    None => relaxation.estimate(s, goal_facts, agg),
+                };
+                if remember {
+                    memo.put(max, s, fresh);
+                }
+                fresh
+            });
             stats.work += work;
             h
         };
-        let mut nodes = Nodes::new(start);
+        let nodes = scratch_nodes(nodes, start);
         let h0 = estimate(start, stats);
         if h0 == INF {
             return Err(SearchFailed::Unreachable);
         }
         // The estimate of each node, computed once; `pending`: not yet
         // (see above), `hs` holds 1 until it is.
-        let mut hs: Vec<u32> = vec![h0];
-        let mut pending: Vec<bool> = vec![false];
+        hs.clear();
+        hs.push(h0);
+        pending.clear();
+        pending.push(false);
         // (f, h, node number): the smallest first, so ties go to the
         // estimate closest to the goal, then to the node made first.
-        let mut open: BinaryHeap<Reverse<(u64, u32, u32, u32)>> = BinaryHeap::new();
+        open.clear();
         open.push(Reverse((weight * u64::from(h0), h0, 0, 0)));
         // The smallest key of a goal node on the open list, once pending
         // nodes exist (then no node is expanded again).
         let mut best_goal: Option<Option<(u64, u32, u32, u32)>> = None;
-        let mut applicable: Vec<usize> = Vec::new();
+        applicable.clear();
         // The applicable steps of each expanded node (lookups only).
-        let mut applicable_at: FastMap<u32, Vec<u32>> = FastMap::default();
+        applicable_at.clear();
         while let Some(Reverse(key)) = open.pop() {
             let (_, _, node, g_then) = key;
             let node = node as usize;
@@ -577,6 +480,12 @@ impl<'a> Search<'a> {
                 Some(list) => applicable.extend(list.iter().map(|&i| i as usize)),
                 None => {
                     let s = nodes.state(node, effects);
+                    // The steps refuted in this very state, found once per
+                    // expansion rather than per step (up to 64 state
+                    // comparisons for each of thousands of steps).
+                    refuted_here.clear();
+                    refuted_here.extend(refuted.iter().filter(|(_, at)| at == s).map(|p| p.0));
+                    let dense = s.dense_words();
                     // A step that changes nothing is never part of a shortest
                     // plan; one the agent believes fails is not applicable.
                     applicable.extend(scanned.iter().filter_map(|&i| {
@@ -587,17 +496,21 @@ impl<'a> Search<'a> {
                                 .is_some_and(|cubes| !cubes.iter().any(|c| c.holds(s))),
                             None => model.fails_in(a.id, s),
                         };
-                        (!effects[i].holds_in(s)
-                            && !fails()
-                            && !refuted.iter().any(|(k, at)| *k == a.id && at == s))
-                        .then_some(i)
+                        let done = match (one_word[i], dense) {
+                            ((w, set, clear), Some(sw)) if w != u32::MAX => {
+                                let x = sw[w as usize];
+                                set & !x == 0 && clear & x == 0
+                            }
+                            _ => effects[i].holds_in(s),
+                        };
+                        (!done && !fails() && !refuted_here.contains(&a.id)).then_some(i)
                     }));
                 }
             }
             if fixed.is_some() && refuted.is_empty() {
                 applicable_at.insert(node as u32, applicable.iter().map(|&i| i as u32).collect());
             }
-            for &step in &applicable {
+            for &step in applicable.iter() {
                 let id = steps[step].id;
                 let idx = match nodes.reach(node, effects, step, id, g_next) {
                     Reached::Seen(k) if nodes.g[k as usize] <= g_next => continue,
@@ -634,6 +547,21 @@ impl<'a> Search<'a> {
             }
         }
         Err(SearchFailed::Unreachable)
+    }
+}
+
+/// The node table of `slot` for a search from `start`, emptied (made the
+/// first time).
+fn scratch_nodes<'n>(
+    slot: &'n mut Option<super::nodes::Nodes>,
+    start: &State,
+) -> &'n mut super::nodes::Nodes {
+    match slot {
+        Some(n) => {
+            n.reset(start);
+            n
+        }
+        slot => slot.insert(super::nodes::Nodes::new(start)),
     }
 }
 
