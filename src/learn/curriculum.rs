@@ -59,6 +59,12 @@ pub struct TrainConfig {
     /// limits (crafting 20, baking 40, drawer 10, random 100) that a `.hpd`
     /// file does not carry; see [`DEFAULT_TRAIN_STEPS`].
     pub train_steps: usize,
+    /// `Some(cap)`: the training step limit follows the goal
+    /// ([`TrainConfig::train_limit`]): `train_steps` is its floor and
+    /// `cap` its ceiling. `None`: `train_steps` on every goal (the paper).
+    /// Not serialized when `None`, so the paper's settings stay as they were.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub train_steps_cap: Option<usize>,
     /// Step limit of the test episode (paper: 100).
     pub test_steps: usize,
     /// Successes after which a curriculum goal is passed (paper: 1 with
@@ -130,6 +136,19 @@ pub struct TrainConfig {
 /// more often completed at the first try.
 pub const DEFAULT_TRAIN_STEPS: usize = 100;
 
+/// How far above the longest successful training episode so far a
+/// goal-following limit reaches ([`TrainConfig::train_limit`]). On the
+/// generated task graphs (`hpdc gen random`) no curriculum goal needs more
+/// than twice the longest plan of the goals before it (measured at 1,000
+/// and 10,000 variables: docs/performance.md, "sixth pass").
+pub const FOLLOW_FACTOR: usize = 2;
+
+/// Default ceiling of a goal-following limit: a goal that cannot be
+/// reached costs its episodes up to this many steps each. The deepest
+/// curriculum goal of `hpdc gen random --vars 100000 --seed 5` needs 2,434
+/// steps, so 1,000 would leave its last 2,570 goals failing at the cap.
+pub const DEFAULT_TRAIN_STEPS_CAP: usize = 10_000;
+
 impl TrainConfig {
     /// The paper's setting with known conditions.
     pub fn known_conditions(seed: u64) -> TrainConfig {
@@ -138,6 +157,7 @@ impl TrainConfig {
             rec_max: REC_MAX,
             learn_skills: true,
             train_steps: DEFAULT_TRAIN_STEPS,
+            train_steps_cap: None,
             test_steps: 100,
             successes_to_pass: 1,
             advance: Advance::Successes,
@@ -156,6 +176,26 @@ impl TrainConfig {
             random_start: None,
             experiments: 0,
             planner: PlannerKind::Regression,
+        }
+    }
+
+    /// The step limit of a training episode when the longest successful
+    /// training episode of this run so far executed `longest` steps: the
+    /// fixed `train_steps`, or, following the goal, [`FOLLOW_FACTOR`] times
+    /// `longest` between `train_steps` and `train_steps_cap`. A curriculum
+    /// grows its goals step by step, so the goals before one tell how long
+    /// its plan may be; a fixed limit of 100 cut every episode of every goal
+    /// that needs more, and each such goal spent its episodes failing at
+    /// the limit (issue #21: from goal ~6,700 of 43,258 on at 100,000
+    /// variables). Only what the agent executed is read, as a real
+    /// environment allows.
+    pub fn train_limit(&self, longest: usize) -> usize {
+        match self.train_steps_cap {
+            None => self.train_steps,
+            Some(cap) => FOLLOW_FACTOR
+                .saturating_mul(longest)
+                .min(cap)
+                .max(self.train_steps),
         }
     }
 
@@ -314,6 +354,9 @@ impl Trainer {
         self.memo.begin(library);
         let goals = domain.curriculum.len();
         let mut lab = (cfg.experiments > 0).then(|| Laboratory::new(cfg.seed));
+        // Steps of the longest successful training episode so far: what a
+        // goal-following step limit follows (`TrainConfig::train_limit`).
+        let mut longest_success = 0;
         for (gi, goal) in domain.curriculum.iter().enumerate() {
             let mut report = GoalReport {
                 goal: goal.clone(),
@@ -338,13 +381,14 @@ impl Trainer {
                     states: (cfg.advance == Advance::Settled).then_some(&mut goal_states),
                 };
                 let env = &mut rec;
-                let mut ep = run_episode(env, library, model, agent, goal, cfg.train_steps, rng)?;
+                let train_steps = cfg.train_limit(longest_success);
+                let mut ep = run_episode(env, library, model, agent, goal, train_steps, rng)?;
                 // A random start where the goal already holds is drawn again:
                 // nothing was executed, so it is no training episode.
                 let mut redraws = 0;
                 while cfg.random_start.is_some() && ep.executed.is_empty() && redraws < 100 {
                     redraws += 1;
-                    ep = run_episode(env, library, model, agent, goal, cfg.train_steps, rng)?;
+                    ep = run_episode(env, library, model, agent, goal, train_steps, rng)?;
                 }
                 training.episodes += 1;
                 training.steps += ep.executed.len();
@@ -357,13 +401,14 @@ impl Trainer {
                 let mut settled = false;
                 if counts {
                     report.successes += 1;
+                    longest_success = longest_success.max(ep.executed.len());
                     if self.hook.is_some() {
                         learned_steps = Some(without_idle_probes(library, &*model, &ep, goal));
                     }
                     if cfg.advance == Advance::Settled {
                         let steps = without_idle_probes(library, &*model, &ep, goal);
                         if cfg.explore_probe {
-                            let budget = cfg.train_steps.saturating_sub(ep.executed.len());
+                            let budget = train_steps.saturating_sub(ep.executed.len());
                             let probes =
                                 probe_after_goal(env, library, model, &steps, budget, cfg, rng)?;
                             training.probes += probes;

@@ -92,6 +92,10 @@ pub struct Acting {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Training {
     pub train_steps: usize,
+    /// The ceiling of a training step limit that follows the goal (the
+    /// default profile's; `train_steps` is then its floor); `None`: fixed
+    /// (`--train-steps N`, the paper).
+    pub train_steps_cap: Option<usize>,
     pub random_start: Option<f64>,
     pub self_sufficient: bool,
     pub tight_refinement: bool,
@@ -249,6 +253,10 @@ impl RunSpec {
                 train_steps: choices
                     .train_steps
                     .unwrap_or_else(|| d.train_steps.on(domain)),
+                train_steps_cap: match choices.train_steps {
+                    Some(_) => None,
+                    None => d.train_steps.cap(),
+                },
                 random_start: choices.random_start.or(d.random_start),
                 self_sufficient: choices.self_sufficient.unwrap_or(d.self_sufficient),
                 tight_refinement: choices.tight_refinement.unwrap_or(d.tight_refinement),
@@ -318,7 +326,13 @@ impl RunSpec {
         s.push(("learn-skills", on_off(self.training.is_some())));
         if let Some(t) = &self.training {
             s.extend([
-                ("train-steps", t.train_steps.to_string()),
+                (
+                    "train-steps",
+                    match t.train_steps_cap {
+                        None => t.train_steps.to_string(),
+                        Some(cap) => format!("follow {}..{cap}", t.train_steps),
+                    },
+                ),
                 (
                     "random-start",
                     t.random_start.map_or("off".to_string(), |l| l.to_string()),
@@ -383,6 +397,7 @@ impl RunSpec {
         cfg.learn_skills = self.training.is_some();
         if let Some(t) = &self.training {
             cfg.train_steps = t.train_steps;
+            cfg.train_steps_cap = t.train_steps_cap;
             cfg.random_start = t.random_start;
             cfg.self_sufficient = t.self_sufficient;
             cfg.tight_refinement = t.tight_refinement;

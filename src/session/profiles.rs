@@ -14,7 +14,7 @@
 //! other variables is not the reference's crafting).
 
 use crate::ir::Domain;
-use crate::learn::curriculum::{Advance, DEFAULT_TRAIN_STEPS};
+use crate::learn::curriculum::{Advance, DEFAULT_TRAIN_STEPS, DEFAULT_TRAIN_STEPS_CAP, FOLLOW_FACTOR};
 use crate::plan::{PlannerKind, SuccessRule};
 
 /// Which condition learner a run uses when it learns conditions.
@@ -64,16 +64,31 @@ pub enum StepLimit {
     /// The reference's per-domain limit on one of its domains
     /// ([`REFERENCE_DOMAINS`]), else this.
     Reference { otherwise: usize },
+    /// A limit that follows the curriculum's goals: twice the longest
+    /// successful training episode so far, at least `floor`, at most `cap`
+    /// ([`crate::learn::curriculum::TrainConfig::train_limit`]). A goal
+    /// deeper than the fixed limit is then trained within its limit
+    /// instead of failing every episode at it (issue #21).
+    FollowGoal { floor: usize, cap: usize },
 }
 
 impl StepLimit {
-    /// The limit on `domain`.
+    /// The limit on `domain`; for [`StepLimit::FollowGoal`], its floor.
     pub fn on(self, domain: &Domain) -> usize {
         match self {
             StepLimit::Fixed(n) => n,
             StepLimit::Reference { otherwise } => {
                 reference_domain(domain).map_or(otherwise, |r| r.episode_steps)
             }
+            StepLimit::FollowGoal { floor, .. } => floor,
+        }
+    }
+
+    /// The ceiling of a limit that follows the goal; `None` for a fixed one.
+    pub fn cap(self) -> Option<usize> {
+        match self {
+            StepLimit::FollowGoal { cap, .. } => Some(cap),
+            _ => None,
         }
     }
 }
@@ -159,6 +174,12 @@ const HPDC: Defaults = Defaults {
     // Known conditions: within 1.1x of the optimum on every example and
     // user-style fixture (paper: up to 3.3x); README, "The planner".
     planner: PlannerKind::Search,
+    // A goal needing more than 100 steps is trained within its limit
+    // (issue #21; docs/performance.md, "sixth pass").
+    train_steps: StepLimit::FollowGoal {
+        floor: DEFAULT_TRAIN_STEPS,
+        cap: DEFAULT_TRAIN_STEPS_CAP,
+    },
     ..PAPER
 };
 
@@ -360,6 +381,10 @@ fn describe(d: &Defaults, flag: &str) -> String {
                     .map(|r| format!("{} {}", r.name, r.episode_steps))
                     .collect::<Vec<_>>()
                     .join(", ")
+            ),
+            StepLimit::FollowGoal { floor, cap } => format!(
+                "{FOLLOW_FACTOR} × the longest successful training episode so far, \
+                 from {floor} to {cap}"
             ),
         },
         "random-start" => d.random_start.map_or("off".to_string(), |l| l.to_string()),

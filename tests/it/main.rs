@@ -39,4 +39,5 @@ mod refine_memo;
 mod run;
 mod scale;
 mod search;
+mod steps;
 mod syntax;
