@@ -184,8 +184,11 @@ pub struct Args {
     /// Step limit of the test episode (0 to 10⁶).
     #[arg(long, allow_negative_numbers = true, value_parser = args::usize_in::<0, 1_000_000>)]
     pub max_steps: Option<usize>,
-    /// Step limit of each training episode (the reference used 20 for
-    /// crafting, 40 baking, 10 drawer, 100 random; 0 to 10⁶).
+    /// Step limit of each training episode, the same for every goal (the
+    /// reference used 20 for crafting, 40 baking, 10 drawer, 100 random;
+    /// 0 to 10⁶). Without it the default profile's limit follows the goal.
+    /// A goal deeper than 100 steps then trains instead of failing at the
+    /// limit.
     #[arg(long, allow_negative_numbers = true, value_parser = args::usize_in::<0, 1_000_000>)]
     pub train_steps: Option<usize>,
     /// Independent runs with seeds S..S+N-1, each from nothing learned

@@ -14,7 +14,9 @@
 //! other variables is not the reference's crafting).
 
 use crate::ir::Domain;
-use crate::learn::curriculum::{Advance, DEFAULT_TRAIN_STEPS, DEFAULT_TRAIN_STEPS_CAP, FOLLOW_FACTOR};
+use crate::learn::curriculum::{
+    Advance, DEFAULT_TRAIN_STEPS, DEFAULT_TRAIN_STEPS_CAP, FOLLOW_FACTOR,
+};
 use crate::plan::{PlannerKind, SuccessRule};
 
 /// Which condition learner a run uses when it learns conditions.

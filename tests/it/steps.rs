@@ -4,12 +4,27 @@
 //! 100 (`--train-steps 100`, the paper's profile) fails every episode of it
 //! at the limit.
 
-use crate::bin::runs;
+use crate::bin::{output, runs, text};
 use hpdc::learn::curriculum::{TrainConfig, DEFAULT_TRAIN_STEPS_CAP, FOLLOW_FACTOR};
 
 /// A chain of 160 variables: curriculum goals needing 31, 61, 91, 121 and
 /// 151 steps from the start, test goal 160.
 const CHAIN: &str = "tests/fixtures/steps/chain160.hpd";
+
+/// `hpdc run ARGS --json`, reached or not (exit 0 or 3: design/cli.md).
+fn run_any(args: &[&str]) -> serde_json::Value {
+    let mut all = vec!["run"];
+    all.extend_from_slice(args);
+    all.push("--json");
+    let o = output(&all);
+    let code = o.status.code();
+    assert!(
+        matches!(code, Some(0 | 3)),
+        "{args:?}: {code:?} {}",
+        text(&o.stderr)
+    );
+    serde_json::from_slice(&o.stdout).expect("json")
+}
 
 fn strings(v: &serde_json::Value) -> Vec<String> {
     v.as_array()
@@ -32,20 +47,34 @@ fn the_default_trains_goals_deeper_than_100_steps_and_a_fixed_100_does_not() {
     assert_eq!(follow["goal_reached"], true);
     assert_eq!(follow["plan_length"], 160);
 
-    for fixed in [
-        vec![CHAIN, "--seed", "3", "--max-steps", "200", "--train-steps", "100"],
-        vec![CHAIN, "--seed", "3", "--max-steps", "200", "--profile", "paper"],
-    ] {
-        let r = &runs(&fixed)[0];
-        assert_eq!(r["settings"]["train-steps"], "100", "{fixed:?}");
-        assert_eq!(
-            strings(&r["unlearned_goals"]),
-            ["c120", "c150"],
-            "{fixed:?}: both deep goals fail at the limit"
-        );
-        // 3 goals passed at the first episode, 2 × 20 episodes spent.
-        assert_eq!(r["train_episodes"], 43, "{fixed:?}");
-    }
+    let fixed = &runs(&[
+        CHAIN,
+        "--seed",
+        "3",
+        "--max-steps",
+        "200",
+        "--train-steps",
+        "100",
+    ])[0];
+    assert_eq!(fixed["settings"]["train-steps"], "100");
+    assert_eq!(
+        strings(&fixed["unlearned_goals"]),
+        ["c120", "c150"],
+        "both deep goals fail at the limit"
+    );
+    // 3 goals passed at the first episode, 2 × 20 episodes spent.
+    assert_eq!(fixed["train_episodes"], 43);
+}
+
+#[test]
+fn the_papers_profile_keeps_its_fixed_limit() {
+    // Its planner (Algorithm 1, depth 3) plans none of these goals from
+    // primitives alone, so only the setting is compared; its outputs are
+    // checked byte for byte by the identity runs.
+    let r = run_any(&[CHAIN, "--profile", "paper"]);
+    assert_eq!(r["settings"]["train-steps"], "100");
+    let r = run_any(&[CHAIN, "--profile", "reference"]);
+    assert_eq!(r["settings"]["train-steps"], "100");
 }
 
 #[test]
@@ -78,7 +107,11 @@ fn the_limit_is_twice_the_longest_success_between_floor_and_cap() {
     assert_eq!(follow.train_limit(51), 102);
     assert_eq!(follow.train_limit(175), 350);
     assert_eq!(follow.train_limit(4_999), 9_998);
-    assert_eq!(follow.train_limit(5_001), DEFAULT_TRAIN_STEPS_CAP, "the cap");
+    assert_eq!(
+        follow.train_limit(5_001),
+        DEFAULT_TRAIN_STEPS_CAP,
+        "the cap"
+    );
     assert_eq!(follow.train_limit(usize::MAX), DEFAULT_TRAIN_STEPS_CAP);
     // A floor above the cap wins: the user's floor is never lowered.
     let high = TrainConfig {
