@@ -40,4 +40,5 @@ mod refine_memo;
 mod run;
 mod scale;
 mod search;
+mod steps;
 mod syntax;
