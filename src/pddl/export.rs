@@ -235,10 +235,11 @@ fn problem(
     goal: &Cube,
     htn: Option<&str>,
     needs: &mut Needs,
-    first: String,
+    (source, what): (&str, &str),
 ) -> String {
     let mut p = format!(
-        "{first}(define (problem {}-problem)\n  (:domain {})\n",
+        "{}(define (problem {}-problem)\n  (:domain {})\n",
+        first_line(source, d, what),
         pddl_name(&d.name),
         pddl_name(&d.name)
     );
@@ -269,14 +270,7 @@ pub fn to_pddl(d: &Domain, goal: &Cube, source: &str) -> Result<Exported, Export
     };
     let mut body = String::new();
     actions(d, &names, &mut body, &mut needs);
-    let problem = problem(
-        d,
-        &names,
-        goal,
-        None,
-        &mut needs,
-        first_line(source, d, "pddl"),
-    );
+    let problem = problem(d, &names, goal, None, &mut needs, (source, "pddl"));
     let domain = format!(
         "{}(define (domain {})\n  {}\n{}{body})\n",
         header(source, d, "pddl"),
@@ -326,14 +320,7 @@ pub fn to_hddl(d: &Domain, goal: &Cube, source: &str) -> Result<Exported, Export
         }
     }
     let htn = top.map(|(i, _)| names.skills[i].as_str());
-    let problem = problem(
-        d,
-        &names,
-        goal,
-        htn,
-        &mut needs,
-        first_line(source, d, "hddl"),
-    );
+    let problem = problem(d, &names, goal, htn, &mut needs, (source, "hddl"));
     let domain = format!(
         "{}(define (domain {})\n  {}\n{}{tasks}{methods}{body})\n",
         header(source, d, "hddl"),
