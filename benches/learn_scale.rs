@@ -4,7 +4,10 @@
 //! system's own accounting of that run: wall time, user + system CPU and
 //! peak resident memory (`wait4`'s `ru_maxrss`), beside what the run
 //! learned (goal reached, training episodes, test plan length, learned
-//! skills, conditions right or not identifiable of those with a truth).
+//! skills, conditions right or not identifiable of those with a truth),
+//! and what it kept at its end (`kept` in the JSON: the library's distinct
+//! trajectories and steps, the condition learner's distinct samples), which
+//! the memory-against-data table in README is made from.
 //!
 //! Modes (issue #21's rows):
 //! - `skills`: the default profile with known conditions (skill learning);
@@ -128,8 +131,19 @@ fn results(out: &Path) -> String {
     } else {
         "-".into()
     };
+    // What the run kept (memory grows with it): distinct trajectories,
+    // library steps, the condition learner's distinct samples.
+    let kept = &v["kept"];
+    let kept = format!(
+        "{:>6} {:>8} {:>8}",
+        kept["trajectories"].to_string(),
+        kept["library_steps"].to_string(),
+        kept["condition_samples"]
+            .as_u64()
+            .map_or_else(|| "-".to_string(), |n| n.to_string()),
+    );
     format!(
-        "{:>7} {:>8} {:>5} {:>8}  {conditions}",
+        "{:>7} {:>8} {:>5} {:>8} {kept}  {conditions}",
         v["goal_reached"]
             .as_bool()
             .map_or("?", |r| if r { "yes" } else { "no" }),
@@ -168,8 +182,19 @@ fn main() {
         std::process::exit(1);
     }
     println!(
-        "{:>6} {:>7} {:>9} {:>8} {:>9} {:>7} {:>8} {:>5} {:>8}  conditions",
-        "mode", "vars", "wall (s)", "cpu (s)", "peak MiB", "reached", "episodes", "|π|", "skills"
+        "{:>6} {:>7} {:>9} {:>8} {:>9} {:>7} {:>8} {:>5} {:>8} {:>6} {:>8} {:>8}  conditions",
+        "mode",
+        "vars",
+        "wall (s)",
+        "cpu (s)",
+        "peak MiB",
+        "reached",
+        "episodes",
+        "|π|",
+        "skills",
+        "trajs",
+        "steps",
+        "samples"
     );
     for &n in &sizes {
         let file = dir.join(format!("r{n}.hpd"));

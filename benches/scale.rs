@@ -59,22 +59,6 @@ fn distinct_ancestors(parents: &[Vec<usize>], v: usize) -> usize {
     count
 }
 
-/// The steps the library holds: those of its distinct trajectories (the
-/// copies of a skill share theirs) and of its refined plans.
-fn library_steps(library: &SkillLibrary) -> usize {
-    let mut seen = std::collections::BTreeSet::new();
-    let mut steps = 0;
-    for c in library.composites.iter() {
-        for t in &c.trajectories {
-            if seen.insert(std::sync::Arc::as_ptr(t)) {
-                steps += t.steps.len();
-            }
-        }
-        steps += c.refined.as_ref().map_or(0, Vec::len);
-    }
-    steps
-}
-
 fn one(n: usize) {
     let noise = std::env::var("HPDC_SCALE_NOISE")
         .ok()
@@ -161,7 +145,7 @@ fn one(n: usize) {
                 .iter()
                 .filter(|c| !c.trajectories.is_empty())
                 .count(),
-            library_steps(&o.library),
+            o.library.held().steps,
         ),
         Err(e) => {
             eprintln!("run: {e}");

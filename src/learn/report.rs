@@ -200,12 +200,30 @@ pub struct RunResult {
     pub test_succeeded: Vec<bool>,
     /// Planner calls in the test episode.
     pub plan_calls: usize,
+    /// What the run keeps at its end, which its memory grows with.
+    pub kept: Kept,
     pub skills: Vec<SkillRow>,
     /// The learned skills as `.hpd` source with the export's names, for
     /// the human report (the command line fills it in: only it may call
     /// the exporter). Not in the JSON report, whose `skills` has them.
     #[serde(skip)]
     pub skills_source: Option<String>,
+}
+
+/// What a run keeps at its end (`kept` in `run --json`): the data its
+/// memory grows with, for the memory-against-data report (README, issue
+/// #21). Peak memory is the process's; these say what it holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct Kept {
+    /// The library's distinct trajectories.
+    pub trajectories: usize,
+    /// Steps of those trajectories and of the refined plans.
+    pub library_steps: usize,
+    /// Distinct (state, outcome) samples the condition learner keeps, over
+    /// every primitive (absent with known conditions). Each holds a state,
+    /// a bit per variable.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub condition_samples: Option<usize>,
 }
 
 /// The learned skills of `library` as Table I rows, shortest first (ties in
@@ -353,6 +371,15 @@ fn run_result_rows(
             .collect(),
         test_succeeded: outcome.test.succeeded.clone(),
         plan_calls: outcome.test.plan_calls,
+        kept: {
+            let held = outcome.library.held();
+            Kept {
+                trajectories: held.trajectories,
+                library_steps: held.steps,
+                condition_samples: conditions
+                    .map(|m| domain.primitives().map(|id| m.summary(id).samples).sum()),
+            }
+        },
         skills: skill_table(domain, &outcome.library),
         skills_source: None,
     }

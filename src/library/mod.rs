@@ -41,6 +41,15 @@ use std::sync::Arc;
 /// Index of a composite in [`SkillLibrary::composites`].
 pub type CompositeId = usize;
 
+/// What a library holds ([`SkillLibrary::held`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+pub struct Held {
+    /// Distinct trajectories.
+    pub trajectories: usize,
+    /// Steps of the distinct trajectories and of the refined plans.
+    pub steps: usize,
+}
+
 /// A skill the planner can put in a plan.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
 pub enum SkillRef {
@@ -355,6 +364,25 @@ impl SkillLibrary {
             }
         }
         out
+    }
+
+    /// What the library holds, for the memory report: its distinct
+    /// trajectories (copies of a skill share theirs) and the steps of
+    /// those and of its refined plans (what its memory grows with; the
+    /// copies refinement retired for good cost a slot each).
+    pub fn held(&self) -> Held {
+        let mut seen = std::collections::BTreeSet::new();
+        let mut held = Held::default();
+        for c in self.composites.iter() {
+            for t in &c.trajectories {
+                if seen.insert(std::sync::Arc::as_ptr(t)) {
+                    held.trajectories += 1;
+                    held.steps += t.steps.len();
+                }
+            }
+            held.steps += c.refined.as_ref().map_or(0, Vec::len);
+        }
+        held
     }
 
     /// The learned composites currently in the index.

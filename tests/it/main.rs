@@ -24,6 +24,7 @@ mod export_checks;
 mod format;
 mod gen;
 mod hpdc_profile;
+mod kept;
 mod layers;
 mod lower;
 mod lsp;
