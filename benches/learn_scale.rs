@@ -16,9 +16,9 @@
 //!
 //! Run: `cargo bench --bench learn_scale`. `HPDC_LEARN_SCALE_MODES`
 //! (default `skills,vs,omp`), `HPDC_LEARN_SCALE_SIZES` (default
-//! `100,300,1000`) and `HPDC_LEARN_SCALE_TIMEOUT` (seconds per run,
-//! default 120; a run past it is killed and reported with its peak memory
-//! so far) choose what runs. Targets (README, "Benchmarks"): `vs` at 1,000
+//! `100,300,1000`) and `HPDC_LEARN_SCALE_TIMEOUT` (CPU seconds per run,
+//! default 120; a run past it, or past ten times it in wall time, is killed
+//! and reported with its peak memory so far) choose what runs. Targets (README, "Benchmarks"): `vs` at 1,000
 //! variables under 10 s and 300 MB, at 10,000 under 120 s and 2 GB; `omp`
 //! at 1,000 under 30 s and 1 GB; `skills` at 100,000 under 60 s.
 //!
@@ -59,8 +59,23 @@ fn live_peak_mib(pid: u32) -> Option<f64> {
     Some(kib / 1024.0)
 }
 
+/// CPU seconds (user + system) a live process has used so far, from
+/// `/proc/PID/stat` (fields 14 and 15, in clock ticks).
+fn live_cpu_s(pid: u32) -> Option<f64> {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
+    // The command name (field 2) is parenthesised and may hold spaces.
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let fields: Vec<&str> = rest.split_whitespace().collect();
+    let ticks: f64 = fields.get(11)?.parse::<f64>().ok()? + fields.get(12)?.parse::<f64>().ok()?;
+    // SAFETY: sysconf has no preconditions.
+    let hz = unsafe { libc::sysconf(libc::_SC_CLK_TCK) };
+    (hz > 0).then(|| ticks / hz as f64)
+}
+
 /// Run `args` with stdout to `out`, reaping it with `wait4` for its usage;
-/// killed after `limit`.
+/// killed after `limit` of CPU time (on a shared machine wall time says
+/// more about the other jobs than about this one), or ten times `limit`
+/// of wall time, whichever comes first.
 fn run(args: &[&str], out: &Path, limit: Duration) -> Option<Usage> {
     let file = std::fs::File::create(out).ok()?;
     let child = Command::new(BIN)
@@ -97,7 +112,9 @@ fn run(args: &[&str], out: &Path, limit: Duration) -> Option<Usage> {
         if r < 0 {
             return None;
         }
-        if killed_peak.is_none() && start.elapsed() > limit {
+        let over = start.elapsed() > limit * 10
+            || live_cpu_s(pid).is_some_and(|cpu| cpu > limit.as_secs_f64());
+        if killed_peak.is_none() && over {
             killed_peak = Some(live_peak_mib(pid).unwrap_or(f64::NAN));
             // SAFETY: signalling our own unreaped child.
             unsafe {
@@ -226,7 +243,7 @@ fn main() {
                     let what = if u.finished {
                         results(&out)
                     } else {
-                        format!("not done in {} s", limit.as_secs())
+                        format!("not done in {} CPU s", limit.as_secs())
                     };
                     println!(
                         "{mode:>6} {n:>7} {:>9.2} {:>8.2} {:>9.1} {what}",

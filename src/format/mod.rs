@@ -15,7 +15,9 @@
 //! the longest one in the skill; a skill with exactly one clause and no
 //! comments stays on one line if it fits in [`WIDTH`] columns; braced lists
 //! stay on one line if they fit, else fill lines of four-space-indented
-//! entries, each line ending in `,`; comments stay before the node they
+//! entries, each line ending in `,`; a `pre` too long for a line breaks
+//! before each `|` of a disjunction, or fills lines after the `&`s of a
+//! conjunction; comments stay before the node they
 //! preceded, or at the end of the line they ended; at most one blank line
 //! between top-level items (kept where the source had one); one trailing
 //! newline.
@@ -53,9 +55,11 @@ pub fn fingerprint(file: &ast::File) -> String {
         comments: Vec::new(),
         ..file.clone()
     };
+    let mut printer = Printer::new(&bare, None);
+    printer.break_and = false;
     format!(
         "fnv1a64:{:016x}",
-        crate::ir::hash::fnv1a64(print(&bare).as_bytes())
+        crate::ir::hash::fnv1a64(printer.run().as_bytes())
     )
 }
 
@@ -193,6 +197,11 @@ struct Printer<'a> {
     /// Next comment of `file.comments` not yet printed.
     next_comment: usize,
     out: String,
+    /// Whether a conjunction too long for a line is broken at its `&`s.
+    /// Off for [`fingerprint`]: the breaking came after fingerprints were
+    /// recorded in exported libraries, and a layout change must not change
+    /// a domain's identity.
+    break_and: bool,
 }
 
 impl<'a> Printer<'a> {
@@ -202,6 +211,7 @@ impl<'a> Printer<'a> {
             file,
             next_comment: 0,
             out: String::new(),
+            break_and: true,
         }
     }
 
@@ -582,6 +592,21 @@ impl<'a> Printer<'a> {
                         }
                         s
                     }
+                    Cond::And(parts, _)
+                        if self.break_and
+                            && parts.len() > 1
+                            && INDENT.len() + one.len() > WIDTH =>
+                    {
+                        let items = parts
+                            .iter()
+                            .map(|p| {
+                                let mut s = String::new();
+                                write_cond(&mut s, p, true);
+                                s
+                            })
+                            .collect();
+                        and_clause(&head, items, &continuation)
+                    }
                     _ => one,
                 }
             }
@@ -596,6 +621,33 @@ impl<'a> Printer<'a> {
             ),
         }
     }
+}
+
+/// `head a & b & c` filled over continuation lines, each broken line
+/// ending in `&` (a long conjunction: a learned `pre`, a generated domain's).
+fn and_clause(head: &str, items: Vec<String>, continuation: &str) -> String {
+    let mut s = head.to_string();
+    let mut col = INDENT.len() + head.len();
+    let last = items.len().saturating_sub(1);
+    for (i, it) in items.into_iter().enumerate() {
+        let piece = it.len() + if i < last { 2 } else { 0 };
+        if i > 0 {
+            if col + 1 + piece > WIDTH {
+                s.push('\n');
+                s.push_str(continuation);
+                col = continuation.len();
+            } else {
+                s.push(' ');
+                col += 1;
+            }
+        }
+        s.push_str(&it);
+        if i < last {
+            s.push_str(" &");
+        }
+        col += piece;
+    }
+    s
 }
 
 /// `head a, b, c` on one line if it fits (after the body indent), else

@@ -494,8 +494,8 @@ pub enum SkillsAs {
 /// longer than that on its own.
 pub fn human(r: &RunResult, skills_as: SkillsAs) -> String {
     let mut out = String::new();
-    let _ = writeln!(
-        out,
+    // A long goal wraps at a space, continued under an indent.
+    let headline = format!(
         "{}: goal `{}` {} in {} step{} (seed {})",
         r.domain,
         r.goal,
@@ -508,6 +508,10 @@ pub fn human(r: &RunResult, skills_as: SkillsAs) -> String {
         if r.plan_length == 1 { "" } else { "s" },
         r.seed
     );
+    for (i, line) in wrap_words(&headline, WIDTH - 4).into_iter().enumerate() {
+        let indent = if i == 0 { "" } else { "    " };
+        let _ = writeln!(out, "{indent}{line}");
+    }
     let s = |n: usize| if n == 1 { "" } else { "s" };
     let mut training = format!(
         "{} training episode{}",
@@ -631,7 +635,10 @@ fn classified(conds: &[ConditionRow]) -> String {
         .max()
         .unwrap_or(0);
     let lead = 2 + class_w + 2 + skill_w + 2;
-    let room = WIDTH.saturating_sub(lead + 7).max(20);
+    // After the lead: a condition shown once starts there; a learned / true
+    // pair after its label column (7 wide, 2 spaces).
+    const LABEL: usize = 7 + 2;
+    let room = WIDTH.saturating_sub(lead + LABEL).max(20);
     let mut out = String::new();
     for c in conds {
         // The range planned with … most specific, then the other
@@ -658,7 +665,11 @@ fn classified(conds: &[ConditionRow]) -> String {
         let head = format!("  {class:<class_w$}  {:<skill_w$}  ", c.skill);
         let mut lines: Vec<(&str, String)> = Vec::new();
         if agrees(c) || c.truth == "?" {
-            lines.extend(wrap_words(&learned, room + 7).into_iter().map(|l| ("", l)));
+            lines.extend(
+                wrap_words(&learned, room + LABEL)
+                    .into_iter()
+                    .map(|l| ("", l)),
+            );
         } else {
             for (label, text) in [("learned", &learned), ("true", &c.truth)] {
                 for (i, l) in wrap_words(text, room).into_iter().enumerate() {

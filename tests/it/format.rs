@@ -84,6 +84,36 @@ fn fmt_snapshots() {
     });
 }
 
+/// A conjunction too long for a line is broken after its `&`s, but the
+/// domain's fingerprint (recorded in exported libraries) is what it was
+/// when such a `pre` stayed on one line: layout never changes it.
+#[test]
+fn a_long_conjunction_breaks_and_keeps_the_fingerprint() {
+    let src = std::fs::read_to_string("tests/fixtures/fmt/long_and.hpd").unwrap();
+    let out = format::format_source(&src).unwrap();
+    let broken: Vec<&str> = out.lines().filter(|l| l.ends_with(" &")).collect();
+    assert!(!broken.is_empty(), "{out}");
+    for line in out.lines() {
+        assert!(line.chars().count() <= format::WIDTH, "too wide: {line}");
+    }
+    // The file as `print` writes it without its comments, with every
+    // broken conjunction joined on one line again: what the printer wrote
+    // before conjunctions were broken, and what the fingerprint hashes.
+    let parsed = syntax::parse(&src);
+    let bare_file = hpdc::syntax::ast::File {
+        comments: Vec::new(),
+        ..parsed.file.clone()
+    };
+    let printed = format::print(&bare_file);
+    assert!(printed.contains(" &\n        "), "{printed}");
+    let bare = printed.replace(" &\n        ", " & ");
+    assert_eq!(
+        format::fingerprint(&parsed.file),
+        format!("fnv1a64:{:016x}", hpdc::ir::hash::fnv1a64(bare.as_bytes())),
+        "{bare}"
+    );
+}
+
 #[test]
 fn examples_are_canonical_and_round_trip() {
     let mut n = 0;

@@ -257,6 +257,28 @@ fn unreachable_goal_is_refused_before_any_episode() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// Every line of the human report fits 100 columns on the user-style
+/// domains too, whose long goals, learned conditions with candidates and
+/// learned `pre`s (omp-gmm's, as long as the state) wrap.
+#[test]
+fn every_report_line_fits_100_columns_on_the_user_style_domains() {
+    for file in ["garden", "darkroom", "kitchen", "lab", "rover"] {
+        let path = format!("tests/fixtures/domains/{file}.hpd");
+        for flags in [
+            &["--learn-conditions"][..],
+            &["--learn-conditions", "--profile", "paper"][..],
+        ] {
+            let mut args = vec!["run", path.as_str()];
+            args.extend_from_slice(flags);
+            let (code, out, err) = hpdc(&args);
+            assert!(code == 0 || code == 3, "{args:?}: {err}");
+            for line in out.lines() {
+                assert!(line.chars().count() <= 100, "{args:?}: too wide: {line}");
+            }
+        }
+    }
+}
+
 /// The human report (cli.md): fits 100 columns, the test plan as a
 /// numbered list, the learned skills as `.hpd` source under the names the
 /// export gives them (the paper's Table I with `--table`), learned versus
