@@ -109,11 +109,22 @@ pub struct Search<'a> {
     /// a successor). Elsewhere the eager search is kept as it was: the
     /// same plans on every shipped example.
     deferred: bool,
-    /// With a model whose answers are fixed for the run, only the goal's
-    /// cone is expanded: per step, whether it is in it. A step outside the
-    /// cone makes no fact that the goal or any condition of the cone
-    /// reads, so removing it from a plan leaves a plan (one step shorter):
-    /// no shortest plan uses one, and none is needed to reach the goal.
+    /// Only the goal's cone is expanded: per step, whether it is in it. A
+    /// step outside the cone makes no fact that the goal or any condition
+    /// of the cone reads, so removing it from a plan leaves a plan (one
+    /// step shorter): no shortest plan uses one, and none is needed to
+    /// reach the goal. With a model whose answers are fixed for the run
+    /// the conditions are the stated ones; while conditions are learned,
+    /// the believed ones of this view (the model's summaries, which the
+    /// estimate reads too), fixed for one search. Every primitive is
+    /// believed to run anywhere before its first success, so every one
+    /// was a successor of every node, for goals whose cone is a few dozen
+    /// skills (issue #21, 1,000 variables). A learner may read more of a
+    /// state than its summary says (a skill never seen succeed fails in
+    /// the very states it failed in; a refuted step fails in its state):
+    /// where a cone step is believed to fail although its summary holds,
+    /// a step outside the cone may lead out of that state, so that node
+    /// expands every step.
     /// Work is still counted in the reference formulation's units (every
     /// step per expansion, every skill per estimate round), so a search
     /// ends within the budget where it did for the same expansions. At
@@ -132,6 +143,10 @@ pub struct Search<'a> {
     /// (the formulation the shortcuts must agree with).
     #[cfg(test)]
     plain: bool,
+    /// Tests: every step expanded, the rest as it is (the cone's pruning
+    /// alone against the search without it).
+    #[cfg(test)]
+    unpruned: bool,
 }
 
 impl<'a> Search<'a> {
@@ -171,7 +186,9 @@ impl<'a> Search<'a> {
         } else {
             prepared.scratch.memo.off();
         }
-        let (in_cone, scanned) = if prepared.fixed.is_some() {
+        // Learning too (the cone of the believed conditions of this view):
+        // see `in_cone`.
+        let (in_cone, scanned) = {
             let of_goal;
             let c = match &cone {
                 Some(c) => c,
@@ -185,8 +202,6 @@ impl<'a> Search<'a> {
                 mark[i as usize] = true;
             }
             (Some(mark), Some(c.skills().to_vec()))
-        } else {
-            (None, None)
         };
         Search {
             model,
@@ -202,6 +217,8 @@ impl<'a> Search<'a> {
             stats: SearchStats::default(),
             #[cfg(test)]
             plain: false,
+            #[cfg(test)]
+            unpruned: false,
         }
     }
 
@@ -250,6 +267,9 @@ impl<'a> Search<'a> {
         #[cfg(test)]
         if self.plain {
             self.cone = None;
+        }
+        #[cfg(test)]
+        if self.plain || self.unpruned {
             self.in_cone = None;
             self.scanned = None;
         }
@@ -276,10 +296,12 @@ impl<'a> Search<'a> {
             effects,
             relaxation,
             fixed,
+            believed,
             readers,
             one_word,
             scratch,
         } = &mut **prepared;
+        let believed = &believed[..];
         let Scratch {
             nodes,
             hs,
@@ -486,16 +508,14 @@ impl<'a> Search<'a> {
                     refuted_here.clear();
                     refuted_here.extend(refuted.iter().filter(|(_, at)| at == s).map(|p| p.0));
                     let dense = s.dense_words();
-                    // A step that changes nothing is never part of a shortest
-                    // plan; one the agent believes fails is not applicable.
-                    applicable.extend(scanned.iter().filter_map(|&i| {
-                        let (i, a) = (i as usize, &steps[i as usize]);
-                        let fails = || match fixed {
-                            Some(known) => known[i]
-                                .as_ref()
-                                .is_some_and(|cubes| !cubes.iter().any(|c| c.holds(s))),
-                            None => model.fails_in(a.id, s),
-                        };
+                    // Whether step `i` is applicable in `s`, and whether it
+                    // is believed to fail there although its believed
+                    // condition holds (learning; see `Search::in_cone`).
+                    // A step that changes nothing is never part of a
+                    // shortest plan; one the agent believes fails is not
+                    // applicable.
+                    let test = |i: usize| -> (bool, bool) {
+                        let a = &steps[i];
                         let done = match (one_word[i], dense) {
                             ((w, set, clear), Some(sw)) if w != u32::MAX => {
                                 let x = sw[w as usize];
@@ -503,8 +523,37 @@ impl<'a> Search<'a> {
                             }
                             _ => effects[i].holds_in(s),
                         };
-                        (!done && !fails() && !refuted_here.contains(&a.id)).then_some(i)
-                    }));
+                        if done {
+                            return (false, false);
+                        }
+                        let fails = match fixed {
+                            Some(known) => known[i]
+                                .as_ref()
+                                .is_some_and(|cubes| !cubes.iter().any(|c| c.holds(s))),
+                            None => model.fails_in(a.id, s),
+                        } || refuted_here.contains(&a.id);
+                        let beyond = fails
+                            && fixed.is_none()
+                            && believed
+                                .get(i)
+                                .is_some_and(|b| b.as_ref().is_none_or(|cubes| cubes.iter().any(|c| c.holds(s))));
+                        (!fails, beyond)
+                    };
+                    let mut beyond = false;
+                    for &i in scanned {
+                        let (ok, past) = test(i as usize);
+                        beyond |= past;
+                        if ok {
+                            applicable.push(i as usize);
+                        }
+                    }
+                    if beyond && in_cone.is_some() {
+                        // A cone step the learner refutes here beyond what
+                        // its summary says: a step outside the cone may be
+                        // the way on, so every step is looked at.
+                        applicable.clear();
+                        applicable.extend((0..steps.len()).filter(|&i| test(i).0));
+                    }
                 }
             }
             if fixed.is_some() && refuted.is_empty() {

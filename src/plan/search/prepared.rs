@@ -38,6 +38,14 @@ pub struct Prepared {
     /// condition), which is what the model's `fails_in` answers from.
     /// Asking the model was most of an expansion at 10,000 variables.
     pub(super) fixed: Option<Vec<Option<Vec<CubeWords>>>>,
+    /// Without `fixed` (conditions learned): per step, its believed
+    /// condition as the estimate reads it (the model's summary; `None`: no
+    /// condition), on words. The search expands the goal's cone of these
+    /// conditions, and expands every step at a node where a cone step is
+    /// believed to fail although this condition holds (the model reads
+    /// more of the state than its summary says: a skill never seen succeed
+    /// fails in the very states it failed in), see `Search::in_cone`.
+    pub(super) believed: Vec<Option<Vec<CubeWords>>>,
     /// With `fixed`: per variable, the steps whose condition or effect
     /// mentions it.
     pub(super) readers: Readers,
@@ -82,12 +90,18 @@ impl Prepared {
         let mut steps = Vec::with_capacity(ids.len());
         let mut effects = Vec::with_capacity(ids.len());
         let mut relaxed = Vec::with_capacity(ids.len());
+        let mut believed = Vec::with_capacity(ids.len());
         for id in ids {
-            let alternatives = model
+            let condition = model
                 .summary(id)
                 .condition
-                .filter(|c: &Condition| !c.is_always())
-                .map(|c| c.cubes.iter().map(facts_of).collect());
+                .filter(|c: &Condition| !c.is_always());
+            believed.push(
+                condition
+                    .as_ref()
+                    .map(|c| c.cubes.iter().map(CubeWords::of).collect()),
+            );
+            let alternatives = condition.map(|c| c.cubes.iter().map(facts_of).collect());
             let effect_cube = library.effect(SkillRef::Primitive(id));
             relaxed.push(RelaxedSkill {
                 alternatives,
@@ -108,6 +122,7 @@ impl Prepared {
             effects,
             relaxation: Relaxation::new(library.num_vars(), &relaxed),
             fixed: None,
+            believed,
             readers: Readers::default(),
             one_word,
             scratch: Scratch::default(),
@@ -120,6 +135,7 @@ impl Prepared {
     /// [`ConditionModel::summary`]) does not hold there.
     pub fn fixed(library: &SkillLibrary, model: &dyn ConditionModel) -> Prepared {
         let mut p = Prepared::new(library, model);
+        p.believed = Vec::new();
         p.fixed = Some(
             p.steps
                 .iter()
