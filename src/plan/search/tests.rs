@@ -100,6 +100,8 @@ fn deferred_estimates_give_the_plain_answer_with_less_work() {
                 // `Prepared::new` is what a learning agent searches with.
                 let mut deferred = Prepared::new(&library, &model);
                 let mut search = Search::new(&mut deferred, &model, goal, budget, &[]);
+                // Deferral alone (the cone's pruning is the next test's).
+                search.unpruned = true;
                 // At the default budget the shipped examples keep the
                 // eager search (their learning runs stay as they were).
                 assert!(budget < DEFAULT_WORK_BUDGET || !search.deferred, "{file}");
@@ -194,5 +196,98 @@ fn a_kept_view_searches_as_a_fresh_one() {
     }
     hits += kept.map_or(0, |k| k.0.scratch.memo.hits);
     assert!(searches > 200 && answered > 30, "{searches} {answered}");
-    assert!(hits > 1000, "estimates remembered: {hits}");
+    // (Over a thousand before the search expanded only the goal's cone:
+    // fewer states are estimated now, and fewer again.)
+    assert!(hits > 100, "estimates remembered: {hits}");
+}
+
+/// While conditions are learned the search expands only the goal's cone of
+/// the believed conditions (every step at a node where a cone step is
+/// refuted beyond its summary): after random steps of a learner on shipped
+/// examples, with the steps seen failing refuted, the pruned search gives
+/// the unpruned one's answer under the same belief, a plan of the same
+/// length that the belief allows, with fewer expansions' worth of nodes.
+#[test]
+fn the_learning_cone_search_plans_as_long_as_the_unpruned_one() {
+    use crate::learn::conditions::{version_space::VersionSpace, LearnerParams};
+    use rand::Rng;
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let (mut compared, mut planned, mut refuted_runs, mut fewer) = (0, 0, 0, 0);
+    for (file, seed) in [
+        ("examples/random100-all.hpd", 3),
+        ("examples/crafting.hpd", 4),
+        ("examples/baking.hpd", 5),
+    ] {
+        let d = crate::lower::load(&root.join(file), &[])
+            .unwrap_or_else(|_| panic!("{file} loads"))
+            .domain;
+        let library = SkillLibrary::primitives_only(&d);
+        let truth = KnownConditions { domain: &d };
+        let mut model = VersionSpace::new(&d, &LearnerParams::default());
+        let mut rng = crate::sim::rng_for(seed, 0);
+        let goals: Vec<&Cube> = d.curriculum.iter().chain(d.goal.as_ref()).collect();
+        let primitives: Vec<SkillId> = d.primitives().collect();
+        let mut s = d.start.clone();
+        let mut refuted: Vec<(SkillId, State)> = Vec::new();
+        for step in 0..300 {
+            let k = primitives[rng.gen_range(0..primitives.len())];
+            let ok = !truth.fails_in(k, &s);
+            model.observe(k, &s, ok);
+            if ok {
+                library.primitive_effect_change(k).apply(&mut s);
+            } else if refuted.len() < 8 {
+                refuted.push((k, s.clone()));
+            }
+            if step % 5 != 0 {
+                continue;
+            }
+            let goal = goals[(step / 20) % goals.len()];
+            for refuted in [&[][..], &refuted[..]] {
+                let budget = DEFAULT_WORK_BUDGET;
+                let mut view = Prepared::new(&library, &model);
+                let mut search = Search::new(&mut view, &model, goal, budget, refuted);
+                let got = search.run(&s);
+                let got_nodes = search
+                    .prepared
+                    .scratch
+                    .nodes
+                    .as_ref()
+                    .map_or(0, |n| n.len());
+                let mut full = Prepared::new(&library, &model);
+                let mut reference = Search::new(&mut full, &model, goal, budget, refuted);
+                reference.unpruned = true;
+                let want = reference.run(&s);
+                let want_nodes = reference
+                    .prepared
+                    .scratch
+                    .nodes
+                    .as_ref()
+                    .map_or(0, |n| n.len());
+                compared += 1;
+                refuted_runs += usize::from(!refuted.is_empty());
+                match (&got, &want) {
+                    (Ok(p), Ok(q)) => {
+                        assert_eq!(p.len(), q.len(), "{file} step {step}: {p:?} {q:?}");
+                        let mut at = s.clone();
+                        for &k in p {
+                            let effect = library.primitive_effect_change(k);
+                            assert!(!model.fails_in(k, &at) && !effect.holds_in(&at));
+                            assert!(!refuted.iter().any(|(r, x)| *r == k && *x == at));
+                            effect.apply(&mut at);
+                        }
+                        assert!(goal.holds(&at), "{file} step {step}");
+                        planned += usize::from(!p.is_empty());
+                    }
+                    _ => assert_eq!(got, want, "{file} step {step}"),
+                }
+                fewer += usize::from(got_nodes < want_nodes);
+            }
+        }
+    }
+    assert!(
+        compared > 300 && refuted_runs > 100,
+        "{compared} {refuted_runs}"
+    );
+    assert!(planned > 100, "{planned} plans");
+    assert!(fewer > 50, "fewer nodes in {fewer} searches");
 }
