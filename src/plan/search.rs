@@ -534,9 +534,9 @@ impl<'a> Search<'a> {
                         } || refuted_here.contains(&a.id);
                         let beyond = fails
                             && fixed.is_none()
-                            && believed.get(i).is_some_and(|b| {
-                                b.as_ref()
-                                    .is_none_or(|cubes| cubes.iter().any(|c| c.holds(s)))
+                            && believed.get(i).is_some_and(|b| match b {
+                                None => true,
+                                Some(cubes) => cubes.iter().any(|c| c.holds(s)),
                             });
                         (!fails, beyond)
                     };
