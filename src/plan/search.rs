@@ -135,6 +135,14 @@ pub struct Search<'a> {
     /// With `in_cone`: the cone's steps, ascending (what an expansion
     /// scans).
     scanned: Option<Vec<u32>>,
+    /// Whether the cone is used: with a fixed model, and while conditions
+    /// are learned where estimates are deferred (1,000 variables and up).
+    /// On the shipped examples (eager estimates) the learning cone changed
+    /// which of equally short plans came first, and with it what was
+    /// learned: random100-all 10/10 reached → 9/10, garden plan 14.6 →
+    /// 15.5 (`--runs 10`, issue #21, seventh pass), so they keep every
+    /// step.
+    prune: bool,
     budget: usize,
     /// Work is exact until it reaches the whole budget; past that it is a
     /// lower bound (see [`Search::best_first`]).
@@ -143,10 +151,6 @@ pub struct Search<'a> {
     /// (the formulation the shortcuts must agree with).
     #[cfg(test)]
     plain: bool,
-    /// Tests: every step expanded, the rest as it is (the cone's pruning
-    /// alone against the search without it).
-    #[cfg(test)]
-    unpruned: bool,
 }
 
 impl<'a> Search<'a> {
@@ -160,6 +164,7 @@ impl<'a> Search<'a> {
         refuted: &'a [(SkillId, State)],
     ) -> Search<'a> {
         let goal_facts = facts_of(goal);
+        let prepared_fixed = prepared.fixed.is_some();
         let deferred = prepared.fixed.is_none() && {
             // One eager expansion estimates every successor at least at
             // one round over every skill: where that is more than A*'s
@@ -213,12 +218,11 @@ impl<'a> Search<'a> {
             deferred,
             in_cone,
             scanned,
+            prune: prepared_fixed || deferred,
             budget,
             stats: SearchStats::default(),
             #[cfg(test)]
             plain: false,
-            #[cfg(test)]
-            unpruned: false,
         }
     }
 
@@ -269,14 +273,13 @@ impl<'a> Search<'a> {
             self.cone = None;
         }
         #[cfg(test)]
-        if self.plain || self.unpruned {
-            self.in_cone = None;
-            self.scanned = None;
-        }
-        #[cfg(test)]
         let plain = self.plain;
         #[cfg(not(test))]
         let plain = false;
+        if !self.prune || plain {
+            self.in_cone = None;
+            self.scanned = None;
+        }
         let Search {
             model,
             refuted,

@@ -101,7 +101,7 @@ fn deferred_estimates_give_the_plain_answer_with_less_work() {
                 let mut deferred = Prepared::new(&library, &model);
                 let mut search = Search::new(&mut deferred, &model, goal, budget, &[]);
                 // Deferral alone (the cone's pruning is the next test's).
-                search.unpruned = true;
+                search.prune = false;
                 // At the default budget the shipped examples keep the
                 // eager search (their learning runs stay as they were).
                 assert!(budget < DEFAULT_WORK_BUDGET || !search.deferred, "{file}");
@@ -196,9 +196,7 @@ fn a_kept_view_searches_as_a_fresh_one() {
     }
     hits += kept.map_or(0, |k| k.0.scratch.memo.hits);
     assert!(searches > 200 && answered > 30, "{searches} {answered}");
-    // (Over a thousand before the search expanded only the goal's cone:
-    // fewer states are estimated now, and fewer again.)
-    assert!(hits > 100, "estimates remembered: {hits}");
+    assert!(hits > 1000, "estimates remembered: {hits}");
 }
 
 /// While conditions are learned the search expands only the goal's cone of
@@ -246,6 +244,8 @@ fn the_learning_cone_search_plans_as_long_as_the_unpruned_one() {
                 let budget = DEFAULT_WORK_BUDGET;
                 let mut view = Prepared::new(&library, &model);
                 let mut search = Search::new(&mut view, &model, goal, budget, refuted);
+                // (Pruned as at 1,000 variables and up.)
+                search.prune = true;
                 let got = search.run(&s);
                 let got_nodes = search
                     .prepared
@@ -255,7 +255,7 @@ fn the_learning_cone_search_plans_as_long_as_the_unpruned_one() {
                     .map_or(0, |n| n.len());
                 let mut full = Prepared::new(&library, &model);
                 let mut reference = Search::new(&mut full, &model, goal, budget, refuted);
-                reference.unpruned = true;
+                reference.prune = false;
                 let want = reference.run(&s);
                 let want_nodes = reference
                     .prepared
