@@ -109,11 +109,22 @@ pub struct Search<'a> {
     /// a successor). Elsewhere the eager search is kept as it was: the
     /// same plans on every shipped example.
     deferred: bool,
-    /// With a model whose answers are fixed for the run, only the goal's
-    /// cone is expanded: per step, whether it is in it. A step outside the
-    /// cone makes no fact that the goal or any condition of the cone
-    /// reads, so removing it from a plan leaves a plan (one step shorter):
-    /// no shortest plan uses one, and none is needed to reach the goal.
+    /// Only the goal's cone is expanded: per step, whether it is in it. A
+    /// step outside the cone makes no fact that the goal or any condition
+    /// of the cone reads, so removing it from a plan leaves a plan (one
+    /// step shorter): no shortest plan uses one, and none is needed to
+    /// reach the goal. With a model whose answers are fixed for the run
+    /// the conditions are the stated ones; while conditions are learned,
+    /// the believed ones of this view (the model's summaries, which the
+    /// estimate reads too), fixed for one search. Every primitive is
+    /// believed to run anywhere before its first success, so every one
+    /// was a successor of every node, for goals whose cone is a few dozen
+    /// skills (issue #21, 1,000 variables). A learner may read more of a
+    /// state than its summary says (a skill never seen succeed fails in
+    /// the very states it failed in; a refuted step fails in its state):
+    /// where a cone step is believed to fail although its summary holds,
+    /// a step outside the cone may lead out of that state, so that node
+    /// expands every step.
     /// Work is still counted in the reference formulation's units (every
     /// step per expansion, every skill per estimate round), so a search
     /// ends within the budget where it did for the same expansions. At
@@ -124,6 +135,14 @@ pub struct Search<'a> {
     /// With `in_cone`: the cone's steps, ascending (what an expansion
     /// scans).
     scanned: Option<Vec<u32>>,
+    /// Whether the cone is used: with a fixed model, and while conditions
+    /// are learned where estimates are deferred (1,000 variables and up).
+    /// On the shipped examples (eager estimates) the learning cone changed
+    /// which of equally short plans came first, and with it what was
+    /// learned: random100-all 10/10 reached → 9/10, garden plan 14.6 →
+    /// 15.5 (`--runs 10`, issue #21, seventh pass), so they keep every
+    /// step.
+    prune: bool,
     budget: usize,
     /// Work is exact until it reaches the whole budget; past that it is a
     /// lower bound (see [`Search::best_first`]).
@@ -145,6 +164,7 @@ impl<'a> Search<'a> {
         refuted: &'a [(SkillId, State)],
     ) -> Search<'a> {
         let goal_facts = facts_of(goal);
+        let prepared_fixed = prepared.fixed.is_some();
         let deferred = prepared.fixed.is_none() && {
             // One eager expansion estimates every successor at least at
             // one round over every skill: where that is more than A*'s
@@ -171,7 +191,9 @@ impl<'a> Search<'a> {
         } else {
             prepared.scratch.memo.off();
         }
-        let (in_cone, scanned) = if prepared.fixed.is_some() {
+        // Learning too (the cone of the believed conditions of this view):
+        // see `in_cone`.
+        let (in_cone, scanned) = {
             let of_goal;
             let c = match &cone {
                 Some(c) => c,
@@ -185,8 +207,6 @@ impl<'a> Search<'a> {
                 mark[i as usize] = true;
             }
             (Some(mark), Some(c.skills().to_vec()))
-        } else {
-            (None, None)
         };
         Search {
             model,
@@ -198,6 +218,7 @@ impl<'a> Search<'a> {
             deferred,
             in_cone,
             scanned,
+            prune: prepared_fixed || deferred,
             budget,
             stats: SearchStats::default(),
             #[cfg(test)]
@@ -250,13 +271,15 @@ impl<'a> Search<'a> {
         #[cfg(test)]
         if self.plain {
             self.cone = None;
-            self.in_cone = None;
-            self.scanned = None;
         }
         #[cfg(test)]
         let plain = self.plain;
         #[cfg(not(test))]
         let plain = false;
+        if !self.prune || plain {
+            self.in_cone = None;
+            self.scanned = None;
+        }
         let Search {
             model,
             refuted,
@@ -276,10 +299,12 @@ impl<'a> Search<'a> {
             effects,
             relaxation,
             fixed,
+            believed,
             readers,
             one_word,
             scratch,
         } = &mut **prepared;
+        let believed = &believed[..];
         let Scratch {
             nodes,
             hs,
@@ -486,16 +511,14 @@ impl<'a> Search<'a> {
                     refuted_here.clear();
                     refuted_here.extend(refuted.iter().filter(|(_, at)| at == s).map(|p| p.0));
                     let dense = s.dense_words();
-                    // A step that changes nothing is never part of a shortest
-                    // plan; one the agent believes fails is not applicable.
-                    applicable.extend(scanned.iter().filter_map(|&i| {
-                        let (i, a) = (i as usize, &steps[i as usize]);
-                        let fails = || match fixed {
-                            Some(known) => known[i]
-                                .as_ref()
-                                .is_some_and(|cubes| !cubes.iter().any(|c| c.holds(s))),
-                            None => model.fails_in(a.id, s),
-                        };
+                    // Whether step `i` is applicable in `s`, and whether it
+                    // is believed to fail there although its believed
+                    // condition holds (learning; see `Search::in_cone`).
+                    // A step that changes nothing is never part of a
+                    // shortest plan; one the agent believes fails is not
+                    // applicable.
+                    let test = |i: usize| -> (bool, bool) {
+                        let a = &steps[i];
                         let done = match (one_word[i], dense) {
                             ((w, set, clear), Some(sw)) if w != u32::MAX => {
                                 let x = sw[w as usize];
@@ -503,8 +526,38 @@ impl<'a> Search<'a> {
                             }
                             _ => effects[i].holds_in(s),
                         };
-                        (!done && !fails() && !refuted_here.contains(&a.id)).then_some(i)
-                    }));
+                        if done {
+                            return (false, false);
+                        }
+                        let fails = match fixed {
+                            Some(known) => known[i]
+                                .as_ref()
+                                .is_some_and(|cubes| !cubes.iter().any(|c| c.holds(s))),
+                            None => model.fails_in(a.id, s),
+                        } || refuted_here.contains(&a.id);
+                        let beyond = fails
+                            && fixed.is_none()
+                            && believed.get(i).is_some_and(|b| match b {
+                                None => true,
+                                Some(cubes) => cubes.iter().any(|c| c.holds(s)),
+                            });
+                        (!fails, beyond)
+                    };
+                    let mut beyond = false;
+                    for &i in scanned {
+                        let (ok, past) = test(i as usize);
+                        beyond |= past;
+                        if ok {
+                            applicable.push(i as usize);
+                        }
+                    }
+                    if beyond && in_cone.is_some() {
+                        // A cone step the learner refutes here beyond what
+                        // its summary says: a step outside the cone may be
+                        // the way on, so every step is looked at.
+                        applicable.clear();
+                        applicable.extend((0..steps.len()).filter(|&i| test(i).0));
+                    }
                 }
             }
             if fixed.is_some() && refuted.is_empty() {
