@@ -75,18 +75,40 @@ impl Gmm {
         opts: &GmmOptions,
         rng: &mut Rng64,
     ) -> Option<Gmm> {
+        if !Gmm::can_fit(x, w, d, opts) {
+            return None;
+        }
+        let labels = kmeans(x, w, d, opts.components, rng);
+        Gmm::fit_from_labels(x, w, d, opts, &labels)
+    }
+
+    /// Whether [`Gmm::fit_weighted`] gets as far as drawing its k-means
+    /// seeds: enough points, finite data, positive weights.
+    pub fn can_fit(x: &[f64], w: &[f64], d: usize, opts: &GmmOptions) -> bool {
         let n = w.len();
         let k = opts.components;
-        if k == 0
+        !(k == 0
             || d == 0
             || n < k
             || x.len() != n * d
             || x.iter().any(|v| !v.is_finite())
-            || w.iter().any(|v| !v.is_finite() || *v <= 0.0)
-        {
-            return None;
-        }
-        let labels = kmeans(x, w, d, k, rng);
+            || w.iter().any(|v| !v.is_finite() || *v <= 0.0))
+    }
+
+    /// The EM half of [`Gmm::fit_weighted`], from the k-means clusters
+    /// (`labels[i] < opts.components`) of points that [`Gmm::can_fit`]:
+    /// no randomness, so the same inputs give the same mixture (a learner
+    /// may keep one fit and reuse it while its data and clusters stay the
+    /// same).
+    pub fn fit_from_labels(
+        x: &[f64],
+        w: &[f64],
+        d: usize,
+        opts: &GmmOptions,
+        labels: &[usize],
+    ) -> Option<Gmm> {
+        let n = w.len();
+        let k = opts.components;
         let mut resp = vec![0.0; n * k];
         for (i, &c) in labels.iter().enumerate() {
             resp[i * k + c] = 1.0;

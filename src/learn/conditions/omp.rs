@@ -314,6 +314,10 @@ pub fn omp(p: &impl Gram, tol: f64) -> OmpFit {
     let mut l: Vec<Vec<f64>> = Vec::new();
     let mut gamma: Vec<f64> = Vec::new();
     let mut residual_sq = p.y_sq();
+    // Where `Iterator::sum` of `f64` starts (its sign of zero decides an
+    // all-zero β's bits).
+    let sum_start: f64 = std::iter::empty::<f64>().sum();
+    let mut beta: Vec<f64> = Vec::with_capacity(d);
     while active.len() < d {
         let mut lam = 0;
         let mut best = f64::NEG_INFINITY;
@@ -378,13 +382,21 @@ pub fn omp(p: &impl Gram, tol: f64) -> OmpFit {
             }
             gamma[i] = s / l[i][i];
         }
-        for (c, a) in alpha.iter_mut().enumerate() {
-            let beta: f64 = columns
-                .iter()
-                .zip(&gamma)
-                .map(|(column, gm)| column[c] * gm)
-                .sum();
-            *a = xy[c] - beta;
+        // β[c] = Σⱼ G[c][active j]·γⱼ, accumulated one selected column at
+        // a time over every `c` (a loop that vectorises; per variable it
+        // was a strided `sum()` across the columns, a tenth of a
+        // 1,000-variable omp-gmm run, issue #21). Each `β[c]` gets the
+        // same additions in the same order from the same start as that
+        // `sum()`, so the same bits.
+        beta.clear();
+        beta.resize(d, sum_start);
+        for (column, &gm) in columns.iter().zip(&gamma) {
+            for (b, &g) in beta.iter_mut().zip(column) {
+                *b += g * gm;
+            }
+        }
+        for ((a, &x), &b) in alpha.iter_mut().zip(xy).zip(&beta) {
+            *a = x - b;
         }
         // ‖y − X_S γ‖² = yᵀy − γᵀ X_Sᵀ y at the least-squares solution.
         let explained: f64 = active.iter().zip(&gamma).map(|(&s, gm)| xy[s] * gm).sum();

@@ -38,7 +38,7 @@
 //! What it must never do: look at the domain's true `pre`, draw randomness
 //! outside the seeded generators, or iterate a hash container.
 
-use super::gmm::{Gmm, GmmOptions};
+use super::gmm::{kmeans, Gmm, GmmOptions};
 use super::omp::{omp, pair_counts, CountGram};
 use super::LearnerParams;
 use crate::ir::hash::FastMap;
@@ -47,6 +47,7 @@ use crate::library::{ConditionModel, ConditionSummary};
 use crate::sim::{rng_for, stream, Rng64};
 use rand::Rng;
 use rand_distr::StandardNormal;
+use std::borrow::Cow;
 use std::cell::RefCell;
 use std::collections::{BTreeMap, BTreeSet};
 
@@ -115,6 +116,21 @@ pub struct OmpGmmSkill {
     candidates: Vec<Cube>,
     fitted: bool,
     refits: usize,
+    /// The last mixture fitted to the success patterns (past
+    /// [`JITTER_POINTS`]) and what it was fitted from.
+    kept_fit: Option<KeptFit>,
+}
+
+/// An EM result and its inputs: the same inputs give the same mixture
+/// ([`Gmm::fit_from_labels`] draws nothing), so a refit whose patterns,
+/// counts, options and k-means clusters are these reuses it.
+#[derive(Debug, Clone)]
+struct KeptFit {
+    x: Vec<f64>,
+    w: Vec<f64>,
+    opts: GmmOptions,
+    labels: Vec<usize>,
+    gmm: Option<Gmm>,
 }
 
 impl OmpGmmSkill {
@@ -140,6 +156,7 @@ impl OmpGmmSkill {
             candidates: Vec::new(),
             fitted: false,
             refits: 0,
+            kept_fit: None,
         }
     }
 
@@ -268,7 +285,7 @@ impl OmpGmmSkill {
                     x.push(if s.get(v) { 1.0 } else { 0.0 } + JITTER * jitter);
                 }
             }
-            Gmm::fit(&x, m, d, &GmmOptions::new(k), rng)
+            Gmm::fit(&x, m, d, &GmmOptions::new(k), rng).map(Cow::Owned)
         } else {
             // Many successes: their distinct patterns on the support, with
             // counts, and the jitter's variance added to every covariance.
@@ -286,7 +303,35 @@ impl OmpGmmSkill {
             }
             let mut opts = GmmOptions::new(k.min(w.len()));
             opts.reg_covar += JITTER * JITTER;
-            Gmm::fit_weighted(&x, &w, d, &opts, rng)
+            if Gmm::can_fit(&x, &w, d, &opts) {
+                // `Gmm::fit_weighted` in two halves: the k-means seeds are
+                // drawn every time (the generator moves on as it did), and
+                // the EM, which draws nothing, is run again only when its
+                // inputs changed. After a new failure with the support
+                // unchanged the successes' patterns and counts are the
+                // same, and often so are the clusters: most refits at
+                // 1,000 variables (issue #21).
+                let labels = kmeans(&x, &w, d, opts.components, rng);
+                let kept = self.kept_fit.as_ref();
+                if !kept
+                    .is_some_and(|f| f.x == x && f.w == w && f.opts == opts && f.labels == labels)
+                {
+                    let gmm = Gmm::fit_from_labels(&x, &w, d, &opts, &labels);
+                    self.kept_fit = Some(KeptFit {
+                        x,
+                        w,
+                        opts,
+                        labels,
+                        gmm,
+                    });
+                }
+                self.kept_fit
+                    .as_ref()
+                    .and_then(|f| f.gmm.as_ref())
+                    .map(Cow::Borrowed)
+            } else {
+                None
+            }
         };
         let Some(gmm) = fitted else {
             return;
