@@ -56,6 +56,9 @@ pub struct Gmm {
 }
 
 const LN_2PI: f64 = 1.837_877_066_409_345_3;
+/// Points whose densities an E-step computes together
+/// ([`Gmm::block_log_probs`]).
+const LANES: usize = 4;
 
 impl Gmm {
     /// Fit to `x` (row-major `n × d`). `None` when `n < components`, the
@@ -189,27 +192,100 @@ impl Gmm {
     }
 
     /// Responsibilities into `resp`; returns the mean log-likelihood.
+    /// Points go through [`Gmm::block_log_probs`] [`LANES`] at a time
+    /// (the rest one by one), each with exactly the operations of
+    /// [`Gmm::weighted_log_probs`], and are summed in point order.
     fn e_step(&self, x: &[f64], w: &[f64], resp: &mut [f64]) -> f64 {
-        let k = self.components();
+        let (k, d) = (self.components(), self.d);
+        let n = w.len();
         let mut lp = vec![0.0; k];
-        let mut buf = vec![0.0; self.d];
+        let mut block = vec![[0.0; LANES]; k];
+        let mut buf = vec![0.0; d];
+        let mut lanes = vec![[0.0; LANES]; d];
         let mut total = 0.0;
         let terms = self.log_terms();
-        for (i, wi) in w.iter().enumerate() {
-            self.weighted_log_probs(&terms, &x[i * self.d..(i + 1) * self.d], &mut lp, &mut buf);
-            let norm = log_sum_exp(&lp);
-            total += wi * norm;
-            for j in 0..k {
-                resp[i * k + j] = math::exp(lp[j] - norm);
+        let mut i = 0;
+        while i < n {
+            let whole = i + LANES <= n;
+            if whole {
+                self.block_log_probs(&terms, &x[i * d..(i + LANES) * d], &mut block, &mut lanes);
             }
+            let end = if whole { i + LANES } else { i + 1 };
+            for p in i..end {
+                if whole {
+                    for (o, b) in lp.iter_mut().zip(&block) {
+                        *o = b[p - i];
+                    }
+                } else {
+                    self.weighted_log_probs(&terms, &x[p * d..(p + 1) * d], &mut lp, &mut buf);
+                }
+                let norm = log_sum_exp(&lp);
+                total += w[p] * norm;
+                for j in 0..k {
+                    resp[p * k + j] = math::exp(lp[j] - norm);
+                }
+            }
+            i = end;
         }
         total / w.iter().sum::<f64>()
+    }
+
+    /// [`Gmm::weighted_log_probs`] of [`LANES`] consecutive points
+    /// (`points`, row-major) at once: `out[j][p]` for component `j` and
+    /// point `p`. Each lane does that function's operations in its order
+    /// (the forward substitution's sums over earlier rows, then the sum of
+    /// squares from where `Iterator::sum` starts), so the same bits; the
+    /// lanes share each load of the Cholesky factor and vectorise, where
+    /// one point at a time was a quarter of a 1,000-variable omp-gmm run
+    /// (issue #21).
+    fn block_log_probs(
+        &self,
+        terms: &[(f64, f64)],
+        points: &[f64],
+        out: &mut [[f64; LANES]],
+        lanes: &mut [[f64; LANES]],
+    ) {
+        let d = self.d;
+        let sum_start: f64 = std::iter::empty::<f64>().sum();
+        for (j, o) in out.iter_mut().enumerate().take(self.components()) {
+            let (mean, l) = (&self.means[j], &self.chol[j]);
+            for (t, lane) in lanes.iter_mut().enumerate() {
+                for (p, v) in lane.iter_mut().enumerate() {
+                    *v = points[p * d + t] - mean[t];
+                }
+            }
+            for r in 0..d {
+                let (done, rest) = lanes.split_at_mut(r);
+                let mut sum = rest[0];
+                for (&lrk, bk) in l[r * d..r * d + r].iter().zip(done.iter()) {
+                    for p in 0..LANES {
+                        sum[p] -= lrk * bk[p];
+                    }
+                }
+                let lrr = l[r * d + r];
+                for p in 0..LANES {
+                    rest[0][p] = sum[p] / lrr;
+                }
+            }
+            let mut maha = [sum_start; LANES];
+            for lane in lanes.iter() {
+                for p in 0..LANES {
+                    maha[p] += lane[p] * lane[p];
+                }
+            }
+            let (log_w, log_det) = terms[j];
+            for p in 0..LANES {
+                o[p] = log_w - 0.5 * (d as f64 * LN_2PI + log_det + maha[p]);
+            }
+        }
     }
 
     fn m_step(&mut self, x: &[f64], w: &[f64], resp: &[f64], opts: &GmmOptions) -> Option<()> {
         let (k, d) = (self.components(), self.d);
         let n = w.len();
         let total: f64 = w.iter().sum();
+        let mut r = vec![0.0; n];
+        let mut diff = vec![0.0; n * d];
         for j in 0..k {
             // The 10·eps keeps an emptied component from dividing by zero.
             let nk: f64 = (0..n).map(|i| w[i] * resp[i * k + j]).sum::<f64>() + 10.0 * f64::EPSILON;
@@ -227,17 +303,24 @@ impl Gmm {
             // The lower triangle only (what `cholesky` reads), mirrored at
             // the end: the same operations in the same order for every
             // entry it keeps, so the factor is bit-identical, at half the
-            // work of the mixture's refits (issue #21).
-            let mut diff = vec![0.0; d];
+            // work of the mixture's refits (issue #21). Row by row over
+            // every point (a row stays in cache and its loop vectorises;
+            // a sweep of the whole triangle per point was a third of a
+            // 1,000-variable run): each entry still adds its points'
+            // terms in point order.
             for i in 0..n {
-                let r = w[i] * resp[i * k + j];
+                r[i] = w[i] * resp[i * k + j];
                 for t in 0..d {
-                    diff[t] = x[i * d + t] - mean[t];
+                    diff[i * d + t] = x[i * d + t] - mean[t];
                 }
-                for a in 0..d {
-                    let ra = r * diff[a];
-                    for b in 0..=a {
-                        cov[a * d + b] += ra * diff[b];
+            }
+            for a in 0..d {
+                let row = &mut cov[a * d..=a * d + a];
+                for (i, &ri) in r.iter().enumerate() {
+                    let di = &diff[i * d..=i * d + a];
+                    let ra = ri * di[a];
+                    for (c, &db) in row.iter_mut().zip(di) {
+                        *c += ra * db;
                     }
                 }
             }
@@ -473,6 +556,75 @@ mod tests {
         let mut rw = r.weights.clone();
         rw.sort_by(f64::total_cmp);
         assert!((rw[0] - w[0]).abs() < 1e-9);
+    }
+
+    /// The E-step's blocks of points give each point's densities bit for
+    /// bit as one point at a time does, and the M-step's row-by-row
+    /// covariance is the per-point sweep's (both kept beside the paper
+    /// profile's identity check, which needs exactly these bits).
+    #[test]
+    fn blocked_steps_give_the_one_point_arithmetic_bit_for_bit() {
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        let mut rng = rng_for(4, 2);
+        for case in 0..60 {
+            let d = 1 + case % 9;
+            let n = 3 + (case * 7) % 23;
+            let x: Vec<f64> = (0..n * d)
+                .map(|_| {
+                    let z: f64 = rng.sample(StandardNormal);
+                    f64::from(u8::from(rng.gen_bool(0.5))) + 0.01 * z
+                })
+                .collect();
+            let w: Vec<f64> = (0..n).map(|_| f64::from(rng.gen_range(1..5u8))).collect();
+            let opts = GmmOptions::new(1 + case % 3);
+            let Some(g) = Gmm::fit_weighted(&x, &w, d, &opts, &mut rng) else {
+                continue;
+            };
+            let k = g.components();
+            // E-step: blocks against single points.
+            let mut resp = vec![0.0; n * k];
+            g.e_step(&x, &w, &mut resp);
+            let terms = g.log_terms();
+            let (mut lp, mut buf) = (vec![0.0; k], vec![0.0; d]);
+            for i in 0..n {
+                g.weighted_log_probs(&terms, &x[i * d..(i + 1) * d], &mut lp, &mut buf);
+                let norm = log_sum_exp(&lp);
+                let want: Vec<f64> = lp.iter().map(|l| math::exp(l - norm)).collect();
+                assert_eq!(bits(&resp[i * k..(i + 1) * k]), bits(&want), "case {case}");
+            }
+            // M-step: the row-by-row covariance against the per-point sweep.
+            let mut m = g.clone();
+            m.m_step(&x, &w, &resp, &opts).expect("definite");
+            for j in 0..k {
+                let mean = &m.means[j];
+                let nk: f64 =
+                    (0..n).map(|i| w[i] * resp[i * k + j]).sum::<f64>() + 10.0 * f64::EPSILON;
+                let mut cov = vec![0.0; d * d];
+                let mut diff = vec![0.0; d];
+                for i in 0..n {
+                    let r = w[i] * resp[i * k + j];
+                    for t in 0..d {
+                        diff[t] = x[i * d + t] - mean[t];
+                    }
+                    for a in 0..d {
+                        let ra = r * diff[a];
+                        for b in 0..=a {
+                            cov[a * d + b] += ra * diff[b];
+                        }
+                    }
+                }
+                for a in 0..d {
+                    for b in 0..=a {
+                        cov[a * d + b] /= nk;
+                    }
+                    cov[a * d + a] += opts.reg_covar;
+                    for b in 0..a {
+                        cov[b * d + a] = cov[a * d + b];
+                    }
+                }
+                assert_eq!(bits(&m.covariances[j]), bits(&cov), "case {case}");
+            }
+        }
     }
 
     #[test]
