@@ -94,6 +94,36 @@ impl VersionSpaceSkill {
         }
         self.choose_mode(frequency);
         self.update_plausible();
+        self.update_widening(s, success);
+    }
+
+    /// `refuted_with` for the current `conj`: rebuilt when `conj` changed,
+    /// else grown by the new failure.
+    fn update_widening(&mut self, s: &State, success: bool) {
+        let lits: Vec<(usize, bool)> = self.conj.literals().collect();
+        let others_hold = |f: &State, i: usize| {
+            lits.iter()
+                .enumerate()
+                .all(|(j, &(w, x))| j == i || f.get(w) == x)
+        };
+        if self.widened_for != self.conj {
+            self.refuted_with = (0..lits.len())
+                .map(|i| {
+                    let mut u = Bits::zeros(self.n);
+                    for f in self.failures.iter().filter(|f| others_hold(f, i)) {
+                        u.or_assign(f);
+                    }
+                    u
+                })
+                .collect();
+            self.widened_for = self.conj.clone();
+        } else if !success {
+            for (i, u) in self.refuted_with.iter_mut().enumerate() {
+                if others_hold(s, i) {
+                    u.or_assign(s);
+                }
+            }
+        }
     }
 
     /// `core` and `required`: what every plausible conjunction must hold.

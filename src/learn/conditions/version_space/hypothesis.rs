@@ -147,12 +147,17 @@ impl VersionSpaceSkill {
             match self.mode {
                 Mode::Conjunction => {
                     // S does not hold and some plausible conjunction does
-                    // (G, another hitting set, or G without a weak literal).
-                    !self.specific_holds(s)
+                    // (G, another hitting set, or G without a weak literal),
+                    // or G with one literal widened to a disjunction does.
+                    (!self.specific_holds(s)
                         && (self.conj_words.holds(s) || {
                             rare = self.plausible_at(s);
                             rare
-                        })
+                        }))
+                        || {
+                            rare = self.widening_at(s);
+                            rare
+                        }
                 }
                 Mode::Disjunction => self.disj_candidates.intersects(s) && !self.disj.intersects(s),
             }
@@ -164,6 +169,28 @@ impl VersionSpaceSkill {
         } else {
             1
         }
+    }
+
+    /// Whether `G` fails in `s` by one literal `l` only and a variable
+    /// true in `s` was never true in a failure where the rest of `G` held:
+    /// `G` with `l` widened to `l | v` holds there and explains every
+    /// sample (`refuted_with`). On whole words.
+    fn widening_at(&self, s: &State) -> bool {
+        if self.refuted_with.is_empty() || self.conj_words.distance(s) != 1 {
+            return false;
+        }
+        let Some(i) = self.conj.literals().position(|(v, x)| s.get(v) != x) else {
+            return false;
+        };
+        let (l, _) = self.conj.literals().nth(i).unwrap_or((0, true));
+        let refuted = &self.refuted_with[i];
+        (0..s.len().div_ceil(64)).any(|w| {
+            let mut x = s.word(w) & !refuted.word(w) & !self.effect_vars.word(w);
+            if l / 64 == w {
+                x &= !(1u64 << (l % 64));
+            }
+            x != 0
+        })
     }
 
     fn was_sampled(&self, s: &State) -> bool {
@@ -443,7 +470,14 @@ mod tests {
         k.observe(&st(&[0, 1, 2]), true, &freq);
         assert!(k.uncertain(&st(&[0])), "G holds, S does not");
         assert!(k.uncertain(&st(&[0, 1, 2, 4])), "S needs !x4");
-        assert!(!k.uncertain(&st(&[1, 2, 5])), "G does not hold");
+        assert!(
+            !k.uncertain(&st(&[1])),
+            "G does not hold, and x1 was true in a failure"
+        );
+        assert!(
+            k.uncertain(&st(&[1, 2, 5])),
+            "G fails by one literal, and x5 was never true in a failure: x0 | x5 may be it"
+        );
         assert!(!k.uncertain(&st(&[0, 1, 2])), "already seen");
         assert!(!k.uncertain(&st(&[0, 3])), "the effect already holds");
         // A success in {x0} shrinks S to G: nothing is left to learn there.

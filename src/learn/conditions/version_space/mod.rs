@@ -204,6 +204,16 @@ pub struct VersionSpaceSkill {
     disj_candidates: Bits,
     disj: Bits,
     disj_errors: usize,
+    /// Per literal of `conj` (in [`Cube::literals`] order): the variables
+    /// true in some failure where every other literal of `conj` held. `G`
+    /// with that literal widened to `l | v` explains every sample unless
+    /// `v` is among them, so a state where only `l` fails and such a `v`
+    /// holds is one where the probe learns (a disjunctive truth such as
+    /// `spun & (burner_on | hotplate_on)` looks like `spun & hotplate_on`
+    /// until the skill runs with only the other). Kept for `widened_for`.
+    refuted_with: Vec<Bits>,
+    /// The `conj` the `refuted_with` sets are for.
+    widened_for: Cube,
     mode: Mode,
 }
 
@@ -241,6 +251,8 @@ impl VersionSpaceSkill {
             disj_candidates: Bits::zeros(n),
             disj: Bits::zeros(n),
             disj_errors: 0,
+            refuted_with: Vec::new(),
+            widened_for: Cube::empty(n),
             mode: Mode::Conjunction,
         }
     }
