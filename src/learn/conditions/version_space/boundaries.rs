@@ -34,22 +34,23 @@ impl VersionSpaceSkill {
             self.skipped += 1;
             return;
         }
-        let counts = if success {
-            &mut self.succ_counts
-        } else {
-            &mut self.fail_counts
-        };
-        if counts.is_empty() {
-            *counts = vec![0; self.n];
-        }
-        for v in s.ones_iter() {
-            counts[v] += 1;
+        // A success just outside `G` whose missing literal the failures
+        // support stands for a second term, not for `S` losing the literal.
+        if success && self.take_as_alternative(s) {
+            return;
         }
         if success {
+            self.count_success(s);
             self.successes.push(s.clone());
             self.maximal_failures = Vec::new();
             self.failure_union = Bits::zeros(0);
         } else {
+            if self.fail_counts.is_empty() {
+                self.fail_counts = vec![0; self.n];
+            }
+            for v in s.ones_iter() {
+                self.fail_counts[v] += 1;
+            }
             self.failures.push(s.clone());
             self.failure_set.insert(s.clone());
             if self.successes.is_empty() && !self.maximal_failures.iter().any(|m| s.is_subset(m)) {
@@ -95,6 +96,33 @@ impl VersionSpaceSkill {
         self.choose_mode(frequency);
         self.update_plausible();
         self.update_widening(s, success);
+        self.refresh_alternative(frequency);
+    }
+
+    /// Count a success's true variables (for `S`).
+    pub(super) fn count_success(&mut self, s: &State) {
+        if self.succ_counts.is_empty() {
+            self.succ_counts = vec![0; self.n];
+        }
+        for v in s.ones_iter() {
+            self.succ_counts[v] += 1;
+        }
+    }
+
+    /// Every boundary from the samples recorded (successes returned from
+    /// an alternative term).
+    pub(super) fn recompute(&mut self, frequency: &Frequency) {
+        let (s_pos, s_neg) = self.specific_boundary();
+        self.s_pos = s_pos;
+        self.s_neg = s_neg;
+        self.rebuild_violations();
+        self.solve_conjunction(frequency);
+        self.choose_mode(frequency);
+        self.update_plausible();
+        // `refuted_with` for the new `G`, whatever it was built for.
+        self.widened_for = Cube::empty(0);
+        let none = State::zeros(self.n);
+        self.update_widening(&none, true);
     }
 
     /// `refuted_with` for the current `conj`: rebuilt when `conj` changed,

@@ -19,14 +19,18 @@ impl VersionSpaceSkill {
         self.mode
     }
 
-    /// The condition to plan with from `s`: the conjunction `G`, or the
-    /// disjunct closest to `s` (one variable; the best supported on ties).
+    /// The condition to plan with from `s`: the conjunction `G` (its
+    /// alternative term where only that holds), or the disjunct closest
+    /// to `s` (one variable; the best supported on ties).
     pub fn condition(&self, s: &State) -> Cube {
         if self.successes.is_empty() {
             return Cube::empty(self.n);
         }
         match self.mode {
-            Mode::Conjunction => self.conj.clone(),
+            Mode::Conjunction => match self.alternative_cube() {
+                Some(alt) if !self.conj_words.holds(s) && alt.holds(s) => alt,
+                _ => self.conj.clone(),
+            },
             Mode::Disjunction => {
                 let pick = self
                     .disj
@@ -56,7 +60,7 @@ impl VersionSpaceSkill {
                 && self.failure_set.contains(s);
         }
         match self.mode {
-            Mode::Conjunction => !self.conj_words.holds(s),
+            Mode::Conjunction => !self.conj_words.holds(s) && !self.alternative_holds(s),
             // Optimistic: any variable not refuted by failures may do.
             Mode::Disjunction => !self.disj_candidates.intersects(s),
         }
@@ -75,7 +79,12 @@ impl VersionSpaceSkill {
             return Some(Condition::always(self.n));
         }
         Some(match self.mode {
-            Mode::Conjunction => Condition::from_cube(self.conj.clone()),
+            Mode::Conjunction => match self.alternative_cube() {
+                Some(alt) => Condition {
+                    cubes: vec![self.conj.clone(), alt],
+                },
+                None => Condition::from_cube(self.conj.clone()),
+            },
             Mode::Disjunction => Condition {
                 cubes: self
                     .disj
@@ -89,13 +98,14 @@ impl VersionSpaceSkill {
     /// Everything [`Self::hypothesis`] is made from, to tell whether an
     /// observation changed it (the search keeps its estimate's view of
     /// every primitive while no summary changes).
-    pub(super) fn summary_key(&self) -> (bool, bool, Mode, Cube, Bits) {
+    pub(super) fn summary_key(&self) -> (bool, bool, Mode, Cube, Bits, Option<Cube>) {
         (
             self.seen.is_empty(),
             self.successes.is_empty(),
             self.mode,
             self.conj.clone(),
             self.disj.clone(),
+            self.alternative_cube(),
         )
     }
 
@@ -314,6 +324,13 @@ impl VersionSpaceSkill {
                 .hypothesis()
                 .unwrap_or_else(|| Condition::always(self.n));
             return unsettled(vec![disj, conj]);
+        }
+        // Two terms from few successes just outside `G`: not settled.
+        if self.alternative_cube().is_some() {
+            let both = self
+                .hypothesis()
+                .unwrap_or_else(|| Condition::always(self.n));
+            return unsettled(vec![both, Condition::from_cube(self.conj.clone())]);
         }
         let n = self.n;
         let mut testable_pos = Bits::zeros(n);

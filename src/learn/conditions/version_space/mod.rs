@@ -45,7 +45,8 @@
 //! The files: this one holds the per-skill learner's state
 //! ([`VersionSpaceSkill`]) and the tolerance of a noise rate;
 //! `boundaries.rs` how a sample moves `S` and `G` (observe, solve, prune,
-//! the choice of hypothesis); `hypothesis.rs` what the learner answers
+//! the choice of hypothesis); `alternative.rs` the second term a success
+//! just outside `G` may stand for (`G | (G without l) & d`); `hypothesis.rs` what the learner answers
 //! from them (the condition to plan with, uncertainty, certainty);
 //! `frequency.rs` the variable frequencies and literal sets; `model.rs` the
 //! [`ConditionModel`](crate::library::ConditionModel) over every
@@ -56,6 +57,7 @@ use crate::ir::hash::FastSet;
 use crate::ir::{Bits, Cube, CubeWords, Effect, EffectWords, State};
 use std::collections::BTreeSet;
 
+mod alternative;
 mod boundaries;
 mod experiments;
 mod frequency;
@@ -214,6 +216,9 @@ pub struct VersionSpaceSkill {
     refuted_with: Vec<Bits>,
     /// The `conj` the `refuted_with` sets are for.
     widened_for: Cube,
+    /// Successes where `G` failed by one strongly supported literal only,
+    /// kept out of `S` as evidence for a second term (`alternative.rs`).
+    alternative: Option<alternative::Alternative>,
     mode: Mode,
 }
 
@@ -253,6 +258,7 @@ impl VersionSpaceSkill {
             disj_errors: 0,
             refuted_with: Vec::new(),
             widened_for: Cube::empty(n),
+            alternative: None,
             mode: Mode::Conjunction,
         }
     }
