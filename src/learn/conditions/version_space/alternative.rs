@@ -19,8 +19,9 @@
 //! literal.
 //!
 //! So the success is kept aside as evidence for an alternative term: `G`
-//! without `l`, with one variable `d` that was true in every such success
-//! and in no failure where the rest of `G` held (`refuted_with`). The
+//! without `l`, with a smallest set `d` of variables true in every such
+//! success such that no failure where the rest of `G` held had all of them
+//! (one variable mostly; garden's `holding_can & can_full` needs two). The
 //! condition planned with is `G` or that term, whichever holds. A failure
 //! that refutes every candidate `d`, or `G` changing so that `l` is no
 //! longer a strongly supported literal of it, returns the successes to
@@ -28,29 +29,33 @@
 //!
 //! What it must never do: look at the domain's true `pre`, use randomness
 //! or iterate a hash container; or keep a success aside that no
-//! candidate `d` explains.
+//! `d` explains.
 
 use super::frequency::Frequency;
-use super::{Mode, VersionSpaceSkill};
+use super::{min_hitting_set, Mode, VersionSpaceSkill, POSITIVE_COST};
 use crate::ir::{Bits, Cube, State};
 
-/// The successes kept aside for one literal of `G` and the variable that
-/// stands in for it there.
+/// The successes kept aside for one literal of `G` and the variables that
+/// stand in for it there.
 #[derive(Debug, Clone)]
 pub(super) struct Alternative {
     /// The literal of `G` that failed in every success here.
     pub lit: (usize, bool),
     pub successes: Vec<State>,
-    /// The variable planned with instead of `lit`.
-    pub disjunct: usize,
+    /// The variables planned with instead of `lit` (`D`).
+    pub disjunct: Bits,
 }
 
 impl VersionSpaceSkill {
-    /// The variables that may stand in for literal `i` of `G` given the
-    /// successes `ss` (each must fail `G` at `i` only): true in all of
-    /// them, never in a failure where the rest of `G` held, not an effect
-    /// variable and not the literal's own.
-    fn disjunct_candidates(&self, i: usize, lit: (usize, bool), ss: &[&State]) -> Option<Bits> {
+    /// The variables that stand in for literal `i` of `G` given the
+    /// successes `ss` (each must fail `G` at `i` only): a smallest set `D`
+    /// of variables true in all of them (not effect variables, not the
+    /// literal's own) such that every failure where the rest of `G` held
+    /// lacks one of `D` — the second term's own specific and general
+    /// boundaries. `None` when no such set exists, or when one made of
+    /// literals of `S` does (then a single conjunction explains every
+    /// success and `l` merely co-occurred).
+    fn disjunct_for(&self, i: usize, lit: (usize, bool), ss: &[&State]) -> Option<Bits> {
         if self.mode != Mode::Conjunction
             || self.widened_for != self.conj
             || i >= self.refuted_with.len()
@@ -65,22 +70,30 @@ impl VersionSpaceSkill {
             }
             cand.and_assign(s);
         }
-        cand.and_not_assign(&self.refuted_with[i]);
         cand.and_not_assign(&self.effect_vars);
         cand.set(lit.0, false);
-        // A candidate true in every other success makes one conjunction
-        // (`G` without `l`, with `d`) explain them all: `l` was only
-        // co-occurring, and the success is an ordinary one.
-        if cand.intersects(&self.s_pos) {
+        let lits: Vec<(usize, bool)> = self.conj.literals().collect();
+        let rest_held = |f: &State| {
+            lits.iter()
+                .enumerate()
+                .all(|(j, &(w, x))| j == i || f.get(w) == x)
+        };
+        let sets: Vec<Bits> = self
+            .failures
+            .iter()
+            .filter(|f| rest_held(f))
+            .map(|f| cand.and_not(f))
+            .collect();
+        if sets.is_empty() || sets.iter().any(|d| d.none()) {
             return None;
         }
-        cand.any().then_some(cand)
-    }
-
-    /// The candidate the agent plans with: the one true in fewest failures
-    /// (then the lowest index).
-    fn pick_disjunct(&self, cand: &Bits) -> Option<usize> {
-        cand.ones_iter().min_by_key(|&v| (self.fail_true(v), v))
+        let within_s = cand.and(&self.s_pos);
+        if sets.iter().all(|d| d.intersects(&within_s)) {
+            return None;
+        }
+        let fail_true = |v: usize| self.fail_true(v);
+        let d = min_hitting_set(&sets, self.n, &|_| POSITIVE_COST, &fail_true);
+        d.any().then_some(d)
     }
 
     /// Whether success `s` is kept aside as evidence for an alternative
@@ -90,6 +103,13 @@ impl VersionSpaceSkill {
             return false;
         }
         let lits: Vec<(usize, bool)> = self.conj.literals().collect();
+        // With `G` one literal the second term is a disjunction on its
+        // own, which `Mode::Disjunction` already learns (the reference
+        // random domain's "any parent"): only a conjunction `C` left
+        // beside `l` needs the term.
+        if lits.len() < 2 {
+            return false;
+        }
         let Some(i) = lits.iter().position(|&(v, x)| s.get(v) != x) else {
             return false;
         };
@@ -102,16 +122,13 @@ impl VersionSpaceSkill {
             .as_ref()
             .map_or_else(Vec::new, |a| a.successes.iter().collect());
         ss.push(s);
-        let Some(d) = self
-            .disjunct_candidates(i, lit, &ss)
-            .and_then(|c| self.pick_disjunct(&c))
-        else {
+        let Some(d) = self.disjunct_for(i, lit, &ss) else {
             return false;
         };
         let alt = self.alternative.get_or_insert_with(|| Alternative {
             lit,
             successes: Vec::new(),
-            disjunct: d,
+            disjunct: Bits::zeros(0),
         });
         alt.successes.push(s.clone());
         alt.disjunct = d;
@@ -127,9 +144,7 @@ impl VersionSpaceSkill {
         let lit = alt.lit;
         let i = self.conj.literals().position(|l| l == lit);
         let ss: Vec<&State> = alt.successes.iter().collect();
-        let d = i
-            .and_then(|i| self.disjunct_candidates(i, lit, &ss))
-            .and_then(|c| self.pick_disjunct(&c));
+        let d = i.and_then(|i| self.disjunct_for(i, lit, &ss));
         match d {
             Some(d) => {
                 if let Some(a) = self.alternative.as_mut() {
@@ -165,7 +180,7 @@ impl VersionSpaceSkill {
             self.conj
                 .literals()
                 .filter(|&l| l != alt.lit)
-                .chain([(alt.disjunct, true)]),
+                .chain(alt.disjunct.ones_iter().map(|v| (v, true))),
         ))
     }
 
