@@ -96,6 +96,30 @@ impl VersionSpaceSkill {
         d.any().then_some(d)
     }
 
+    /// For the report: a smallest set `D` of variables true in `s` (not
+    /// effect variables, not literal `i`'s own) such that no failure where
+    /// the rest of `G` (`lits`) held had all of `D`; `None` if none is.
+    pub(super) fn widened_set(&self, s: &State, i: usize, lits: &[(usize, bool)]) -> Option<Bits> {
+        let mut own = s.and_not(&self.effect_vars);
+        own.set(lits[i].0, false);
+        let sets: Vec<Bits> = self
+            .failures
+            .iter()
+            .filter(|f| {
+                lits.iter()
+                    .enumerate()
+                    .all(|(j, &(w, x))| j == i || f.get(w) == x)
+            })
+            .map(|f| own.and_not(f))
+            .collect();
+        if sets.is_empty() || sets.iter().any(|d| d.none()) {
+            return None;
+        }
+        let fail_true = |v: usize| self.fail_true(v);
+        let d = min_hitting_set(&sets, self.n, &|_| POSITIVE_COST, &fail_true);
+        d.any().then_some(d)
+    }
+
     /// Whether success `s` is kept aside as evidence for an alternative
     /// term (then `S` and `G` do not move).
     pub(super) fn take_as_alternative(&mut self, s: &State) -> bool {
@@ -261,5 +285,39 @@ mod tests {
         let c = k.hypothesis().expect("a hypothesis");
         assert_eq!(c.cubes.len(), 1);
         assert!(c.cubes[0].value_of(1).is_none());
+    }
+
+    #[test]
+    fn a_state_only_a_pair_of_variables_explains_is_not_settled() {
+        // pre x0 & (x1 | x2 & x3): each of x2 and x3 alone is refuted by a
+        // failure where x0 held, so no single variable widens `G = x0 & x1`
+        // in `{x0, x2, x3}`, but the pair does: not settled, and offered.
+        let n = 6;
+        let effect = Effect::from_literals(n, [(5, true)]);
+        let mut k = VersionSpaceSkill::new(n, &effect, 0.002);
+        let st = |v: &[usize]| Bits::from_indices(n, v.iter().copied());
+        let freq = Frequency::new(n);
+        k.observe(&st(&[0, 1]), true, &freq);
+        k.observe(&st(&[0, 1, 4]), true, &freq);
+        for f in [&[1][..], &[0], &[0, 2], &[0, 3]] {
+            k.observe(&st(f), false, &freq);
+        }
+        let cube = |l: &[(usize, bool)]| Cube::from_literals(n, l.iter().copied());
+        assert_eq!(
+            k.hypothesis(),
+            Some(Condition::from_cube(cube(&[(0, true), (1, true)])))
+        );
+        let seen: std::collections::BTreeSet<_> = [st(&[0, 1]), st(&[0, 2]), st(&[0, 3])].into();
+        assert!(k.certainty_with(&seen, true, true).settled);
+        let mut more = seen.clone();
+        more.insert(st(&[0, 2, 3]));
+        let c = k.certainty_with(&more, true, true);
+        assert!(!c.settled);
+        let pair = cube(&[(0, true), (2, true), (3, true)]);
+        assert!(
+            c.candidates.iter().any(|d| d.cubes.contains(&pair)),
+            "{:?}",
+            c.candidates
+        );
     }
 }

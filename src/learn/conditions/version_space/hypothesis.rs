@@ -391,6 +391,22 @@ impl VersionSpaceSkill {
                             widened.insert(Cube::from_literals(n, rest.chain([(v, true)])));
                         }
                     }
+                    // No one variable, but several together (garden's
+                    // `holding_can & can_full`): `G` widened to `l | D`
+                    // explains every sample when no failure where the rest
+                    // of `G` held had all of `D` (the second term of
+                    // `alternative.rs`).
+                    if !open.ones_iter().any(|v| v != l)
+                        && widened.len() < super::DISJUNCT_CANDIDATES
+                    {
+                        if let Some(d) = self.widened_set(s, i, &lits) {
+                            let rest = lits.iter().copied().filter(|&(w, _)| w != l);
+                            widened.insert(Cube::from_literals(
+                                n,
+                                rest.chain(d.ones_iter().map(|v| (v, true))),
+                            ));
+                        }
+                    }
                 }
             }
         }
