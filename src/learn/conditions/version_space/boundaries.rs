@@ -432,7 +432,16 @@ impl VersionSpaceSkill {
         self.disj_candidates = cand;
         self.disj = disj;
         self.disj_errors = disj_errors;
-        if disj_errors < conj_errors && self.disj.any() {
+        // Errors are not alike. A failure where the condition holds is a
+        // flaky skill's failure rate; a success where it does not hold is
+        // only label noise, as for `S` (a flaky skill cannot succeed
+        // outside its condition). A disjunction leaving more successes
+        // uncovered than noise explains is no condition of the skill, however
+        // many failures the conjunction leaves unexplained: shed's flaky
+        // `cut_wood` (`gloves_on & (have_saw | have_axe)`) became `fire`,
+        // true in one success of ten, and the agent looped.
+        let k_s = tolerated(self.successes.len(), self.noise);
+        if disj_errors < conj_errors && self.disj.any() && uncovered <= k_s {
             self.mode = Mode::Disjunction;
         }
     }
@@ -476,7 +485,7 @@ fn split_literal_words(n: usize, lits: &Bits, pos: &Bits, neg: &Bits) -> Vec<(u3
 
 #[cfg(test)]
 mod tests {
-    use super::super::{Frequency, VersionSpaceSkill};
+    use super::super::{Frequency, Mode, VersionSpaceSkill};
     use crate::ir::{Bits, Condition, Cube, Effect};
 
     #[test]
@@ -537,5 +546,62 @@ mod tests {
         k.observe(&st(&[0, 1, 2]), false, &freq);
         assert_eq!(k.unexplained(), 1);
         assert_eq!(k.hypothesis(), cube(&[(0, true)]), "flaky: x1 is pruned");
+    }
+
+    #[test]
+    fn a_disjunction_must_cover_the_successes_of_a_flaky_skill() {
+        // shed's cut_wood, `gloves_on & (have_saw | have_axe)`, `fail 0.2`:
+        // its training samples of seed 2, replayed. The flaky failures left
+        // the conjunction more errors than a disjunction of `fire`, true in
+        // one success of ten, so `fire` became the condition. A success
+        // outside the condition is only label noise: no such disjunction.
+        let n = 11;
+        let (gloves_on, fire) = (1, 9);
+        let effect = Effect::from_literals(n, [(6, true)]);
+        let mut k = VersionSpaceSkill::new(n, &effect, 0.002);
+        let st = |v: &[usize]| Bits::from_indices(n, v.iter().copied());
+        let freq = Frequency::new(n);
+        let samples: [(&[usize], bool); 30] = [
+            (&[0, 2, 3], false),
+            (&[4, 5], false),
+            (&[4, 5, 10], false),
+            (&[0, 4, 5, 10], false),
+            (&[0, 4, 5, 8, 10], false),
+            (&[0, 4, 5], false),
+            (&[0, 1, 4, 5], false),
+            (&[0, 1, 4, 5, 8], false),
+            (&[0, 1, 2, 5, 8], true),
+            (&[0, 2, 5], false),
+            (&[0, 2, 5, 8, 10], false),
+            (&[0, 1, 4, 5, 8, 10], false),
+            (&[0, 1, 2, 5, 8, 9, 10], true),
+            (&[0, 1, 3, 4, 8], true),
+            (&[0, 1], false),
+            (&[0, 1], false),
+            (&[0, 1, 8], false),
+            (&[0, 1, 7, 8], false),
+            (&[0, 1, 2, 3, 7, 8], true),
+            (&[0, 1, 2, 5], true),
+            (&[0, 1, 2, 5], true),
+            (&[0, 1, 2, 5], false),
+            (&[0, 1, 2, 3, 8], true),
+            (&[0, 1, 3, 4], true),
+            (&[0, 1, 3, 4], false),
+            (&[1, 4, 5, 8, 10], false),
+            (&[0, 1, 4, 5, 8, 10], false),
+            (&[0, 1, 2, 5, 8, 10], false),
+            (&[0, 1, 3, 4, 7, 8, 10], false),
+            (&[0, 1, 3, 4, 8, 10], true),
+        ];
+        for (s, ok) in samples {
+            k.observe(&st(s), ok, &freq);
+        }
+        assert_eq!(k.mode(), Mode::Conjunction);
+        let c = k.hypothesis().expect("a hypothesis");
+        assert!(c.cubes.iter().all(|q| q.value_of(fire).is_none()), "{c:?}");
+        assert!(
+            c.cubes.iter().all(|q| q.value_of(gloves_on) == Some(true)),
+            "{c:?}"
+        );
     }
 }
