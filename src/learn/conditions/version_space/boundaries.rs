@@ -265,19 +265,12 @@ impl VersionSpaceSkill {
                 NEGATIVE_COST
             }
         };
-        // Ties go to the literal that held in fewer of the skill's
-        // failures (each literal of a tie held in every success and failed
-        // in the same failures where the rest held, so the one the other
-        // failures also lack tells success from failure best), then to the
-        // one that holds in more observed states.
-        let n_f = self.failures.len();
-        let fail_true: Vec<usize> = (0..n).map(|v| self.fail_true(v)).collect();
+        // Ties go to the literal that holds in more observed states.
         let rank = |lit: usize| {
-            let scale = frequency.states + 1;
             if lit < n {
-                fail_true[lit] * scale + frequency.states - frequency.true_count[lit]
+                frequency.states - frequency.true_count[lit]
             } else {
-                (n_f - fail_true[lit - n]) * scale + frequency.true_count[lit - n]
+                frequency.true_count[lit - n]
             }
         };
         // A negative literal must be violated by several failures before it
