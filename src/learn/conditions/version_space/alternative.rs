@@ -199,6 +199,12 @@ impl VersionSpaceSkill {
         if self.mode != Mode::Conjunction {
             return None;
         }
+        // Successes outside `G` are label noise up to what the noise rate
+        // explains (as for `S`): the term counts only beyond that.
+        let all = self.successes.len() + alt.successes.len();
+        if alt.successes.len() <= super::tolerated(all, self.noise) {
+            return None;
+        }
         Some(Cube::from_literals(
             self.n,
             self.conj
