@@ -149,6 +149,9 @@ impl ConditionModel for RightByStep<'_> {
     fn summary(&self, skill: SkillId) -> ConditionSummary {
         self.inner.summary(skill)
     }
+    fn planning_condition(&self, skill: SkillId) -> Option<Condition> {
+        self.inner.planning_condition(skill)
+    }
     fn probe(&self, s: &State, rng: &mut Rng64) -> Option<SkillId> {
         self.inner.probe(s, rng)
     }

@@ -31,6 +31,14 @@ pub trait ConditionModel {
     fn observe(&mut self, skill: SkillId, s: &State, success: bool);
     /// For reports and export: what it believes about `skill` now.
     fn summary(&self, skill: SkillId) -> ConditionSummary;
+    /// The condition the search's estimate pursues for `skill`
+    /// (`plan::search`): [`ConditionModel::summary`]'s, unless the model
+    /// plans with more than it reports (`version-space` before a skill's
+    /// first success). Covered by [`ConditionModel::summaries_version`]
+    /// like the summary.
+    fn planning_condition(&self, skill: SkillId) -> Option<Condition> {
+        self.summary(skill).condition
+    }
     /// Option `--explore active`: a primitive whose outcome in `s` the model
     /// cannot predict (its consistent hypotheses disagree there), to try
     /// instead of a uniformly random skill after a failure. `None`: no

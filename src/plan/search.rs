@@ -32,6 +32,16 @@ use std::cmp::Reverse;
 /// hundred milliseconds of a debug build at worst.
 pub const DEFAULT_WORK_BUDGET: usize = 3_000_000;
 
+/// Whether a learning search over `steps` primitives and `vars` variables
+/// with `budget` defers its estimates (and plans in the goal's cone): one
+/// eager expansion estimates every successor at least at one round over
+/// every skill; where that is more than A*'s share of the budget, the
+/// eager search cannot expand even its start (1,000 variables: ~1.06M
+/// units against 300,000). None of the shipped examples.
+pub fn defers_estimates(steps: usize, vars: usize, budget: usize) -> bool {
+    steps.saturating_mul(vars / 16 + 1 + steps) > budget / OPTIMAL_SHARE
+}
+
 /// A* with h-max gets one part in this many of the budget: enough for a
 /// shortest plan on every fixture domain (at most 110,000 units, kitchen),
 /// while a domain it cannot finish (baking: 1.5 million units without an
@@ -165,14 +175,12 @@ impl<'a> Search<'a> {
     ) -> Search<'a> {
         let goal_facts = facts_of(goal);
         let prepared_fixed = prepared.fixed.is_some();
-        let deferred = prepared.fixed.is_none() && {
-            // One eager expansion estimates every successor at least at
-            // one round over every skill: where that is more than A*'s
-            // share of the budget, the eager search cannot expand even its
-            // start (1,000 variables: ~1.06M units against 300,000).
-            let (k, n) = (prepared.steps.len(), prepared.relaxation.num_vars());
-            k.saturating_mul(n / 16 + 1 + k) > budget / OPTIMAL_SHARE
-        };
+        let deferred = prepared.fixed.is_none()
+            && defers_estimates(
+                prepared.steps.len(),
+                prepared.relaxation.num_vars(),
+                budget,
+            );
         // Deferred, every estimate goes through the goal's cone, forward
         // or not.
         let cone = if deferred {

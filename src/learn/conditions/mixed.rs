@@ -85,6 +85,10 @@ impl ConditionModel for Mixed<'_> {
         self.owner(skill).summary(skill)
     }
 
+    fn planning_condition(&self, skill: SkillId) -> Option<crate::ir::Condition> {
+        self.owner(skill).planning_condition(skill)
+    }
+
     fn probe(&self, s: &State, rng: &mut Rng64) -> Option<SkillId> {
         self.learner.probe(s, rng).filter(|&k| self.learns(k))
     }

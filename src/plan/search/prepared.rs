@@ -93,8 +93,7 @@ impl Prepared {
         let mut believed = Vec::with_capacity(ids.len());
         for id in ids {
             let condition = model
-                .summary(id)
-                .condition
+                .planning_condition(id)
                 .filter(|c: &Condition| !c.is_always());
             believed.push(
                 condition

@@ -58,6 +58,15 @@ impl VersionSpaceSkill {
             }
             if self.successes.is_empty() {
                 self.failure_union.or_assign(s);
+                // A failure where the planned condition held is the one to
+                // grow from (it holds that condition and one variable more),
+                // whatever its size; otherwise the largest.
+                if self.grow
+                    && ((!self.grown.is_empty() && self.grown_words.holds(s))
+                        || s.count() > self.largest_failure.count())
+                {
+                    self.largest_failure = s.clone();
+                }
             }
         }
         if self.successes.is_empty() {
@@ -94,6 +103,57 @@ impl VersionSpaceSkill {
         }
         self.choose_mode(frequency);
         self.update_plausible();
+    }
+
+    /// Before the first success: the condition to plan with grows from
+    /// the largest failure. A failure in `f` says some literal false in
+    /// `f` is required; preconditions are mostly positive and, in a
+    /// curriculum, made of what earlier goals made true (`achieved`: every
+    /// variable some skill's success set). So the agent tries the skill
+    /// next where all of the largest failure's achieved variables hold and
+    /// something more does ([`Self::fails_in`]): each failure then rules
+    /// out every state it holds, where trying the states a step or two
+    /// from the start (any one the skill had not failed in, the belief
+    /// before) ruled out one state each, and a goal took ~130 failures of
+    /// its skill before the first success (issue #21,
+    /// docs/performance.md). Returns whether the condition changed.
+    pub(super) fn set_achieved(&mut self, achieved: &Bits) -> bool {
+        if !self.grow || !self.successes.is_empty() || self.largest_failure.len() != self.n {
+            return false;
+        }
+        let mut vars = self
+            .largest_failure
+            .and(achieved)
+            .and_not(&self.effect_vars);
+        if vars.none() && self.largest_failure.none() {
+            // Only the empty state failed: anything else may do.
+            if !self.grown.is_empty() {
+                self.grown = Cube::empty(self.n);
+                self.grown_words = CubeWords::default();
+                return true;
+            }
+            return false;
+        }
+        // And one achieved variable false in every failure (else false in
+        // the largest): the condition is then a cube the search's
+        // estimate can pursue, not "anything outside the failures", whose
+        // plateau of equally good states spent whole search budgets.
+        let open = achieved.and_not(&self.effect_vars);
+        let extra = open
+            .and_not(&self.failure_union)
+            .ones_iter()
+            .next()
+            .or_else(|| open.and_not(&self.largest_failure).ones_iter().next());
+        if let Some(v) = extra {
+            vars.set(v, true);
+        }
+        let grown = Cube::from_literals(self.n, vars.ones_iter().map(|v| (v, true)));
+        if grown == self.grown {
+            return false;
+        }
+        self.grown_words = CubeWords::of(&grown);
+        self.grown = grown;
+        true
     }
 
     /// `core` and `required`: what every plausible conjunction must hold.

@@ -40,17 +40,30 @@ impl VersionSpaceSkill {
         }
     }
 
-    /// Whether the hypothesis is violated in `s` (with no success yet:
-    /// whether `s` itself is a recorded failure).
+    /// Whether the hypothesis is violated in `s`. With no success yet:
+    /// whether `s` itself is a recorded failure, or where the belief grows
+    /// (`grow`): whether the condition grown from the largest failure does
+    /// not hold there, or every variable true in `s` was true in one
+    /// recorded failure (preconditions are mostly positive: see
+    /// [`Self::set_achieved`]).
     pub fn fails_in(&self, s: &State) -> bool {
         if s.len() != self.n {
             return false;
         }
         if self.successes.is_empty() {
             // The search asks this of every primitive in every state it
-            // expands: a state with a variable no failure had is none of
-            // them, found without the ordered lookup (whose comparisons
-            // were a third of a learning run at 1,000 variables).
+            // expands: the words of the grown condition first, then the
+            // union of the failures (a state with a variable no failure
+            // had is inside none of them).
+            if !self.grown.is_empty() {
+                return !self.grown_words.holds(s);
+            }
+            if self.grow {
+                return self.inside_a_failure(s);
+            }
+            // A state with a variable no failure had is none of them,
+            // found without the ordered lookup (whose comparisons were a
+            // third of a learning run at 1,000 variables).
             return s.is_subset(&self.failure_union)
                 && self.seen_hashes.contains(&state_hash(s))
                 && self.failure_set.contains(s);
@@ -86,16 +99,27 @@ impl VersionSpaceSkill {
         })
     }
 
+    /// The condition the planner's estimate pursues: the hypothesis, or
+    /// before the first success the condition grown from the largest
+    /// failure ([`Self::set_achieved`]) once there is one.
+    pub fn planning_condition(&self) -> Option<Condition> {
+        if self.successes.is_empty() && !self.grown.is_empty() {
+            return Some(Condition::from_cube(self.grown.clone()));
+        }
+        self.hypothesis()
+    }
+
     /// Everything [`Self::hypothesis`] is made from, to tell whether an
     /// observation changed it (the search keeps its estimate's view of
     /// every primitive while no summary changes).
-    pub(super) fn summary_key(&self) -> (bool, bool, Mode, Cube, Bits) {
+    pub(super) fn summary_key(&self) -> (bool, bool, Mode, Cube, Bits, Cube) {
         (
             self.seen.is_empty(),
             self.successes.is_empty(),
             self.mode,
             self.conj.clone(),
             self.disj.clone(),
+            self.grown.clone(),
         )
     }
 

@@ -160,6 +160,22 @@ pub struct VersionSpaceSkill {
     /// step apart, which are mostly inside the same failure (a hint only:
     /// checked before it is believed, whatever the list became since).
     inside_hint: std::cell::Cell<u32>,
+    /// While no success is recorded: the recorded failure with the most
+    /// variables true (the first of them on ties).
+    largest_failure: State,
+    /// While no success is recorded: the condition planned with
+    /// ([`Self::planning_condition`]): the variables of `largest_failure`
+    /// that some skill's success has made true ([`Self::set_achieved`]).
+    /// Empty until a failure with such a variable.
+    grown: Cube,
+    /// `grown` on its nonzero words (set with it).
+    grown_words: CubeWords,
+    /// Whether the belief before the first success grows from the largest
+    /// failure ([`Self::set_achieved`]) rather than ruling out only the
+    /// states that failed: only where the search defers its estimates
+    /// (1,000 variables and up, [`crate::plan::search::defers_estimates`]),
+    /// so every shipped example keeps the exact-state belief.
+    pub(super) grow: bool,
     /// [`frequency::state_hash`] of every state in `seen`: a state whose hash is not
     /// here was never sampled, without hashing it again per primitive.
     seen_hashes: FastSet<u64>,
@@ -222,6 +238,10 @@ impl VersionSpaceSkill {
             maximal_failures: Vec::new(),
             failure_union: Bits::zeros(n),
             inside_hint: std::cell::Cell::new(0),
+            largest_failure: Bits::zeros(n),
+            grown: Cube::empty(n),
+            grown_words: CubeWords::default(),
+            grow: false,
             seen_hashes: FastSet::default(),
             succ_counts: Vec::new(),
             fail_counts: Vec::new(),

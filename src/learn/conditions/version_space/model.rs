@@ -22,12 +22,16 @@ pub struct VersionSpace {
     /// [`ConditionModel::summaries_version`]: bumped by an observation
     /// that changes the observed skill's summary condition.
     summaries_version: u64,
+    /// Every variable some primitive's success has set: what the
+    /// curriculum has made true, from which a never-succeeded skill's
+    /// planning condition grows ([`VersionSpaceSkill::set_achieved`]).
+    achieved: crate::ir::Bits,
 }
 
 impl VersionSpace {
     pub fn new(domain: &Domain, params: &LearnerParams) -> VersionSpace {
         let n = domain.num_vars();
-        let skills = domain
+        let mut skills: Vec<Option<VersionSpaceSkill>> = domain
             .skills
             .iter()
             .map(|s| {
@@ -35,12 +39,24 @@ impl VersionSpace {
                     .map(|p| VersionSpaceSkill::new(n, &p.effect, params.noise_rate))
             })
             .collect();
+        // The belief before a first success grows from the largest failure
+        // only where the search plans in the goal's cone (issue #21).
+        let primitives = skills.iter().flatten().count();
+        let grow = crate::plan::search::defers_estimates(
+            primitives,
+            n,
+            crate::plan::search::DEFAULT_WORK_BUDGET,
+        );
+        for k in skills.iter_mut().flatten() {
+            k.grow = grow;
+        }
         VersionSpace {
             n,
             skills,
             frequency: Frequency::new(n),
             probe_fewest: params.probe_fewest,
             summaries_version: 0,
+            achieved: crate::ir::Bits::zeros(n),
         }
     }
 
@@ -68,8 +84,25 @@ impl ConditionModel for VersionSpace {
             self.frequency.add(s);
             let before = k.summary_key();
             k.observe(s, success, &self.frequency);
+            let wider = success && !k.effect.set.is_subset(&self.achieved);
+            if wider {
+                self.achieved.or_assign(&k.effect.set);
+            } else {
+                k.set_achieved(&self.achieved);
+            }
             if k.summary_key() != before {
                 self.summaries_version += 1;
+            }
+            if wider {
+                // Rare (a skill's first success): every skill not yet seen
+                // succeed may plan with more.
+                let mut changed = false;
+                for l in self.skills.iter_mut().flatten() {
+                    changed |= l.set_achieved(&self.achieved);
+                }
+                if changed {
+                    self.summaries_version += 1;
+                }
             }
         }
     }
@@ -101,6 +134,11 @@ impl ConditionModel for VersionSpace {
             open.retain(|&k| self.skill(k).is_some_and(|l| l.successes.len() == fewest));
         }
         Some(open[rng.gen_range(0..open.len())])
+    }
+
+    fn planning_condition(&self, skill: SkillId) -> Option<crate::ir::Condition> {
+        self.skill(skill)
+            .and_then(VersionSpaceSkill::planning_condition)
     }
 
     fn may_need(&self, skill: SkillId) -> Option<Cube> {
