@@ -19,14 +19,46 @@ pub struct VersionSpace {
     skills: Vec<Option<VersionSpaceSkill>>,
     frequency: Frequency,
     probe_fewest: bool,
-    /// [`ConditionModel::summaries_version`]: bumped by an observation
-    /// that changes the observed skill's summary condition.
-    summaries_version: u64,
     /// Every variable some primitive's success has set: what the
     /// curriculum has made true, from which a never-succeeded skill's
     /// planning condition grows ([`VersionSpaceSkill::set_achieved`]).
     achieved: crate::ir::Bits,
+    /// [`ConditionModel::summaries_version`]: bumped by an observation
+    /// that changes the observed skill's summary condition.
+    summaries_version: u64,
+    /// Observations so far, and per skill the count at its last one: a
+    /// skill's openness in a state changes only when that skill observes
+    /// (it reads nothing but the skill's own record and the state).
+    observations: u64,
+    changed_at: Vec<u64>,
+    /// The probe's open set in the last few states probed ([`OpenSets`]).
+    open_sets: std::cell::RefCell<OpenSets>,
 }
+
+/// The probe's ranks (`openness`) of every primitive in a few recent
+/// states, each brought up to date by recomputing only the skills that
+/// observed since (issue #21: the scan of every primitive per probe was a
+/// third of a learning run at 1,000 variables; most steps fail, leaving
+/// the state and every other skill's belief as they were, and each
+/// episode starts again from the same state). Exact: the ranks are what
+/// a full scan would give.
+#[derive(Default)]
+struct OpenSets {
+    entries: Vec<OpenSet>,
+    /// The entry the next new state replaces (in turn: deterministic).
+    next: usize,
+}
+
+struct OpenSet {
+    state: State,
+    rank: Vec<u8>,
+    /// [`VersionSpace::observations`] when `rank` was last brought up to date.
+    at: u64,
+}
+
+/// States whose open sets are kept: the current one and the episode's
+/// start, with room for a plan's neighbours.
+const OPEN_SETS: usize = 4;
 
 impl VersionSpace {
     pub fn new(domain: &Domain, params: &LearnerParams) -> VersionSpace {
@@ -56,12 +88,75 @@ impl VersionSpace {
             frequency: Frequency::new(n),
             probe_fewest: params.probe_fewest,
             summaries_version: 0,
+            observations: 0,
+            changed_at: vec![0; domain.skills.len()],
+            open_sets: std::cell::RefCell::default(),
             achieved: crate::ir::Bits::zeros(n),
         }
     }
 
     pub fn skill(&self, skill: SkillId) -> Option<&VersionSpaceSkill> {
         self.skills.get(skill).and_then(Option::as_ref)
+    }
+
+    /// Every skill's `openness` in `s`, computed afresh.
+    fn scan(&self, s: &State) -> Vec<u8> {
+        let hash = state_hash(s);
+        (0..self.skills.len())
+            .map(|k| self.skill(k).map_or(0, |l| l.openness(s, hash)))
+            .collect()
+    }
+
+    /// `f` of every skill's `openness` in `s`: the kept ranks of `s` with
+    /// the skills that observed since recomputed, or a fresh scan.
+    fn with_ranks<R>(&self, s: &State, f: impl FnOnce(&[u8]) -> R) -> R {
+        let mut sets = self.open_sets.borrow_mut();
+        let i = match sets.entries.iter().position(|e| e.state == *s) {
+            Some(i) => {
+                let e = &mut sets.entries[i];
+                if e.at != self.observations {
+                    let hash = state_hash(s);
+                    for (k, &at) in self.changed_at.iter().enumerate() {
+                        if at > e.at {
+                            e.rank[k] = self.skill(k).map_or(0, |l| l.openness(s, hash));
+                        }
+                    }
+                    e.at = self.observations;
+                }
+                i
+            }
+            None => {
+                let fresh = OpenSet {
+                    state: s.clone(),
+                    rank: self.scan(s),
+                    at: self.observations,
+                };
+                let i = if sets.entries.len() < OPEN_SETS {
+                    sets.entries.push(fresh);
+                    sets.entries.len() - 1
+                } else {
+                    let i = sets.next;
+                    sets.entries[i] = fresh;
+                    i
+                };
+                sets.next = (i + 1) % OPEN_SETS;
+                i
+            }
+        };
+        f(&sets.entries[i].rank)
+    }
+
+    /// The skills a probe in `s` chooses among (before `probe_fewest`),
+    /// from the kept open sets.
+    pub fn open_skills(&self, s: &State) -> Vec<SkillId> {
+        self.with_ranks(s, |rank| (0..rank.len()).filter(|&k| rank[k] > 0).collect())
+    }
+
+    /// [`Self::open_skills`] by a full scan of every primitive (what the
+    /// kept open sets must agree with).
+    pub fn open_skills_scanned(&self, s: &State) -> Vec<SkillId> {
+        let rank = self.scan(s);
+        (0..rank.len()).filter(|&k| rank[k] > 0).collect()
     }
 }
 
@@ -81,6 +176,8 @@ impl ConditionModel for VersionSpace {
 
     fn observe(&mut self, skill: SkillId, s: &State, success: bool) {
         if let Some(Some(k)) = self.skills.get_mut(skill) {
+            self.observations += 1;
+            self.changed_at[skill] = self.observations;
             self.frequency.add(s);
             let before = k.summary_key();
             k.observe(s, success, &self.frequency);
@@ -97,8 +194,16 @@ impl ConditionModel for VersionSpace {
                 // Rare (a skill's first success): every skill not yet seen
                 // succeed may plan with more.
                 let mut changed = false;
-                for l in self.skills.iter_mut().flatten() {
-                    changed |= l.set_achieved(&self.achieved);
+                for (l, at) in self.skills.iter_mut().zip(&mut self.changed_at) {
+                    if let Some(l) = l {
+                        if l.set_achieved(&self.achieved) {
+                            // Openness does not read the grown condition;
+                            // marked anyway, so the kept open sets never
+                            // depend on that.
+                            *at = self.observations;
+                            changed = true;
+                        }
+                    }
                 }
                 if changed {
                     self.summaries_version += 1;
@@ -109,17 +214,13 @@ impl ConditionModel for VersionSpace {
 
     fn probe(&self, s: &State, rng: &mut Rng64) -> Option<SkillId> {
         use rand::Rng;
-        let hash = state_hash(s);
-        let rank: Vec<u8> = (0..self.skills.len())
-            .map(|k| self.skill(k).map_or(0, |l| l.openness(s, hash)))
-            .collect();
         // Every skill whose outcome is open here, alike: where `G` holds
         // or only another plausible conjunction does. (Preferring the
         // second kind, rare on the agent's own plans, was measured over
         // seeds 0-9: random100-all 5 -> 8 goals of 10, but a generated
         // 100-variable domain `gen random --vars 100 --seed 5` 8 -> 3 and
         // the shed fixture 10 -> 9, garden 14.4 -> 15.8 steps: not kept.)
-        let mut open: Vec<SkillId> = (0..self.skills.len()).filter(|&k| rank[k] > 0).collect();
+        let mut open = self.open_skills(s);
         if open.is_empty() {
             return None;
         }
