@@ -176,11 +176,7 @@ impl<'a> Search<'a> {
         let goal_facts = facts_of(goal);
         let prepared_fixed = prepared.fixed.is_some();
         let deferred = prepared.fixed.is_none()
-            && defers_estimates(
-                prepared.steps.len(),
-                prepared.relaxation.num_vars(),
-                budget,
-            );
+            && defers_estimates(prepared.steps.len(), prepared.relaxation.num_vars(), budget);
         // Deferred, every estimate goes through the goal's cone, forward
         // or not.
         let cone = if deferred {

@@ -21,6 +21,7 @@ mod env;
 mod explain_graph;
 mod export;
 mod export_checks;
+mod fail1k;
 mod format;
 mod gen;
 mod hpdc_profile;
