@@ -235,6 +235,9 @@ pub enum Advance {
     Successes,
     /// Also once a success relied only on settled conditions.
     Settled,
+    /// After 5 successes, once the last one left the learned plans as it
+    /// found them (the default).
+    Confirmed,
 }
 
 impl From<Advance> for crate::session::Advance {
@@ -242,6 +245,7 @@ impl From<Advance> for crate::session::Advance {
         match a {
             Advance::Successes => Self::Successes,
             Advance::Settled => Self::Settled,
+            Advance::Confirmed => Self::Confirmed,
         }
     }
 }

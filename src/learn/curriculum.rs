@@ -40,7 +40,21 @@ pub enum Advance {
     /// Judging on every state of the run instead was measured and not kept
     /// (README, "`--advance`").
     Settled,
+    /// After [`TrainConfig::successes_to_pass`] successes, and only once
+    /// a success left every learned skill's plan as it found it: when the
+    /// learning and refinement after the passing success changed a plan
+    /// (a condition learned late made refinement drop a step), that plan
+    /// has never been executed, so the goal trains on until a success
+    /// changes nothing, for at most [`CONFIRM_MAX`] more successes. With
+    /// `--explore probe`, what is left of each successful episode's step
+    /// budget goes to probes (as with `Settled`). The `hpdc` profile's
+    /// default (README, "`--advance`").
+    Confirmed,
 }
+
+/// `--advance confirmed`: successes beyond [`TrainConfig::successes_to_pass`]
+/// a goal may take to confirm its plans (measured: crafting needed one).
+pub const CONFIRM_MAX: usize = 5;
 
 impl Advance {
     fn is_successes(&self) -> bool {
@@ -361,6 +375,11 @@ impl Trainer {
         // Steps of the longest successful training episode so far: what a
         // goal-following step limit follows (`TrainConfig::train_limit`).
         let mut longest_success = 0;
+        let mut unreachable = Vec::new();
+        // What the test would execute is confirmed only where conditions
+        // are learned: a fixed model's refinements need no confirming.
+        let confirm =
+            cfg.advance == Advance::Confirmed && model.reuse() < crate::library::Reuse::Fixed;
         for (gi, goal) in domain.curriculum.iter().enumerate() {
             let mut report = GoalReport {
                 goal: goal.clone(),
@@ -397,6 +416,9 @@ impl Trainer {
                 training.episodes += 1;
                 training.steps += ep.executed.len();
                 report.episodes += 1;
+                // What the test would execute, before this episode's
+                // learning and refinement (`--advance confirmed` only).
+                let plans_before = confirm.then(|| plan_snapshot(library));
                 let counts = counts_as_success(cfg, library, &*model, &ep, goal)
                     && !(cfg.random_start.is_some() && ep.executed.is_empty());
                 // What skill learning is given, for the hook (the same pure
@@ -413,13 +435,42 @@ impl Trainer {
                         let steps = without_idle_probes(library, &*model, &ep, goal);
                         if cfg.explore_probe {
                             let budget = train_steps.saturating_sub(ep.executed.len());
-                            let probes =
-                                probe_after_goal(env, library, model, &steps, budget, cfg, rng)?;
+                            let probes = probe_after_goal(
+                                env,
+                                library,
+                                model,
+                                Some(&steps),
+                                budget,
+                                cfg,
+                                rng,
+                            )?;
                             training.probes += probes;
                             training.steps += probes;
                         }
                         let states = env.states.as_deref().unwrap_or(&EMPTY);
                         settled = relies_on_settled(&*model, &steps, states);
+                    }
+                    if cfg.advance == Advance::Confirmed && cfg.explore_probe {
+                        let budget = train_steps.saturating_sub(ep.executed.len());
+                        let probes = probe_after_goal(env, library, model, None, budget, cfg, rng)?;
+                        training.probes += probes;
+                        training.steps += probes;
+                        if std::env::var_os("HPDC_ASK").is_some() {
+                            let relied = without_idle_probes(library, &*model, &ep, goal);
+                            let asked = crate::learn::questions::ask(
+                                env,
+                                library,
+                                model,
+                                agent,
+                                &relied,
+                                budget - probes,
+                                &mut unreachable,
+                                cfg.success_rule,
+                                rng,
+                            )?;
+                            training.probes += asked.steps;
+                            training.steps += asked.steps;
+                        }
                     }
                     let learned = learn_from_episode(library, &*model, &ep, goal, rng);
                     self.memo.learned(library, &learned);
@@ -442,7 +493,12 @@ impl Trainer {
                         &mut self.memo,
                     );
                 }
-                let passed = report.successes >= cfg.successes_to_pass || settled;
+                let mut passed = report.successes >= cfg.successes_to_pass || settled;
+                if report.successes < cfg.successes_to_pass + CONFIRM_MAX
+                    && plans_before.as_ref().is_some_and(|b| *b != plan_snapshot(library))
+                {
+                    passed = false;
+                }
                 report.passed = passed;
                 if let Some(hook) = &mut self.hook {
                     hook(&Milestone::Episode(EpisodeEnd {
@@ -505,27 +561,30 @@ impl Trainer {
     }
 }
 
-/// With `--advance settled` and probes: after a training episode reached
-/// its goal, spend what is left of its step budget asking questions in
-/// the states the agent's own plan reached. Each step executes the
-/// primitive the condition model cannot predict there (its hypotheses
-/// disagree: either outcome moves a boundary), preferring the ones the
-/// episode relied on, whose settling lets the curriculum advance. Stops
-/// when the model has no question in the current state. Returns the steps
+/// With `--advance settled` or `confirmed` and probes: after a training
+/// episode reached its goal, spend what is left of its step budget asking
+/// questions in the states the agent's own plan reached. Each step
+/// executes the primitive the condition model cannot predict there (its
+/// hypotheses disagree: either outcome moves a boundary). Stops when the
+/// model has no question in the current state, or (`relied`, `settled`)
+/// once the conditions the episode relied on are settled, which lets the
+/// curriculum advance. Returns the steps
 /// executed; the episode's trajectory, already learned from, is not
 /// touched, and the next episode starts afresh.
 fn probe_after_goal(
     env: &mut Recording<'_>,
     library: &SkillLibrary,
     model: &mut dyn ConditionModel,
-    relied: &[crate::ir::SkillId],
+    relied: Option<&[crate::ir::SkillId]>,
     budget: usize,
     cfg: &TrainConfig,
     rng: &mut Rng64,
 ) -> Result<usize, SimError> {
     let mut steps = 0;
     while steps < budget
-        && !relies_on_settled(&*model, relied, env.states.as_deref().unwrap_or(&EMPTY))
+        && !relied.is_some_and(|relied| {
+            relies_on_settled(&*model, relied, env.states.as_deref().unwrap_or(&EMPTY))
+        })
     {
         let before = env.state().clone();
         let Some(k) = model.probe(&before, rng) else {
@@ -538,6 +597,16 @@ fn probe_after_goal(
         steps += 1;
     }
     Ok(steps)
+}
+
+/// Every learned skill's plan: what a test would execute (equal
+/// snapshots, equal flattened plans).
+fn plan_snapshot(library: &SkillLibrary) -> Vec<(CompositeId, Vec<SkillRef>)> {
+    library
+        .learned()
+        .into_iter()
+        .map(|c| (c, library.plan_of(SkillRef::Composite(c)).to_vec()))
+        .collect()
 }
 
 /// Whether the condition of every primitive in `steps` is settled on

@@ -186,6 +186,7 @@ pub fn advance_name(a: Advance) -> &'static str {
     match a {
         Advance::Successes => "successes",
         Advance::Settled => "settled",
+        Advance::Confirmed => "confirmed",
     }
 }
 

@@ -182,6 +182,9 @@ const HPDC: Defaults = Defaults {
         floor: DEFAULT_TRAIN_STEPS,
         cap: DEFAULT_TRAIN_STEPS_CAP,
     },
+    // A goal passes once its plans, as learning left them, have run; and
+    // each success's leftover steps go to probes (README, "`--advance`").
+    advance: Advance::Confirmed,
     ..PAPER
 };
 
