@@ -375,7 +375,6 @@ impl Trainer {
         // Steps of the longest successful training episode so far: what a
         // goal-following step limit follows (`TrainConfig::train_limit`).
         let mut longest_success = 0;
-        let mut unreachable = Vec::new();
         // What the test would execute is confirmed only where conditions
         // are learned: a fixed model's refinements need no confirming.
         let confirm =
@@ -455,22 +454,6 @@ impl Trainer {
                         let probes = probe_after_goal(env, library, model, None, budget, cfg, rng)?;
                         training.probes += probes;
                         training.steps += probes;
-                        if std::env::var_os("HPDC_ASK").is_some() {
-                            let relied = without_idle_probes(library, &*model, &ep, goal);
-                            let asked = crate::learn::questions::ask(
-                                env,
-                                library,
-                                model,
-                                agent,
-                                &relied,
-                                budget - probes,
-                                &mut unreachable,
-                                cfg.success_rule,
-                                rng,
-                            )?;
-                            training.probes += asked.steps;
-                            training.steps += asked.steps;
-                        }
                     }
                     let learned = learn_from_episode(library, &*model, &ep, goal, rng);
                     self.memo.learned(library, &learned);
@@ -495,7 +478,9 @@ impl Trainer {
                 }
                 let mut passed = report.successes >= cfg.successes_to_pass || settled;
                 if report.successes < cfg.successes_to_pass + CONFIRM_MAX
-                    && plans_before.as_ref().is_some_and(|b| *b != plan_snapshot(library))
+                    && plans_before
+                        .as_ref()
+                        .is_some_and(|b| *b != plan_snapshot(library))
                 {
                     passed = false;
                 }

@@ -121,31 +121,13 @@ pub fn run_episode(
     let t0 = Instant::now();
     agent.take_stats();
     agent.begin_episode(max_steps);
-    let start = env.reset()?;
-    run_from(env, library, model, agent, start, goal, max_steps, rng, t0)
-}
-
-/// [`run_episode`] from the state `env` is in (`start`), without a reset:
-/// the route to a question's state after a training episode reached its
-/// goal (`learn::questions`). The caller has begun the agent's episode.
-#[allow(clippy::too_many_arguments)]
-pub fn run_from(
-    env: &mut dyn Environment,
-    library: &SkillLibrary,
-    model: &mut dyn ConditionModel,
-    agent: &mut Agent,
-    start: State,
-    goal: &Cube,
-    max_steps: usize,
-    rng: &mut Rng64,
-    t0: Instant,
-) -> Result<EpisodeResult, SimError> {
     // The library does not change during the episode: one planner for it,
     // which with conditions that do not depend on the state computes
     // composite conditions once for the whole episode instead of once per
     // planning call.
     let reuse = agent.reuse(&*model);
     let mut planner = Planner::with_reuse(library, reuse);
+    let start = env.reset()?;
     let mut state = start.clone();
     let mut executed = Vec::new();
     let mut succeeded = Vec::new();

@@ -27,7 +27,7 @@ pub mod search;
 pub(crate) mod validate;
 
 pub use episode::{
-    goal_regression_episode, run_episode, run_from, step_succeeded, EpisodeResult, SuccessRule,
+    goal_regression_episode, run_episode, step_succeeded, EpisodeResult, SuccessRule,
 };
 pub use executor::{Agent, PlanEvent, PlannerKind};
 

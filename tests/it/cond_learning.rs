@@ -96,7 +96,8 @@ fn learning_figures_are_those_of_the_table() {
 fn the_json_says_what_is_uncertain_and_why() {
     // kitchen seed 0: `take_milk` is planned with `fridge_open`, and the
     // states seen cannot yet tell whether `!holding_milk` is needed too,
-    // nor whether a disjunction with a variable no failure had would do:
+    // nor whether a disjunction with a pair of variables no failure had
+    // together would do (the alternative term's smallest set):
     // every candidate is reported, and the condition is not counted as
     // wrong.
     let o = crate::bin::command()
@@ -127,14 +128,16 @@ fn the_json_says_what_is_uncertain_and_why() {
         serde_json::json!([
             "fridge_open",
             "fridge_open & !holding_milk",
-            "fridge_open | holding_knife | toast | toaster_plugged"
+            "fridge_open | (grill_on & holding_knife) | (tea_made & holding_knife) | (water_boiled & knife_in_drawer)"
         ])
     );
     // Executed only where its effect was the sole change it could make:
-    // `none` and the truth agree on every state seen.
+    // `none` and the truth agree on every state seen. (With the leftover
+    // steps of successes probed, one failure leaves a second candidate
+    // open: the learner says so, most general first.)
     let fridge = row("close_fridge");
     assert_eq!(fridge["class"], "not_identifiable", "{fridge}");
-    assert!(fridge.get("candidates").is_none());
+    assert_eq!(fridge["candidates"][0], fridge["learned"], "{fridge}");
     // Conditions right per training step: `fill_kettle` (no condition)
     // is right before any step, `pour_water` after some, and the
     // uncertain `take_milk` is not right when training ends.

@@ -509,10 +509,20 @@ fn the_example_environment_teaches_its_hidden_rules() {
         // What the curriculum's episodes can show is learned exactly...
         assert_eq!(learned("grind_beans"), ("beans".into(), "?".into()));
         assert_eq!(learned("pour_milk").0, "cup");
-        // ...and nothing learned is outside the hidden rule.
+        // ...and nothing learned is outside the hidden rule, unless the
+        // learner says the data do not settle it (a tie between two
+        // literals that every failure lacked together; version-space
+        // rows carry `settled`, omp-gmm's do not and must be exact).
         for row in v["conditions"].as_array().unwrap() {
             let skill = row["skill"].as_str().unwrap();
             let text = row["learned"].as_str().unwrap();
+            if row["settled"] == false {
+                assert!(
+                    row["candidates"].as_array().is_some_and(|c| c.len() > 1),
+                    "{flags:?}: {skill} unsettled without candidates: {row}"
+                );
+                continue;
+            }
             for lit in text.split(" & ").filter(|l| *l != "none") {
                 assert!(
                     hidden(skill).contains(&lit),
