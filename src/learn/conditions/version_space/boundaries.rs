@@ -34,22 +34,23 @@ impl VersionSpaceSkill {
             self.skipped += 1;
             return;
         }
-        let counts = if success {
-            &mut self.succ_counts
-        } else {
-            &mut self.fail_counts
-        };
-        if counts.is_empty() {
-            *counts = vec![0; self.n];
-        }
-        for v in s.ones_iter() {
-            counts[v] += 1;
+        // A success just outside `G` whose missing literal the failures
+        // support stands for a second term, not for `S` losing the literal.
+        if success && self.take_as_alternative(s) {
+            return;
         }
         if success {
+            self.count_success(s);
             self.successes.push(s.clone());
             self.maximal_failures = Vec::new();
             self.failure_union = Bits::zeros(0);
         } else {
+            if self.fail_counts.is_empty() {
+                self.fail_counts = vec![0; self.n];
+            }
+            for v in s.ones_iter() {
+                self.fail_counts[v] += 1;
+            }
             self.failures.push(s.clone());
             self.failure_set.insert(s.clone());
             if self.successes.is_empty() && !self.maximal_failures.iter().any(|m| s.is_subset(m)) {
@@ -103,6 +104,63 @@ impl VersionSpaceSkill {
         }
         self.choose_mode(frequency);
         self.update_plausible();
+        self.update_widening(s, success);
+        self.refresh_alternative(frequency);
+    }
+
+    /// Count a success's true variables (for `S`).
+    pub(super) fn count_success(&mut self, s: &State) {
+        if self.succ_counts.is_empty() {
+            self.succ_counts = vec![0; self.n];
+        }
+        for v in s.ones_iter() {
+            self.succ_counts[v] += 1;
+        }
+    }
+
+    /// Every boundary from the samples recorded (successes returned from
+    /// an alternative term).
+    pub(super) fn recompute(&mut self, frequency: &Frequency) {
+        let (s_pos, s_neg) = self.specific_boundary();
+        self.s_pos = s_pos;
+        self.s_neg = s_neg;
+        self.rebuild_violations();
+        self.solve_conjunction(frequency);
+        self.choose_mode(frequency);
+        self.update_plausible();
+        // `refuted_with` for the new `G`, whatever it was built for.
+        self.widened_for = Cube::empty(0);
+        let none = State::zeros(self.n);
+        self.update_widening(&none, true);
+    }
+
+    /// `refuted_with` for the current `conj`: rebuilt when `conj` changed,
+    /// else grown by the new failure.
+    fn update_widening(&mut self, s: &State, success: bool) {
+        let lits: Vec<(usize, bool)> = self.conj.literals().collect();
+        let others_hold = |f: &State, i: usize| {
+            lits.iter()
+                .enumerate()
+                .all(|(j, &(w, x))| j == i || f.get(w) == x)
+        };
+        if self.widened_for != self.conj {
+            self.refuted_with = (0..lits.len())
+                .map(|i| {
+                    let mut u = Bits::zeros(self.n);
+                    for f in self.failures.iter().filter(|f| others_hold(f, i)) {
+                        u.or_assign(f);
+                    }
+                    u
+                })
+                .collect();
+            self.widened_for = self.conj.clone();
+        } else if !success {
+            for (i, u) in self.refuted_with.iter_mut().enumerate() {
+                if others_hold(s, i) {
+                    u.or_assign(s);
+                }
+            }
+        }
     }
 
     /// Before the first success: the condition to plan with grows from
@@ -434,7 +492,16 @@ impl VersionSpaceSkill {
         self.disj_candidates = cand;
         self.disj = disj;
         self.disj_errors = disj_errors;
-        if disj_errors < conj_errors && self.disj.any() {
+        // Errors are not alike. A failure where the condition holds is a
+        // flaky skill's failure rate; a success where it does not hold is
+        // only label noise, as for `S` (a flaky skill cannot succeed
+        // outside its condition). A disjunction leaving more successes
+        // uncovered than noise explains is no condition of the skill, however
+        // many failures the conjunction leaves unexplained: shed's flaky
+        // `cut_wood` (`gloves_on & (have_saw | have_axe)`) became `fire`,
+        // true in one success of ten, and the agent looped.
+        let k_s = tolerated(self.successes.len(), self.noise);
+        if disj_errors < conj_errors && self.disj.any() && uncovered <= k_s {
             self.mode = Mode::Disjunction;
         }
     }
@@ -478,7 +545,7 @@ fn split_literal_words(n: usize, lits: &Bits, pos: &Bits, neg: &Bits) -> Vec<(u3
 
 #[cfg(test)]
 mod tests {
-    use super::super::{Frequency, VersionSpaceSkill};
+    use super::super::{Frequency, Mode, VersionSpaceSkill};
     use crate::ir::{Bits, Condition, Cube, Effect};
 
     #[test]
@@ -539,5 +606,62 @@ mod tests {
         k.observe(&st(&[0, 1, 2]), false, &freq);
         assert_eq!(k.unexplained(), 1);
         assert_eq!(k.hypothesis(), cube(&[(0, true)]), "flaky: x1 is pruned");
+    }
+
+    #[test]
+    fn a_disjunction_must_cover_the_successes_of_a_flaky_skill() {
+        // shed's cut_wood, `gloves_on & (have_saw | have_axe)`, `fail 0.2`:
+        // its training samples of seed 2, replayed. The flaky failures left
+        // the conjunction more errors than a disjunction of `fire`, true in
+        // one success of ten, so `fire` became the condition. A success
+        // outside the condition is only label noise: no such disjunction.
+        let n = 11;
+        let (gloves_on, fire) = (1, 9);
+        let effect = Effect::from_literals(n, [(6, true)]);
+        let mut k = VersionSpaceSkill::new(n, &effect, 0.002);
+        let st = |v: &[usize]| Bits::from_indices(n, v.iter().copied());
+        let freq = Frequency::new(n);
+        let samples: [(&[usize], bool); 30] = [
+            (&[0, 2, 3], false),
+            (&[4, 5], false),
+            (&[4, 5, 10], false),
+            (&[0, 4, 5, 10], false),
+            (&[0, 4, 5, 8, 10], false),
+            (&[0, 4, 5], false),
+            (&[0, 1, 4, 5], false),
+            (&[0, 1, 4, 5, 8], false),
+            (&[0, 1, 2, 5, 8], true),
+            (&[0, 2, 5], false),
+            (&[0, 2, 5, 8, 10], false),
+            (&[0, 1, 4, 5, 8, 10], false),
+            (&[0, 1, 2, 5, 8, 9, 10], true),
+            (&[0, 1, 3, 4, 8], true),
+            (&[0, 1], false),
+            (&[0, 1], false),
+            (&[0, 1, 8], false),
+            (&[0, 1, 7, 8], false),
+            (&[0, 1, 2, 3, 7, 8], true),
+            (&[0, 1, 2, 5], true),
+            (&[0, 1, 2, 5], true),
+            (&[0, 1, 2, 5], false),
+            (&[0, 1, 2, 3, 8], true),
+            (&[0, 1, 3, 4], true),
+            (&[0, 1, 3, 4], false),
+            (&[1, 4, 5, 8, 10], false),
+            (&[0, 1, 4, 5, 8, 10], false),
+            (&[0, 1, 2, 5, 8, 10], false),
+            (&[0, 1, 3, 4, 7, 8, 10], false),
+            (&[0, 1, 3, 4, 8, 10], true),
+        ];
+        for (s, ok) in samples {
+            k.observe(&st(s), ok, &freq);
+        }
+        assert_eq!(k.mode(), Mode::Conjunction);
+        let c = k.hypothesis().expect("a hypothesis");
+        assert!(c.cubes.iter().all(|q| q.value_of(fire).is_none()), "{c:?}");
+        assert!(
+            c.cubes.iter().all(|q| q.value_of(gloves_on) == Some(true)),
+            "{c:?}"
+        );
     }
 }

@@ -19,14 +19,18 @@ impl VersionSpaceSkill {
         self.mode
     }
 
-    /// The condition to plan with from `s`: the conjunction `G`, or the
-    /// disjunct closest to `s` (one variable; the best supported on ties).
+    /// The condition to plan with from `s`: the conjunction `G` (its
+    /// alternative term where only that holds), or the disjunct closest
+    /// to `s` (one variable; the best supported on ties).
     pub fn condition(&self, s: &State) -> Cube {
         if self.successes.is_empty() {
             return Cube::empty(self.n);
         }
         match self.mode {
-            Mode::Conjunction => self.conj.clone(),
+            Mode::Conjunction => match self.alternative_cube() {
+                Some(alt) if !self.conj_words.holds(s) && alt.holds(s) => alt,
+                _ => self.conj.clone(),
+            },
             Mode::Disjunction => {
                 let pick = self
                     .disj
@@ -69,7 +73,7 @@ impl VersionSpaceSkill {
                 && self.failure_set.contains(s);
         }
         match self.mode {
-            Mode::Conjunction => !self.conj_words.holds(s),
+            Mode::Conjunction => !self.conj_words.holds(s) && !self.alternative_holds(s),
             // Optimistic: any variable not refuted by failures may do.
             Mode::Disjunction => !self.disj_candidates.intersects(s),
         }
@@ -88,7 +92,12 @@ impl VersionSpaceSkill {
             return Some(Condition::always(self.n));
         }
         Some(match self.mode {
-            Mode::Conjunction => Condition::from_cube(self.conj.clone()),
+            Mode::Conjunction => match self.alternative_cube() {
+                Some(alt) => Condition {
+                    cubes: vec![self.conj.clone(), alt],
+                },
+                None => Condition::from_cube(self.conj.clone()),
+            },
             Mode::Disjunction => Condition {
                 cubes: self
                     .disj
@@ -112,13 +121,14 @@ impl VersionSpaceSkill {
     /// Everything [`Self::hypothesis`] is made from, to tell whether an
     /// observation changed it (the search keeps its estimate's view of
     /// every primitive while no summary changes).
-    pub(super) fn summary_key(&self) -> (bool, bool, Mode, Cube, Bits, Cube) {
+    pub(super) fn summary_key(&self) -> (bool, bool, Mode, Cube, Bits, Option<Cube>, Cube) {
         (
             self.seen.is_empty(),
             self.successes.is_empty(),
             self.mode,
             self.conj.clone(),
             self.disj.clone(),
+            self.alternative_cube(),
             self.grown.clone(),
         )
     }
@@ -171,12 +181,17 @@ impl VersionSpaceSkill {
             match self.mode {
                 Mode::Conjunction => {
                     // S does not hold and some plausible conjunction does
-                    // (G, another hitting set, or G without a weak literal).
-                    !self.specific_holds(s)
+                    // (G, another hitting set, or G without a weak literal),
+                    // or G with one literal widened to a disjunction does.
+                    (!self.specific_holds(s)
                         && (self.conj_words.holds(s) || {
                             rare = self.plausible_at(s);
                             rare
-                        })
+                        }))
+                        || {
+                            rare = self.widening_at(s);
+                            rare
+                        }
                 }
                 Mode::Disjunction => self.disj_candidates.intersects(s) && !self.disj.intersects(s),
             }
@@ -188,6 +203,28 @@ impl VersionSpaceSkill {
         } else {
             1
         }
+    }
+
+    /// Whether `G` fails in `s` by one literal `l` only and a variable
+    /// true in `s` was never true in a failure where the rest of `G` held:
+    /// `G` with `l` widened to `l | v` holds there and explains every
+    /// sample (`refuted_with`). On whole words.
+    fn widening_at(&self, s: &State) -> bool {
+        if self.refuted_with.is_empty() || self.conj_words.distance(s) != 1 {
+            return false;
+        }
+        let Some(i) = self.conj.literals().position(|(v, x)| s.get(v) != x) else {
+            return false;
+        };
+        let (l, _) = self.conj.literals().nth(i).unwrap_or((0, true));
+        let refuted = &self.refuted_with[i];
+        (0..s.len().div_ceil(64)).any(|w| {
+            let mut x = s.word(w) & !refuted.word(w) & !self.effect_vars.word(w);
+            if l / 64 == w {
+                x &= !(1u64 << (l % 64));
+            }
+            x != 0
+        })
     }
 
     fn was_sampled(&self, s: &State) -> bool {
@@ -312,6 +349,13 @@ impl VersionSpaceSkill {
                 .unwrap_or_else(|| Condition::always(self.n));
             return unsettled(vec![disj, conj]);
         }
+        // Two terms from few successes just outside `G`: not settled.
+        if self.alternative_cube().is_some() {
+            let both = self
+                .hypothesis()
+                .unwrap_or_else(|| Condition::always(self.n));
+            return unsettled(vec![both, Condition::from_cube(self.conj.clone())]);
+        }
         let n = self.n;
         let mut testable_pos = Bits::zeros(n);
         let mut testable_neg = Bits::zeros(n);
@@ -369,6 +413,22 @@ impl VersionSpaceSkill {
                         if widened.len() < super::DISJUNCT_CANDIDATES {
                             let rest = lits.iter().copied().filter(|&(w, _)| w != l);
                             widened.insert(Cube::from_literals(n, rest.chain([(v, true)])));
+                        }
+                    }
+                    // No one variable, but several together (garden's
+                    // `holding_can & can_full`): `G` widened to `l | D`
+                    // explains every sample when no failure where the rest
+                    // of `G` held had all of `D` (the second term of
+                    // `alternative.rs`).
+                    if !open.ones_iter().any(|v| v != l)
+                        && widened.len() < super::DISJUNCT_CANDIDATES
+                    {
+                        if let Some(d) = self.widened_set(s, i, &lits) {
+                            let rest = lits.iter().copied().filter(|&(w, _)| w != l);
+                            widened.insert(Cube::from_literals(
+                                n,
+                                rest.chain(d.ones_iter().map(|v| (v, true))),
+                            ));
                         }
                     }
                 }
@@ -467,7 +527,14 @@ mod tests {
         k.observe(&st(&[0, 1, 2]), true, &freq);
         assert!(k.uncertain(&st(&[0])), "G holds, S does not");
         assert!(k.uncertain(&st(&[0, 1, 2, 4])), "S needs !x4");
-        assert!(!k.uncertain(&st(&[1, 2, 5])), "G does not hold");
+        assert!(
+            !k.uncertain(&st(&[1])),
+            "G does not hold, and x1 was true in a failure"
+        );
+        assert!(
+            k.uncertain(&st(&[1, 2, 5])),
+            "G fails by one literal, and x5 was never true in a failure: x0 | x5 may be it"
+        );
         assert!(!k.uncertain(&st(&[0, 1, 2])), "already seen");
         assert!(!k.uncertain(&st(&[0, 3])), "the effect already holds");
         // A success in {x0} shrinks S to G: nothing is left to learn there.

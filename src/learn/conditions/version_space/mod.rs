@@ -45,7 +45,8 @@
 //! The files: this one holds the per-skill learner's state
 //! ([`VersionSpaceSkill`]) and the tolerance of a noise rate;
 //! `boundaries.rs` how a sample moves `S` and `G` (observe, solve, prune,
-//! the choice of hypothesis); `hypothesis.rs` what the learner answers
+//! the choice of hypothesis); `alternative.rs` the second term a success
+//! just outside `G` may stand for (`G | (G without l) & d`); `hypothesis.rs` what the learner answers
 //! from them (the condition to plan with, uncertainty, certainty);
 //! `frequency.rs` the variable frequencies and literal sets; `model.rs` the
 //! [`ConditionModel`](crate::library::ConditionModel) over every
@@ -56,6 +57,7 @@ use crate::ir::hash::FastSet;
 use crate::ir::{Bits, Cube, CubeWords, Effect, EffectWords, State};
 use std::collections::BTreeSet;
 
+mod alternative;
 mod boundaries;
 mod experiments;
 mod frequency;
@@ -220,6 +222,19 @@ pub struct VersionSpaceSkill {
     disj_candidates: Bits,
     disj: Bits,
     disj_errors: usize,
+    /// Per literal of `conj` (in [`Cube::literals`] order): the variables
+    /// true in some failure where every other literal of `conj` held. `G`
+    /// with that literal widened to `l | v` explains every sample unless
+    /// `v` is among them, so a state where only `l` fails and such a `v`
+    /// holds is one where the probe learns (a disjunctive truth such as
+    /// `spun & (burner_on | hotplate_on)` looks like `spun & hotplate_on`
+    /// until the skill runs with only the other). Kept for `widened_for`.
+    refuted_with: Vec<Bits>,
+    /// The `conj` the `refuted_with` sets are for.
+    widened_for: Cube,
+    /// Successes where `G` failed by one strongly supported literal only,
+    /// kept out of `S` as evidence for a second term (`alternative.rs`).
+    alternative: Option<alternative::Alternative>,
     mode: Mode,
 }
 
@@ -261,6 +276,9 @@ impl VersionSpaceSkill {
             disj_candidates: Bits::zeros(n),
             disj: Bits::zeros(n),
             disj_errors: 0,
+            refuted_with: Vec::new(),
+            widened_for: Cube::empty(n),
+            alternative: None,
             mode: Mode::Conjunction,
         }
     }
