@@ -59,7 +59,6 @@ pub fn min_hitting_set(
     }
     let set_cost = |b: &Bits| b.ones_iter().map(cost).sum::<u32>();
     let mut search = Search {
-        sets: &minimal,
         hits: &hits,
         cost,
         rank,
@@ -69,12 +68,12 @@ pub fn min_hitting_set(
         nodes: 0,
     };
     let mut chosen = Bits::zeros(universe);
-    search.descend(&mut chosen, 0);
+    let open: Vec<&Bits> = minimal.iter().collect();
+    search.descend(&mut chosen, 0, &open);
     search.best
 }
 
 struct Search<'a> {
-    sets: &'a [Bits],
     hits: &'a [usize],
     cost: &'a dyn Fn(usize) -> u32,
     rank: &'a dyn Fn(usize) -> usize,
@@ -85,12 +84,14 @@ struct Search<'a> {
 }
 
 impl Search<'_> {
-    fn descend(&mut self, chosen: &mut Bits, spent: u32) {
+    /// `open`: the sets `chosen` does not meet yet, in `sets` order (a
+    /// child's are its parent's without those holding the element added:
+    /// one bit read per set instead of a scan of every set).
+    fn descend(&mut self, chosen: &mut Bits, spent: u32, open: &[&Bits]) {
         self.nodes += 1;
         if self.nodes > SEARCH_BUDGET {
             return;
         }
-        let open: Vec<&Bits> = self.sets.iter().filter(|s| !s.intersects(chosen)).collect();
         if open.is_empty() {
             let rank: usize = chosen.ones_iter().map(self.rank).sum();
             if (spent, rank) < (self.best_cost, self.best_rank) {
@@ -104,7 +105,7 @@ impl Search<'_> {
         // element.
         let mut bound = spent;
         let mut used = Bits::zeros(chosen.len());
-        for s in &open {
+        for s in open {
             if !s.intersects(&used) {
                 bound += s.ones_iter().map(self.cost).min().unwrap_or(0);
                 used.or_assign(s);
@@ -127,8 +128,9 @@ impl Search<'_> {
             )
         });
         for e in elems {
+            let rest: Vec<&Bits> = open.iter().filter(|s| !s.get(e)).copied().collect();
             chosen.set(e, true);
-            self.descend(chosen, spent + (self.cost)(e));
+            self.descend(chosen, spent + (self.cost)(e), &rest);
             chosen.set(e, false);
         }
     }
