@@ -109,7 +109,9 @@ pub struct Args {
     /// reference) or `active`, a primitive whose outcome the condition
     /// learner cannot predict in the observed state (version-space only);
     /// `probe` also runs such a primitive before plan steps as an
-    /// experiment (at most a quarter of a training episode's steps).
+    /// experiment (at most a quarter of a training episode's steps). With
+    /// every condition known, `active` and `probe` take a random primitive
+    /// whose condition holds there instead (after a failed plan too).
     #[arg(long, value_enum)]
     pub explore: Option<Explore>,
     /// In refinement, let a learned skill replace a group of steps only

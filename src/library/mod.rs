@@ -73,6 +73,12 @@ pub struct SkillLibrary {
     /// Position of each key in `keys`, at `2 * var + value` (`usize::MAX`
     /// when absent): a lookup without hashing on the planner's hot path.
     key_pos: Vec<usize>,
+    /// The lists of `index` again, by key position (`keys`' order): the
+    /// random skill draw and the closest-skill choice look a list up per
+    /// candidate key, and at 100,000 keys the B-tree's search was most of
+    /// a random draw (issue #21, ninth session). Kept equal to `index`.
+    #[serde(skip)]
+    lists: Vec<Vec<SkillRef>>,
     /// Each domain skill's effect as a cube (primitives; empty for
     /// composites), so the planner never rebuilds one.
     primitive_effects: Vec<Cube>,
@@ -143,6 +149,7 @@ impl SkillLibrary {
             index: BTreeMap::new(),
             keys: Vec::new(),
             key_pos: vec![usize::MAX; 2 * n],
+            lists: Vec::new(),
             primitive_effects: domain
                 .skills
                 .iter()
@@ -254,7 +261,9 @@ impl SkillLibrary {
         if self.key_pos[slot] == usize::MAX {
             self.key_pos[slot] = self.keys.len();
             self.keys.push(k);
+            self.lists.push(Vec::new());
         }
+        self.lists[self.key_pos[slot]].push(r);
         self.index.entry(k).or_default().push(r);
     }
 
@@ -288,10 +297,16 @@ impl SkillLibrary {
                 if let Some(list) = self.index.get_mut(&k) {
                     list.retain(|&r| r != me);
                 }
+                if let Some(p) = self.key_position(k) {
+                    self.lists[p].retain(|&r| r != me);
+                }
                 debug_assert!(self.index.values().all(|l| !l.contains(&me)));
             }
             None => {
                 for list in self.index.values_mut() {
+                    list.retain(|&r| r != me);
+                }
+                for list in &mut self.lists {
                     list.retain(|&r| r != me);
                 }
             }
@@ -300,7 +315,9 @@ impl SkillLibrary {
 
     /// The skills under one index key, in insertion order.
     pub fn skills_under(&self, k: (VarId, bool)) -> &[SkillRef] {
-        self.index.get(&k).map_or(&[], Vec::as_slice)
+        let list = self.key_position(k).map_or(&[][..], |p| &self.lists[p]);
+        debug_assert_eq!(list, self.index.get(&k).map_or(&[][..], Vec::as_slice));
+        list
     }
 
     /// The effect of a skill as the target values of what it changes.

@@ -209,6 +209,22 @@ impl ConditionModel for KnownConditions<'_> {
 
     fn observe(&mut self, _skill: SkillId, _s: &State, _success: bool) {}
 
+    fn may_need(&self, skill: SkillId) -> Option<Cube> {
+        // Every literal of every cube; a disjunction needing `v` in one
+        // cube and `!v` in another is not one cube: no bound.
+        let n = self.domain.num_vars();
+        let Some(c) = self.believed(skill) else {
+            return Some(Cube::empty(n));
+        };
+        let mut need = std::collections::BTreeMap::new();
+        for (v, b) in c.cubes.iter().flat_map(Cube::literals) {
+            if *need.entry(v).or_insert(b) != b {
+                return None;
+            }
+        }
+        Some(Cube::from_literals(n, need))
+    }
+
     fn distance(&self, skill: SkillId, s: &State, _rng: &mut Rng64) -> usize {
         // The closest cube's distance, without cloning it: this runs for
         // every candidate of every planning call.

@@ -1,6 +1,6 @@
 //! Skill choice: which skill of the library the planner takes for a goal
 //! (the reference's `find_closest_skill`) and which it takes at random
-//! (`random_skill`).
+//! (`random_skill`, and the default profile's `applicable_random_skill`).
 //!
 //! What it is for: the two choices Algorithm 1 and the executor make,
 //! exactly as the reference makes them: its tie-breaks (key insertion
@@ -108,6 +108,45 @@ pub fn random_skill(library: &SkillLibrary, rng: &mut Rng64) -> Option<SkillRef>
     } else {
         Some(all[rng.gen_range(0..all.len())])
     }
+}
+
+/// Draws [`applicable_random_skill`] makes before it gives up and takes
+/// the reference's draw. On the generated graphs about one skill in eight
+/// has no condition, so 64 draws miss one with probability under 10⁻³
+/// while a new episode's state has most of them still to set.
+pub const APPLICABLE_DRAWS: usize = 64;
+
+/// Not the reference's behaviour (the default profile's exploration with
+/// conditions the agent knows, issue #21): [`random_skill`]'s draw, repeated
+/// until it gives a skill whose effect does not hold in `s` yet and which
+/// `believed_to_run` (its condition, a composite's computed one, believed
+/// to hold in `s`), at most [`APPLICABLE_DRAWS`] times, then one more plain
+/// draw. With known conditions a skill whose
+/// condition fails in the observed state fails when executed, and its
+/// failure is followed by another random skill: the reference's draw at
+/// 10,000 variables ran chains of 2.8 failing steps on average (up to 41).
+/// Among the skills it accepts the distribution is the reference's (a
+/// rejection sampler). Composites are kept: a learned skill that runs is
+/// most of what a random step after a failure achieves (primitives only
+/// reached 11,040 curriculum goals at 100,000 variables in 60 CPU seconds
+/// against the reference draw's 14,708).
+pub fn applicable_random_skill(
+    library: &SkillLibrary,
+    s: &State,
+    rng: &mut Rng64,
+    mut believed_to_run: impl FnMut(SkillRef, &mut Rng64) -> bool,
+) -> Option<SkillRef> {
+    for _ in 0..APPLICABLE_DRAWS {
+        let r = random_skill(library, rng)?;
+        let undone = match r {
+            SkillRef::Primitive(id) => !library.primitive_effect_words(id).holds(s),
+            SkillRef::Composite(_) => !library.effect(r).holds(s),
+        };
+        if undone && believed_to_run(r, rng) {
+            return Some(r);
+        }
+    }
+    random_skill(library, rng)
 }
 
 /// `--choice keyed`: the same two-level draw as [`random_skill`] (a key,

@@ -14,6 +14,7 @@
 //! only), expand more of a plan than the head, or time anything but the
 //! planning calls as planning time.
 
+use super::choice::applicable_random_skill;
 use super::episode::{primitive_step_succeeded, SuccessRule};
 use super::search::{self, SearchFailed};
 use super::{random_skill, PlanFailed, Planner};
@@ -74,6 +75,19 @@ pub struct Agent {
     probes_left: usize,
     /// The probe being executed, if the last step returned was one.
     probing: Option<SkillId>,
+    /// The primitive [`applicable_random_skill`] drew last, until
+    /// [`Agent::next_step`] returns it (or another step).
+    exploring: Option<SkillId>,
+    /// The last step failed and the next one is drawn among the skills
+    /// believed to run in the observed state ([`Agent::random_skill`]):
+    /// the draw is made when the next step is chosen, with the planner's
+    /// memo of composite conditions.
+    draw_after_failure: bool,
+    /// The step last returned was that random primitive: a step that
+    /// explores rather than one towards the goal, which skill learning
+    /// drops when nothing after it relied on it, as it drops idle probes
+    /// (`learn::curriculum::without_idle_probes`).
+    explored: bool,
     /// Time spent in planner calls since the last [`Agent::take_stats`].
     pub plan_time: Duration,
     pub plan_calls: usize,
@@ -192,6 +206,9 @@ impl Agent {
             explore_active: false,
             explore_probe: false,
             probing: None,
+            exploring: None,
+            explored: false,
+            draw_after_failure: false,
             probes_left: 0,
             plan_time: Duration::ZERO,
             plan_calls: 0,
@@ -211,7 +228,7 @@ impl Agent {
     /// Whether the step last returned by [`Agent::next_step`] was a probe
     /// ([`Agent::explore_probe`]).
     pub fn last_step_was_probe(&self) -> bool {
-        self.probing.is_some()
+        self.probing.is_some() || self.explored
     }
 
     /// An episode of at most `max_steps` steps starts: the probe budget.
@@ -358,6 +375,23 @@ impl Agent {
         goal: &Cube,
         rng: &mut Rng64,
     ) -> Option<SkillId> {
+        // Drawn after the last step failed (`update`), or below.
+        let pending = self.exploring.take();
+        let k = self.choose_step(planner, model, s, goal, rng);
+        let drawn = self.exploring.take().or(pending);
+        self.explored = k.is_some() && k == drawn && !self.from_search && self.probing.is_none();
+        k
+    }
+
+    fn choose_step(
+        &mut self,
+        planner: &mut Planner<'_>,
+        model: &dyn ConditionModel,
+        s: &State,
+        goal: &Cube,
+        rng: &mut Rng64,
+    ) -> Option<SkillId> {
+        let draw_after_failure = std::mem::take(&mut self.draw_after_failure);
         self.probing = None;
         self.from_search = false;
         if self.explore_probe && self.probes_left > 0 {
@@ -374,6 +408,17 @@ impl Agent {
                 return Some(k);
             }
         }
+        if draw_after_failure {
+            if let Some(random) = self.random_skill(planner, model, s, rng) {
+                if let Some(rec) = &mut self.record {
+                    rec.push(PlanEvent::AfterFailure {
+                        step: self.steps_taken,
+                        random,
+                    });
+                }
+                self.push_plan(&[random]);
+            }
+        }
         // With `check_conditions`, whether this step already planned afresh
         // because the head was blocked.
         let mut replanned = false;
@@ -381,7 +426,7 @@ impl Agent {
             if !self.active && self.make_plan(planner, model, s, goal, rng).is_err() {
                 // The reference takes one random skill and executes its
                 // head as is, without dropping satisfied elements.
-                let random = random_skill(library, rng)?;
+                let random = self.random_skill(planner, model, s, rng)?;
                 if let Some(rec) = &mut self.record {
                     rec.push(PlanEvent::Failed {
                         step: self.steps_taken,
@@ -413,9 +458,41 @@ impl Agent {
             }
             self.active = false;
         }
-        let random = random_skill(library, rng)?;
+        let random = self.random_skill(planner, model, s, rng)?;
         self.push_plan(&[random]);
         self.expand_head(library, rng)
+    }
+
+    /// The random skill the agent takes after a failure (of a step, or of
+    /// Algorithm 1): the reference's draw ([`random_skill`]), or, with
+    /// [`Agent::explore_active`] and a model whose answers are fixed for
+    /// the run (conditions the agent knows, which no probe can teach it
+    /// anything about), a draw among the primitives it believes can run in
+    /// `s` ([`applicable_random_skill`]). A step it knows will fail
+    /// teaches nothing and is followed by another random draw.
+    fn random_skill(
+        &mut self,
+        planner: &mut Planner<'_>,
+        model: &dyn ConditionModel,
+        s: &State,
+        rng: &mut Rng64,
+    ) -> Option<SkillRef> {
+        let library = planner.library();
+        if !self.draws_applicable() {
+            return random_skill(library, rng);
+        }
+        let r = applicable_random_skill(library, s, rng, |r, rng| planner.runs(r, s, model, rng));
+        self.exploring = match r {
+            Some(SkillRef::Primitive(id)) => Some(id),
+            _ => None,
+        };
+        r
+    }
+
+    /// Whether the random skill after a failure is drawn among the skills
+    /// believed to run ([`Agent::random_skill`]).
+    fn draws_applicable(&self) -> bool {
+        self.explore_active && self.fixed_reuse.is_some()
     }
 
     /// The next step of the complete search's plan from `s` to `goal`:
@@ -557,6 +634,12 @@ impl Agent {
             } else {
                 None
             };
+            if probe.is_none() && self.draws_applicable() {
+                // Drawn when the next step is chosen (`next_step`).
+                self.forget_plan();
+                self.draw_after_failure = true;
+                return ok;
+            }
             match probe.or_else(|| random_skill(library, rng)) {
                 Some(random) => {
                     if let Some(rec) = &mut self.record {

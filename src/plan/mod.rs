@@ -86,6 +86,24 @@ impl<'l> Planner<'l> {
         self.library
     }
 
+    /// Whether the agent believes `r` runs in `s` (its condition, a
+    /// composite's computed through the planner's memo, holds there).
+    pub fn runs(
+        &mut self,
+        r: SkillRef,
+        s: &State,
+        model: &dyn ConditionModel,
+        rng: &mut Rng64,
+    ) -> bool {
+        match r {
+            SkillRef::Primitive(id) => !model.fails_in(id, s),
+            SkillRef::Composite(_) => {
+                self.at_state();
+                self.memo.holds(self.library, r, s, model, rng)
+            }
+        }
+    }
+
     /// The memo is about to be asked in `s`: one that holds conditions
     /// of another state goes, unless the model's do not depend on it.
     fn at_state(&mut self) {

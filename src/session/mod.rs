@@ -108,6 +108,13 @@ pub struct Training {
     pub max_episodes_per_goal: usize,
     /// When else a goal is passed (`--advance`).
     pub advance: Advance,
+    /// With every condition known, the random skill after a failed step
+    /// or plan (`--explore`, given; no profile sets it): [`Explore::Random`]
+    /// is the reference's draw, `active` or `probe` a skill the agent knows
+    /// can run there (`plan::choice::applicable_random_skill`; issue #21,
+    /// ninth session). Always `Random` when conditions are learned: the
+    /// learner's own `explore` says what follows a failure then.
+    pub known_explore: Explore,
 }
 
 /// The condition learner and only its own settings.
@@ -264,6 +271,13 @@ impl RunSpec {
                 successes_to_pass,
                 max_episodes_per_goal,
                 advance: choices.advance.unwrap_or(d.advance),
+                // Only when given: no profile's default changes this
+                // (measured against the reference's draw and not made the
+                // default: docs/performance.md, "ninth session").
+                known_explore: match learns {
+                    true => Explore::Random,
+                    false => choices.explore.unwrap_or(Explore::Random),
+                },
             }),
             learn_conditions: mode.learn_conditions,
             learner,
@@ -352,6 +366,11 @@ impl RunSpec {
             if t.advance != Advance::Successes {
                 s.push(("advance", advance_name(t.advance).to_string()));
             }
+            // Said only when not the reference's draw, so `--profile
+            // paper`'s settings stay as they were.
+            if t.known_explore != Explore::Random {
+                s.push(("explore", explore_name(t.known_explore).to_string()));
+            }
         }
         s.push(("learn-conditions", on_off(self.learn_conditions)));
         match &self.learner {
@@ -405,6 +424,7 @@ impl RunSpec {
             cfg.successes_to_pass = t.successes_to_pass;
             cfg.max_episodes_per_goal = t.max_episodes_per_goal;
             cfg.advance = t.advance;
+            cfg.explore_active = t.known_explore != Explore::Random;
         }
         if let Some(LearnerSpec::VersionSpace { explore, .. }) = &self.learner {
             cfg.explore_active = *explore != Explore::Random;
@@ -600,7 +620,12 @@ fn check_conflicts(
     ];
     let explore_text = c.explore.map(|e| format!("explore {}", explore_name(e)));
     let version_space_only: [(String, bool); 3] = [
-        (explore_text.clone().unwrap_or_default(), explore_on),
+        // With known conditions `--explore` chooses the random skill after
+        // a failure (`Training::known_explore`), whatever the learner.
+        (
+            explore_text.clone().unwrap_or_default(),
+            explore_on && learns,
+        ),
         ("probe-order".to_string(), c.probe_order.is_some()),
         ("experiments".to_string(), experiments_on),
     ];

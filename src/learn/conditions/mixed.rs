@@ -94,7 +94,13 @@ impl ConditionModel for Mixed<'_> {
     }
 
     fn may_need(&self, skill: SkillId) -> Option<Cube> {
-        self.owner(skill).may_need(skill)
+        // A stated condition's bound (`KnownConditions::may_need`) is not
+        // used here: the probes of `pre ?` runs are judged as they were
+        // before it existed (measured nowhere else).
+        match self.learns(skill) {
+            true => self.learner.may_need(skill),
+            false => None,
+        }
     }
 
     fn certainty(&self, skill: SkillId) -> Option<crate::library::Certainty> {
