@@ -19,6 +19,7 @@ mod diff;
 mod editors;
 mod env;
 mod explain_graph;
+mod explore_known;
 mod export;
 mod export_checks;
 mod fail1k;
