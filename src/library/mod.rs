@@ -20,7 +20,7 @@
 //!
 //! What it must never do: know the simulator's truth when conditions are
 //! being learned (only a `ConditionModel` answers condition questions), or
-//! iterate in hash order (the index is a `BTreeMap` keyed by variable).
+//! iterate in hash order (the index is kept in key insertion order).
 
 pub mod composites;
 pub mod condition;
@@ -63,9 +63,6 @@ pub enum SkillRef {
 #[derive(Debug, Clone, Default, Serialize)]
 pub struct SkillLibrary {
     pub composites: Composites,
-    /// `(variable, target value)` → skills with that unit effect, in
-    /// insertion order. Primitives are inserted first, at construction.
-    index: BTreeMap<(VarId, bool), Vec<SkillRef>>,
     /// The index keys in the order they were first inserted: the
     /// reference's dict order, which decides ties in the closest-skill
     /// choice and what the random skill draw indexes.
@@ -73,11 +70,13 @@ pub struct SkillLibrary {
     /// Position of each key in `keys`, at `2 * var + value` (`usize::MAX`
     /// when absent): a lookup without hashing on the planner's hot path.
     key_pos: Vec<usize>,
-    /// The lists of `index` again, by key position (`keys`' order): the
-    /// random skill draw and the closest-skill choice look a list up per
-    /// candidate key, and at 100,000 keys the B-tree's search was most of
-    /// a random draw (issue #21, ninth session). Kept equal to `index`.
-    #[serde(skip)]
+    /// The effect index: per key of `keys` (same position), the skills
+    /// with that unit effect `(variable, target value)`, in insertion
+    /// order. Primitives are inserted first, at construction. By position
+    /// rather than in a map by key: the random skill draw and the
+    /// closest-skill choice look a list up per candidate key, and at
+    /// 100,000 keys a B-tree's search was half of a random draw (issue
+    /// #21, ninth session).
     lists: Vec<Vec<SkillRef>>,
     /// Each domain skill's effect as a cube (primitives; empty for
     /// composites), so the planner never rebuilds one.
@@ -146,7 +145,6 @@ impl SkillLibrary {
         let n = domain.num_vars();
         let mut lib = SkillLibrary {
             composites: Composites::default(),
-            index: BTreeMap::new(),
             keys: Vec::new(),
             key_pos: vec![usize::MAX; 2 * n],
             lists: Vec::new(),
@@ -264,7 +262,6 @@ impl SkillLibrary {
             self.lists.push(Vec::new());
         }
         self.lists[self.key_pos[slot]].push(r);
-        self.index.entry(k).or_default().push(r);
     }
 
     /// Where key `k` is in [`SkillLibrary::keys`] (`None`: never used).
@@ -280,9 +277,15 @@ impl SkillLibrary {
         &self.keys
     }
 
-    /// The whole index, read-only: key → skills in insertion order.
-    pub fn index(&self) -> &BTreeMap<(VarId, bool), Vec<SkillRef>> {
-        &self.index
+    /// The whole index, read-only: key → skills in insertion order (made
+    /// on demand, for comparisons; the planner reads
+    /// [`SkillLibrary::skills_under`]).
+    pub fn index(&self) -> BTreeMap<(VarId, bool), &[SkillRef]> {
+        self.keys
+            .iter()
+            .zip(&self.lists)
+            .map(|(&k, l)| (k, l.as_slice()))
+            .collect()
     }
 
     /// Take composite `c` out of every index list (the keys themselves
@@ -294,18 +297,12 @@ impl SkillLibrary {
         // every list made each removal cost the whole index.
         match self.composites.get(c).and_then(|k| k.key) {
             Some(k) => {
-                if let Some(list) = self.index.get_mut(&k) {
-                    list.retain(|&r| r != me);
-                }
                 if let Some(p) = self.key_position(k) {
                     self.lists[p].retain(|&r| r != me);
                 }
-                debug_assert!(self.index.values().all(|l| !l.contains(&me)));
+                debug_assert!(self.lists.iter().all(|l| !l.contains(&me)));
             }
             None => {
-                for list in self.index.values_mut() {
-                    list.retain(|&r| r != me);
-                }
                 for list in &mut self.lists {
                     list.retain(|&r| r != me);
                 }
@@ -315,9 +312,7 @@ impl SkillLibrary {
 
     /// The skills under one index key, in insertion order.
     pub fn skills_under(&self, k: (VarId, bool)) -> &[SkillRef] {
-        let list = self.key_position(k).map_or(&[][..], |p| &self.lists[p]);
-        debug_assert_eq!(list, self.index.get(&k).map_or(&[][..], Vec::as_slice));
-        list
+        self.key_position(k).map_or(&[][..], |p| &self.lists[p])
     }
 
     /// The effect of a skill as the target values of what it changes.

@@ -33,8 +33,16 @@ fn episode(d: &Domain, explore_active: bool, seed: u64) -> (EpisodeResult, Vec<P
     agent.record = Some(Vec::new());
     let mut env = Simulator::new(d, seed);
     let mut rng = rng_for(seed, stream::AGENT);
-    let ep = run_episode(&mut env, &lib, &mut model, &mut agent, &goal(d), 100, &mut rng)
-        .expect("episode");
+    let ep = run_episode(
+        &mut env,
+        &lib,
+        &mut model,
+        &mut agent,
+        &goal(d),
+        100,
+        &mut rng,
+    )
+    .expect("episode");
     (ep, agent.record.take().unwrap_or_default())
 }
 
@@ -86,7 +94,10 @@ fn without_it_the_agent_takes_the_references_random_skill() {
         assert!(ep.probes.iter().all(|&p| !p), "seed {seed}");
     }
     // Eight decoys of thirteen keys: the reference's draw takes some.
-    assert!(any_failed, "the reference's draw takes decoys known to fail");
+    assert!(
+        any_failed,
+        "the reference's draw takes decoys known to fail"
+    );
     // And an explicit applicable draw takes none of them.
     let mut rng = rng_for(7, stream::AGENT);
     let start = d.start.clone();

@@ -79,9 +79,9 @@ impl Prepared {
     pub fn new(library: &SkillLibrary, model: &dyn ConditionModel) -> Prepared {
         // Ascending ids: successors, and therefore ties, in skill order.
         let ids: BTreeSet<SkillId> = library
-            .index()
-            .values()
-            .flatten()
+            .keys()
+            .iter()
+            .flat_map(|&k| library.skills_under(k))
             .filter_map(|r| match r {
                 SkillRef::Primitive(id) => Some(*id),
                 SkillRef::Composite(_) => None,
