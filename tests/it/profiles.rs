@@ -258,6 +258,9 @@ fn the_same_flags_are_fine_where_they_mean_something() {
             "version-space",
         ][..],
         &["--explore", "random", "--no-learn-skills"][..],
+        // Every condition known, `--explore` chooses the random skill after
+        // a failure, whatever the profile's learner (issue #21).
+        &["--profile", "paper", "--explore", "active"][..],
     ] {
         let mut all = vec!["run", "examples/drawer.hpd"];
         all.extend_from_slice(args);
