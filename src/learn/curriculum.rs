@@ -415,11 +415,14 @@ impl Trainer {
                 training.episodes += 1;
                 training.steps += ep.executed.len();
                 report.episodes += 1;
-                // What the test would execute, before this episode's
-                // learning and refinement (`--advance confirmed` only).
-                let plans_before = confirm.then(|| plan_snapshot(library));
                 let counts = counts_as_success(cfg, library, &*model, &ep, goal)
                     && !(cfg.random_start.is_some() && ep.executed.is_empty());
+                // What the test would execute, before this episode's
+                // learning and refinement: taken only for a success that
+                // could pass the goal (`--advance confirmed`).
+                let plans_before =
+                    (confirm && counts && report.successes + 1 >= cfg.successes_to_pass)
+                        .then(|| plan_snapshot(library));
                 // What skill learning is given, for the hook (the same pure
                 // function `learn_from_episode` applies).
                 let mut learned_steps = None;
@@ -430,30 +433,27 @@ impl Trainer {
                     if self.hook.is_some() {
                         learned_steps = Some(without_idle_probes(library, &*model, &ep, goal));
                     }
-                    if cfg.advance == Advance::Settled {
-                        let steps = without_idle_probes(library, &*model, &ep, goal);
-                        if cfg.explore_probe {
-                            let budget = train_steps.saturating_sub(ep.executed.len());
-                            let probes = probe_after_goal(
-                                env,
-                                library,
-                                model,
-                                Some(&steps),
-                                budget,
-                                cfg,
-                                rng,
-                            )?;
-                            training.probes += probes;
-                            training.steps += probes;
-                        }
-                        let states = env.states.as_deref().unwrap_or(&EMPTY);
-                        settled = relies_on_settled(&*model, &steps, states);
-                    }
-                    if cfg.advance == Advance::Confirmed && cfg.explore_probe {
+                    // `settled` stops probing once what the episode relied
+                    // on is settled; `confirmed` probes while it can.
+                    let relied = (cfg.advance == Advance::Settled)
+                        .then(|| without_idle_probes(library, &*model, &ep, goal));
+                    if cfg.explore_probe && cfg.advance != Advance::Successes {
                         let budget = train_steps.saturating_sub(ep.executed.len());
-                        let probes = probe_after_goal(env, library, model, None, budget, cfg, rng)?;
+                        let probes = probe_after_goal(
+                            env,
+                            library,
+                            model,
+                            relied.as_deref(),
+                            budget,
+                            cfg,
+                            rng,
+                        )?;
                         training.probes += probes;
                         training.steps += probes;
+                    }
+                    if let Some(steps) = &relied {
+                        let states = env.states.as_deref().unwrap_or(&EMPTY);
+                        settled = relies_on_settled(&*model, steps, states);
                     }
                     let learned = learn_from_episode(library, &*model, &ep, goal, rng);
                     self.memo.learned(library, &learned);
@@ -477,12 +477,10 @@ impl Trainer {
                     );
                 }
                 let mut passed = report.successes >= cfg.successes_to_pass || settled;
-                if report.successes < cfg.successes_to_pass + CONFIRM_MAX
-                    && plans_before
-                        .as_ref()
-                        .is_some_and(|b| *b != plan_snapshot(library))
-                {
-                    passed = false;
+                // Confirmed: only a success that changed no plan passes the
+                // goal (a failed episode confirms nothing), or the cap.
+                if confirm && report.successes < cfg.successes_to_pass + CONFIRM_MAX {
+                    passed &= plans_before.is_some_and(|b| b == plan_snapshot(library));
                 }
                 report.passed = passed;
                 if let Some(hook) = &mut self.hook {
