@@ -476,12 +476,10 @@ impl Trainer {
                         &mut self.memo,
                     );
                 }
-                let mut passed = report.successes >= cfg.successes_to_pass || settled;
-                // Confirmed: only a success that changed no plan passes the
-                // goal (a failed episode confirms nothing), or the cap.
-                if confirm && report.successes < cfg.successes_to_pass + CONFIRM_MAX {
-                    passed &= plans_before.is_some_and(|b| b == plan_snapshot(library));
-                }
+                let confirmed =
+                    confirm.then(|| plans_before.is_some_and(|b| b == plan_snapshot(library)));
+                let passed =
+                    goal_passed(report.successes, cfg.successes_to_pass, settled, confirmed);
                 report.passed = passed;
                 if let Some(hook) = &mut self.hook {
                     hook(&Milestone::Episode(EpisodeEnd {
@@ -580,6 +578,20 @@ fn probe_after_goal(
         steps += 1;
     }
     Ok(steps)
+}
+
+/// Whether a curriculum goal is passed after an episode: `successes` of
+/// `to_pass` (or `settled`, `--advance settled`). `confirmed`, under
+/// `--advance confirmed` where conditions are learned: whether this
+/// episode was a success that left every learned plan as it found it. A
+/// failed episode confirms nothing; after [`CONFIRM_MAX`] more successes
+/// the goal passes anyway. `None`: nothing to confirm.
+fn goal_passed(successes: usize, to_pass: usize, settled: bool, confirmed: Option<bool>) -> bool {
+    let passed = successes >= to_pass || settled;
+    match confirmed {
+        Some(unchanged) if successes < to_pass + CONFIRM_MAX => passed && unchanged,
+        _ => passed,
+    }
 }
 
 /// Every learned skill's plan: what a test would execute (equal
@@ -983,6 +995,25 @@ mod tests {
             curriculum: vec![],
             goal: None,
         }
+    }
+
+    #[test]
+    fn a_goal_passes_confirmed_only_by_a_success_that_changed_no_plan() {
+        // The paper's rule, and settled's.
+        assert!(!goal_passed(4, 5, false, None));
+        assert!(goal_passed(5, 5, false, None));
+        assert!(goal_passed(2, 5, true, None));
+        // The fifth success changed a plan: not passed, nor by a failed
+        // episode after it (`train` gives a failure `Some(false)`: it
+        // takes no snapshot)...
+        assert!(!goal_passed(5, 5, false, Some(false)));
+        // ...but by the next success that changes nothing,
+        assert!(goal_passed(6, 5, false, Some(true)));
+        // and, at the cap, whatever the plans do.
+        assert!(!goal_passed(9, 5, false, Some(false)));
+        assert!(goal_passed(5 + CONFIRM_MAX, 5, false, Some(false)));
+        // Confirming never passes a goal early.
+        assert!(!goal_passed(4, 5, false, Some(true)));
     }
 
     #[test]
