@@ -235,7 +235,7 @@ pub enum Advance {
     Successes,
     /// Also once a success relied only on settled conditions.
     Settled,
-    /// After 5 successes, once the last one left the learned plans as it
+    /// As `settled`, once the passing success left the learned plans as it
     /// found them (the default).
     Confirmed,
 }

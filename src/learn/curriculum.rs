@@ -40,14 +40,18 @@ pub enum Advance {
     /// Judging on every state of the run instead was measured and not kept
     /// (README, "`--advance`").
     Settled,
-    /// After [`TrainConfig::successes_to_pass`] successes, and only once
+    /// As `Settled` (after [`TrainConfig::successes_to_pass`] successes,
+    /// or once a success relied only on settled conditions), and only once
     /// a success left every learned skill's plan as it found it: when the
     /// learning and refinement after the passing success changed a plan
     /// (a condition learned late made refinement drop a step), that plan
     /// has never been executed, so the goal trains on until a success
-    /// changes nothing, for at most [`CONFIRM_MAX`] more successes. With
-    /// `--explore probe`, what is left of each successful episode's step
-    /// budget goes to probes (as with `Settled`). The `hpdc` profile's
+    /// changes nothing, for at most [`CONFIRM_MAX`] successes beyond
+    /// `successes_to_pass`. With `--explore probe`, what is left of each
+    /// successful episode's step budget goes to probes, all of it (`Settled`
+    /// stops once the relied conditions are settled). With every condition
+    /// known it is `Successes`: a fixed model's refinements need no
+    /// confirming, and settling is a learner's notion. The `hpdc` profile's
     /// default (README, "`--advance`").
     Confirmed,
 }
@@ -379,6 +383,9 @@ impl Trainer {
         // are learned: a fixed model's refinements need no confirming.
         let confirm =
             cfg.advance == Advance::Confirmed && model.reuse() < crate::library::Reuse::Fixed;
+        // Whether a goal may pass once what its success relied on is
+        // settled (`settled`, and `confirmed` where conditions are learned).
+        let judge_settled = cfg.advance == Advance::Settled || confirm;
         for (gi, goal) in domain.curriculum.iter().enumerate() {
             let mut report = GoalReport {
                 goal: goal.clone(),
@@ -400,7 +407,7 @@ impl Trainer {
                 // executed steps in: what "settled" is judged on.
                 let mut rec = Recording {
                     inner: &mut *env,
-                    states: (cfg.advance == Advance::Settled).then_some(&mut goal_states),
+                    states: judge_settled.then_some(&mut goal_states),
                 };
                 let env = &mut rec;
                 let train_steps = cfg.train_limit(longest_success);
@@ -418,11 +425,9 @@ impl Trainer {
                 let counts = counts_as_success(cfg, library, &*model, &ep, goal)
                     && !(cfg.random_start.is_some() && ep.executed.is_empty());
                 // What the test would execute, before this episode's
-                // learning and refinement: taken only for a success that
-                // could pass the goal (`--advance confirmed`).
-                let plans_before =
-                    (confirm && counts && report.successes + 1 >= cfg.successes_to_pass)
-                        .then(|| plan_snapshot(library));
+                // learning and refinement: taken for every success, as any
+                // may pass the goal (`--advance confirmed`).
+                let plans_before = (confirm && counts).then(|| plan_snapshot(library));
                 // What skill learning is given, for the hook (the same pure
                 // function `learn_from_episode` applies).
                 let mut learned_steps = None;
@@ -434,16 +439,19 @@ impl Trainer {
                         learned_steps = Some(without_idle_probes(library, &*model, &ep, goal));
                     }
                     // `settled` stops probing once what the episode relied
-                    // on is settled; `confirmed` probes while it can.
-                    let relied = (cfg.advance == Advance::Settled)
-                        .then(|| without_idle_probes(library, &*model, &ep, goal));
+                    // on is settled; `confirmed` probes while it can
+                    // (measured: shorter plans than stopping).
+                    let relied =
+                        judge_settled.then(|| without_idle_probes(library, &*model, &ep, goal));
+                    let stop_probing_when_settled =
+                        relied.as_deref().filter(|_| cfg.advance == Advance::Settled);
                     if cfg.explore_probe && cfg.advance != Advance::Successes {
                         let budget = train_steps.saturating_sub(ep.executed.len());
                         let probes = probe_after_goal(
                             env,
                             library,
                             model,
-                            relied.as_deref(),
+                            stop_probing_when_settled,
                             budget,
                             cfg,
                             rng,
@@ -459,9 +467,11 @@ impl Trainer {
                     self.memo.learned(library, &learned);
                 }
                 if let Some(lab) = &mut lab {
+                    // Not through the recording: experiments are no episode's
+                    // steps, and `hpdc env` runs them in a laboratory of its own.
                     let world: &mut dyn Environment = match &mut laboratory {
                         Some(w) => &mut **w,
-                        None => &mut *env,
+                        None => &mut *env.inner,
                     };
                     lab.run(world, library, model, cfg.experiments, cfg.success_rule)?;
                     training.experiments = lab.count;
@@ -581,7 +591,8 @@ fn probe_after_goal(
 }
 
 /// Whether a curriculum goal is passed after an episode: `successes` of
-/// `to_pass` (or `settled`, `--advance settled`). `confirmed`, under
+/// `to_pass`, or `settled` (what the success relied on is settled).
+/// `confirmed`, under
 /// `--advance confirmed` where conditions are learned: whether this
 /// episode was a success that left every learned plan as it found it. A
 /// failed episode confirms nothing; after [`CONFIRM_MAX`] more successes
@@ -1012,8 +1023,11 @@ mod tests {
         // and, at the cap, whatever the plans do.
         assert!(!goal_passed(9, 5, false, Some(false)));
         assert!(goal_passed(5 + CONFIRM_MAX, 5, false, Some(false)));
-        // Confirming never passes a goal early.
+        // Confirming never passes a goal early,
         assert!(!goal_passed(4, 5, false, Some(true)));
+        // but settled conditions do, once the success changed no plan.
+        assert!(goal_passed(2, 5, true, Some(true)));
+        assert!(!goal_passed(2, 5, true, Some(false)));
     }
 
     #[test]

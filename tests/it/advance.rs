@@ -80,3 +80,36 @@ fn settled_advances_on_the_first_success_when_nothing_is_left_to_ask() {
         assert_eq!(settled_but_wrong(r), Vec::<String>::new(), "{r}");
     }
 }
+
+#[test]
+fn the_default_trains_crafting_in_under_30_episodes_with_every_used_condition_right() {
+    // Issue #17's row: `confirmed` (the default) passes a goal once its
+    // success relied on settled conditions and changed no learned plan, so
+    // it keeps `settled`'s episode count (22.0 on seeds 0-9 when measured)
+    // without its untested plans (settled: one seed of ten takes 18 steps).
+    let rs = runs(&["examples/crafting.hpd", "--learn-conditions", "--runs", "10"]);
+    let eps = episodes(&rs);
+    assert!(eps.iter().all(|&e| e < 30), "{eps:?}");
+    for r in &rs {
+        assert_eq!(r["goal_reached"], true, "{r}");
+        assert_eq!(r["plan_length"], 13, "{r}");
+        assert_eq!(settled_but_wrong(r), Vec::<String>::new(), "{r}");
+        // Every skill the test plan executes has its condition right or not
+        // identifiable from the states seen (the uncertain ones, if any, are
+        // skills the plan does not use).
+        let used: Vec<&str> = r["test_plan"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|s| s.as_str().unwrap())
+            .collect();
+        for c in r["conditions"].as_array().unwrap() {
+            if used.contains(&c["skill"].as_str().unwrap()) {
+                assert!(
+                    c["class"] == "right" || c["class"] == "not_identifiable",
+                    "{c}"
+                );
+            }
+        }
+    }
+}

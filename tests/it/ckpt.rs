@@ -389,7 +389,8 @@ fn an_environment_failure_leaves_the_last_finished_episode_on_disk() {
     let tiny = "tests/fixtures/env/tiny.hpd";
     for fault in ["exit", "not-json", "hang"] {
         let _ = std::fs::remove_file(&ck);
-        let env = faulty(fault, "--at 25");
+        // Step 12 of the run's 17 (the default profile's): after an episode ended.
+        let env = faulty(fault, "--at 12");
         let (code, _, err) = hpdc(&[
             "run",
             tiny,

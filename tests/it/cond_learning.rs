@@ -127,7 +127,7 @@ fn the_json_says_what_is_uncertain_and_why() {
         milk["candidates"],
         serde_json::json!([
             "fridge_open",
-            "fridge_open & !holding_milk",
+            "fridge_open & milk_in_fridge & !holding_milk",
             "fridge_open | (grill_on & holding_knife) | (tea_made & holding_knife) | (water_boiled & knife_in_drawer)"
         ])
     );
