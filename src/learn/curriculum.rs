@@ -443,8 +443,9 @@ impl Trainer {
                     // (measured: shorter plans than stopping).
                     let relied =
                         judge_settled.then(|| without_idle_probes(library, &*model, &ep, goal));
-                    let stop_probing_when_settled =
-                        relied.as_deref().filter(|_| cfg.advance == Advance::Settled);
+                    let stop_probing_when_settled = relied
+                        .as_deref()
+                        .filter(|_| cfg.advance == Advance::Settled);
                     if cfg.explore_probe && cfg.advance != Advance::Successes {
                         let budget = train_steps.saturating_sub(ep.executed.len());
                         let probes = probe_after_goal(

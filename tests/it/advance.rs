@@ -87,7 +87,12 @@ fn the_default_trains_crafting_in_under_30_episodes_with_every_used_condition_ri
     // success relied on settled conditions and changed no learned plan, so
     // it keeps `settled`'s episode count (22.0 on seeds 0-9 when measured)
     // without its untested plans (settled: one seed of ten takes 18 steps).
-    let rs = runs(&["examples/crafting.hpd", "--learn-conditions", "--runs", "10"]);
+    let rs = runs(&[
+        "examples/crafting.hpd",
+        "--learn-conditions",
+        "--runs",
+        "10",
+    ]);
     let eps = episodes(&rs);
     assert!(eps.iter().all(|&e| e < 30), "{eps:?}");
     for r in &rs {
