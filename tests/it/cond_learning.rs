@@ -94,12 +94,12 @@ fn learning_figures_are_those_of_the_table() {
 
 #[test]
 fn the_json_says_what_is_uncertain_and_why() {
-    // kitchen seed 0: `take_milk` is planned with `fridge_open`, and the
-    // states seen cannot yet tell whether `!holding_milk` is needed too,
-    // nor whether a disjunction with a pair of variables no failure had
-    // together would do (the alternative term's smallest set):
-    // every candidate is reported, and the condition is not counted as
-    // wrong.
+    // kitchen seed 0: `toast_bread` (true: a disjunction, toaster or
+    // grill, with `!holding_knife`) is planned with `knife_in_drawer` for
+    // `!holding_knife` (only a noise flip tells them apart) and the toaster
+    // only; the states seen cannot tell whether the disjunction is needed
+    // (the alternative term's smallest sets): every candidate is reported,
+    // and the condition is not counted as wrong.
     let o = crate::bin::command()
         .args([
             "run",
@@ -120,27 +120,35 @@ fn the_json_says_what_is_uncertain_and_why() {
             .unwrap_or_else(|| panic!("no {skill}"))
             .clone()
     };
-    let milk = row("take_milk");
-    assert_eq!(milk["settled"], false, "{milk}");
-    assert_eq!(milk["class"], "uncertain", "{milk}");
+    let toast = row("toast_bread");
+    assert_eq!(toast["settled"], false, "{toast}");
+    assert_eq!(toast["class"], "uncertain", "{toast}");
     assert_eq!(
-        milk["candidates"],
+        toast["candidates"],
         serde_json::json!([
-            "fridge_open",
-            "fridge_open & milk_in_fridge & !holding_milk",
-            "fridge_open | (grill_on & holding_knife) | (tea_made & holding_knife) | (water_boiled & knife_in_drawer)"
+            "bread_out & toaster_plugged & knife_in_drawer",
+            "(bread_out & toaster_plugged & knife_in_drawer) | (bread_out & grill_on & knife_in_drawer) | (holding_milk & bread_out & knife_in_drawer) | (fridge_open & toaster_plugged & knife_in_drawer)"
         ])
     );
+    // `take_milk` learned its truth, `fridge_open & !holding_milk` (two
+    // failures holding the milk support `!holding_milk`), and is right,
+    // though the learner still lists what the states seen cannot rule
+    // out, its own condition first.
+    let milk = row("take_milk");
+    assert_eq!(milk["class"], "right", "{milk}");
+    assert_eq!(milk["settled"], false, "{milk}");
+    assert_eq!(milk["candidates"][0], milk["learned"], "{milk}");
     // Executed only where its effect was the sole change it could make:
-    // `none` and the truth agree on every state seen. (With the leftover
-    // steps of successes probed, one failure leaves a second candidate
-    // open: the learner says so, most general first.)
+    // `none` and the truth agree on every state seen, and no state seen
+    // tells them apart, so the learner calls it settled: not identifiable
+    // is the report's word for it, not a miss.
     let fridge = row("close_fridge");
     assert_eq!(fridge["class"], "not_identifiable", "{fridge}");
-    assert_eq!(fridge["candidates"][0], fridge["learned"], "{fridge}");
+    assert_eq!(fridge["settled"], true, "{fridge}");
+    assert!(fridge["candidates"].is_null(), "{fridge}");
     // Conditions right per training step: `fill_kettle` (no condition)
     // is right before any step, `pour_water` after some, and the
-    // uncertain `take_milk` is not right when training ends.
+    // uncertain `toast_bread` is not right when training ends.
     let steps = v["conditions_right_by_step"].as_array().expect("by step");
     let step = |skill: &str| {
         steps
@@ -151,7 +159,7 @@ fn the_json_says_what_is_uncertain_and_why() {
     };
     assert_eq!(step("fill_kettle"), 0);
     assert!(step("pour_water").as_u64().is_some_and(|s| s > 0));
-    assert!(step("take_milk").is_null());
+    assert!(step("toast_bread").is_null());
     assert_eq!(
         steps.len(),
         rows.len(),

@@ -15,7 +15,7 @@ use super::{
 };
 use crate::ir::{Bits, Cube, CubeWords, State};
 use crate::math;
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 
 impl VersionSpaceSkill {
     /// Record one sample. `frequency` says, per variable, how often it was
@@ -89,8 +89,11 @@ impl VersionSpaceSkill {
                     self.set_conj(self.prune(&self.hit));
                 }
                 Some(v) => {
-                    let fresh = self.violations.insert(v);
-                    if fresh && self.hit.holds(s) {
+                    *self.violations.entry(v).or_insert(0) += 1;
+                    // A new set the hitting set misses, or a known one it
+                    // missed because its negative literals lacked support
+                    // (the count just grew): solve again.
+                    if self.hit.holds(s) {
                         self.solve_conjunction(frequency);
                     } else if self.conj.holds(s) {
                         self.set_conj(self.prune(&self.hit));
@@ -257,7 +260,7 @@ impl VersionSpaceSkill {
         );
         self.required = self
             .violations
-            .iter()
+            .keys()
             .filter(|v| v.intersects(&core_lits))
             .cloned()
             .collect();
@@ -301,13 +304,13 @@ impl VersionSpaceSkill {
     }
 
     fn rebuild_violations(&mut self) {
-        let mut violations = BTreeSet::new();
+        let mut violations = BTreeMap::new();
         let mut unexplained = 0;
         for f in &self.failures {
             match self.violation(f) {
                 None => unexplained += 1,
                 Some(v) => {
-                    violations.insert(v);
+                    *violations.entry(v).or_insert(0) += 1;
                 }
             }
         }
@@ -338,9 +341,9 @@ impl VersionSpaceSkill {
         // happened to be true is more likely label noise (a success the
         // success rule judged a failure) than a precondition `!v`.
         let mut neg_support = vec![0usize; n];
-        for v in &self.violations {
+        for (v, &failures) in &self.violations {
             for l in v.ones_iter().filter(|&l| l >= n) {
-                neg_support[l - n] += 1;
+                neg_support[l - n] += failures;
             }
         }
         let mut weak = Bits::zeros(2 * n);
@@ -355,7 +358,7 @@ impl VersionSpaceSkill {
         }
         let mut sets: Vec<Bits> = Vec::with_capacity(self.violations.len());
         let mut unsupported = 0;
-        for v in &self.violations {
+        for v in self.violations.keys() {
             if v.and_not(&weak).none() {
                 unsupported += 1;
             }
@@ -571,6 +574,46 @@ mod tests {
         // Nor is a "success" there.
         k.observe(&st(&[boards, 3]), true, &freq);
         assert_eq!(k.successes.len(), 2);
+    }
+
+    #[test]
+    fn a_negative_literal_is_supported_by_failures_not_by_distinct_sets() {
+        // take_axe: pre shed & axe_back & !have_axe, effect have_axe &
+        // !axe_back. Two failures in different states (x3 differs) violate
+        // the same literal set of `S`, {!have_axe}: two failures support
+        // the literal, as two distinct sets would. (Counted as one set, the
+        // literal stayed excluded as if one noisy failure had shown it, and
+        // the second failure, not a new set, did not even re-solve `G`.)
+        let (n, shed, axe_back, have_axe, x3) = (5, 0, 1, 2, 3);
+        let effect = Effect::from_literals(n, [(have_axe, true), (axe_back, false)]);
+        let mut k = VersionSpaceSkill::new(n, &effect, 0.0);
+        let st = |v: &[usize]| Bits::from_indices(n, v.iter().copied());
+        let freq = Frequency::new(n);
+        for s in [
+            &[shed, axe_back][..],
+            &[shed, axe_back, x3],
+            &[shed, axe_back, 4],
+        ] {
+            k.observe(&st(s), true, &freq);
+        }
+        k.observe(&st(&[axe_back]), false, &freq);
+        k.observe(&st(&[shed]), false, &freq);
+        let cube = |l: &[(usize, bool)]| {
+            Some(Condition::from_cube(Cube::from_literals(
+                n,
+                l.iter().copied(),
+            )))
+        };
+        let both = cube(&[(shed, true), (axe_back, true)]);
+        assert_eq!(k.hypothesis(), both);
+        k.observe(&st(&[shed, axe_back, have_axe]), false, &freq);
+        assert_eq!(k.hypothesis(), both, "one failure: maybe noise");
+        k.observe(&st(&[shed, axe_back, have_axe, x3]), false, &freq);
+        assert_eq!(
+            k.hypothesis(),
+            cube(&[(shed, true), (axe_back, true), (have_axe, false)]),
+            "two failures: the literal is needed"
+        );
     }
 
     #[test]

@@ -205,7 +205,7 @@ impl VersionSpaceSkill {
         // the smallest is halved (one literal: tested alone).
         let unexplained = self
             .violations
-            .iter()
+            .keys()
             .filter(|v| !v.intersects(&needed))
             .map(|v| v.and(&open))
             .filter(|v| v.any())

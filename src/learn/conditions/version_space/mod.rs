@@ -55,7 +55,7 @@
 
 use crate::ir::hash::FastSet;
 use crate::ir::{Bits, Cube, CubeWords, Effect, EffectWords, State};
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 
 mod alternative;
 mod boundaries;
@@ -192,8 +192,10 @@ pub struct VersionSpaceSkill {
     // The hypotheses, recomputed on every informative sample.
     s_pos: Bits,
     s_neg: Bits,
-    /// The literal sets of `S` each failure violates (distinct).
-    violations: BTreeSet<Bits>,
+    /// The literal sets of `S` the failures violate, each with how many
+    /// (distinct) failures violate exactly it: a negative literal's support
+    /// counts failures, not distinct sets ([`Self::solve_conjunction`]).
+    violations: BTreeMap<Bits, usize>,
     /// The minimum hitting set before [`VersionSpaceSkill::prune`].
     hit: Cube,
     conj: Cube,
@@ -263,7 +265,7 @@ impl VersionSpaceSkill {
             skipped: 0,
             s_pos: Bits::zeros(n),
             s_neg: Bits::zeros(n),
-            violations: BTreeSet::new(),
+            violations: BTreeMap::new(),
             hit: Cube::empty(n),
             conj: Cube::empty(n),
             conj_words: CubeWords::default(),
