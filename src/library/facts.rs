@@ -231,6 +231,14 @@ impl<'a> SkillFacts<'a> {
         self.pure
     }
 
+    /// Whether the condition oracle was declared pure and to give each
+    /// primitive the same cube in every state ([`Reuse::StateFree`]): a
+    /// skill's condition is then the same whatever the state it is asked
+    /// in.
+    pub fn is_state_free(&self) -> bool {
+        self.pure && self.state_free
+    }
+
     /// The library these facts are about.
     pub fn library(&self) -> &'a SkillLibrary {
         self.library

@@ -21,11 +21,14 @@
 //! run's random stream does not depend on how many questions it asked).
 
 use crate::ir::compose::{self, PlanSteps};
-use crate::ir::{Cube, Domain, SkillId, SparseCube, State};
+use crate::ir::hash::FastMap;
+use crate::ir::{Cube, Domain, Effect, SkillId, SparseCube, State, VarId};
 use crate::library::facts::{FactsError, SkillFacts};
 use crate::library::{SkillLibrary, SkillRef};
 use std::borrow::Cow;
+use std::collections::hash_map::Entry;
 use std::collections::BTreeSet;
+use std::rc::Rc;
 
 /// The normal form of `plan` for desired effect `desired`, from `start`
 /// (the trajectory's start state); `plan` itself when it does not run
@@ -39,10 +42,14 @@ pub fn normal_form(
     oracle: &mut dyn FnMut(SkillId, &State) -> Cube,
 ) -> Result<Vec<SkillRef>, FactsError> {
     let mut eval = Eval {
-        desired,
+        desired: desired.literals().collect(),
         start,
         facts,
         oracle,
+        conditions: FastMap::default(),
+        effects: FastMap::default(),
+        state: start.clone(),
+        last: Vec::new(),
     };
     let Some(mut best) = eval.run(&plan)? else {
         return Ok(plan);
@@ -89,43 +96,85 @@ fn no_stronger(new: &SparseCube, old: &SparseCube) -> bool {
 /// A plan as replayed: each step's condition (asked in the state before
 /// it) and effect, and the plan's derived condition.
 struct Replay {
-    conds: Vec<SparseCube>,
-    effects: Vec<SparseCube>,
+    conds: Vec<Rc<SparseCube>>,
+    effects: Vec<Rc<SparseCube>>,
     cond: SparseCube,
 }
 
+/// The normal form replays many plans made of the same few steps (every
+/// plan it tries is its input less some steps, or reordered), so what it
+/// asks the facts about a step is asked once: its effect, and its
+/// condition when the condition model answers the same in every state
+/// ([`SkillFacts::is_state_free`]; otherwise it is asked in each state,
+/// as the oracle may answer by state). Asked again, the facts would give
+/// the same answer (they memoise it, and the work budget restarts at each
+/// question, a memoised answer costing what it cost), and the first
+/// question about a step comes where it came before, so a plan replays as
+/// it did, errors included.
 struct Eval<'e, 'f, 'a> {
-    desired: &'e Cube,
+    /// The desired literals, in order.
+    desired: Vec<(VarId, bool)>,
     start: &'e State,
     facts: &'f mut SkillFacts<'a>,
     oracle: &'e mut dyn FnMut(SkillId, &State) -> Cube,
+    /// A step's condition, with a state-free model.
+    conditions: FastMap<SkillRef, Rc<SparseCube>>,
+    /// A step's effect, and the same as a cube (what it achieves).
+    effects: FastMap<SkillRef, (Effect, Rc<SparseCube>)>,
+    /// Scratch: the replay's state, and per desired literal the value the
+    /// last step writing its variable gave it.
+    state: State,
+    last: Vec<Option<bool>>,
 }
 
 impl Eval<'_, '_, '_> {
     /// `plan` replayed noise-free from the start state: `None` when a step
     /// does not find its condition there, or the composed effect lacks a
-    /// desired literal.
+    /// desired literal (no step writes its variable, or the last one that
+    /// does writes the other value).
     fn run(&mut self, plan: &[SkillRef]) -> Result<Option<Replay>, FactsError> {
-        let mut cur = self.start.clone();
+        self.state.clone_from(self.start);
+        self.last.clear();
+        self.last.resize(self.desired.len(), None);
+        let state_free = self.facts.is_state_free();
         let mut conds = Vec::with_capacity(plan.len());
         let mut effects = Vec::with_capacity(plan.len());
-        let mut composed: Vec<(usize, bool)> = Vec::new();
         for &r in plan {
-            let c = self.facts.sparse_condition(r, &cur, self.oracle)?;
-            if !c.literals().all(|(v, x)| cur.get(v) == x) {
+            let c = match self.conditions.get(&r) {
+                Some(c) => Rc::clone(c),
+                None => {
+                    let c = Rc::new(self.facts.sparse_condition(r, &self.state, self.oracle)?);
+                    if state_free {
+                        self.conditions.insert(r, Rc::clone(&c));
+                    }
+                    c
+                }
+            };
+            if !c.literals().all(|(v, x)| self.state.get(v) == x) {
                 return Ok(None);
             }
-            let e = self.facts.effect(r)?;
-            e.apply(&mut cur);
-            let e = SparseCube::from_cube(&e.as_cube());
-            composed = crate::ir::sparse::then(&composed, e.as_slice());
+            let (e, achieves) = match self.effects.entry(r) {
+                Entry::Occupied(o) => o.into_mut(),
+                Entry::Vacant(v) => {
+                    let e = self.facts.effect(r)?;
+                    let achieves = Rc::new(SparseCube::from_cube(&e.as_cube()));
+                    v.insert((e, achieves))
+                }
+            };
+            e.apply(&mut self.state);
+            for (last, &(v, _)) in self.last.iter_mut().zip(&self.desired) {
+                if let Some(x) = achieves.value_of(v) {
+                    *last = Some(x);
+                }
+            }
             conds.push(c);
-            effects.push(e);
+            effects.push(Rc::clone(achieves));
         }
         let achieved = self
             .desired
-            .literals()
-            .all(|l| composed.binary_search(&l).is_ok());
+            .iter()
+            .zip(&self.last)
+            .all(|(&(_, x), &last)| last == Some(x));
         if !achieved {
             return Ok(None);
         }
@@ -146,8 +195,8 @@ impl Eval<'_, '_, '_> {
 }
 
 struct Steps<'s> {
-    conds: &'s [SparseCube],
-    effects: &'s [SparseCube],
+    conds: &'s [Rc<SparseCube>],
+    effects: &'s [Rc<SparseCube>],
 }
 
 impl PlanSteps for Steps<'_> {
@@ -206,7 +255,7 @@ fn canonical_order(
     domain: &Domain,
     library: &SkillLibrary,
 ) -> Vec<SkillRef> {
-    let vars = |c: &SparseCube| -> BTreeSet<usize> { c.literals().map(|(v, _)| v).collect() };
+    let vars = |c: &Rc<SparseCube>| -> BTreeSet<usize> { c.literals().map(|(v, _)| v).collect() };
     let needs: Vec<BTreeSet<usize>> = replay.conds.iter().map(vars).collect();
     let writes: Vec<BTreeSet<usize>> = replay.effects.iter().map(vars).collect();
     let meets = |a: &BTreeSet<usize>, b: &BTreeSet<usize>| !a.is_disjoint(b);
