@@ -98,8 +98,15 @@ impl CompositeSkill {
     }
 
     pub fn shortest_trajectory(&self) -> Option<&Trajectory> {
-        let mut best: Option<&Trajectory> = None;
-        for t in self.trajectories.iter().map(|t| &**t) {
+        self.shortest_trajectory_shared().map(|t| &**t)
+    }
+
+    /// [`CompositeSkill::shortest_trajectory`] as the shared pointer the
+    /// skill holds: the copies of a learned skill hold the same one, which
+    /// refinement's graph store recognises without comparing steps.
+    pub fn shortest_trajectory_shared(&self) -> Option<&Arc<Trajectory>> {
+        let mut best: Option<&Arc<Trajectory>> = None;
+        for t in &self.trajectories {
             if best.map_or(true, |b| t.steps.len() < b.steps.len()) {
                 best = Some(t);
             }

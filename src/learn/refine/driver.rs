@@ -137,6 +137,41 @@ fn indexed_under(
     Ok(out)
 }
 
+/// Dense words of a cube, for a refinement that tests many literal lists
+/// against one candidate's effect at a time: zero between uses, each use
+/// writing a sparse cube's nonzero words in and clearing them after, so a
+/// use costs the cube's words, not the domain's.
+#[derive(Default)]
+struct ScratchWords {
+    mask: Vec<u64>,
+    values: Vec<u64>,
+}
+
+impl ScratchWords {
+    fn fill(&mut self, mask: &crate::ir::Bits, values: &crate::ir::Bits) {
+        let words = mask.len().div_ceil(64);
+        if self.mask.len() < words {
+            self.mask.resize(words, 0);
+            self.values.resize(words, 0);
+        }
+        for (i, w) in mask.nonzero_words() {
+            self.mask[i] = w;
+        }
+        for (i, w) in values.nonzero_words() {
+            self.values[i] = w;
+        }
+    }
+
+    fn clear(&mut self, mask: &crate::ir::Bits, values: &crate::ir::Bits) {
+        for (i, _) in mask.nonzero_words() {
+            self.mask[i] = 0;
+        }
+        for (i, _) in values.nonzero_words() {
+            self.values[i] = 0;
+        }
+    }
+}
+
 /// The whole of Algorithm 2 for one skill, without touching the library.
 fn refined_plan(
     library: &SkillLibrary,
@@ -154,7 +189,7 @@ fn refined_plan(
     if skill.origin != Origin::Learned {
         return Ok(Decision::Keep);
     }
-    let Some(trajectory) = skill.shortest_trajectory() else {
+    let Some(trajectory) = skill.shortest_trajectory_shared() else {
         return Ok(Decision::Keep);
     };
     // Each index copy is refined towards its own key, as the reference
@@ -195,7 +230,7 @@ fn decide(
     library: &SkillLibrary,
     id: CompositeId,
     domain: &Domain,
-    trajectory: &crate::library::Trajectory,
+    trajectory: &Arc<crate::library::Trajectory>,
     desired: Cube,
     facts: &mut SkillFacts<'_>,
     graphs: &mut super::store::GraphStore,
@@ -203,24 +238,29 @@ fn decide(
     rng: &mut Rng64,
     indexed: &mut FastMap<(VarId, bool), Vec<CompositeId>>,
 ) -> Result<Decision, FactsError> {
-    for &step in &trajectory.steps {
-        if !facts.ready(step, conditions)? {
-            return Ok(Decision::NotReady);
-        }
-    }
-    let mut oracle = |k: SkillId, s: &State| conditions.condition(k, s, rng);
     let shared = facts.is_pure()
         && trajectory
             .steps
             .iter()
             .all(|r| matches!(r, SkillRef::Primitive(_)));
+    // A stored graph's trajectory was found ready when it was built, and
+    // still is (see `GraphStore`).
+    let stored = shared.then(|| graphs.position(trajectory)).flatten();
+    if stored.is_none() {
+        for &step in &trajectory.steps {
+            if !facts.ready(step, conditions)? {
+                return Ok(Decision::NotReady);
+            }
+        }
+    }
+    let mut oracle = |k: SkillId, s: &State| conditions.condition(k, s, rng);
     let mut g = if shared {
-        let (steps, start) = (&trajectory.steps, &trajectory.start);
-        let at = match graphs.position(steps, start) {
+        let at = match stored {
             Some(at) => at,
             None => {
+                let (steps, start) = (&trajectory.steps, &trajectory.start);
                 let built = TrajectoryGraph::build(steps, start, facts, &mut oracle)?;
-                graphs.insert(steps, start, SharedGraph::new(built))
+                graphs.insert(trajectory, SharedGraph::new(built))
             }
         };
         let full = graphs.get(at);
@@ -271,6 +311,7 @@ fn decide(
     // one), so each set is brought up to date by the replacements instead
     // of being found again, by testing every node, at every try.
     let mut covers: FastMap<CompositeId, Vec<NodeIndex>> = FastMap::default();
+    let mut scratch = ScratchWords::default();
     // Candidates tried and refused in this round. Whether a candidate's
     // replacement is accepted does not depend on the seed that offered it
     // (what it covers, its work and whether it closes a cycle depend on
@@ -371,12 +412,24 @@ fn decide(
                 let cand_effect = stated_composite_effect(library, cand.id)?;
                 let covered = covers.entry(cand.id).or_insert_with(|| {
                     // Every word of the effect, once per candidate: each
-                    // node's literals are then direct lookups.
-                    let (mask, values) = (cand_effect.mask.words(), cand_effect.values.words());
+                    // node's literals are then direct lookups. A sparse
+                    // effect's words are written into the scratch words
+                    // (all zero between uses) and cleared after, rather
+                    // than a dense copy made for each candidate.
                     let mut set = Vec::with_capacity(spans.len());
-                    for &(m, from, to) in &spans {
-                        if crate::ir::sparse::within_words(&literals[from..to], &mask, &values) {
-                            set.push(m);
+                    let mut covered_by = |mask: &[u64], values: &[u64]| {
+                        for &(m, from, to) in &spans {
+                            if crate::ir::sparse::within_words(&literals[from..to], mask, values) {
+                                set.push(m);
+                            }
+                        }
+                    };
+                    match (cand_effect.mask.dense_words(), cand_effect.values.dense_words()) {
+                        (Some(mask), Some(values)) => covered_by(mask, values),
+                        _ => {
+                            scratch.fill(&cand_effect.mask, &cand_effect.values);
+                            covered_by(&scratch.mask, &scratch.values);
+                            scratch.clear(&cand_effect.mask, &cand_effect.values);
                         }
                     }
                     set

@@ -323,6 +323,23 @@ impl TrajectoryGraph {
         }
     }
 
+    /// [`Self::mark_ancestors`], also pushing each node newly marked onto
+    /// `marked` (in no order).
+    pub(super) fn collect_ancestors(
+        &self,
+        n: NodeIndex,
+        seen: &mut [bool],
+        marked: &mut Vec<NodeIndex>,
+    ) {
+        let mut todo = vec![n];
+        while let Some(m) = todo.pop() {
+            if !std::mem::replace(&mut seen[m.index()], true) {
+                marked.push(m);
+                todo.extend(self.graph.neighbors_directed(m, Direction::Incoming));
+            }
+        }
+    }
+
     /// Keep only the nodes the desired effect needs ([`Self::plan_for`]);
     /// `false` (graph untouched) when a desired literal has no carrier.
     pub fn prune_to(&mut self, desired: &Cube) -> bool {

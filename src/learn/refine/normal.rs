@@ -41,6 +41,11 @@ pub fn normal_form(
     facts: &mut SkillFacts<'_>,
     oracle: &mut dyn FnMut(SkillId, &State) -> Cube,
 ) -> Result<Vec<SkillRef>, FactsError> {
+    // One primitive step: nothing to drop or order, and nothing to ask
+    // (its condition and effect are the domain's).
+    if let [SkillRef::Primitive(_)] = plan[..] {
+        return Ok(plan);
+    }
     let mut eval = Eval {
         desired: desired.literals().collect(),
         start,
@@ -48,7 +53,7 @@ pub fn normal_form(
         oracle,
         conditions: FastMap::default(),
         effects: FastMap::default(),
-        state: start.clone(),
+        state: None,
         last: Vec::new(),
     };
     let Some(mut best) = eval.run(&plan)? else {
@@ -123,7 +128,7 @@ struct Eval<'e, 'f, 'a> {
     effects: FastMap<SkillRef, (Effect, Rc<SparseCube>)>,
     /// Scratch: the replay's state, and per desired literal the value the
     /// last step writing its variable gave it.
-    state: State,
+    state: Option<State>,
     last: Vec<Option<bool>>,
 }
 
@@ -133,7 +138,13 @@ impl Eval<'_, '_, '_> {
     /// desired literal (no step writes its variable, or the last one that
     /// does writes the other value).
     fn run(&mut self, plan: &[SkillRef]) -> Result<Option<Replay>, FactsError> {
-        self.state.clone_from(self.start);
+        let state = match &mut self.state {
+            Some(s) => {
+                s.clone_from(self.start);
+                s
+            }
+            None => self.state.insert(self.start.clone()),
+        };
         self.last.clear();
         self.last.resize(self.desired.len(), None);
         let state_free = self.facts.is_state_free();
@@ -143,14 +154,14 @@ impl Eval<'_, '_, '_> {
             let c = match self.conditions.get(&r) {
                 Some(c) => Rc::clone(c),
                 None => {
-                    let c = Rc::new(self.facts.sparse_condition(r, &self.state, self.oracle)?);
+                    let c = Rc::new(self.facts.sparse_condition(r, state, self.oracle)?);
                     if state_free {
                         self.conditions.insert(r, Rc::clone(&c));
                     }
                     c
                 }
             };
-            if !c.literals().all(|(v, x)| self.state.get(v) == x) {
+            if !c.literals().all(|(v, x)| state.get(v) == x) {
                 return Ok(None);
             }
             let (e, achieves) = match self.effects.entry(r) {
@@ -161,7 +172,7 @@ impl Eval<'_, '_, '_> {
                     v.insert((e, achieves))
                 }
             };
-            e.apply(&mut self.state);
+            e.apply(state);
             for (last, &(v, _)) in self.last.iter_mut().zip(&self.desired) {
                 if let Some(x) = achieves.value_of(v) {
                     *last = Some(x);

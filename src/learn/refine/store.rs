@@ -12,11 +12,12 @@
 
 use super::graph::TrajectoryGraph;
 use crate::ir::hash::FastMap;
-use crate::ir::{Cube, State};
-use crate::library::SkillRef;
+use crate::ir::Cube;
+use crate::library::Trajectory;
 use petgraph::stable_graph::NodeIndex;
 use petgraph::visit::NodeIndexable;
 use std::collections::VecDeque;
+use std::sync::Arc;
 
 /// How many built trajectory graphs a [`GraphStore`] keeps: the copies of
 /// one learned skill are refined within one pass, interleaved with the
@@ -25,17 +26,25 @@ use std::collections::VecDeque;
 pub const GRAPH_STORE_SIZE: usize = 8;
 
 /// Trajectory graphs already built in this pass, by trajectory (steps and
-/// start state's words). A learned skill is stored as one copy per index
+/// start state). A learned skill is stored as one copy per index
 /// key, each with the same trajectory, and refinement builds the same
 /// graph for each: with a pure condition oracle and primitive steps only
 /// (whose facts never change), the graph depends on the trajectory alone,
 /// so it is built once and each copy takes (the part it needs of) it.
 /// Looked up by comparing the trajectory with each stored one (there are
-/// at most [`GRAPH_STORE_SIZE`]): no key is copied or hashed per lookup.
-/// Eviction is first in, first out by insertion order.
+/// at most [`GRAPH_STORE_SIZE`]): the stored trajectory is the skill's own
+/// shared one, so a copy of the same skill is recognised by its pointer,
+/// and another trajectory is compared step by step; no key is copied or
+/// hashed. Eviction is first in, first out by insertion order.
+///
+/// A graph is stored only once every step of its trajectory was found
+/// ready (`SkillFacts::ready`), and readiness does not change while the
+/// store lives (within a pass the condition model is not touched; the
+/// store outlives a pass only with a model whose answers are fixed for the
+/// run), so a trajectory found here is ready without asking again.
 #[derive(Default)]
 pub struct GraphStore {
-    graphs: VecDeque<(Vec<SkillRef>, State, SharedGraph)>,
+    graphs: VecDeque<(Arc<Trajectory>, SharedGraph)>,
 }
 
 impl std::fmt::Debug for GraphStore {
@@ -47,26 +56,26 @@ impl std::fmt::Debug for GraphStore {
 }
 
 impl GraphStore {
-    pub fn position(&self, steps: &[SkillRef], start: &State) -> Option<usize> {
-        self.graphs
-            .iter()
-            .position(|(k, s, _)| k.as_slice() == steps && s == start)
+    pub fn position(&self, t: &Arc<Trajectory>) -> Option<usize> {
+        self.graphs.iter().position(|(k, _)| {
+            Arc::ptr_eq(k, t)
+                || (k.steps == t.steps && (Arc::ptr_eq(&k.start, &t.start) || k.start == t.start))
+        })
     }
 
     /// Store a graph, forgetting the oldest when full; its place.
-    pub fn insert(&mut self, steps: &[SkillRef], start: &State, graph: SharedGraph) -> usize {
+    pub fn insert(&mut self, t: &Arc<Trajectory>, graph: SharedGraph) -> usize {
         if self.graphs.len() >= GRAPH_STORE_SIZE {
             self.graphs.pop_front();
         }
-        self.graphs
-            .push_back((steps.to_vec(), start.clone(), graph));
+        self.graphs.push_back((Arc::clone(t), graph));
         self.graphs.len() - 1
     }
 
     /// The graph stored at `at` (a place [`GraphStore::position`] or
     /// [`GraphStore::insert`] gave).
     pub fn get(&self, at: usize) -> &SharedGraph {
-        &self.graphs[at].2
+        &self.graphs[at].1
     }
 }
 
@@ -96,16 +105,13 @@ impl SharedGraph {
     /// [`TrajectoryGraph::pruned`], from the precomputed carriers.
     pub fn pruned(&self, desired: &Cube) -> Option<TrajectoryGraph> {
         let mut keep = vec![false; self.graph.graph.node_bound()];
+        let mut kept: Vec<NodeIndex> = Vec::new();
         for (v, val) in desired.literals() {
             let carrier = *self.last_carrier.get(&(2 * v + usize::from(val)))?;
-            self.graph.mark_ancestors(carrier, &mut keep);
+            self.graph.collect_ancestors(carrier, &mut keep, &mut kept);
         }
-        let kept: Vec<NodeIndex> = self
-            .graph
-            .graph
-            .node_indices()
-            .filter(|n| keep[n.index()])
-            .collect();
+        // Ascending node index: the order a walk of the nodes gives.
+        kept.sort_unstable();
         Some(self.graph.subgraph(&kept))
     }
 }
