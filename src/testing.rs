@@ -21,3 +21,11 @@ use crate::learn::memo::RefineMemo;
 pub fn memo_clearing_facts() -> RefineMemo {
     RefineMemo::new(true).with_cleared_facts(true)
 }
+
+/// A memo (on or off) under which every refinement starts from a cache of
+/// its own and is promised nothing about names: the reference for the
+/// graphs, facts and readiness refinements keep for each other, which
+/// `tests/it/refine_memo.rs` checks give the same results.
+pub fn memo_with_fresh_caches(on: bool) -> RefineMemo {
+    RefineMemo::new(on).with_fresh_caches(true)
+}

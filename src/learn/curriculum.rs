@@ -793,6 +793,9 @@ fn refine_all(
         let key = library.composites[c].key;
         let me = SkillRef::Composite(c);
         let list_at = key.and_then(|k| library.skills_under(k).iter().position(|&r| r == me));
+        if memo.fresh_caches() {
+            cache = RefineCache::default();
+        }
         let outcome = refine_live(domain, library, model, rng, &mut cache, memo, c);
         counts[outcome.slot()] += 1;
         memo.visited(at, outcome);
@@ -833,6 +836,7 @@ fn refine_live(
     memo: &mut RefineMemo,
     c: CompositeId,
 ) -> RefineOutcome {
+    cache.set_unnamed(memo.unnamed(c).then_some(c));
     let outcome = if !memo.enabled() {
         refine(library, c, domain, model, rng, cache).outcome
     } else {
@@ -847,6 +851,7 @@ fn refine_live(
         }
         outcome
     };
+    cache.set_unnamed(None);
     if memo.after_refinement(library, c, outcome) {
         // Nothing can ask about it again; forget what was known anyway.
         cache.plan_changed(c);

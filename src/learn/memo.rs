@@ -87,6 +87,10 @@ pub struct RefineMemo {
     /// Off switch for comparisons: a fresh cache every pass that forgets
     /// everything on any plan change (the trainer's earlier behaviour).
     clear_facts: bool,
+    /// Off switch for comparisons: every refinement from a cache of its
+    /// own (no graph, fact or readiness kept from another refinement) and
+    /// no promise that a copy is unnamed ([`RefineMemo::unnamed`]).
+    fresh_caches: bool,
     /// Composites from this id on were made during this training (see
     /// [`RefineMemo::begin`]); earlier ones are never retired.
     first_new: Option<CompositeId>,
@@ -193,6 +197,18 @@ impl RefineMemo {
         self
     }
 
+    /// Refine every copy from a cache of its own, promising nothing about
+    /// names (`true`), as a reference for what the caches kept between
+    /// refinements must not change; tests compare.
+    pub(crate) fn with_fresh_caches(mut self, fresh: bool) -> RefineMemo {
+        self.fresh_caches = fresh;
+        self
+    }
+
+    pub(crate) fn fresh_caches(&self) -> bool {
+        self.fresh_caches
+    }
+
     /// Training starts on `library`: the composites it already has may be
     /// settled, or named by plans, from before.
     pub fn begin(&mut self, library: &SkillLibrary) {
@@ -232,6 +248,16 @@ impl RefineMemo {
             _ => {}
         }
         false
+    }
+
+    /// Whether no plan of `library` can name `c`: a copy made during this
+    /// training that no refinement ever settled (plans name only settled
+    /// composites and primitives; plans from before training name only
+    /// older composites). See [`RefineCache::set_unnamed`].
+    pub fn unnamed(&self, c: CompositeId) -> bool {
+        !self.fresh_caches
+            && self.first_new.is_some_and(|f| c >= f)
+            && !self.ever_settled.get(c).copied().unwrap_or(false)
     }
 
     /// The refinement cache a pass starts from.

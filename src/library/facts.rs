@@ -88,6 +88,10 @@ pub struct FactsCache {
     /// is an entry per composite a refinement's candidates reach, for every
     /// copy refined, the cache's bulk on large libraries.
     uses: FastMap<CompositeId, FastMap<u32, bool>>,
+    /// Per composite: how many steps walking its expansion visits at most
+    /// (every plan step of the expansion tree, sharing not counted), for
+    /// [`SkillFacts::uses_unnamed`].
+    walk_bound: FastMap<CompositeId, usize>,
     /// Composite → whether all its primitives are ready, for the one
     /// condition model these facts are asked with.
     ready: FastMap<CompositeId, bool>,
@@ -164,6 +168,7 @@ impl FactsCache {
             self.condition_memo.remove(&x);
             self.sparse_conditions.remove(&x);
             self.uses.remove(&x);
+            self.walk_bound.remove(&x);
             self.registered.remove(&x);
             if let Some(list) = self.users.remove(&x) {
                 todo.extend(list);
@@ -441,6 +446,65 @@ impl<'a> SkillFacts<'a> {
             self.cache.uses.entry(c).or_default().insert(t, u);
         }
         Ok(u)
+    }
+
+    /// [`SkillFacts::uses`] for a `target` that no plan of the library
+    /// names (the caller knows: a copy learned in this training and never
+    /// settled, so never a step of another plan). No expansion can reach
+    /// it, so the answer is `false` unless the walk `uses` makes would fail:
+    /// a cycle or a missing composite (then [`SkillFacts::walk_bound`]
+    /// fails too), or more steps than [`WORK_BUDGET`]. The walk ticks once
+    /// per plan step it visits, at most the expansion tree's steps; only
+    /// when that bound exceeds the budget is the walk made. Without this,
+    /// every new copy walked every candidate's expansion once more (the
+    /// target is new, so nothing was memoised for it).
+    pub fn uses_unnamed(&mut self, r: SkillRef, target: CompositeId) -> Result<bool, FactsError> {
+        let c = match r {
+            SkillRef::Primitive(_) => return Ok(false),
+            SkillRef::Composite(c) => c,
+        };
+        if c == target {
+            return Ok(true);
+        }
+        match self.walk_bound(c) {
+            Ok(steps) if steps <= WORK_BUDGET => Ok(false),
+            _ => self.uses(r, target),
+        }
+    }
+
+    /// The number of plan steps in `c`'s expansion tree (saturating): a
+    /// bound on the steps any walk of its expansion visits.
+    fn walk_bound(&mut self, c: CompositeId) -> Result<usize, FactsError> {
+        if let Some(&n) = self.cache.walk_bound.get(&c) {
+            return Ok(n);
+        }
+        self.enter(c)?;
+        let mut n = 0usize;
+        let mut result = Ok(());
+        let plan = match self.plan_of(c) {
+            Ok(plan) => plan,
+            Err(e) => {
+                self.in_progress.remove(&c);
+                return Err(e);
+            }
+        };
+        for &step in plan {
+            n = n.saturating_add(1);
+            if let SkillRef::Composite(s) = step {
+                match self.walk_bound(s) {
+                    Ok(k) => n = n.saturating_add(k),
+                    Err(e) => {
+                        result = Err(e);
+                        break;
+                    }
+                }
+            }
+        }
+        self.in_progress.remove(&c);
+        result?;
+        self.note_plan(c);
+        self.cache.walk_bound.insert(c, n);
+        Ok(n)
     }
 
     /// The condition of `r` started in `s`. A primitive's comes from

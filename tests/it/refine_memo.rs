@@ -290,3 +290,36 @@ fn the_pass_refines_what_the_reference_loop_refines() {
         assert!(removed > 0, "{vars} vars seed {seed}: nothing removed");
     }
 }
+
+/// What refinements keep for each other within a pass and across passes
+/// (the trajectory graphs and the readiness found when each was built,
+/// the facts about plans, the bound on a candidate's expansion walk, the
+/// promise that a new copy is named by no plan) changes nothing: training
+/// with them, with and without the memo, gives what training gives when
+/// every refinement starts from a cache of its own and is promised
+/// nothing. With the default profile's tight refinement and normal form,
+/// on generated domains whose plans change as copies are refined and
+/// trajectories added: a cache gone stale after such a change (a graph,
+/// readiness or bound kept for a plan that changed) would show here.
+#[test]
+fn refinements_sharing_caches_agree_with_fresh_caches() {
+    for (vars, seed) in [(60, 0), (120, 1), (150, 2)] {
+        let domain = conjunctive(vars, seed);
+        for (tight, normal) in [(true, true), (false, true), (true, false)] {
+            let mut cfg = TrainConfig::known_conditions(seed);
+            cfg.train_steps = 300;
+            cfg.tight_refinement = tight;
+            cfg.normal_form = normal;
+            for memo in [false, true] {
+                let (fresh, _) =
+                    run_with(&domain, &cfg, hpdc::testing::memo_with_fresh_caches(memo));
+                let (shared, _) = run(&domain, &cfg, memo);
+                assert_same(&domain, &fresh, &shared);
+                assert!(
+                    fresh.training.refine_counts[2] > 0,
+                    "{vars} vars seed {seed}: nothing refined"
+                );
+            }
+        }
+    }
+}

@@ -120,6 +120,7 @@ fn indexed_under(
     library: &SkillLibrary,
     key: (VarId, bool),
     id: CompositeId,
+    unnamed: bool,
     facts: &mut SkillFacts<'_>,
 ) -> Result<Vec<CompositeId>, FactsError> {
     let mut out = Vec::new();
@@ -129,12 +130,26 @@ fn indexed_under(
                 continue;
             };
             let settled = k.refined.is_some() || matches!(k.origin, Origin::Written(_));
-            if c != id && settled && !facts.uses(r, id)? {
+            if c != id && settled && !uses(facts, r, id, unnamed)? {
                 out.push(c);
             }
         }
     }
     Ok(out)
+}
+
+/// Whether `r` expands to `id` ([`SkillFacts::uses`]), told whether no plan
+/// names `id` ([`RefineCache::set_unnamed`]).
+fn uses(
+    facts: &mut SkillFacts<'_>,
+    r: SkillRef,
+    id: CompositeId,
+    unnamed: bool,
+) -> Result<bool, FactsError> {
+    match unnamed {
+        true => facts.uses_unnamed(r, id),
+        false => facts.uses(r, id),
+    }
 }
 
 /// Dense words of a cube, for a refinement that tests many literal lists
@@ -206,9 +221,11 @@ fn refined_plan(
     let mut facts =
         SkillFacts::from_cache(library, domain, std::mem::take(&mut cache.facts)).with_reuse(reuse);
     let mut indexed = FastMap::default();
+    let unnamed = cache.unnamed == Some(id);
     let result = decide(
         library,
         id,
+        unnamed,
         domain,
         trajectory,
         desired,
@@ -229,6 +246,7 @@ fn refined_plan(
 fn decide(
     library: &SkillLibrary,
     id: CompositeId,
+    unnamed: bool,
     domain: &Domain,
     trajectory: &Arc<crate::library::Trajectory>,
     desired: Cube,
@@ -359,7 +377,7 @@ fn decide(
                 let mut ids: Vec<CompositeId> = Vec::new();
                 for key in node.effect.literals() {
                     if let Entry::Vacant(e) = indexed.entry(key) {
-                        e.insert(indexed_under(library, key, id, facts)?);
+                        e.insert(indexed_under(library, key, id, unnamed, facts)?);
                     }
                     ids.extend(indexed.get(&key).into_iter().flatten().copied());
                 }
@@ -424,7 +442,10 @@ fn decide(
                             }
                         }
                     };
-                    match (cand_effect.mask.dense_words(), cand_effect.values.dense_words()) {
+                    match (
+                        cand_effect.mask.dense_words(),
+                        cand_effect.values.dense_words(),
+                    ) {
                         (Some(mask), Some(values)) => covered_by(mask, values),
                         _ => {
                             scratch.fill(&cand_effect.mask, &cand_effect.values);

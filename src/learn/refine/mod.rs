@@ -93,6 +93,9 @@ pub struct RefineCache {
     /// The index keys whose lists the last refinement read (in no order):
     /// what a memo across episodes depends on (`learn::memo`).
     read_keys: Vec<(VarId, bool)>,
+    /// A composite no plan of the library names, as the caller knows
+    /// ([`RefineCache::set_unnamed`]).
+    unnamed: Option<CompositeId>,
 }
 
 impl RefineCache {
@@ -110,6 +113,16 @@ impl RefineCache {
     /// built trajectory graphs stay: they depend on primitives only.
     pub fn plan_changed(&mut self, c: CompositeId) {
         self.facts.plan_changed(c);
+    }
+
+    /// Tell the next refinements that no plan of the library names `c`
+    /// (`None`: nothing known). Refining `c` then does not walk every
+    /// candidate's expansion to see whether it reaches `c`
+    /// ([`SkillFacts::uses_unnamed`](crate::library::facts::SkillFacts::uses_unnamed)).
+    /// A wrong promise would let a skill be replaced by one that expands
+    /// to it.
+    pub fn set_unnamed(&mut self, c: Option<CompositeId>) {
+        self.unnamed = c;
     }
 
     /// The index keys whose lists the last refinement through this cache
