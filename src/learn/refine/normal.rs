@@ -60,21 +60,38 @@ pub fn normal_form(
         return Ok(plan);
     };
     let mut plan = plan;
+    // With a state-free model nothing a replay asks depends on the state
+    // or draws, so a plan that starts like the current one starts from
+    // where the current one's replay was after those steps (each of which
+    // found its condition then): kept as the sweep goes, `prefix` is the
+    // current plan's replay up to step `i`. Otherwise every candidate is
+    // replayed from the start, as each question may depend on its state.
+    let reuse_prefix = eval.facts.is_state_free();
     // Drop steps, first to last, until a whole sweep drops none: a drop
     // can make an earlier step idle (it only served the dropped one).
     loop {
         let mut dropped = false;
         let mut i = 0;
+        let mut prefix = Prefix::default();
         while i < plan.len() && plan.len() > 1 {
             let mut shorter = plan.clone();
             shorter.remove(i);
-            match eval.run(&shorter)? {
+            let found = match reuse_prefix {
+                true => eval.run_after(&prefix, &shorter[i..])?,
+                false => eval.run(&shorter)?,
+            };
+            match found {
                 Some(found) if no_stronger(&found.cond, &best.cond) => {
                     plan = shorter;
                     best = found;
                     dropped = true;
                 }
-                _ => i += 1,
+                _ => {
+                    if reuse_prefix {
+                        eval.extend(&mut prefix, plan[i], &best, i);
+                    }
+                    i += 1;
+                }
             }
         }
         if !dropped {
@@ -132,24 +149,73 @@ struct Eval<'e, 'f, 'a> {
     last: Vec<Option<bool>>,
 }
 
+/// The replay of a plan's first steps (each found its condition): the
+/// state after them (`None`: none yet, the start state), per desired
+/// literal the value the last of them writing its variable gave it, and
+/// their conditions and effects.
+#[derive(Default)]
+struct Prefix {
+    state: Option<State>,
+    last: Vec<Option<bool>>,
+    conds: Vec<Rc<SparseCube>>,
+    effects: Vec<Rc<SparseCube>>,
+}
+
 impl Eval<'_, '_, '_> {
     /// `plan` replayed noise-free from the start state: `None` when a step
     /// does not find its condition there, or the composed effect lacks a
     /// desired literal (no step writes its variable, or the last one that
     /// does writes the other value).
     fn run(&mut self, plan: &[SkillRef]) -> Result<Option<Replay>, FactsError> {
+        self.run_after(&Prefix::default(), plan)
+    }
+
+    /// `prefix` extended by step `i` of the plan `replay` replayed: `r`,
+    /// whose effect was asked then.
+    fn extend(&self, prefix: &mut Prefix, r: SkillRef, replay: &Replay, i: usize) {
+        let state = prefix.state.get_or_insert_with(|| self.start.clone());
+        if prefix.last.is_empty() {
+            prefix.last.resize(self.desired.len(), None);
+        }
+        // Asked when `replay` was made.
+        debug_assert!(self.effects.contains_key(&r));
+        if let Some((e, achieves)) = self.effects.get(&r) {
+            e.apply(state);
+            for (last, &(v, _)) in prefix.last.iter_mut().zip(&self.desired) {
+                if let Some(x) = achieves.value_of(v) {
+                    *last = Some(x);
+                }
+            }
+        }
+        prefix.conds.push(Rc::clone(&replay.conds[i]));
+        prefix.effects.push(Rc::clone(&replay.effects[i]));
+    }
+
+    /// [`Eval::run`] of `prefix`'s steps then `plan`, from what `prefix`
+    /// says its steps' replay reached.
+    fn run_after(
+        &mut self,
+        prefix: &Prefix,
+        plan: &[SkillRef],
+    ) -> Result<Option<Replay>, FactsError> {
+        let from = prefix.state.as_ref().unwrap_or(self.start);
         let state = match &mut self.state {
             Some(s) => {
-                s.clone_from(self.start);
+                s.clone_from(from);
                 s
             }
-            None => self.state.insert(self.start.clone()),
+            None => self.state.insert(from.clone()),
         };
         self.last.clear();
-        self.last.resize(self.desired.len(), None);
+        match prefix.last.is_empty() {
+            true => self.last.resize(self.desired.len(), None),
+            false => self.last.extend_from_slice(&prefix.last),
+        }
         let state_free = self.facts.is_state_free();
-        let mut conds = Vec::with_capacity(plan.len());
-        let mut effects = Vec::with_capacity(plan.len());
+        let mut conds = Vec::with_capacity(prefix.conds.len() + plan.len());
+        let mut effects = Vec::with_capacity(prefix.conds.len() + plan.len());
+        conds.extend(prefix.conds.iter().cloned());
+        effects.extend(prefix.effects.iter().cloned());
         for &r in plan {
             let c = match self.conditions.get(&r) {
                 Some(c) => Rc::clone(c),
@@ -266,10 +332,21 @@ fn canonical_order(
     domain: &Domain,
     library: &SkillLibrary,
 ) -> Vec<SkillRef> {
-    let vars = |c: &Rc<SparseCube>| -> BTreeSet<usize> { c.literals().map(|(v, _)| v).collect() };
-    let needs: Vec<BTreeSet<usize>> = replay.conds.iter().map(vars).collect();
-    let writes: Vec<BTreeSet<usize>> = replay.effects.iter().map(vars).collect();
-    let meets = |a: &BTreeSet<usize>, b: &BTreeSet<usize>| !a.is_disjoint(b);
+    // A cube's variables, ascending and each once (a sparse cube's order).
+    let vars = |c: &Rc<SparseCube>| -> Vec<usize> { c.literals().map(|(v, _)| v).collect() };
+    let needs: Vec<Vec<usize>> = replay.conds.iter().map(vars).collect();
+    let writes: Vec<Vec<usize>> = replay.effects.iter().map(vars).collect();
+    let meets = |a: &[usize], b: &[usize]| {
+        let (mut i, mut j) = (0, 0);
+        while i < a.len() && j < b.len() {
+            match a[i].cmp(&b[j]) {
+                std::cmp::Ordering::Less => i += 1,
+                std::cmp::Ordering::Greater => j += 1,
+                std::cmp::Ordering::Equal => return true,
+            }
+        }
+        false
+    };
     let n = plan.len();
     let mut waiting = vec![0usize; n];
     let mut after: Vec<Vec<usize>> = vec![Vec::new(); n];
