@@ -21,11 +21,14 @@
 //! run's random stream does not depend on how many questions it asked).
 
 use crate::ir::compose::{self, PlanSteps};
-use crate::ir::{Cube, Domain, SkillId, SparseCube, State};
+use crate::ir::hash::FastMap;
+use crate::ir::{Cube, Domain, Effect, SkillId, SparseCube, State, VarId};
 use crate::library::facts::{FactsError, SkillFacts};
 use crate::library::{SkillLibrary, SkillRef};
 use std::borrow::Cow;
+use std::collections::hash_map::Entry;
 use std::collections::BTreeSet;
+use std::rc::Rc;
 
 /// The normal form of `plan` for desired effect `desired`, from `start`
 /// (the trajectory's start state); `plan` itself when it does not run
@@ -38,31 +41,57 @@ pub fn normal_form(
     facts: &mut SkillFacts<'_>,
     oracle: &mut dyn FnMut(SkillId, &State) -> Cube,
 ) -> Result<Vec<SkillRef>, FactsError> {
+    // One primitive step: nothing to drop or order, and nothing to ask
+    // (its condition and effect are the domain's).
+    if let [SkillRef::Primitive(_)] = plan[..] {
+        return Ok(plan);
+    }
     let mut eval = Eval {
-        desired,
+        desired: desired.literals().collect(),
         start,
         facts,
         oracle,
+        conditions: FastMap::default(),
+        effects: FastMap::default(),
+        state: None,
+        last: Vec::new(),
     };
     let Some(mut best) = eval.run(&plan)? else {
         return Ok(plan);
     };
     let mut plan = plan;
+    // With a state-free model nothing a replay asks depends on the state
+    // or draws, so a plan that starts like the current one starts from
+    // where the current one's replay was after those steps (each of which
+    // found its condition then): kept as the sweep goes, `prefix` is the
+    // current plan's replay up to step `i`. Otherwise every candidate is
+    // replayed from the start, as each question may depend on its state.
+    let reuse_prefix = eval.facts.is_state_free();
     // Drop steps, first to last, until a whole sweep drops none: a drop
     // can make an earlier step idle (it only served the dropped one).
     loop {
         let mut dropped = false;
         let mut i = 0;
+        let mut prefix = Prefix::default();
         while i < plan.len() && plan.len() > 1 {
             let mut shorter = plan.clone();
             shorter.remove(i);
-            match eval.run(&shorter)? {
+            let found = match reuse_prefix {
+                true => eval.run_after(&prefix, &shorter[i..])?,
+                false => eval.run(&shorter)?,
+            };
+            match found {
                 Some(found) if no_stronger(&found.cond, &best.cond) => {
                     plan = shorter;
                     best = found;
                     dropped = true;
                 }
-                _ => i += 1,
+                _ => {
+                    if reuse_prefix {
+                        eval.extend(&mut prefix, plan[i], &best, i);
+                    }
+                    i += 1;
+                }
             }
         }
         if !dropped {
@@ -89,43 +118,140 @@ fn no_stronger(new: &SparseCube, old: &SparseCube) -> bool {
 /// A plan as replayed: each step's condition (asked in the state before
 /// it) and effect, and the plan's derived condition.
 struct Replay {
-    conds: Vec<SparseCube>,
-    effects: Vec<SparseCube>,
+    conds: Vec<Rc<SparseCube>>,
+    effects: Vec<Rc<SparseCube>>,
     cond: SparseCube,
 }
 
+/// The normal form replays many plans made of the same few steps (every
+/// plan it tries is its input less some steps, or reordered), so what it
+/// asks the facts about a step is asked once: its effect, and its
+/// condition when the condition model answers the same in every state
+/// ([`SkillFacts::is_state_free`]; otherwise it is asked in each state,
+/// as the oracle may answer by state). Asked again, the facts would give
+/// the same answer (they memoise it, and the work budget restarts at each
+/// question, a memoised answer costing what it cost), and the first
+/// question about a step comes where it came before, so a plan replays as
+/// it did, errors included.
 struct Eval<'e, 'f, 'a> {
-    desired: &'e Cube,
+    /// The desired literals, in order.
+    desired: Vec<(VarId, bool)>,
     start: &'e State,
     facts: &'f mut SkillFacts<'a>,
     oracle: &'e mut dyn FnMut(SkillId, &State) -> Cube,
+    /// A step's condition, with a state-free model.
+    conditions: FastMap<SkillRef, Rc<SparseCube>>,
+    /// A step's effect, and the same as a cube (what it achieves).
+    effects: FastMap<SkillRef, (Effect, Rc<SparseCube>)>,
+    /// Scratch: the replay's state, and per desired literal the value the
+    /// last step writing its variable gave it.
+    state: Option<State>,
+    last: Vec<Option<bool>>,
+}
+
+/// The replay of a plan's first steps (each found its condition): the
+/// state after them (`None`: none yet, the start state), per desired
+/// literal the value the last of them writing its variable gave it, and
+/// their conditions and effects.
+#[derive(Default)]
+struct Prefix {
+    state: Option<State>,
+    last: Vec<Option<bool>>,
+    conds: Vec<Rc<SparseCube>>,
+    effects: Vec<Rc<SparseCube>>,
 }
 
 impl Eval<'_, '_, '_> {
     /// `plan` replayed noise-free from the start state: `None` when a step
     /// does not find its condition there, or the composed effect lacks a
-    /// desired literal.
+    /// desired literal (no step writes its variable, or the last one that
+    /// does writes the other value).
     fn run(&mut self, plan: &[SkillRef]) -> Result<Option<Replay>, FactsError> {
-        let mut cur = self.start.clone();
-        let mut conds = Vec::with_capacity(plan.len());
-        let mut effects = Vec::with_capacity(plan.len());
-        let mut composed: Vec<(usize, bool)> = Vec::new();
+        self.run_after(&Prefix::default(), plan)
+    }
+
+    /// `prefix` extended by step `i` of the plan `replay` replayed: `r`,
+    /// whose effect was asked then.
+    fn extend(&self, prefix: &mut Prefix, r: SkillRef, replay: &Replay, i: usize) {
+        let state = prefix.state.get_or_insert_with(|| self.start.clone());
+        if prefix.last.is_empty() {
+            prefix.last.resize(self.desired.len(), None);
+        }
+        // Asked when `replay` was made.
+        debug_assert!(self.effects.contains_key(&r));
+        if let Some((e, achieves)) = self.effects.get(&r) {
+            e.apply(state);
+            for (last, &(v, _)) in prefix.last.iter_mut().zip(&self.desired) {
+                if let Some(x) = achieves.value_of(v) {
+                    *last = Some(x);
+                }
+            }
+        }
+        prefix.conds.push(Rc::clone(&replay.conds[i]));
+        prefix.effects.push(Rc::clone(&replay.effects[i]));
+    }
+
+    /// [`Eval::run`] of `prefix`'s steps then `plan`, from what `prefix`
+    /// says its steps' replay reached.
+    fn run_after(
+        &mut self,
+        prefix: &Prefix,
+        plan: &[SkillRef],
+    ) -> Result<Option<Replay>, FactsError> {
+        let from = prefix.state.as_ref().unwrap_or(self.start);
+        let state = match &mut self.state {
+            Some(s) => {
+                s.clone_from(from);
+                s
+            }
+            None => self.state.insert(from.clone()),
+        };
+        self.last.clear();
+        match prefix.last.is_empty() {
+            true => self.last.resize(self.desired.len(), None),
+            false => self.last.extend_from_slice(&prefix.last),
+        }
+        let state_free = self.facts.is_state_free();
+        let mut conds = Vec::with_capacity(prefix.conds.len() + plan.len());
+        let mut effects = Vec::with_capacity(prefix.conds.len() + plan.len());
+        conds.extend(prefix.conds.iter().cloned());
+        effects.extend(prefix.effects.iter().cloned());
         for &r in plan {
-            let c = self.facts.sparse_condition(r, &cur, self.oracle)?;
-            if !c.literals().all(|(v, x)| cur.get(v) == x) {
+            let c = match self.conditions.get(&r) {
+                Some(c) => Rc::clone(c),
+                None => {
+                    let c = Rc::new(self.facts.sparse_condition(r, state, self.oracle)?);
+                    if state_free {
+                        self.conditions.insert(r, Rc::clone(&c));
+                    }
+                    c
+                }
+            };
+            if !c.literals().all(|(v, x)| state.get(v) == x) {
                 return Ok(None);
             }
-            let e = self.facts.effect(r)?;
-            e.apply(&mut cur);
-            let e = SparseCube::from_cube(&e.as_cube());
-            composed = crate::ir::sparse::then(&composed, e.as_slice());
+            let (e, achieves) = match self.effects.entry(r) {
+                Entry::Occupied(o) => o.into_mut(),
+                Entry::Vacant(v) => {
+                    let e = self.facts.effect(r)?;
+                    let achieves = Rc::new(SparseCube::from_cube(&e.as_cube()));
+                    v.insert((e, achieves))
+                }
+            };
+            e.apply(state);
+            for (last, &(v, _)) in self.last.iter_mut().zip(&self.desired) {
+                if let Some(x) = achieves.value_of(v) {
+                    *last = Some(x);
+                }
+            }
             conds.push(c);
-            effects.push(e);
+            effects.push(Rc::clone(achieves));
         }
         let achieved = self
             .desired
-            .literals()
-            .all(|l| composed.binary_search(&l).is_ok());
+            .iter()
+            .zip(&self.last)
+            .all(|(&(_, x), &last)| last == Some(x));
         if !achieved {
             return Ok(None);
         }
@@ -146,8 +272,8 @@ impl Eval<'_, '_, '_> {
 }
 
 struct Steps<'s> {
-    conds: &'s [SparseCube],
-    effects: &'s [SparseCube],
+    conds: &'s [Rc<SparseCube>],
+    effects: &'s [Rc<SparseCube>],
 }
 
 impl PlanSteps for Steps<'_> {
@@ -206,10 +332,21 @@ fn canonical_order(
     domain: &Domain,
     library: &SkillLibrary,
 ) -> Vec<SkillRef> {
-    let vars = |c: &SparseCube| -> BTreeSet<usize> { c.literals().map(|(v, _)| v).collect() };
-    let needs: Vec<BTreeSet<usize>> = replay.conds.iter().map(vars).collect();
-    let writes: Vec<BTreeSet<usize>> = replay.effects.iter().map(vars).collect();
-    let meets = |a: &BTreeSet<usize>, b: &BTreeSet<usize>| !a.is_disjoint(b);
+    // A cube's variables, ascending and each once (a sparse cube's order).
+    let vars = |c: &Rc<SparseCube>| -> Vec<usize> { c.literals().map(|(v, _)| v).collect() };
+    let needs: Vec<Vec<usize>> = replay.conds.iter().map(vars).collect();
+    let writes: Vec<Vec<usize>> = replay.effects.iter().map(vars).collect();
+    let meets = |a: &[usize], b: &[usize]| {
+        let (mut i, mut j) = (0, 0);
+        while i < a.len() && j < b.len() {
+            match a[i].cmp(&b[j]) {
+                std::cmp::Ordering::Less => i += 1,
+                std::cmp::Ordering::Greater => j += 1,
+                std::cmp::Ordering::Equal => return true,
+            }
+        }
+        false
+    };
     let n = plan.len();
     let mut waiting = vec![0usize; n];
     let mut after: Vec<Vec<usize>> = vec![Vec::new(); n];
