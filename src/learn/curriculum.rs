@@ -593,11 +593,11 @@ fn probe_after_goal(
 
 /// Whether a curriculum goal is passed after an episode: `successes` of
 /// `to_pass`, or `settled` (what the success relied on is settled).
-/// `confirmed`, under
-/// `--advance confirmed` where conditions are learned: whether this
-/// episode was a success that left every learned plan as it found it. A
-/// failed episode confirms nothing; after [`CONFIRM_MAX`] more successes
-/// the goal passes anyway. `None`: nothing to confirm.
+/// `confirmed`, under `--advance confirmed` where conditions are learned:
+/// whether this episode was a success that left every learned plan as it
+/// found it. A failed episode confirms nothing; after [`CONFIRM_MAX`] more
+/// successes than `to_pass` the goal passes anyway. `None`: nothing to
+/// confirm.
 fn goal_passed(successes: usize, to_pass: usize, settled: bool, confirmed: Option<bool>) -> bool {
     let passed = successes >= to_pass || settled;
     match confirmed {
