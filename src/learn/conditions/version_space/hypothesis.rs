@@ -168,6 +168,13 @@ impl VersionSpaceSkill {
     /// plans rarely reach (it plans with `G`). The probe takes both kinds
     /// alike (`model.rs::probe` says why).
     pub(super) fn openness(&self, s: &State, hash: u64) -> u8 {
+        self.openness_in(s, hash, true)
+    }
+
+    /// [`Self::openness`]; `maybe_sampled` false: no skill has been
+    /// executed in `s` (the model's frequency has never seen it), so `s`
+    /// is not looked up among this skill's samples.
+    pub(super) fn openness_in(&self, s: &State, hash: u64, maybe_sampled: bool) -> u8 {
         if s.len() != self.n || self.effect_words.holds_in(s) {
             return 0;
         }
@@ -196,7 +203,7 @@ impl VersionSpaceSkill {
                 Mode::Disjunction => self.disj_candidates.intersects(s) && !self.disj.intersects(s),
             }
         };
-        if !open || (self.seen_hashes.contains(&hash) && self.was_sampled(s)) {
+        if !open || (maybe_sampled && self.seen_hashes.contains(&hash) && self.was_sampled(s)) {
             0
         } else if rare {
             2
@@ -382,31 +389,48 @@ impl VersionSpaceSkill {
         };
         let mut widened: BTreeSet<Cube> = BTreeSet::new();
         let mut ambiguous = false;
+        // The variables a disjunct may be: never true in a failure, not
+        // the effect's (a state adds those of them true in it).
+        let never_failed = if disjunctions {
+            let mut b = Bits::zeros(n);
+            for v in 0..n {
+                if self.fail_true(v) == 0 && !self.effect_vars.get(v) {
+                    b.set(v, true);
+                }
+            }
+            b
+        } else {
+            Bits::zeros(n)
+        };
+        // The report asks this of every primitive over every visited state
+        // (at 1,000 variables more than the whole training, issue #21): the
+        // tests read the words of the effect and of `G` only, and the
+        // samples are looked up only where the hash says they may hold `s`.
+        let sampled = |s: &State| self.seen_hashes.contains(&state_hash(s)) && self.was_sampled(s);
         for s in visited {
-            if s.len() != n || self.effect.holds_in(s) {
+            if s.len() != n || self.effect_words.holds_in(s) {
                 continue;
             }
-            let g = self.conj.holds(s);
+            let g = self.conj_words.holds(s);
             if !self.specific_holds(s)
                 && (g || self.plausible_at(s))
-                && !(skip_sampled && self.was_sampled(s))
+                && !(skip_sampled && sampled(s))
             {
                 ambiguous = true;
-                testable_pos.or_assign(&self.s_pos.and_not(s));
-                testable_neg.or_assign(&self.s_neg.and(s));
+                or_and_not(&mut testable_pos, &self.s_pos, s);
+                or_and(&mut testable_neg, &self.s_neg, s);
                 if !g && others.len() < 2 {
                     others.insert(self.hitting_set_in(s));
                 }
-            } else if disjunctions && !g && !self.was_sampled(s) {
-                for v in s.ones_iter() {
-                    if self.fail_true(v) == 0 && !self.effect_vars.get(v) {
-                        disjuncts.set(v, true);
-                    }
-                }
-                let failing: Vec<usize> = (0..lits.len())
-                    .filter(|&i| s.get(lits[i].0) != lits[i].1)
-                    .collect();
-                if let [i] = failing[..] {
+            } else if disjunctions && !g && !sampled(s) {
+                or_and(&mut disjuncts, &never_failed, s);
+                // Exactly one literal of `G` fails in `s` (`G` fails there);
+                // a full list of widened candidates takes no more.
+                if widened.len() < super::DISJUNCT_CANDIDATES && self.conj_words.distance(s) == 1 {
+                    let i = lits
+                        .iter()
+                        .position(|&(v, x)| s.get(v) != x)
+                        .unwrap_or_default();
                     let (l, _) = lits[i];
                     let open = s.and_not(&refuted_with[i]).and_not(&self.effect_vars);
                     for v in open.ones_iter().filter(|&v| v != l) {
@@ -501,6 +525,35 @@ impl VersionSpaceSkill {
     /// Failures that no conjunction within `S` explains.
     pub fn unexplained(&self) -> usize {
         self.unexplained
+    }
+}
+
+/// `acc |= a & s`, word by word.
+fn or_and(acc: &mut Bits, a: &Bits, s: &State) {
+    or_with(acc, a, s, false);
+}
+
+/// `acc |= a & !s`, word by word.
+fn or_and_not(acc: &mut Bits, a: &Bits, s: &State) {
+    or_with(acc, a, s, true);
+}
+
+/// `acc |= a & s` (`a & !s` with `not`); `a`'s padding is zero, so the
+/// result's is.
+fn or_with(acc: &mut Bits, a: &Bits, s: &State, not: bool) {
+    let flip = if not { u64::MAX } else { 0 };
+    if let (Some(aw), Some(sw)) = (a.dense_words(), s.dense_words()) {
+        let acc = acc.words_mut();
+        for ((x, &a), &s) in acc.iter_mut().zip(aw).zip(sw) {
+            *x |= a & (s ^ flip);
+        }
+        return;
+    }
+    for (i, w) in a.nonzero_words() {
+        let x = w & (s.word(i) ^ flip);
+        if x != 0 {
+            acc.words_mut()[i] |= x;
+        }
     }
 }
 

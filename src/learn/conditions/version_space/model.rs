@@ -102,8 +102,15 @@ impl VersionSpace {
     /// Every skill's `openness` in `s`, computed afresh.
     fn scan(&self, s: &State) -> Vec<u8> {
         let hash = state_hash(s);
+        // Every skill's samples are among the frequency's states (each
+        // observation adds its state there first): a state never seen
+        // there is looked up in no skill's samples.
+        let maybe_sampled = self.frequency.seen.contains(s);
         (0..self.skills.len())
-            .map(|k| self.skill(k).map_or(0, |l| l.openness(s, hash)))
+            .map(|k| {
+                self.skill(k)
+                    .map_or(0, |l| l.openness_in(s, hash, maybe_sampled))
+            })
             .collect()
     }
 
