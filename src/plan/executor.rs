@@ -534,7 +534,8 @@ impl Agent {
             (None, Some(p)) if version.is_some() && *kept_version == version => p,
             (None, kept) if version.is_some() => {
                 *kept_version = version;
-                kept.insert(search::Prepared::new(library, model))
+                let old = kept.take();
+                kept.insert(search::Prepared::renewed(library, model, old))
             }
             (None, _) => fresh.insert(search::Prepared::new(library, model)),
         };

@@ -307,6 +307,7 @@ impl<'a> Search<'a> {
             readers,
             one_word,
             scratch,
+            ..
         } = &mut **prepared;
         let believed = &believed[..];
         let Scratch {

@@ -48,6 +48,11 @@ pub struct Prepared {
     pub(super) believed: Vec<Option<Vec<CubeWords>>>,
     /// With `fixed`: per variable, the steps whose condition or effect
     /// mentions it.
+    /// Per step, the planning condition `believed` and the relaxation's
+    /// alternatives were made from (`None`: no condition), and those
+    /// alternatives: what [`Prepared::renewed`] takes over.
+    conditions: Vec<Option<Condition>>,
+    alternatives: Vec<Option<Vec<Vec<Fact>>>>,
     pub(super) readers: Readers,
     /// Per step, its effect when it writes one word: `(word, set,
     /// clear)`, else word `u32::MAX` (ask [`Prepared::effects`]). An
@@ -77,6 +82,22 @@ impl Readers {
 
 impl Prepared {
     pub fn new(library: &SkillLibrary, model: &dyn ConditionModel) -> Prepared {
+        Prepared::renewed(library, model, None)
+    }
+
+    /// [`Prepared::new`], taking over from `old` (made from the same library
+    /// and model before the model's summaries changed) each step's believed
+    /// condition on words and its relaxed alternatives where the model's
+    /// planning condition is the one `old` was made from: the same values
+    /// as made afresh, without reading the condition's literals again (most
+    /// steps keep theirs: an observation changes one skill's summary, and
+    /// a learning agent made this again after most steps at 1,000
+    /// variables, issue #21).
+    pub fn renewed(
+        library: &SkillLibrary,
+        model: &dyn ConditionModel,
+        mut old: Option<Prepared>,
+    ) -> Prepared {
         // Ascending ids: successors, and therefore ties, in skill order.
         let ids: BTreeSet<SkillId> = library
             .keys()
@@ -91,16 +112,43 @@ impl Prepared {
         let mut effects = Vec::with_capacity(ids.len());
         let mut relaxed = Vec::with_capacity(ids.len());
         let mut believed = Vec::with_capacity(ids.len());
+        let mut conditions = Vec::with_capacity(ids.len());
+        // `old`'s steps are ascending too: one cursor.
+        let mut at = 0;
         for id in ids {
             let condition = model
                 .planning_condition(id)
                 .filter(|c: &Condition| !c.is_always());
-            believed.push(
-                condition
-                    .as_ref()
-                    .map(|c| c.cubes.iter().map(CubeWords::of).collect()),
-            );
-            let alternatives = condition.map(|c| c.cubes.iter().map(facts_of).collect());
+            let kept = old.as_mut().and_then(|o| {
+                while o.steps.get(at).is_some_and(|s| s.id < id) {
+                    at += 1;
+                }
+                (o.steps.get(at).is_some_and(|s| s.id == id) && o.conditions[at] == condition).then(
+                    || {
+                        (
+                            std::mem::take(&mut o.believed[at]),
+                            std::mem::take(&mut o.alternatives[at]),
+                        )
+                    },
+                )
+            });
+            let alternatives = match kept {
+                Some((words, alternatives)) => {
+                    believed.push(words);
+                    alternatives
+                }
+                None => {
+                    believed.push(
+                        condition
+                            .as_ref()
+                            .map(|c| c.cubes.iter().map(CubeWords::of).collect()),
+                    );
+                    condition
+                        .as_ref()
+                        .map(|c| c.cubes.iter().map(facts_of).collect())
+                }
+            };
+            conditions.push(condition);
             let effect_cube = library.effect(SkillRef::Primitive(id));
             relaxed.push(RelaxedSkill {
                 alternatives,
@@ -116,12 +164,15 @@ impl Prepared {
                 _ => (u32::MAX, 0, 0),
             })
             .collect();
+        let relaxation = Relaxation::new(library.num_vars(), &relaxed);
         Prepared {
             steps,
             effects,
-            relaxation: Relaxation::new(library.num_vars(), &relaxed),
+            relaxation,
             fixed: None,
             believed,
+            conditions,
+            alternatives: relaxed.into_iter().map(|r| r.alternatives).collect(),
             readers: Readers::default(),
             one_word,
             scratch: Scratch::default(),

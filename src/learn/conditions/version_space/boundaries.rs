@@ -208,6 +208,12 @@ impl VersionSpaceSkill {
         if let Some(v) = extra {
             vars.set(v, true);
         }
+        // Unchanged (the common case: an observation of a skill never seen
+        // succeed, every skill on another's first success) without
+        // building the cube: its literals are `vars`, all positive.
+        if self.grown.mask == vars && self.grown.values == vars {
+            return false;
+        }
         let grown = Cube::from_literals(self.n, vars.ones_iter().map(|v| (v, true)));
         if grown == self.grown {
             return false;
