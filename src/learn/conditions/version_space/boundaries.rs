@@ -182,6 +182,9 @@ impl VersionSpaceSkill {
         if !self.grow || !self.successes.is_empty() || self.largest_failure.len() != self.n {
             return false;
         }
+        if self.largest_failure.any() && self.grown_unchanged(achieved) {
+            return false;
+        }
         let mut vars = self
             .largest_failure
             .and(achieved)
@@ -221,6 +224,31 @@ impl VersionSpaceSkill {
         self.grown_words = CubeWords::of(&grown);
         self.grown = grown;
         true
+    }
+
+    /// Whether [`Self::set_achieved`] would grow the condition it has
+    /// (`largest_failure` not empty), on words and without building it:
+    /// the achieved variables of the largest failure, not the effect's,
+    /// and the extra variable, all positive. Every skill is asked on each
+    /// skill's first success (a thousand at 1,000 variables), and most
+    /// keep theirs.
+    fn grown_unchanged(&self, achieved: &Bits) -> bool {
+        let words = self.n.div_ceil(64);
+        let open = |i: usize| achieved.word(i) & !self.effect_vars.word(i);
+        let first = |other: &Bits| {
+            (0..words).find_map(|i| {
+                let x = open(i) & !other.word(i);
+                (x != 0).then(|| i * 64 + x.trailing_zeros() as usize)
+            })
+        };
+        let extra = first(&self.failure_union).or_else(|| first(&self.largest_failure));
+        (0..words).all(|i| {
+            let mut v = self.largest_failure.word(i) & open(i);
+            if let Some(e) = extra.filter(|&e| e / 64 == i) {
+                v |= 1u64 << (e % 64);
+            }
+            self.grown.mask.word(i) == v && self.grown.values.word(i) == v
+        })
     }
 
     /// `core` and `required`: what every plausible conjunction must hold.

@@ -32,10 +32,21 @@ fn solve(
     rank: &dyn Fn(usize) -> usize,
 ) -> (Bits, usize) {
     let mut sorted: Vec<&Bits> = sets.iter().filter(|s| s.any()).collect();
-    sorted.sort_by_key(|s| s.count());
+    // Stable, as `sort_by_key`: each count taken once.
+    sorted.sort_by_cached_key(|s| s.count());
     let mut minimal: Vec<&Bits> = Vec::new();
+    // Each minimal set's lowest element: a set without it does not hold
+    // it (one bit read before the subset test, which was most of
+    // `observe`'s hitting sets at 1,000 variables: hundreds of violations
+    // against tens of minimal sets).
+    let mut lowest: Vec<usize> = Vec::new();
     for s in sorted {
-        if !minimal.iter().any(|m| m.is_subset(s)) {
+        if !minimal
+            .iter()
+            .zip(&lowest)
+            .any(|(m, &e)| s.get(e) && m.is_subset(s))
+        {
+            lowest.push(s.ones_iter().next().unwrap_or(0));
             minimal.push(s);
         }
     }

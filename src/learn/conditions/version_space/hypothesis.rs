@@ -364,10 +364,13 @@ impl VersionSpaceSkill {
             return unsettled(vec![both, Condition::from_cube(self.conj.clone())]);
         }
         let n = self.n;
-        let mut testable_pos = Bits::zeros(n);
-        let mut testable_neg = Bits::zeros(n);
+        // `testable_pos`, `testable_neg` and `disjuncts` are unions over
+        // the states: gathered on words (made sets after the scan).
+        let words = n.div_ceil(64);
+        let mut testable_pos_w = vec![0u64; words];
+        let mut testable_neg_w = vec![0u64; words];
+        let mut disjuncts_w = vec![0u64; words];
         let mut others: BTreeSet<Cube> = BTreeSet::new();
-        let mut disjuncts = Bits::zeros(n);
         let lits: Vec<(usize, bool)> = self.conj.literals().collect();
         // Per literal `l` of `G`: the variables true in a failure where
         // the rest of `G` held. `G` with `l` widened to `l | v` explains
@@ -406,6 +409,8 @@ impl VersionSpaceSkill {
         // (at 1,000 variables more than the whole training, issue #21): the
         // tests read the words of the effect and of `G` only, and the
         // samples are looked up only where the hash says they may hold `s`.
+        let (s_pos_w, s_neg_w) = (self.s_pos.words(), self.s_neg.words());
+        let never_failed_w = never_failed.words();
         let sampled = |s: &State| self.seen_hashes.contains(&state_hash(s)) && self.was_sampled(s);
         for s in visited {
             if s.len() != n || self.effect_words.holds_in(s) {
@@ -417,13 +422,21 @@ impl VersionSpaceSkill {
                 && !(skip_sampled && sampled(s))
             {
                 ambiguous = true;
-                or_and_not(&mut testable_pos, &self.s_pos, s);
-                or_and(&mut testable_neg, &self.s_neg, s);
+                let sw = s.words();
+                for (t, (&p, &x)) in testable_pos_w.iter_mut().zip(s_pos_w.iter().zip(&*sw)) {
+                    *t |= p & !x;
+                }
+                for (t, (&q, &x)) in testable_neg_w.iter_mut().zip(s_neg_w.iter().zip(&*sw)) {
+                    *t |= q & x;
+                }
                 if !g && others.len() < 2 {
                     others.insert(self.hitting_set_in(s));
                 }
             } else if disjunctions && !g && !sampled(s) {
-                or_and(&mut disjuncts, &never_failed, s);
+                let sw = s.words();
+                for (d, (&f, &x)) in disjuncts_w.iter_mut().zip(never_failed_w.iter().zip(&*sw)) {
+                    *d |= f & x;
+                }
                 // Exactly one literal of `G` fails in `s` (`G` fails there);
                 // a full list of widened candidates takes no more.
                 if widened.len() < super::DISJUNCT_CANDIDATES && self.conj_words.distance(s) == 1 {
@@ -458,6 +471,10 @@ impl VersionSpaceSkill {
                 }
             }
         }
+        let as_set = |w: Vec<u64>| Bits::from_words(n, w.into_iter().enumerate());
+        let mut testable_pos = as_set(testable_pos_w);
+        let mut testable_neg = as_set(testable_neg_w);
+        let disjuncts = as_set(disjuncts_w);
         if !ambiguous && disjuncts.none() && widened.is_empty() {
             return Certainty::settled();
         }
@@ -525,35 +542,6 @@ impl VersionSpaceSkill {
     /// Failures that no conjunction within `S` explains.
     pub fn unexplained(&self) -> usize {
         self.unexplained
-    }
-}
-
-/// `acc |= a & s`, word by word.
-fn or_and(acc: &mut Bits, a: &Bits, s: &State) {
-    or_with(acc, a, s, false);
-}
-
-/// `acc |= a & !s`, word by word.
-fn or_and_not(acc: &mut Bits, a: &Bits, s: &State) {
-    or_with(acc, a, s, true);
-}
-
-/// `acc |= a & s` (`a & !s` with `not`); `a`'s padding is zero, so the
-/// result's is.
-fn or_with(acc: &mut Bits, a: &Bits, s: &State, not: bool) {
-    let flip = if not { u64::MAX } else { 0 };
-    if let (Some(aw), Some(sw)) = (a.dense_words(), s.dense_words()) {
-        let acc = acc.words_mut();
-        for ((x, &a), &s) in acc.iter_mut().zip(aw).zip(sw) {
-            *x |= a & (s ^ flip);
-        }
-        return;
-    }
-    for (i, w) in a.nonzero_words() {
-        let x = w & (s.word(i) ^ flip);
-        if x != 0 {
-            acc.words_mut()[i] |= x;
-        }
     }
 }
 
