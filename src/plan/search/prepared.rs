@@ -51,8 +51,8 @@ pub struct Prepared {
     /// Per step, the planning condition `believed` and the relaxation's
     /// alternatives were made from (`None`: no condition), and those
     /// alternatives: what [`Prepared::renewed`] takes over.
-    conditions: Vec<Option<Condition>>,
-    alternatives: Vec<Option<Vec<Vec<Fact>>>>,
+    pub(super) conditions: Vec<Option<Condition>>,
+    pub(super) alternatives: Vec<Option<Vec<Vec<Fact>>>>,
     pub(super) readers: Readers,
     /// Per step, its effect when it writes one word: `(word, set,
     /// clear)`, else word `u32::MAX` (ask [`Prepared::effects`]). An

@@ -3,6 +3,7 @@
 //! must not use; ARCHITECTURE.md's layers exempt `tests.rs` files).
 
 use super::*;
+use crate::ir::Condition;
 use crate::library::KnownConditions;
 
 /// Whether `plan` takes `start` to `goal` under known conditions, every
@@ -197,6 +198,96 @@ fn a_kept_view_searches_as_a_fresh_one() {
     hits += kept.map_or(0, |k| k.0.scratch.memo.hits);
     assert!(searches > 200 && answered > 30, "{searches} {answered}");
     assert!(hits > 1000, "estimates remembered: {hits}");
+}
+
+/// A view made again from the one kept ([`Prepared::renewed`]) is the view
+/// made afresh: after random steps of a learner on a shipped example and on
+/// a generated 1,000-variable domain (where the belief before a first
+/// success grows, and every skill's planning condition moves on another's
+/// first success), at every change of the summaries the renewed view has
+/// the fresh one's steps, effects, believed conditions and relaxed
+/// alternatives, and searches as it does.
+#[test]
+fn a_renewed_view_is_a_fresh_one() {
+    use crate::learn::conditions::{version_space::VersionSpace, LearnerParams};
+    use rand::Rng;
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let small = crate::lower::load(&root.join("examples/random100-all.hpd"), &[])
+        .expect("random100-all loads")
+        .domain;
+    let large = crate::gen::random(&crate::gen::RandomParams {
+        vars: 1000,
+        seed: 5,
+        ..crate::gen::RandomParams::default()
+    })
+    .expect("generates")
+    .to_domain();
+    let (mut renewals, mut taken, mut remade) = (0, 0, 0);
+    for (d, steps) in [(&small, 600), (&large, 300)] {
+        let library = SkillLibrary::primitives_only(d);
+        let truth = KnownConditions { domain: d };
+        let mut model = VersionSpace::new(d, &LearnerParams::default());
+        let mut rng = crate::sim::rng_for(7, 0);
+        let primitives: Vec<SkillId> = d.primitives().collect();
+        let goal = d.curriculum.first().expect("a curriculum").clone();
+        let mut kept: Option<(Prepared, Option<u64>)> = None;
+        let mut s = d.start.clone();
+        for step in 0..steps {
+            // Mostly skills that run here, so that skills succeed (and
+            // first successes move every planning condition).
+            let runnable: Vec<SkillId> = primitives
+                .iter()
+                .copied()
+                .filter(|&k| !truth.fails_in(k, &s))
+                .collect();
+            let k = if !runnable.is_empty() && rng.gen_bool(0.5) {
+                runnable[rng.gen_range(0..runnable.len())]
+            } else {
+                primitives[rng.gen_range(0..primitives.len())]
+            };
+            let ok = !truth.fails_in(k, &s);
+            model.observe(k, &s, ok);
+            if ok {
+                library.primitive_effect_change(k).apply(&mut s);
+            }
+            let version = model.summaries_version();
+            if kept.as_ref().map(|k| k.1) == Some(version) {
+                continue;
+            }
+            let old = kept.take().map(|k| k.0);
+            let before: Vec<Option<Condition>> =
+                old.as_ref().map_or_else(Vec::new, |o| o.conditions.clone());
+            let mut view = Prepared::renewed(&library, &model, old);
+            let mut fresh = Prepared::new(&library, &model);
+            let ids = |p: &Prepared| p.steps.iter().map(|a| a.id).collect::<Vec<_>>();
+            assert_eq!(ids(&view), ids(&fresh), "step {step}");
+            assert_eq!(view.effects, fresh.effects, "step {step}");
+            assert_eq!(view.one_word, fresh.one_word, "step {step}");
+            assert_eq!(view.conditions, fresh.conditions, "step {step}");
+            assert_eq!(view.believed, fresh.believed, "step {step}");
+            assert_eq!(view.alternatives, fresh.alternatives, "step {step}");
+            if !before.is_empty() {
+                renewals += 1;
+                let same = before
+                    .iter()
+                    .zip(&fresh.conditions)
+                    .filter(|(a, b)| a == b)
+                    .count();
+                taken += same;
+                remade += fresh.conditions.len() - same;
+            }
+            let budget = DEFAULT_WORK_BUDGET;
+            let got = Search::new(&mut view, &model, &goal, budget, &[]).run(&s);
+            let want = Search::new(&mut fresh, &model, &goal, budget, &[]).run(&s);
+            assert_eq!(got, want, "step {step}");
+            kept = Some((view, version));
+        }
+    }
+    assert!(renewals > 100, "{renewals} renewals");
+    assert!(
+        taken > 10 * remade && remade > 100,
+        "{taken} taken, {remade} remade"
+    );
 }
 
 /// While conditions are learned the search expands only the goal's cone of
