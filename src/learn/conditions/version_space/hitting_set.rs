@@ -402,6 +402,9 @@ mod tests {
     use crate::ir::Bits;
     use rand::{Rng, SeedableRng};
 
+    type Cost<'a> = dyn Fn(usize) -> u32 + 'a;
+    type Rank<'a> = dyn Fn(usize) -> usize + 'a;
+
     /// The compact search against the one it replaced, on random set
     /// systems from a few elements to a 2,000-literal universe, with the
     /// version space's costs and ranks and with ties everywhere (equal
@@ -430,7 +433,7 @@ mod tests {
             let ranks: Vec<usize> = (0..universe).map(|_| rng.gen_range(0..4)).collect();
             let costs: Vec<u32> = (0..universe).map(|_| rng.gen_range(1..4)).collect();
             let vs_cost = move |l: usize| if l < half { 2 } else { 3 };
-            let kinds: [(&dyn Fn(usize) -> u32, &dyn Fn(usize) -> usize); 4] = [
+            let kinds: [(&Cost, &Rank); 4] = [
                 (&vs_cost, &|l| l),
                 (&|_| 1, &|_| 0),
                 (&|l| costs[l], &|l| ranks[l]),
