@@ -168,6 +168,13 @@ impl VersionSpaceSkill {
     /// plans rarely reach (it plans with `G`). The probe takes both kinds
     /// alike (`model.rs::probe` says why).
     pub(super) fn openness(&self, s: &State, hash: u64) -> u8 {
+        self.openness_in(s, hash, true)
+    }
+
+    /// [`Self::openness`]; `maybe_sampled` false: no skill has been
+    /// executed in `s` (the model's frequency has never seen it), so `s`
+    /// is not looked up among this skill's samples.
+    pub(super) fn openness_in(&self, s: &State, hash: u64, maybe_sampled: bool) -> u8 {
         if s.len() != self.n || self.effect_words.holds_in(s) {
             return 0;
         }
@@ -196,7 +203,7 @@ impl VersionSpaceSkill {
                 Mode::Disjunction => self.disj_candidates.intersects(s) && !self.disj.intersects(s),
             }
         };
-        if !open || (self.seen_hashes.contains(&hash) && self.was_sampled(s)) {
+        if !open || (maybe_sampled && self.seen_hashes.contains(&hash) && self.was_sampled(s)) {
             0
         } else if rare {
             2
@@ -357,10 +364,13 @@ impl VersionSpaceSkill {
             return unsettled(vec![both, Condition::from_cube(self.conj.clone())]);
         }
         let n = self.n;
-        let mut testable_pos = Bits::zeros(n);
-        let mut testable_neg = Bits::zeros(n);
+        // `testable_pos`, `testable_neg` and `disjuncts` are unions over
+        // the states: gathered on words (made sets after the scan).
+        let words = n.div_ceil(64);
+        let mut testable_pos_w = vec![0u64; words];
+        let mut testable_neg_w = vec![0u64; words];
+        let mut disjuncts_w = vec![0u64; words];
         let mut others: BTreeSet<Cube> = BTreeSet::new();
-        let mut disjuncts = Bits::zeros(n);
         let lits: Vec<(usize, bool)> = self.conj.literals().collect();
         // Per literal `l` of `G`: the variables true in a failure where
         // the rest of `G` held. `G` with `l` widened to `l | v` explains
@@ -382,31 +392,58 @@ impl VersionSpaceSkill {
         };
         let mut widened: BTreeSet<Cube> = BTreeSet::new();
         let mut ambiguous = false;
+        // The variables a disjunct may be: never true in a failure, not
+        // the effect's (a state adds those of them true in it).
+        let never_failed = if disjunctions {
+            let mut b = Bits::zeros(n);
+            for v in 0..n {
+                if self.fail_true(v) == 0 && !self.effect_vars.get(v) {
+                    b.set(v, true);
+                }
+            }
+            b
+        } else {
+            Bits::zeros(n)
+        };
+        // The report asks this of every primitive over every visited state
+        // (at 1,000 variables more than the whole training, issue #21): the
+        // tests read the words of the effect and of `G` only, and the
+        // samples are looked up only where the hash says they may hold `s`.
+        let (s_pos_w, s_neg_w) = (self.s_pos.words(), self.s_neg.words());
+        let never_failed_w = never_failed.words();
+        let sampled = |s: &State| self.seen_hashes.contains(&state_hash(s)) && self.was_sampled(s);
         for s in visited {
-            if s.len() != n || self.effect.holds_in(s) {
+            if s.len() != n || self.effect_words.holds_in(s) {
                 continue;
             }
-            let g = self.conj.holds(s);
+            let g = self.conj_words.holds(s);
             if !self.specific_holds(s)
                 && (g || self.plausible_at(s))
-                && !(skip_sampled && self.was_sampled(s))
+                && !(skip_sampled && sampled(s))
             {
                 ambiguous = true;
-                testable_pos.or_assign(&self.s_pos.and_not(s));
-                testable_neg.or_assign(&self.s_neg.and(s));
+                let sw = s.words();
+                for (t, (&p, &x)) in testable_pos_w.iter_mut().zip(s_pos_w.iter().zip(&*sw)) {
+                    *t |= p & !x;
+                }
+                for (t, (&q, &x)) in testable_neg_w.iter_mut().zip(s_neg_w.iter().zip(&*sw)) {
+                    *t |= q & x;
+                }
                 if !g && others.len() < 2 {
                     others.insert(self.hitting_set_in(s));
                 }
-            } else if disjunctions && !g && !self.was_sampled(s) {
-                for v in s.ones_iter() {
-                    if self.fail_true(v) == 0 && !self.effect_vars.get(v) {
-                        disjuncts.set(v, true);
-                    }
+            } else if disjunctions && !g && !sampled(s) {
+                let sw = s.words();
+                for (d, (&f, &x)) in disjuncts_w.iter_mut().zip(never_failed_w.iter().zip(&*sw)) {
+                    *d |= f & x;
                 }
-                let failing: Vec<usize> = (0..lits.len())
-                    .filter(|&i| s.get(lits[i].0) != lits[i].1)
-                    .collect();
-                if let [i] = failing[..] {
+                // Exactly one literal of `G` fails in `s` (`G` fails there);
+                // a full list of widened candidates takes no more.
+                if widened.len() < super::DISJUNCT_CANDIDATES && self.conj_words.distance(s) == 1 {
+                    let i = lits
+                        .iter()
+                        .position(|&(v, x)| s.get(v) != x)
+                        .unwrap_or_default();
                     let (l, _) = lits[i];
                     let open = s.and_not(&refuted_with[i]).and_not(&self.effect_vars);
                     for v in open.ones_iter().filter(|&v| v != l) {
@@ -434,6 +471,10 @@ impl VersionSpaceSkill {
                 }
             }
         }
+        let as_set = |w: Vec<u64>| Bits::from_words(n, w.into_iter().enumerate());
+        let mut testable_pos = as_set(testable_pos_w);
+        let mut testable_neg = as_set(testable_neg_w);
+        let disjuncts = as_set(disjuncts_w);
         if !ambiguous && disjuncts.none() && widened.is_empty() {
             return Certainty::settled();
         }
