@@ -78,6 +78,13 @@ pub struct SkillLibrary {
     /// 100,000 keys a B-tree's search was half of a random draw (issue
     /// #21, ninth session).
     lists: Vec<Vec<SkillRef>>,
+    /// The lengths of `lists` (by key position) as a Fenwick tree, so the
+    /// random skill draw's fallback, "the i-th skill of all lists in key
+    /// order", is found without collecting every list (at 100,000 keys,
+    /// many of them emptied by removals, collecting them was most of a
+    /// random draw: issue #21, eleventh session).
+    #[serde(skip)]
+    list_lengths: Fenwick,
     /// Each domain skill's effect as a cube (primitives; empty for
     /// composites), so the planner never rebuilds one.
     primitive_effects: Vec<Cube>,
@@ -148,6 +155,7 @@ impl SkillLibrary {
             keys: Vec::new(),
             key_pos: vec![usize::MAX; 2 * n],
             lists: Vec::new(),
+            list_lengths: Fenwick::default(),
             primitive_effects: domain
                 .skills
                 .iter()
@@ -260,8 +268,25 @@ impl SkillLibrary {
             self.key_pos[slot] = self.keys.len();
             self.keys.push(k);
             self.lists.push(Vec::new());
+            self.list_lengths.push(0);
         }
-        self.lists[self.key_pos[slot]].push(r);
+        let p = self.key_pos[slot];
+        self.lists[p].push(r);
+        self.list_lengths.add(p, 1);
+    }
+
+    /// How many skills all index lists hold together (a skill under two
+    /// keys counted twice).
+    pub fn indexed_count(&self) -> usize {
+        self.list_lengths.total()
+    }
+
+    /// The `i`-th skill of all index lists one after the other, in key
+    /// order (`i` < [`SkillLibrary::indexed_count`]): what collecting
+    /// every list into one vector and indexing it gives.
+    pub fn nth_indexed(&self, i: usize) -> Option<SkillRef> {
+        let (p, offset) = self.list_lengths.find(i)?;
+        self.lists.get(p)?.get(offset).copied()
     }
 
     /// Where key `k` is in [`SkillLibrary::keys`] (`None`: never used).
@@ -298,13 +323,19 @@ impl SkillLibrary {
         match self.composites.get(c).and_then(|k| k.key) {
             Some(k) => {
                 if let Some(p) = self.key_position(k) {
+                    let before = self.lists[p].len();
                     self.lists[p].retain(|&r| r != me);
+                    self.list_lengths.sub(p, before - self.lists[p].len());
                 }
                 debug_assert!(self.lists.iter().all(|l| !l.contains(&me)));
             }
             None => {
-                for list in &mut self.lists {
+                for (p, list) in self.lists.iter_mut().enumerate() {
+                    let before = list.len();
                     list.retain(|&r| r != me);
+                    if list.len() != before {
+                        self.list_lengths.sub(p, before - list.len());
+                    }
                 }
             }
         }
@@ -423,5 +454,83 @@ impl SkillLibrary {
                 }
             }
         }
+    }
+}
+
+/// A Fenwick (binary indexed) tree of counts by position: add and subtract
+/// at a position, append a position, and find which position the `i`-th
+/// unit falls in, each in O(log n).
+#[derive(Debug, Clone, Default)]
+struct Fenwick {
+    /// `tree[j - 1]` holds the sum of the counts at positions
+    /// `(j - lowbit(j))..j` (1-based `j`).
+    tree: Vec<usize>,
+    total: usize,
+}
+
+impl Fenwick {
+    fn total(&self) -> usize {
+        self.total
+    }
+
+    /// The sum of the counts at positions `0..n`.
+    fn prefix(&self, mut n: usize) -> usize {
+        let mut s = 0;
+        while n > 0 {
+            s += self.tree[n - 1];
+            n &= n - 1;
+        }
+        s
+    }
+
+    /// A new last position holding `count`.
+    fn push(&mut self, count: usize) {
+        let j = self.tree.len() + 1;
+        let low = j & j.wrapping_neg();
+        let below = self.prefix(j - 1) - self.prefix(j - low);
+        self.tree.push(below + count);
+        self.total += count;
+    }
+
+    fn add(&mut self, p: usize, count: usize) {
+        let mut j = p + 1;
+        while j <= self.tree.len() {
+            self.tree[j - 1] += count;
+            j += j & j.wrapping_neg();
+        }
+        self.total += count;
+    }
+
+    fn sub(&mut self, p: usize, count: usize) {
+        let mut j = p + 1;
+        while j <= self.tree.len() {
+            self.tree[j - 1] -= count;
+            j += j & j.wrapping_neg();
+        }
+        self.total -= count;
+    }
+
+    /// The position the `i`-th unit (0-based, in position order) falls
+    /// in, and its offset there; `None` when `i >= total`.
+    fn find(&self, mut i: usize) -> Option<(usize, usize)> {
+        if i >= self.total {
+            return None;
+        }
+        let n = self.tree.len();
+        let mut pos = 0;
+        let mut step = if n == 0 {
+            0
+        } else {
+            1 << (usize::BITS - 1 - n.leading_zeros())
+        };
+        while step > 0 {
+            let next = pos + step;
+            if next <= n && self.tree[next - 1] <= i {
+                i -= self.tree[next - 1];
+                pos = next;
+            }
+            step >>= 1;
+        }
+        Some((pos, i))
     }
 }

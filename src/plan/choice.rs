@@ -99,6 +99,34 @@ pub fn random_skill(library: &SkillLibrary, rng: &mut Rng64) -> Option<SkillRef>
     if !list.is_empty() {
         return Some(list[rng.gen_range(0..list.len())]);
     }
+    // Every list one after the other, in key order, indexed at a draw:
+    // the library keeps the lists' lengths so the skill is found without
+    // collecting them (`random_skill_collected` is the plain computation).
+    let total = library.indexed_count();
+    if total == 0 {
+        None
+    } else {
+        library.nth_indexed(rng.gen_range(0..total))
+    }
+}
+
+/// [`random_skill`] as it was written before the library kept its lists'
+/// lengths: the fallback collects every list. The plain computation the
+/// tests compare the indexed one against.
+#[cfg(test)]
+pub(crate) fn random_skill_collected(library: &SkillLibrary, rng: &mut Rng64) -> Option<SkillRef> {
+    let keys = library.keys();
+    if keys.is_empty() {
+        return None;
+    }
+    if library.keyed_choice {
+        return keyed_random_skill(library, rng);
+    }
+    let k = keys[rng.gen_range(0..keys.len())];
+    let list = library.skills_under(k);
+    if !list.is_empty() {
+        return Some(list[rng.gen_range(0..list.len())]);
+    }
     let all: Vec<SkillRef> = keys
         .iter()
         .flat_map(|k| library.skills_under(*k).iter().copied())

@@ -653,3 +653,70 @@ fn keyed_choice_ignores_unrelated_additions() {
         .count();
     assert!(moved > 20, "indexed choices shift: {moved}");
 }
+
+/// The random draw's fallback (the drawn key's list is empty) indexes all
+/// lists one after the other; the library finds that skill through its
+/// lists' lengths. Against the plain computation (collecting every list)
+/// over a library whose lists grow and are emptied again, by both removal
+/// paths (a copy with a key, and ids without one).
+#[test]
+fn the_random_draw_fallback_agrees_with_collecting_every_list() {
+    let d = chain();
+    let mut lib = SkillLibrary::from_domain(&d);
+    let m = KnownConditions { domain: &d };
+    let mut rng = rng_for(0, 2);
+    let LearnOutcome::NewSkill(ids) =
+        lib.learn_trajectory(&d.start, &goal(4, &[1]), &[0, 1], &m, &mut rng)
+    else {
+        panic!()
+    };
+    let check = |lib: &SkillLibrary| {
+        let all: Vec<SkillRef> = lib
+            .keys()
+            .iter()
+            .flat_map(|k| lib.skills_under(*k).iter().copied())
+            .collect();
+        assert_eq!(lib.indexed_count(), all.len());
+        for (i, r) in all.iter().enumerate() {
+            assert_eq!(lib.nth_indexed(i), Some(*r), "{i}");
+        }
+        assert_eq!(lib.nth_indexed(all.len()), None);
+        let (mut a, mut b) = (rng_for(7, 3), rng_for(7, 3));
+        for _ in 0..300 {
+            assert_eq!(
+                choice::random_skill(lib, &mut a),
+                choice::random_skill_collected(lib, &mut b)
+            );
+        }
+    };
+    check(&lib);
+    // Ids past the library's copies have no key: removal scans every list.
+    let base = lib.composites.len() + 10;
+    let mut x: u64 = 12345;
+    let mut next = |n: u64| {
+        x = x
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (x >> 33) % n
+    };
+    let n = d.num_vars() as u64;
+    for round in 0..6 {
+        for j in 0..40 {
+            let k = (next(n) as usize, next(2) == 1);
+            lib.push_under(k, SkillRef::Composite(base + (round * 40 + j) % 23));
+        }
+        check(&lib);
+        for _ in 0..5 {
+            lib.take_out_of_index(base + next(23) as usize);
+            check(&lib);
+        }
+    }
+    for &c in &ids {
+        lib.take_out_of_index(c);
+    }
+    check(&lib);
+    for c in 0..23 {
+        lib.take_out_of_index(base + c);
+    }
+    check(&lib);
+}
