@@ -341,6 +341,13 @@ impl SkillLibrary {
         }
     }
 
+    /// The skills under the key at position `p` of
+    /// [`SkillLibrary::keys`]: `skills_under(keys()[p])` without looking
+    /// the key's position up again.
+    pub fn list_at(&self, p: usize) -> &[SkillRef] {
+        &self.lists[p]
+    }
+
     /// The skills under one index key, in insertion order.
     pub fn skills_under(&self, k: (VarId, bool)) -> &[SkillRef] {
         self.key_position(k).map_or(&[][..], |p| &self.lists[p])

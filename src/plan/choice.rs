@@ -44,7 +44,7 @@ pub fn closest_skill(
             let v = wi * 64 + t;
             let val = (gv >> t) & 1 == 1;
             if let Some(p) = library.key_position((v, val)) {
-                if !library.skills_under(keys[p]).is_empty() {
+                if !library.list_at(p).is_empty() {
                     positions.push(p);
                 }
             }
@@ -71,7 +71,7 @@ pub fn closest_skill(
     } else {
         positions.sort_unstable();
         'best: for &p in positions.iter().rev() {
-            for &r in library.skills_under(keys[p]).iter().rev() {
+            for &r in library.list_at(p).iter().rev() {
                 // The first minimum of the reversed list: a zero distance
                 // cannot be beaten, so stop there.
                 if consider(r, rng) {
@@ -94,8 +94,10 @@ pub fn random_skill(library: &SkillLibrary, rng: &mut Rng64) -> Option<SkillRef>
     if library.keyed_choice {
         return keyed_random_skill(library, rng);
     }
-    let k = keys[rng.gen_range(0..keys.len())];
-    let list = library.skills_under(k);
+    // The list of the key at a drawn position: `skills_under(keys[i])`,
+    // read by position (at 100,000 keys each lookup is a cache miss, and
+    // there is one draw per failed step: issue #21, eleventh session).
+    let list = library.list_at(rng.gen_range(0..keys.len()));
     if !list.is_empty() {
         return Some(list[rng.gen_range(0..list.len())]);
     }

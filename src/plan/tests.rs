@@ -681,6 +681,9 @@ fn the_random_draw_fallback_agrees_with_collecting_every_list() {
             assert_eq!(lib.nth_indexed(i), Some(*r), "{i}");
         }
         assert_eq!(lib.nth_indexed(all.len()), None);
+        for (p, k) in lib.keys().iter().enumerate() {
+            assert_eq!(lib.list_at(p), lib.skills_under(*k));
+        }
         let (mut a, mut b) = (rng_for(7, 3), rng_for(7, 3));
         for _ in 0..300 {
             assert_eq!(
