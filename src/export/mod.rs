@@ -382,22 +382,9 @@ fn render(
     // --- order: stable topological, ties by learning order. A cycle
     // (which refinement never makes) is broken by emitting the rest in
     // learning order; the checker then reports it.
-    let mut placed = vec![false; entries.len()];
-    let mut order: Vec<usize> = Vec::with_capacity(entries.len());
-    while order.len() < entries.len() {
-        let next = (0..entries.len())
-            .filter(|&e| !placed[e])
-            .filter(|&e| entries[e].deps.iter().all(|&d| placed[d] || d == e))
-            .min_by_key(|&e| entries[e].order)
-            .or_else(|| {
-                (0..entries.len())
-                    .filter(|&e| !placed[e])
-                    .min_by_key(|&e| entries[e].order)
-            });
-        let Some(e) = next else { break };
-        placed[e] = true;
-        order.push(e);
-    }
+    let keys: Vec<(u8, usize)> = entries.iter().map(|e| e.order).collect();
+    let deps: Vec<&[usize]> = entries.iter().map(|e| e.deps.as_slice()).collect();
+    let mut order = emit_order(&keys, &deps);
 
     // --- a learned skill whose plan `hpdc check` would find cannot run
     // (refinement may put a step before one whose need it undoes, or a
@@ -620,4 +607,123 @@ fn render(
         out.push_str(&header::stats_block(&stats));
     }
     out
+}
+
+/// The export's order of entries: stable topological (an entry after the
+/// entries its `deps` name, a dependency on itself ignored), ties by `key`
+/// and then by position; when none is ready (a cycle, which refinement
+/// never makes), the unplaced entry of least key. Kahn's algorithm with a
+/// heap of the ready entries: the same order as scanning every entry for
+/// the least ready one per entry placed ([`emit_order_plain`]), which at
+/// 10,000 learned skills was quadratic (issue #21, eleventh session).
+fn emit_order(key: &[(u8, usize)], deps: &[&[usize]]) -> Vec<usize> {
+    use std::cmp::Reverse;
+    let n = key.len();
+    let mut waiting = vec![0usize; n];
+    let mut users: Vec<Vec<usize>> = vec![Vec::new(); n];
+    for (e, ds) in deps.iter().enumerate() {
+        for &d in ds.iter() {
+            if d != e {
+                waiting[e] += 1;
+                users[d].push(e);
+            }
+        }
+    }
+    let mut ready: std::collections::BinaryHeap<Reverse<((u8, usize), usize)>> = (0..n)
+        .filter(|&e| waiting[e] == 0)
+        .map(|e| Reverse((key[e], e)))
+        .collect();
+    let mut placed = vec![false; n];
+    let mut order: Vec<usize> = Vec::with_capacity(n);
+    while order.len() < n {
+        let e = match ready.pop() {
+            Some(Reverse((_, e))) => e,
+            None => match (0..n).filter(|&e| !placed[e]).min_by_key(|&e| key[e]) {
+                Some(e) => e,
+                None => break,
+            },
+        };
+        placed[e] = true;
+        order.push(e);
+        for &u in &users[e] {
+            waiting[u] -= 1;
+            if waiting[u] == 0 && !placed[u] {
+                ready.push(Reverse((key[u], u)));
+            }
+        }
+    }
+    order
+}
+
+/// [`emit_order`] as it was computed before: per entry placed, a scan of
+/// every entry for the least ready one. The plain computation the tests
+/// compare against.
+#[cfg(test)]
+fn emit_order_plain(key: &[(u8, usize)], deps: &[&[usize]]) -> Vec<usize> {
+    let mut placed = vec![false; key.len()];
+    let mut order: Vec<usize> = Vec::with_capacity(key.len());
+    while order.len() < key.len() {
+        let next = (0..key.len())
+            .filter(|&e| !placed[e])
+            .filter(|&e| deps[e].iter().all(|&d| placed[d] || d == e))
+            .min_by_key(|&e| key[e])
+            .or_else(|| {
+                (0..key.len())
+                    .filter(|&e| !placed[e])
+                    .min_by_key(|&e| key[e])
+            });
+        let Some(e) = next else { break };
+        placed[e] = true;
+        order.push(e);
+    }
+    order
+}
+
+#[cfg(test)]
+mod order_tests {
+    use super::{emit_order, emit_order_plain};
+
+    /// Random dependency lists (duplicates, self-dependencies, cycles,
+    /// equal keys) ordered both ways.
+    #[test]
+    fn emit_order_agrees_with_the_plain_scan() {
+        let mut x: u64 = 99;
+        let mut next = |n: u64| {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (x >> 33) % n
+        };
+        for round in 0..400 {
+            let n = 1 + next(40) as usize;
+            let key: Vec<(u8, usize)> = (0..n)
+                .map(|_| {
+                    (
+                        next(2) as u8,
+                        next(if round % 3 == 0 { 4 } else { 60 }) as usize,
+                    )
+                })
+                .collect();
+            let acyclic = round % 2 == 0;
+            let deps: Vec<Vec<usize>> = (0..n)
+                .map(|e| {
+                    (0..next(4))
+                        .filter_map(|_| {
+                            if acyclic {
+                                (e > 0).then(|| next(e as u64) as usize)
+                            } else {
+                                Some(next(n as u64) as usize)
+                            }
+                        })
+                        .collect()
+                })
+                .collect();
+            let deps: Vec<&[usize]> = deps.iter().map(|d| d.as_slice()).collect();
+            assert_eq!(
+                emit_order(&key, &deps),
+                emit_order_plain(&key, &deps),
+                "round {round}"
+            );
+        }
+    }
 }
