@@ -19,6 +19,7 @@ use crate::ir::hash::{FastMap, FastSet};
 use crate::ir::{Cube, Domain, Effect, SkillId, SkillKind, SparseCube, State};
 use std::borrow::Cow;
 use std::collections::BTreeSet;
+use std::sync::Arc;
 
 /// Upper bound on the skill expansions one top-level fact computation may
 /// do (the count restarts with each), so a
@@ -100,8 +101,12 @@ pub struct FactsCache {
     /// primitive's condition, and each composite's with the work it cost,
     /// as the sparse cube refinement's graph holds
     /// ([`SkillFacts::sparse_condition`]).
-    primitive_conditions: FastMap<SkillId, SparseCube>,
-    sparse_conditions: FastMap<CompositeId, (SparseCube, usize)>,
+    primitive_conditions: FastMap<SkillId, Arc<SparseCube>>,
+    /// Each primitive's stated effect as a shared sparse cube (a graph
+    /// node's effect): it never changes, so one allocation per primitive
+    /// and refinement cache instead of one per node built.
+    primitive_effect_cubes: FastMap<SkillId, Arc<SparseCube>>,
+    sparse_conditions: FastMap<CompositeId, (Arc<SparseCube>, usize)>,
     /// Composite → the composites whose facts were computed from a plan
     /// naming it (possibly stale, which only forgets more than needed).
     users: FastMap<CompositeId, Vec<CompositeId>>,
@@ -287,6 +292,20 @@ impl<'a> SkillFacts<'a> {
             Some(SkillKind::Primitive(p)) => Ok(&p.effect),
             _ => Err(FactsError::Dangling),
         }
+    }
+
+    /// Primitive `k`'s stated effect as a sparse cube
+    /// (`SparseCube::from_words` of its effect words), shared.
+    pub fn primitive_effect_cube(&mut self, k: SkillId) -> Arc<SparseCube> {
+        let library = self.library;
+        Arc::clone(
+            self.cache
+                .primitive_effect_cubes
+                .entry(k)
+                .or_insert_with(|| {
+                    Arc::new(SparseCube::from_words(library.primitive_effect_words(k)))
+                }),
+        )
     }
 
     fn enter(&mut self, c: CompositeId) -> Result<(), FactsError> {
@@ -598,26 +617,28 @@ impl<'a> SkillFacts<'a> {
         r: SkillRef,
         s: &State,
         oracle: &mut dyn FnMut(SkillId, &State) -> Cube,
-    ) -> Result<SparseCube, FactsError> {
+    ) -> Result<Arc<SparseCube>, FactsError> {
         if !(self.state_free && self.pure) {
-            return Ok(SparseCube::from_cube(&self.condition(r, s, oracle)?));
+            return Ok(Arc::new(SparseCube::from_cube(
+                &self.condition(r, s, oracle)?,
+            )));
         }
         self.top();
         match r {
             SkillRef::Primitive(k) => {
                 self.primitive_effect(k)?;
                 if let Some(c) = self.cache.primitive_conditions.get(&k) {
-                    return Ok(c.clone());
+                    return Ok(Arc::clone(c));
                 }
-                let c = SparseCube::from_cube(&oracle(k, s));
-                self.cache.primitive_conditions.insert(k, c.clone());
+                let c = Arc::new(SparseCube::from_cube(&oracle(k, s)));
+                self.cache.primitive_conditions.insert(k, Arc::clone(&c));
                 Ok(c)
             }
             SkillRef::Composite(c) => {
                 // A memo hit costs the work the computation did, as in
                 // `condition`.
                 if let Some((cube, cost)) = self.cache.sparse_conditions.get(&c) {
-                    let (cube, cost) = (cube.clone(), *cost);
+                    let (cube, cost) = (Arc::clone(cube), *cost);
                     self.work = self.work.saturating_add(cost);
                     if self.work > WORK_BUDGET {
                         return Err(FactsError::TooLarge);
@@ -651,12 +672,16 @@ impl<'a> SkillFacts<'a> {
                     effects: &effects,
                     oracle,
                 };
-                let result = compose::condition(&mut steps).map(Option::unwrap_or_default);
+                let result = compose::condition(&mut steps)
+                    .map(Option::unwrap_or_default)
+                    .map(Arc::new);
                 self.in_progress.remove(&c);
                 if let Ok(cube) = &result {
                     let cost = self.work.saturating_sub(work_before);
                     self.note_plan(c);
-                    self.cache.sparse_conditions.insert(c, (cube.clone(), cost));
+                    self.cache
+                        .sparse_conditions
+                        .insert(c, (Arc::clone(cube), cost));
                 }
                 result
             }
@@ -741,7 +766,7 @@ impl PlanSteps for StateFree<'_, '_, '_> {
         let c = self
             .facts
             .sparse_condition(self.plan[i], self.s, self.oracle)?;
-        Ok(Cow::Owned(c))
+        Ok(Cow::Owned(Arc::unwrap_or_clone(c)))
     }
     fn achieves(&mut self, i: usize) -> Result<Cow<'_, SparseCube>, FactsError> {
         Ok(Cow::Borrowed(&self.effects[i]))

@@ -404,11 +404,7 @@ fn decide(
                         // refinement (with a learner: one sample), not once
                         // per round.
                         if let Entry::Vacant(e) = known_conditions.entry(c) {
-                            e.insert(Arc::new(facts.sparse_condition(
-                                r,
-                                &g.start,
-                                &mut oracle,
-                            )?));
+                            e.insert(facts.sparse_condition(r, &g.start, &mut oracle)?);
                         }
                         if !known_conditions[&c].accepts(sub, &g.start) {
                             continue;

@@ -98,10 +98,10 @@ impl TrajectoryGraph {
             }
             let condition = facts.sparse_condition(step, &s, oracle)?;
             let effect_cube = match step {
-                SkillRef::Primitive(k) => {
-                    SparseCube::from_words(facts.library().primitive_effect_words(k))
+                SkillRef::Primitive(k) => facts.primitive_effect_cube(k),
+                SkillRef::Composite(_) => {
+                    Arc::new(SparseCube::from_cube(&facts.stated_effect(step)?))
                 }
-                SkillRef::Composite(_) => SparseCube::from_cube(&facts.stated_effect(step)?),
             };
             // Ascending node index, each once: the order (and set) a scan of
             // `graph.node_indices()` with `shares_literal` gives. Looked up,
@@ -119,8 +119,8 @@ impl TrajectoryGraph {
                 .all(|&m| graph[m].effect.shares_literal(&condition)));
             let n = graph.add_node(StepNode {
                 skill: step,
-                effect: Arc::new(effect_cube),
-                condition: Arc::new(condition),
+                effect: effect_cube,
+                condition,
                 position,
                 original: true,
             });

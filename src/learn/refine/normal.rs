@@ -220,7 +220,9 @@ impl Eval<'_, '_, '_> {
             let c = match self.conditions.get(&r) {
                 Some(c) => Rc::clone(c),
                 None => {
-                    let c = Rc::new(self.facts.sparse_condition(r, state, self.oracle)?);
+                    let c = Rc::new(std::sync::Arc::unwrap_or_clone(
+                        self.facts.sparse_condition(r, state, self.oracle)?,
+                    ));
                     if state_free {
                         self.conditions.insert(r, Rc::clone(&c));
                     }
