@@ -1,26 +1,42 @@
 #!/usr/bin/env python3
-"""A domain file with its curriculum cut to the first K goals, the K-th the goal
-(docs/performance.md, "Issue #21, eleventh session": the fixed 20-goal workload
-at 1,000 variables). Reads a file as `hpdc gen random` writes it: a
-`curriculum { ... }` block followed by `goal VAR` at the end.
+"""Cut a domain file's curriculum to its first N goals; the N-th becomes the goal.
 
-    python3 scripts/cut-curriculum.py IN.hpd K OUT.hpd
+    python3 scripts/cut-curriculum.py FILE N > OUT
+    python3 scripts/cut-curriculum.py FILE N OUT
 
-Standard library only."""
-import re, sys
-src, k, out = sys.argv[1], int(sys.argv[2]), sys.argv[3]
-text = open(src).read()
-m = re.search(r'curriculum \{(.*?)\}\s*goal\s+(\S+)\s*$', text, re.S)
-if not m:
-    sys.exit(f'{src}: no `curriculum {{ ... }}` followed by `goal` at the end')
-goals = [g.strip() for g in m.group(1).replace('\n', ' ').split(',') if g.strip()]
-if not 1 <= k <= len(goals):
-    sys.exit(f'{src}: K must be 1..{len(goals)}')
-keep, lines, line = goals[:k], [], '   '
-for g in keep:
-    if len(line) + len(g) + 2 > 79:
-        lines.append(line)
-        line = '   '
-    line += ' ' + g + ','
-lines.append(line)
-open(out, 'w').write(text[:m.start()] + 'curriculum {\n' + '\n'.join(lines) + '\n}\ngoal ' + keep[-1] + '\n')
+The fixed 20-goal workload at 1,000 variables (issue #21, eleventh session):
+    hpdc gen random --vars 1000 --seed 5 > r1000.hpd
+    python3 scripts/cut-curriculum.py r1000.hpd 20 r1000-g20.hpd
+
+The fixed 100,000-variable workload of issue #21 (sessions 9-11):
+    hpdc gen random --vars 100000 --seed 5 > r100000.hpd
+    python3 scripts/cut-curriculum.py r100000.hpd 10000 > r100000-c10000.hpd
+    hpdc run r100000-c10000.hpd --max-steps 3000
+Everything before the `curriculum {` block is copied as is; the block is written one goal a line, then the goal.
+"""
+import re
+import sys
+
+
+def main():
+    if len(sys.argv) not in (3, 4):
+        sys.exit(__doc__)
+    text = open(sys.argv[1]).read()
+    n = int(sys.argv[2])
+    m = re.search(r"^curriculum \{\n(.*?)^\}\n", text, re.S | re.M)
+    if not m:
+        sys.exit("no curriculum block")
+    goals = [g.strip() for g in m.group(1).replace("\n", " ").split(",") if g.strip()]
+    if not 0 < n <= len(goals):
+        sys.exit(f"N must be in 1..{len(goals)}")
+    kept = goals[:n]
+    out = text[: m.start()] + "curriculum {\n" + "".join(f"    {g},\n" for g in kept) + "}\n\n"
+    out += f"goal {kept[-1]}\n"
+    if len(sys.argv) == 4:
+        open(sys.argv[3], "w").write(out)
+    else:
+        sys.stdout.write(out)
+
+
+if __name__ == "__main__":
+    main()
