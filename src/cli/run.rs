@@ -149,6 +149,15 @@ pub struct Args {
     /// version-space only. Reported as `experiments`. 0 to 100000.
     #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = args::usize_in::<0, 100_000>)]
     pub experiments: Option<usize>,
+    /// After the curriculum, one question episode per N training episodes:
+    /// the agent plans from the start to a state where an unsettled
+    /// primitive's outcome would settle a literal of its condition and
+    /// executes it there (only executing skills, as a robot can), then
+    /// trains the last curriculum goal again until confirmed. 0: none.
+    /// version-space with `--explore probe` and `--advance confirmed`.
+    /// Reported as `questions`. 0 to 100000.
+    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = args::usize_in::<0, 100_000>)]
+    pub questions: Option<usize>,
     /// Which planner makes the agent's plans: `regression` (the paper's
     /// Algorithm 1) or `search` (a complete search over primitive skills
     /// under the agent's belief, replanned after any surprise; Algorithm 1
@@ -279,6 +288,7 @@ fn choices(a: &Args) -> Choices {
         explore: a.explore.map(Into::into),
         probe_order: a.probe_order.map(Into::into),
         experiments: a.experiments,
+        questions: a.questions,
         planner: a.planner.map(Into::into),
         advance: a.advance.map(Into::into),
     }

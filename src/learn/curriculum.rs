@@ -147,6 +147,14 @@ pub struct TrainConfig {
     /// experiments in states the condition model designs
     /// ([`crate::learn::experiments`]). 0: none. `--experiments`.
     pub experiments: usize,
+    /// Option: after the curriculum, one question episode per this many
+    /// training episodes ([`crate::learn::questions`]), then the last
+    /// curriculum goal again until confirmed; only while learning
+    /// conditions with probes and `--advance confirmed`, from a fixed start.
+    /// 0: none (not serialized, so other settings stay as they were).
+    /// `--questions`.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub questions: usize,
     /// Option: which planner makes the agent's plans
     /// ([`Agent::planner`]). `--planner`.
     pub planner: PlannerKind,
@@ -197,6 +205,7 @@ impl TrainConfig {
             keyed_choice: false,
             random_start: None,
             experiments: 0,
+            questions: 0,
             planner: PlannerKind::Regression,
         }
     }
@@ -250,6 +259,9 @@ pub struct Training {
     pub refine_counts: [usize; 4],
     /// Designed experiments run (`--experiments`).
     pub experiments: usize,
+    /// Question episodes among `episodes` (`--questions`).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub questions: usize,
     /// Probe steps after a reached goal (`--advance settled` with
     /// `--explore probe`).
     pub probes: usize,
@@ -386,7 +398,26 @@ impl Trainer {
         // Whether a goal may pass once what its success relied on is
         // settled (`settled`, and `confirmed` where conditions are learned).
         let judge_settled = cfg.advance == Advance::Settled || confirm;
-        for (gi, goal) in domain.curriculum.iter().enumerate() {
+        // With questions, the last goal comes again after them
+        // (`learn::questions`), from the start every episode had.
+        let questions = cfg.questions > 0
+            && goals > 0
+            && cfg.random_start.is_none()
+            && cfg.explore_probe
+            && confirm;
+        let mut schedule: Vec<(usize, bool)> = (0..goals).map(|g| (g, false)).collect();
+        if questions {
+            schedule.push((goals - 1, true));
+        }
+        let mut start = None;
+        for (gi, after_questions) in schedule {
+            let goal = &domain.curriculum[gi];
+            if let (true, Some(start)) = (after_questions, &start) {
+                let steps = cfg.train_limit(longest_success);
+                crate::learn::questions::ask_questions(
+                    domain, library, model, agent, env, cfg, rng, &mut training, steps, start,
+                )?;
+            }
             let mut report = GoalReport {
                 goal: goal.clone(),
                 episodes: 0,
@@ -422,6 +453,7 @@ impl Trainer {
                 training.episodes += 1;
                 training.steps += ep.executed.len();
                 report.episodes += 1;
+                start = Some(ep.start.clone());
                 let counts = counts_as_success(cfg, library, &*model, &ep, goal)
                     && !(cfg.random_start.is_some() && ep.executed.is_empty());
                 // What the test would execute, before this episode's
@@ -1160,4 +1192,8 @@ mod tests {
         let ep = probed_episode(vec![0, 1, 2], vec![false, true, true]);
         assert_eq!(without_idle_probes(&lib, &m, &ep, &goal), vec![0, 2]);
     }
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }

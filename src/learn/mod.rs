@@ -11,6 +11,7 @@ pub mod curriculum;
 pub mod experiments;
 pub mod log;
 pub mod memo;
+pub mod questions;
 pub mod refine;
 pub mod report;
 pub mod right_by_step;

@@ -57,6 +57,7 @@ pub struct Choices {
     pub explore: Option<Explore>,
     pub probe_order: Option<ProbeOrder>,
     pub experiments: Option<usize>,
+    pub questions: Option<usize>,
     pub planner: Option<PlannerKind>,
     pub advance: Option<Advance>,
 }
@@ -130,6 +131,7 @@ pub enum LearnerSpec {
         explore: Explore,
         probe_order: ProbeOrder,
         experiments: usize,
+        questions: usize,
     },
 }
 
@@ -241,6 +243,7 @@ impl RunSpec {
                 explore: choices.explore.unwrap_or(d.explore),
                 probe_order: choices.probe_order.unwrap_or(d.probe_order),
                 experiments: choices.experiments.unwrap_or(d.experiments),
+                questions: choices.questions.unwrap_or(d.questions),
             },
         });
         let (successes_to_pass, max_episodes_per_goal) = if learns { (5, 50) } else { (1, 20) };
@@ -297,6 +300,15 @@ impl RunSpec {
     pub fn experiments(&self) -> usize {
         match (&self.training, &self.learner) {
             (Some(_), Some(LearnerSpec::VersionSpace { experiments, .. })) => *experiments,
+            _ => 0,
+        }
+    }
+
+    /// Question episodes after the curriculum, one per this many training
+    /// episodes (version-space; 0: none).
+    pub fn questions(&self) -> usize {
+        match (&self.training, &self.learner) {
+            (Some(_), Some(LearnerSpec::VersionSpace { questions, .. })) => *questions,
             _ => 0,
         }
     }
@@ -392,11 +404,13 @@ impl RunSpec {
                 explore,
                 probe_order,
                 experiments,
+                questions,
             }) => s.extend([
                 ("condition-learner", "version-space".to_string()),
                 ("explore", explore_name(*explore).to_string()),
                 ("probe-order", probe_order_name(*probe_order).to_string()),
                 ("experiments", experiments.to_string()),
+                ("questions", questions.to_string()),
             ]),
         }
         s.into_iter().map(|(k, v)| (k.to_string(), v)).collect()
@@ -432,6 +446,7 @@ impl RunSpec {
             cfg.explore_probe = *explore == Explore::Probe;
         }
         cfg.experiments = self.experiments();
+        cfg.questions = self.questions();
         cfg
     }
 
@@ -613,6 +628,7 @@ fn check_conflicts(
     };
     let explore_on = matches!(c.explore, Some(Explore::Active | Explore::Probe));
     let experiments_on = c.experiments.is_some_and(|n| n > 0);
+    let questions_on = c.questions.is_some_and(|n| n > 0);
     let omp_gmm_only: [(&str, bool); 4] = [
         ("gmm-components", c.gmm_components.is_some()),
         ("omp-tolerance", c.omp_tolerance.is_some()),
@@ -620,7 +636,7 @@ fn check_conflicts(
         ("every-sample", c.every_sample.is_some()),
     ];
     let explore_text = c.explore.map(|e| format!("explore {}", explore_name(e)));
-    let version_space_only: [(String, bool); 3] = [
+    let version_space_only: [(String, bool); 4] = [
         // With known conditions `--explore` chooses the random skill after
         // a failure (`Training::known_explore`), whatever the learner.
         (
@@ -629,6 +645,7 @@ fn check_conflicts(
         ),
         ("probe-order".to_string(), c.probe_order.is_some()),
         ("experiments".to_string(), experiments_on),
+        ("questions".to_string(), questions_on),
     ];
     // Without --learn-conditions the last check below says what is
     // missing: with the default profile's version-space learner, "give
@@ -676,6 +693,7 @@ fn check_conflicts(
             ("advance".to_string(), c.advance.is_some()),
             ("fresh-plan".to_string(), c.fresh_plan.is_some()),
             ("experiments".to_string(), experiments_on),
+            ("questions".to_string(), questions_on),
             (explore_text.unwrap_or_default(), explore_on),
         ];
         for (name, given) in training_only {

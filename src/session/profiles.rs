@@ -120,6 +120,9 @@ pub struct Defaults {
     pub explore: Explore,
     pub probe_order: ProbeOrder,
     pub experiments: usize,
+    /// One question episode per this many training episodes after the
+    /// curriculum (`learn::questions`); 0: none.
+    pub questions: usize,
     pub planner: PlannerKind,
     pub advance: Advance,
 }
@@ -155,6 +158,7 @@ const PAPER: Defaults = Defaults {
     explore: Explore::Random,
     probe_order: ProbeOrder::Random,
     experiments: 0,
+    questions: 0,
     planner: PlannerKind::Regression,
     advance: Advance::Successes,
 };
@@ -185,6 +189,10 @@ const HPDC: Defaults = Defaults {
     // A goal passes once its plans, as learning left them, have run; and
     // each success's leftover steps go to probes (README, "`--advance`").
     advance: Advance::Confirmed,
+    // After the curriculum, travel to states that settle a literal the
+    // plans' states never tested, then confirm the last goal again
+    // (README, "Session 11").
+    questions: 16,
     ..PAPER
 };
 
@@ -404,6 +412,7 @@ fn describe(d: &Defaults, flag: &str) -> String {
         "explore" => super::explore_name(d.explore).to_string(),
         "probe-order" => super::probe_order_name(d.probe_order).to_string(),
         "experiments" => d.experiments.to_string(),
+        "questions" => d.questions.to_string(),
         "planner" => super::planner_name(d.planner).to_string(),
         "advance" => super::advance_name(d.advance).to_string(),
         _ => String::new(),
@@ -432,6 +441,7 @@ pub const PROFILE_FLAGS: &[&str] = &[
     "explore",
     "probe-order",
     "experiments",
+    "questions",
     "planner",
     "advance",
 ];
