@@ -415,7 +415,16 @@ impl Trainer {
             if let (true, Some(start)) = (after_questions, &start) {
                 let steps = cfg.train_limit(longest_success);
                 crate::learn::questions::ask_questions(
-                    domain, library, model, agent, env, cfg, rng, &mut training, steps, start,
+                    domain,
+                    library,
+                    model,
+                    agent,
+                    env,
+                    cfg,
+                    rng,
+                    &mut training,
+                    steps,
+                    start,
                 )?;
             }
             let mut report = GoalReport {
@@ -1009,6 +1018,10 @@ impl Trainer {
     }
 }
 
+fn is_zero(n: &usize) -> bool {
+    *n == 0
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1192,8 +1205,4 @@ mod tests {
         let ep = probed_episode(vec![0, 1, 2], vec![false, true, true]);
         assert_eq!(without_idle_probes(&lib, &m, &ep, &goal), vec![0, 2]);
     }
-}
-
-fn is_zero(n: &usize) -> bool {
-    *n == 0
 }

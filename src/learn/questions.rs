@@ -90,7 +90,7 @@ fn next_question(
     let skills = domain.skills.len();
     let mut searches = 0;
     for k in (0..skills).map(|i| (turn + i) % skills) {
-        if !domain.skills[k].is_primitive() || model.certainty(k).is_none_or(|c| c.settled) {
+        if !domain.skills[k].is_primitive() || !model.certainty(k).is_some_and(|c| !c.settled) {
             continue;
         }
         let (Some(specific), Some(general)) = (model.may_need(k), model.planning_condition(k))

@@ -172,6 +172,10 @@ pub struct RunResult {
     /// Designed experiments run (`--experiments`; absent when none).
     #[serde(skip_serializing_if = "is_zero")]
     pub experiments: usize,
+    /// Question episodes among `train_episodes` (`--questions`; absent
+    /// when none).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub question_episodes: usize,
     /// Time spent in planner calls in the test episode.
     pub plan_time_s: f64,
     /// Wall time of the whole test episode (the paper's t_plan).
@@ -350,6 +354,7 @@ fn run_result_rows(
         plan_length: outcome.test.executed.len(),
         train_episodes: outcome.training.episodes,
         experiments: outcome.training.experiments,
+        question_episodes: outcome.training.questions,
         plan_time_s: outcome.test.plan_time.as_secs_f64(),
         episode_time_s: outcome.test.wall_time.as_secs_f64(),
         learned_skills: outcome.library.learned().len(),
@@ -518,6 +523,9 @@ pub fn human(r: &RunResult, skills_as: SkillsAs) -> String {
         r.train_episodes,
         s(r.train_episodes)
     );
+    if r.question_episodes > 0 {
+        let _ = write!(training, " ({} of them questions)", r.question_episodes);
+    }
     if r.experiments > 0 {
         let _ = write!(
             training,

@@ -118,3 +118,37 @@ fn the_default_trains_crafting_in_under_30_episodes_with_every_used_condition_ri
         }
     }
 }
+
+/// `--questions` (the `hpdc` default, one per 16 training episodes): the
+/// curriculum runs as without them (same seed, same steps), then the
+/// question episodes, then the last goal again until confirmed; all are
+/// training episodes, and the JSON and the report say how many asked.
+#[test]
+fn questions_come_after_the_curriculum_and_count_as_training_episodes() {
+    let args = |q: &'static str| {
+        [
+            "examples/crafting.hpd",
+            "--learn-conditions",
+            "--runs",
+            "5",
+            "--questions",
+            q,
+        ]
+    };
+    let without = runs(&args("0"));
+    let with = runs(&args("16"));
+    for (a, b) in without.iter().zip(&with) {
+        assert!(a.get("question_episodes").is_none(), "{a}");
+        let asked = b["question_episodes"].as_u64().expect("questions asked");
+        // ceil(curriculum episodes / 16): crafting trains 17-26 episodes.
+        assert!((1..=2).contains(&asked), "{b}");
+        assert!(
+            b["train_episodes"].as_u64().unwrap() > a["train_episodes"].as_u64().unwrap() + asked,
+            "the last goal trains again after the questions: {a} {b}"
+        );
+    }
+    let (code, out, err) =
+        crate::bin::hpdc(&["run", "examples/crafting.hpd", "--learn-conditions"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("of them questions)"), "{out}");
+}

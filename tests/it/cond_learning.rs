@@ -127,6 +127,7 @@ fn the_json_says_what_is_uncertain_and_why() {
         toast["candidates"],
         serde_json::json!([
             "bread_out & toaster_plugged & knife_in_drawer",
+            "bread_out & toaster_plugged & !grill_on & knife_in_drawer & !toast_buttered",
             "(bread_out & toaster_plugged & knife_in_drawer) | (bread_out & grill_on & knife_in_drawer) | (holding_milk & bread_out & knife_in_drawer) | (fridge_open & toaster_plugged & knife_in_drawer)"
         ])
     );
@@ -138,14 +139,14 @@ fn the_json_says_what_is_uncertain_and_why() {
     assert_eq!(milk["class"], "right", "{milk}");
     assert_eq!(milk["settled"], false, "{milk}");
     assert_eq!(milk["candidates"][0], milk["learned"], "{milk}");
-    // Executed only where its effect was the sole change it could make:
-    // `none` and the truth agree on every state seen, and no state seen
-    // tells them apart, so the learner calls it settled: not identifiable
-    // is the report's word for it, not a miss.
-    let fridge = row("close_fridge");
-    assert_eq!(fridge["class"], "not_identifiable", "{fridge}");
-    assert_eq!(fridge["settled"], true, "{fridge}");
-    assert!(fridge["candidates"].is_null(), "{fridge}");
+    // `take_knife` (true: `!holding_knife`) learned `none`: the two agree
+    // on every state it was seen in (its effect holds wherever the truth
+    // fails), and no state seen tells them apart, so the learner calls it
+    // settled: not identifiable is the report's word for it, not a miss.
+    let knife = row("take_knife");
+    assert_eq!(knife["class"], "not_identifiable", "{knife}");
+    assert_eq!(knife["settled"], true, "{knife}");
+    assert!(knife["candidates"].is_null(), "{knife}");
     // Conditions right per training step: `fill_kettle` (no condition)
     // is right before any step, `pour_water` after some, and the
     // uncertain `toast_bread` is not right when training ends.

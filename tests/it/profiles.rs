@@ -307,7 +307,9 @@ fn run_help_explains_the_profiles_and_each_flags_defaults() {
     );
     let (_, short, _) = hpdc(&["run", "-h"]);
     assert!(short.contains("Profiles (--profile NAME)"), "{short}");
-    assert!(out.contains("--condition-learner omp-gmm, --explore random, --planner regression"));
+    assert!(out.contains(
+        "--condition-learner omp-gmm, --explore random, --questions 0, --planner regression"
+    ));
     // `plan` trains nothing: its list names only the planner's settings.
     let (code, plan, _) = hpdc(&["plan", "--help"]);
     assert_eq!(code, 0);
