@@ -29,17 +29,7 @@ import bfs  # noqa: E402
 
 def compile_domain(dom):
     idx = {v: i for i, v in enumerate(dom["vars"])}
-    acts = []
-    for sk in dom["skills"].values():
-        if sk["effect"] is None:
-            continue
-        on = off = 0
-        for n, neg in sk["effect"]:
-            if neg:
-                off |= 1 << idx[n]
-            else:
-                on |= 1 << idx[n]
-        acts.append((bfs.compile_cond(sk["pre"], idx), on, off))
+    acts = [(pre, on, off) for _, pre, on, off in bfs.actions(dom, idx)]
     return idx, acts, bfs.compile_cond(dom["goal"], idx)
 
 
