@@ -683,6 +683,28 @@ fn check_conflicts(
             )));
         }
     }
+    if questions_on && learns && learner == LearnerChoice::VersionSpace {
+        // Questions follow a curriculum of probes and confirmed goals from
+        // a fixed start (`learn::questions`); elsewhere they would never run.
+        let explore = c.explore.unwrap_or(profile.defaults.explore);
+        let advance = c.advance.unwrap_or(profile.defaults.advance);
+        let why = if explore != Explore::Probe {
+            Some(format!("--explore {}", explore_name(explore)))
+        } else if advance != Advance::Confirmed {
+            Some(format!("--advance {}", advance_name(advance)))
+        } else if c.random_start.is_some() {
+            Some("--random-start".to_string())
+        } else {
+            None
+        };
+        if let Some(why) = why {
+            return Err(Conflict(format!(
+                "--questions asks after a curriculum of probes, confirmed goals and a fixed \
+                 start, and {why} has none of that; give --explore probe --advance confirmed \
+                 without --random-start, or --questions 0"
+            )));
+        }
+    }
     if !mode.learn_skills {
         let training_only = [
             ("train-steps".to_string(), c.train_steps.is_some()),
