@@ -361,13 +361,18 @@ fn run_result_rows(
         conditions: conditions.map(|m| condition_table(domain, m)),
         condition_classes: None,
         conditions_right_by_step: None,
-        unlearned_goals: outcome
-            .training
-            .goals
-            .iter()
-            .filter(|g| !g.passed)
-            .map(|g| domain.cube_to_string(&g.goal))
-            .collect(),
+        // Once each: with `--questions` the last goal trains twice.
+        unlearned_goals: {
+            let mut named = std::collections::BTreeSet::new();
+            outcome
+                .training
+                .goals
+                .iter()
+                .filter(|g| !g.passed)
+                .map(|g| domain.cube_to_string(&g.goal))
+                .filter(|g| named.insert(g.clone()))
+                .collect()
+        },
         test_plan: outcome
             .test
             .executed
