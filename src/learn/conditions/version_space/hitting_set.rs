@@ -84,6 +84,7 @@ fn solve(
         nodes: 0,
         used: vec![0; c.words],
         stack: (0..c.sets as u32).collect(),
+        orders: vec![Vec::new(); c.sets],
     };
     search.descend(0, 0, 0, c.sets);
     let mut out = Bits::zeros(universe);
@@ -110,9 +111,9 @@ struct Compact {
     bits: Vec<u64>,
     count: Vec<usize>,
     min_cost: Vec<u32>,
-    /// Each set's elements in the order the search tries them: by cost,
-    /// rank, most sets met, element.
-    order: Vec<Vec<u32>>,
+    /// How many minimal sets each element is in (a key of
+    /// [`Compact::order`]).
+    hits: Vec<usize>,
     /// Each set's elements in increasing order.
     set_elems: Vec<Vec<u32>>,
 }
@@ -153,17 +154,6 @@ impl Compact {
             .iter()
             .map(|l| l.iter().map(|&e| costs[e as usize]).min().unwrap_or(0))
             .collect();
-        let order = set_elems
-            .iter()
-            .map(|l| {
-                let mut o = l.clone();
-                o.sort_by_key(|&e| {
-                    let e = e as usize;
-                    (costs[e], ranks[e], std::cmp::Reverse(hits[e]), e)
-                });
-                o
-            })
-            .collect();
         Compact {
             elems,
             sets: minimal.len(),
@@ -174,9 +164,27 @@ impl Compact {
             bits,
             count,
             min_cost,
-            order,
+            hits,
             set_elems,
         }
+    }
+
+    /// Set `i`'s elements in the order the search tries them: by cost,
+    /// rank, most sets met, element. Made only for the sets the search
+    /// branches on (sorting every set's hundreds of literals up front was
+    /// most of `observe`'s hitting sets at 1,000 variables, issue #21).
+    fn order(&self, i: u32) -> Vec<u32> {
+        let mut o = self.set_elems[i as usize].clone();
+        o.sort_by_key(|&e| {
+            let e = e as usize;
+            (
+                self.cost[e],
+                self.rank[e],
+                std::cmp::Reverse(self.hits[e]),
+                e,
+            )
+        });
+        o
     }
 
     fn has(&self, set: u32, e: u32) -> bool {
@@ -201,6 +209,9 @@ struct Search<'a> {
     used: Vec<u64>,
     /// The open lists of the current branch, one after another.
     stack: Vec<u32>,
+    /// [`Compact::order`] of the sets branched on so far (empty: not yet
+    /// made; a minimal set is never empty).
+    orders: Vec<Vec<u32>>,
 }
 
 impl Search<'_> {
@@ -246,7 +257,13 @@ impl Search<'_> {
                 branch = i;
             }
         }
-        for &e in &c.order[branch as usize] {
+        // Taken out while its children are searched: the branch set is met
+        // by each of them, so no node below branches on it again.
+        let mut order = std::mem::take(&mut self.orders[branch as usize]);
+        if order.is_empty() {
+            order = c.order(branch);
+        }
+        for &e in &order {
             for j in lo..hi {
                 let i = self.stack[j];
                 if !c.has(i, e) {
@@ -264,6 +281,7 @@ impl Search<'_> {
             self.chosen.pop();
             self.stack.truncate(hi);
         }
+        self.orders[branch as usize] = order;
     }
 }
 
