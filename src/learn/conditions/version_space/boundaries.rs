@@ -547,7 +547,42 @@ impl VersionSpaceSkill {
 /// A literal set over `2n` bits (`v`: the literal `v`, `n + v`: `!v`) as
 /// variable words `(word, positive, negative)` with a nonzero part,
 /// ascending, each part within `pos` (`neg`).
+///
+/// Read on whole words (the negative half shifted back by `n` bits): it
+/// is asked of every required violation after every observation, and
+/// placing each literal by a search in the list was 6% of a learning run
+/// at 1,000 variables (issue #21).
 fn split_literal_words(n: usize, lits: &Bits, pos: &Bits, neg: &Bits) -> Vec<(u32, u64, u64)> {
+    let lw = lits.words();
+    let at = |i: usize| lw.get(i).copied().unwrap_or(0);
+    let (q, r) = (n / 64, n % 64);
+    let mut out: Vec<(u32, u64, u64)> = Vec::new();
+    for i in 0..n.div_ceil(64) {
+        // Variables 64i.. of either half: bits 64i.. and n + 64i...
+        let live = if i == q { (1u64 << r) - 1 } else { u64::MAX };
+        let p = at(i) & live;
+        let g = if r == 0 {
+            at(i + q)
+        } else {
+            (at(i + q) >> r) | (at(i + q + 1) << (64 - r))
+        } & live;
+        let e = (i as u32, p & pos.word(i), g & neg.word(i));
+        if e.1 | e.2 != 0 {
+            out.push(e);
+        }
+    }
+    out
+}
+
+/// [`split_literal_words`] literal by literal, as it was (the test's
+/// reference).
+#[cfg(test)]
+fn split_literal_words_reference(
+    n: usize,
+    lits: &Bits,
+    pos: &Bits,
+    neg: &Bits,
+) -> Vec<(u32, u64, u64)> {
     let mut out: Vec<(u32, u64, u64)> = Vec::new();
     let mut add = |v: usize, positive: bool| {
         let w = (v / 64) as u32;
@@ -584,6 +619,33 @@ fn split_literal_words(n: usize, lits: &Bits, pos: &Bits, neg: &Bits) -> Vec<(u3
 mod tests {
     use super::super::{Frequency, Mode, VersionSpaceSkill};
     use crate::ir::{Bits, Condition, Cube, Effect};
+
+    /// The literal sets split on words against the literal-by-literal
+    /// split, on random literal sets and boundaries (widths on and off word
+    /// boundaries, dense and sparse literal sets).
+    #[test]
+    fn split_on_words_is_the_literal_by_literal_split() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(12);
+        for case in 0..2_000 {
+            let n = [1, 7, 63, 64, 65, 127, 128, 129, 300, 1000][case % 10];
+            let density = [0.01, 0.1, 0.5, 0.9][case / 10 % 4];
+            let mut random =
+                |len: usize| Bits::from_indices(len, (0..len).filter(|_| rng.gen_bool(density)));
+            let lits = random(2 * n);
+            let pos = random(n);
+            let neg = random(n);
+            let mut lits_sparse = lits.clone();
+            lits_sparse.compact();
+            for l in [&lits, &lits_sparse] {
+                assert_eq!(
+                    super::split_literal_words(n, l, &pos, &neg),
+                    super::split_literal_words_reference(n, l, &pos, &neg),
+                    "case {case}, n {n}"
+                );
+            }
+        }
+    }
 
     #[test]
     fn a_skill_that_deletes_its_precondition_keeps_it() {
