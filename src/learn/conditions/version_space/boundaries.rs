@@ -316,13 +316,19 @@ impl VersionSpaceSkill {
         let k_s = tolerated(n_s, self.noise);
         let mut s_pos = Bits::zeros(self.n);
         let mut s_neg = Bits::zeros(self.n);
-        for v in 0..self.n {
-            if n_s - self.succ_true(v) <= k_s && !self.effect.set.get(v) {
-                s_pos.set(v, true);
+        // Word by word (asked after every observation once a success is
+        // recorded: bit by bit it was 3% of a learning run at 1,000
+        // variables, issue #21).
+        let (pw, nw) = (s_pos.words_mut(), s_neg.words_mut());
+        for i in 0..self.n.div_ceil(64) {
+            let (mut p, mut g) = (0u64, 0u64);
+            for b in 0..(self.n - 64 * i).min(64) {
+                let c = self.succ_true(64 * i + b);
+                p |= u64::from(n_s - c <= k_s) << b;
+                g |= u64::from(c <= k_s) << b;
             }
-            if self.succ_true(v) <= k_s && !self.effect.clear.get(v) {
-                s_neg.set(v, true);
-            }
+            pw[i] = p & !self.effect.set.word(i);
+            nw[i] = g & !self.effect.clear.word(i);
         }
         (s_pos, s_neg)
     }
