@@ -289,18 +289,19 @@ impl VersionSpaceSkill {
     /// Whether some plausible conjunction within `S` holds in `s`: the
     /// literals of `S` true there hit every violation `core` hits.
     fn plausible_at(&self, s: &State) -> bool {
+        self.plausible_among(s, self.required_words.iter().map(Vec::as_slice))
+    }
+
+    /// [`Self::plausible_at`] with the required violations `required`:
+    /// `required_words` or any part of it that holds, for each violation
+    /// left out, one whose literals it holds (hitting that one hits it).
+    fn plausible_among<'a>(
+        &self,
+        s: &State,
+        required: impl Iterator<Item = &'a [(u32, u64, u64)]>,
+    ) -> bool {
         // `core` is within `S` and hits every required violation.
-        if self.core_words.holds(s) {
-            return true;
-        }
-        // A violation's literal is held where it is a literal of `S`
-        // (`required_words` keeps only those) true in `s`.
-        self.required_words.iter().all(|v| {
-            v.iter().any(|&(w, pos, neg)| {
-                let x = s.word(w as usize);
-                (pos & x) | (neg & !x) != 0
-            })
-        })
+        self.core_words.holds(s) || hits_each(s, required)
     }
 
     /// Whether the condition is settled by the states seen (`visited`:
@@ -412,13 +413,14 @@ impl VersionSpaceSkill {
         let (s_pos_w, s_neg_w) = (self.s_pos.words(), self.s_neg.words());
         let never_failed_w = never_failed.words();
         let sampled = |s: &State| self.seen_hashes.contains(&state_hash(s)) && self.was_sampled(s);
+        let required = minimal_word_lists(&self.required_words);
         for s in visited {
             if s.len() != n || self.effect_words.holds_in(s) {
                 continue;
             }
             let g = self.conj_words.holds(s);
             if !self.specific_holds(s)
-                && (g || self.plausible_at(s))
+                && (g || self.plausible_among(s, required.iter().copied()))
                 && !(skip_sampled && sampled(s))
             {
                 ambiguous = true;
@@ -545,8 +547,123 @@ impl VersionSpaceSkill {
     }
 }
 
+/// Whether `s` holds a literal of each violation (variable word lists,
+/// as `required_words`: a violation's literal is held where it is a
+/// literal of `S`, which `required_words` keeps only, true in `s`).
+fn hits_each<'a>(s: &State, mut required: impl Iterator<Item = &'a [(u32, u64, u64)]>) -> bool {
+    required.all(|v| {
+        v.iter().any(|&(w, pos, neg)| {
+            let x = s.word(w as usize);
+            (pos & x) | (neg & !x) != 0
+        })
+    })
+}
+
+/// The lists of `lists` that hold no other one, fewest literals first
+/// (the likeliest to be missed by a state, so [`hits_each`] stops early);
+/// of equal ones the first. [`hits_each`] gives the same answer on them
+/// as on all of `lists` in every state: the report asks it of every
+/// visited state for every primitive (issue #21).
+fn minimal_word_lists(lists: &[Vec<(u32, u64, u64)>]) -> Vec<&[(u32, u64, u64)]> {
+    let size = |v: &[(u32, u64, u64)]| -> u32 {
+        v.iter()
+            .map(|&(_, p, g)| p.count_ones() + g.count_ones())
+            .sum()
+    };
+    let mut by_size: Vec<&[(u32, u64, u64)]> = lists.iter().map(Vec::as_slice).collect();
+    by_size.sort_by_cached_key(|v| size(v));
+    let mut kept: Vec<&[(u32, u64, u64)]> = Vec::with_capacity(by_size.len());
+    for v in by_size {
+        if !kept.iter().any(|k| word_list_within(k, v)) {
+            kept.push(v);
+        }
+    }
+    kept
+}
+
+/// Whether every literal of `a` is one of `b` (both ascending variable
+/// word lists with nonzero parts, as `required_words`).
+fn word_list_within(a: &[(u32, u64, u64)], b: &[(u32, u64, u64)]) -> bool {
+    let mut j = 0;
+    a.iter().all(|&(w, p, g)| {
+        while j < b.len() && b[j].0 < w {
+            j += 1;
+        }
+        j < b.len() && b[j].0 == w && p & !b[j].1 == 0 && g & !b[j].2 == 0
+    })
+}
+
 #[cfg(test)]
 mod tests {
+    /// The minimal violation lists answer [`super::hits_each`] as all of
+    /// them do, on random lists (many nested in others, duplicates, empty
+    /// ones) and random states.
+    #[test]
+    fn the_minimal_violations_are_hit_where_all_are() {
+        use crate::ir::Bits;
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(21);
+        let mut dropped = 0;
+        for case in 0..400 {
+            let n: usize = [5, 64, 130, 1000][case % 4];
+            let words = n.div_ceil(64);
+            let live = |w: usize| {
+                if w == n / 64 {
+                    (1u64 << (n % 64)) - 1
+                } else {
+                    u64::MAX
+                }
+            };
+            let sparse = |rng: &mut rand_chacha::ChaCha8Rng| {
+                let mut x = u64::MAX;
+                for _ in 0..rng.gen_range(1..6) {
+                    x &= rng.gen::<u64>();
+                }
+                x
+            };
+            let mut lists: Vec<Vec<(u32, u64, u64)>> = Vec::new();
+            for _ in 0..rng.gen_range(0..30) {
+                let list: Vec<(u32, u64, u64)> = if !lists.is_empty() && rng.gen_bool(0.5) {
+                    // A superset (or a copy) of an earlier list.
+                    let base = &lists[rng.gen_range(0..lists.len())];
+                    base.iter()
+                        .map(|&(w, p, g)| {
+                            let m = live(w as usize);
+                            (w, (p | sparse(&mut rng)) & m, (g | sparse(&mut rng)) & m)
+                        })
+                        .collect()
+                } else if rng.gen_bool(0.03) {
+                    Vec::new()
+                } else {
+                    let mut list = Vec::new();
+                    for w in 0..words {
+                        if rng.gen_bool(0.4) {
+                            let m = live(w);
+                            let e = (w as u32, sparse(&mut rng) & m, sparse(&mut rng) & m);
+                            if e.1 | e.2 != 0 {
+                                list.push(e);
+                            }
+                        }
+                    }
+                    list
+                };
+                lists.push(list);
+            }
+            let minimal = super::minimal_word_lists(&lists);
+            dropped += lists.len() - minimal.len();
+            for _ in 0..50 {
+                let density = rng.gen_range(0.0..1.0);
+                let s = Bits::from_indices(n, (0..n).filter(|_| rng.gen_bool(density)));
+                assert_eq!(
+                    super::hits_each(&s, minimal.iter().copied()),
+                    super::hits_each(&s, lists.iter().map(Vec::as_slice)),
+                    "case {case}"
+                );
+            }
+        }
+        assert!(dropped > 1_000, "only {dropped} lists dropped");
+    }
+
     use super::super::{Frequency, VersionSpaceSkill};
     use crate::ir::{Bits, Condition, Cube, Effect, State};
     use std::collections::BTreeSet;
