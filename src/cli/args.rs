@@ -365,6 +365,11 @@ pub fn probability(s: &str) -> Result<f64, String> {
     float_in(s, 0.0, 1.0, false, "a probability from 0 to 1")
 }
 
+/// A label-noise rate for `--label-noise`.
+pub fn label_noise(s: &str) -> Result<f64, String> {
+    float_in(s, 0.0, 0.5, false, "a rate from 0 to 0.5")
+}
+
 /// A Poisson mean for `gen random --lambda`: parents per variable.
 pub fn lambda(s: &str) -> Result<f64, String> {
     float_in(

@@ -54,6 +54,12 @@ pub struct Args {
     /// omp-gmm learns from every step, repeated states included.
     #[arg(long)]
     pub every_sample: bool,
+    /// version-space: the rate at which an outcome may be mislabelled
+    /// (`hpdc run --label-noise`); the default is `run`'s default
+    /// profile's, 0 (exact outcomes). A log of a `--profile paper` or
+    /// `reference` run learns as online with 0.002. 0 to 0.5.
+    #[arg(long, value_name = "RATE", default_value_t = 0.0, allow_negative_numbers = true, value_parser = args::label_noise)]
+    pub label_noise: f64,
     /// Learn conditions only: ignore the log's learned-from episodes.
     #[arg(long)]
     pub no_learn_skills: bool,
@@ -106,6 +112,7 @@ pub fn run(a: Args) -> Result<(), CliError> {
         min_successes: a.gmm_min_successes,
         every_sample: a.every_sample,
         seed: a.seed,
+        noise_rate: a.label_noise,
         ..LearnerParams::default()
     };
     let kind = match a.condition_learner {

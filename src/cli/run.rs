@@ -158,6 +158,15 @@ pub struct Args {
     /// Reported as `questions`. 0 to 100000.
     #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = args::usize_in::<0, 100_000>)]
     pub questions: Option<usize>,
+    /// version-space: the rate at which an outcome may be mislabelled (an
+    /// environment whose success reports are sometimes wrong). 0: every
+    /// outcome is exact (the built-in simulator's noise flips state
+    /// variables, never outcomes), so one success outside a literal drops
+    /// it and a failure where every kept literal held names the two
+    /// variables each success had one of. The hpdc profile: 0; paper and
+    /// reference: 0.002. Reported as `label-noise`. 0 to 0.5.
+    #[arg(long, value_name = "RATE", allow_negative_numbers = true, value_parser = args::label_noise)]
+    pub label_noise: Option<f64>,
     /// Which planner makes the agent's plans: `regression` (the paper's
     /// Algorithm 1) or `search` (a complete search over primitive skills
     /// under the agent's belief, replanned after any surprise; Algorithm 1
@@ -289,6 +298,7 @@ fn choices(a: &Args) -> Choices {
         probe_order: a.probe_order.map(Into::into),
         experiments: a.experiments,
         questions: a.questions,
+        label_noise: a.label_noise,
         planner: a.planner.map(Into::into),
         advance: a.advance.map(Into::into),
     }

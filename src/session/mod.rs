@@ -58,6 +58,7 @@ pub struct Choices {
     pub probe_order: Option<ProbeOrder>,
     pub experiments: Option<usize>,
     pub questions: Option<usize>,
+    pub label_noise: Option<f64>,
     pub planner: Option<PlannerKind>,
     pub advance: Option<Advance>,
 }
@@ -132,6 +133,7 @@ pub enum LearnerSpec {
         probe_order: ProbeOrder,
         experiments: usize,
         questions: usize,
+        label_noise: f64,
     },
 }
 
@@ -244,6 +246,7 @@ impl RunSpec {
                 probe_order: choices.probe_order.unwrap_or(d.probe_order),
                 experiments: choices.experiments.unwrap_or(d.experiments),
                 questions: choices.questions.unwrap_or(d.questions),
+                label_noise: choices.label_noise.unwrap_or(d.label_noise),
             },
         });
         let (successes_to_pass, max_episodes_per_goal) = if learns { (5, 50) } else { (1, 20) };
@@ -405,12 +408,14 @@ impl RunSpec {
                 probe_order,
                 experiments,
                 questions,
+                label_noise,
             }) => s.extend([
                 ("condition-learner", "version-space".to_string()),
                 ("explore", explore_name(*explore).to_string()),
                 ("probe-order", probe_order_name(*probe_order).to_string()),
                 ("experiments", experiments.to_string()),
                 ("questions", questions.to_string()),
+                ("label-noise", label_noise.to_string()),
             ]),
         }
         s.into_iter().map(|(k, v)| (k.to_string(), v)).collect()
@@ -474,8 +479,13 @@ impl RunSpec {
                 params.every_sample = *every_sample;
                 LearnerKind::OmpGmm
             }
-            LearnerSpec::VersionSpace { probe_order, .. } => {
+            LearnerSpec::VersionSpace {
+                probe_order,
+                label_noise,
+                ..
+            } => {
                 params.probe_fewest = *probe_order == ProbeOrder::FewestSuccesses;
+                params.noise_rate = *label_noise;
                 LearnerKind::VersionSpace
             }
         };

@@ -123,6 +123,11 @@ pub struct Defaults {
     /// One question episode per this many training episodes after the
     /// curriculum (`learn::questions`); 0: none.
     pub questions: usize,
+    /// `version-space`: the rate at which an outcome may be mislabelled
+    /// (`LearnerParams::noise_rate`); 0: every outcome is exact, as in
+    /// the built-in simulator, whose noise flips state variables and
+    /// never an outcome.
+    pub label_noise: f64,
     pub planner: PlannerKind,
     pub advance: Advance,
 }
@@ -159,6 +164,7 @@ const PAPER: Defaults = Defaults {
     probe_order: ProbeOrder::Random,
     experiments: 0,
     questions: 0,
+    label_noise: 0.002,
     planner: PlannerKind::Regression,
     advance: Advance::Successes,
 };
@@ -193,6 +199,10 @@ const HPDC: Defaults = Defaults {
     // plans' states never tested, then confirm the last goal again
     // (README, "Session 11").
     questions: 16,
+    // Outcomes are exact: a success outside `S` is evidence, and a
+    // failure where all of `S` held names the two variables every success
+    // had one of (README, "Session 12").
+    label_noise: 0.0,
     ..PAPER
 };
 

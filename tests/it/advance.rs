@@ -127,7 +127,7 @@ fn the_default_trains_crafting_in_under_30_episodes_with_every_used_condition_ri
 fn questions_come_after_the_curriculum_and_count_as_training_episodes() {
     let args = |q: &'static str| {
         [
-            "examples/crafting.hpd",
+            "tests/fixtures/domains/lab.hpd",
             "--learn-conditions",
             "--runs",
             "5",
@@ -140,15 +140,19 @@ fn questions_come_after_the_curriculum_and_count_as_training_episodes() {
     for (a, b) in without.iter().zip(&with) {
         assert!(a.get("question_episodes").is_none(), "{a}");
         let asked = b["question_episodes"].as_u64().expect("questions asked");
-        // ceil(curriculum episodes / 16): crafting trains 17-26 episodes.
-        assert!((1..=2).contains(&asked), "{b}");
+        // At most ceil(curriculum episodes / 16): lab trains 19-38
+        // (crafting's outcomes, exact, often leave nothing to ask).
+        assert!((1..=3).contains(&asked), "{b}");
         assert!(
             b["train_episodes"].as_u64().unwrap() > a["train_episodes"].as_u64().unwrap() + asked,
             "the last goal trains again after the questions: {a} {b}"
         );
     }
-    let (code, out, err) =
-        crate::bin::hpdc(&["run", "examples/crafting.hpd", "--learn-conditions"]);
+    let (code, out, err) = crate::bin::hpdc(&[
+        "run",
+        "tests/fixtures/domains/lab.hpd",
+        "--learn-conditions",
+    ]);
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("of them questions)"), "{out}");
 }

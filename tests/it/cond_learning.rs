@@ -95,11 +95,12 @@ fn learning_figures_are_those_of_the_table() {
 #[test]
 fn the_json_says_what_is_uncertain_and_why() {
     // kitchen seed 0: `toast_bread` (true: a disjunction, toaster or
-    // grill, with `!holding_knife`) is planned with `knife_in_drawer` for
-    // `!holding_knife` (only a noise flip tells them apart) and the toaster
-    // only; the states seen cannot tell whether the disjunction is needed
-    // (the alternative term's smallest sets): every candidate is reported,
-    // and the condition is not counted as wrong.
+    // grill, with `!holding_knife`) is planned with the toaster only (no
+    // step ran with the grill on and the toaster off, nor while holding
+    // the knife), and the states seen cannot rule out the rest: every
+    // candidate is reported, its own condition first, among them the two
+    // variables every success had one of (`uncovered_pair` with exact
+    // outcomes), and the condition is not counted as wrong.
     let o = crate::bin::command()
         .args([
             "run",
@@ -123,30 +124,32 @@ fn the_json_says_what_is_uncertain_and_why() {
     let toast = row("toast_bread");
     assert_eq!(toast["settled"], false, "{toast}");
     assert_eq!(toast["class"], "uncertain", "{toast}");
-    assert_eq!(
-        toast["candidates"],
-        serde_json::json!([
-            "bread_out & toaster_plugged & knife_in_drawer",
-            "bread_out & toaster_plugged & !grill_on & knife_in_drawer & !toast_buttered",
-            "(bread_out & toaster_plugged & knife_in_drawer) | (bread_out & grill_on & knife_in_drawer) | (holding_milk & bread_out & knife_in_drawer) | (fridge_open & toaster_plugged & knife_in_drawer)"
-        ])
+    assert_eq!(toast["learned"], "bread_out & toaster_plugged", "{toast}");
+    let candidates = toast["candidates"].as_array().expect("candidates");
+    assert_eq!(candidates[0], toast["learned"], "{toast}");
+    assert!(
+        candidates
+            .iter()
+            .any(|c| c.as_str().is_some_and(|c| c.matches(" | ").count() == 1)),
+        "a two-term candidate: {toast}"
     );
-    // `take_milk` learned its truth, `fridge_open & !holding_milk` (two
-    // failures holding the milk support `!holding_milk`), and is right,
-    // though the learner still lists what the states seen cannot rule
-    // out, its own condition first.
+    // `take_milk` learned `fridge_open` (true: `fridge_open &
+    // !holding_milk`): holding the milk, its effect already holds, and
+    // only a noise flip shows the rest; the truth is the second
+    // candidate, and the condition is uncertain, not wrong.
     let milk = row("take_milk");
-    assert_eq!(milk["class"], "right", "{milk}");
+    assert_eq!(milk["class"], "uncertain", "{milk}");
     assert_eq!(milk["settled"], false, "{milk}");
     assert_eq!(milk["candidates"][0], milk["learned"], "{milk}");
-    // `take_knife` (true: `!holding_knife`) learned `none`: the two agree
-    // on every state it was seen in (its effect holds wherever the truth
-    // fails), and no state seen tells them apart, so the learner calls it
-    // settled: not identifiable is the report's word for it, not a miss.
-    let knife = row("take_knife");
-    assert_eq!(knife["class"], "not_identifiable", "{knife}");
-    assert_eq!(knife["settled"], true, "{knife}");
-    assert!(knife["candidates"].is_null(), "{knife}");
+    assert_eq!(milk["candidates"][1], milk["true"], "{milk}");
+    // `close_fridge` (true: `fridge_open`) learned `none`: its effect
+    // holds wherever the truth fails, so no state seen tells them apart
+    // and the learner calls it settled: not identifiable is the report's
+    // word for it, not a miss.
+    let close = row("close_fridge");
+    assert_eq!(close["class"], "not_identifiable", "{close}");
+    assert_eq!(close["settled"], true, "{close}");
+    assert!(close["candidates"].is_null(), "{close}");
     // Conditions right per training step: `fill_kettle` (no condition)
     // is right before any step, `pour_water` after some, and the
     // uncertain `toast_bread` is not right when training ends.

@@ -77,7 +77,9 @@ impl VersionSpaceSkill {
         // contradicting success (or a new tolerance), and `G` stays a
         // minimum hitting set when the new failure already violates it.
         let (s_pos, s_neg) = self.specific_boundary();
-        if s_pos != self.s_pos || s_neg != self.s_neg || self.successes.len() == 1 {
+        // A success may end a pair's cover (`violation`): rebuilt then too.
+        let paired = success && self.paired > 0;
+        if s_pos != self.s_pos || s_neg != self.s_neg || self.successes.len() == 1 || paired {
             self.s_pos = s_pos;
             self.s_neg = s_neg;
             self.rebuild_violations();
@@ -89,6 +91,7 @@ impl VersionSpaceSkill {
                     self.set_conj(self.prune(&self.hit));
                 }
                 Some(v) => {
+                    self.paired += usize::from(self.violates_no_literal(s));
                     *self.violations.entry(v).or_insert(0) += 1;
                     // A new set the hitting set misses, or a known one it
                     // missed because its negative literals lacked support
@@ -333,29 +336,49 @@ impl VersionSpaceSkill {
         (s_pos, s_neg)
     }
 
-    /// The literals of `S` a failure violates (`None`: none of them).
+    /// Whether every literal of `S` holds in `f`.
+    fn violates_no_literal(&self, f: &State) -> bool {
+        self.s_pos.is_subset(f) && !self.s_neg.intersects(f)
+    }
+
+    /// The literals of `S` a failure violates; where it violates none,
+    /// with exact labels, the pair of variables every success had one of
+    /// and `f` has neither of ([`Self::uncovered_pair`]); `None`: nothing
+    /// explains it (a flaky skill, or a disjunction of more).
     pub(super) fn violation(&self, f: &State) -> Option<Bits> {
         let pos = self.s_pos.and_not(f);
         let neg = self.s_neg.and(f);
         if pos.none() && neg.none() {
-            return None;
+            // Exact labels: a failure where all of `S` held, with two
+            // variables false that every success had one of, names them
+            // (`Self::uncovered_pair`): the condition's disjunction, not
+            // a flaky skill.
+            return self.uncovered_pair(f).map(|(v, w)| {
+                literal_set(
+                    self.n,
+                    &Bits::from_indices(self.n, [v, w]),
+                    &Bits::zeros(self.n),
+                )
+            });
         }
         Some(literal_set(self.n, &pos, &neg))
     }
 
     fn rebuild_violations(&mut self) {
         let mut violations = BTreeMap::new();
-        let mut unexplained = 0;
+        let (mut unexplained, mut paired) = (0, 0);
         for f in &self.failures {
             match self.violation(f) {
                 None => unexplained += 1,
                 Some(v) => {
+                    paired += usize::from(self.violates_no_literal(f));
                     *violations.entry(v).or_insert(0) += 1;
                 }
             }
         }
         self.violations = violations;
         self.unexplained = unexplained;
+        self.paired = paired;
     }
 
     /// `G`: a minimum-cost hitting set of the violations.

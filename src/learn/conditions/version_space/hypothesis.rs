@@ -189,8 +189,11 @@ impl VersionSpaceSkill {
                 Mode::Conjunction => {
                     // S does not hold and some plausible conjunction does
                     // (G, another hitting set, or G without a weak literal),
-                    // or G with one literal widened to a disjunction does.
-                    (!self.specific_holds(s)
+                    // or G with one literal widened to a disjunction does,
+                    // or (exact labels) S holds but a disjunction of two
+                    // variables the successes could stand for does not.
+                    let specific = self.specific_holds(s);
+                    (!specific
                         && (self.conj_words.holds(s) || {
                             rare = self.plausible_at(s);
                             rare
@@ -199,6 +202,7 @@ impl VersionSpaceSkill {
                             rare = self.widening_at(s);
                             rare
                         }
+                        || (specific && self.uncovered_pair(s).is_some())
                 }
                 Mode::Disjunction => self.disj_candidates.intersects(s) && !self.disj.intersects(s),
             }
@@ -279,6 +283,58 @@ impl VersionSpaceSkill {
                 .map(|v| (v, true))
                 .chain(self.s_neg.ones_iter().map(|v| (v, false))),
         ))
+    }
+
+    /// With exact labels (no label-noise tolerance): two variables `v`,
+    /// `w`, both false in `s`, such that every success so far had `v` or
+    /// `w` true, where `G` holds in `s`. `G & (v | w)` then explains every
+    /// sample as well as `G` and fails in `s`: a disjunction whose terms
+    /// each dropped out of `S` (lab's `heat_tube`, `spun & (burner_on |
+    /// hotplate_on)`, learned `spun` when no step ran with neither) is
+    /// not settled until the skill runs in such a state. Two variables at
+    /// most: the conditions people write, and a cover by many incidental
+    /// variables explains nothing. With a tolerance, `S` keeps a literal
+    /// few successes contradict, and the boundaries judge that instead.
+    pub(super) fn uncovered_pair(&self, s: &State) -> Option<(usize, usize)> {
+        if !self.conj_words.holds(s) {
+            return None;
+        }
+        self.covering_pair(s)
+    }
+
+    /// Two variables false in `s` such that every success had one of them
+    /// true (exact labels only; [`Self::uncovered_pair`] says why), the
+    /// first such pair in variable order.
+    pub(super) fn covering_pair(&self, s: &State) -> Option<(usize, usize)> {
+        if self.noise > 0.0 || self.successes.len() < 2 {
+            return None;
+        }
+        // The variables false in `s` a disjunct may be.
+        let open = Bits::ones(self.n)
+            .and_not(s)
+            .and_not(&self.effect_vars)
+            .and_not(&self.s_pos);
+        let first = self.successes[0].and(&open);
+        for v in first.ones_iter() {
+            let mut common: Option<Bits> = None;
+            for x in self.successes.iter().filter(|x| !x.get(v)) {
+                let c = common.get_or_insert_with(|| open.clone());
+                c.and_assign(x);
+                if c.none() {
+                    break;
+                }
+            }
+            match common {
+                // `v` alone covers every success: it would be in `S`.
+                None => continue,
+                Some(c) => {
+                    if let Some(w) = c.ones_iter().next() {
+                        return Some((v.min(w), v.max(w)));
+                    }
+                }
+            }
+        }
+        None
     }
 
     /// Whether every literal of `S` holds in `s`.
@@ -392,6 +448,7 @@ impl VersionSpaceSkill {
             Vec::new()
         };
         let mut widened: BTreeSet<Cube> = BTreeSet::new();
+        let mut pairs: BTreeSet<(usize, usize)> = BTreeSet::new();
         let mut ambiguous = false;
         // The variables a disjunct may be: never true in a failure, not
         // the effect's (a state adds those of them true in it).
@@ -434,6 +491,13 @@ impl VersionSpaceSkill {
                 if !g && others.len() < 2 {
                     others.insert(self.hitting_set_in(s));
                 }
+            } else if g && !sampled(s) && pairs.len() < super::DISJUNCT_CANDIDATES && {
+                match self.uncovered_pair(s) {
+                    Some(p) => pairs.insert(p),
+                    None => false,
+                }
+            } {
+                ambiguous = true;
             } else if disjunctions && !g && !sampled(s) {
                 let sw = s.words();
                 for (d, (&f, &x)) in disjuncts_w.iter_mut().zip(never_failed_w.iter().zip(&*sw)) {
@@ -501,6 +565,12 @@ impl VersionSpaceSkill {
                 .filter(|c| *c != self.conj)
                 .map(Condition::from_cube),
         );
+        for (v, w) in pairs {
+            let term = |x: usize| Cube::from_literals(n, self.conj.literals().chain([(x, true)]));
+            candidates.push(Condition {
+                cubes: vec![term(v), term(w)],
+            });
+        }
         if disjuncts.any() || !widened.is_empty() {
             let mut wider = general;
             let singles = disjuncts
@@ -667,6 +737,58 @@ mod tests {
     use super::super::{Frequency, VersionSpaceSkill};
     use crate::ir::{Bits, Condition, Cube, Effect, State};
     use std::collections::BTreeSet;
+
+    #[test]
+    fn a_pair_every_success_had_one_of_is_asked_and_then_learned() {
+        // Skill 5 sets x5 and needs x0 & (x1 | x2) (lab's `heat_tube`).
+        // Successes in {x0, x1, x3} and {x0, x2, x4}, no failure: with
+        // exact outcomes S = x0 and G = none, and a state holding x0 would
+        // settle nothing; but every success had x1 or x2, so where both are
+        // false the skill is worth running, and the report lists
+        // `x1 | x2` (G & (x1 | x2)).
+        let n = 6;
+        let effect = Effect::from_literals(n, [(5, true)]);
+        let st = |v: &[usize]| Bits::from_indices(n, v.iter().copied());
+        let mut freq = Frequency::new(n);
+        let mut k = VersionSpaceSkill::new(n, &effect, 0.0);
+        for s in [st(&[0, 1, 3]), st(&[0, 2, 4])] {
+            freq.add(&s);
+            k.observe(&s, true, &freq);
+        }
+        assert_eq!(k.uncovered_pair(&st(&[0])), Some((1, 2)));
+        assert_eq!(k.uncovered_pair(&st(&[0, 3])), Some((1, 2)));
+        assert_eq!(
+            k.uncovered_pair(&st(&[0, 1, 3, 4])),
+            None,
+            "the first success's variables all hold: no pair is false here"
+        );
+        assert!(k.uncertain(&st(&[0])));
+        let visited: BTreeSet<State> = [st(&[0, 1, 3]), st(&[0, 2, 4]), st(&[0])].into();
+        let c = k.certainty(&visited, true);
+        assert!(!c.settled);
+        let pair = Condition {
+            cubes: vec![
+                Cube::from_literals(n, [(1, true)]),
+                Cube::from_literals(n, [(2, true)]),
+            ],
+        };
+        assert!(c.candidates.contains(&pair), "{:?}", c.candidates);
+        // With a label-noise tolerance the pair is not asked: `S` keeps
+        // what few successes contradict instead.
+        let mut tolerant = VersionSpaceSkill::new(n, &effect, 0.002);
+        for s in [st(&[0, 1, 3]), st(&[0, 2, 4])] {
+            tolerant.observe(&s, true, &freq);
+        }
+        assert_eq!(tolerant.uncovered_pair(&st(&[0])), None);
+        // A failure where all of S held names the pair: G takes one of
+        // its variables, and the planner no longer runs the skill with
+        // neither (a flaky skill's failure would name nothing).
+        freq.add(&st(&[0]));
+        k.observe(&st(&[0]), false, &freq);
+        let g = k.hypothesis().expect("a hypothesis");
+        assert!(!g.holds(&st(&[0])), "{g:?}");
+        assert!(k.fails_in(&st(&[0, 3])));
+    }
 
     #[test]
     fn uncertain_where_general_and_specific_boundaries_disagree() {

@@ -219,6 +219,10 @@ pub struct VersionSpaceSkill {
     /// a learning run at 1,000 variables (issue #21).
     required_words: Vec<Vec<(u32, u64, u64)>>,
     unexplained: usize,
+    /// Failures whose violation is a pair of variables outside `S`
+    /// ([`Self::uncovered_pair`]): a success may end the pair's cover, so
+    /// each success rebuilds the violations while there are any.
+    paired: usize,
     /// Failures explained only by weakly supported negative literals.
     unsupported: usize,
     disj_candidates: Bits,
@@ -274,6 +278,7 @@ impl VersionSpaceSkill {
             core_words: CubeWords::default(),
             required_words: Vec::new(),
             unexplained: 0,
+            paired: 0,
             unsupported: 0,
             disj_candidates: Bits::zeros(n),
             disj: Bits::zeros(n),
