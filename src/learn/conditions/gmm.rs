@@ -13,7 +13,7 @@
 //! when a covariance cannot be factorised or there are fewer points than
 //! components), or draw from anything but the generator it is handed.
 
-use super::linalg::{cholesky, forward_substitute, log_det_from_cholesky};
+use super::linalg::{cholesky_into, forward_substitute, log_det_from_cholesky};
 use crate::math;
 use crate::sim::Rng64;
 use rand::Rng;
@@ -59,6 +59,35 @@ const LN_2PI: f64 = 1.837_877_066_409_345_3;
 /// Points whose densities an E-step computes together
 /// ([`Gmm::block_log_probs`]).
 const LANES: usize = 4;
+
+/// One fit's buffers, allocated once for all its EM iterations.
+struct EmWork {
+    /// E-step: one point's log densities, a block's, and the forward
+    /// substitutions' rows.
+    lp: Vec<f64>,
+    block: Vec<[f64; LANES]>,
+    buf: Vec<f64>,
+    lanes: Vec<[f64; LANES]>,
+    /// M-step: each point's weighted responsibility for one component,
+    /// the points where it is not zero, and their offsets from the mean.
+    r: Vec<f64>,
+    live: Vec<usize>,
+    diff: Vec<f64>,
+}
+
+impl EmWork {
+    fn new(n: usize, d: usize, k: usize) -> EmWork {
+        EmWork {
+            lp: vec![0.0; k],
+            block: vec![[0.0; LANES]; k],
+            buf: vec![0.0; d],
+            lanes: vec![[0.0; LANES]; d],
+            r: vec![0.0; n],
+            live: Vec::with_capacity(n),
+            diff: vec![0.0; n * d],
+        }
+    }
+}
 
 impl Gmm {
     /// Fit to `x` (row-major `n × d`). `None` when `n < components`, the
@@ -125,12 +154,13 @@ impl Gmm {
             iterations: 0,
             converged: false,
         };
-        gmm.m_step(x, w, &resp, opts)?;
+        let mut work = EmWork::new(n, d, k);
+        gmm.m_step(x, w, &resp, opts, &mut work)?;
         let mut lower_bound = f64::NEG_INFINITY;
         for it in 1..=opts.max_iter {
             let prev = lower_bound;
-            lower_bound = gmm.e_step(x, w, &mut resp);
-            gmm.m_step(x, w, &resp, opts)?;
+            lower_bound = gmm.e_step(x, w, &mut resp, &mut work);
+            gmm.m_step(x, w, &resp, opts, &mut work)?;
             gmm.iterations = it;
             if (lower_bound - prev).abs() < opts.tol {
                 gmm.converged = true;
@@ -195,31 +225,34 @@ impl Gmm {
     /// Points go through [`Gmm::block_log_probs`] [`LANES`] at a time
     /// (the rest one by one), each with exactly the operations of
     /// [`Gmm::weighted_log_probs`], and are summed in point order.
-    fn e_step(&self, x: &[f64], w: &[f64], resp: &mut [f64]) -> f64 {
+    fn e_step(&self, x: &[f64], w: &[f64], resp: &mut [f64], work: &mut EmWork) -> f64 {
         let (k, d) = (self.components(), self.d);
         let n = w.len();
-        let mut lp = vec![0.0; k];
-        let mut block = vec![[0.0; LANES]; k];
-        let mut buf = vec![0.0; d];
-        let mut lanes = vec![[0.0; LANES]; d];
+        let EmWork {
+            lp,
+            block,
+            buf,
+            lanes,
+            ..
+        } = work;
         let mut total = 0.0;
         let terms = self.log_terms();
         let mut i = 0;
         while i < n {
             let whole = i + LANES <= n;
             if whole {
-                self.block_log_probs(&terms, &x[i * d..(i + LANES) * d], &mut block, &mut lanes);
+                self.block_log_probs(&terms, &x[i * d..(i + LANES) * d], block, lanes);
             }
             let end = if whole { i + LANES } else { i + 1 };
             for p in i..end {
                 if whole {
-                    for (o, b) in lp.iter_mut().zip(&block) {
+                    for (o, b) in lp.iter_mut().zip(block.iter()) {
                         *o = b[p - i];
                     }
                 } else {
-                    self.weighted_log_probs(&terms, &x[p * d..(p + 1) * d], &mut lp, &mut buf);
+                    self.weighted_log_probs(&terms, &x[p * d..(p + 1) * d], lp, buf);
                 }
-                let norm = log_sum_exp(&lp);
+                let norm = log_sum_exp(lp);
                 total += w[p] * norm;
                 for j in 0..k {
                     resp[p * k + j] = math::exp(lp[j] - norm);
@@ -280,19 +313,42 @@ impl Gmm {
         }
     }
 
-    fn m_step(&mut self, x: &[f64], w: &[f64], resp: &[f64], opts: &GmmOptions) -> Option<()> {
+    /// Weights, means, covariances and their factors from the
+    /// responsibilities. A point whose weighted responsibility `w·r` for a
+    /// component is exactly zero is skipped in that component's mean and
+    /// covariance: its terms there are `±0 · finite`, and adding a zero
+    /// changes no sum that starts at `+0.0` (a nonzero sum stays itself, a
+    /// zero one stays `+0.0`), so every entry has the bits the full sweep
+    /// gives. In a mixture over 0/1 patterns with 0.01 jitter most points
+    /// have a responsibility that underflows to zero for all but one
+    /// component, so this is most of the M-step's work past one component
+    /// (issue #21; `gmm::tests::m_step_equals_the_full_sweep_bit_for_bit`).
+    fn m_step(
+        &mut self,
+        x: &[f64],
+        w: &[f64],
+        resp: &[f64],
+        opts: &GmmOptions,
+        work: &mut EmWork,
+    ) -> Option<()> {
         let (k, d) = (self.components(), self.d);
         let n = w.len();
         let total: f64 = w.iter().sum();
-        let mut r = vec![0.0; n];
-        let mut diff = vec![0.0; n * d];
+        let EmWork { r, diff, live, .. } = work;
         for j in 0..k {
             // The 10·eps keeps an emptied component from dividing by zero.
             let nk: f64 = (0..n).map(|i| w[i] * resp[i * k + j]).sum::<f64>() + 10.0 * f64::EPSILON;
+            live.clear();
+            for i in 0..n {
+                r[i] = w[i] * resp[i * k + j];
+                if r[i] != 0.0 {
+                    live.push(i);
+                }
+            }
             let mean = &mut self.means[j];
             mean.iter_mut().for_each(|m| *m = 0.0);
-            for i in 0..n {
-                let r = w[i] * resp[i * k + j];
+            for &i in live.iter() {
+                let r = r[i];
                 for t in 0..d {
                     mean[t] += r * x[i * d + t];
                 }
@@ -307,18 +363,18 @@ impl Gmm {
             // every point (a row stays in cache and its loop vectorises;
             // a sweep of the whole triangle per point was a third of a
             // 1,000-variable run): each entry still adds its points'
-            // terms in point order.
-            for i in 0..n {
-                r[i] = w[i] * resp[i * k + j];
+            // terms in point order. `diff` holds the live points' rows,
+            // in order.
+            for (l, &i) in live.iter().enumerate() {
                 for t in 0..d {
-                    diff[i * d + t] = x[i * d + t] - mean[t];
+                    diff[l * d + t] = x[i * d + t] - mean[t];
                 }
             }
             for a in 0..d {
                 let row = &mut cov[a * d..=a * d + a];
-                for (i, &ri) in r.iter().enumerate() {
-                    let di = &diff[i * d..=i * d + a];
-                    let ra = ri * di[a];
+                for (l, &i) in live.iter().enumerate() {
+                    let di = &diff[l * d..=l * d + a];
+                    let ra = r[i] * di[a];
                     for (c, &db) in row.iter_mut().zip(di) {
                         *c += ra * db;
                     }
@@ -333,7 +389,7 @@ impl Gmm {
                     cov[b * d + a] = cov[a * d + b];
                 }
             }
-            self.chol[j] = cholesky(cov, d)?;
+            cholesky_into(cov, d, &mut self.chol[j])?;
             self.weights[j] = nk / total;
         }
         Some(())
@@ -583,7 +639,8 @@ mod tests {
             let k = g.components();
             // E-step: blocks against single points.
             let mut resp = vec![0.0; n * k];
-            g.e_step(&x, &w, &mut resp);
+            let mut work = EmWork::new(n, d, k);
+            g.e_step(&x, &w, &mut resp, &mut work);
             let terms = g.log_terms();
             let (mut lp, mut buf) = (vec![0.0; k], vec![0.0; d]);
             for i in 0..n {
@@ -592,13 +649,53 @@ mod tests {
                 let want: Vec<f64> = lp.iter().map(|l| math::exp(l - norm)).collect();
                 assert_eq!(bits(&resp[i * k..(i + 1) * k]), bits(&want), "case {case}");
             }
-            // M-step: the row-by-row covariance against the per-point sweep.
-            let mut m = g.clone();
-            m.m_step(&x, &w, &resp, &opts).expect("definite");
+            // M-step: the row-by-row covariance over the points with a
+            // nonzero responsibility against the per-point sweep over all
+            // of them, with the E-step's responsibilities and with some
+            // made exactly zero (hard assignments, as 0/1 patterns give).
+            let mut hard = resp.clone();
+            for (i, row) in hard.chunks_mut(k).enumerate() {
+                for (j, r) in row.iter_mut().enumerate() {
+                    if *r < 0.5 || (i + j) % 5 == 0 {
+                        *r = 0.0;
+                    }
+                }
+            }
+            for resp in [&resp, &hard] {
+                let mut m = g.clone();
+                if m.m_step(&x, &w, resp, &opts, &mut work).is_none() {
+                    continue;
+                }
+                full_sweep_m_step(&m, &x, &w, resp, &opts, case);
+            }
+        }
+    }
+
+    /// The M-step's results for `resp`, each computed over every point
+    /// (zero responsibilities included) with the one-point arithmetic.
+    fn full_sweep_m_step(
+        m: &Gmm,
+        x: &[f64],
+        w: &[f64],
+        resp: &[f64],
+        opts: &GmmOptions,
+        case: usize,
+    ) {
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        let (n, d, k) = (w.len(), m.d, m.components());
+        {
             for j in 0..k {
-                let mean = &m.means[j];
                 let nk: f64 =
                     (0..n).map(|i| w[i] * resp[i * k + j]).sum::<f64>() + 10.0 * f64::EPSILON;
+                let mut mean = vec![0.0; d];
+                for i in 0..n {
+                    let r = w[i] * resp[i * k + j];
+                    for t in 0..d {
+                        mean[t] += r * x[i * d + t];
+                    }
+                }
+                mean.iter_mut().for_each(|m| *m /= nk);
+                assert_eq!(bits(&m.means[j]), bits(&mean), "case {case}");
                 let mut cov = vec![0.0; d * d];
                 let mut diff = vec![0.0; d];
                 for i in 0..n {
@@ -623,6 +720,8 @@ mod tests {
                     }
                 }
                 assert_eq!(bits(&m.covariances[j]), bits(&cov), "case {case}");
+                let l = super::super::linalg::cholesky(&cov, d).expect("definite");
+                assert_eq!(bits(&m.chol[j]), bits(&l), "case {case}");
             }
         }
     }

@@ -13,6 +13,15 @@
 /// symmetric positive-definite `a`, or `None` when a pivot is not positive.
 pub fn cholesky(a: &[f64], n: usize) -> Option<Vec<f64>> {
     let mut l = vec![0.0; n * n];
+    cholesky_into(a, n, &mut l)?;
+    Some(l)
+}
+
+/// [`cholesky`] into `l` (`n × n`, its upper part zero, as a factor this
+/// wrote leaves it): the same operations, without allocating. Every entry
+/// it reads was written earlier in the same call. `None` when a pivot is
+/// not positive (`l` is then partly overwritten).
+pub fn cholesky_into(a: &[f64], n: usize, l: &mut [f64]) -> Option<()> {
     for i in 0..n {
         for j in 0..=i {
             let mut sum = a[i * n + j];
@@ -29,7 +38,7 @@ pub fn cholesky(a: &[f64], n: usize) -> Option<Vec<f64>> {
             }
         }
     }
-    Some(l)
+    Some(())
 }
 
 /// Solve `L y = b` in place (`L` lower triangular, row-major, `n × n`).
