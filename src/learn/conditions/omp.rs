@@ -124,8 +124,15 @@ pub trait Gram {
     fn gram_path(&self) -> bool;
     /// `G[j][j]`.
     fn diagonal(&self, j: usize) -> f64;
-    /// Column `j`: `G[c][j]` for every `c`.
-    fn column(&self, j: usize) -> Vec<f64>;
+    /// Column `j` into `out` (whatever it held replaced): `G[c][j]` for
+    /// every `c`.
+    fn column_into(&self, j: usize, out: &mut Vec<f64>);
+    /// Column `j` as a new vector.
+    fn column(&self, j: usize) -> Vec<f64> {
+        let mut out = Vec::new();
+        self.column_into(j, &mut out);
+        out
+    }
 }
 
 impl Gram for GramProblem {
@@ -144,8 +151,9 @@ impl Gram for GramProblem {
     fn diagonal(&self, j: usize) -> f64 {
         self.gram[j * self.d + j]
     }
-    fn column(&self, j: usize) -> Vec<f64> {
-        (0..self.d).map(|c| self.gram[c * self.d + j]).collect()
+    fn column_into(&self, j: usize, out: &mut Vec<f64>) {
+        out.clear();
+        out.extend((0..self.d).map(|c| self.gram[c * self.d + j]));
     }
 }
 
@@ -175,24 +183,36 @@ pub fn pair_counts<'a>(
     j: usize,
     d: usize,
 ) -> Vec<f64> {
-    let mut pairs = vec![0.0; d];
+    let mut pairs = Vec::new();
+    pair_counts_into(rows, j, d, &mut pairs);
+    pairs
+}
+
+/// [`pair_counts`] into `out` (whatever it held replaced).
+pub fn pair_counts_into<'a>(
+    rows: impl Iterator<Item = (&'a crate::ir::State, f64)>,
+    j: usize,
+    d: usize,
+    out: &mut Vec<f64>,
+) {
+    out.clear();
+    out.resize(d, 0.0);
     for (x, m) in rows {
         if x.get(j) {
             for c in x.ones_iter() {
-                pairs[c] += m;
+                out[c] += m;
             }
         }
     }
-    pairs
 }
 
 impl<'a, P> CountGram<'a, P>
 where
-    P: Fn(usize) -> Vec<f64>,
+    P: Fn(usize, &mut Vec<f64>),
 {
-    /// `pairs(j)` gives column `j`'s pair counts ([`pair_counts`]) over
-    /// the samples `sums` and `xy` count; `y_sum`, `y_sq` as in
-    /// [`GramProblem::from_sums`].
+    /// `pairs(j, out)` puts column `j`'s pair counts ([`pair_counts`])
+    /// over the samples `sums` and `xy` count into `out`; `y_sum`, `y_sq`
+    /// as in [`GramProblem::from_sums`].
     pub fn new(
         n: f64,
         sums: &'a [f64],
@@ -202,28 +222,54 @@ where
         normalise: bool,
         pairs: P,
     ) -> Self {
+        CountGram::with_buffers(
+            n,
+            sums,
+            xy,
+            y_sum,
+            y_sq,
+            normalise,
+            pairs,
+            (Vec::new(), Vec::new()),
+        )
+    }
+
+    /// [`CountGram::new`] in the vectors of an earlier one
+    /// ([`CountGram::into_buffers`]): the same entries, without
+    /// allocating two `d`-vectors per refit.
+    #[allow(clippy::too_many_arguments)]
+    pub fn with_buffers(
+        n: f64,
+        sums: &'a [f64],
+        xy: &[f64],
+        y_sum: f64,
+        y_sq: f64,
+        normalise: bool,
+        pairs: P,
+        buffers: (Vec<f64>, Vec<f64>),
+    ) -> Self {
         let d = sums.len();
         let diag = |i: usize| sums[i] - sums[i] * sums[i] / n;
-        let scale: Vec<f64> = (0..d)
-            .map(|i| {
-                let v = diag(i);
-                if normalise && v > 0.0 {
-                    v.sqrt()
-                } else {
-                    1.0
-                }
-            })
-            .collect();
-        let xy = (0..d)
-            .map(|i| {
-                let c = xy[i] - sums[i] * y_sum / n;
-                if normalise {
-                    c / scale[i]
-                } else {
-                    c
-                }
-            })
-            .collect();
+        let (mut scale, mut cxy) = buffers;
+        scale.clear();
+        scale.extend((0..d).map(|i| {
+            let v = diag(i);
+            if normalise && v > 0.0 {
+                v.sqrt()
+            } else {
+                1.0
+            }
+        }));
+        cxy.clear();
+        cxy.extend((0..d).map(|i| {
+            let c = xy[i] - sums[i] * y_sum / n;
+            if normalise {
+                c / scale[i]
+            } else {
+                c
+            }
+        }));
+        let xy = cxy;
         CountGram {
             n,
             sums,
@@ -235,11 +281,16 @@ where
             // is `x`, so the unnormalised entries are unchanged too).
         }
     }
+
+    /// The vectors for the next [`CountGram::with_buffers`].
+    pub fn into_buffers(self) -> (Vec<f64>, Vec<f64>) {
+        (self.scale, self.xy)
+    }
 }
 
 impl<'a, P> Gram for CountGram<'a, P>
 where
-    P: Fn(usize) -> Vec<f64>,
+    P: Fn(usize, &mut Vec<f64>),
 {
     fn d(&self) -> usize {
         self.sums.len()
@@ -257,14 +308,13 @@ where
         let g = self.sums[j] - self.sums[j] * self.sums[j] / self.n;
         g / (self.scale[j] * self.scale[j])
     }
-    fn column(&self, j: usize) -> Vec<f64> {
-        let mut pairs = (self.pairs)(j);
+    fn column_into(&self, j: usize, out: &mut Vec<f64>) {
+        (self.pairs)(j, out);
         let (sj, scale_j) = (self.sums[j], self.scale[j]);
-        for (c, e) in pairs.iter_mut().enumerate() {
+        for (c, e) in out.iter_mut().enumerate() {
             let g = *e - self.sums[c] * sj / self.n;
             *e = g / (self.scale[c] * scale_j);
         }
-        pairs
     }
 }
 
@@ -297,27 +347,90 @@ impl OmpFit {
 /// Orthogonal matching pursuit on the normal equations until the squared
 /// residual norm is at most `tol`.
 pub fn omp(p: &impl Gram, tol: f64) -> OmpFit {
+    let mut work = OmpWork::default();
+    let residual_sq = omp_in(p, tol, &mut work);
+    let mut coef = vec![0.0; p.d()];
+    for (&c, &gm) in work.active.iter().zip(&work.gamma) {
+        coef[c] = gm;
+    }
+    OmpFit {
+        selected: work.active,
+        coef,
+        residual_sq,
+    }
+}
+
+/// The pursuit's vectors, kept from one [`omp_in`] to the next so that a
+/// learner refitting after every sample does not allocate its `d`-vectors
+/// (the order, the correlations, `β`, the selected columns) each time.
+/// After a pursuit, [`OmpWork::selected`] and [`OmpWork::support`] are its
+/// result.
+#[derive(Debug, Clone, Default)]
+pub struct OmpWork {
+    /// The Gram columns of the selected variables (the first
+    /// `active.len()`; the rest are spare vectors).
+    columns: Vec<Vec<f64>>,
+    order: Vec<usize>,
+    alpha: Vec<f64>,
+    beta: Vec<f64>,
+    active: Vec<usize>,
+    gamma: Vec<f64>,
+}
+
+impl OmpWork {
+    /// The selected columns, in selection order ([`OmpFit::selected`]).
+    pub fn selected(&self) -> &[usize] {
+        &self.active
+    }
+
+    /// The selected columns with a non-zero coefficient, ascending
+    /// ([`OmpFit::support`]).
+    pub fn support(&self) -> Vec<usize> {
+        let mut s: Vec<usize> = self
+            .active
+            .iter()
+            .zip(&self.gamma)
+            .filter(|(_, g)| **g != 0.0)
+            .map(|(&c, _)| c)
+            .collect();
+        s.sort_unstable();
+        s
+    }
+}
+
+/// [`omp`] in `work`'s vectors; returns the squared residual norm and
+/// leaves the selection and coefficients in `work`. The same operations
+/// in the same order as a pursuit in fresh vectors.
+pub fn omp_in(p: &impl Gram, tol: f64, work: &mut OmpWork) -> f64 {
     let d = p.d();
     let xy = p.xy();
     let min_float = f64::EPSILON;
+    let OmpWork {
+        columns,
+        order,
+        alpha,
+        beta,
+        active,
+        gamma,
+    } = work;
     // The Gram columns of the selected variables, in selection order: all
     // the pursuit reads besides the diagonal (`G` is symmetric, so
     // `G[a][col]` is `columns[a][col]`).
-    let mut columns: Vec<Vec<f64>> = Vec::new();
     // position → column; selected columns are swapped to the front, which
     // decides ties between equally correlated columns.
-    let mut order: Vec<usize> = (0..d).collect();
-    let mut alpha = xy.to_vec();
-    let mut active: Vec<usize> = Vec::new();
+    order.clear();
+    order.extend(0..d);
+    alpha.clear();
+    alpha.extend_from_slice(xy);
+    active.clear();
+    gamma.clear();
     // Cholesky factor of the Gram matrix restricted to `active`: row `i`
     // holds its `i + 1` entries.
     let mut l: Vec<Vec<f64>> = Vec::new();
-    let mut gamma: Vec<f64> = Vec::new();
     let mut residual_sq = p.y_sq();
     // Where `Iterator::sum` of `f64` starts (its sign of zero decides an
     // all-zero β's bits).
     let sum_start: f64 = std::iter::empty::<f64>().sum();
-    let mut beta: Vec<f64> = Vec::with_capacity(d);
     while active.len() < d {
         let mut lam = 0;
         let mut best = f64::NEG_INFINITY;
@@ -339,7 +452,7 @@ pub fn omp(p: &impl Gram, tol: f64) -> OmpFit {
         }
         if k > 0 {
             // New row of the factor: solve L w = G[active, col].
-            let mut w: Vec<f64> = columns.iter().map(|column| column[col]).collect();
+            let mut w: Vec<f64> = columns[..k].iter().map(|column| column[col]).collect();
             for i in 0..k {
                 let mut s = w[i];
                 for j in 0..i {
@@ -364,10 +477,14 @@ pub fn omp(p: &impl Gram, tol: f64) -> OmpFit {
         }
         order.swap(k, lam);
         active.push(col);
-        columns.push(p.column(col));
+        if columns.len() == k {
+            columns.push(Vec::new());
+        }
+        p.column_into(col, &mut columns[k]);
         let k = active.len();
         // Least squares on the selected set: (L Lᵀ) γ = Xᵀy restricted.
-        gamma = active.iter().map(|&a| xy[a]).collect();
+        gamma.clear();
+        gamma.extend(active.iter().map(|&a| xy[a]));
         for i in 0..k {
             let mut s = gamma[i];
             for j in 0..i {
@@ -390,30 +507,26 @@ pub fn omp(p: &impl Gram, tol: f64) -> OmpFit {
         // `sum()`, so the same bits.
         beta.clear();
         beta.resize(d, sum_start);
-        for (column, &gm) in columns.iter().zip(&gamma) {
+        for (column, &gm) in columns[..k].iter().zip(gamma.iter()) {
             for (b, &g) in beta.iter_mut().zip(column) {
                 *b += g * gm;
             }
         }
-        for ((a, &x), &b) in alpha.iter_mut().zip(xy).zip(&beta) {
+        for ((a, &x), &b) in alpha.iter_mut().zip(xy).zip(beta.iter()) {
             *a = x - b;
         }
         // ‖y − X_S γ‖² = yᵀy − γᵀ X_Sᵀ y at the least-squares solution.
-        let explained: f64 = active.iter().zip(&gamma).map(|(&s, gm)| xy[s] * gm).sum();
+        let explained: f64 = active
+            .iter()
+            .zip(gamma.iter())
+            .map(|(&s, gm)| xy[s] * gm)
+            .sum();
         residual_sq = p.y_sq() - explained;
         if residual_sq.abs() <= tol {
             break;
         }
     }
-    let mut coef = vec![0.0; d];
-    for (&c, &gm) in active.iter().zip(&gamma) {
-        coef[c] = gm;
-    }
-    OmpFit {
-        selected: active,
-        coef,
-        residual_sq,
-    }
+    residual_sq
 }
 
 #[cfg(test)]
@@ -502,6 +615,7 @@ mod tests {
         use crate::ir::Bits;
         use rand::{Rng, SeedableRng};
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let mut work = OmpWork::default();
         for case in 0..400 {
             let d = rng.gen_range(1..24);
             let n = rng.gen_range(2..40);
@@ -545,21 +659,31 @@ mod tests {
                 *counted.entry(x.clone()).or_insert(0.0) += 1.0;
             }
             let y_sum: f64 = y.iter().sum();
+            let bits = |f: &OmpFit| f.coef.iter().map(|c| c.to_bits()).collect::<Vec<_>>();
             for normalise in [false, true] {
                 let want = GramProblem::from_samples(&dense, &y, n, d, normalise);
-                let got = CountGram::new(n as f64, &sums, &xy, y_sum, y_sum, normalise, |j| {
-                    pair_counts(counted.iter().map(|(x, m)| (x, *m)), j, d)
-                });
+                let got =
+                    CountGram::new(n as f64, &sums, &xy, y_sum, y_sum, normalise, |j, out| {
+                        *out = pair_counts(counted.iter().map(|(x, m)| (x, *m)), j, d)
+                    });
                 for tol in [0.0, 0.5, 3.0] {
                     let (a, b) = (omp(&want, tol), omp(&got, tol));
                     assert_eq!(a.selected, b.selected, "case {case}");
-                    let bits = |f: &OmpFit| f.coef.iter().map(|c| c.to_bits()).collect::<Vec<_>>();
                     assert_eq!(bits(&a), bits(&b), "case {case}");
                     assert_eq!(
                         a.residual_sq.to_bits(),
                         b.residual_sq.to_bits(),
                         "case {case}"
                     );
+                    // A pursuit in vectors another problem (of another
+                    // size) left behind gives the fresh pursuit's result.
+                    let residual = omp_in(&got, tol, &mut work);
+                    assert_eq!(residual.to_bits(), b.residual_sq.to_bits(), "case {case}");
+                    assert_eq!(work.selected(), b.selected.as_slice(), "case {case}");
+                    assert_eq!(work.support(), b.support(), "case {case}");
+                    let gamma: Vec<u64> = b.selected.iter().map(|&c| b.coef[c].to_bits()).collect();
+                    let kept: Vec<u64> = work.gamma.iter().map(|g| g.to_bits()).collect();
+                    assert_eq!(kept, gamma, "case {case}");
                 }
             }
         }

@@ -39,7 +39,7 @@
 //! outside the seeded generators, or iterate a hash container.
 
 use super::gmm::{kmeans, Gmm, GmmOptions};
-use super::omp::{omp, pair_counts, CountGram};
+use super::omp::{omp_in, pair_counts_into, CountGram, OmpWork};
 use super::LearnerParams;
 use crate::ir::hash::FastMap;
 use crate::ir::{Condition, Cube, Domain, SkillId, State, VarId};
@@ -121,6 +121,15 @@ pub struct OmpGmmSkill {
     kept_fit: Option<KeptFit>,
 }
 
+/// A refit's vectors, kept from one refit to the next (of any skill): the
+/// pursuit's and the Gram form's `d`-vectors, which were allocated afresh
+/// at every refit (issue #21). Holds no learned state.
+#[derive(Debug, Clone, Default)]
+pub struct RefitWork {
+    omp: OmpWork,
+    gram: (Vec<f64>, Vec<f64>),
+}
+
 /// An EM result and its inputs: the same inputs give the same mixture
 /// ([`Gmm::fit_from_labels`] draws nothing), so a refit whose patterns,
 /// counts, options and k-means clusters are these reuses it.
@@ -162,6 +171,20 @@ impl OmpGmmSkill {
 
     /// Record one sample; refit when it is new and there is enough data.
     pub fn observe(&mut self, s: &State, success: bool, params: &LearnerParams, rng: &mut Rng64) {
+        self.observe_in(s, success, params, rng, &mut RefitWork::default());
+    }
+
+    /// [`OmpGmmSkill::observe`] with the refit's vectors taken from
+    /// `work` (shared by every skill of an [`OmpGmm`]; what it held before
+    /// does not matter).
+    pub fn observe_in(
+        &mut self,
+        s: &State,
+        success: bool,
+        params: &LearnerParams,
+        rng: &mut Rng64,
+        work: &mut RefitWork,
+    ) {
         if s.len() != self.n {
             return;
         }
@@ -214,11 +237,11 @@ impl OmpGmmSkill {
             self.failures.push(row);
         }
         if self.count >= 3 && !self.successes.is_empty() && !self.failures.is_empty() {
-            self.refit(params, rng);
+            self.refit(params, rng, work);
         }
     }
 
-    fn refit(&mut self, params: &LearnerParams, rng: &mut Rng64) {
+    fn refit(&mut self, params: &LearnerParams, rng: &mut Rng64, work: &mut RefitWork) {
         self.refits += 1;
         let n_samples = self.count as f64;
         let n_succ = self.successes.len() as f64;
@@ -227,30 +250,33 @@ impl OmpGmmSkill {
         // fit, the ones it selected are kept.
         let kept = RefCell::new(std::mem::take(&mut self.columns));
         let n = self.n;
-        let problem = CountGram::new(
+        let problem = CountGram::with_buffers(
             n_samples,
             &self.sums,
             &self.xy,
             n_succ,
             n_succ,
             params.normalise,
-            |j| {
+            |j, out: &mut Vec<f64>| {
                 if let Some((_, c)) = kept.borrow().iter().find(|(v, _)| *v == j) {
-                    return c.iter().map(|&x| f64::from(x)).collect();
+                    out.clear();
+                    out.extend(c.iter().map(|&x| f64::from(x)));
+                    return;
                 }
                 let rows = rows.iter().zip(mult).map(|(x, &m)| (x, f64::from(m)));
-                let pairs = pair_counts(rows, j, n);
+                pair_counts_into(rows, j, n, out);
                 // Counts of samples: integers below 2³², exact either way.
-                let counts = pairs.iter().map(|&p| p as u32).collect();
+                let counts = out.iter().map(|&p| p as u32).collect();
                 kept.borrow_mut().push((j, counts));
-                pairs
             },
+            std::mem::take(&mut work.gram),
         );
-        let fit = omp(&problem, params.omp_tolerance);
+        omp_in(&problem, params.omp_tolerance, &mut work.omp);
+        work.gram = problem.into_buffers();
         let mut kept = kept.into_inner();
-        kept.retain(|(v, _)| fit.selected.contains(v));
+        kept.retain(|(v, _)| work.omp.selected().contains(v));
         self.columns = kept;
-        let support = fit.support();
+        let support = work.omp.support();
         if support != self.support {
             self.support = support;
             self.projection = Projection::new(&self.support);
@@ -467,6 +493,7 @@ pub struct OmpGmm {
     params: LearnerParams,
     skills: Vec<Option<OmpGmmSkill>>,
     rng: Rng64,
+    work: RefitWork,
 }
 
 impl OmpGmm {
@@ -482,6 +509,7 @@ impl OmpGmm {
             params: params.clone(),
             skills,
             rng: rng_for(params.seed, stream::LEARNER),
+            work: RefitWork::default(),
         }
     }
 
@@ -506,7 +534,7 @@ impl ConditionModel for OmpGmm {
 
     fn observe(&mut self, skill: SkillId, s: &State, success: bool) {
         if let Some(Some(k)) = self.skills.get_mut(skill) {
-            k.observe(s, success, &self.params, &mut self.rng);
+            k.observe_in(s, success, &self.params, &mut self.rng, &mut self.work);
         }
     }
 
@@ -632,7 +660,7 @@ mod tests {
     /// one a dense Gram matrix of all the samples selects.
     #[test]
     fn kept_columns_select_what_a_dense_gram_selects() {
-        use crate::learn::conditions::omp::GramProblem;
+        use crate::learn::conditions::omp::{omp, GramProblem};
         use rand::SeedableRng;
         let n = 40;
         let p = LearnerParams::default();
@@ -675,6 +703,42 @@ mod tests {
         }
         assert!(checked > 100, "refits checked: {checked}");
         assert!(!k.columns.is_empty(), "columns were kept between refits");
+    }
+
+    /// Refits in one shared [`RefitWork`] (as [`OmpGmm`]'s skills share
+    /// it, here between two interleaved skills) learn exactly what refits
+    /// in fresh vectors learn: the same supports, candidates and generator
+    /// state after every sample.
+    #[test]
+    fn shared_refit_work_learns_what_fresh_vectors_learn() {
+        use rand::SeedableRng;
+        let n = 150;
+        let p = LearnerParams::default();
+        let mut data = rand_chacha::ChaCha8Rng::seed_from_u64(21);
+        let (mut rng_a, mut rng_b) = (rng_for(2, 0), rng_for(2, 0));
+        let mut shared = RefitWork::default();
+        let mut a = [OmpGmmSkill::new(n), OmpGmmSkill::new(n)];
+        let mut b = [OmpGmmSkill::new(n), OmpGmmSkill::new(n)];
+        for step in 0..300 {
+            let mut s = Bits::zeros(n);
+            for v in 0..n {
+                if data.gen_bool(0.3) {
+                    s.set(v, true);
+                }
+            }
+            let which = step % 2;
+            let ok = if which == 0 {
+                s.get(7) && s.get(70)
+            } else {
+                s.get(3) || s.get(140)
+            } != data.gen_bool(0.1);
+            a[which].observe_in(&s, ok, &p, &mut rng_a, &mut shared);
+            b[which].observe(&s, ok, &p, &mut rng_b);
+            assert_eq!(a[which].support(), b[which].support(), "step {step}");
+            assert_eq!(a[which].candidates(), b[which].candidates(), "step {step}");
+            assert_eq!(rng_a.gen::<u64>(), rng_b.gen::<u64>(), "step {step}");
+        }
+        assert!(a.iter().all(|k| k.refits() > 100));
     }
 
     /// The success patterns kept from sample to sample are the map a
