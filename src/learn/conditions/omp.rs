@@ -248,27 +248,30 @@ where
         pairs: P,
         buffers: (Vec<f64>, Vec<f64>),
     ) -> Self {
-        let d = sums.len();
-        let diag = |i: usize| sums[i] - sums[i] * sums[i] / n;
         let (mut scale, mut cxy) = buffers;
+        // Without a branch per variable (the square root of a negative
+        // diagonal is computed and not used), so both loops vectorise.
         scale.clear();
-        scale.extend((0..d).map(|i| {
-            let v = diag(i);
+        scale.extend(sums.iter().map(|&s| {
+            let v = s - s * s / n;
+            let root = v.sqrt();
             if normalise && v > 0.0 {
-                v.sqrt()
+                root
             } else {
                 1.0
             }
         }));
         cxy.clear();
-        cxy.extend((0..d).map(|i| {
-            let c = xy[i] - sums[i] * y_sum / n;
-            if normalise {
-                c / scale[i]
-            } else {
-                c
-            }
-        }));
+        if normalise {
+            cxy.extend(
+                xy.iter()
+                    .zip(sums)
+                    .zip(&scale)
+                    .map(|((&x, &s), &k)| (x - s * y_sum / n) / k),
+            );
+        } else {
+            cxy.extend(xy.iter().zip(sums).map(|(&x, &s)| x - s * y_sum / n));
+        }
         let xy = cxy;
         CountGram {
             n,
@@ -432,15 +435,7 @@ pub fn omp_in(p: &impl Gram, tol: f64, work: &mut OmpWork) -> f64 {
     // all-zero β's bits).
     let sum_start: f64 = std::iter::empty::<f64>().sum();
     while active.len() < d {
-        let mut lam = 0;
-        let mut best = f64::NEG_INFINITY;
-        for (pos, &col) in order.iter().enumerate() {
-            let a = alpha[col].abs();
-            if a > best {
-                best = a;
-                lam = pos;
-            }
-        }
+        let lam = first_largest(order, alpha);
         let k = active.len();
         let col = order[lam];
         // The "inner product too small" stop: on the Gram path the
@@ -499,6 +494,19 @@ pub fn omp_in(p: &impl Gram, tol: f64, work: &mut OmpWork) -> f64 {
             }
             gamma[i] = s / l[i][i];
         }
+        // ‖y − X_S γ‖² = yᵀy − γᵀ X_Sᵀ y at the least-squares solution.
+        // Tested before the correlations are updated: when it stops the
+        // pursuit they would not be read (most refits of a 1,000-variable
+        // run select one column and stop here, issue #21).
+        let explained: f64 = active
+            .iter()
+            .zip(gamma.iter())
+            .map(|(&s, gm)| xy[s] * gm)
+            .sum();
+        residual_sq = p.y_sq() - explained;
+        if residual_sq.abs() <= tol {
+            break;
+        }
         // β[c] = Σⱼ G[c][active j]·γⱼ, accumulated one selected column at
         // a time over every `c` (a loop that vectorises; per variable it
         // was a strided `sum()` across the columns, a tenth of a
@@ -515,18 +523,48 @@ pub fn omp_in(p: &impl Gram, tol: f64, work: &mut OmpWork) -> f64 {
         for ((a, &x), &b) in alpha.iter_mut().zip(xy).zip(beta.iter()) {
             *a = x - b;
         }
-        // ‖y − X_S γ‖² = yᵀy − γᵀ X_Sᵀ y at the least-squares solution.
-        let explained: f64 = active
-            .iter()
-            .zip(gamma.iter())
-            .map(|(&s, gm)| xy[s] * gm)
-            .sum();
-        residual_sq = p.y_sq() - explained;
-        if residual_sq.abs() <= tol {
-            break;
-        }
     }
     residual_sq
+}
+
+/// The first position in `order` whose column has the largest `|alpha|`
+/// (0 when there is none: no columns, or every value NaN): what a scan
+/// keeping the first strictly larger value finds. The largest value is
+/// found first, over `alpha` directly (`order` is a permutation of its
+/// columns, and a maximum does not depend on the order it is taken in),
+/// in lanes without a branch, then the first position holding it; a scan
+/// through `order` with a branch per column was most of the pursuit's
+/// time at 1,000 variables (issue #21).
+fn first_largest(order: &[usize], alpha: &[f64]) -> usize {
+    const W: usize = 8;
+    let mut lanes = [f64::NEG_INFINITY; W];
+    let chunks = alpha.chunks_exact(W);
+    let rest = chunks.remainder();
+    for chunk in chunks {
+        for (m, &x) in lanes.iter_mut().zip(chunk) {
+            let a = x.abs();
+            *m = if a > *m { a } else { *m };
+        }
+    }
+    let mut best = f64::NEG_INFINITY;
+    for &m in lanes.iter() {
+        if m > best {
+            best = m;
+        }
+    }
+    for &x in rest {
+        let a = x.abs();
+        if a > best {
+            best = a;
+        }
+    }
+    if best == f64::NEG_INFINITY {
+        return 0;
+    }
+    order
+        .iter()
+        .position(|&col| alpha[col].abs() == best)
+        .unwrap_or(0)
 }
 
 #[cfg(test)]
@@ -687,6 +725,60 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The two-phase search finds what the one-pass scan through `order`
+    /// finds: ties (to the first position), NaN, infinities, signed
+    /// zeros, permuted orders, every length around the lane width.
+    #[test]
+    fn first_largest_is_the_first_strictly_larger_scan() {
+        use rand::{Rng, SeedableRng};
+        let scan = |order: &[usize], alpha: &[f64]| {
+            let (mut lam, mut best) = (0, f64::NEG_INFINITY);
+            for (pos, &col) in order.iter().enumerate() {
+                let a = alpha[col].abs();
+                if a > best {
+                    best = a;
+                    lam = pos;
+                }
+            }
+            lam
+        };
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(13);
+        let specials = [
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.0,
+            f64::NAN,
+            f64::INFINITY,
+            -f64::INFINITY,
+        ];
+        for case in 0..3000 {
+            let d = case % 40;
+            let alpha: Vec<f64> = (0..d)
+                .map(|_| {
+                    if rng.gen_bool(0.5) {
+                        specials[rng.gen_range(0..specials.len())]
+                    } else {
+                        rng.gen_range(-1.0..1.0)
+                    }
+                })
+                .collect();
+            let mut order: Vec<usize> = (0..d).collect();
+            for _ in 0..rng.gen_range(0..4) {
+                if d > 1 {
+                    order.swap(rng.gen_range(0..d), rng.gen_range(0..d));
+                }
+            }
+            assert_eq!(
+                first_largest(&order, &alpha),
+                scan(&order, &alpha),
+                "{alpha:?} {order:?}"
+            );
+        }
+        assert_eq!(first_largest(&[0, 1], &[f64::NAN, f64::NAN]), 0);
     }
 
     #[test]
