@@ -60,8 +60,13 @@ const LN_2PI: f64 = 1.837_877_066_409_345_3;
 /// ([`Gmm::block_log_probs`]).
 const LANES: usize = 4;
 
-/// One fit's buffers, allocated once for all its EM iterations.
-struct EmWork {
+/// A fit's buffers, allocated once for all its EM iterations, and kept
+/// by a learner from one fit to the next ([`Gmm::fit_weighted_in`]): a
+/// 1,000-variable omp-gmm run fits a mixture after nearly every sample.
+#[derive(Debug, Clone, Default)]
+pub struct EmWork {
+    /// The responsibilities (`n × k`).
+    resp: Vec<f64>,
     /// E-step: one point's log densities, a block's, and the forward
     /// substitutions' rows.
     lp: Vec<f64>,
@@ -76,16 +81,26 @@ struct EmWork {
 }
 
 impl EmWork {
+    #[cfg(test)]
     fn new(n: usize, d: usize, k: usize) -> EmWork {
-        EmWork {
-            lp: vec![0.0; k],
-            block: vec![[0.0; LANES]; k],
-            buf: vec![0.0; d],
-            lanes: vec![[0.0; LANES]; d],
-            r: vec![0.0; n],
-            live: Vec::with_capacity(n),
-            diff: vec![0.0; n * d],
-        }
+        let mut work = EmWork::default();
+        work.prepare(n, d, k);
+        work
+    }
+
+    /// Sized for `n` points in `d` dimensions and `k` components: the
+    /// responsibilities all zero; every other buffer is written before it
+    /// is read, so keeps what it held.
+    fn prepare(&mut self, n: usize, d: usize, k: usize) {
+        self.resp.clear();
+        self.resp.resize(n * k, 0.0);
+        self.lp.resize(k, 0.0);
+        self.block.resize(k, [0.0; LANES]);
+        self.buf.resize(d, 0.0);
+        self.lanes.resize(d, [0.0; LANES]);
+        self.r.resize(n, 0.0);
+        self.live.clear();
+        self.diff.resize(n * d, 0.0);
     }
 }
 
@@ -107,11 +122,24 @@ impl Gmm {
         opts: &GmmOptions,
         rng: &mut Rng64,
     ) -> Option<Gmm> {
+        Gmm::fit_weighted_in(x, w, d, opts, rng, &mut EmWork::default())
+    }
+
+    /// [`Gmm::fit_weighted`] in the buffers of `work` (what an earlier fit
+    /// left there does not matter).
+    pub fn fit_weighted_in(
+        x: &[f64],
+        w: &[f64],
+        d: usize,
+        opts: &GmmOptions,
+        rng: &mut Rng64,
+        work: &mut EmWork,
+    ) -> Option<Gmm> {
         if !Gmm::can_fit(x, w, d, opts) {
             return None;
         }
         let labels = kmeans(x, w, d, opts.components, rng);
-        Gmm::fit_from_labels(x, w, d, opts, &labels)
+        Gmm::fit_from_labels_in(x, w, d, opts, &labels, work)
     }
 
     /// Whether [`Gmm::fit_weighted`] gets as far as drawing its k-means
@@ -139,12 +167,40 @@ impl Gmm {
         opts: &GmmOptions,
         labels: &[usize],
     ) -> Option<Gmm> {
+        Gmm::fit_from_labels_in(x, w, d, opts, labels, &mut EmWork::default())
+    }
+
+    /// [`Gmm::fit_from_labels`] in the buffers of `work`.
+    pub fn fit_from_labels_in(
+        x: &[f64],
+        w: &[f64],
+        d: usize,
+        opts: &GmmOptions,
+        labels: &[usize],
+        work: &mut EmWork,
+    ) -> Option<Gmm> {
         let n = w.len();
         let k = opts.components;
-        let mut resp = vec![0.0; n * k];
+        work.prepare(n, d, k);
+        let mut resp = std::mem::take(&mut work.resp);
         for (i, &c) in labels.iter().enumerate() {
             resp[i * k + c] = 1.0;
         }
+        let gmm = Gmm::em(x, w, d, opts, &mut resp, work);
+        work.resp = resp;
+        gmm
+    }
+
+    /// EM from the responsibilities `resp` of the k-means clusters.
+    fn em(
+        x: &[f64],
+        w: &[f64],
+        d: usize,
+        opts: &GmmOptions,
+        resp: &mut [f64],
+        work: &mut EmWork,
+    ) -> Option<Gmm> {
+        let k = opts.components;
         let mut gmm = Gmm {
             d,
             weights: vec![0.0; k],
@@ -154,13 +210,12 @@ impl Gmm {
             iterations: 0,
             converged: false,
         };
-        let mut work = EmWork::new(n, d, k);
-        gmm.m_step(x, w, &resp, opts, &mut work)?;
+        gmm.m_step(x, w, resp, opts, work)?;
         let mut lower_bound = f64::NEG_INFINITY;
         for it in 1..=opts.max_iter {
             let prev = lower_bound;
-            lower_bound = gmm.e_step(x, w, &mut resp, &mut work);
-            gmm.m_step(x, w, &resp, opts, &mut work)?;
+            lower_bound = gmm.e_step(x, w, resp, work);
+            gmm.m_step(x, w, resp, opts, work)?;
             gmm.iterations = it;
             if (lower_bound - prev).abs() < opts.tol {
                 gmm.converged = true;

@@ -38,7 +38,7 @@
 //! What it must never do: look at the domain's true `pre`, draw randomness
 //! outside the seeded generators, or iterate a hash container.
 
-use super::gmm::{kmeans, Gmm, GmmOptions};
+use super::gmm::{kmeans, EmWork, Gmm, GmmOptions};
 use super::omp::{omp_in, pair_counts_into, CountGram, OmpWork};
 use super::LearnerParams;
 use crate::ir::hash::FastMap;
@@ -128,6 +128,11 @@ pub struct OmpGmmSkill {
 pub struct RefitWork {
     omp: OmpWork,
     gram: (Vec<f64>, Vec<f64>),
+    /// The mixture's: EM buffers, the jittered points and their unit
+    /// weights.
+    em: EmWork,
+    points: Vec<f64>,
+    ones: Vec<f64>,
 }
 
 /// An EM result and its inputs: the same inputs give the same mixture
@@ -303,7 +308,9 @@ impl OmpGmmSkill {
         }
         let k = d.min(params.components.max(1)).min(m);
         let fitted = if m <= JITTER_POINTS {
-            let mut x = Vec::with_capacity(m * d);
+            // `Gmm::fit` (unit weights) in the kept buffers.
+            let x = &mut work.points;
+            x.clear();
             for &r in &self.successes {
                 let s = &self.rows[r as usize];
                 for &v in &self.support {
@@ -311,7 +318,11 @@ impl OmpGmmSkill {
                     x.push(if s.get(v) { 1.0 } else { 0.0 } + JITTER * jitter);
                 }
             }
-            Gmm::fit(&x, m, d, &GmmOptions::new(k), rng).map(Cow::Owned)
+            if work.ones.len() < m {
+                work.ones.resize(m, 1.0);
+            }
+            let opts = GmmOptions::new(k);
+            Gmm::fit_weighted_in(x, &work.ones[..m], d, &opts, rng, &mut work.em).map(Cow::Owned)
         } else {
             // Many successes: their distinct patterns on the support, with
             // counts, and the jitter's variance added to every covariance.
@@ -342,7 +353,7 @@ impl OmpGmmSkill {
                 if !kept
                     .is_some_and(|f| f.x == x && f.w == w && f.opts == opts && f.labels == labels)
                 {
-                    let gmm = Gmm::fit_from_labels(&x, &w, d, &opts, &labels);
+                    let gmm = Gmm::fit_from_labels_in(&x, &w, d, &opts, &labels, &mut work.em);
                     self.kept_fit = Some(KeptFit {
                         x,
                         w,
