@@ -129,10 +129,11 @@ pub struct RefitWork {
     omp: OmpWork,
     gram: (Vec<f64>, Vec<f64>),
     /// The mixture's: EM buffers, the jittered points and their unit
-    /// weights.
+    /// weights, and one candidate's literals.
     em: EmWork,
     points: Vec<f64>,
     ones: Vec<f64>,
+    literals: Vec<VarId>,
 }
 
 /// An EM result and its inputs: the same inputs give the same mixture
@@ -374,18 +375,36 @@ impl OmpGmmSkill {
             return;
         };
         let draws = gmm.sample(CANDIDATES, rng);
-        self.candidates = draws
-            .chunks(d)
-            .map(|row| {
-                let lits = self
-                    .support
+        // Each candidate is the draw's rounded literals; one equal to the
+        // candidate it replaces is kept rather than built again (a cube
+        // is two `n`-bit sets, and consecutive fits mostly draw the same
+        // candidates). Only the values matter: a kept cube is equal to
+        // the one `Cube::from_literals` would build.
+        self.candidates.truncate(draws.len() / d);
+        for (i, row) in draws.chunks(d).enumerate() {
+            let lits = &mut work.literals;
+            lits.clear();
+            lits.extend(
+                self.support
                     .iter()
                     .zip(row)
                     .filter(|(_, &val)| val.round() >= 1.0)
-                    .map(|(&v, _)| (v, true));
-                Cube::from_literals(self.n, lits)
-            })
-            .collect();
+                    .map(|(&v, _)| v),
+            );
+            if self
+                .candidates
+                .get(i)
+                .is_some_and(|c| is_positive_cube_of(c, lits))
+            {
+                continue;
+            }
+            let cube = Cube::from_literals(self.n, lits.iter().map(|&v| (v, true)));
+            if i < self.candidates.len() {
+                self.candidates[i] = cube;
+            } else {
+                self.candidates.push(cube);
+            }
+        }
         self.fitted = true;
     }
 
@@ -462,6 +481,14 @@ impl OmpGmmSkill {
     pub fn refits(&self) -> usize {
         self.refits
     }
+}
+
+/// Whether `c` is the conjunction of exactly the positive literals `vars`
+/// (ascending, distinct): what `Cube::from_literals` of them gives.
+fn is_positive_cube_of(c: &Cube, vars: &[VarId]) -> bool {
+    c.mask.count() == vars.len()
+        && c.values.count() == vars.len()
+        && vars.iter().all(|&v| c.mask.get(v) && c.values.get(v))
 }
 
 /// A state restricted to a support, as the words the support touches:
@@ -750,6 +777,52 @@ mod tests {
             assert_eq!(rng_a.gen::<u64>(), rng_b.gen::<u64>(), "step {step}");
         }
         assert!(a.iter().all(|k| k.refits() > 100));
+    }
+
+    /// Candidates kept because they equal the new draw's are the cubes
+    /// built afresh: a learner whose candidates are dropped before every
+    /// sample (so each is built again) holds the same ones after it.
+    #[test]
+    fn kept_candidates_are_the_cubes_built_afresh() {
+        use rand::SeedableRng;
+        let n = 90;
+        let p = LearnerParams::default();
+        let mut data = rand_chacha::ChaCha8Rng::seed_from_u64(8);
+        let (mut rng_a, mut rng_b) = (rng_for(6, 0), rng_for(6, 0));
+        let (mut a, mut b) = (OmpGmmSkill::new(n), OmpGmmSkill::new(n));
+        let mut kept = 0;
+        for step in 0..400 {
+            let mut s = Bits::zeros(n);
+            for v in 0..n {
+                if data.gen_bool(0.4) {
+                    s.set(v, true);
+                }
+            }
+            let ok = (s.get(5) && (s.get(60) || s.get(61))) != data.gen_bool(0.1);
+            let before = std::mem::take(&mut b.candidates);
+            let unchanged = a.candidates.clone();
+            a.observe(&s, ok, &p, &mut rng_a);
+            b.observe(&s, ok, &p, &mut rng_b);
+            if b.candidates.is_empty() {
+                b.candidates = before;
+            }
+            assert_eq!(a.candidates, b.candidates, "step {step}");
+            kept += a
+                .candidates
+                .iter()
+                .zip(&unchanged)
+                .filter(|(x, y)| x == y)
+                .count();
+        }
+        assert!(kept > 1000, "candidates kept: {kept}");
+        // The test itself, on cubes that are not positive conjunctions.
+        let mixed = Cube::from_literals(n, [(3, true), (4, false)]);
+        assert!(!is_positive_cube_of(&mixed, &[3, 4]));
+        assert!(!is_positive_cube_of(&mixed, &[3]));
+        let pos = Cube::from_literals(n, [(3, true), (4, true)]);
+        assert!(is_positive_cube_of(&pos, &[3, 4]));
+        assert!(!is_positive_cube_of(&pos, &[3, 5]));
+        assert!(is_positive_cube_of(&Cube::empty(n), &[]));
     }
 
     /// The success patterns kept from sample to sample are the map a
