@@ -727,6 +727,184 @@ mod tests {
         }
     }
 
+    /// The pursuit as it was written before its vectors were kept and
+    /// its loops reordered (issue #21, twelfth session), word for word:
+    /// what [`omp`] must give bit for bit.
+    fn reference_omp(p: &impl Gram, tol: f64) -> OmpFit {
+        let d = p.d();
+        let xy = p.xy();
+        let min_float = f64::EPSILON;
+        // The Gram columns of the selected variables, in selection order: all
+        // the pursuit reads besides the diagonal (`G` is symmetric, so
+        // `G[a][col]` is `columns[a][col]`).
+        let mut columns: Vec<Vec<f64>> = Vec::new();
+        // position → column; selected columns are swapped to the front, which
+        // decides ties between equally correlated columns.
+        let mut order: Vec<usize> = (0..d).collect();
+        let mut alpha = xy.to_vec();
+        let mut active: Vec<usize> = Vec::new();
+        // Cholesky factor of the Gram matrix restricted to `active`: row `i`
+        // holds its `i + 1` entries.
+        let mut l: Vec<Vec<f64>> = Vec::new();
+        let mut gamma: Vec<f64> = Vec::new();
+        let mut residual_sq = p.y_sq();
+        // Where `Iterator::sum` of `f64` starts (its sign of zero decides an
+        // all-zero β's bits).
+        let sum_start: f64 = std::iter::empty::<f64>().sum();
+        let mut beta: Vec<f64> = Vec::with_capacity(d);
+        while active.len() < d {
+            let mut lam = 0;
+            let mut best = f64::NEG_INFINITY;
+            for (pos, &col) in order.iter().enumerate() {
+                let a = alpha[col].abs();
+                if a > best {
+                    best = a;
+                    lam = pos;
+                }
+            }
+            let k = active.len();
+            let col = order[lam];
+            // The "inner product too small" stop: on the Gram path the
+            // correlation with the residual, on the sample path (few samples)
+            // the correlation with `y` (see `GramProblem::gram_path`).
+            let inner = if p.gram_path() { alpha[col] } else { xy[col] };
+            if lam < k || inner * inner < min_float {
+                break;
+            }
+            if k > 0 {
+                // New row of the factor: solve L w = G[active, col].
+                let mut w: Vec<f64> = columns.iter().map(|column| column[col]).collect();
+                for i in 0..k {
+                    let mut s = w[i];
+                    for j in 0..i {
+                        s -= l[i][j] * w[j];
+                    }
+                    w[i] = s / l[i][i];
+                }
+                let v: f64 = w.iter().map(|x| x * x).sum();
+                let lkk = p.diagonal(col) - v;
+                if lkk <= min_float {
+                    // The column depends on the selected ones.
+                    break;
+                }
+                w.push(lkk.sqrt());
+                l.push(w);
+            } else {
+                let v = p.diagonal(col);
+                if v <= min_float {
+                    break;
+                }
+                l.push(vec![v.sqrt()]);
+            }
+            order.swap(k, lam);
+            active.push(col);
+            columns.push(p.column(col));
+            let k = active.len();
+            // Least squares on the selected set: (L Lᵀ) γ = Xᵀy restricted.
+            gamma = active.iter().map(|&a| xy[a]).collect();
+            for i in 0..k {
+                let mut s = gamma[i];
+                for j in 0..i {
+                    s -= l[i][j] * gamma[j];
+                }
+                gamma[i] = s / l[i][i];
+            }
+            for i in (0..k).rev() {
+                let mut s = gamma[i];
+                for j in i + 1..k {
+                    s -= l[j][i] * gamma[j];
+                }
+                gamma[i] = s / l[i][i];
+            }
+            // β[c] = Σⱼ G[c][active j]·γⱼ, accumulated one selected column at
+            // a time over every `c` (a loop that vectorises; per variable it
+            // was a strided `sum()` across the columns, a tenth of a
+            // 1,000-variable omp-gmm run, issue #21). Each `β[c]` gets the
+            // same additions in the same order from the same start as that
+            // `sum()`, so the same bits.
+            beta.clear();
+            beta.resize(d, sum_start);
+            for (column, &gm) in columns.iter().zip(&gamma) {
+                for (b, &g) in beta.iter_mut().zip(column) {
+                    *b += g * gm;
+                }
+            }
+            for ((a, &x), &b) in alpha.iter_mut().zip(xy).zip(&beta) {
+                *a = x - b;
+            }
+            // ‖y − X_S γ‖² = yᵀy − γᵀ X_Sᵀ y at the least-squares solution.
+            let explained: f64 = active.iter().zip(&gamma).map(|(&s, gm)| xy[s] * gm).sum();
+            residual_sq = p.y_sq() - explained;
+            if residual_sq.abs() <= tol {
+                break;
+            }
+        }
+        let mut coef = vec![0.0; d];
+        for (&c, &gm) in active.iter().zip(&gamma) {
+            coef[c] = gm;
+        }
+        OmpFit {
+            selected: active,
+            coef,
+            residual_sq,
+        }
+    }
+
+    /// [`omp`] against [`reference_omp`] on random binary problems, with
+    /// supports from one to a few dozen columns (tolerance 0: the pursuit
+    /// runs until a column depends on the others), both paths, both
+    /// normalisations, and a vector set kept across the problems.
+    #[test]
+    fn pursuit_is_the_reference_pursuit_bit_for_bit() {
+        use crate::ir::Bits;
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(17);
+        let bits = |f: &OmpFit| f.coef.iter().map(|c| c.to_bits()).collect::<Vec<_>>();
+        let mut work = OmpWork::default();
+        let mut large = 0;
+        for case in 0..300 {
+            let d = rng.gen_range(1..70);
+            let n = rng.gen_range(2..120);
+            let rows: Vec<Bits> = (0..n)
+                .map(|_| {
+                    let mut x = Bits::zeros(d);
+                    for v in 0..d {
+                        if rng.gen_bool(0.3) {
+                            x.set(v, true);
+                        }
+                    }
+                    x
+                })
+                .collect();
+            let y: Vec<f64> = rows
+                .iter()
+                .map(|x| f64::from(u8::from(x.get(0) != rng.gen_bool(0.3))))
+                .collect();
+            let dense: Vec<f64> = rows
+                .iter()
+                .flat_map(|x| (0..d).map(move |v| if x.get(v) { 1.0 } else { 0.0 }))
+                .collect();
+            for normalise in [false, true] {
+                let p = GramProblem::from_samples(&dense, &y, n, d, normalise);
+                for tol in [0.0, 1.0, 3.0] {
+                    let (want, got) = (reference_omp(&p, tol), omp(&p, tol));
+                    assert_eq!(want.selected, got.selected, "case {case}");
+                    assert_eq!(bits(&want), bits(&got), "case {case}");
+                    assert_eq!(want.residual_sq.to_bits(), got.residual_sq.to_bits());
+                    let residual = omp_in(&p, tol, &mut work);
+                    assert_eq!(
+                        residual.to_bits(),
+                        want.residual_sq.to_bits(),
+                        "case {case}"
+                    );
+                    assert_eq!(work.support(), want.support(), "case {case}");
+                    large += usize::from(want.selected.len() > 20);
+                }
+            }
+        }
+        assert!(large > 20, "pursuits past 20 columns: {large}");
+    }
+
     /// The two-phase search finds what the one-pass scan through `order`
     /// finds: ties (to the first position), NaN, infinities, signed
     /// zeros, permuted orders, every length around the lane width.
