@@ -371,10 +371,11 @@ impl Gmm {
     /// Weights, means, covariances and their factors from the
     /// responsibilities. A point whose weighted responsibility `w·r` for a
     /// component is exactly zero is skipped in that component's mean and
-    /// covariance: its terms there are `±0 · finite`, and adding a zero
-    /// changes no sum that starts at `+0.0` (a nonzero sum stays itself, a
-    /// zero one stays `+0.0`), so every entry has the bits the full sweep
-    /// gives. In a mixture over 0/1 patterns with 0.01 jitter most points
+    /// covariance: its terms there are `±0 · finite` (the points are
+    /// finite, [`Gmm::can_fit`], and so are the means, weighted averages
+    /// of them), and adding a zero changes no sum that starts at `+0.0` (a
+    /// nonzero sum stays itself, a zero one stays `+0.0`, and such a sum is
+    /// never `-0.0`), so every entry has the bits the full sweep gives. In a mixture over 0/1 patterns with 0.01 jitter most points
     /// have a responsibility that underflows to zero for all but one
     /// component, so this is most of the M-step's work past one component
     /// (issue #21; `gmm::tests::m_step_equals_the_full_sweep_bit_for_bit`).

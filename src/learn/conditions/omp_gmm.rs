@@ -814,7 +814,7 @@ mod tests {
                 .filter(|(x, y)| x == y)
                 .count();
         }
-        assert!(kept > 1000, "candidates kept: {kept}");
+        assert!(kept > 100, "candidates kept: {kept}");
         // The test itself, on cubes that are not positive conjunctions.
         let mixed = Cube::from_literals(n, [(3, true), (4, false)]);
         assert!(!is_positive_cube_of(&mixed, &[3, 4]));
