@@ -124,8 +124,15 @@ pub trait Gram {
     fn gram_path(&self) -> bool;
     /// `G[j][j]`.
     fn diagonal(&self, j: usize) -> f64;
-    /// Column `j`: `G[c][j]` for every `c`.
-    fn column(&self, j: usize) -> Vec<f64>;
+    /// Column `j` into `out` (whatever it held replaced): `G[c][j]` for
+    /// every `c`.
+    fn column_into(&self, j: usize, out: &mut Vec<f64>);
+    /// Column `j` as a new vector.
+    fn column(&self, j: usize) -> Vec<f64> {
+        let mut out = Vec::new();
+        self.column_into(j, &mut out);
+        out
+    }
 }
 
 impl Gram for GramProblem {
@@ -144,8 +151,9 @@ impl Gram for GramProblem {
     fn diagonal(&self, j: usize) -> f64 {
         self.gram[j * self.d + j]
     }
-    fn column(&self, j: usize) -> Vec<f64> {
-        (0..self.d).map(|c| self.gram[c * self.d + j]).collect()
+    fn column_into(&self, j: usize, out: &mut Vec<f64>) {
+        out.clear();
+        out.extend((0..self.d).map(|c| self.gram[c * self.d + j]));
     }
 }
 
@@ -175,24 +183,36 @@ pub fn pair_counts<'a>(
     j: usize,
     d: usize,
 ) -> Vec<f64> {
-    let mut pairs = vec![0.0; d];
+    let mut pairs = Vec::new();
+    pair_counts_into(rows, j, d, &mut pairs);
+    pairs
+}
+
+/// [`pair_counts`] into `out` (whatever it held replaced).
+pub fn pair_counts_into<'a>(
+    rows: impl Iterator<Item = (&'a crate::ir::State, f64)>,
+    j: usize,
+    d: usize,
+    out: &mut Vec<f64>,
+) {
+    out.clear();
+    out.resize(d, 0.0);
     for (x, m) in rows {
         if x.get(j) {
             for c in x.ones_iter() {
-                pairs[c] += m;
+                out[c] += m;
             }
         }
     }
-    pairs
 }
 
 impl<'a, P> CountGram<'a, P>
 where
-    P: Fn(usize) -> Vec<f64>,
+    P: Fn(usize, &mut Vec<f64>),
 {
-    /// `pairs(j)` gives column `j`'s pair counts ([`pair_counts`]) over
-    /// the samples `sums` and `xy` count; `y_sum`, `y_sq` as in
-    /// [`GramProblem::from_sums`].
+    /// `pairs(j, out)` puts column `j`'s pair counts ([`pair_counts`])
+    /// over the samples `sums` and `xy` count into `out`; `y_sum`, `y_sq`
+    /// as in [`GramProblem::from_sums`].
     pub fn new(
         n: f64,
         sums: &'a [f64],
@@ -202,28 +222,57 @@ where
         normalise: bool,
         pairs: P,
     ) -> Self {
-        let d = sums.len();
-        let diag = |i: usize| sums[i] - sums[i] * sums[i] / n;
-        let scale: Vec<f64> = (0..d)
-            .map(|i| {
-                let v = diag(i);
-                if normalise && v > 0.0 {
-                    v.sqrt()
-                } else {
-                    1.0
-                }
-            })
-            .collect();
-        let xy = (0..d)
-            .map(|i| {
-                let c = xy[i] - sums[i] * y_sum / n;
-                if normalise {
-                    c / scale[i]
-                } else {
-                    c
-                }
-            })
-            .collect();
+        CountGram::with_buffers(
+            n,
+            sums,
+            xy,
+            y_sum,
+            y_sq,
+            normalise,
+            pairs,
+            (Vec::new(), Vec::new()),
+        )
+    }
+
+    /// [`CountGram::new`] in the vectors of an earlier one
+    /// ([`CountGram::into_buffers`]): the same entries, without
+    /// allocating two `d`-vectors per refit.
+    #[allow(clippy::too_many_arguments)]
+    pub fn with_buffers(
+        n: f64,
+        sums: &'a [f64],
+        xy: &[f64],
+        y_sum: f64,
+        y_sq: f64,
+        normalise: bool,
+        pairs: P,
+        buffers: (Vec<f64>, Vec<f64>),
+    ) -> Self {
+        let (mut scale, mut cxy) = buffers;
+        // Without a branch per variable (the square root of a negative
+        // diagonal is computed and not used), so both loops vectorise.
+        scale.clear();
+        scale.extend(sums.iter().map(|&s| {
+            let v = s - s * s / n;
+            let root = v.sqrt();
+            if normalise && v > 0.0 {
+                root
+            } else {
+                1.0
+            }
+        }));
+        cxy.clear();
+        if normalise {
+            cxy.extend(
+                xy.iter()
+                    .zip(sums)
+                    .zip(&scale)
+                    .map(|((&x, &s), &k)| (x - s * y_sum / n) / k),
+            );
+        } else {
+            cxy.extend(xy.iter().zip(sums).map(|(&x, &s)| x - s * y_sum / n));
+        }
+        let xy = cxy;
         CountGram {
             n,
             sums,
@@ -235,11 +284,16 @@ where
             // is `x`, so the unnormalised entries are unchanged too).
         }
     }
+
+    /// The vectors for the next [`CountGram::with_buffers`].
+    pub fn into_buffers(self) -> (Vec<f64>, Vec<f64>) {
+        (self.scale, self.xy)
+    }
 }
 
 impl<'a, P> Gram for CountGram<'a, P>
 where
-    P: Fn(usize) -> Vec<f64>,
+    P: Fn(usize, &mut Vec<f64>),
 {
     fn d(&self) -> usize {
         self.sums.len()
@@ -257,14 +311,13 @@ where
         let g = self.sums[j] - self.sums[j] * self.sums[j] / self.n;
         g / (self.scale[j] * self.scale[j])
     }
-    fn column(&self, j: usize) -> Vec<f64> {
-        let mut pairs = (self.pairs)(j);
+    fn column_into(&self, j: usize, out: &mut Vec<f64>) {
+        (self.pairs)(j, out);
         let (sj, scale_j) = (self.sums[j], self.scale[j]);
-        for (c, e) in pairs.iter_mut().enumerate() {
+        for (c, e) in out.iter_mut().enumerate() {
             let g = *e - self.sums[c] * sj / self.n;
             *e = g / (self.scale[c] * scale_j);
         }
-        pairs
     }
 }
 
@@ -297,37 +350,92 @@ impl OmpFit {
 /// Orthogonal matching pursuit on the normal equations until the squared
 /// residual norm is at most `tol`.
 pub fn omp(p: &impl Gram, tol: f64) -> OmpFit {
+    let mut work = OmpWork::default();
+    let residual_sq = omp_in(p, tol, &mut work);
+    let mut coef = vec![0.0; p.d()];
+    for (&c, &gm) in work.active.iter().zip(&work.gamma) {
+        coef[c] = gm;
+    }
+    OmpFit {
+        selected: work.active,
+        coef,
+        residual_sq,
+    }
+}
+
+/// The pursuit's vectors, kept from one [`omp_in`] to the next so that a
+/// learner refitting after every sample does not allocate its `d`-vectors
+/// (the order, the correlations, `β`, the selected columns) each time.
+/// After a pursuit, [`OmpWork::selected`] and [`OmpWork::support`] are its
+/// result.
+#[derive(Debug, Clone, Default)]
+pub struct OmpWork {
+    /// The Gram columns of the selected variables (the first
+    /// `active.len()`; the rest are spare vectors).
+    columns: Vec<Vec<f64>>,
+    order: Vec<usize>,
+    alpha: Vec<f64>,
+    beta: Vec<f64>,
+    active: Vec<usize>,
+    gamma: Vec<f64>,
+}
+
+impl OmpWork {
+    /// The selected columns, in selection order ([`OmpFit::selected`]).
+    pub fn selected(&self) -> &[usize] {
+        &self.active
+    }
+
+    /// The selected columns with a non-zero coefficient, ascending
+    /// ([`OmpFit::support`]).
+    pub fn support(&self) -> Vec<usize> {
+        let mut s: Vec<usize> = self
+            .active
+            .iter()
+            .zip(&self.gamma)
+            .filter(|(_, g)| **g != 0.0)
+            .map(|(&c, _)| c)
+            .collect();
+        s.sort_unstable();
+        s
+    }
+}
+
+/// [`omp`] in `work`'s vectors; returns the squared residual norm and
+/// leaves the selection and coefficients in `work`. The same operations
+/// in the same order as a pursuit in fresh vectors.
+pub fn omp_in(p: &impl Gram, tol: f64, work: &mut OmpWork) -> f64 {
     let d = p.d();
     let xy = p.xy();
     let min_float = f64::EPSILON;
+    let OmpWork {
+        columns,
+        order,
+        alpha,
+        beta,
+        active,
+        gamma,
+    } = work;
     // The Gram columns of the selected variables, in selection order: all
     // the pursuit reads besides the diagonal (`G` is symmetric, so
     // `G[a][col]` is `columns[a][col]`).
-    let mut columns: Vec<Vec<f64>> = Vec::new();
     // position → column; selected columns are swapped to the front, which
     // decides ties between equally correlated columns.
-    let mut order: Vec<usize> = (0..d).collect();
-    let mut alpha = xy.to_vec();
-    let mut active: Vec<usize> = Vec::new();
+    order.clear();
+    order.extend(0..d);
+    alpha.clear();
+    alpha.extend_from_slice(xy);
+    active.clear();
+    gamma.clear();
     // Cholesky factor of the Gram matrix restricted to `active`: row `i`
     // holds its `i + 1` entries.
     let mut l: Vec<Vec<f64>> = Vec::new();
-    let mut gamma: Vec<f64> = Vec::new();
     let mut residual_sq = p.y_sq();
     // Where `Iterator::sum` of `f64` starts (its sign of zero decides an
     // all-zero β's bits).
     let sum_start: f64 = std::iter::empty::<f64>().sum();
-    let mut beta: Vec<f64> = Vec::with_capacity(d);
     while active.len() < d {
-        let mut lam = 0;
-        let mut best = f64::NEG_INFINITY;
-        for (pos, &col) in order.iter().enumerate() {
-            let a = alpha[col].abs();
-            if a > best {
-                best = a;
-                lam = pos;
-            }
-        }
+        let lam = first_largest(order, alpha);
         let k = active.len();
         let col = order[lam];
         // The "inner product too small" stop: on the Gram path the
@@ -339,7 +447,7 @@ pub fn omp(p: &impl Gram, tol: f64) -> OmpFit {
         }
         if k > 0 {
             // New row of the factor: solve L w = G[active, col].
-            let mut w: Vec<f64> = columns.iter().map(|column| column[col]).collect();
+            let mut w: Vec<f64> = columns[..k].iter().map(|column| column[col]).collect();
             for i in 0..k {
                 let mut s = w[i];
                 for j in 0..i {
@@ -364,10 +472,14 @@ pub fn omp(p: &impl Gram, tol: f64) -> OmpFit {
         }
         order.swap(k, lam);
         active.push(col);
-        columns.push(p.column(col));
+        if columns.len() == k {
+            columns.push(Vec::new());
+        }
+        p.column_into(col, &mut columns[k]);
         let k = active.len();
         // Least squares on the selected set: (L Lᵀ) γ = Xᵀy restricted.
-        gamma = active.iter().map(|&a| xy[a]).collect();
+        gamma.clear();
+        gamma.extend(active.iter().map(|&a| xy[a]));
         for i in 0..k {
             let mut s = gamma[i];
             for j in 0..i {
@@ -382,6 +494,19 @@ pub fn omp(p: &impl Gram, tol: f64) -> OmpFit {
             }
             gamma[i] = s / l[i][i];
         }
+        // ‖y − X_S γ‖² = yᵀy − γᵀ X_Sᵀ y at the least-squares solution.
+        // Tested before the correlations are updated: when it stops the
+        // pursuit they would not be read (most refits of a 1,000-variable
+        // run select one column and stop here, issue #21).
+        let explained: f64 = active
+            .iter()
+            .zip(gamma.iter())
+            .map(|(&s, gm)| xy[s] * gm)
+            .sum();
+        residual_sq = p.y_sq() - explained;
+        if residual_sq.abs() <= tol {
+            break;
+        }
         // β[c] = Σⱼ G[c][active j]·γⱼ, accumulated one selected column at
         // a time over every `c` (a loop that vectorises; per variable it
         // was a strided `sum()` across the columns, a tenth of a
@@ -390,30 +515,56 @@ pub fn omp(p: &impl Gram, tol: f64) -> OmpFit {
         // `sum()`, so the same bits.
         beta.clear();
         beta.resize(d, sum_start);
-        for (column, &gm) in columns.iter().zip(&gamma) {
+        for (column, &gm) in columns[..k].iter().zip(gamma.iter()) {
             for (b, &g) in beta.iter_mut().zip(column) {
                 *b += g * gm;
             }
         }
-        for ((a, &x), &b) in alpha.iter_mut().zip(xy).zip(&beta) {
+        for ((a, &x), &b) in alpha.iter_mut().zip(xy).zip(beta.iter()) {
             *a = x - b;
         }
-        // ‖y − X_S γ‖² = yᵀy − γᵀ X_Sᵀ y at the least-squares solution.
-        let explained: f64 = active.iter().zip(&gamma).map(|(&s, gm)| xy[s] * gm).sum();
-        residual_sq = p.y_sq() - explained;
-        if residual_sq.abs() <= tol {
-            break;
+    }
+    residual_sq
+}
+
+/// The first position in `order` whose column has the largest `|alpha|`
+/// (0 when there is none: no columns, or every value NaN): what a scan
+/// keeping the first strictly larger value finds. The largest value is
+/// found first, over `alpha` directly (`order` is a permutation of its
+/// columns, and a maximum does not depend on the order it is taken in),
+/// in lanes without a branch, then the first position holding it; a scan
+/// through `order` with a branch per column was most of the pursuit's
+/// time at 1,000 variables (issue #21).
+fn first_largest(order: &[usize], alpha: &[f64]) -> usize {
+    const W: usize = 8;
+    let mut lanes = [f64::NEG_INFINITY; W];
+    let chunks = alpha.chunks_exact(W);
+    let rest = chunks.remainder();
+    for chunk in chunks {
+        for (m, &x) in lanes.iter_mut().zip(chunk) {
+            let a = x.abs();
+            *m = if a > *m { a } else { *m };
         }
     }
-    let mut coef = vec![0.0; d];
-    for (&c, &gm) in active.iter().zip(&gamma) {
-        coef[c] = gm;
+    let mut best = f64::NEG_INFINITY;
+    for &m in lanes.iter() {
+        if m > best {
+            best = m;
+        }
     }
-    OmpFit {
-        selected: active,
-        coef,
-        residual_sq,
+    for &x in rest {
+        let a = x.abs();
+        if a > best {
+            best = a;
+        }
     }
+    if best == f64::NEG_INFINITY {
+        return 0;
+    }
+    order
+        .iter()
+        .position(|&col| alpha[col].abs() == best)
+        .unwrap_or(0)
 }
 
 #[cfg(test)]
@@ -502,6 +653,7 @@ mod tests {
         use crate::ir::Bits;
         use rand::{Rng, SeedableRng};
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let mut work = OmpWork::default();
         for case in 0..400 {
             let d = rng.gen_range(1..24);
             let n = rng.gen_range(2..40);
@@ -545,24 +697,266 @@ mod tests {
                 *counted.entry(x.clone()).or_insert(0.0) += 1.0;
             }
             let y_sum: f64 = y.iter().sum();
+            let bits = |f: &OmpFit| f.coef.iter().map(|c| c.to_bits()).collect::<Vec<_>>();
             for normalise in [false, true] {
                 let want = GramProblem::from_samples(&dense, &y, n, d, normalise);
-                let got = CountGram::new(n as f64, &sums, &xy, y_sum, y_sum, normalise, |j| {
-                    pair_counts(counted.iter().map(|(x, m)| (x, *m)), j, d)
-                });
+                let got =
+                    CountGram::new(n as f64, &sums, &xy, y_sum, y_sum, normalise, |j, out| {
+                        *out = pair_counts(counted.iter().map(|(x, m)| (x, *m)), j, d)
+                    });
                 for tol in [0.0, 0.5, 3.0] {
                     let (a, b) = (omp(&want, tol), omp(&got, tol));
                     assert_eq!(a.selected, b.selected, "case {case}");
-                    let bits = |f: &OmpFit| f.coef.iter().map(|c| c.to_bits()).collect::<Vec<_>>();
                     assert_eq!(bits(&a), bits(&b), "case {case}");
                     assert_eq!(
                         a.residual_sq.to_bits(),
                         b.residual_sq.to_bits(),
                         "case {case}"
                     );
+                    // A pursuit in vectors another problem (of another
+                    // size) left behind gives the fresh pursuit's result.
+                    let residual = omp_in(&got, tol, &mut work);
+                    assert_eq!(residual.to_bits(), b.residual_sq.to_bits(), "case {case}");
+                    assert_eq!(work.selected(), b.selected.as_slice(), "case {case}");
+                    assert_eq!(work.support(), b.support(), "case {case}");
+                    let gamma: Vec<u64> = b.selected.iter().map(|&c| b.coef[c].to_bits()).collect();
+                    let kept: Vec<u64> = work.gamma.iter().map(|g| g.to_bits()).collect();
+                    assert_eq!(kept, gamma, "case {case}");
                 }
             }
         }
+    }
+
+    /// The pursuit as it was written before its vectors were kept and
+    /// its loops reordered (issue #21, twelfth session), word for word:
+    /// what [`omp`] must give bit for bit.
+    fn reference_omp(p: &impl Gram, tol: f64) -> OmpFit {
+        let d = p.d();
+        let xy = p.xy();
+        let min_float = f64::EPSILON;
+        // The Gram columns of the selected variables, in selection order: all
+        // the pursuit reads besides the diagonal (`G` is symmetric, so
+        // `G[a][col]` is `columns[a][col]`).
+        let mut columns: Vec<Vec<f64>> = Vec::new();
+        // position → column; selected columns are swapped to the front, which
+        // decides ties between equally correlated columns.
+        let mut order: Vec<usize> = (0..d).collect();
+        let mut alpha = xy.to_vec();
+        let mut active: Vec<usize> = Vec::new();
+        // Cholesky factor of the Gram matrix restricted to `active`: row `i`
+        // holds its `i + 1` entries.
+        let mut l: Vec<Vec<f64>> = Vec::new();
+        let mut gamma: Vec<f64> = Vec::new();
+        let mut residual_sq = p.y_sq();
+        // Where `Iterator::sum` of `f64` starts (its sign of zero decides an
+        // all-zero β's bits).
+        let sum_start: f64 = std::iter::empty::<f64>().sum();
+        let mut beta: Vec<f64> = Vec::with_capacity(d);
+        while active.len() < d {
+            let mut lam = 0;
+            let mut best = f64::NEG_INFINITY;
+            for (pos, &col) in order.iter().enumerate() {
+                let a = alpha[col].abs();
+                if a > best {
+                    best = a;
+                    lam = pos;
+                }
+            }
+            let k = active.len();
+            let col = order[lam];
+            // The "inner product too small" stop: on the Gram path the
+            // correlation with the residual, on the sample path (few samples)
+            // the correlation with `y` (see `GramProblem::gram_path`).
+            let inner = if p.gram_path() { alpha[col] } else { xy[col] };
+            if lam < k || inner * inner < min_float {
+                break;
+            }
+            if k > 0 {
+                // New row of the factor: solve L w = G[active, col].
+                let mut w: Vec<f64> = columns.iter().map(|column| column[col]).collect();
+                for i in 0..k {
+                    let mut s = w[i];
+                    for j in 0..i {
+                        s -= l[i][j] * w[j];
+                    }
+                    w[i] = s / l[i][i];
+                }
+                let v: f64 = w.iter().map(|x| x * x).sum();
+                let lkk = p.diagonal(col) - v;
+                if lkk <= min_float {
+                    // The column depends on the selected ones.
+                    break;
+                }
+                w.push(lkk.sqrt());
+                l.push(w);
+            } else {
+                let v = p.diagonal(col);
+                if v <= min_float {
+                    break;
+                }
+                l.push(vec![v.sqrt()]);
+            }
+            order.swap(k, lam);
+            active.push(col);
+            columns.push(p.column(col));
+            let k = active.len();
+            // Least squares on the selected set: (L Lᵀ) γ = Xᵀy restricted.
+            gamma = active.iter().map(|&a| xy[a]).collect();
+            for i in 0..k {
+                let mut s = gamma[i];
+                for j in 0..i {
+                    s -= l[i][j] * gamma[j];
+                }
+                gamma[i] = s / l[i][i];
+            }
+            for i in (0..k).rev() {
+                let mut s = gamma[i];
+                for j in i + 1..k {
+                    s -= l[j][i] * gamma[j];
+                }
+                gamma[i] = s / l[i][i];
+            }
+            // β[c] = Σⱼ G[c][active j]·γⱼ, accumulated one selected column at
+            // a time over every `c` (a loop that vectorises; per variable it
+            // was a strided `sum()` across the columns, a tenth of a
+            // 1,000-variable omp-gmm run, issue #21). Each `β[c]` gets the
+            // same additions in the same order from the same start as that
+            // `sum()`, so the same bits.
+            beta.clear();
+            beta.resize(d, sum_start);
+            for (column, &gm) in columns.iter().zip(&gamma) {
+                for (b, &g) in beta.iter_mut().zip(column) {
+                    *b += g * gm;
+                }
+            }
+            for ((a, &x), &b) in alpha.iter_mut().zip(xy).zip(&beta) {
+                *a = x - b;
+            }
+            // ‖y − X_S γ‖² = yᵀy − γᵀ X_Sᵀ y at the least-squares solution.
+            let explained: f64 = active.iter().zip(&gamma).map(|(&s, gm)| xy[s] * gm).sum();
+            residual_sq = p.y_sq() - explained;
+            if residual_sq.abs() <= tol {
+                break;
+            }
+        }
+        let mut coef = vec![0.0; d];
+        for (&c, &gm) in active.iter().zip(&gamma) {
+            coef[c] = gm;
+        }
+        OmpFit {
+            selected: active,
+            coef,
+            residual_sq,
+        }
+    }
+
+    /// [`omp`] against [`reference_omp`] on random binary problems, with
+    /// supports from one to a few dozen columns (tolerance 0: the pursuit
+    /// runs until a column depends on the others), both paths, both
+    /// normalisations, and a vector set kept across the problems.
+    #[test]
+    fn pursuit_is_the_reference_pursuit_bit_for_bit() {
+        use crate::ir::Bits;
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(17);
+        let bits = |f: &OmpFit| f.coef.iter().map(|c| c.to_bits()).collect::<Vec<_>>();
+        let mut work = OmpWork::default();
+        let mut large = 0;
+        for case in 0..300 {
+            let d = rng.gen_range(1..70);
+            let n = rng.gen_range(2..120);
+            let rows: Vec<Bits> = (0..n)
+                .map(|_| {
+                    let mut x = Bits::zeros(d);
+                    for v in 0..d {
+                        if rng.gen_bool(0.3) {
+                            x.set(v, true);
+                        }
+                    }
+                    x
+                })
+                .collect();
+            let y: Vec<f64> = rows
+                .iter()
+                .map(|x| f64::from(u8::from(x.get(0) != rng.gen_bool(0.3))))
+                .collect();
+            let dense: Vec<f64> = rows
+                .iter()
+                .flat_map(|x| (0..d).map(move |v| if x.get(v) { 1.0 } else { 0.0 }))
+                .collect();
+            for normalise in [false, true] {
+                let p = GramProblem::from_samples(&dense, &y, n, d, normalise);
+                for tol in [0.0, 1.0, 3.0] {
+                    let (want, got) = (reference_omp(&p, tol), omp(&p, tol));
+                    assert_eq!(want.selected, got.selected, "case {case}");
+                    assert_eq!(bits(&want), bits(&got), "case {case}");
+                    assert_eq!(want.residual_sq.to_bits(), got.residual_sq.to_bits());
+                    let residual = omp_in(&p, tol, &mut work);
+                    assert_eq!(
+                        residual.to_bits(),
+                        want.residual_sq.to_bits(),
+                        "case {case}"
+                    );
+                    assert_eq!(work.support(), want.support(), "case {case}");
+                    large += usize::from(want.selected.len() > 20);
+                }
+            }
+        }
+        assert!(large > 20, "pursuits past 20 columns: {large}");
+    }
+
+    /// The two-phase search finds what the one-pass scan through `order`
+    /// finds: ties (to the first position), NaN, infinities, signed
+    /// zeros, permuted orders, every length around the lane width.
+    #[test]
+    fn first_largest_is_the_first_strictly_larger_scan() {
+        use rand::{Rng, SeedableRng};
+        let scan = |order: &[usize], alpha: &[f64]| {
+            let (mut lam, mut best) = (0, f64::NEG_INFINITY);
+            for (pos, &col) in order.iter().enumerate() {
+                let a = alpha[col].abs();
+                if a > best {
+                    best = a;
+                    lam = pos;
+                }
+            }
+            lam
+        };
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(13);
+        let specials = [
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.0,
+            f64::NAN,
+            f64::INFINITY,
+            -f64::INFINITY,
+        ];
+        for case in 0..3000 {
+            let d = case % 40;
+            let alpha: Vec<f64> = (0..d)
+                .map(|_| {
+                    if rng.gen_bool(0.5) {
+                        specials[rng.gen_range(0..specials.len())]
+                    } else {
+                        rng.gen_range(-1.0..1.0)
+                    }
+                })
+                .collect();
+            let mut order: Vec<usize> = (0..d).collect();
+            for _ in 0..rng.gen_range(0..4) {
+                if d > 1 {
+                    order.swap(rng.gen_range(0..d), rng.gen_range(0..d));
+                }
+            }
+            assert_eq!(
+                first_largest(&order, &alpha),
+                scan(&order, &alpha),
+                "{alpha:?} {order:?}"
+            );
+        }
+        assert_eq!(first_largest(&[0, 1], &[f64::NAN, f64::NAN]), 0);
     }
 
     #[test]

@@ -38,8 +38,8 @@
 //! What it must never do: look at the domain's true `pre`, draw randomness
 //! outside the seeded generators, or iterate a hash container.
 
-use super::gmm::{kmeans, Gmm, GmmOptions};
-use super::omp::{omp, pair_counts, CountGram};
+use super::gmm::{kmeans, EmWork, Gmm, GmmOptions};
+use super::omp::{omp_in, pair_counts_into, CountGram, OmpWork};
 use super::LearnerParams;
 use crate::ir::hash::FastMap;
 use crate::ir::{Condition, Cube, Domain, SkillId, State, VarId};
@@ -121,6 +121,21 @@ pub struct OmpGmmSkill {
     kept_fit: Option<KeptFit>,
 }
 
+/// A refit's vectors, kept from one refit to the next (of any skill): the
+/// pursuit's and the Gram form's `d`-vectors, which were allocated afresh
+/// at every refit (issue #21). Holds no learned state.
+#[derive(Debug, Clone, Default)]
+pub struct RefitWork {
+    omp: OmpWork,
+    gram: (Vec<f64>, Vec<f64>),
+    /// The mixture's: EM buffers, the jittered points and their unit
+    /// weights, and one candidate's literals.
+    em: EmWork,
+    points: Vec<f64>,
+    ones: Vec<f64>,
+    literals: Vec<VarId>,
+}
+
 /// An EM result and its inputs: the same inputs give the same mixture
 /// ([`Gmm::fit_from_labels`] draws nothing), so a refit whose patterns,
 /// counts, options and k-means clusters are these reuses it.
@@ -162,6 +177,20 @@ impl OmpGmmSkill {
 
     /// Record one sample; refit when it is new and there is enough data.
     pub fn observe(&mut self, s: &State, success: bool, params: &LearnerParams, rng: &mut Rng64) {
+        self.observe_in(s, success, params, rng, &mut RefitWork::default());
+    }
+
+    /// [`OmpGmmSkill::observe`] with the refit's vectors taken from
+    /// `work` (shared by every skill of an [`OmpGmm`]; what it held before
+    /// does not matter).
+    pub fn observe_in(
+        &mut self,
+        s: &State,
+        success: bool,
+        params: &LearnerParams,
+        rng: &mut Rng64,
+        work: &mut RefitWork,
+    ) {
         if s.len() != self.n {
             return;
         }
@@ -214,11 +243,11 @@ impl OmpGmmSkill {
             self.failures.push(row);
         }
         if self.count >= 3 && !self.successes.is_empty() && !self.failures.is_empty() {
-            self.refit(params, rng);
+            self.refit(params, rng, work);
         }
     }
 
-    fn refit(&mut self, params: &LearnerParams, rng: &mut Rng64) {
+    fn refit(&mut self, params: &LearnerParams, rng: &mut Rng64, work: &mut RefitWork) {
         self.refits += 1;
         let n_samples = self.count as f64;
         let n_succ = self.successes.len() as f64;
@@ -227,30 +256,33 @@ impl OmpGmmSkill {
         // fit, the ones it selected are kept.
         let kept = RefCell::new(std::mem::take(&mut self.columns));
         let n = self.n;
-        let problem = CountGram::new(
+        let problem = CountGram::with_buffers(
             n_samples,
             &self.sums,
             &self.xy,
             n_succ,
             n_succ,
             params.normalise,
-            |j| {
+            |j, out: &mut Vec<f64>| {
                 if let Some((_, c)) = kept.borrow().iter().find(|(v, _)| *v == j) {
-                    return c.iter().map(|&x| f64::from(x)).collect();
+                    out.clear();
+                    out.extend(c.iter().map(|&x| f64::from(x)));
+                    return;
                 }
                 let rows = rows.iter().zip(mult).map(|(x, &m)| (x, f64::from(m)));
-                let pairs = pair_counts(rows, j, n);
+                pair_counts_into(rows, j, n, out);
                 // Counts of samples: integers below 2³², exact either way.
-                let counts = pairs.iter().map(|&p| p as u32).collect();
+                let counts = out.iter().map(|&p| p as u32).collect();
                 kept.borrow_mut().push((j, counts));
-                pairs
             },
+            std::mem::take(&mut work.gram),
         );
-        let fit = omp(&problem, params.omp_tolerance);
+        omp_in(&problem, params.omp_tolerance, &mut work.omp);
+        work.gram = problem.into_buffers();
         let mut kept = kept.into_inner();
-        kept.retain(|(v, _)| fit.selected.contains(v));
+        kept.retain(|(v, _)| work.omp.selected().contains(v));
         self.columns = kept;
-        let support = fit.support();
+        let support = work.omp.support();
         if support != self.support {
             self.support = support;
             self.projection = Projection::new(&self.support);
@@ -277,7 +309,9 @@ impl OmpGmmSkill {
         }
         let k = d.min(params.components.max(1)).min(m);
         let fitted = if m <= JITTER_POINTS {
-            let mut x = Vec::with_capacity(m * d);
+            // `Gmm::fit` (unit weights) in the kept buffers.
+            let x = &mut work.points;
+            x.clear();
             for &r in &self.successes {
                 let s = &self.rows[r as usize];
                 for &v in &self.support {
@@ -285,7 +319,11 @@ impl OmpGmmSkill {
                     x.push(if s.get(v) { 1.0 } else { 0.0 } + JITTER * jitter);
                 }
             }
-            Gmm::fit(&x, m, d, &GmmOptions::new(k), rng).map(Cow::Owned)
+            if work.ones.len() < m {
+                work.ones.resize(m, 1.0);
+            }
+            let opts = GmmOptions::new(k);
+            Gmm::fit_weighted_in(x, &work.ones[..m], d, &opts, rng, &mut work.em).map(Cow::Owned)
         } else {
             // Many successes: their distinct patterns on the support, with
             // counts, and the jitter's variance added to every covariance.
@@ -316,7 +354,7 @@ impl OmpGmmSkill {
                 if !kept
                     .is_some_and(|f| f.x == x && f.w == w && f.opts == opts && f.labels == labels)
                 {
-                    let gmm = Gmm::fit_from_labels(&x, &w, d, &opts, &labels);
+                    let gmm = Gmm::fit_from_labels_in(&x, &w, d, &opts, &labels, &mut work.em);
                     self.kept_fit = Some(KeptFit {
                         x,
                         w,
@@ -337,18 +375,36 @@ impl OmpGmmSkill {
             return;
         };
         let draws = gmm.sample(CANDIDATES, rng);
-        self.candidates = draws
-            .chunks(d)
-            .map(|row| {
-                let lits = self
-                    .support
+        // Each candidate is the draw's rounded literals; one equal to the
+        // candidate it replaces is kept rather than built again (a cube
+        // is two `n`-bit sets, and consecutive fits mostly draw the same
+        // candidates). Only the values matter: a kept cube is equal to
+        // the one `Cube::from_literals` would build.
+        self.candidates.truncate(draws.len() / d);
+        for (i, row) in draws.chunks(d).enumerate() {
+            let lits = &mut work.literals;
+            lits.clear();
+            lits.extend(
+                self.support
                     .iter()
                     .zip(row)
                     .filter(|(_, &val)| val.round() >= 1.0)
-                    .map(|(&v, _)| (v, true));
-                Cube::from_literals(self.n, lits)
-            })
-            .collect();
+                    .map(|(&v, _)| v),
+            );
+            if self
+                .candidates
+                .get(i)
+                .is_some_and(|c| is_positive_cube_of(c, lits))
+            {
+                continue;
+            }
+            let cube = Cube::from_literals(self.n, lits.iter().map(|&v| (v, true)));
+            if i < self.candidates.len() {
+                self.candidates[i] = cube;
+            } else {
+                self.candidates.push(cube);
+            }
+        }
         self.fitted = true;
     }
 
@@ -427,6 +483,14 @@ impl OmpGmmSkill {
     }
 }
 
+/// Whether `c` is the conjunction of exactly the positive literals `vars`
+/// (ascending, distinct): what `Cube::from_literals` of them gives.
+fn is_positive_cube_of(c: &Cube, vars: &[VarId]) -> bool {
+    c.mask.count() == vars.len()
+        && c.values.count() == vars.len()
+        && vars.iter().all(|&v| c.mask.get(v) && c.values.get(v))
+}
+
 /// A state restricted to a support, as the words the support touches:
 /// whole-word masks, so projecting costs the support's words, not the
 /// state's.
@@ -467,6 +531,7 @@ pub struct OmpGmm {
     params: LearnerParams,
     skills: Vec<Option<OmpGmmSkill>>,
     rng: Rng64,
+    work: RefitWork,
 }
 
 impl OmpGmm {
@@ -482,6 +547,7 @@ impl OmpGmm {
             params: params.clone(),
             skills,
             rng: rng_for(params.seed, stream::LEARNER),
+            work: RefitWork::default(),
         }
     }
 
@@ -506,7 +572,7 @@ impl ConditionModel for OmpGmm {
 
     fn observe(&mut self, skill: SkillId, s: &State, success: bool) {
         if let Some(Some(k)) = self.skills.get_mut(skill) {
-            k.observe(s, success, &self.params, &mut self.rng);
+            k.observe_in(s, success, &self.params, &mut self.rng, &mut self.work);
         }
     }
 
@@ -632,7 +698,7 @@ mod tests {
     /// one a dense Gram matrix of all the samples selects.
     #[test]
     fn kept_columns_select_what_a_dense_gram_selects() {
-        use crate::learn::conditions::omp::GramProblem;
+        use crate::learn::conditions::omp::{omp, GramProblem};
         use rand::SeedableRng;
         let n = 40;
         let p = LearnerParams::default();
@@ -675,6 +741,88 @@ mod tests {
         }
         assert!(checked > 100, "refits checked: {checked}");
         assert!(!k.columns.is_empty(), "columns were kept between refits");
+    }
+
+    /// Refits in one shared [`RefitWork`] (as [`OmpGmm`]'s skills share
+    /// it, here between two interleaved skills) learn exactly what refits
+    /// in fresh vectors learn: the same supports, candidates and generator
+    /// state after every sample.
+    #[test]
+    fn shared_refit_work_learns_what_fresh_vectors_learn() {
+        use rand::SeedableRng;
+        let n = 150;
+        let p = LearnerParams::default();
+        let mut data = rand_chacha::ChaCha8Rng::seed_from_u64(21);
+        let (mut rng_a, mut rng_b) = (rng_for(2, 0), rng_for(2, 0));
+        let mut shared = RefitWork::default();
+        let mut a = [OmpGmmSkill::new(n), OmpGmmSkill::new(n)];
+        let mut b = [OmpGmmSkill::new(n), OmpGmmSkill::new(n)];
+        for step in 0..300 {
+            let mut s = Bits::zeros(n);
+            for v in 0..n {
+                if data.gen_bool(0.3) {
+                    s.set(v, true);
+                }
+            }
+            let which = step % 2;
+            let ok = if which == 0 {
+                s.get(7) && s.get(70)
+            } else {
+                s.get(3) || s.get(140)
+            } != data.gen_bool(0.1);
+            a[which].observe_in(&s, ok, &p, &mut rng_a, &mut shared);
+            b[which].observe(&s, ok, &p, &mut rng_b);
+            assert_eq!(a[which].support(), b[which].support(), "step {step}");
+            assert_eq!(a[which].candidates(), b[which].candidates(), "step {step}");
+            assert_eq!(rng_a.gen::<u64>(), rng_b.gen::<u64>(), "step {step}");
+        }
+        assert!(a.iter().all(|k| k.refits() > 100));
+    }
+
+    /// Candidates kept because they equal the new draw's are the cubes
+    /// built afresh: a learner whose candidates are dropped before every
+    /// sample (so each is built again) holds the same ones after it.
+    #[test]
+    fn kept_candidates_are_the_cubes_built_afresh() {
+        use rand::SeedableRng;
+        let n = 90;
+        let p = LearnerParams::default();
+        let mut data = rand_chacha::ChaCha8Rng::seed_from_u64(8);
+        let (mut rng_a, mut rng_b) = (rng_for(6, 0), rng_for(6, 0));
+        let (mut a, mut b) = (OmpGmmSkill::new(n), OmpGmmSkill::new(n));
+        let mut kept = 0;
+        for step in 0..400 {
+            let mut s = Bits::zeros(n);
+            for v in 0..n {
+                if data.gen_bool(0.4) {
+                    s.set(v, true);
+                }
+            }
+            let ok = (s.get(5) && (s.get(60) || s.get(61))) != data.gen_bool(0.1);
+            let before = std::mem::take(&mut b.candidates);
+            let unchanged = a.candidates.clone();
+            a.observe(&s, ok, &p, &mut rng_a);
+            b.observe(&s, ok, &p, &mut rng_b);
+            if b.candidates.is_empty() {
+                b.candidates = before;
+            }
+            assert_eq!(a.candidates, b.candidates, "step {step}");
+            kept += a
+                .candidates
+                .iter()
+                .zip(&unchanged)
+                .filter(|(x, y)| x == y)
+                .count();
+        }
+        assert!(kept > 100, "candidates kept: {kept}");
+        // The test itself, on cubes that are not positive conjunctions.
+        let mixed = Cube::from_literals(n, [(3, true), (4, false)]);
+        assert!(!is_positive_cube_of(&mixed, &[3, 4]));
+        assert!(!is_positive_cube_of(&mixed, &[3]));
+        let pos = Cube::from_literals(n, [(3, true), (4, true)]);
+        assert!(is_positive_cube_of(&pos, &[3, 4]));
+        assert!(!is_positive_cube_of(&pos, &[3, 5]));
+        assert!(is_positive_cube_of(&Cube::empty(n), &[]));
     }
 
     /// The success patterns kept from sample to sample are the map a
