@@ -646,7 +646,7 @@ fn check_conflicts(
         ("every-sample", c.every_sample.is_some()),
     ];
     let explore_text = c.explore.map(|e| format!("explore {}", explore_name(e)));
-    let version_space_only: [(String, bool); 4] = [
+    let version_space_only: [(String, bool); 5] = [
         // With known conditions `--explore` chooses the random skill after
         // a failure (`Training::known_explore`), whatever the learner.
         (
@@ -656,6 +656,7 @@ fn check_conflicts(
         ("probe-order".to_string(), c.probe_order.is_some()),
         ("experiments".to_string(), experiments_on),
         ("questions".to_string(), questions_on),
+        ("label-noise".to_string(), c.label_noise.is_some()),
     ];
     // Without --learn-conditions the last check below says what is
     // missing: with the default profile's version-space learner, "give
@@ -673,8 +674,8 @@ fn check_conflicts(
     for (name, given) in &version_space_only {
         if *given && learner == LearnerChoice::OmpGmm {
             return Err(Conflict(format!(
-                "{} is a setting of the version-space learner (omp-gmm designs no probes or \
-                 experiments) and means nothing with {}; give --condition-learner version-space",
+                "{} is a setting of the version-space learner (omp-gmm has no probes, experiments, \
+                 questions or label-noise rate) and means nothing with {}; give --condition-learner version-space",
                 flag(name),
                 learner_source(learner)
             )));

@@ -145,6 +145,7 @@ fn spec() -> Vec<Spec> {
                 ("--omp-tolerance", Float),
                 ("--gmm-min-successes", Int),
                 ("--every-sample", Bool),
+                ("--label-noise", Float),
                 ("--explore-drop", Float),
                 ("--success-rule", Word(&["contains", "exact"])),
                 ("--fresh-plan", Bool),

@@ -187,6 +187,8 @@ fn condition_learning_settings_and_files_are_checked() {
         ["--gmm-min-successes", "0"],
         ["--random-start", "0"],
         ["--random-start", "1e9"],
+        ["--label-noise", "0.7"],
+        ["--label-noise", "NaN"],
         // omp-gmm (the paper's learner) designs no experiments.
         ["--experiments", "5"],
     ] {
