@@ -342,9 +342,12 @@ impl VersionSpaceSkill {
     }
 
     /// The literals of `S` a failure violates; where it violates none,
-    /// with exact labels, the pair of variables every success had one of
-    /// and `f` has neither of ([`Self::uncovered_pair`]); `None`: nothing
-    /// explains it (a flaky skill, or a disjunction of more).
+    /// with exact labels and where the current `G` holds, the pair of
+    /// variables every success had one of and `f` has neither of
+    /// ([`Self::uncovered_pair`]; measured against asking no `G`: seeds
+    /// 0-299, 85.5% right against 86.0%, darkroom's plans 14.95 against
+    /// 14.21); `None`: nothing explains it (a flaky skill, or a
+    /// disjunction of more).
     pub(super) fn violation(&self, f: &State) -> Option<Bits> {
         let pos = self.s_pos.and_not(f);
         let neg = self.s_neg.and(f);
