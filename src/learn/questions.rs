@@ -30,7 +30,16 @@ use std::collections::BTreeSet;
 
 /// Planner searches a question episode may try before it gives up (every
 /// unreachable question costs a search, never a step).
-const SEARCHES_PER_QUESTION: usize = 16;
+const SEARCHES_PER_QUESTION: usize = 256;
+
+/// Unreachable questions one primitive may cost a question episode before
+/// the search moves on to the next primitive: a primitive whose `S` is
+/// full of literals no plan can falsify (crafting's `make_stick` keeps
+/// `!iron` and 14 more like it, and nothing is ever made without a stick)
+/// would otherwise spend every search and end the questions before the
+/// primitives after it were asked (session 13: `make_earrings`'s
+/// `diamond`, reachable, was never asked on crafting seed 1).
+const SEARCHES_PER_PRIMITIVE: usize = 4;
 
 /// Run up to `training.episodes / share` (rounded up) question episodes
 /// from `start`. Each counts as a training episode (`training.questions`
@@ -89,44 +98,55 @@ fn next_question(
 ) -> Option<(SkillId, Cube)> {
     let skills = domain.skills.len();
     let mut searches = 0;
-    for k in (0..skills).map(|i| (turn + i) % skills) {
-        if !domain.skills[k].is_primitive() || !model.certainty(k).is_some_and(|c| !c.settled) {
-            continue;
-        }
-        let (Some(specific), Some(general)) = (model.may_need(k), model.planning_condition(k))
-        else {
-            continue;
-        };
-        // A disjunction or two terms: no one `G` to ask against.
-        let [g] = &general.cubes[..] else { continue };
-        let effect = library.effect(SkillRef::Primitive(k));
-        for (v, b) in specific.literals() {
-            if g.literals().any(|(w, _)| w == v) || !asked.insert((k, v, b)) {
+    // Rounds over the primitives while one of them was cut off with
+    // literals left to ask (`asked` grows, so every round asks new ones).
+    let mut cut_off = true;
+    while std::mem::take(&mut cut_off) {
+        for k in (0..skills).map(|i| (turn + i) % skills) {
+            let mut unreachable = 0;
+            if !domain.skills[k].is_primitive() || !model.certainty(k).is_some_and(|c| !c.settled) {
                 continue;
             }
-            let mut lits: Vec<(VarId, bool)> = g.literals().collect();
-            lits.push((v, !b));
-            // The effect must not hold already, or the step shows nothing.
-            if !effect.literals().any(|(e, x)| lits.contains(&(e, !x))) {
-                match effect.literals().find(|&(e, x)| !lits.contains(&(e, x))) {
-                    Some((e, x)) => lits.push((e, !x)),
-                    None => continue,
+            let (Some(specific), Some(general)) = (model.may_need(k), model.planning_condition(k))
+            else {
+                continue;
+            };
+            // A disjunction or two terms: no one `G` to ask against.
+            let [g] = &general.cubes[..] else { continue };
+            let effect = library.effect(SkillRef::Primitive(k));
+            for (v, b) in specific.literals() {
+                if g.literals().any(|(w, _)| w == v) || !asked.insert((k, v, b)) {
+                    continue;
                 }
-            }
-            let question = Cube::from_literals(start.len(), lits);
-            let (plan, _) = crate::plan::search::search(
-                library,
-                model,
-                start,
-                &question,
-                crate::plan::search::DEFAULT_WORK_BUDGET,
-            );
-            if plan.is_ok() {
-                return Some((k, question));
-            }
-            searches += 1;
-            if searches >= SEARCHES_PER_QUESTION {
-                return None;
+                let mut lits: Vec<(VarId, bool)> = g.literals().collect();
+                lits.push((v, !b));
+                // The effect must not hold already, or the step shows nothing.
+                if !effect.literals().any(|(e, x)| lits.contains(&(e, !x))) {
+                    match effect.literals().find(|&(e, x)| !lits.contains(&(e, x))) {
+                        Some((e, x)) => lits.push((e, !x)),
+                        None => continue,
+                    }
+                }
+                let question = Cube::from_literals(start.len(), lits);
+                let (plan, _) = crate::plan::search::search(
+                    library,
+                    model,
+                    start,
+                    &question,
+                    crate::plan::search::DEFAULT_WORK_BUDGET,
+                );
+                if plan.is_ok() {
+                    return Some((k, question));
+                }
+                searches += 1;
+                unreachable += 1;
+                if searches >= SEARCHES_PER_QUESTION {
+                    return None;
+                }
+                if unreachable >= SEARCHES_PER_PRIMITIVE {
+                    cut_off = true;
+                    break;
+                }
             }
         }
     }

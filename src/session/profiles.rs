@@ -197,8 +197,9 @@ const HPDC: Defaults = Defaults {
     advance: Advance::Confirmed,
     // After the curriculum, travel to states that settle a literal the
     // plans' states never tested, then confirm the last goal again
-    // (README, "Session 11").
-    questions: 16,
+    // (README, "Session 11"); one per 3 training episodes since session
+    // 13, when one primitive's unreachable questions stopped ending them.
+    questions: 3,
     // Outcomes are exact: a success outside `S` is evidence, and a
     // failure where all of `S` held names the two variables every success
     // had one of (README, "Session 12").

@@ -119,7 +119,8 @@ fn the_default_trains_crafting_in_under_30_episodes_with_every_used_condition_ri
     }
 }
 
-/// `--questions` (the `hpdc` default, one per 16 training episodes): the
+/// `--questions` (here one per 16 training episodes; the `hpdc` default is
+/// one per 3): the
 /// curriculum runs as without them (same seed, same steps), then the
 /// question episodes, then the last goal again until confirmed; all are
 /// training episodes, and the JSON and the report say how many asked.

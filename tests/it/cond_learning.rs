@@ -96,11 +96,11 @@ fn learning_figures_are_those_of_the_table() {
 fn the_json_says_what_is_uncertain_and_why() {
     // kitchen seed 0: `toast_bread` (true: a disjunction, toaster or
     // grill, with `!holding_knife`) is planned with the toaster only (no
-    // step ran with the grill on and the toaster off, nor while holding
-    // the knife), and the states seen cannot rule out the rest: every
-    // candidate is reported, its own condition first, among them the two
-    // variables every success had one of (`uncovered_pair` with exact
-    // outcomes), and the condition is not counted as wrong.
+    // step ran with the grill on and the toaster off). A question taught
+    // it `knife_in_drawer`, which every state seen agrees with
+    // `!holding_knife` on: not identifiable, and the learner still says
+    // it is not settled (the grill is never tried), candidates listed,
+    // its own first.
     let o = crate::bin::command()
         .args([
             "run",
@@ -123,25 +123,30 @@ fn the_json_says_what_is_uncertain_and_why() {
     };
     let toast = row("toast_bread");
     assert_eq!(toast["settled"], false, "{toast}");
-    assert_eq!(toast["class"], "uncertain", "{toast}");
-    assert_eq!(toast["learned"], "bread_out & toaster_plugged", "{toast}");
-    let candidates = toast["candidates"].as_array().expect("candidates");
-    assert_eq!(candidates[0], toast["learned"], "{toast}");
-    assert!(
-        candidates
-            .iter()
-            .any(|c| c.as_str().is_some_and(|c| c.matches(" | ").count() == 1)),
-        "a two-term candidate: {toast}"
+    assert_eq!(toast["class"], "not_identifiable", "{toast}");
+    assert_eq!(
+        toast["learned"], "bread_out & toaster_plugged & knife_in_drawer",
+        "{toast}"
     );
+    assert_eq!(toast["candidates"][0], toast["learned"], "{toast}");
     // `take_milk` learned `fridge_open` (true: `fridge_open &
     // !holding_milk`): holding the milk, its effect already holds, and
     // only a noise flip shows the rest; the truth is the second
-    // candidate, and the condition is uncertain, not wrong.
+    // candidate, among the rest the two variables every success had one
+    // of (`uncovered_pair` with exact outcomes), and the condition is
+    // uncertain, not wrong.
     let milk = row("take_milk");
     assert_eq!(milk["class"], "uncertain", "{milk}");
     assert_eq!(milk["settled"], false, "{milk}");
     assert_eq!(milk["candidates"][0], milk["learned"], "{milk}");
     assert_eq!(milk["candidates"][1], milk["true"], "{milk}");
+    let candidates = milk["candidates"].as_array().expect("candidates");
+    assert!(
+        candidates
+            .iter()
+            .any(|c| c.as_str().is_some_and(|c| c.matches(" | ").count() == 1)),
+        "a two-term candidate: {milk}"
+    );
     // `close_fridge` (true: `fridge_open`) learned `none`: its effect
     // holds wherever the truth fails, so no state seen tells them apart
     // and the learner calls it settled: not identifiable is the report's
