@@ -41,6 +41,18 @@ const SEARCHES_PER_QUESTION: usize = 256;
 /// `diamond`, reachable, was never asked on crafting seed 1).
 const SEARCHES_PER_PRIMITIVE: usize = 4;
 
+/// Work budget of one question's search: a hundredth of the planner's
+/// (`plan::search::DEFAULT_WORK_BUDGET`). An unreachable question spends
+/// all of it, and at the full budget those searches made baking's run 11
+/// times slower; on crafting and the seven fixtures, seeds 0–299, a
+/// hundredth finds the same questions (session 13, README).
+const QUESTION_WORK_BUDGET: usize = crate::plan::search::DEFAULT_WORK_BUDGET / 100;
+
+/// Steps beyond four times the searched plan a question episode may take
+/// (2× + 4 lost 0.4 points of right conditions on the fixtures; no limit
+/// made crafting's run 2.8 times the CPU, session 13).
+const QUESTION_SLACK: usize = 10;
+
 /// Run up to `training.episodes / share` (rounded up) question episodes
 /// from `start`. Each counts as a training episode (`training.questions`
 /// says how many were).
@@ -63,13 +75,18 @@ pub fn ask_questions(
     // take every question.
     let mut turn = 0;
     for _ in 0..budget {
-        let Some((k, question)) = next_question(domain, library, &*model, start, turn, &mut asked)
+        let Some((k, question, planned)) =
+            next_question(domain, library, &*model, start, turn, &mut asked)
         else {
             break;
         };
         turn = k + 1;
         agent.forget_plan();
-        let ep = run_episode(env, library, model, agent, &question, max_steps, rng)?;
+        // The agent may wander where the search went straight (it plans
+        // hierarchically first): four times the searched plan and a little
+        // more is the question's step limit, not the training's.
+        let limit = max_steps.min(4 * planned + QUESTION_SLACK);
+        let ep = run_episode(env, library, model, agent, &question, limit, rng)?;
         training.episodes += 1;
         training.questions += 1;
         training.steps += ep.executed.len();
@@ -95,7 +112,7 @@ fn next_question(
     start: &State,
     turn: usize,
     asked: &mut BTreeSet<(SkillId, VarId, bool)>,
-) -> Option<(SkillId, Cube)> {
+) -> Option<(SkillId, Cube, usize)> {
     let skills = domain.skills.len();
     let mut searches = 0;
     // Rounds over the primitives while one of them was cut off with
@@ -133,10 +150,10 @@ fn next_question(
                     model,
                     start,
                     &question,
-                    crate::plan::search::DEFAULT_WORK_BUDGET,
+                    QUESTION_WORK_BUDGET,
                 );
-                if plan.is_ok() {
-                    return Some((k, question));
+                if let Ok(steps) = plan {
+                    return Some((k, question, steps.len()));
                 }
                 searches += 1;
                 unreachable += 1;
