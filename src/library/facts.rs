@@ -27,6 +27,26 @@ use std::sync::Arc;
 /// `b = c, c`, …) is refused instead of hanging.
 const WORK_BUDGET: usize = 1_000_000;
 
+/// Where [`SkillFacts`] asks a primitive's condition: refinement's
+/// condition model (a learner may draw), export's summaries. Every closure
+/// `FnMut(SkillId, &State) -> Cube` is one.
+pub trait Oracle {
+    /// Primitive `k`'s condition in `s`.
+    fn condition(&mut self, k: SkillId, s: &State) -> Cube;
+    /// The same answer as a shared sparse cube, with the same draws: what
+    /// `SparseCube::from_cube` of [`Oracle::condition`] gives. Overridden
+    /// where the model keeps its answers sparse.
+    fn sparse_condition(&mut self, k: SkillId, s: &State) -> Arc<SparseCube> {
+        Arc::new(SparseCube::from_cube(&self.condition(k, s)))
+    }
+}
+
+impl<F: FnMut(SkillId, &State) -> Cube> Oracle for F {
+    fn condition(&mut self, k: SkillId, s: &State) -> Cube {
+        self(k, s)
+    }
+}
+
 /// Why facts about a skill could not be computed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum FactsError {
@@ -102,10 +122,6 @@ pub struct FactsCache {
     /// as the sparse cube refinement's graph holds
     /// ([`SkillFacts::sparse_condition`]).
     primitive_conditions: FastMap<SkillId, Arc<SparseCube>>,
-    /// Each primitive's stated effect as a shared sparse cube (a graph
-    /// node's effect): it never changes, so one allocation per primitive
-    /// and refinement cache instead of one per node built.
-    primitive_effect_cubes: FastMap<SkillId, Arc<SparseCube>>,
     sparse_conditions: FastMap<CompositeId, (Arc<SparseCube>, usize)>,
     /// Composite → the composites whose facts were computed from a plan
     /// naming it (possibly stale, which only forgets more than needed).
@@ -297,15 +313,7 @@ impl<'a> SkillFacts<'a> {
     /// Primitive `k`'s stated effect as a sparse cube
     /// (`SparseCube::from_words` of its effect words), shared.
     pub fn primitive_effect_cube(&mut self, k: SkillId) -> Arc<SparseCube> {
-        let library = self.library;
-        Arc::clone(
-            self.cache
-                .primitive_effect_cubes
-                .entry(k)
-                .or_insert_with(|| {
-                    Arc::new(SparseCube::from_words(library.primitive_effect_words(k)))
-                }),
-        )
+        self.library.primitive_effect_cube(k)
     }
 
     fn enter(&mut self, c: CompositeId) -> Result<(), FactsError> {
@@ -536,13 +544,13 @@ impl<'a> SkillFacts<'a> {
         &mut self,
         r: SkillRef,
         s: &State,
-        oracle: &mut dyn FnMut(SkillId, &State) -> Cube,
+        oracle: &mut dyn Oracle,
     ) -> Result<Cube, FactsError> {
         self.top();
         let c = match r {
             SkillRef::Primitive(k) => {
                 self.primitive_effect(k)?;
-                return Ok(oracle(k, s));
+                return Ok(oracle.condition(k, s));
             }
             SkillRef::Composite(c) => c,
         };
@@ -616,9 +624,18 @@ impl<'a> SkillFacts<'a> {
         &mut self,
         r: SkillRef,
         s: &State,
-        oracle: &mut dyn FnMut(SkillId, &State) -> Cube,
+        oracle: &mut dyn Oracle,
     ) -> Result<Arc<SparseCube>, FactsError> {
         if !(self.state_free && self.pure) {
+            // A primitive's: what `condition` would ask (`top`, the
+            // primitive's existence, the oracle), in the oracle's sparse
+            // form (a learner keeps its candidates sparse too: no dense
+            // cube cloned and scanned per graph node).
+            if let SkillRef::Primitive(k) = r {
+                self.top();
+                self.primitive_effect(k)?;
+                return Ok(oracle.sparse_condition(k, s));
+            }
             return Ok(Arc::new(SparseCube::from_cube(
                 &self.condition(r, s, oracle)?,
             )));
@@ -630,7 +647,7 @@ impl<'a> SkillFacts<'a> {
                 if let Some(c) = self.cache.primitive_conditions.get(&k) {
                     return Ok(Arc::clone(c));
                 }
-                let c = Arc::new(SparseCube::from_cube(&oracle(k, s)));
+                let c = Arc::new(SparseCube::from_cube(&oracle.condition(k, s)));
                 self.cache.primitive_conditions.insert(k, Arc::clone(&c));
                 Ok(c)
             }
@@ -723,7 +740,7 @@ struct Replayed<'f, 'a, 'o> {
     plan: &'a [SkillRef],
     states: &'f [State],
     effects: &'f [Cube],
-    oracle: &'f mut (dyn FnMut(SkillId, &State) -> Cube + 'o),
+    oracle: &'f mut (dyn Oracle + 'o),
 }
 
 impl PlanSteps for Replayed<'_, '_, '_> {
@@ -752,7 +769,7 @@ struct StateFree<'f, 'a, 'o> {
     plan: &'a [SkillRef],
     s: &'f State,
     effects: &'f [SparseCube],
-    oracle: &'f mut (dyn FnMut(SkillId, &State) -> Cube + 'o),
+    oracle: &'f mut (dyn Oracle + 'o),
 }
 
 impl PlanSteps for StateFree<'_, '_, '_> {

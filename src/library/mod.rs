@@ -98,6 +98,13 @@ pub struct SkillLibrary {
     /// replaying a trajectory step by step (refinement's graphs).
     #[serde(skip)]
     primitive_effect_changes: std::sync::Arc<[EffectWords]>,
+    /// Each primitive's stated effect as a shared sparse cube (a
+    /// refinement graph node's effect), made on first use: it never
+    /// changes, so one allocation per primitive for the run instead of one
+    /// per primitive and refinement pass (a learner's passes each start a
+    /// fresh facts cache). Shared by clones.
+    #[serde(skip)]
+    primitive_effect_cubes: std::sync::Arc<[std::sync::OnceLock<Arc<crate::ir::SparseCube>>]>,
     /// The composite copy that the domain's written composite `SkillId`
     /// maps to in plans (its master copy).
     written: BTreeMap<SkillId, CompositeId>,
@@ -165,6 +172,11 @@ impl SkillLibrary {
                 })
                 .collect(),
             primitive_effect_words: std::sync::Arc::from([]),
+            primitive_effect_cubes: domain
+                .skills
+                .iter()
+                .map(|_| std::sync::OnceLock::new())
+                .collect(),
             primitive_effect_changes: domain
                 .skills
                 .iter()
@@ -364,6 +376,17 @@ impl SkillLibrary {
     /// Primitive `id`'s effect ([`SkillLibrary::effect`]) as words.
     pub fn primitive_effect_words(&self, id: SkillId) -> &CubeWords {
         &self.primitive_effect_words[id]
+    }
+
+    /// Primitive `id`'s stated effect as a sparse cube
+    /// (`SparseCube::from_words` of [`SkillLibrary::primitive_effect_words`]),
+    /// shared.
+    pub fn primitive_effect_cube(&self, id: SkillId) -> Arc<crate::ir::SparseCube> {
+        Arc::clone(self.primitive_effect_cubes[id].get_or_init(|| {
+            Arc::new(crate::ir::SparseCube::from_words(
+                &self.primitive_effect_words[id],
+            ))
+        }))
     }
 
     /// Primitive `id`'s effect as it applies (set, then clear), as words.

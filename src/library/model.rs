@@ -23,6 +23,19 @@ pub trait ConditionModel {
     /// disjunctive known condition, the cube closest to `s`; a learner may
     /// sample one of its candidates (hence `rng`).
     fn condition(&self, skill: SkillId, s: &State, rng: &mut Rng64) -> Cube;
+    /// [`ConditionModel::condition`] as a shared sparse cube, with the same
+    /// draws: `SparseCube::from_cube` of it. Overridden by a learner that
+    /// keeps its candidates sparse (refinement asks once per graph node).
+    fn sparse_condition(
+        &self,
+        skill: SkillId,
+        s: &State,
+        rng: &mut Rng64,
+    ) -> std::sync::Arc<crate::ir::SparseCube> {
+        std::sync::Arc::new(crate::ir::SparseCube::from_cube(
+            &self.condition(skill, s, rng),
+        ))
+    }
     /// Whether the agent believes `skill` fails in `s`.
     fn fails_in(&self, skill: SkillId, s: &State) -> bool;
     /// Whether the condition is trustworthy enough to refine with.

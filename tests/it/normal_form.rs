@@ -151,7 +151,7 @@ fn an_idle_step_is_dropped() {
             .map(SkillRef::Primitive)
             .collect();
         let mut facts = SkillFacts::new(&lib, d);
-        let out = normal_form(plan, &bow, &d.start, d, &mut facts, oracle).unwrap();
+        let out = normal_form(plan, &bow, &d.start, d, &mut facts, &mut { oracle }).unwrap();
         mini::names(d, &lib, &out)
     };
     assert_eq!(

@@ -42,7 +42,7 @@ use super::gmm::{kmeans, EmWork, Gmm, GmmOptions};
 use super::omp::{omp_in, pair_counts_into, CountGram, OmpWork};
 use super::LearnerParams;
 use crate::ir::hash::FastMap;
-use crate::ir::{Condition, Cube, Domain, SkillId, State, VarId};
+use crate::ir::{Condition, Cube, Domain, SkillId, SparseCube, State, VarId};
 use crate::library::{ConditionModel, ConditionSummary};
 use crate::sim::{rng_for, stream, Rng64};
 use rand::Rng;
@@ -50,6 +50,7 @@ use rand_distr::StandardNormal;
 use std::borrow::Cow;
 use std::cell::RefCell;
 use std::collections::{BTreeMap, BTreeSet};
+use std::sync::Arc;
 
 /// Candidate conditions drawn from the mixture after each fit.
 const CANDIDATES: usize = 20;
@@ -114,6 +115,11 @@ pub struct OmpGmmSkill {
     columns: Vec<(VarId, Vec<u32>)>,
     support: Vec<VarId>,
     candidates: Vec<Cube>,
+    /// Each candidate as the sparse cube refinement's graph holds
+    /// (`SparseCube::from_cube` of it), made with it: refinement draws a
+    /// condition per graph node of every copy after every episode, and a
+    /// dense clone scanned for its few literals was most of that.
+    sparse_candidates: Vec<Arc<SparseCube>>,
     fitted: bool,
     refits: usize,
     /// The last mixture fitted to the success patterns (past
@@ -169,6 +175,7 @@ impl OmpGmmSkill {
             columns: Vec::new(),
             support: Vec::new(),
             candidates: Vec::new(),
+            sparse_candidates: Vec::new(),
             fitted: false,
             refits: 0,
             kept_fit: None,
@@ -381,6 +388,13 @@ impl OmpGmmSkill {
         // candidates). Only the values matter: a kept cube is equal to
         // the one `Cube::from_literals` would build.
         self.candidates.truncate(draws.len() / d);
+        // Aligned with `candidates` (a test may empty those alone).
+        self.sparse_candidates.truncate(self.candidates.len());
+        if self.sparse_candidates.len() != self.candidates.len() {
+            self.sparse_candidates = (self.candidates.iter())
+                .map(|c| Arc::new(SparseCube::from_cube(c)))
+                .collect();
+        }
         for (i, row) in draws.chunks(d).enumerate() {
             let lits = &mut work.literals;
             lits.clear();
@@ -399,10 +413,13 @@ impl OmpGmmSkill {
                 continue;
             }
             let cube = Cube::from_literals(self.n, lits.iter().map(|&v| (v, true)));
+            let sparse = Arc::new(SparseCube::from_cube(&cube));
             if i < self.candidates.len() {
                 self.candidates[i] = cube;
+                self.sparse_candidates[i] = sparse;
             } else {
                 self.candidates.push(cube);
+                self.sparse_candidates.push(sparse);
             }
         }
         self.fitted = true;
@@ -413,6 +430,19 @@ impl OmpGmmSkill {
             return Cube::empty(self.n);
         }
         self.candidates[rng.gen_range(0..self.candidates.len())].clone()
+    }
+
+    /// [`OmpGmmSkill::condition`] as a shared sparse cube: the same draw,
+    /// `SparseCube::from_cube` of the same candidate.
+    pub fn sparse_condition(&self, rng: &mut Rng64) -> Arc<SparseCube> {
+        if !self.fitted || self.candidates.is_empty() {
+            return Arc::new(SparseCube::default());
+        }
+        let i = rng.gen_range(0..self.candidates.len());
+        match self.sparse_candidates.len() == self.candidates.len() {
+            true => Arc::clone(&self.sparse_candidates[i]),
+            false => Arc::new(SparseCube::from_cube(&self.candidates[i])),
+        }
     }
 
     /// Some recorded failure agrees with `s` on the support (on the whole
@@ -560,6 +590,13 @@ impl ConditionModel for OmpGmm {
     fn condition(&self, skill: SkillId, _s: &State, rng: &mut Rng64) -> Cube {
         self.skill(skill)
             .map_or_else(|| Cube::empty(self.n), |k| k.condition(rng))
+    }
+
+    fn sparse_condition(&self, skill: SkillId, _s: &State, rng: &mut Rng64) -> Arc<SparseCube> {
+        self.skill(skill).map_or_else(
+            || Arc::new(SparseCube::default()),
+            |k| k.sparse_condition(rng),
+        )
     }
 
     fn fails_in(&self, skill: SkillId, s: &State) -> bool {

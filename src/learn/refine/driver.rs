@@ -13,7 +13,7 @@ use super::store::SharedGraph;
 use super::{RefineCache, RefineOutcome, Refined};
 use crate::ir::hash::{FastMap, FastSet};
 use crate::ir::{Cube, Domain, SkillId, SparseCube, State, VarId};
-use crate::library::facts::{FactsError, SkillFacts};
+use crate::library::facts::{FactsError, Oracle, SkillFacts};
 use crate::library::{CompositeId, ConditionModel, Origin, SkillLibrary, SkillRef};
 use crate::sim::Rng64;
 use petgraph::stable_graph::NodeIndex;
@@ -240,6 +240,22 @@ fn refined_plan(
     result
 }
 
+/// The condition model as refinement's oracle: its dense and its sparse
+/// answers (the same draws either way).
+struct ModelOracle<'m, 'r> {
+    conditions: &'m dyn ConditionModel,
+    rng: &'r mut Rng64,
+}
+
+impl Oracle for ModelOracle<'_, '_> {
+    fn condition(&mut self, k: SkillId, s: &State) -> Cube {
+        self.conditions.condition(k, s, self.rng)
+    }
+    fn sparse_condition(&mut self, k: SkillId, s: &State) -> Arc<SparseCube> {
+        self.conditions.sparse_condition(k, s, self.rng)
+    }
+}
+
 /// [`refined_plan`] once the skill is known to be a learned one with a
 /// trajectory and a desired effect.
 #[allow(clippy::too_many_arguments)]
@@ -271,7 +287,7 @@ fn decide(
             }
         }
     }
-    let mut oracle = |k: SkillId, s: &State| conditions.condition(k, s, rng);
+    let mut oracle = ModelOracle { conditions, rng };
     let mut g = if shared {
         let at = match stored {
             Some(at) => at,
@@ -520,7 +536,10 @@ fn decide(
     // answers vary, but the run's stream is the same with or without it.
     if library.normal_form {
         let mut side = rng.clone();
-        let mut oracle = |k: SkillId, s: &State| conditions.condition(k, s, &mut side);
+        let mut oracle = ModelOracle {
+            conditions,
+            rng: &mut side,
+        };
         plan = super::normal::normal_form(plan, &desired, &g.start, domain, facts, &mut oracle)?;
     }
     if plan.len() == 1 {

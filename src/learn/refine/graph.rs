@@ -10,8 +10,8 @@
 //! with trajectory order as the tie-break.
 
 use crate::ir::hash::FastMap;
-use crate::ir::{Cube, Effect, EffectWords, SkillId, SparseCube, State, VarId};
-use crate::library::facts::{FactsError, SkillFacts};
+use crate::ir::{Cube, Effect, EffectWords, SparseCube, State, VarId};
+use crate::library::facts::{FactsError, Oracle, SkillFacts};
 use crate::library::SkillRef;
 use petgraph::algo::is_cyclic_directed;
 use petgraph::stable_graph::{NodeIndex, StableDiGraph};
@@ -53,6 +53,9 @@ enum Step<'a> {
     Composite(Effect),
 }
 
+/// The end of a carrier chain in [`TrajectoryGraph::build`].
+const NO_LINK: u32 = u32::MAX;
+
 /// The trajectory DAG of Algorithm 2.
 #[derive(Debug, Clone)]
 pub struct TrajectoryGraph {
@@ -69,15 +72,22 @@ impl TrajectoryGraph {
         steps: &[SkillRef],
         start: &State,
         facts: &mut SkillFacts<'_>,
-        oracle: &mut dyn FnMut(SkillId, &State) -> Cube,
+        oracle: &mut dyn Oracle,
     ) -> Result<TrajectoryGraph, FactsError> {
-        let mut graph: StableDiGraph<StepNode, ()> = StableDiGraph::new();
+        // At most a node per step (capacity only: the same indices).
+        let mut graph: StableDiGraph<StepNode, ()> = StableDiGraph::with_capacity(steps.len(), 0);
         let mut s = start.clone();
         // The nodes so far whose effect has each literal (slot
-        // `2 * var + value`), in node order: the earlier nodes satisfying
-        // part of a condition are found from the condition's few literals
-        // instead of by testing every pair of nodes.
-        let mut carriers: FastMap<usize, Vec<NodeIndex>> = FastMap::default();
+        // `2 * var + value`): the earlier nodes satisfying part of a
+        // condition are found from the condition's few literals instead of
+        // by testing every pair of nodes. One chain per literal through
+        // `links` (last carrier first) instead of a vector per literal:
+        // the nodes found are sorted and deduplicated, so the order they
+        // are found in does not matter, and a graph is built per learned
+        // copy per pass with a learner (issue #21, thirteenth session).
+        let mut carriers: FastMap<usize, u32> = FastMap::default();
+        let mut links: Vec<(NodeIndex, u32)> = Vec::new();
+        let mut earlier: Vec<NodeIndex> = Vec::new();
         for (position, &step) in steps.iter().enumerate() {
             // A primitive's effect is borrowed, and its stated effect read
             // from its nonzero words: most steps are primitives, and a
@@ -106,12 +116,18 @@ impl TrajectoryGraph {
             // Ascending node index, each once: the order (and set) a scan of
             // `graph.node_indices()` with `shares_literal` gives. Looked up,
             // never iterated, so the hash map cannot change the result.
-            let mut earlier: Vec<NodeIndex> = condition
-                .literals()
-                .filter_map(|(v, val)| carriers.get(&(2 * v + usize::from(val))))
-                .flatten()
-                .copied()
-                .collect();
+            earlier.clear();
+            for (v, val) in condition.literals() {
+                let mut at = carriers
+                    .get(&(2 * v + usize::from(val)))
+                    .copied()
+                    .unwrap_or(NO_LINK);
+                while at != NO_LINK {
+                    let (m, next) = links[at as usize];
+                    earlier.push(m);
+                    at = next;
+                }
+            }
             earlier.sort_unstable();
             earlier.dedup();
             debug_assert!(earlier
@@ -125,14 +141,13 @@ impl TrajectoryGraph {
                 original: true,
             });
             // Edges only from nodes added before: acyclic by construction.
-            for m in earlier {
+            for &m in &earlier {
                 graph.add_edge(m, n, ());
             }
             for (v, val) in graph[n].effect.literals() {
-                carriers
-                    .entry(2 * v + usize::from(val))
-                    .or_default()
-                    .push(n);
+                let head = carriers.entry(2 * v + usize::from(val)).or_insert(NO_LINK);
+                links.push((n, *head));
+                *head = (links.len() - 1) as u32;
             }
             match &effect {
                 Step::Primitive(w) => w.apply(&mut s),

@@ -22,8 +22,8 @@
 
 use crate::ir::compose::{self, PlanSteps};
 use crate::ir::hash::FastMap;
-use crate::ir::{Cube, Domain, Effect, SkillId, SparseCube, State, VarId};
-use crate::library::facts::{FactsError, SkillFacts};
+use crate::ir::{Cube, Domain, Effect, SparseCube, State, VarId};
+use crate::library::facts::{FactsError, Oracle, SkillFacts};
 use crate::library::{SkillLibrary, SkillRef};
 use std::borrow::Cow;
 use std::collections::hash_map::Entry;
@@ -39,7 +39,7 @@ pub fn normal_form(
     start: &State,
     domain: &Domain,
     facts: &mut SkillFacts<'_>,
-    oracle: &mut dyn FnMut(SkillId, &State) -> Cube,
+    oracle: &mut dyn Oracle,
 ) -> Result<Vec<SkillRef>, FactsError> {
     // One primitive step: nothing to drop or order, and nothing to ask
     // (its condition and effect are the domain's).
@@ -138,7 +138,7 @@ struct Eval<'e, 'f, 'a> {
     desired: Vec<(VarId, bool)>,
     start: &'e State,
     facts: &'f mut SkillFacts<'a>,
-    oracle: &'e mut dyn FnMut(SkillId, &State) -> Cube,
+    oracle: &'e mut dyn Oracle,
     /// A step's condition, with a state-free model.
     conditions: FastMap<SkillRef, Rc<SparseCube>>,
     /// A step's effect, and the same as a cube (what it achieves).
