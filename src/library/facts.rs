@@ -84,6 +84,12 @@ pub struct SkillFacts<'a> {
     /// per (composite, start state): refinement asks each candidate's
     /// condition from every new trajectory's start state.
     state_free: bool,
+    /// Set when the oracle's answers do not depend on the state asked in
+    /// (they may draw: a sampling learner such as omp-gmm,
+    /// [`crate::library::ConditionModel::state_blind`]): a composite's
+    /// condition is then derived on sparse cubes, every step asked in the
+    /// start state, as with [`Reuse::StateFree`] but kept nowhere.
+    blind: bool,
 }
 
 /// The memoised facts of a [`SkillFacts`], kept between refinements of
@@ -218,6 +224,7 @@ impl<'a> SkillFacts<'a> {
             work: 0,
             pure: false,
             state_free: false,
+            blind: false,
         }
     }
 
@@ -249,6 +256,15 @@ impl<'a> SkillFacts<'a> {
     pub fn with_reuse(mut self, reuse: Reuse) -> SkillFacts<'a> {
         self.pure = reuse.pure();
         self.state_free = reuse == Reuse::StateFree;
+        self
+    }
+
+    /// Declare that the oracle's answers do not depend on the state asked
+    /// in, though they may draw (see `blind`): composite conditions are
+    /// then derived on sparse cubes, with the same questions in the same
+    /// order as the dense derivation asks them.
+    pub fn with_state_blind(mut self, blind: bool) -> SkillFacts<'a> {
+        self.blind = blind;
         self
     }
 
@@ -636,6 +652,13 @@ impl<'a> SkillFacts<'a> {
                 self.primitive_effect(k)?;
                 return Ok(oracle.sparse_condition(k, s));
             }
+            if let (SkillRef::Composite(c), true) = (r, self.blind) {
+                // `condition`'s derivation (no memo: the oracle is not
+                // pure) on sparse cubes, every step asked in `s`: the
+                // answers do not depend on the state.
+                self.top();
+                return self.derive_sparse(c, s, oracle).map(|(cube, _)| cube);
+            }
             return Ok(Arc::new(SparseCube::from_cube(
                 &self.condition(r, s, oracle)?,
             )));
@@ -662,47 +685,54 @@ impl<'a> SkillFacts<'a> {
                     }
                     return Ok(cube);
                 }
-                // `condition`'s computation step for step, on sparse cubes
-                // and without the states before each step (the answers do
-                // not depend on them): the same effects asked in the same
-                // order, the same work counted.
-                let plan = self.plan_of(c)?;
-                let mut effects = Vec::with_capacity(plan.len());
-                for &step in plan {
-                    effects.push(match step {
-                        SkillRef::Primitive(k) => {
-                            self.top();
-                            self.primitive_effect(k)?;
-                            SparseCube::from_words(self.library.primitive_effect_words(k))
-                        }
-                        SkillRef::Composite(_) => {
-                            SparseCube::from_cube(&self.effect(step)?.as_cube())
-                        }
-                    });
-                }
-                let work_before = self.work;
-                self.enter(c)?;
-                let mut steps = StateFree {
-                    facts: self,
-                    plan,
-                    s,
-                    effects: &effects,
-                    oracle,
-                };
-                let result = compose::condition(&mut steps)
-                    .map(Option::unwrap_or_default)
-                    .map(Arc::new);
-                self.in_progress.remove(&c);
-                if let Ok(cube) = &result {
-                    let cost = self.work.saturating_sub(work_before);
-                    self.note_plan(c);
-                    self.cache
-                        .sparse_conditions
-                        .insert(c, (Arc::clone(cube), cost));
-                }
-                result
+                let (cube, cost) = self.derive_sparse(c, s, oracle)?;
+                self.note_plan(c);
+                self.cache
+                    .sparse_conditions
+                    .insert(c, (Arc::clone(&cube), cost));
+                Ok(cube)
             }
         }
+    }
+
+    /// `condition`'s computation of composite `c`'s condition step for
+    /// step, on sparse cubes and without the states before each step (the
+    /// answers must not depend on them: state-free or state-blind): the
+    /// same effects asked in the same order, the same questions, the same
+    /// work counted. Also the work it cost, for a memo.
+    fn derive_sparse(
+        &mut self,
+        c: CompositeId,
+        s: &State,
+        oracle: &mut dyn Oracle,
+    ) -> Result<(Arc<SparseCube>, usize), FactsError> {
+        let plan = self.plan_of(c)?;
+        let mut effects = Vec::with_capacity(plan.len());
+        for &step in plan {
+            effects.push(match step {
+                SkillRef::Primitive(k) => {
+                    self.top();
+                    self.primitive_effect(k)?;
+                    SparseCube::from_words(self.library.primitive_effect_words(k))
+                }
+                SkillRef::Composite(_) => SparseCube::from_cube(&self.effect(step)?.as_cube()),
+            });
+        }
+        let work_before = self.work;
+        self.enter(c)?;
+        let mut steps = StateFree {
+            facts: self,
+            plan,
+            s,
+            effects: &effects,
+            oracle,
+        };
+        let result = compose::condition(&mut steps)
+            .map(Option::unwrap_or_default)
+            .map(Arc::new);
+        self.in_progress.remove(&c);
+        let cost = self.work.saturating_sub(work_before);
+        result.map(|cube| (cube, cost))
     }
 
     /// Whether every primitive `r` expands to has a ready condition.

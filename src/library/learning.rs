@@ -62,7 +62,12 @@ impl SkillLibrary {
     ) -> Vec<CompositeId> {
         let len = skill.shortest_trajectory().map_or(0, |t| t.steps.len());
         let mut made = Vec::new();
-        for k in lits {
+        // The last key's copy takes the skill itself: a copy's effect is a
+        // cube over every variable (the clones were 1.5% of the 100,000-
+        // variable fixed workload, issue #21).
+        let last = lits.len().saturating_sub(1);
+        let mut skill = Some(skill);
+        for (i, k) in lits.into_iter().enumerate() {
             let shortest = self
                 .skills_under(k)
                 .iter()
@@ -74,7 +79,10 @@ impl SkillLibrary {
             if shortest.is_some_and(|m| len > m) {
                 continue;
             }
-            let mut copy = skill.clone();
+            let mut copy = match i == last {
+                true => skill.take().expect("taken at the last key only"),
+                false => skill.clone().expect("taken at the last key only"),
+            };
             copy.key = Some(k);
             let id = self.composites.len();
             self.composites.push(copy);

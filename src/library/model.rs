@@ -36,6 +36,12 @@ pub trait ConditionModel {
             &self.condition(skill, s, rng),
         ))
     }
+    /// Whether [`ConditionModel::condition`]'s answers never depend on the
+    /// state asked in (they may still draw): refinement then derives
+    /// composite conditions on sparse cubes. Default `false`.
+    fn state_blind(&self) -> bool {
+        false
+    }
     /// Whether the agent believes `skill` fails in `s`.
     fn fails_in(&self, skill: SkillId, s: &State) -> bool;
     /// Whether the condition is trustworthy enough to refine with.

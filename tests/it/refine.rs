@@ -651,3 +651,47 @@ fn random_domains_with_sampled_conditions() {
         }
     }
 }
+
+/// A state-blind oracle's composite conditions (`SkillFacts::with_state_blind`,
+/// derived on sparse cubes, every step asked in the start state) are the
+/// dense derivation's, asked step by step in the replayed states: the same
+/// cubes, the same draws in the same order. Nested written composites
+/// (crafting-expert), random start states, an oracle that draws a random
+/// cube per question whatever the state (as omp-gmm's does).
+#[test]
+fn state_blind_composite_conditions_are_the_dense_derivation() {
+    let path =
+        std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples/crafting-expert.hpd");
+    let d = hpdc::lower::load(&path, &[]).expect("example loads").domain;
+    let lib = SkillLibrary::from_domain(&d);
+    let n = d.num_vars();
+    assert!(lib.composites.len() >= 5);
+    let draw = |rng: &mut Rng64| {
+        let k = rng.gen_range(0..4);
+        Cube::from_literals(n, (0..k).map(|_| (rng.gen_range(0..n), rng.gen_bool(0.5))))
+    };
+    let mut states = rng_for(7, 1);
+    let mut compared = 0;
+    for round in 0..40u64 {
+        let mut s = d.start.clone();
+        for v in 0..n {
+            if states.gen_bool(0.3) {
+                s.set(v, true);
+            }
+        }
+        for c in 0..lib.composites.len() {
+            let r = SkillRef::Composite(c);
+            let (mut ra, mut rb) = (rng_for(round, 3), rng_for(round, 3));
+            let mut dense = SkillFacts::new(&lib, &d);
+            let mut blind = SkillFacts::new(&lib, &d).with_state_blind(true);
+            let mut oa = |_: SkillId, _: &State| draw(&mut ra);
+            let mut ob = |_: SkillId, _: &State| draw(&mut rb);
+            let a = dense.sparse_condition(r, &s, &mut oa).map(|c| (*c).clone());
+            let b = blind.sparse_condition(r, &s, &mut ob).map(|c| (*c).clone());
+            assert_eq!(a, b, "composite {c}, round {round}");
+            assert_eq!(ra.gen::<u64>(), rb.gen::<u64>(), "draws, composite {c}");
+            compared += 1;
+        }
+    }
+    assert!(compared >= 200);
+}

@@ -127,6 +127,11 @@ pub struct OmpGmmSkill {
     kept_fit: Option<KeptFit>,
 }
 
+/// The empty condition (an unfitted skill's), shared: refinement asks
+/// one per graph node.
+static EMPTY: std::sync::LazyLock<Arc<SparseCube>> =
+    std::sync::LazyLock::new(|| Arc::new(SparseCube::default()));
+
 /// A refit's vectors, kept from one refit to the next (of any skill): the
 /// pursuit's and the Gram form's `d`-vectors, which were allocated afresh
 /// at every refit (issue #21). Holds no learned state.
@@ -436,7 +441,7 @@ impl OmpGmmSkill {
     /// `SparseCube::from_cube` of the same candidate.
     pub fn sparse_condition(&self, rng: &mut Rng64) -> Arc<SparseCube> {
         if !self.fitted || self.candidates.is_empty() {
-            return Arc::new(SparseCube::default());
+            return Arc::clone(&EMPTY);
         }
         let i = rng.gen_range(0..self.candidates.len());
         match self.sparse_candidates.len() == self.candidates.len() {
@@ -592,11 +597,15 @@ impl ConditionModel for OmpGmm {
             .map_or_else(|| Cube::empty(self.n), |k| k.condition(rng))
     }
 
+    fn state_blind(&self) -> bool {
+        // `condition` draws one of the skill's candidates, whatever the
+        // state.
+        true
+    }
+
     fn sparse_condition(&self, skill: SkillId, _s: &State, rng: &mut Rng64) -> Arc<SparseCube> {
-        self.skill(skill).map_or_else(
-            || Arc::new(SparseCube::default()),
-            |k| k.sparse_condition(rng),
-        )
+        self.skill(skill)
+            .map_or_else(|| Arc::clone(&EMPTY), |k| k.sparse_condition(rng))
     }
 
     fn fails_in(&self, skill: SkillId, s: &State) -> bool {

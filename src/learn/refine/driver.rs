@@ -218,8 +218,9 @@ fn refined_plan(
         return Ok(Decision::Keep);
     }
     let reuse = cache.reuse(conditions);
-    let mut facts =
-        SkillFacts::from_cache(library, domain, std::mem::take(&mut cache.facts)).with_reuse(reuse);
+    let mut facts = SkillFacts::from_cache(library, domain, std::mem::take(&mut cache.facts))
+        .with_reuse(reuse)
+        .with_state_blind(conditions.state_blind());
     let mut indexed = FastMap::default();
     let unnamed = cache.unnamed == Some(id);
     let result = decide(
@@ -336,6 +337,8 @@ fn decide(
     // others are kept from one round to the next.
     let mut sub_memo: NodeMemo<SparseCube> = NodeMemo::default();
     let mut walk = Walk::default();
+    // Scratch for the descendants of each replacement's new node.
+    let (mut seen, mut below): (Vec<bool>, Vec<NodeIndex>) = Default::default();
     // Per seed: its candidates whose condition accepts its sub-graph
     // condition, shortest first. They depend on that condition only, so
     // they are kept while it is and forgotten with it.
@@ -500,7 +503,8 @@ fn decide(
                             }
                         }
                     }
-                    for &m in removed.iter().chain([&new]).chain(&g.descendants(new)) {
+                    g.descendants_into(new, &mut seen, &mut below);
+                    for &m in removed.iter().chain([&new]).chain(&below) {
                         sub_memo.remove(m);
                         seed_candidates.remove(m);
                     }

@@ -470,6 +470,36 @@ impl TrajectoryGraph {
         out
     }
 
+    /// [`TrajectoryGraph::descendants`] into `out` (breadth first: the
+    /// same set, in another order), with `seen` kept by the caller: all
+    /// false on entry and on return (dense by node index, allocated once
+    /// per refinement instead of once per replacement).
+    pub(super) fn descendants_into(
+        &self,
+        n: NodeIndex,
+        seen: &mut Vec<bool>,
+        out: &mut Vec<NodeIndex>,
+    ) {
+        out.clear();
+        if seen.len() < self.graph.node_bound() {
+            seen.resize(self.graph.node_bound(), false);
+        }
+        seen[n.index()] = true;
+        out.push(n);
+        let mut i = 0;
+        while let Some(&m) = out.get(i) {
+            for c in self.graph.neighbors_directed(m, Direction::Outgoing) {
+                if !std::mem::replace(&mut seen[c.index()], true) {
+                    out.push(c);
+                }
+            }
+            i += 1;
+        }
+        for m in out.iter() {
+            seen[m.index()] = false;
+        }
+    }
+
     /// [`TrajectoryGraph::replace_in_place`], returning the new node.
     /// `covered` is ascending (the order a `BTreeSet` iterates in);
     /// `monotone` says whether the graph is ([`Self::is_monotone`]).
