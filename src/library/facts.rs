@@ -27,6 +27,26 @@ use std::sync::Arc;
 /// `b = c, c`, …) is refused instead of hanging.
 const WORK_BUDGET: usize = 1_000_000;
 
+/// Where [`SkillFacts`] asks a primitive's condition: refinement's
+/// condition model (a learner may draw), export's summaries. Every closure
+/// `FnMut(SkillId, &State) -> Cube` is one.
+pub trait Oracle {
+    /// Primitive `k`'s condition in `s`.
+    fn condition(&mut self, k: SkillId, s: &State) -> Cube;
+    /// The same answer as a shared sparse cube, with the same draws: what
+    /// `SparseCube::from_cube` of [`Oracle::condition`] gives. Overridden
+    /// where the model keeps its answers sparse.
+    fn sparse_condition(&mut self, k: SkillId, s: &State) -> Arc<SparseCube> {
+        Arc::new(SparseCube::from_cube(&self.condition(k, s)))
+    }
+}
+
+impl<F: FnMut(SkillId, &State) -> Cube> Oracle for F {
+    fn condition(&mut self, k: SkillId, s: &State) -> Cube {
+        self(k, s)
+    }
+}
+
 /// Why facts about a skill could not be computed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum FactsError {
@@ -64,6 +84,12 @@ pub struct SkillFacts<'a> {
     /// per (composite, start state): refinement asks each candidate's
     /// condition from every new trajectory's start state.
     state_free: bool,
+    /// Set when the oracle's answers do not depend on the state asked in
+    /// (they may draw: a sampling learner such as omp-gmm,
+    /// [`crate::library::ConditionModel::state_blind`]): a composite's
+    /// condition is then derived on sparse cubes, every step asked in the
+    /// start state, as with [`Reuse::StateFree`] but kept nowhere.
+    blind: bool,
 }
 
 /// The memoised facts of a [`SkillFacts`], kept between refinements of
@@ -102,10 +128,6 @@ pub struct FactsCache {
     /// as the sparse cube refinement's graph holds
     /// ([`SkillFacts::sparse_condition`]).
     primitive_conditions: FastMap<SkillId, Arc<SparseCube>>,
-    /// Each primitive's stated effect as a shared sparse cube (a graph
-    /// node's effect): it never changes, so one allocation per primitive
-    /// and refinement cache instead of one per node built.
-    primitive_effect_cubes: FastMap<SkillId, Arc<SparseCube>>,
     sparse_conditions: FastMap<CompositeId, (Arc<SparseCube>, usize)>,
     /// Composite → the composites whose facts were computed from a plan
     /// naming it (possibly stale, which only forgets more than needed).
@@ -202,6 +224,7 @@ impl<'a> SkillFacts<'a> {
             work: 0,
             pure: false,
             state_free: false,
+            blind: false,
         }
     }
 
@@ -233,6 +256,15 @@ impl<'a> SkillFacts<'a> {
     pub fn with_reuse(mut self, reuse: Reuse) -> SkillFacts<'a> {
         self.pure = reuse.pure();
         self.state_free = reuse == Reuse::StateFree;
+        self
+    }
+
+    /// Declare that the oracle's answers do not depend on the state asked
+    /// in, though they may draw (see `blind`): composite conditions are
+    /// then derived on sparse cubes, with the same questions in the same
+    /// order as the dense derivation asks them.
+    pub fn with_state_blind(mut self, blind: bool) -> SkillFacts<'a> {
+        self.blind = blind;
         self
     }
 
@@ -297,15 +329,7 @@ impl<'a> SkillFacts<'a> {
     /// Primitive `k`'s stated effect as a sparse cube
     /// (`SparseCube::from_words` of its effect words), shared.
     pub fn primitive_effect_cube(&mut self, k: SkillId) -> Arc<SparseCube> {
-        let library = self.library;
-        Arc::clone(
-            self.cache
-                .primitive_effect_cubes
-                .entry(k)
-                .or_insert_with(|| {
-                    Arc::new(SparseCube::from_words(library.primitive_effect_words(k)))
-                }),
-        )
+        self.library.primitive_effect_cube(k)
     }
 
     fn enter(&mut self, c: CompositeId) -> Result<(), FactsError> {
@@ -536,13 +560,13 @@ impl<'a> SkillFacts<'a> {
         &mut self,
         r: SkillRef,
         s: &State,
-        oracle: &mut dyn FnMut(SkillId, &State) -> Cube,
+        oracle: &mut dyn Oracle,
     ) -> Result<Cube, FactsError> {
         self.top();
         let c = match r {
             SkillRef::Primitive(k) => {
                 self.primitive_effect(k)?;
-                return Ok(oracle(k, s));
+                return Ok(oracle.condition(k, s));
             }
             SkillRef::Composite(c) => c,
         };
@@ -616,9 +640,25 @@ impl<'a> SkillFacts<'a> {
         &mut self,
         r: SkillRef,
         s: &State,
-        oracle: &mut dyn FnMut(SkillId, &State) -> Cube,
+        oracle: &mut dyn Oracle,
     ) -> Result<Arc<SparseCube>, FactsError> {
         if !(self.state_free && self.pure) {
+            // A primitive's: what `condition` would ask (`top`, the
+            // primitive's existence, the oracle), in the oracle's sparse
+            // form (a learner keeps its candidates sparse too: no dense
+            // cube cloned and scanned per graph node).
+            if let SkillRef::Primitive(k) = r {
+                self.top();
+                self.primitive_effect(k)?;
+                return Ok(oracle.sparse_condition(k, s));
+            }
+            if let (SkillRef::Composite(c), true) = (r, self.blind) {
+                // `condition`'s derivation (no memo: the oracle is not
+                // pure) on sparse cubes, every step asked in `s`: the
+                // answers do not depend on the state.
+                self.top();
+                return self.derive_sparse(c, s, oracle).map(|(cube, _)| cube);
+            }
             return Ok(Arc::new(SparseCube::from_cube(
                 &self.condition(r, s, oracle)?,
             )));
@@ -630,7 +670,7 @@ impl<'a> SkillFacts<'a> {
                 if let Some(c) = self.cache.primitive_conditions.get(&k) {
                     return Ok(Arc::clone(c));
                 }
-                let c = Arc::new(SparseCube::from_cube(&oracle(k, s)));
+                let c = Arc::new(SparseCube::from_cube(&oracle.condition(k, s)));
                 self.cache.primitive_conditions.insert(k, Arc::clone(&c));
                 Ok(c)
             }
@@ -645,47 +685,54 @@ impl<'a> SkillFacts<'a> {
                     }
                     return Ok(cube);
                 }
-                // `condition`'s computation step for step, on sparse cubes
-                // and without the states before each step (the answers do
-                // not depend on them): the same effects asked in the same
-                // order, the same work counted.
-                let plan = self.plan_of(c)?;
-                let mut effects = Vec::with_capacity(plan.len());
-                for &step in plan {
-                    effects.push(match step {
-                        SkillRef::Primitive(k) => {
-                            self.top();
-                            self.primitive_effect(k)?;
-                            SparseCube::from_words(self.library.primitive_effect_words(k))
-                        }
-                        SkillRef::Composite(_) => {
-                            SparseCube::from_cube(&self.effect(step)?.as_cube())
-                        }
-                    });
-                }
-                let work_before = self.work;
-                self.enter(c)?;
-                let mut steps = StateFree {
-                    facts: self,
-                    plan,
-                    s,
-                    effects: &effects,
-                    oracle,
-                };
-                let result = compose::condition(&mut steps)
-                    .map(Option::unwrap_or_default)
-                    .map(Arc::new);
-                self.in_progress.remove(&c);
-                if let Ok(cube) = &result {
-                    let cost = self.work.saturating_sub(work_before);
-                    self.note_plan(c);
-                    self.cache
-                        .sparse_conditions
-                        .insert(c, (Arc::clone(cube), cost));
-                }
-                result
+                let (cube, cost) = self.derive_sparse(c, s, oracle)?;
+                self.note_plan(c);
+                self.cache
+                    .sparse_conditions
+                    .insert(c, (Arc::clone(&cube), cost));
+                Ok(cube)
             }
         }
+    }
+
+    /// `condition`'s computation of composite `c`'s condition step for
+    /// step, on sparse cubes and without the states before each step (the
+    /// answers must not depend on them: state-free or state-blind): the
+    /// same effects asked in the same order, the same questions, the same
+    /// work counted. Also the work it cost, for a memo.
+    fn derive_sparse(
+        &mut self,
+        c: CompositeId,
+        s: &State,
+        oracle: &mut dyn Oracle,
+    ) -> Result<(Arc<SparseCube>, usize), FactsError> {
+        let plan = self.plan_of(c)?;
+        let mut effects = Vec::with_capacity(plan.len());
+        for &step in plan {
+            effects.push(match step {
+                SkillRef::Primitive(k) => {
+                    self.top();
+                    self.primitive_effect(k)?;
+                    SparseCube::from_words(self.library.primitive_effect_words(k))
+                }
+                SkillRef::Composite(_) => SparseCube::from_cube(&self.effect(step)?.as_cube()),
+            });
+        }
+        let work_before = self.work;
+        self.enter(c)?;
+        let mut steps = StateFree {
+            facts: self,
+            plan,
+            s,
+            effects: &effects,
+            oracle,
+        };
+        let result = compose::condition(&mut steps)
+            .map(Option::unwrap_or_default)
+            .map(Arc::new);
+        self.in_progress.remove(&c);
+        let cost = self.work.saturating_sub(work_before);
+        result.map(|cube| (cube, cost))
     }
 
     /// Whether every primitive `r` expands to has a ready condition.
@@ -723,7 +770,7 @@ struct Replayed<'f, 'a, 'o> {
     plan: &'a [SkillRef],
     states: &'f [State],
     effects: &'f [Cube],
-    oracle: &'f mut (dyn FnMut(SkillId, &State) -> Cube + 'o),
+    oracle: &'f mut (dyn Oracle + 'o),
 }
 
 impl PlanSteps for Replayed<'_, '_, '_> {
@@ -752,7 +799,7 @@ struct StateFree<'f, 'a, 'o> {
     plan: &'a [SkillRef],
     s: &'f State,
     effects: &'f [SparseCube],
-    oracle: &'f mut (dyn FnMut(SkillId, &State) -> Cube + 'o),
+    oracle: &'f mut (dyn Oracle + 'o),
 }
 
 impl PlanSteps for StateFree<'_, '_, '_> {

@@ -13,7 +13,7 @@ use super::store::SharedGraph;
 use super::{RefineCache, RefineOutcome, Refined};
 use crate::ir::hash::{FastMap, FastSet};
 use crate::ir::{Cube, Domain, SkillId, SparseCube, State, VarId};
-use crate::library::facts::{FactsError, SkillFacts};
+use crate::library::facts::{FactsError, Oracle, SkillFacts};
 use crate::library::{CompositeId, ConditionModel, Origin, SkillLibrary, SkillRef};
 use crate::sim::Rng64;
 use petgraph::stable_graph::NodeIndex;
@@ -218,8 +218,9 @@ fn refined_plan(
         return Ok(Decision::Keep);
     }
     let reuse = cache.reuse(conditions);
-    let mut facts =
-        SkillFacts::from_cache(library, domain, std::mem::take(&mut cache.facts)).with_reuse(reuse);
+    let mut facts = SkillFacts::from_cache(library, domain, std::mem::take(&mut cache.facts))
+        .with_reuse(reuse)
+        .with_state_blind(conditions.state_blind());
     let mut indexed = FastMap::default();
     let unnamed = cache.unnamed == Some(id);
     let result = decide(
@@ -238,6 +239,22 @@ fn refined_plan(
     cache.facts = facts.into_cache();
     cache.read_keys.extend(indexed.into_keys());
     result
+}
+
+/// The condition model as refinement's oracle: its dense and its sparse
+/// answers (the same draws either way).
+struct ModelOracle<'m, 'r> {
+    conditions: &'m dyn ConditionModel,
+    rng: &'r mut Rng64,
+}
+
+impl Oracle for ModelOracle<'_, '_> {
+    fn condition(&mut self, k: SkillId, s: &State) -> Cube {
+        self.conditions.condition(k, s, self.rng)
+    }
+    fn sparse_condition(&mut self, k: SkillId, s: &State) -> Arc<SparseCube> {
+        self.conditions.sparse_condition(k, s, self.rng)
+    }
 }
 
 /// [`refined_plan`] once the skill is known to be a learned one with a
@@ -271,7 +288,7 @@ fn decide(
             }
         }
     }
-    let mut oracle = |k: SkillId, s: &State| conditions.condition(k, s, rng);
+    let mut oracle = ModelOracle { conditions, rng };
     let mut g = if shared {
         let at = match stored {
             Some(at) => at,
@@ -320,6 +337,8 @@ fn decide(
     // others are kept from one round to the next.
     let mut sub_memo: NodeMemo<SparseCube> = NodeMemo::default();
     let mut walk = Walk::default();
+    // Scratch for the descendants of each replacement's new node.
+    let (mut seen, mut below): (Vec<bool>, Vec<NodeIndex>) = Default::default();
     // Per seed: its candidates whose condition accepts its sub-graph
     // condition, shortest first. They depend on that condition only, so
     // they are kept while it is and forgotten with it.
@@ -484,7 +503,8 @@ fn decide(
                             }
                         }
                     }
-                    for &m in removed.iter().chain([&new]).chain(&g.descendants(new)) {
+                    g.descendants_into(new, &mut seen, &mut below);
+                    for &m in removed.iter().chain([&new]).chain(&below) {
                         sub_memo.remove(m);
                         seed_candidates.remove(m);
                     }
@@ -520,7 +540,10 @@ fn decide(
     // answers vary, but the run's stream is the same with or without it.
     if library.normal_form {
         let mut side = rng.clone();
-        let mut oracle = |k: SkillId, s: &State| conditions.condition(k, s, &mut side);
+        let mut oracle = ModelOracle {
+            conditions,
+            rng: &mut side,
+        };
         plan = super::normal::normal_form(plan, &desired, &g.start, domain, facts, &mut oracle)?;
     }
     if plan.len() == 1 {
