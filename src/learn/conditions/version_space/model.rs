@@ -33,6 +33,98 @@ pub struct VersionSpace {
     changed_at: Vec<u64>,
     /// The probe's open set in the last few states probed ([`OpenSets`]).
     open_sets: std::cell::RefCell<OpenSets>,
+    /// What a full scan reads first of each skill, kept in one place
+    /// ([`FastScan`]).
+    fast: FastScan,
+}
+
+/// Per primitive, on contiguous words: its effect when it writes one word
+/// only, whether it has succeeded, and while it has not, the words of its
+/// failures' union ([`VersionSpaceSkill::openness_in`]'s first test).
+/// A scan of a new state (no skill sampled there) answers "open" for a
+/// skill never seen succeed whose effect does not hold and which has a
+/// variable true that no failure had, without reading the skill's own
+/// record: at 1,000 variables and skills the scan's time was the first
+/// touch of a thousand records scattered over the heap (issue #21,
+/// thirteenth session: `EffectWords::holds_in` a fifth of a learning run,
+/// nearly all of it cache misses). Brought up to date by every
+/// observation of the skill (the only change to its record). Exact: the
+/// answer the record gives.
+struct FastScan {
+    words: usize,
+    /// Per skill: `Some((word, set, clear))` for a primitive whose effect
+    /// lies in one word, `None` otherwise (not a primitive, or asked of
+    /// the record).
+    effect: Vec<Option<(u32, u64, u64)>>,
+    /// Per skill: true once it has succeeded (then the record answers).
+    ready: Vec<bool>,
+    /// Per skill, `words` words: the union of its failures while `ready`
+    /// is false.
+    union: Vec<u64>,
+    /// Per [`state_hash`] of an observed state, the skills observed in a
+    /// state of that hash, ascending (lookups only): a skill not listed
+    /// under a state's hash never sampled that state.
+    sampled_by: crate::ir::hash::FastMap<u64, Vec<u32>>,
+}
+
+impl FastScan {
+    fn new(n: usize, skills: &[Option<VersionSpaceSkill>]) -> FastScan {
+        let words = n.div_ceil(64);
+        let effect = skills
+            .iter()
+            .map(|k| {
+                let k = k.as_ref()?;
+                match k.effect_words.words() {
+                    [(i, set, clear)] => Some((*i as u32, *set, *clear)),
+                    _ => None,
+                }
+            })
+            .collect();
+        FastScan {
+            words,
+            effect,
+            ready: vec![false; skills.len()],
+            union: vec![0; skills.len() * words],
+            sampled_by: Default::default(),
+        }
+    }
+
+    /// After an observation of skill `k` (record `l`) in `s`.
+    fn update(&mut self, k: usize, l: &VersionSpaceSkill, s: &State) {
+        let list = self.sampled_by.entry(state_hash(s)).or_default();
+        if let Err(i) = list.binary_search(&(k as u32)) {
+            list.insert(i, k as u32);
+        }
+        let ready = !l.successes.is_empty();
+        self.ready[k] = ready;
+        let row = &mut self.union[k * self.words..(k + 1) * self.words];
+        if ready {
+            return;
+        }
+        for (i, w) in row.iter_mut().enumerate() {
+            *w = l.failure_union.word(i);
+        }
+    }
+
+    /// `Some(1)` where skill `k` is open in `s` by the first test
+    /// (see [`FastScan`]); `None`: ask the record. Only for a skill that
+    /// never sampled `s` (not listed in [`Self::sampled_by`]).
+    #[inline]
+    fn open_unsampled(&self, k: usize, s: &State, n: usize) -> Option<u8> {
+        let (i, set, clear) = self.effect[k]?;
+        if self.ready[k] || s.len() != n {
+            return None;
+        }
+        let w = s.word(i as usize);
+        if set & !w == 0 && clear & w == 0 {
+            // The effect holds: nothing to learn.
+            return Some(0);
+        }
+        let row = &self.union[k * self.words..(k + 1) * self.words];
+        s.nonzero_words()
+            .any(|(i, w)| w & !row[i] != 0)
+            .then_some(1)
+    }
 }
 
 /// The probe's ranks (`openness`) of every primitive in a few recent
@@ -82,8 +174,10 @@ impl VersionSpace {
         for k in skills.iter_mut().flatten() {
             k.grow = grow;
         }
+        let fast = FastScan::new(n, &skills);
         VersionSpace {
             n,
+            fast,
             skills,
             frequency: Frequency::new(n),
             probe_fewest: params.probe_fewest,
@@ -106,10 +200,25 @@ impl VersionSpace {
         // observation adds its state there first): a state never seen
         // there is looked up in no skill's samples.
         let maybe_sampled = self.frequency.seen.contains(s);
+        // The skills observed in a state of `s`'s hash, ascending: the
+        // others never sampled `s`.
+        let mut sampled = self
+            .fast
+            .sampled_by
+            .get(&hash)
+            .map_or(&[][..], Vec::as_slice)
+            .iter()
+            .peekable();
         (0..self.skills.len())
             .map(|k| {
-                self.skill(k)
-                    .map_or(0, |l| l.openness_in(s, hash, maybe_sampled))
+                let listed = sampled.next_if(|&&j| j as usize == k).is_some();
+                let fast = (!listed)
+                    .then(|| self.fast.open_unsampled(k, s, self.n))
+                    .flatten();
+                fast.unwrap_or_else(|| {
+                    self.skill(k)
+                        .map_or(0, |l| l.openness_in(s, hash, maybe_sampled))
+                })
             })
             .collect()
     }
@@ -188,6 +297,7 @@ impl ConditionModel for VersionSpace {
             self.frequency.add(s);
             let before = k.summary_key();
             k.observe(s, success, &self.frequency);
+            self.fast.update(skill, k, s);
             let wider = success && !k.effect.set.is_subset(&self.achieved);
             if wider {
                 self.achieved.or_assign(&k.effect.set);

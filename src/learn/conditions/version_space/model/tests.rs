@@ -7,7 +7,9 @@ use crate::library::{ConditionModel, KnownConditions, SkillLibrary};
 use rand::Rng;
 
 /// The scan's skip of sample lookups (a state the frequency never saw
-/// is no skill's sample) gives every skill's full `openness`: after
+/// is no skill's sample), and its answers from the kept words
+/// ([`super::FastScan`]) without the skill's record, give every skill's
+/// full `openness`: after
 /// each of 1,500 random steps on random100-all, in the current state
 /// and in a state one variable away.
 #[test]
@@ -22,7 +24,7 @@ fn the_scan_without_lookups_is_openness() {
     let mut rng = crate::sim::rng_for(11, 0);
     let primitives: Vec<usize> = d.primitives().collect();
     let mut s = d.start.clone();
-    let (mut unseen, mut open) = (0, 0);
+    let (mut unseen, mut open, mut fast) = (0, 0, 0);
     for _ in 0..1500 {
         let k = primitives[rng.gen_range(0..primitives.len())];
         let ok = !truth.fails_in(k, &s);
@@ -39,8 +41,14 @@ fn the_scan_without_lookups_is_openness() {
                 .collect();
             assert_eq!(model.scan(x), full);
             unseen += usize::from(!model.frequency.seen.contains(x));
+            fast += (0..model.skills.len())
+                .filter(|&k| model.fast.open_unsampled(k, x, d.num_vars()).is_some())
+                .count();
             open += full.iter().filter(|&&r| r > 0).count();
         }
     }
-    assert!(unseen > 300 && open > 1000, "{unseen} unseen, {open} open");
+    assert!(
+        unseen > 300 && open > 1000 && fast > 1000,
+        "{unseen} unseen, {open} open, {fast} answered from the kept words"
+    );
 }
