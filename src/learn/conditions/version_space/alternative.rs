@@ -195,10 +195,12 @@ impl VersionSpaceSkill {
     /// The alternative term as a cube: `G` without its literal, and the
     /// disjunct.
     pub(super) fn alternative_cube(&self) -> Option<Cube> {
-        let alt = self.alternative.as_ref()?;
         if self.mode != Mode::Conjunction {
             return None;
         }
+        let Some(alt) = self.alternative.as_ref() else {
+            return self.pair_term.clone();
+        };
         // Successes outside `G` are label noise up to what the noise rate
         // explains (as for `S`): the term counts only beyond that.
         let all = self.successes.len() + alt.successes.len();

@@ -78,10 +78,15 @@ impl VersionSpaceSkill {
         // minimum hitting set when the new failure already violates it.
         let (s_pos, s_neg) = self.specific_boundary();
         // A success may end a pair's cover (`violation`): rebuilt then too.
-        let paired = success && self.paired > 0;
+        let paired = success && (self.paired > 0 || self.unexplained > 0);
         if s_pos != self.s_pos || s_neg != self.s_neg || self.successes.len() == 1 || paired {
             self.s_pos = s_pos;
             self.s_neg = s_neg;
+            self.rebuild_violations();
+            self.solve_conjunction(frequency);
+        } else if !success && self.violates_no_literal(s) {
+            // A failure where all of `S` held may name another pair for
+            // every such failure (`best_pair`): all rebuilt.
             self.rebuild_violations();
             self.solve_conjunction(frequency);
         } else if !success {
@@ -337,7 +342,7 @@ impl VersionSpaceSkill {
     }
 
     /// Whether every literal of `S` holds in `f`.
-    fn violates_no_literal(&self, f: &State) -> bool {
+    pub(super) fn violates_no_literal(&self, f: &State) -> bool {
         self.s_pos.is_subset(f) && !self.s_neg.intersects(f)
     }
 
@@ -356,18 +361,22 @@ impl VersionSpaceSkill {
             // variables false that every success had one of, names them
             // (`Self::uncovered_pair`): the condition's disjunction, not
             // a flaky skill.
-            return self.uncovered_pair(f).map(|(v, w)| {
-                literal_set(
-                    self.n,
-                    &Bits::from_indices(self.n, [v, w]),
-                    &Bits::zeros(self.n),
-                )
-            });
+            return self
+                .pair
+                .filter(|&(v, w)| !f.get(v) && !f.get(w))
+                .map(|(v, w)| {
+                    literal_set(
+                        self.n,
+                        &Bits::from_indices(self.n, [v, w]),
+                        &Bits::zeros(self.n),
+                    )
+                });
         }
         Some(literal_set(self.n, &pos, &neg))
     }
 
     fn rebuild_violations(&mut self) {
+        self.pair = self.best_pair();
         let mut violations = BTreeMap::new();
         let (mut unexplained, mut paired) = (0, 0);
         for f in &self.failures {
@@ -412,13 +421,20 @@ impl VersionSpaceSkill {
                 neg_support[l - n] += failures;
             }
         }
+        // With exact outcomes and no failure that nothing explains (no sign
+        // of a flaky skill), one failure is proof: a single one suffices.
+        let neg_needed = if self.noise == 0.0 && self.unexplained == 0 {
+            1
+        } else {
+            NEGATIVE_SUPPORT
+        };
         let mut weak = Bits::zeros(2 * n);
         let mut excluded = Bits::zeros(2 * n);
         for (v, &c) in neg_support.iter().enumerate() {
             if c > 0 && c < DISJUNCTION_SUPPORT {
                 weak.set(n + v, true);
             }
-            if c > 0 && c < NEGATIVE_SUPPORT {
+            if c > 0 && c < neg_needed {
                 excluded.set(n + v, true);
             }
         }
@@ -454,7 +470,22 @@ impl VersionSpaceSkill {
 
     fn set_conj(&mut self, conj: Cube) {
         self.conj_words = CubeWords::of(&conj);
+        self.pair_term = self.pair_term_of(&conj);
         self.conj = conj;
+    }
+
+    /// `conj` with the pair's variable it holds swapped for the other,
+    /// where it holds exactly one of them (`self.pair_term`).
+    fn pair_term_of(&self, conj: &Cube) -> Option<Cube> {
+        let (v, w) = self.pair?;
+        let has = |x: usize| conj.literals().any(|l| l == (x, true));
+        let (held, other) = match (has(v), has(w)) {
+            (true, false) => (v, w),
+            (false, true) => (w, v),
+            _ => return None,
+        };
+        let rest = conj.literals().filter(|&(x, _)| x != held);
+        Some(Cube::from_literals(self.n, rest.chain([(other, true)])))
     }
 
     /// `G` without the literals a flaky skill's failure rate explains as
@@ -481,9 +512,12 @@ impl VersionSpaceSkill {
         // outside it succeeds only by noise.
         let (in_ok, in_fail) = (math::ln(1.0 - rate), math::ln(rate));
         let (out_ok, out_fail) = (math::ln(eps), math::ln(1.0 - eps));
+        // With the pair's second term, where either term holds.
         let score = |c: &Cube| {
-            let a = self.successes.iter().filter(|s| c.holds(s)).count() as f64;
-            let b = self.failures.iter().filter(|f| c.holds(f)).count() as f64;
+            let term = self.pair_term_of(c);
+            let holds = |s: &State| c.holds(s) || term.as_ref().is_some_and(|t| t.holds(s));
+            let a = self.successes.iter().filter(|s| holds(s)).count() as f64;
+            let b = self.failures.iter().filter(|f| holds(f)).count() as f64;
             let d = self.successes.len() as f64 - a;
             let e = self.failures.len() as f64 - b;
             a * in_ok + b * in_fail + d * out_ok + e * out_fail
@@ -712,20 +746,11 @@ mod tests {
         // the literal, as two distinct sets would. (Counted as one set, the
         // literal stayed excluded as if one noisy failure had shown it, and
         // the second failure, not a new set, did not even re-solve `G`.)
+        // With a label-noise rate one failure may be noise; with exact
+        // outcomes and no failure nothing explains, one is proof.
         let (n, shed, axe_back, have_axe, x3) = (5, 0, 1, 2, 3);
         let effect = Effect::from_literals(n, [(have_axe, true), (axe_back, false)]);
-        let mut k = VersionSpaceSkill::new(n, &effect, 0.0);
         let st = |v: &[usize]| Bits::from_indices(n, v.iter().copied());
-        let freq = Frequency::new(n);
-        for s in [
-            &[shed, axe_back][..],
-            &[shed, axe_back, x3],
-            &[shed, axe_back, 4],
-        ] {
-            k.observe(&st(s), true, &freq);
-        }
-        k.observe(&st(&[axe_back]), false, &freq);
-        k.observe(&st(&[shed]), false, &freq);
         let cube = |l: &[(usize, bool)]| {
             Some(Condition::from_cube(Cube::from_literals(
                 n,
@@ -733,15 +758,29 @@ mod tests {
             )))
         };
         let both = cube(&[(shed, true), (axe_back, true)]);
-        assert_eq!(k.hypothesis(), both);
-        k.observe(&st(&[shed, axe_back, have_axe]), false, &freq);
-        assert_eq!(k.hypothesis(), both, "one failure: maybe noise");
-        k.observe(&st(&[shed, axe_back, have_axe, x3]), false, &freq);
-        assert_eq!(
-            k.hypothesis(),
-            cube(&[(shed, true), (axe_back, true), (have_axe, false)]),
-            "two failures: the literal is needed"
-        );
+        let all = cube(&[(shed, true), (axe_back, true), (have_axe, false)]);
+        for noise in [0.002, 0.0] {
+            let mut k = VersionSpaceSkill::new(n, &effect, noise);
+            let freq = Frequency::new(n);
+            for s in [
+                &[shed, axe_back][..],
+                &[shed, axe_back, x3],
+                &[shed, axe_back, 4],
+            ] {
+                k.observe(&st(s), true, &freq);
+            }
+            k.observe(&st(&[axe_back]), false, &freq);
+            k.observe(&st(&[shed]), false, &freq);
+            assert_eq!(k.hypothesis(), both);
+            k.observe(&st(&[shed, axe_back, have_axe]), false, &freq);
+            if noise > 0.0 {
+                assert_eq!(k.hypothesis(), both, "one failure: maybe noise");
+                k.observe(&st(&[shed, axe_back, have_axe, x3]), false, &freq);
+                assert_eq!(k.hypothesis(), all, "two failures: the literal is needed");
+            } else {
+                assert_eq!(k.hypothesis(), all, "exact outcomes: one failure is proof");
+            }
+        }
     }
 
     #[test]

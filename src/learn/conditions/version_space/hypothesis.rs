@@ -14,6 +14,13 @@ use crate::ir::{Bits, Condition, Cube, State};
 use crate::library::{Certainty, ConditionSummary};
 use std::collections::BTreeSet;
 
+/// The failures where all of `S` held that [`VersionSpaceSkill::best_pair`]
+/// reads (the first ones), and the candidate pairs it weighs at most: it
+/// runs after each such failure, so its cost stays bounded whatever the
+/// domain's size.
+const PAIR_FAILURES: usize = 64;
+const PAIR_CANDIDATES: usize = 256;
+
 impl VersionSpaceSkill {
     pub fn mode(&self) -> Mode {
         self.mode
@@ -335,6 +342,69 @@ impl VersionSpaceSkill {
             }
         }
         None
+    }
+
+    /// The pair the failures where all of `S` held name: among the
+    /// covering pairs of those failures ([`Self::covering_pair`], every
+    /// one of them), the pair false in the most of them; ties to the pair
+    /// true in fewer failures, then in variable order. One pair for every
+    /// such failure, so the hitting set sees one clause (`toaster_plugged
+    /// | grill_on`), not a different incidental pair per failure.
+    pub(super) fn best_pair(&self) -> Option<(usize, usize)> {
+        // Without a variable every success had, the condition may be a
+        // disjunction of more than two (the reference random domain's
+        // "any parent"), which `Mode::Disjunction` learns.
+        if self.noise > 0.0 || self.successes.len() < 2 || self.s_pos.none() {
+            return None;
+        }
+        let unexplained: Vec<&State> = self
+            .failures
+            .iter()
+            .filter(|f| self.violates_no_literal(f))
+            .take(PAIR_FAILURES)
+            .collect();
+        let mut pairs: BTreeSet<(usize, usize)> = BTreeSet::new();
+        for f in &unexplained {
+            self.covering_pairs(f, &mut pairs);
+        }
+        pairs.into_iter().max_by_key(|&(v, w)| {
+            let named = unexplained
+                .iter()
+                .filter(|f| !f.get(v) && !f.get(w))
+                .count();
+            (
+                named,
+                std::cmp::Reverse(self.fail_true(v) + self.fail_true(w)),
+                std::cmp::Reverse((v, w)),
+            )
+        })
+    }
+
+    /// Every pair [`Self::covering_pair`] could answer in `s`.
+    fn covering_pairs(&self, s: &State, out: &mut BTreeSet<(usize, usize)>) {
+        let open = Bits::ones(self.n)
+            .and_not(s)
+            .and_not(&self.effect_vars)
+            .and_not(&self.s_pos);
+        let first = self.successes[0].and(&open);
+        for v in first.ones_iter() {
+            let mut common: Option<Bits> = None;
+            for x in self.successes.iter().filter(|x| !x.get(v)) {
+                let c = common.get_or_insert_with(|| open.clone());
+                c.and_assign(x);
+                if c.none() {
+                    break;
+                }
+            }
+            if let Some(c) = common {
+                for w in c.ones_iter() {
+                    out.insert((v.min(w), v.max(w)));
+                    if out.len() >= PAIR_CANDIDATES {
+                        return;
+                    }
+                }
+            }
+        }
     }
 
     /// Whether every literal of `S` holds in `s`.
@@ -788,6 +858,50 @@ mod tests {
         let g = k.hypothesis().expect("a hypothesis");
         assert!(!g.holds(&st(&[0])), "{g:?}");
         assert!(k.fails_in(&st(&[0, 3])));
+    }
+
+    #[test]
+    fn the_pair_the_most_failures_name_is_every_such_failures_clause() {
+        // Skill 7 sets x7 and needs x0 & (x2 | x3) (kitchen's
+        // `toast_bread`: toaster or grill). Every success had x0, and x1
+        // or x4 by chance, so `S` keeps x0 alone. The failures where `S`
+        // held name pairs: the first in variable order for {x0} is
+        // (x1, x2), incidental; (x2, x3) is false in all three. With one
+        // pair for every such failure, `G` takes one of its variables and
+        // the other makes the second term: the truth, where a pair per
+        // failure left them unexplained once `G` moved.
+        let n = 8;
+        let effect = Effect::from_literals(n, [(7, true)]);
+        let st = |v: &[usize]| Bits::from_indices(n, v.iter().copied());
+        let mut freq = Frequency::new(n);
+        let mut k = VersionSpaceSkill::new(n, &effect, 0.0);
+        let samples = [
+            (st(&[0, 1, 2]), true),
+            (st(&[0, 1, 3]), true),
+            (st(&[0, 2, 4]), true),
+            (st(&[0]), false),
+            (st(&[0, 1]), false),
+            (st(&[0, 4]), false),
+        ];
+        for (s, ok) in &samples {
+            freq.add(s);
+            k.observe(s, *ok, &freq);
+        }
+        assert_eq!(k.pair, Some((2, 3)));
+        let h = k.hypothesis().expect("a hypothesis");
+        for (s, ok) in &samples {
+            assert_eq!(h.holds(s), *ok, "{s:?} in {h:?}");
+            assert_eq!(k.fails_in(s), !*ok, "{s:?}");
+        }
+        // A failure without x0 adds it to both terms.
+        freq.add(&st(&[2]));
+        k.observe(&st(&[2]), false, &freq);
+        let term = |x: usize| Cube::from_literals(n, [(0, true), (x, true)]);
+        let mut cubes = k.hypothesis().expect("a hypothesis").cubes;
+        cubes.sort();
+        let mut truth = vec![term(2), term(3)];
+        truth.sort();
+        assert_eq!(cubes, truth);
     }
 
     #[test]

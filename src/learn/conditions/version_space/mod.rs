@@ -84,7 +84,11 @@ const FAILURE_COST: u32 = 4;
 /// failure is nearly enough, but a single one in a state where some rare
 /// variable happened to be true is as often a flaky skill (3 before:
 /// measured over seeds 0-9 of the user-style fixtures, 2 gets more of
-/// `!holding_x` right without losing a goal).
+/// `!holding_x` right without losing a goal). Only while the skill shows
+/// it may be flaky (a failure nothing explains) or outcomes may be
+/// mislabelled: otherwise one failure is enough (session 14: fixtures
+/// right or not identifiable 87.1% -> 89.0% over seeds 0-299, none
+/// settled wrong).
 const NEGATIVE_SUPPORT: usize = 2;
 /// Failures explained only by negative literals violated in fewer than
 /// this many are evidence for a disjunction ([`Mode::Disjunction`]): in the
@@ -223,6 +227,14 @@ pub struct VersionSpaceSkill {
     /// ([`Self::uncovered_pair`]): a success may end the pair's cover, so
     /// each success rebuilds the violations while there are any.
     paired: usize,
+    /// The pair of variables outside `S` that every success had one of
+    /// and the most failures where all of `S` held had neither of
+    /// ([`Self::best_pair`]): the clause those failures name.
+    pair: Option<(usize, usize)>,
+    /// `G` with the pair's variable it holds swapped for the other (`G`
+    /// holds exactly one of them): the condition's second term, `G | that`
+    /// being `G without v & (v | w)` ([`Self::alternative_cube`]).
+    pair_term: Option<Cube>,
     /// Failures explained only by weakly supported negative literals.
     unsupported: usize,
     disj_candidates: Bits,
@@ -279,6 +291,8 @@ impl VersionSpaceSkill {
             required_words: Vec::new(),
             unexplained: 0,
             paired: 0,
+            pair: None,
+            pair_term: None,
             unsupported: 0,
             disj_candidates: Bits::zeros(n),
             disj: Bits::zeros(n),
