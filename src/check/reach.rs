@@ -264,9 +264,13 @@ impl Problem {
     /// and if not, why.
     pub fn unreachable(&self, goal: &[Lit]) -> Option<Unreachable> {
         let np = self.skills.len();
-        let mut excluded = vec![false; np];
-        // Per primitive left out: the goal literal it would destroy.
-        let mut breaks: Vec<Option<Lit>> = vec![None; np];
+        // Per primitive, whether it is left out, and the goal literal it
+        // would destroy. Both stay empty (every primitive in, no literal)
+        // until the first primitive is left out: most goals never leave one
+        // out, and filling two per-primitive vectors per curriculum goal was
+        // most of this lint at 100,000 variables (issue #21).
+        let mut excluded: Vec<bool> = Vec::new();
+        let mut breaks: Vec<Option<Lit>> = Vec::new();
         let mut protected: Vec<Lit> = Vec::new();
         let mut later: Option<Reach> = None;
         for _ in 0..MAX_ROUNDS {
@@ -297,6 +301,10 @@ impl Problem {
                 protected.push(l);
                 let (v, val) = l;
                 for &p in self.setters.get(fact((v, !val))) {
+                    if excluded.is_empty() {
+                        excluded = vec![false; np];
+                        breaks = vec![None; np];
+                    }
                     if !excluded[p] {
                         excluded[p] = true;
                         breaks[p] = Some(l);
@@ -325,12 +333,16 @@ impl Problem {
         let mut seen: Vec<Lit> = vec![lit];
         loop {
             let all = self.setters.get(fact(cur));
-            let Some(&p) = all.iter().find(|&&p| !excluded[p]) else {
+            // (`excluded` and `breaks` may be empty: nothing left out.)
+            let Some(&p) = all
+                .iter()
+                .find(|&&p| !excluded.get(p).copied().unwrap_or(false))
+            else {
                 let end = match all.first() {
                     Some(&p) => End::Breaks {
                         lit: cur,
                         skill: self.skills[p],
-                        breaks: breaks[p].unwrap_or(cur),
+                        breaks: breaks.get(p).copied().flatten().unwrap_or(cur),
                     },
                     None => End::NoSetter(cur),
                 };

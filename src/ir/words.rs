@@ -15,6 +15,15 @@
 //! `is_empty` and equality stay exact).
 
 use super::{Bits, Cube, Effect, State, VarId};
+use smallvec::SmallVec;
+
+/// The `(word index, word, word)` triples of a [`CubeWords`] or an
+/// [`EffectWords`], the first one inline: most conditions and effects
+/// (every primitive effect of a generated domain) lie in one word, and the
+/// simulator and the executor read a different primitive's words each
+/// step, so an inline word saves one cache miss per question at 100,000
+/// variables (issue #21). Equality is the slices'.
+type WordList = SmallVec<[(usize, u64, u64); 1]>;
 
 /// A cube's nonzero words only: `(word index, mask word, values word)`,
 /// ascending. States and cubes are bitsets over all variables (157 words at
@@ -26,7 +35,7 @@ use super::{Bits, Cube, Effect, State, VarId};
 /// the dense cube it was made from.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct CubeWords {
-    pub(super) words: Vec<(usize, u64, u64)>,
+    pub(super) words: WordList,
 }
 
 /// An effect's nonzero words: `(word index, set word, clear word)`,
@@ -35,7 +44,7 @@ pub struct CubeWords {
 /// the state; same answers as the effect they were made from.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct EffectWords {
-    words: Vec<(usize, u64, u64)>,
+    words: WordList,
 }
 
 impl EffectWords {
@@ -172,7 +181,7 @@ impl CubeWords {
         if other.words.is_empty() {
             return;
         }
-        let mut out = Vec::with_capacity(self.words.len() + other.words.len());
+        let mut out = WordList::with_capacity(self.words.len() + other.words.len());
         let (mut i, mut j) = (0, 0);
         while i < self.words.len() || j < other.words.len() {
             let a = self.words.get(i);

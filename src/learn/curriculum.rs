@@ -694,6 +694,14 @@ impl Environment for Recording<'_> {
         }
         self.inner.step(skill)
     }
+    fn step_into(&mut self, skill: crate::ir::SkillId, after: &mut State) -> Result<(), SimError> {
+        if let Some(states) = &mut self.states {
+            if !states.contains(self.inner.state()) {
+                states.insert(self.inner.state().clone());
+            }
+        }
+        self.inner.step_into(skill, after)
+    }
     fn state(&self) -> &State {
         self.inner.state()
     }

@@ -129,6 +129,9 @@ pub fn run_episode(
     let mut planner = Planner::with_reuse(library, reuse);
     let start = env.reset()?;
     let mut state = start.clone();
+    // The state after each step, written in place: swapped with `state`
+    // after the step, so no state is allocated per step.
+    let mut after = start.clone();
     let mut executed = Vec::new();
     let mut succeeded = Vec::new();
     let mut trajectory = Vec::new();
@@ -140,7 +143,7 @@ pub fn run_episode(
         let Some(skill) = agent.next_step(&mut planner, &*model, &state, goal, rng) else {
             break;
         };
-        let after = env.step(skill)?;
+        env.step_into(skill, &mut after)?;
         let ok = agent.update(library, model, &state, skill, &after, rng);
         executed.push(skill);
         succeeded.push(ok);
@@ -148,7 +151,7 @@ pub fn run_episode(
             trajectory.push(skill);
             probes.push(agent.last_step_was_probe());
         }
-        state = after;
+        std::mem::swap(&mut state, &mut after);
         reached = goal_words.holds(&state);
     }
     let (plan_time, plan_calls) = agent.take_stats();

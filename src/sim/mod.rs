@@ -106,6 +106,14 @@ pub trait Environment {
     fn reset(&mut self) -> Result<State, SimError>;
     /// Execute primitive skill `skill`; returns the observed new state.
     fn step(&mut self, skill: SkillId) -> Result<State, SimError>;
+    /// [`Environment::step`] into `after` (left as it was on an error): the
+    /// episode loop keeps two states and swaps them, so an environment
+    /// that holds its state can copy it into the buffer instead of
+    /// allocating a new one per step (12.5 KB at 100,000 variables).
+    fn step_into(&mut self, skill: SkillId, after: &mut State) -> Result<(), SimError> {
+        *after = self.step(skill)?;
+        Ok(())
+    }
     /// The current state.
     fn state(&self) -> &State;
     /// Whether [`Environment::set_state`] works (the protocol's
@@ -149,8 +157,15 @@ pub struct Simulator<'d> {
 /// stays the truth and decides every error.
 #[derive(Debug, Clone, Default)]
 struct Compiled {
-    /// The cubes of a `Known` precondition (empty for a composite or `?`).
-    pre: Vec<CubeWords>,
+    /// A primitive with a `Known` precondition: one that can be simulated
+    /// (the others go to the dense IR, which decides the error).
+    runs: bool,
+    /// Its `fail` probability (read here so that a step need not read the
+    /// domain's skill: one cache miss fewer per step at 100,000 skills).
+    fail: f64,
+    /// The cubes of a `Known` precondition (empty for a composite or `?`),
+    /// the first inline (the `all` semantics has one).
+    pre: smallvec::SmallVec<[CubeWords; 1]>,
     /// The effect's nonzero words.
     effect: EffectWords,
     /// How many variables the effect touches.
@@ -167,11 +182,13 @@ fn compile(domain: &Domain) -> Arc<[Compiled]> {
                     crate::ir::Precondition::Known(c) => {
                         c.cubes.iter().map(CubeWords::of).collect()
                     }
-                    crate::ir::Precondition::Unknown => Vec::new(),
+                    crate::ir::Precondition::Unknown => smallvec::SmallVec::new(),
                 };
                 let effect = EffectWords::of(&p.effect);
                 let touched = effect.touched();
                 Compiled {
+                    runs: matches!(p.pre, crate::ir::Precondition::Known(_)),
+                    fail: p.fail,
                     pre,
                     effect,
                     touched,
@@ -247,31 +264,31 @@ impl<'d> Simulator<'d> {
         Ok(&self.state)
     }
 
-    fn advance(&mut self, skill: SkillId) -> Result<(), SimError> {
-        let s = self
-            .domain
-            .skills
-            .get(skill)
-            .ok_or(SimError::NoSuchSkill { id: skill })?;
-        let p = match &s.kind {
-            SkillKind::Primitive(p) => p,
-            SkillKind::Composite(_) => {
-                return Err(SimError::NotPrimitive {
-                    skill: s.name.clone(),
-                })
-            }
+    /// Why `skill` cannot be simulated: the dense IR's answer.
+    fn cannot_run(&self, skill: SkillId) -> SimError {
+        let Some(s) = self.domain.skills.get(skill) else {
+            return SimError::NoSuchSkill { id: skill };
         };
-        if matches!(p.pre, crate::ir::Precondition::Unknown) {
-            return Err(SimError::UnknownPrecondition {
+        match &s.kind {
+            SkillKind::Composite(_) => SimError::NotPrimitive {
                 skill: s.name.clone(),
-            });
+            },
+            SkillKind::Primitive(_) => SimError::UnknownPrecondition {
+                skill: s.name.clone(),
+            },
         }
-        let c = &self.compiled[skill];
+    }
+
+    fn advance(&mut self, skill: SkillId) -> Result<(), SimError> {
+        let c = match self.compiled.get(skill) {
+            Some(c) if c.runs => c,
+            _ => return Err(self.cannot_run(skill)),
+        };
         let holds = c.pre.iter().any(|k| k.holds(&self.state));
         // f: the effect applies where the condition holds, unless the
         // skill's own failure draw fires. Draw only when `fail > 0` so a
         // domain without `fail` uses the same random stream as the reference.
-        let failed = p.fail > 0.0 && self.rng.gen::<f64>() < p.fail;
+        let failed = c.fail > 0.0 && self.rng.gen::<f64>() < c.fail;
         if holds && !failed {
             c.effect.apply(&mut self.state);
         }
@@ -345,6 +362,12 @@ impl Environment for Simulator<'_> {
         Ok(self.state.clone())
     }
 
+    fn step_into(&mut self, skill: SkillId, after: &mut State) -> Result<(), SimError> {
+        self.advance(skill)?;
+        after.clone_from(&self.state);
+        Ok(())
+    }
+
     fn state(&self) -> &State {
         &self.state
     }
@@ -408,6 +431,10 @@ impl Environment for RandomStart<'_> {
 
     fn step(&mut self, skill: SkillId) -> Result<State, SimError> {
         self.world.step(skill)
+    }
+
+    fn step_into(&mut self, skill: SkillId, after: &mut State) -> Result<(), SimError> {
+        self.world.step_into(skill, after)
     }
 
     fn state(&self) -> &State {
