@@ -77,7 +77,12 @@ pub struct SkillLibrary {
     /// closest-skill choice look a list up per candidate key, and at
     /// 100,000 keys a B-tree's search was half of a random draw (issue
     /// #21, ninth session).
-    lists: Vec<Vec<SkillRef>>,
+    ///
+    /// A list's first skill is kept inline (a list of one, the primitive
+    /// alone, is common at 100,000 variables, and the random draw after
+    /// every failed step reads one list: one cache miss fewer; the same
+    /// 24 bytes as a `Vec`).
+    lists: Vec<smallvec::SmallVec<[SkillRef; 1]>>,
     /// The lengths of `lists` (by key position) as a Fenwick tree, so the
     /// random skill draw's fallback, "the i-th skill of all lists in key
     /// order", is found without collecting every list (at 100,000 keys,
@@ -279,7 +284,7 @@ impl SkillLibrary {
         if self.key_pos[slot] == usize::MAX {
             self.key_pos[slot] = self.keys.len();
             self.keys.push(k);
-            self.lists.push(Vec::new());
+            self.lists.push(smallvec::SmallVec::new());
             self.list_lengths.push(0);
         }
         let p = self.key_pos[slot];
@@ -336,7 +341,7 @@ impl SkillLibrary {
             Some(k) => {
                 if let Some(p) = self.key_position(k) {
                     let before = self.lists[p].len();
-                    self.lists[p].retain(|&r| r != me);
+                    self.lists[p].retain(|r| *r != me);
                     self.list_lengths.sub(p, before - self.lists[p].len());
                 }
                 debug_assert!(self.lists.iter().all(|l| !l.contains(&me)));
@@ -344,7 +349,7 @@ impl SkillLibrary {
             None => {
                 for (p, list) in self.lists.iter_mut().enumerate() {
                     let before = list.len();
-                    list.retain(|&r| r != me);
+                    list.retain(|r| *r != me);
                     if list.len() != before {
                         self.list_lengths.sub(p, before - list.len());
                     }
