@@ -129,3 +129,54 @@ fn user_style_domains_have_their_optimum_and_are_solved() {
         }
     }
 }
+
+/// Issue #17's row for the user-style domains, learning conditions with
+/// the default profile on seeds 0-9: every goal reached, each domain's
+/// mean plan within 1.3x its optimum, at least 90% of the conditions
+/// right or not identifiable from the states seen over the seven, and
+/// none settled but wrong (README, "Profiles" and "Session 14").
+#[test]
+fn user_style_domains_learn_conditions_to_the_issue_row() {
+    let (mut ok, mut all, mut settled_wrong) = (0, 0, Vec::new());
+    for name in [
+        "darkroom", "garden", "kitchen", "lab", "rover", "shed", "workshop",
+    ] {
+        let file = format!("tests/fixtures/domains/{name}.hpd");
+        let text = std::fs::read_to_string(&file).unwrap();
+        let optimum: f64 = text
+            .lines()
+            .find_map(|l| l.strip_prefix("// optimum: "))
+            .and_then(|l| l.split_whitespace().next())
+            .and_then(|n| n.parse().ok())
+            .expect("an optimum comment");
+        let rs = runs(&[&file, "--learn-conditions", "--runs", "10"]);
+        assert!(
+            rs.iter().all(|r| r["goal_reached"] == true),
+            "{name}: a goal not reached"
+        );
+        let mean = plan_lengths(&rs).iter().sum::<u64>() as f64 / 10.0;
+        assert!(
+            mean <= 1.3 * optimum,
+            "{name}: {mean} steps, optimum {optimum}"
+        );
+        for r in &rs {
+            for c in r["conditions"].as_array().unwrap() {
+                all += 1;
+                if c["class"] == "right" || c["class"] == "not_identifiable" {
+                    ok += 1;
+                }
+                if c["class"] == "wrong" && c["settled"] == true {
+                    settled_wrong.push(format!("{name} seed {}: {}", r["seed"], c["skill"]));
+                }
+            }
+        }
+    }
+    assert!(
+        settled_wrong.is_empty(),
+        "settled but wrong: {settled_wrong:?}"
+    );
+    assert!(
+        ok * 10 >= all * 9,
+        "{ok} of {all} right or not identifiable: under 90%"
+    );
+}
