@@ -12,6 +12,17 @@ fn plan_lengths(rs: &[serde_json::Value]) -> Vec<u64> {
         .collect()
 }
 
+/// A fixture's optimum, from its `// optimum: N steps (BFS)` line.
+fn optimum(file: &str) -> f64 {
+    std::fs::read_to_string(file)
+        .unwrap()
+        .lines()
+        .find_map(|l| l.strip_prefix("// optimum: "))
+        .and_then(|l| l.split_whitespace().next())
+        .and_then(|n| n.parse().ok())
+        .expect("an optimum comment")
+}
+
 fn right(r: &serde_json::Value) -> usize {
     r["conditions"]
         .as_array()
@@ -110,13 +121,7 @@ fn user_style_domains_have_their_optimum_and_are_solved() {
             "{name}: {}",
             String::from_utf8_lossy(&bfs.stdout)
         );
-        let text = std::fs::read_to_string(&file).unwrap();
-        let optimum: f64 = text
-            .lines()
-            .find_map(|l| l.strip_prefix("// optimum: "))
-            .and_then(|l| l.split_whitespace().next())
-            .and_then(|n| n.parse().ok())
-            .expect("an optimum comment");
+        let optimum = optimum(&file);
         for profile in ["hpdc", "paper"] {
             let rs = runs(&[&file, "--profile", profile, "--runs", "4"]);
             let reached = rs.iter().filter(|r| r["goal_reached"] == true).count();
@@ -142,13 +147,7 @@ fn user_style_domains_learn_conditions_to_the_issue_row() {
         "darkroom", "garden", "kitchen", "lab", "rover", "shed", "workshop",
     ] {
         let file = format!("tests/fixtures/domains/{name}.hpd");
-        let text = std::fs::read_to_string(&file).unwrap();
-        let optimum: f64 = text
-            .lines()
-            .find_map(|l| l.strip_prefix("// optimum: "))
-            .and_then(|l| l.split_whitespace().next())
-            .and_then(|n| n.parse().ok())
-            .expect("an optimum comment");
+        let optimum = optimum(&file);
         let rs = runs(&[&file, "--learn-conditions", "--runs", "10"]);
         assert!(
             rs.iter().all(|r| r["goal_reached"] == true),
