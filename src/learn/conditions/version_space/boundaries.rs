@@ -347,20 +347,19 @@ impl VersionSpaceSkill {
     }
 
     /// The literals of `S` a failure violates; where it violates none,
-    /// with exact labels and where the current `G` holds, the pair of
-    /// variables every success had one of and `f` has neither of
-    /// ([`Self::uncovered_pair`]; measured against asking no `G`: seeds
-    /// 0-299, 85.5% right against 86.0%, darkroom's plans 14.95 against
-    /// 14.21); `None`: nothing explains it (a flaky skill, or a
-    /// disjunction of more).
+    /// with exact labels, the pair every such failure is read by
+    /// ([`Self::best_pair`]) if `f` has neither of its variables. (Each
+    /// failure's own first pair where the current `G` held, before session
+    /// 14, named incidental pairs, and a `G` that took one of them made
+    /// the rest unexplained.) `None`: nothing explains it (a flaky skill,
+    /// or a disjunction of more).
     pub(super) fn violation(&self, f: &State) -> Option<Bits> {
         let pos = self.s_pos.and_not(f);
         let neg = self.s_neg.and(f);
         if pos.none() && neg.none() {
-            // Exact labels: a failure where all of `S` held, with two
-            // variables false that every success had one of, names them
-            // (`Self::uncovered_pair`): the condition's disjunction, not
-            // a flaky skill.
+            // Exact labels: a failure where all of `S` held, with both
+            // variables of the pair false, names it: the condition's
+            // disjunction, not a flaky skill.
             return self
                 .pair
                 .filter(|&(v, w)| !f.get(v) && !f.get(w))

@@ -224,8 +224,9 @@ pub struct VersionSpaceSkill {
     required_words: Vec<Vec<(u32, u64, u64)>>,
     unexplained: usize,
     /// Failures whose violation is a pair of variables outside `S`
-    /// ([`Self::uncovered_pair`]): a success may end the pair's cover, so
-    /// each success rebuilds the violations while there are any.
+    /// ([`Self::best_pair`]): a success may end the pair's cover (or make
+    /// one for an unexplained failure), so each success rebuilds the
+    /// violations while there are any paired or unexplained failures.
     paired: usize,
     /// The pair of variables outside `S` that every success had one of
     /// and the most failures where all of `S` held had neither of
