@@ -179,3 +179,56 @@ fn user_style_domains_learn_conditions_to_the_issue_row() {
         "{ok} of {all} right or not identifiable: under 90%"
     );
 }
+
+/// Right or not identifiable from the states seen, per the learner's class.
+fn right_or_not_identifiable(r: &serde_json::Value) -> usize {
+    r["conditions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|c| c["class"] == "right" || c["class"] == "not_identifiable")
+        .count()
+}
+
+/// Issue #17's random100-any row, seeds 0-9: every goal reached in at
+/// most 6 steps on average (the optimum is 3), and what a disjunction
+/// leaves identifiable reported as such (README, "Profiles": 97.0 of 100
+/// right or not identifiable).
+#[test]
+fn random100_any_learns_its_disjunctions_to_the_issue_row() {
+    let rs = runs(&[
+        "examples/random100-any.hpd",
+        "--learn-conditions",
+        "--runs",
+        "10",
+    ]);
+    assert!(rs.iter().all(|r| r["goal_reached"] == true));
+    let mean = plan_lengths(&rs).iter().sum::<u64>() as f64 / 10.0;
+    assert!(mean <= 6.0, "{mean} steps");
+    let ok: usize = rs.iter().map(right_or_not_identifiable).sum();
+    assert!(ok >= 950, "{ok} of 1,000 right or not identifiable");
+}
+
+/// Issue #17's random100-all row (10/10, at most 43 steps, at least 95 of
+/// 100 right) on its first two seeds: the ten take a minute in release,
+/// too long for the debug suite; `scripts/compare-profiles.py` measures
+/// all ten (README, "Profiles": 34.7 steps, 97.7 right).
+#[test]
+fn random100_all_learns_to_the_issue_row_on_its_first_seeds() {
+    let rs = runs(&[
+        "examples/random100-all.hpd",
+        "--learn-conditions",
+        "--runs",
+        "2",
+    ]);
+    for r in &rs {
+        assert_eq!(r["goal_reached"], true, "seed {}", r["seed"]);
+        assert!(
+            r["plan_length"].as_u64().unwrap() <= 43,
+            "seed {}",
+            r["seed"]
+        );
+        let ok = right_or_not_identifiable(r);
+        assert!(ok >= 95, "seed {}: {ok} of 100", r["seed"]);
+    }
+}
