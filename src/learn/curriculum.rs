@@ -679,6 +679,17 @@ struct Recording<'a> {
     states: Option<&'a mut BTreeSet<State>>,
 }
 
+impl Recording<'_> {
+    /// Record the state the next step starts in.
+    fn record_start(&mut self) {
+        if let Some(states) = &mut self.states {
+            if !states.contains(self.inner.state()) {
+                states.insert(self.inner.state().clone());
+            }
+        }
+    }
+}
+
 impl Environment for Recording<'_> {
     fn num_vars(&self) -> usize {
         self.inner.num_vars()
@@ -687,19 +698,11 @@ impl Environment for Recording<'_> {
         self.inner.reset()
     }
     fn step(&mut self, skill: crate::ir::SkillId) -> Result<State, SimError> {
-        if let Some(states) = &mut self.states {
-            if !states.contains(self.inner.state()) {
-                states.insert(self.inner.state().clone());
-            }
-        }
+        self.record_start();
         self.inner.step(skill)
     }
     fn step_into(&mut self, skill: crate::ir::SkillId, after: &mut State) -> Result<(), SimError> {
-        if let Some(states) = &mut self.states {
-            if !states.contains(self.inner.state()) {
-                states.insert(self.inner.state().clone());
-            }
-        }
+        self.record_start();
         self.inner.step_into(skill, after)
     }
     fn state(&self) -> &State {
